@@ -1,0 +1,6 @@
+"""Control: the seed tree and addressable random draws, easing and keyframe tracks."""
+
+from .random import NOISE_MAX_SLOPE, Seeds
+from .timing import EASINGS, Track, ease
+
+__all__ = ["EASINGS", "NOISE_MAX_SLOPE", "Seeds", "Track", "ease"]

@@ -1,0 +1,360 @@
+"""The display list: immutable, typed nodes that effects return and backends draw.
+
+Geometry is numpy arrays (read-only once inside a node); y points down; units are the
+frame's nominal pixels. Path codes follow matplotlib's idea, limited to what SVG, PDF
+and Cairo all draw natively (DESIGN.md §3).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+from typing import Any, Iterator, Union
+
+import numpy as np
+
+MOVE, LINE, CUBIC, CLOSE = 0, 1, 2, 3
+JSON_VERSION = 1
+
+
+class ColorError(ValueError):
+    """A colour string or tuple that is not one of the accepted forms."""
+
+
+_NAMED_COLORS = {
+    "black": "#000000", "white": "#ffffff", "red": "#ff0000", "green": "#008000",
+    "blue": "#0000ff", "yellow": "#ffff00", "orange": "#ffa500", "grey": "#808080",
+    "gray": "#808080", "lightblue": "#add8e6", "darkblue": "#00008b", "navy": "#000080",
+    "skyblue": "#87ceeb", "brown": "#a52a2a", "transparent": "#00000000",
+}
+_HEX = re.compile(r"^#([0-9a-fA-F]{3}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})$")
+
+
+@dataclass(frozen=True)
+class Color:
+    """RGBA colour, each channel a float in [0, 1]."""
+
+    r: float
+    g: float
+    b: float
+    a: float = 1.0
+
+    def __post_init__(self):
+        for channel in (self.r, self.g, self.b, self.a):
+            if not (0.0 <= channel <= 1.0):
+                raise ColorError(f"colour channels must lie in [0, 1], got {self.rgba}")
+
+    @property
+    def rgba(self) -> tuple[float, float, float, float]:
+        return (self.r, self.g, self.b, self.a)
+
+    @staticmethod
+    def parse(value: Any) -> "Color":
+        """A Color from '#rgb', '#rrggbb', '#rrggbbaa', a known name, an RGB(A) tuple or a Color."""
+        if isinstance(value, Color):
+            return value
+        if isinstance(value, str):
+            text = _NAMED_COLORS.get(value.strip().lower(), value.strip())
+            match = _HEX.match(text)
+            if not match:
+                names = ", ".join(sorted(_NAMED_COLORS))
+                raise ColorError(
+                    f"{value!r} is not a colour: use #rgb, #rrggbb, #rrggbbaa or one of {names}")
+            digits = match.group(1)
+            if len(digits) == 3:
+                digits = "".join(c * 2 for c in digits)
+            channels = [int(digits[i:i + 2], 16) / 255.0 for i in range(0, len(digits), 2)]
+            return Color(*channels)
+        if isinstance(value, (tuple, list, np.ndarray)) and len(value) in (3, 4):
+            try:
+                return Color(*(float(c) for c in value))
+            except (TypeError, ValueError) as error:
+                raise ColorError(f"{value!r} is not an RGB(A) colour: {error}") from None
+        raise ColorError(f"{value!r} is not a colour")
+
+    def hex(self) -> str:
+        """'#rrggbbaa'."""
+        return "#" + "".join(f"{round(c * 255):02x}" for c in self.rgba)
+
+    def hex_rgb(self) -> str:
+        """'#rrggbb' (opacity written separately, as compositing tools expect)."""
+        return "#" + "".join(f"{round(c * 255):02x}" for c in self.rgba[:3])
+
+    def mix(self, other: "Color", amount: float) -> "Color":
+        """Linear blend: amount 0 gives self, 1 gives other."""
+        amount = min(1.0, max(0.0, float(amount)))
+        return Color(*(float(np.clip(a + (b - a) * amount, 0.0, 1.0))
+                       for a, b in zip(self.rgba, other.rgba)))
+
+    def with_alpha(self, alpha: float) -> "Color":
+        return Color(self.r, self.g, self.b, float(min(1.0, max(0.0, alpha))))
+
+
+@dataclass(frozen=True)
+class LinearGradient:
+    start: tuple[float, float]
+    end: tuple[float, float]
+    stops: tuple[tuple[float, Color], ...]
+
+
+@dataclass(frozen=True)
+class RadialGradient:
+    center: tuple[float, float]
+    radius: float
+    stops: tuple[tuple[float, Color], ...]
+
+
+Paint = Union[Color, LinearGradient, RadialGradient]
+
+
+@dataclass(frozen=True)
+class Stroke:
+    paint: Paint
+    width: float = 1.0
+    cap: str = "round"      # butt | round | square
+    join: str = "round"     # miter | round | bevel
+    dash: tuple[float, ...] | None = None
+
+
+def _frozen_array(values, dtype, shape_tail: tuple[int, ...], what: str) -> np.ndarray:
+    array = np.array(values, dtype=dtype, copy=True)
+    if array.size == 0:
+        array = array.reshape((0,) + shape_tail)
+    if array.shape[1:] != shape_tail:
+        raise ValueError(f"{what} must have shape (N, {', '.join(map(str, shape_tail))}), "
+                         f"got {array.shape}")
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class Path:
+    """One or several subpaths; CUBIC codes come in threes (two controls and an end)."""
+
+    name: str
+    vertices: np.ndarray
+    codes: np.ndarray
+    fill: Paint | None = None
+    stroke: Stroke | None = None
+
+    def __post_init__(self):
+        vertices = _frozen_array(self.vertices, np.float64, (2,), "Path vertices")
+        codes = np.array(self.codes, dtype=np.uint8)
+        codes.setflags(write=False)
+        if codes.shape != (len(vertices),):
+            raise ValueError(f"Path {self.name!r}: {len(codes)} codes for {len(vertices)} vertices")
+        object.__setattr__(self, "vertices", vertices)
+        object.__setattr__(self, "codes", codes)
+
+
+@dataclass(frozen=True, eq=False)
+class Dots:
+    """Many filled circles as one node: `fill` is one Paint or an (N, 4) RGBA array."""
+
+    name: str
+    centers: np.ndarray
+    radii: np.ndarray | float
+    fill: Paint | np.ndarray = field(default_factory=lambda: Color(1, 1, 1, 1))
+
+    def __post_init__(self):
+        centers = _frozen_array(self.centers, np.float64, (2,), "Dots centers")
+        radii = np.broadcast_to(np.asarray(self.radii, dtype=np.float64), (len(centers),)).copy()
+        radii.setflags(write=False)
+        object.__setattr__(self, "centers", centers)
+        object.__setattr__(self, "radii", radii)
+        if not isinstance(self.fill, (Color, LinearGradient, RadialGradient)):
+            colors = _frozen_array(self.fill, np.float64, (4,), "Dots colours")
+            if len(colors) != len(centers):
+                raise ValueError(f"Dots {self.name!r}: {len(colors)} colours for {len(centers)} dots")
+            object.__setattr__(self, "fill", colors)
+
+
+@dataclass(frozen=True, eq=False)
+class Group:
+    name: str
+    children: tuple = ()
+    transform: tuple[float, float, float, float, float, float] | None = None
+    opacity: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "children", tuple(self.children))
+
+    def find(self, path: str):
+        """The descendant at 'a/b/c' (names), or KeyError."""
+        node = self
+        for part in path.split("/"):
+            for child in getattr(node, "children", ()):
+                if child.name == part:
+                    node = child
+                    break
+            else:
+                raise KeyError(f"no node {part!r} under {node.name!r}")
+        return node
+
+    def walk(self) -> Iterator[Any]:
+        """Every node below (depth first, drawing order), self included."""
+        yield self
+        for child in self.children:
+            if isinstance(child, Group):
+                yield from child.walk()
+            else:
+                yield child
+
+
+Node = Union[Group, Path, Dots]
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    width: int
+    height: int
+    root: Group
+    background: Color | None = None
+    index: int = 0
+    time: float = 0.0
+
+
+# --- path building -------------------------------------------------------------------
+
+def polyline(points, closed: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and codes of a straight-segment polyline."""
+    points = np.asarray(points, dtype=np.float64)
+    codes = np.full(len(points), LINE, dtype=np.uint8)
+    codes[0] = MOVE
+    if closed:
+        return np.vstack([points, points[:1]]), np.append(codes, CLOSE).astype(np.uint8)
+    return points, codes
+
+
+def cubic_subpaths(beziers, closed: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and codes for a batch of chained Bézier curves.
+
+    `beziers` has shape (B, K, 4, 2): B subpaths of K chained cubic segments each
+    (segment k ends where k+1 starts). One subpath per row, built in one numpy step.
+    """
+    beziers = np.asarray(beziers, dtype=np.float64)
+    if beziers.ndim == 3:
+        beziers = beziers[None]
+    count, segments = beziers.shape[:2]
+    body = beziers[:, :, 1:, :].reshape(count, segments * 3, 2)
+    parts = [beziers[:, :1, 0, :], body]
+    codes = [np.full((count, 1), MOVE), np.full((count, segments * 3), CUBIC)]
+    if closed:
+        parts.append(beziers[:, :1, 0, :])
+        codes.append(np.full((count, 1), CLOSE))
+    vertices = np.concatenate(parts, axis=1).reshape(-1, 2)
+    return vertices, np.concatenate(codes, axis=1).astype(np.uint8).reshape(-1)
+
+
+def join_subpaths(pieces) -> tuple[np.ndarray, np.ndarray]:
+    """Concatenate (vertices, codes) pairs into one multi-subpath pair."""
+    pieces = [p for p in pieces if len(p[0])]
+    if not pieces:
+        return np.zeros((0, 2)), np.zeros(0, dtype=np.uint8)
+    return (np.concatenate([p[0] for p in pieces]),
+            np.concatenate([p[1] for p in pieces]).astype(np.uint8))
+
+
+def path_bounds(vertices: np.ndarray) -> tuple[float, float, float, float]:
+    """(xmin, ymin, xmax, ymax) of the control polygon, which contains every Bézier."""
+    if len(vertices) == 0:
+        return (0.0, 0.0, 0.0, 0.0)
+    low, high = vertices.min(axis=0), vertices.max(axis=0)
+    return (float(low[0]), float(low[1]), float(high[0]), float(high[1]))
+
+
+# --- JSON form (DESIGN.md §3, versioned and public) ----------------------------------
+
+def _paint_to_json(paint):
+    if paint is None:
+        return None
+    if isinstance(paint, Color):
+        return paint.hex()
+    stops = [[float(offset), color.hex()] for offset, color in paint.stops]
+    if isinstance(paint, LinearGradient):
+        return {"type": "linear", "start": list(map(float, paint.start)),
+                "end": list(map(float, paint.end)), "stops": stops}
+    return {"type": "radial", "center": list(map(float, paint.center)),
+            "radius": float(paint.radius), "stops": stops}
+
+
+def _paint_from_json(data):
+    if data is None:
+        return None
+    if isinstance(data, str):
+        return Color.parse(data)
+    stops = tuple((float(offset), Color.parse(color)) for offset, color in data["stops"])
+    if data["type"] == "linear":
+        return LinearGradient(tuple(data["start"]), tuple(data["end"]), stops)
+    if data["type"] == "radial":
+        return RadialGradient(tuple(data["center"]), float(data["radius"]), stops)
+    raise ValueError(f"unknown paint type {data['type']!r}")
+
+
+def _stroke_to_json(stroke: Stroke | None):
+    if stroke is None:
+        return None
+    return {"paint": _paint_to_json(stroke.paint), "width": float(stroke.width),
+            "cap": stroke.cap, "join": stroke.join,
+            "dash": None if stroke.dash is None else [float(d) for d in stroke.dash]}
+
+
+def _node_to_json(node) -> dict:
+    if isinstance(node, Group):
+        return {"type": "group", "name": node.name, "opacity": float(node.opacity),
+                "transform": None if node.transform is None else [float(v) for v in node.transform],
+                "children": [_node_to_json(child) for child in node.children]}
+    if isinstance(node, Path):
+        return {"type": "path", "name": node.name, "vertices": node.vertices.tolist(),
+                "codes": node.codes.tolist(), "fill": _paint_to_json(node.fill),
+                "stroke": _stroke_to_json(node.stroke)}
+    if isinstance(node, Dots):
+        fill = ([Color(*map(float, rgba)).hex() for rgba in node.fill]
+                if isinstance(node.fill, np.ndarray) else _paint_to_json(node.fill))
+        return {"type": "dots", "name": node.name, "centers": node.centers.tolist(),
+                "radii": node.radii.tolist(), "fill": fill}
+    raise TypeError(f"not a display-list node: {node!r}")
+
+
+def _node_from_json(data: dict):
+    kind = data["type"]
+    if kind == "group":
+        transform = data.get("transform")
+        return Group(data["name"], tuple(_node_from_json(c) for c in data["children"]),
+                     None if transform is None else tuple(transform), data.get("opacity", 1.0))
+    if kind == "path":
+        stroke = data.get("stroke")
+        if stroke is not None:
+            dash = stroke.get("dash")
+            stroke = Stroke(_paint_from_json(stroke["paint"]), stroke["width"], stroke["cap"],
+                            stroke["join"], None if dash is None else tuple(dash))
+        return Path(data["name"], np.array(data["vertices"], dtype=np.float64).reshape(-1, 2),
+                    data["codes"], _paint_from_json(data.get("fill")), stroke)
+    if kind == "dots":
+        fill = data["fill"]
+        if isinstance(fill, list):
+            fill = np.array([Color.parse(c).rgba for c in fill]).reshape(-1, 4)
+        else:
+            fill = _paint_from_json(fill)
+        return Dots(data["name"], np.array(data["centers"], dtype=np.float64).reshape(-1, 2),
+                    np.array(data["radii"], dtype=np.float64), fill)
+    raise ValueError(f"unknown node type {kind!r}")
+
+
+def frame_to_json(frame: Frame) -> dict:
+    return {"vecfx": JSON_VERSION, "width": frame.width, "height": frame.height,
+            "frame": frame.index, "time": frame.time,
+            "background": None if frame.background is None else frame.background.hex(),
+            "root": _node_to_json(frame.root)}
+
+
+def frame_from_json(data: dict | str) -> Frame:
+    if isinstance(data, str):
+        data = json.loads(data)
+    if data.get("vecfx") != JSON_VERSION:
+        raise ValueError(f"not a vecfx {JSON_VERSION} display list")
+    background = data.get("background")
+    return Frame(int(data["width"]), int(data["height"]), _node_from_json(data["root"]),
+                 None if background is None else Color.parse(background),
+                 int(data.get("frame", 0)), float(data.get("time", 0.0)))

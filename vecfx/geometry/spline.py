@@ -1,0 +1,143 @@
+"""Interpolating splines as exact cubic Bézier segments, batched over many curves.
+
+The interpolating spline is the centripetal Catmull-Rom spline (alpha = 0.5, Barry and
+Goldman's pyramidal form). It passes through every control point, never forms cusps or
+self-intersections inside a segment, and each segment *is* a cubic polynomial, so the
+conversion to a cubic Bézier is exact: with tangents m1, m2 at the segment's ends
+(already scaled to the segment's own parameter interval), the Bézier controls are
+P1 + m1/3 and P2 - m2/3. Open curves get phantom end points mirrored through the first
+and last point, so the end tangents point along the first and last chords.
+
+Every function takes arrays of shape (..., N, 2): the leading axes are a batch of curves
+with the same number of points, evaluated in one numpy call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_EPSILON = 1e-9
+
+
+def catmull_rom_beziers(points, closed: bool = False, alpha: float = 0.5) -> np.ndarray:
+    """Bézier segments (..., K, 4, 2) of the interpolating spline through `points` (..., N, 2).
+
+    K = N - 1 for an open curve and N for a closed one. N = 2 gives a straight segment.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    if points.shape[-2] < 2:
+        raise ValueError("a spline needs at least two control points")
+    if closed:
+        extended = np.concatenate([points[..., -1:, :], points, points[..., :2, :]], axis=-2)
+    else:
+        first = 2 * points[..., :1, :] - points[..., 1:2, :]
+        last = 2 * points[..., -1:, :] - points[..., -2:-1, :]
+        extended = np.concatenate([first, points, last], axis=-2)
+    p0, p1 = extended[..., :-3, :], extended[..., 1:-2, :]
+    p2, p3 = extended[..., 2:-1, :], extended[..., 3:, :]
+    d01 = np.maximum(np.linalg.norm(p1 - p0, axis=-1) ** alpha, _EPSILON)[..., None]
+    d12 = np.maximum(np.linalg.norm(p2 - p1, axis=-1) ** alpha, _EPSILON)[..., None]
+    d23 = np.maximum(np.linalg.norm(p3 - p2, axis=-1) ** alpha, _EPSILON)[..., None]
+    m1 = d12 * ((p1 - p0) / d01 - (p2 - p0) / (d01 + d12) + (p2 - p1) / d12)
+    m2 = d12 * ((p2 - p1) / d12 - (p3 - p1) / (d12 + d23) + (p3 - p2) / d23)
+    return np.stack([p1, p1 + m1 / 3.0, p2 - m2 / 3.0, p2], axis=-2)
+
+
+def _bernstein(samples: int, endpoint: bool) -> tuple[np.ndarray, np.ndarray]:
+    u = np.linspace(0.0, 1.0, samples, endpoint=endpoint)
+    v = 1.0 - u
+    basis = np.stack([v ** 3, 3 * v * v * u, 3 * v * u * u, u ** 3], axis=-1)
+    derivative = np.stack([-3 * v * v, 3 * v * v - 6 * u * v, 6 * u * v - 3 * u * u, 3 * u * u], axis=-1)
+    return basis, derivative
+
+
+def sample_beziers(beziers, per_segment: int = 16) -> np.ndarray:
+    """Points along chained segments (..., K, 4, 2) → (..., K * per_segment + 1, 2).
+
+    One precomputed basis-matrix product serves every curve of the batch.
+    """
+    beziers = np.asarray(beziers, dtype=np.float64)
+    basis, _ = _bernstein(per_segment, endpoint=False)
+    inner = np.einsum("sc,...kcd->...ksd", basis, beziers)
+    inner = inner.reshape(beziers.shape[:-3] + (-1, 2))
+    return np.concatenate([inner, beziers[..., -1:, 3, :]], axis=-2)
+
+
+def bezier_tangents(beziers, per_segment: int = 16) -> np.ndarray:
+    """Derivatives at the same parameters as `sample_beziers`."""
+    beziers = np.asarray(beziers, dtype=np.float64)
+    _, derivative = _bernstein(per_segment, endpoint=False)
+    inner = np.einsum("sc,...kcd->...ksd", derivative, beziers).reshape(beziers.shape[:-3] + (-1, 2))
+    last = 3.0 * (beziers[..., -1:, 3, :] - beziers[..., -1:, 2, :])
+    return np.concatenate([inner, last], axis=-2)
+
+
+def spline_points(points, count: int, closed: bool = False) -> np.ndarray:
+    """`count` points spaced evenly by arc length along the interpolating spline."""
+    beziers = catmull_rom_beziers(points, closed)
+    dense = sample_beziers(beziers, per_segment=max(8, 4 * count // max(1, beziers.shape[-3])))
+    return resample_polyline(dense, count)
+
+
+def polyline_lengths(points) -> np.ndarray:
+    """Cumulative arc length (..., N), starting at 0."""
+    points = np.asarray(points, dtype=np.float64)
+    steps = np.linalg.norm(np.diff(points, axis=-2), axis=-1)
+    return np.concatenate([np.zeros(steps.shape[:-1] + (1,)), np.cumsum(steps, axis=-1)], axis=-1)
+
+
+def resample_polyline(points, count: int) -> np.ndarray:
+    """`count` points evenly spaced by arc length along each polyline of a batch."""
+    points = np.asarray(points, dtype=np.float64)
+    lengths = polyline_lengths(points)
+    flat_points = points.reshape(-1, points.shape[-2], 2)
+    flat_lengths = lengths.reshape(-1, lengths.shape[-1])
+    total = flat_lengths[:, -1:]
+    targets = np.linspace(0.0, 1.0, count)[None, :] * total
+    n = flat_points.shape[1]
+    # Vectorised searchsorted over the batch: offset each row into its own range.
+    offsets = np.arange(len(flat_lengths))[:, None] * (total.max() + 1.0 if total.size else 1.0)
+    index = np.searchsorted((flat_lengths + offsets).ravel(), (targets + offsets).ravel(), side="right")
+    index = index.reshape(targets.shape) - np.arange(len(flat_lengths))[:, None] * n
+    index = np.clip(index, 1, n - 1)
+    rows = np.arange(len(flat_lengths))[:, None]
+    left, right = flat_lengths[rows, index - 1], flat_lengths[rows, index]
+    weight = np.where(right - left > _EPSILON, (targets - left) / np.maximum(right - left, _EPSILON), 0.0)
+    result = flat_points[rows, index - 1] + weight[..., None] * (flat_points[rows, index] - flat_points[rows, index - 1])
+    return result.reshape(points.shape[:-2] + (count, 2))
+
+
+def left_normals(points) -> np.ndarray:
+    """Unit normals (..., N, 2) to the left of the direction of travel, on screen (y down).
+
+    Tangents are central differences (one-sided at the ends).
+    """
+    points = np.asarray(points, dtype=np.float64)
+    tangents = np.gradient(points, axis=-2)
+    norm = np.maximum(np.linalg.norm(tangents, axis=-1, keepdims=True), _EPSILON)
+    tangents = tangents / norm
+    return np.stack([tangents[..., 1], -tangents[..., 0]], axis=-1)
+
+
+def offset_polyline(points, distances) -> np.ndarray:
+    """Points moved along their left normals by `distances` (scalar or (..., N))."""
+    points = np.asarray(points, dtype=np.float64)
+    return points + left_normals(points) * np.asarray(distances, dtype=np.float64)[..., None]
+
+
+class Spline:
+    """Convenience wrapper: an interpolating spline through control points."""
+
+    def __init__(self, points, closed: bool = False):
+        self.points = np.asarray(points, dtype=np.float64)
+        self.closed = closed
+        self.beziers = catmull_rom_beziers(self.points, closed)
+
+    def sample(self, per_segment: int = 16) -> np.ndarray:
+        return sample_beziers(self.beziers, per_segment)
+
+    def resample(self, count: int) -> np.ndarray:
+        return spline_points(self.points, count, self.closed)
+
+    def length(self) -> np.ndarray:
+        return polyline_lengths(self.sample(32))[..., -1]

@@ -1,0 +1,1 @@
+"""Output: frame sequences (naming, atomic writes, resume, parallel), sheets, video."""

@@ -1,0 +1,62 @@
+"""Backends: they walk a Frame and never know effects.
+
+`to_bytes(frame, fmt)` gives a file's bytes; `png`, `svg`, `pdf`, `json` write one file
+atomically (a temporary name in the same folder, then a rename).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+from ..display import Frame
+from .cairo_backend import pdf_bytes, png_bytes
+from .json_backend import json_bytes
+from .svg_backend import svg_bytes
+
+FORMATS = ("png", "svg", "pdf", "json")
+_ENCODERS = {"png": png_bytes, "svg": svg_bytes, "pdf": pdf_bytes, "json": json_bytes}
+
+
+def to_bytes(frame: Frame, fmt: str) -> bytes:
+    if fmt not in _ENCODERS:
+        raise ValueError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
+    return _ENCODERS[fmt](frame)
+
+
+def write_atomic(path: str | os.PathLike, data: bytes) -> None:
+    """Write `data` so that `path` is either absent, the old file, or complete."""
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    handle, temporary = tempfile.mkstemp(prefix=".vecfx-", suffix=".part", dir=folder)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+
+
+def png(frame: Frame, path) -> None:
+    write_atomic(path, png_bytes(frame))
+
+
+def svg(frame: Frame, path) -> None:
+    write_atomic(path, svg_bytes(frame))
+
+
+def pdf(frame: Frame, path) -> None:
+    write_atomic(path, pdf_bytes(frame))
+
+
+def json(frame: Frame, path) -> None:
+    write_atomic(path, json_bytes(frame))
+
+
+__all__ = ["FORMATS", "json", "json_bytes", "pdf", "pdf_bytes", "png", "png_bytes", "svg",
+           "svg_bytes", "to_bytes", "write_atomic"]
