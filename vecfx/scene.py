@@ -57,6 +57,15 @@ def _check_positive(key: str, value, high: float) -> float:
     return float(value)
 
 
+def _cross_field_error(prefix: str, message: str, known) -> ParamError:
+    """A parameter class's own check ("speed: must ...") as an error on that key path."""
+    field_name, _, reason = message.partition(": ")
+    first = field_name.split(",")[0].strip()
+    if reason and first in known:
+        return ParamError(f"{prefix}.{first}", reason)
+    return ParamError(prefix, message)
+
+
 class Scene:
     """A shot: frame size, frame rate, length, seed, background, camera and layers."""
 
@@ -103,7 +112,7 @@ class Scene:
         try:
             model.instantiate(validated, start)
         except ValueError as error:
-            raise ParamError(f"{prefix}.params", str(error)) from None
+            raise _cross_field_error(f"{prefix}.params", str(error), model.spec()) from None
         layer = Layer(effect, name, validated, start, end, debug)
         self.layers.append(layer)
         return layer

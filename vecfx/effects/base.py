@@ -339,6 +339,7 @@ class Effect:
     doc: str
     parts: tuple[str, ...] = ()
     origin: str = "vecfx"
+    background: str = "#ffffff"     # what `vecfx render --effect` shows it on by default
 
     def spec(self) -> dict[str, ParamSpec]:
         return specs(self.params)
@@ -366,7 +367,8 @@ class Effect:
 _REGISTRY: dict[str, Effect] = {}
 
 
-def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "vecfx"):
+def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "vecfx",
+             background: str = "#ffffff"):
     """Decorator for a draw function: `@register("river", RiverParams, parts=(...))`."""
 
     def decorate(draw):
@@ -375,8 +377,8 @@ def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "
         for f in dataclasses.fields(params):
             if "vecfx" not in f.metadata:
                 raise TypeError(f"{name}.{f.name}: declare fields with vecfx.effects.base helpers")
-        doc = (draw.__doc__ or params.__doc__ or "").strip().splitlines()[0] if (draw.__doc__ or params.__doc__) else ""
-        _REGISTRY[name] = Effect(name, params, draw, doc, tuple(parts), origin)
+        doc = ((draw.__doc__ or params.__doc__ or "").strip().splitlines() or [""])[0]
+        _REGISTRY[name] = Effect(name, params, draw, doc, tuple(parts), origin, background)
         return draw
 
     return decorate

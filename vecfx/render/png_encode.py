@@ -20,25 +20,22 @@ def _chunk(kind: bytes, payload: bytes) -> bytes:
 
 
 def argb32_to_rgba(data, width: int, height: int, stride: int) -> np.ndarray:
-    """(H, W, 4) uint8 straight RGBA from Cairo's premultiplied native-endian ARGB32."""
-    pixels = np.frombuffer(data, dtype=np.uint8).reshape(height, stride)[:, :width * 4]
-    words = pixels.view("<u4").reshape(height, width)
-    alpha = (words >> 24).astype(np.uint32)
-    rgb = np.stack([(words >> 16) & 0xFF, (words >> 8) & 0xFF, words & 0xFF], axis=-1).astype(np.uint32)
-    if np.all(alpha == 255):
-        straight = rgb
-    else:
-        safe = np.maximum(alpha, 1)[..., None]
-        straight = np.where(alpha[..., None] == 0, 0, (rgb * 255 + safe // 2) // safe)
-    return np.concatenate([straight, alpha[..., None]], axis=-1).astype(np.uint8)
+    """(H, W, 3) RGB if every pixel is opaque, else (H, W, 4) straight RGBA, from Cairo's
+    premultiplied native-endian (little-endian: B, G, R, A bytes) ARGB32."""
+    pixels = np.frombuffer(data, dtype=np.uint8).reshape(height, stride)[:, :width * 4].reshape(height, width, 4)
+    alpha = pixels[..., 3]
+    if alpha.min() == 255:
+        return pixels[..., 2::-1]
+    rgb = pixels[..., 2::-1].astype(np.uint32)
+    safe = np.maximum(alpha, 1).astype(np.uint32)[..., None]
+    straight = np.where(alpha[..., None] == 0, 0, (rgb * 255 + safe // 2) // safe).astype(np.uint8)
+    return np.concatenate([straight, alpha[..., None]], axis=-1)
 
 
-def encode_rgba(rgba: np.ndarray, compression: int = 6) -> bytes:
-    """PNG bytes for an (H, W, 4) uint8 array (RGB if every pixel is opaque)."""
-    height, width = rgba.shape[:2]
-    opaque = bool(np.all(rgba[..., 3] == 255))
-    channels = rgba[..., :3] if opaque else rgba
-    bpp = channels.shape[2]
+def encode_rgba(channels: np.ndarray, compression: int = 6) -> bytes:
+    """PNG bytes for an (H, W, 3) RGB or (H, W, 4) RGBA uint8 array."""
+    height, width, bpp = channels.shape
+    opaque = bpp == 3
     rows = np.ascontiguousarray(channels).reshape(height, width * bpp)
     filtered = np.empty((height, width * bpp + 1), dtype=np.uint8)
     filtered[:, 0] = 1  # filter type Sub

@@ -1,0 +1,116 @@
+import os
+import subprocess
+import sys
+
+import pytest
+
+from vecfx.cli import main
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "vecfx.cli", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_demo_writes_png_svg_pdf(tmp_path):
+    result = run("demo", "--out", str(tmp_path / "demo"), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    files = sorted(os.listdir(tmp_path / "demo"))
+    assert len(files) == 48 * 3 and files[0] == "frame_0000.pdf"
+    assert str(tmp_path / "demo") in result.stdout
+
+
+def test_render_effect_with_params_and_formats(tmp_path, capsys):
+    code = main(["render", "--effect", "river", "--param", "speed=1.5", "--param", "style=gradient",
+                 "--frames", "2:4", "--format", "json,svg", "--size", "320x240", "--out", str(tmp_path), "--quiet"])
+    assert code == 0
+    assert sorted(os.listdir(tmp_path)) == ["frame_0002.json", "frame_0002.svg", "frame_0003.json", "frame_0003.svg"]
+
+
+def test_name_pattern(tmp_path):
+    assert main(["render", "--effect", "river", "--frames", "0:1", "--name", "shot010_{frame:05d}",
+                 "--out", str(tmp_path), "--quiet"]) == 0
+    assert sorted(os.listdir(tmp_path)) == ["shot010_00000.png", "shot010_00000.svg"]
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["render", "--effect", "river", "--param", "speed=99"], "layer[0].params.speed"),
+    (["render", "--effect", "river", "--param", "cap_front=[0.6, 0.2]"], "layer[0].params.cap_front"),
+    (["render", "--effect", "river", "--param", "water=\"#12\""], "layer[0].params.water"),
+    (["render", "--effect", "river", "--param", "nonsense"], "--param"),
+    (["render", "--effect", "nothing"], "unknown effect"),
+    (["render", "--effect", "river", "--size", "5x5"], "--size"),
+    (["render", "--effect", "river", "--format", "gif"], "--format"),
+    (["render", "--effect", "river", "--frames", "9:3"], "--frames"),
+    (["render", "--effect", "river", "--name", "fixed"], "--name"),
+    (["render", "missing.toml"], "no such file"),
+    (["render"], "SCENE"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_user_errors_exit_2_and_write_nothing(tmp_path, capsys, args, needle):
+    out = tmp_path / "out"
+    code = main([*args, "--out", str(out)] if args[0] == "render" else args)
+    captured = capsys.readouterr()
+    assert code == 2
+    assert needle in captured.err
+    assert "Traceback" not in captured.err
+    assert not out.exists()
+
+
+def test_every_river_parameter_rejects_bad_values(capsys):
+    from vecfx import effects
+    from vecfx.effects.base import specs
+
+    bad_values = {"number": "'x'", "integer": "1.5", "choice": "'nope'", "color": "'#1'", "points": "[[0, 0]]",
+                  "interval": "[0.9, 0.1]", "flag": "3"}
+    for key, spec in specs(effects.get("river").params).items():
+        code = main(["render", "--effect", "river", "--param", f"{key}={bad_values[spec.kind]}", "--out", "/nonexistent/x"])
+        assert code == 2, key
+        assert f"params.{key}" in capsys.readouterr().err, key
+
+
+def test_effects_listing_and_detail(capsys):
+    assert main(["effects"]) == 0
+    assert "river" in capsys.readouterr().out
+    assert main(["effects", "river"]) == 0
+    detail = capsys.readouterr().out
+    assert "cap_front" in detail and "[0.25, 0.55]" in detail and "in [0, 1]" in detail
+    assert "groups: banks, water, horizontal-waves, vertical-waves, caps, foam" in detail
+
+
+def test_validate(tmp_path, capsys):
+    samples = os.path.join(os.path.dirname(os.path.dirname(__file__)), "samples")
+    assert main(["validate", os.path.join(samples, "river.toml")]) == 0
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[[layer]]\neffect = 'river'\n[layer.params]\nwavelength = 0\n")
+    assert main(["validate", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}: layer[0].params.wavelength: must be an integer in [2, 1000]" in err
+
+
+def test_workers_give_identical_files(tmp_path):
+    for workers in ("1", "2"):
+        assert main(["render", "--effect", "river", "--frames", "0:4", "--workers", workers, "--format", "png,json",
+                     "--out", str(tmp_path / workers), "--quiet"]) == 0
+    for name in os.listdir(tmp_path / "1"):
+        assert (tmp_path / "1" / name).read_bytes() == (tmp_path / "2" / name).read_bytes()
+
+
+def test_resume_skips_complete_frames(tmp_path, capsys):
+    arguments = ["render", "--effect", "river", "--frames", "0:3", "--format", "json", "--out", str(tmp_path)]
+    assert main(arguments) == 0
+    (tmp_path / "frame_0001.json").unlink()
+    stamp = (tmp_path / "frame_0000.json").stat().st_mtime_ns
+    capsys.readouterr()
+    assert main([*arguments, "--resume"]) == 0
+    assert "2 already complete" in capsys.readouterr().out
+    assert (tmp_path / "frame_0001.json").exists()
+    assert (tmp_path / "frame_0000.json").stat().st_mtime_ns == stamp
+
+
+def test_bench_json(tmp_path, capsys):
+    target = tmp_path / "bench.json"
+    assert main(["bench", "--size", "200x160", "--frames", "2", "--effect", "river", "--json", str(target)]) == 0
+    import json
+
+    data = json.loads(target.read_text())
+    assert data["results"][0]["effect"] == "river" and data["results"][0]["png_ms"] > 0

@@ -1,0 +1,88 @@
+import io
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ElementTree
+
+import numpy as np
+import pytest
+from pypdf import PdfReader
+
+from vecfx import render
+from vecfx.render.cairo_backend import raster
+
+from helpers import assert_renderers_agree, png_pixels
+from test_display import sample_frame
+
+
+def test_png_pixels_equal_cairos_own_encoder():
+    frame = sample_frame()
+    buffer = io.BytesIO()
+    raster(frame).write_to_png(buffer)
+    np.testing.assert_array_equal(png_pixels(render.png_bytes(frame)), png_pixels(buffer.getvalue()))
+
+
+def test_transparent_background_unpremultiplies_like_cairo():
+    from vecfx.display import Frame
+
+    frame = sample_frame()
+    frame = Frame(frame.width, frame.height, frame.root, None)
+    buffer = io.BytesIO()
+    raster(frame).write_to_png(buffer)
+    np.testing.assert_array_equal(png_pixels(render.png_bytes(frame)), png_pixels(buffer.getvalue()))
+
+
+@pytest.mark.parametrize("fmt", render.FORMATS)
+def test_same_frame_same_bytes(fmt):
+    assert render.to_bytes(sample_frame(), fmt) == render.to_bytes(sample_frame(), fmt)
+
+
+def test_pdf_dates_follow_source_date_epoch(monkeypatch):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    data = render.pdf_bytes(sample_frame())
+    assert b"(20231114221320Z)" in data
+    reader = PdfReader(io.BytesIO(data))
+    assert len(reader.pages) == 1
+    box = reader.pages[0].mediabox
+    assert (float(box.width), float(box.height)) == pytest.approx((64 * 0.75, 48 * 0.75))
+    monkeypatch.delenv("SOURCE_DATE_EPOCH")
+    assert render.pdf_bytes(sample_frame()) == render.pdf_bytes(sample_frame())
+
+
+def test_svg_keeps_layers_ids_and_opacity():
+    text = render.svg_bytes(sample_frame()).decode()
+    root = ElementTree.fromstring(text)
+    namespace = {"svg": "http://www.w3.org/2000/svg"}
+    inkscape = "{http://www.inkscape.org/namespaces/inkscape}"
+    layer = root.find("svg:g", namespace)
+    assert layer.get(f"{inkscape}groupmode") == "layer" and layer.get("id") == "layer"
+    assert layer.get(f"{inkscape}label") == "layer" and layer.get("opacity") == "0.5"
+    ids = [element.get("id") for element in root.iter() if element.get("id")]
+    assert len(ids) == len(set(ids))
+    assert "layer-curves" in ids
+    curves = root.find(".//svg:path[@id='layer-curves']", namespace)
+    assert curves.get("stroke") == "#123456" and curves.get("stroke-dasharray") == "4 2"
+    assert "C" in curves.get("d") and root.get("viewBox") == "0,0,64,48"
+
+
+def test_bytes_do_not_depend_on_hash_seed(tmp_path):
+    script = ("import sys, hashlib; sys.path.insert(0, 'tests'); from test_display import sample_frame; "
+              "from vecfx import render; print(':'.join(hashlib.sha256(render.to_bytes(sample_frame(), f))"
+              ".hexdigest() for f in render.FORMATS))")
+    outputs = set()
+    for seed in ("1", "2"):
+        environment = {**os.environ, "PYTHONHASHSEED": seed}
+        outputs.add(subprocess.run([sys.executable, "-c", script], env=environment, capture_output=True,
+                                   text=True, check=True, cwd=os.path.dirname(os.path.dirname(__file__))).stdout)
+    assert len(outputs) == 1
+
+
+def test_svg_and_cairo_agree():
+    assert_renderers_agree(sample_frame())
+
+
+def test_write_atomic_leaves_no_temporary_files(tmp_path):
+    target = tmp_path / "f.png"
+    render.png(sample_frame(), target)
+    assert target.read_bytes()[:4] == b"\x89PNG"
+    assert [p.name for p in tmp_path.iterdir()] == ["f.png"]

@@ -1,0 +1,229 @@
+"""The river's rules (EFFECTS.md §2.1) measured on the display list."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import vecfx
+from vecfx.display import CUBIC, MOVE, frame_to_json
+from vecfx.geometry import resample_polyline, sample_beziers
+from vecfx.render import FORMATS, to_bytes
+
+from helpers import assert_renderers_agree, check_golden
+
+WIDTH, HEIGHT = 500, 400
+
+
+def river_scene(seed=7, width=WIDTH, height=HEIGHT, frames=60, **params):
+    scene = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#6f9a48")
+    scene.add("river", **params)
+    return scene
+
+
+def part(frame, name):
+    return frame.root.find(f"river/{name}")
+
+
+def beziers_of(path):
+    """(K, 4, 2) segments of a single-subpath Bézier Path."""
+    v = path.vertices
+    assert path.codes[0] == MOVE and np.all(path.codes[1:len(v) - (path.codes[-1] == 3)] == CUBIC)
+    count = (len(v) - 1 - (path.codes[-1] == 3)) // 3
+    return np.stack([np.stack([v[3 * k], v[3 * k + 1], v[3 * k + 2], v[3 * k + 3]]) for k in range(count)])
+
+
+def arc_samples(path, count):
+    return resample_polyline(sample_beziers(beziers_of(path), 64), count)
+
+
+def waves(frame):
+    return {p.name: p for p in part(frame, "horizontal-waves").children}
+
+
+def bank_arc_position(point, bank_path_vertices):
+    dense = sample_beziers(np.stack([bank_path_vertices[3 * k:3 * k + 4] for k in range(len(bank_path_vertices) // 3)]), 200)
+    lengths = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    nearest = np.argmin(np.linalg.norm(dense - point, axis=1))
+    return lengths[nearest], lengths[-1]
+
+
+def test_group_names_and_order():
+    frame = river_scene().frame(3)
+    assert [g.name for g in frame.root.find("river").children] == [
+        "banks", "water", "horizontal-waves", "vertical-waves", "caps", "foam"]
+    assert river_scene(**{}).frame(0).root.find("river").children[0].name == "banks"
+    debug = vecfx.Scene(width=WIDTH, height=HEIGHT, seed=1)
+    debug.add("river", debug=True)
+    assert debug.frame(0).root.find("river").children[-1].name == "debug"
+
+
+def test_banks_are_identical_in_every_frame():
+    scene = river_scene()
+    reference = frame_to_json(scene.frame(0))["root"]["children"][0]["children"][:2]
+    for t in (1, 7, 33, 59):
+        assert frame_to_json(scene.frame(t))["root"]["children"][0]["children"][:2] == reference
+
+
+@pytest.mark.parametrize("speed", [0.5, 0.8, 2.0])
+def test_waves_advance_speed_samples_per_frame(speed):
+    samples = 240
+    scene = river_scene(speed=speed, samples=samples)
+    bank = part(scene.frame(0), "banks").children[0]
+    left_vertices = bank.vertices[:np.flatnonzero(bank.codes == MOVE)[1]]
+    measured = []
+    for t in (5, 20):
+        now, later = waves(scene.frame(t)), waves(scene.frame(t + 1))
+        for name in set(now) & set(later):
+            s0, total = bank_arc_position(now[name].vertices[0], left_vertices)
+            s1, _ = bank_arc_position(later[name].vertices[0], left_vertices)
+            measured.append((s1 - s0) / (total / (samples - 1)))
+    assert np.median(measured) == pytest.approx(speed, rel=0.03)
+    assert np.all(np.array(measured) > 0)
+
+
+def test_waves_keep_their_shape_while_they_travel():
+    scene = river_scene(wobble=0.0)
+    now, later = waves(scene.frame(10)), waves(scene.frame(11))
+    name = sorted(set(now) & set(later), key=lambda n: int(n.split("-")[1]))[5]
+    def inner_offsets(path):
+        controls = path.vertices[[0, 3, 6, 9]]
+        chord = controls[3] - controls[0]
+        normal = np.array([-chord[1], chord[0]]) / np.linalg.norm(chord) ** 2
+        return (controls[1:3] - controls[0]) @ normal
+    np.testing.assert_allclose(inner_offsets(now[name]), inner_offsets(later[name]), atol=0.01)
+
+
+def _front_anchors(cap):
+    anchors = cap.vertices[[0] + list(range(3, len(cap.vertices) - 1, 3))]
+    return anchors[len(anchors) // 2:]
+
+
+@pytest.mark.parametrize("seed, speed, cap_front", [(7, 0.8, (0.25, 0.55)), (3, 0.3, (0.25, 0.55)),
+                                                    (11, 2.5, (0.1, 0.9))])
+def test_cap_fronts_never_move_against_the_flow(seed, speed, cap_front):
+    scene = river_scene(seed=seed, speed=speed, cap_front=cap_front, frames=80)
+    against = total = 0
+    previous = scene.frame(0)
+    for t in range(1, 60):
+        current = scene.frame(t)
+        before, after = waves(previous), waves(current)
+        caps_before = {c.name: c for c in part(previous, "caps").children}
+        for cap in part(current, "caps").children:
+            wave = "wave-" + cap.name.split("-")[1]
+            if cap.name not in caps_before or wave not in before or wave not in after:
+                continue
+            flow = (after[wave].vertices[[0, -1]] - before[wave].vertices[[0, -1]]).mean(axis=0)
+            flow /= np.linalg.norm(flow)
+            moves = (_front_anchors(cap) - _front_anchors(caps_before[cap.name])) @ flow
+            against += int(np.sum(moves < 0))
+            total += len(moves)
+        previous = current
+    assert total > 500
+    assert against / total == 0
+
+
+def test_vertical_wave_ends_lie_within_vertical_length_of_the_gap():
+    low, high = 0.75, 0.90
+    scene = river_scene(vertical_length=(low, high), wave_samples=10, vertical_density=1.0, wobble=0.0)
+    frame = scene.frame(12)
+    lines = part(frame, "vertical-waves").children[0]
+    starts_at = np.flatnonzero(lines.codes == MOVE)
+    starts = lines.vertices[starts_at]
+    ends = lines.vertices[np.r_[starts_at[1:], len(lines.vertices)] - 1]
+    ordered = sorted(waves(frame).values(), key=lambda p: -int(p.name.split("-")[1]))  # upstream first
+    full = [p for p in ordered if p.stroke.paint.a >= 0.999]
+    samples = {p.name: arc_samples(p, 10) for p in ordered}
+    ratios = []
+    for wave, following in zip(ordered[:-1], ordered[1:]):
+        if wave not in full or following not in full:
+            continue
+        these, nexts = samples[wave.name], samples[following.name]
+        for j in range(1, 9):
+            distance = np.linalg.norm(starts - these[j], axis=1)
+            k = int(np.argmin(distance))
+            if distance[k] > 0.5:
+                continue
+            ratios.append(np.linalg.norm(ends[k] - starts[k]) / np.linalg.norm(nexts[j] - these[j]))
+    assert len(ratios) > 60
+    assert low - 0.01 <= min(ratios) and max(ratios) <= high + 0.01
+
+
+def test_waves_enter_and_leave_without_popping():
+    speed, wavelength = 0.8, 12
+    river = dict(speed=speed, wavelength=wavelength, left_bank=[[100, 100], [200, 150], [300, 300]],
+                 right_bank=[[200, 80], [300, 140], [420, 260]])
+    scene = river_scene(**river)
+    step = speed / wavelength + 1e-6
+    alphas = lambda t: {name: path.stroke.paint.a for name, path in waves(scene.frame(t)).items()}
+    previous = alphas(0)
+    for t in range(1, 40):
+        current = alphas(t)
+        for name, alpha in current.items():
+            assert abs(alpha - previous.get(name, 0.0)) <= step, (t, name)
+        for name in set(previous) - set(current):
+            assert previous[name] <= step
+        previous = current
+
+
+def test_sluice_closes_progressively():
+    scene = river_scene(flow={"keys": [[0, 1.0], [40, 0.0]]})
+    counts = [len(part(scene.frame(t), "horizontal-waves").children) for t in (0, 20, 40)]
+    assert counts[0] > counts[1] > counts[2] == 0
+
+
+def test_gradient_style_shades_bands_and_omits_vertical_waves():
+    frame = river_scene(style="gradient").frame(4)
+    assert part(frame, "vertical-waves").children == ()
+    bands = [p for p in part(frame, "water").children if p.name.startswith("band-")]
+    assert len(bands) > 10 and all(type(b.fill).__name__ == "LinearGradient" for b in bands)
+
+
+def test_same_seed_same_bytes_and_different_seed_differs():
+    first, second = river_scene(seed=4).frame(9), river_scene(seed=4).frame(9)
+    for fmt in FORMATS:
+        assert to_bytes(first, fmt) == to_bytes(second, fmt)
+    assert to_bytes(river_scene(seed=5).frame(9), "json") != to_bytes(first, "json")
+
+
+def test_random_access():
+    scene = river_scene()
+    sequence = [to_bytes(scene.frame(t), "json") for t in range(15)]
+    assert to_bytes(river_scene().frame(14), "json") == sequence[14]
+
+
+def test_defaults_scale_with_the_frame():
+    small, large = river_scene().frame(10), river_scene(width=1920, height=1080).frame(10)
+    assert len(waves(small)) == len(waves(large))
+    small_width = part(small, "horizontal-waves").children[3].stroke.width
+    large_width = part(large, "horizontal-waves").children[3].stroke.width
+    assert large_width / small_width == pytest.approx(1080 / 400, rel=0.05)
+
+
+@pytest.mark.parametrize("style", ["plain", "gradient"])
+def test_svg_matches_cairo(style):
+    assert_renderers_agree(river_scene(style=style).frame(10))
+
+
+@pytest.mark.parametrize("style", ["plain", "gradient"])
+def test_golden(style):
+    check_golden(f"river_{style}", river_scene(width=160, height=128, style=style).frame(10))
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(speed=st.floats(-3, 3), wavelength=st.integers(4, 30), jitter=st.floats(0, 0.4),
+       cap_size=st.floats(0, 1), cap_low=st.floats(0, 1), cap_span=st.floats(0, 1), foam=st.integers(0, 40),
+       wave_samples=st.integers(4, 24), flow=st.floats(0, 1), style=st.sampled_from(["plain", "gradient"]),
+       t=st.integers(0, 500))
+def test_any_parameters_give_a_finite_nonempty_frame(speed, wavelength, jitter, cap_size, cap_low, cap_span, foam,
+                                                     wave_samples, flow, style, t):
+    cap_front = (cap_low, min(1.0, cap_low + cap_span))
+    scene = river_scene(speed=speed, wavelength=wavelength, jitter=jitter, cap_size=cap_size, cap_front=cap_front,
+                        foam=foam, wave_samples=wave_samples, flow=flow, style=style, frames=600, width=200,
+                        height=160)
+    frame = scene.frame(t)
+    geometry = [n for n in frame.root.walk() if hasattr(n, "vertices") or hasattr(n, "centers")]
+    assert geometry
+    for node in geometry:
+        values = node.vertices if hasattr(node, "vertices") else node.centers
+        assert np.all(np.isfinite(values))
+    assert len(part(frame, "water").children) >= 1

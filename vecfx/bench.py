@@ -1,0 +1,66 @@
+"""`vecfx bench`: milliseconds per frame to build each effect's display list and to render
+it in every format, at the sizes asked for (medians over several frames, warm-up excluded)."""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+
+from . import effects as effect_registry
+from .render import FORMATS, to_bytes
+from .scene import Scene
+
+DEFAULT_SIZES = ((500, 400), (1920, 1080))
+
+
+def _median_ms(samples: list[float]) -> float:
+    return 1000.0 * statistics.median(samples)
+
+
+def bench_scene(scene: Scene, frames: int) -> dict:
+    """Build and render timings for `frames` frames of `scene` (after one warm-up frame)."""
+    indices = [min(scene.frames - 1, 1 + i * max(1, (scene.frames - 1) // max(1, frames))) for i in range(frames)]
+    scene.frame(0)
+    for fmt in FORMATS:
+        to_bytes(scene.frame(0), fmt)
+    build, render = [], {fmt: [] for fmt in FORMATS}
+    sizes = {fmt: [] for fmt in FORMATS}
+    for index in indices:
+        began = time.perf_counter()
+        frame = scene.frame(index)
+        build.append(time.perf_counter() - began)
+        for fmt in FORMATS:
+            began = time.perf_counter()
+            data = to_bytes(frame, fmt)
+            render[fmt].append(time.perf_counter() - began)
+            sizes[fmt].append(len(data))
+    result = {"build_ms": _median_ms(build)}
+    for fmt in FORMATS:
+        result[f"{fmt}_ms"] = _median_ms(render[fmt])
+        result[f"{fmt}_bytes"] = int(statistics.median(sizes[fmt]))
+    return result
+
+
+def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=None) -> int:
+    sizes = sizes or DEFAULT_SIZES
+    names = only or effect_registry.names()
+    rows = []
+    header = f"{'effect':14s} {'size':>10s} {'build':>8s} " + " ".join(f"{fmt:>8s}" for fmt in FORMATS)
+    print("milliseconds per frame (median of", frames, "frames)")
+    print(header)
+    for name in names:
+        model = effect_registry.get(name)
+        for width, height in sizes:
+            scene = Scene(width=width, height=height, fps=24, frames=max(48, frames + 2), seed=1,
+                          background=model.background, name=name)
+            scene.add(name)
+            result = {"effect": name, "width": width, "height": height, **bench_scene(scene, frames)}
+            rows.append(result)
+            print(f"{name:14s} {f'{width}x{height}':>10s} {result['build_ms']:8.2f} "
+                  + " ".join(f"{result[f'{fmt}_ms']:8.2f}" for fmt in FORMATS), flush=True)
+    if json_path:
+        with open(json_path, "w", encoding="utf-8") as stream:
+            json.dump({"frames": frames, "results": rows}, stream, indent=2)
+        print(f"wrote {json_path}")
+    return 0

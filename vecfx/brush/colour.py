@@ -1,0 +1,100 @@
+"""Brush colour: palettes with weights, quantised colour variance, painterly lighting.
+
+Colours here are (..., 4) RGBA float arrays. Variance is applied as a value shift (all
+channels together) plus a smaller warm/cool shift (red up and blue down, or the reverse),
+each quantised to a few levels: a painter mixes a handful of tints, not a continuum, and
+a handful of distinct colours keeps the display list compact (backends draw one batch
+per distinct dot colour, and paths sharing a colour merge into one node).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..control import Seeds
+from ..display import Color
+
+VALUE_LEVELS = 5
+WARMTH_LEVELS = 3
+WARMTH_SHARE = 0.5      # warm/cool shift as a share of the value variance
+
+
+def rgba(color) -> np.ndarray:
+    """(4,) or (N, 4) RGBA floats from a Color, a colour string or an array."""
+    if isinstance(color, (Color, str)):
+        return np.array(Color.parse(color).rgba, dtype=np.float64)
+    array = np.asarray(color, dtype=np.float64)
+    if array.shape[-1] == 3:
+        array = np.concatenate([array, np.ones(array.shape[:-1] + (1,))], axis=-1)
+    return array
+
+
+def quantise(draws, levels: int) -> np.ndarray:
+    """Draws in [-1, 1] snapped to `levels` evenly spaced values (levels >= 2)."""
+    half = (levels - 1) / 2.0
+    return np.round(np.asarray(draws) * half) / half
+
+
+def vary(colors, value_draws, warmth_draws, variance: float) -> np.ndarray:
+    """Colours jittered by `variance`: value + warm/cool shifts from draws in [-1, 1]."""
+    colors = np.array(rgba(colors), dtype=np.float64, copy=True)
+    value = quantise(value_draws, VALUE_LEVELS) * variance
+    warmth = quantise(warmth_draws, WARMTH_LEVELS) * variance * WARMTH_SHARE
+    colors[..., :3] += value[..., None]
+    colors[..., 0] += warmth
+    colors[..., 2] -= warmth
+    colors[..., :3] = np.clip(colors[..., :3], 0.0, 1.0)
+    return colors
+
+
+def vary_seeded(colors, seeds: Seeds, ids, variance: float, stream: int = 0) -> np.ndarray:
+    """`vary` with draws keyed by element ids (one colour per id)."""
+    ids = np.asarray(ids, dtype=np.int64)
+    return vary(colors, seeds.rnd(ids, 2 * stream + 101), seeds.rnd(ids, 2 * stream + 102), variance)
+
+
+def choose(palettes, weights, draws) -> np.ndarray:
+    """One colour per draw from per-element palettes: palettes (N, K, 4), weights (N, K),
+    draws (N,) uniform in [0, 1). Weights need not sum to 1."""
+    palettes = np.asarray(palettes, dtype=np.float64)
+    weights = np.asarray(weights, dtype=np.float64)
+    cumulative = np.cumsum(weights, axis=-1)
+    target = np.asarray(draws)[..., None] * cumulative[..., -1:]
+    index = np.minimum((cumulative <= target).sum(axis=-1), palettes.shape[-2] - 1)
+    return np.take_along_axis(palettes, index[..., None, None], axis=-2)[..., 0, :]
+
+
+def darker(colors, amount: float) -> np.ndarray:
+    """Colours pushed toward a deeper, slightly cooler tone of themselves (boundary lines)."""
+    colors = np.array(rgba(colors), dtype=np.float64, copy=True)
+    rgb = colors[..., :3]
+    deep = rgb * rgb * np.array([0.92, 0.95, 1.08])      # squaring deepens saturation too
+    colors[..., :3] = np.clip(rgb + (deep - rgb) * amount * 1.6 - 0.04 * amount, 0.0, 1.0)
+    return colors
+
+
+def light(colors, ndotl, *, pivot: float, contrast: float, light_color, shadow_color,
+          depth=0.0, depth_color=None, depth_amount: float = 0.0) -> np.ndarray:
+    """Painterly lighting (EFFECTS.md §1.2, §1.3): colour from N·L with exaggerated shifts.
+
+    The source's colour = k_cb (N·L) + jitter + depth colour is painterly, not physical:
+    a face lit more than `pivot` (the N·L at which the base colour shows unchanged) moves
+    toward the warm `light_color`, a face lit less moves toward the cool, dark
+    `shadow_color`, by contrast * (N·L - pivot), clipped to [-1, 1] — a value *and* a hue
+    shift, as painters exaggerate both. `depth` in [0, 1] (0 = near) then mixes in
+    `depth_color` (aerial perspective) by depth * depth_amount.
+    """
+    colors = np.array(rgba(colors), dtype=np.float64, copy=True)
+    shift = np.clip(contrast * (np.asarray(ndotl, dtype=np.float64) - pivot), -1.0, 1.0)[..., None]
+    toward = np.where(shift > 0, rgba(light_color)[:3], rgba(shadow_color)[:3])
+    rgb = colors[..., :3] + (toward - colors[..., :3]) * np.abs(shift)
+    if depth_color is not None and depth_amount > 0:
+        mix = np.clip(np.asarray(depth, dtype=np.float64) * depth_amount, 0.0, 1.0)[..., None]
+        rgb = rgb + (rgba(depth_color)[:3] - rgb) * mix
+    colors[..., :3] = np.clip(rgb, 0.0, 1.0)
+    return colors
+
+
+def to_color(rgba_row) -> Color:
+    r, g, b, a = (float(np.clip(c, 0.0, 1.0)) for c in rgba_row)
+    return Color(r, g, b, a)

@@ -1,0 +1,348 @@
+"""The `vecfx` command line: the only place where flags, files and the library meet.
+
+Exit codes: 0 success; 2 bad usage or an invalid scene/parameter (the message names the
+key and what is allowed; nothing is written); 1 anything else. No traceback for user
+errors (set VECFX_TRACEBACK=1 to see one for internal errors).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+import tomllib
+import warnings
+
+from . import __version__
+from . import effects as effect_registry
+from .display import Color
+from .effects.base import ParamError, specs
+from .render import FORMATS
+from .scene import Scene, SceneError, load
+
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+
+
+class UsageError(Exception):
+    """Bad command-line usage: exit 2 with the message."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(f"{self.prog}: {message}")
+
+
+# --- argument helpers ------------------------------------------------------------------
+
+def parse_size(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"--size must be WIDTHxHEIGHT (e.g. 1920x1080), got {text!r}") from None
+    if not (16 <= width <= 16384 and 16 <= height <= 16384):
+        raise UsageError(f"--size: width and height must lie in [16, 16384], got {text!r}")
+    return width, height
+
+
+def parse_frames(text: str | None, total: int | None) -> range | None:
+    """'A:B' (half-open), 'A:' or ':B' or a single 'N'."""
+    if text is None:
+        return None
+    try:
+        if ":" in text:
+            start_text, end_text = text.split(":", 1)
+            start = int(start_text) if start_text else 0
+            end = int(end_text) if end_text else total
+        else:
+            start = int(text)
+            end = start + 1
+    except ValueError:
+        raise UsageError(f"--frames must be A:B (half-open frame range), got {text!r}") from None
+    if end is None or start < 0 or end <= start:
+        raise UsageError(f"--frames {text!r}: need 0 <= A < B")
+    if total is not None and end > total:
+        raise UsageError(f"--frames {text!r}: the scene has {total} frames (0:{total})")
+    return range(start, end)
+
+
+def parse_formats(text: str) -> tuple[str, ...]:
+    formats = tuple(f.strip().lower() for f in text.split(",") if f.strip())
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown or not formats:
+        raise UsageError(f"--format: {', '.join(unknown) or 'nothing given'} not known; use a comma list of "
+                         f"{', '.join(FORMATS)}")
+    return tuple(dict.fromkeys(formats))
+
+
+def parse_param(text: str) -> tuple[str, object]:
+    """K=V with V read as a TOML value; a bare word that is not TOML is taken as a string."""
+    if "=" not in text:
+        raise UsageError(f"--param must be KEY=VALUE, got {text!r}")
+    key, value = text.split("=", 1)
+    key, value = key.strip(), value.strip()
+    try:
+        return key, tomllib.loads(f"value = {value}")["value"]
+    except tomllib.TOMLDecodeError:
+        if value and all(c.isalnum() or c in "-_." for c in value):
+            return key, value
+        raise UsageError(f"--param {key}: {value!r} is not a TOML value (quote strings, e.g. {key}=\"text\")") \
+            from None
+
+
+# --- scene assembly --------------------------------------------------------------------
+
+def _scene_overrides(args) -> dict:
+    overrides = {}
+    if getattr(args, "size", None):
+        overrides["width"], overrides["height"] = parse_size(args.size)
+    if getattr(args, "fps", None) is not None:
+        overrides["fps"] = args.fps
+    if getattr(args, "seed", None) is not None:
+        overrides["seed"] = args.seed
+    return overrides
+
+
+def scene_from_args(args) -> Scene:
+    """The scene named by a SCENE file or --effect/--param, with --size/--fps/--seed applied."""
+    overrides = _scene_overrides(args)
+    if getattr(args, "effect", None):
+        if args.scene:
+            raise UsageError("give a SCENE file or --effect NAME, not both")
+        model = effect_registry.get(args.effect)
+        width, height = overrides.get("width", 500), overrides.get("height", 400)
+        requested = parse_frames(args.frames, None) if args.frames else None
+        scene = Scene(width=width, height=height, fps=overrides.get("fps", 24),
+                      frames=max(48, requested.stop) if requested else 48,
+                      seed=overrides.get("seed", 0), background=model.background, name=model.name)
+        params = dict(parse_param(p) for p in args.param or ())
+        scene.add(model.name, debug=bool(getattr(args, "debug", False)), **params)
+        return scene
+    if not args.scene:
+        raise UsageError("give a SCENE file or --effect NAME (see vecfx effects)")
+    if args.param:
+        raise UsageError("--param goes with --effect; edit the scene file's [layer.params] instead")
+    return load(args.scene, overrides)
+
+
+# --- progress --------------------------------------------------------------------------
+
+class Progress:
+    """A one-line progress bar on stderr; silent when quiet or stderr is not a terminal."""
+
+    def __init__(self, total: int, quiet: bool):
+        self.total = total
+        self.enabled = not quiet and sys.stderr.isatty()
+        self.began = time.perf_counter()
+        self.done = 0
+
+    def step(self, result) -> None:
+        self.done += 1
+        if not self.enabled:
+            return
+        width = 30
+        filled = int(width * self.done / max(1, self.total))
+        rate = self.done / max(time.perf_counter() - self.began, 1e-9)
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} frames "
+                         f"{rate:5.1f} fps{' (resumed)' if result.skipped else ''}")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def _render(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
+            pattern: str, quiet: bool) -> int:
+    from .output.frames import check_pattern
+
+    try:
+        check_pattern(pattern)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    frames = frames if frames is not None else range(scene.frames)
+    progress = Progress(len(frames), quiet)
+    written = skipped = 0
+    try:
+        for result in scene.render(out, formats=formats, frames=frames, workers=workers, resume=resume,
+                                   pattern=pattern):
+            progress.step(result)
+            skipped += result.skipped
+            written += not result.skipped
+    finally:
+        progress.close()
+    if not quiet:
+        note = f" ({skipped} already complete)" if skipped else ""
+        print(f"wrote {written} frames{note} as {', '.join(formats)} to {os.path.abspath(out)}")
+    return EXIT_OK
+
+
+# --- commands --------------------------------------------------------------------------
+
+def cmd_render(args) -> int:
+    if args.scheduler:
+        raise UsageError("--scheduler needs distributed rendering, which this build does not have yet; "
+                         "use --workers N")
+    if args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    scene = scene_from_args(args)
+    frames = parse_frames(args.frames, scene.frames)
+    return _render(scene, args.out, parse_formats(args.format), frames, args.workers, args.resume,
+                   args.name, args.quiet)
+
+
+def demo_scene() -> Scene:
+    """The built-in demo: a cartoon river, 48 frames at 500x400 (samples/river.toml)."""
+    scene = Scene(width=500, height=400, fps=24, frames=48, seed=7, background="#6f9a48", name="river")
+    scene.add("river")
+    return scene
+
+
+def cmd_demo(args) -> int:
+    scene = demo_scene()
+    if not args.quiet:
+        print(f"rendering the demo river ({scene.frames} frames, {scene.width}x{scene.height}) ...")
+    return _render(scene, args.out, ("png", "svg", "pdf"), None, args.workers, False,
+                   "frame_{frame:04d}", args.quiet)
+
+
+def _default_text(spec, value) -> str:
+    if value is None:
+        return "(relative to frame)" if spec.kind in ("point", "points", "number") else "(none)"
+    if isinstance(value, Color):
+        return value.hex()
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_default_text(spec, v) if isinstance(v, tuple) else f"{v:g}"
+                               if isinstance(v, float) else str(v) for v in value) + "]"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return repr(value) if isinstance(value, str) else str(value)
+
+
+def cmd_effects(args) -> int:
+    if args.name:
+        model = effect_registry.get(args.name)
+        print(f"{model.name}: {model.doc}")
+        if model.parts:
+            print(f"groups: {', '.join(model.parts)}")
+        print()
+        instance = model.params()
+        for key, spec in specs(model.params).items():
+            default = _default_text(spec, getattr(instance, key))
+            units = f" [{spec.units}]" if spec.units else ""
+            animated = " (animatable)" if spec.animatable else ""
+            print(f"  {key}{units}: {spec.doc}")
+            print(f"      default {default}; {spec.allowed()}{animated}")
+        return EXIT_OK
+    for name in effect_registry.names():
+        print(f"{name:14s} {effect_registry.get(name).doc}")
+    for name, error in effect_registry.plugin_errors().items():
+        print(f"{name:14s} (plugin failed to load: {error})")
+    return EXIT_OK
+
+
+def cmd_validate(args) -> int:
+    scene = load(args.scene)
+    print(f"{args.scene}: ok — {scene.width}x{scene.height}, {scene.fps:g} fps, {scene.frames} frames, "
+          f"{len(scene.layers)} layers ({', '.join(layer.name for layer in scene.layers)})")
+    return EXIT_OK
+
+
+def cmd_bench(args) -> int:
+    from .bench import run_bench
+
+    sizes = [parse_size(args.size)] if args.size else None
+    if args.frames < 1:
+        raise UsageError(f"--frames must be at least 1, got {args.frames}")
+    return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=args.effect)
+
+
+# --- parser ----------------------------------------------------------------------------
+
+def _add_scene_source(parser) -> None:
+    parser.add_argument("scene", nargs="?", help="scene file (TOML)")
+    parser.add_argument("--effect", help="render one effect without a scene file")
+    parser.add_argument("--param", action="append", metavar="K=V", help="effect parameter (TOML value); repeat")
+    parser.add_argument("--size", help="frame size WIDTHxHEIGHT")
+    parser.add_argument("--fps", type=float, help="frames per second")
+    parser.add_argument("--seed", type=int, help="random seed")
+    parser.add_argument("--frames", help="frame range A:B (half-open), default all")
+    parser.add_argument("--debug", action="store_true", help="with --effect: draw skeletons and guides")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="vecfx", description="Stylised procedural effects, written as vector art.")
+    parser.add_argument("--version", action="version", version=f"vecfx {__version__}")
+    commands = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
+
+    demo = commands.add_parser("demo", help="render the built-in river scene")
+    demo.add_argument("--out", default="vecfx-demo", help="output folder (default ./vecfx-demo)")
+    demo.add_argument("--workers", type=int, default=1, help="worker processes")
+    demo.add_argument("--quiet", action="store_true")
+    demo.set_defaults(run=cmd_demo)
+
+    render = commands.add_parser("render", help="render a scene file or one effect")
+    _add_scene_source(render)
+    render.add_argument("--out", default="vecfx-out", help="output folder (default ./vecfx-out)")
+    render.add_argument("--format", default="png,svg", help=f"comma list of {', '.join(FORMATS)}")
+    render.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    render.add_argument("--scheduler", help="Dask distributed scheduler address")
+    render.add_argument("--resume", action="store_true", help="skip frames already complete")
+    render.add_argument("--name", default="frame_{frame:04d}", help="file stem pattern, e.g. shot010_{frame:04d}")
+    render.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    render.set_defaults(run=cmd_render)
+
+    listing = commands.add_parser("effects", help="list effects, or one effect's parameters")
+    listing.add_argument("name", nargs="?")
+    listing.set_defaults(run=cmd_effects)
+
+    validate = commands.add_parser("validate", help="check a scene file")
+    validate.add_argument("scene")
+    validate.set_defaults(run=cmd_validate)
+
+    bench = commands.add_parser("bench", help="time model building and rendering per effect")
+    bench.add_argument("--size", help="one frame size WIDTHxHEIGHT (default 500x400 and 1920x1080)")
+    bench.add_argument("--frames", type=int, default=8, help="frames timed per measurement (median)")
+    bench.add_argument("--effect", action="append", help="only this effect (repeat)")
+    bench.add_argument("--json", help="also write the results as JSON")
+    bench.set_defaults(run=cmd_bench)
+    return parser
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    sys.stderr.write(f"vecfx: warning: {message}\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    warnings.showwarning = _show_warning
+    try:
+        args = build_parser().parse_args(argv)
+        if not getattr(args, "run", None):
+            build_parser().print_help(sys.stderr)
+            return EXIT_USAGE
+        return args.run(args)
+    except SceneError as error:
+        for line in str(error).splitlines():
+            print(f"vecfx: error: {line}", file=sys.stderr)
+        return EXIT_USAGE
+    except (UsageError, ParamError) as error:
+        print(f"vecfx: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("vecfx: interrupted; complete frames are kept (use --resume to continue)", file=sys.stderr)
+        return 130
+    except OSError as error:
+        print(f"vecfx: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "), file=sys.stderr)
+        return EXIT_FAILURE
+    except Exception as error:  # anything else is our bug: say so briefly
+        if os.environ.get("VECFX_TRACEBACK"):
+            raise
+        print(f"vecfx: internal error: {type(error).__name__}: {error} (VECFX_TRACEBACK=1 shows details)",
+              file=sys.stderr)
+        return EXIT_FAILURE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

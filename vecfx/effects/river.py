@@ -1,0 +1,388 @@
+"""Flowing water: river, waterfall, tap or sea surface (EFFECTS.md §2.1).
+
+Drawing steps, as an animator draws them: two banks → horizontal waves spanning them →
+short vertical waves hanging from each horizontal wave → white caps on the waves → foam
+around the caps. The banks stay; everything else flows along them.
+
+Choices where the source is silent (documented here and shown in the gallery):
+- Jitter of the two inner wave points (source V(InP), pixels) is given relative to the
+  local river width, so one value suits a narrow far reach and a wide near one.
+- A wave keeps its identity-seeded shape while it travels and also *breathes*: its inner
+  points wobble with slow value noise. The wobble rate is capped so that, added to the
+  cap fronts' own drift, no point of a cap ever moves against the flow (the strobing
+  guard, measured in the tests).
+- Cap fronts sit at fraction p ∈ `cap_front` of the gap to the next wave (source
+  [0.25, 0.55]); p drifts with noise whose slope is bounded by the wave's own travel,
+  which is what the source's range protects. Caps cover stretches of each wave (their
+  share is `cap_size`, the "violence"), tapering to the wave line at both ends.
+- Waves grow in over their first wavelength of bank and fade out over the last, so none
+  pops; with the default banks this happens outside the frame anyway.
+- Line widths scale with the local river width (thinner far away).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control import NOISE_MAX_SLOPE, Seeds
+from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, Stroke,
+                       cubic_subpaths)
+from ..geometry import catmull_rom_beziers, spline_points
+from .base import FrameContext, choice, color, integer, interval, number, points, register
+
+_DEFAULT_LEFT = ((0.40, -0.06), (0.47, 0.18), (0.36, 0.42), (0.22, 0.66), (0.12, 0.86), (-0.03, 1.07))
+_DEFAULT_RIGHT = ((0.57, -0.06), (0.65, 0.18), (0.61, 0.42), (0.57, 0.66), (0.67, 0.86), (0.86, 1.07))
+_INNER_FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)
+_CAP_CANDIDATES = 3
+# Share of the wave's own per-frame travel that shape drift (wobble, cap fronts) may use.
+_DRIFT_BUDGET = 0.8
+
+
+@dataclass(frozen=True)
+class RiverParams:
+    """Flowing water between two banks: travelling waves, vertical waves, caps and foam."""
+
+    left_bank: tuple | None = points(None, "left bank control points, upstream first (default: a river "
+                                     "winding down the frame)")
+    right_bank: tuple | None = points(None, "right bank control points, upstream first")
+    samples: int = integer(240, "bank samples (source BdN); more = finer per-frame motion", 16, 5000, animatable=False)
+    wavelength: int = integer(12, "bank samples between horizontal waves (source WLG); HrzN = samples / "
+                              "wavelength", 2, 1000, units="samples", animatable=False)
+    speed: float = number(0.8, "wave travel, bank samples per frame (source Spd); negative flows upstream",
+                          -50, 50, units="samples/frame")
+    wave_samples: int = integer(10, "samples along each horizontal wave (source HrzM)", 4, 64, animatable=False)
+    jitter: float = number(0.12, "inner wave point jitter as a share of river width (source V(InP))", 0, 0.4)
+    wobble: float = number(0.35, "slow shape breathing of travelling waves, share of the jitter", 0, 1)
+    vertical_length: tuple = interval((0.75, 0.90), "vertical wave end, fraction of the gap to the next "
+                                      "wave (source p)", 0, 1)
+    vertical_density: float = number(0.55, "share of wave samples that carry a vertical wave (1 = every "
+                                     "sample, as the source)", 0, 1)
+    arc: tuple = interval((0.10, 0.13), "vertical wave bend, share of its gap (source beta)", 0, 0.5)
+    cap_front: tuple = interval((0.25, 0.55), "cap front, fraction of the gap to the next wave; keeps "
+                                "fronts from strobing", 0, 1)
+    cap_size: float = number(0.45, "violence: share of each wave covered by white caps", 0, 1)
+    foam: int = integer(9, "foam circles around each cap", 0, 200, animatable=False)
+    flow: float = number(1.0, "sluice opening: 0 = no waves, 1 = full flow; animate it to open or close",
+                         0, 1)
+    style: str = choice("plain", ("plain", "gradient"), "plain: light water, dark wave lines; gradient: "
+                        "bands shaded light to dark, no vertical waves")
+    line_width: float | None = number(None, "horizontal wave line width (default: relative to the frame)",
+                                      0, 200, low_open=True, units="px", optional=True)
+    water: Color = color("#8cc4ea", "water fill (plain style)")
+    wave: Color = color("#1d4f8c", "horizontal and vertical wave lines")
+    cap: Color = color("#ffffff", "white caps")
+    foam_color: Color = color("#ffffff", "foam circles")
+    light: Color = color("#a9dcf5", "band colour at each wave (gradient style)")
+    dark: Color = color("#2f74b5", "band colour toward the next wave (gradient style)")
+    bank: Color = color("#3b2f1e", "bank lines")
+
+    def __post_init__(self):
+        if abs(self.speed) > self.wavelength / 2:
+            raise ValueError(f"speed: |speed| must be at most wavelength / 2 = {self.wavelength / 2:g} "
+                             f"samples per frame (faster reads as backward motion), got {self.speed:g}")
+        if self.wavelength * 2 > self.samples:
+            raise ValueError(f"wavelength: must be at most samples / 2 = {self.samples // 2}, got {self.wavelength}")
+        if (self.left_bank is None) != (self.right_bank is None):
+            raise ValueError("left_bank, right_bank: give both banks or neither")
+        if self.left_bank is not None and len(self.left_bank) != len(self.right_bank):
+            raise ValueError("right_bank: must have as many control points as left_bank "
+                             f"({len(self.left_bank)}), got {len(self.right_bank)}")
+
+
+@dataclass(frozen=True)
+class _Banks:
+    left_points: np.ndarray      # control points
+    right_points: np.ndarray
+    left: np.ndarray             # (samples + 2 * margin, 2) arc-length samples, extended
+    right: np.ndarray
+    margin: int
+    spacing: float               # mean px per bank sample
+
+
+def _banks(params: RiverParams, ctx: FrameContext) -> _Banks:
+    size = np.array([ctx.width, ctx.height], dtype=np.float64)
+    if params.left_bank is None:
+        left_points, right_points = np.array(_DEFAULT_LEFT) * size, np.array(_DEFAULT_RIGHT) * size
+    else:
+        left_points, right_points = np.array(params.left_bank), np.array(params.right_bank)
+    both = spline_points(np.stack([left_points, right_points]), params.samples)
+    margin = params.wavelength + 2
+    steps = np.arange(1, margin + 1)[:, None]
+    extended = []
+    for samples in both:
+        head = samples[0] + (samples[0] - samples[1]) * steps[::-1]
+        tail = samples[-1] + (samples[-1] - samples[-2]) * steps
+        extended.append(np.concatenate([head, samples, tail]))
+    lengths = np.linalg.norm(np.diff(both, axis=1), axis=-1).sum(axis=1)
+    spacing = float(lengths.mean() / (params.samples - 1))
+    return _Banks(left_points, right_points, extended[0], extended[1], margin, spacing)
+
+
+def _at(bank: np.ndarray, margin: int, position: np.ndarray) -> np.ndarray:
+    """Bank points at fractional sample positions (0 = first real sample)."""
+    index = np.clip(position + margin, 0, len(bank) - 1.000001)
+    low = np.floor(index).astype(np.int64)
+    weight = (index - low)[:, None]
+    return bank[low] * (1 - weight) + bank[low + 1] * weight
+
+
+@dataclass(frozen=True)
+class _Waves:
+    ids: np.ndarray          # (W,) identities; the last one is the virtual wave past the visible ones
+    numbers: np.ndarray      # (W,) display numbers (part names), increasing with birth
+    positions: np.ndarray    # (W,) bank sample positions
+    control: np.ndarray      # (W, 4, 2) bank, inner, inner, bank
+    samples: np.ndarray      # (W, M, 2) arc-length samples along each wave
+    entering: np.ndarray     # (W,) 0..1 growth where waves are born (shapes grow forward)
+    leaving: np.ndarray      # (W,) 0..1 fading where waves die (shapes shrink from behind)
+    envelope: np.ndarray     # (W,) entering * leaving: line opacity
+    widths: np.ndarray       # (W,) river width at each wave
+    time: float              # frame index (noise time axis)
+
+
+def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) -> _Waves:
+    travel = ctx.index * params.speed
+    last = params.samples - 1
+    first_id = int(np.floor(-travel / params.wavelength)) - 1
+    last_id = int(np.ceil((last - travel) / params.wavelength)) + 1
+    ids = np.arange(first_id, last_id + 1)
+    positions = ids * params.wavelength + travel
+    left, right = _at(banks.left, banks.margin, positions), _at(banks.right, banks.margin, positions)
+    chord = right - left
+    widths = np.linalg.norm(chord, axis=-1)
+    across = chord / np.maximum(widths, 1e-9)[:, None]
+    downstream = np.stack([across[:, 1], -across[:, 0]], axis=-1)
+    flow_sign = np.sign(np.sum(downstream * (_at(banks.left, banks.margin, positions + 1) - left), axis=-1))
+    downstream *= np.where(flow_sign == 0, 1.0, flow_sign)[:, None] * np.sign(params.speed or 1.0)
+    # Wobble period long enough that its drift stays within the budget shared with cap fronts.
+    amplitude = params.jitter * params.wobble * widths
+    speed_px = abs(params.speed) * banks.spacing
+    period = np.maximum(24.0, NOISE_MAX_SLOPE * amplitude / max(0.5 * _DRIFT_BUDGET * speed_px, 1e-9))
+    inner = []
+    for m, fraction in enumerate(_INNER_FRACTIONS):
+        along = params.jitter * widths * seeds.rnd(ids, 10 + m)
+        breathe = amplitude * seeds.noise(ids, ctx.index / period, 20 + m) if params.speed else 0.0
+        slide = 0.5 * params.jitter * widths * seeds.rnd(ids, 30 + m)
+        inner.append(left + fraction * chord + downstream * (along + breathe)[:, None] + across * slide[:, None])
+    control = np.stack([left, inner[0], inner[1], right], axis=1)
+    samples = spline_points(control, params.wave_samples)
+    entering, leaving = _envelopes(params, positions)
+    # Display numbers grow as waves are born, whichever way the river flows.
+    numbers = (last // params.wavelength + 2) + (ids if params.speed < 0 else -ids)
+    return _Waves(ids, numbers, positions, control, samples, entering, leaving, entering * leaving, widths,
+                  float(ctx.index))
+
+
+def _envelopes(params: RiverParams, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(entering, leaving) ramps in [0, 1]: growth over the first wavelength of bank, and
+    fading over the last one or past the sluice's flow front."""
+    last, wavelength = params.samples - 1, params.wavelength
+    upstream = np.clip(positions / wavelength, 0.0, 1.0)
+    downstream = np.clip((last - positions) / wavelength, 0.0, 1.0)
+    reach = params.flow * (last + wavelength)
+    if params.speed >= 0:
+        return upstream, downstream * np.clip((reach - positions) / wavelength, 0.0, 1.0)
+    return downstream, upstream * np.clip((positions - (last - reach)) / wavelength, 0.0, 1.0)
+
+
+def _stroke_width(params: RiverParams, ctx: FrameContext, widths: np.ndarray, reference: float) -> np.ndarray:
+    base = params.line_width if params.line_width is not None else 0.0062 * ctx.size
+    return base * np.clip(widths / reference, 0.45, 1.6)
+
+
+def _water_path(banks: _Banks, fill) -> Path:
+    left = catmull_rom_beziers(banks.left_points)
+    right = catmull_rom_beziers(banks.right_points)[::-1, ::-1]
+    vertices = np.concatenate([left[:1, 0], left[:, 1:].reshape(-1, 2), right[:1, 0],
+                               right[:, 1:].reshape(-1, 2), left[:1, 0]])
+    codes = np.concatenate([[MOVE], np.full(3 * len(left), CUBIC), [LINE], np.full(3 * len(right), CUBIC),
+                            [CLOSE]]).astype(np.uint8)
+    return Path("water", vertices, codes, fill)
+
+
+def _banks_group(params: RiverParams, ctx: FrameContext, banks: _Banks) -> Group:
+    beziers = catmull_rom_beziers(np.stack([banks.left_points, banks.right_points]))
+    vertices, codes = cubic_subpaths(beziers)
+    stroke = Stroke(params.bank, 0.009 * ctx.size)
+    return Group("banks", (Path("bank-lines", vertices, codes, None, stroke),))
+
+
+def _horizontal_group(params, ctx, waves: _Waves, reference: float) -> Group:
+    widths = _stroke_width(params, ctx, waves.widths, reference)
+    beziers = catmull_rom_beziers(waves.control)
+    children = []
+    for index in np.flatnonzero(waves.envelope[:-1] > 0):
+        vertices, codes = cubic_subpaths(beziers[index])
+        paint = params.wave.with_alpha(params.wave.a * float(waves.envelope[index]))
+        children.append(Path(f"wave-{waves.numbers[index]}", vertices, codes, None,
+                             Stroke(paint, float(widths[index]))))
+    return Group("horizontal-waves", tuple(children))
+
+
+def _gaps(waves: _Waves) -> np.ndarray:
+    """(W-1, M, 2) vectors from each wave's samples to the next wave's."""
+    return waves.samples[1:] - waves.samples[:-1]
+
+
+def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float) -> Group:
+    visible = np.flatnonzero(waves.envelope[:-1] > 0)
+    if params.style == "gradient" or len(visible) == 0:
+        return Group("vertical-waves")
+    inner = np.arange(1, params.wave_samples - 1)
+    starts = waves.samples[visible][:, inner]
+    gaps = _gaps(waves)[visible][:, inner]
+    grid_ids = waves.ids[visible][:, None] * 1024 + inner[None, :]
+    shown = seeds.uniform(grid_ids, 4) < params.vertical_density
+    if not shown.any():
+        return Group("vertical-waves")
+    low, high = params.vertical_length
+    fraction = seeds.uniform(grid_ids, 1, low, high) * waves.entering[visible][:, None]
+    bend = seeds.uniform(grid_ids, 2, *params.arc) * np.where(seeds.uniform(waves.ids[visible], 3) < 0.5, -1, 1)[:, None]
+    lengths = np.linalg.norm(gaps, axis=-1, keepdims=True)
+    sideways = np.stack([-gaps[..., 1], gaps[..., 0]], axis=-1) / np.maximum(lengths, 1e-9)
+    ends = starts + fraction[..., None] * gaps
+    starts = starts + ((1 - waves.leaving[visible])[:, None] * fraction)[..., None] * gaps
+    middle = 0.5 * (starts + ends) + sideways * (bend * waves.envelope[visible][:, None])[..., None] * lengths
+    arcs = np.stack([starts, middle, ends], axis=2)[shown]
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(arcs))
+    width = 0.6 * float(np.median(_stroke_width(params, ctx, waves.widths[visible], reference)))
+    return Group("vertical-waves", (Path("vertical-wave-lines", vertices, codes, None,
+                                         Stroke(params.wave, width)),))
+
+
+@dataclass(frozen=True)
+class _Caps:
+    names: list[str]
+    outlines: np.ndarray     # (N, 2S, 2) closed outline points: the wave's stretch, then the front back
+    fronts: np.ndarray       # (N, S, 2) front points, from one end of the stretch to the other
+    identities: np.ndarray   # (N,) stable integer per cap (foam identities derive from it)
+    sizes: np.ndarray        # (N,) gap length at each cap, scaled by the wave's envelope
+
+
+_FINE = 3  # cap outlines use waves sampled this many times finer than `wave_samples`
+
+
+def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds) -> _Caps | None:
+    visible = np.flatnonzero(waves.envelope[:-1] > 0)
+    fine_count = _FINE * (params.wave_samples - 1) + 1
+    interior = fine_count - 2
+    # Each wave has up to _CAP_CANDIDATES caps at random places (identity-seeded); each is
+    # present with a probability that makes the expected covered share equal cap_size.
+    stretch_share = 0.15 + 0.3 * params.cap_size
+    stretch = int(round(stretch_share * interior)) + 1
+    if params.cap_size == 0 or stretch < 3 or len(visible) == 0:
+        return None
+    identity = waves.ids[visible][:, None] * 8 + np.arange(_CAP_CANDIDATES)[None, :]
+    present = seeds.uniform(identity, 39) < params.cap_size / (_CAP_CANDIDATES * stretch_share)
+    if not present.any():
+        return None
+    fine = spline_points(waves.control[np.r_[visible, visible + 1]], fine_count)
+    back_waves, next_waves = fine[:len(visible)], fine[len(visible):]
+    first = 1 + np.floor(seeds.uniform(identity, 40) * (interior - stretch + 1)).astype(np.int64)
+    columns = np.clip(first[..., None] + np.arange(stretch), 1, fine_count - 2)
+    rows = np.arange(len(visible))[:, None, None]
+    back = back_waves[rows, columns]
+    gap = next_waves[rows, columns] - back
+    gap_length = np.linalg.norm(gap, axis=-1).max(axis=-1)
+    low, high = params.cap_front
+    entering, leaving = waves.entering[visible][:, None], waves.leaving[visible][:, None]
+    if params.speed:
+        # Front drift slope ≤ NOISE_MAX_SLOPE·(high-low)/2·gap/period: keep it inside the budget.
+        budget = max(0.5 * _DRIFT_BUDGET * abs(params.speed) * banks.spacing, 1e-9)
+        period = np.maximum(12.0, NOISE_MAX_SLOPE * 0.5 * (high - low) * gap_length / budget)
+        cap_ids = identity[..., None] * 256 + np.arange(stretch)
+        drift = seeds.noise(cap_ids, waves.time / period[..., None], 41)
+    else:
+        drift = seeds.rnd(identity[..., None] * 256 + np.arange(stretch), 41)
+    fraction = low + (high - low) * (0.5 + 0.5 * drift)
+    taper = np.sin(np.pi * (np.arange(stretch) + 0.5) / stretch)
+    front = back + (fraction * taper * entering[..., None])[..., None] * gap
+    back = back + (1 - leaving[..., None, None]) * (front - back)
+    outlines = np.concatenate([back, front[..., ::-1, :]], axis=-2)
+    names = [f"cap-{waves.numbers[visible][wave]}-{cap}" for wave, cap in zip(*np.nonzero(present))]
+    sizes = gap_length * entering * leaving
+    return _Caps(names, outlines[present], front[present], identity[present], sizes[present])
+
+
+def _caps_group(params: RiverParams, caps: _Caps | None) -> Group:
+    if caps is None:
+        return Group("caps")
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(caps.outlines, closed=True), closed=True)
+    per_cap = len(codes) // len(caps.names)
+    return Group("caps", tuple(
+        Path(name, vertices[i * per_cap:(i + 1) * per_cap], codes[i * per_cap:(i + 1) * per_cap], params.cap)
+        for i, name in enumerate(caps.names)))
+
+
+def _foam_group(params: RiverParams, ctx: FrameContext, caps: _Caps | None, seeds: Seeds) -> Group:
+    if params.foam == 0 or caps is None:
+        return Group("foam")
+    identity = caps.identities[:, None] * 256 + np.arange(params.foam)[None, :]
+    outline = caps.outlines
+    count = outline.shape[1]
+    along = seeds.uniform(identity, 50) * count
+    low = np.floor(along).astype(np.int64) % count
+    weight = (along - np.floor(along))[..., None]
+    rows = np.arange(len(outline))[:, None]
+    base = outline[rows, low] * (1 - weight) + outline[rows, (low + 1) % count] * weight
+    centroid = outline.mean(axis=1, keepdims=True)
+    scatter = (0.12 * caps.sizes)[:, None, None]
+    outward = (base - centroid) * seeds.uniform(identity, 51, 0.05, 0.35)[..., None]
+    jitter = np.stack([seeds.rnd(identity, 52), seeds.rnd(identity, 53)], axis=-1)
+    wander = np.stack([seeds.noise(identity, ctx.index / 9.0, 54), seeds.noise(identity, ctx.index / 9.0, 55)], -1)
+    centers = base + outward + (jitter + 0.3 * wander) * scatter
+    radii = caps.sizes[:, None] * seeds.uniform(identity, 56, 0.02, 0.065)
+    return Group("foam", (Dots("foam-circles", centers.reshape(-1, 2), radii.reshape(-1), params.foam_color),))
+
+
+def _gradient_water(params: RiverParams, waves: _Waves, banks: _Banks) -> Group:
+    """Bands between adjacent waves, each shaded light (at the wave) to dark (toward the next)."""
+    children = [_water_path(banks, params.dark)]
+    beziers = catmull_rom_beziers(waves.control)
+    for index in range(len(waves.ids) - 1):
+        if waves.envelope[index] <= 0 and waves.envelope[index + 1] <= 0:
+            continue
+        this, following = beziers[index], beziers[index + 1][::-1, ::-1]
+        vertices = np.concatenate([this[:1, 0], this[:, 1:].reshape(-1, 2), following[:1, 0],
+                                   following[:, 1:].reshape(-1, 2), this[:1, 0]])
+        codes = np.concatenate([[MOVE], np.full(9, CUBIC), [LINE], np.full(9, CUBIC), [CLOSE]]).astype(np.uint8)
+        start = waves.samples[index].mean(axis=0)
+        end = waves.samples[index + 1].mean(axis=0)
+        strength = float(max(waves.envelope[index], 0.0))
+        paint = LinearGradient(tuple(start), tuple(end),
+                               ((0.0, params.dark.mix(params.light, strength)), (1.0, params.dark)))
+        children.append(Path(f"band-{waves.numbers[index]}", vertices, codes, paint))
+    return Group("water", tuple(children))
+
+
+def _debug_group(banks: _Banks, waves: _Waves) -> Group:
+    return Group("debug", (
+        Dots("bank-samples", np.concatenate([banks.left, banks.right]), 1.2, Color(1, 0, 0, 0.8)),
+        Dots("wave-control-points", waves.control.reshape(-1, 2), 2.5, Color(1, 0.5, 0, 1)),
+    ))
+
+
+@register("river", RiverParams, parts=("banks", "water", "horizontal-waves", "vertical-waves", "caps", "foam"),
+          background="#6f9a48")
+def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
+    """Flowing water between two banks: travelling waves, vertical waves, caps and foam."""
+    seeds = ctx.seeds.child("river")
+    banks = _banks(params, ctx)
+    waves = _waves(params, ctx, banks, seeds.child("waves"))
+    reference = float(np.median(waves.widths))
+    caps = _caps(params, waves, banks, seeds.child("caps"))
+    water = (Group("water", (_water_path(banks, params.water),)) if params.style == "plain"
+             else _gradient_water(params, waves, banks))
+    parts = [
+        _banks_group(params, ctx, banks),
+        water,
+        _horizontal_group(params, ctx, waves, reference),
+        _vertical_group(params, ctx, waves, seeds.child("vertical"), reference),
+        _caps_group(params, caps),
+        _foam_group(params, ctx, caps, seeds.child("foam")),
+    ]
+    if ctx.debug:
+        parts.append(_debug_group(banks, waves))
+    return parts
