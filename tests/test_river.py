@@ -210,13 +210,14 @@ def test_golden(style):
 
 
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(speed=st.floats(-3, 3), wavelength=st.integers(4, 30), jitter=st.floats(0, 0.4),
+@given(speed_share=st.floats(-1, 1), wavelength=st.integers(4, 30), jitter=st.floats(0, 0.4),
        cap_size=st.floats(0, 1), cap_low=st.floats(0, 1), cap_span=st.floats(0, 1), foam=st.integers(0, 40),
        wave_samples=st.integers(4, 24), flow=st.floats(0, 1), style=st.sampled_from(["plain", "gradient"]),
        t=st.integers(0, 500))
-def test_any_parameters_give_a_finite_nonempty_frame(speed, wavelength, jitter, cap_size, cap_low, cap_span, foam,
+def test_any_parameters_give_a_finite_nonempty_frame(speed_share, wavelength, jitter, cap_size, cap_low, cap_span, foam,
                                                      wave_samples, flow, style, t):
     cap_front = (cap_low, min(1.0, cap_low + cap_span))
+    speed = speed_share * wavelength / 2
     scene = river_scene(speed=speed, wavelength=wavelength, jitter=jitter, cap_size=cap_size, cap_front=cap_front,
                         foam=foam, wave_samples=wave_samples, flow=flow, style=style, frames=600, width=200,
                         height=160)

@@ -8,6 +8,7 @@ errors (set VECFX_TRACEBACK=1 to see one for internal errors).
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 import time
@@ -22,6 +23,9 @@ from .render import FORMATS
 from .scene import Scene, SceneError, load
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+# Subcommands that live beside the code they drive: each module has COMMAND, HELP,
+# add_arguments(parser) and run(args) -> exit code (raising UsageError/ParamError for user errors).
+COMMAND_MODULES: tuple[str, ...] = ()
 
 
 class UsageError(Exception):
@@ -297,6 +301,12 @@ def build_parser() -> argparse.ArgumentParser:
     listing = commands.add_parser("effects", help="list effects, or one effect's parameters")
     listing.add_argument("name", nargs="?")
     listing.set_defaults(run=cmd_effects)
+
+    for module_name in COMMAND_MODULES:
+        module = importlib.import_module(module_name)
+        command = commands.add_parser(module.COMMAND, help=module.HELP)
+        module.add_arguments(command)
+        command.set_defaults(run=module.run)
 
     validate = commands.add_parser("validate", help="check a scene file")
     validate.add_argument("scene")

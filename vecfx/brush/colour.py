@@ -98,3 +98,11 @@ def light(colors, ndotl, *, pivot: float, contrast: float, light_color, shadow_c
 def to_color(rgba_row) -> Color:
     r, g, b, a = (float(np.clip(c, 0.0, 1.0)) for c in rgba_row)
     return Color(r, g, b, a)
+
+
+def snap(colors, step: float = 1.0 / 48.0) -> np.ndarray:
+    """RGB rounded to multiples of `step` (alpha kept): colours closer than the eye can tell
+    become equal, so backends draw one batch for them."""
+    colors = np.array(rgba(colors), dtype=np.float64, copy=True)
+    colors[..., :3] = np.clip(np.round(colors[..., :3] / step) * step, 0.0, 1.0)
+    return colors

@@ -153,10 +153,10 @@ def sample_boundary_band(polygons, counts, u_along, u_across, width, inner_share
     along = (target - (cumulative[edge] - length[edge])) / np.maximum(length[edge], _EPSILON)
     base = edges["start"][edge] + vector[edge] * along[:, None]
     area = 0.5 * np.bincount(edges["owner"], weights=_cross(edges["start"], edges["end"]), minlength=len(counts))
-    # Outward normal: for clockwise-on-screen (positive area) polygons it is the right-hand
-    # normal of the direction of travel, (-dy, dx) with y down.
+    # Outward normal: for clockwise-on-screen (positive area) polygons it is the left normal
+    # of the direction of travel, (dy, -dx) with y down.
     direction = vector[edge] / np.maximum(length[edge], _EPSILON)[:, None]
-    outward = np.stack([-direction[:, 1], direction[:, 0]], axis=-1) * np.where(area[owner] >= 0, 1.0, -1.0)[:, None]
+    outward = np.stack([direction[:, 1], -direction[:, 0]], axis=-1) * np.where(area[owner] >= 0, 1.0, -1.0)[:, None]
     # A share of the particles lies uniformly just inside; the rest bleeds outward, denser
     # near the boundary (offset = width * v^2 for uniform v).
     inner = inner_share / (1.0 + inner_share)

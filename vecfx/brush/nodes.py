@@ -1,0 +1,71 @@
+"""Display nodes for brush output: one Path per distinct colour, one Dots per batch.
+
+A Path costs a fixed ~60 µs in the Cairo backend and ~20 µs in svgwrite whatever its
+size, so items sharing a colour (quantised by `colour.vary`) go into one Path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..display import CLOSE, CUBIC, MOVE, Dots, Path
+from .colour import to_color
+
+
+def color_keys(colors) -> np.ndarray:
+    """One integer per colour, equal for colours that agree in 8-bit RGBA."""
+    quantised = np.round(np.clip(np.asarray(colors), 0.0, 1.0) * 255).astype(np.int64)
+    return ((quantised[:, 0] * 256 + quantised[:, 1]) * 256 + quantised[:, 2]) * 256 + quantised[:, 3]
+
+
+def _closed_cubic_codes(segments: int) -> np.ndarray:
+    return np.concatenate([[MOVE], np.full(3 * segments, CUBIC), [CLOSE]]).astype(np.uint8)
+
+
+def _order(colors, first, order: str) -> np.ndarray:
+    if order == "value":
+        return np.argsort(-colors[first, :3].sum(axis=1), kind="stable")
+    return np.argsort(first, kind="stable")
+
+
+def paths_by_color(name: str, beziers, colors, order: str = "first") -> list[Path]:
+    """Closed outlines grouped by colour: beziers (N, S, K, 4, 2) are N items of S closed
+    subpaths of K segments, colors (N, 4). Paths come in order of each colour's first item
+    (order="first") or lightest first (order="value"); names are NAME-0, NAME-1, ..."""
+    beziers = np.asarray(beziers, dtype=np.float64)
+    if len(beziers) == 0:
+        return []
+    count, subpaths, segments = beziers.shape[:3]
+    starts = beziers[:, :, :1, 0, :]
+    body = beziers[:, :, :, 1:, :].reshape(count, subpaths, 3 * segments, 2)
+    vertices = np.concatenate([starts, body, starts], axis=2).reshape(-1, 2)
+    size = subpaths * (3 * segments + 2)
+    codes = np.tile(_closed_cubic_codes(segments), subpaths * count)
+    return grouped_paths(name, vertices, codes, np.arange(count + 1) * size, colors, order)
+
+
+def grouped_paths(name: str, vertices, codes, offsets, colors, order: str = "first") -> list[Path]:
+    """Items given as flat vertices/codes with item i at offsets[i]:offsets[i + 1], one
+    Path per distinct colour (items keep their relative order inside a Path)."""
+    colors = np.asarray(colors, dtype=np.float64)
+    offsets = np.asarray(offsets, dtype=np.int64)
+    if len(colors) == 0:
+        return []
+    keys = color_keys(colors)
+    unique, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    grouping = np.argsort(inverse, kind="stable")
+    bounds = np.r_[0, np.cumsum(np.bincount(inverse, minlength=len(unique)))]
+    sizes = np.diff(offsets)
+    paths = []
+    for number, group in enumerate(_order(colors, first, order)):
+        members = grouping[bounds[group]:bounds[group + 1]]
+        lengths = sizes[members]
+        index = np.repeat(offsets[members] - np.cumsum(lengths) + lengths, lengths) + np.arange(lengths.sum())
+        paths.append(Path(f"{name}-{number}", vertices[index], codes[index], fill=to_color(colors[first[group]])))
+    return paths
+
+
+def dots(name: str, centers, radii, colors) -> Dots:
+    """One Dots node; per-dot colours (N, 4)."""
+    return Dots(name, np.asarray(centers).reshape(-1, 2), np.asarray(radii).reshape(-1),
+                np.asarray(colors).reshape(-1, 4))

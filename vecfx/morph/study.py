@@ -1,0 +1,123 @@
+"""One assessment of a key pair: every method's in-betweens and errors, and its table.
+
+`make_study` in-betweens each part of the figure by each method twice: at the drawn
+in-betweens (t = k / (steps + 1), through an easing if asked) and on a dense grid
+(`DENSE` samples) for the error curves and the verdict, so a method cannot pass by
+luck between the drawn in-betweens. Keys are included in the drawn set (t = 0, 1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control import ease
+from .criteria import FigureResult, assess_figure, timing
+from .keys import KeyPair
+
+DENSE = 201
+WHOLE = "whole figure"
+METHOD_NOTES = {
+    "ccli": "corresponding points, straight lines",
+    "pcli": "polar segment vectors",
+    "intrinsic": "vertex angles + edge lengths, closed",
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Study:
+    keys: KeyPair
+    methods: tuple[str, ...]
+    tolerance: float
+    easing: str
+    drawn: dict[str, FigureResult]      # t = 0, in-betweens, 1
+    dense: dict[str, FigureResult]      # t on the dense grid plus the drawn t
+
+    @property
+    def steps_t(self) -> np.ndarray:
+        """The in-betweens' t (keys excluded)."""
+        return next(iter(self.drawn.values())).parts[self.keys.names[0]].t[1:-1]
+
+    def row_names(self) -> list[str | None]:
+        """Part names in drawing order, then None for the whole figure (two or more parts)."""
+        return list(self.keys.names) + ([None] if len(self.keys.names) > 1 else [])
+
+    def rows(self):
+        """(part name or None for the whole figure, method, drawn PartResult, dense PartResult)."""
+        for name in self.row_names():
+            for method in self.methods:
+                drawn, dense = self.drawn[method], self.dense[method]
+                if name is None:
+                    yield name, method, drawn.whole, dense.whole
+                else:
+                    yield name, method, drawn.parts[name], dense.parts[name]
+
+    def passing(self, name: str | None) -> list[str]:
+        """The methods that keep part `name` (None: the whole figure) within tolerance for every t."""
+        return [method for row, method, _, dense in self.rows() if row == name and dense.passed]
+
+    def label(self, name: str | None) -> str:
+        return WHOLE if name is None else name
+
+    def measure(self, name: str | None) -> str:
+        if name is None:
+            closed = any(self.keys.closed.values())
+            return "total area" if closed else "total length"
+        return "area" if self.keys.closed[name] else "length"
+
+    def timing_of(self, method: str, name: str) -> str:
+        """Spacing of the part's vertex centroid through key a, the in-betweens and key b."""
+        shapes = self.drawn[method].parts[name].shapes
+        return timing(shapes.mean(axis=1))
+
+
+def make_study(keys: KeyPair, methods, steps: int = 7, tolerance: float = 0.10, easing: str = "linear") -> Study:
+    drawn_t = np.concatenate([[0.0], ease(easing, np.arange(1, steps + 1) / (steps + 1)), [1.0]])
+    dense_t = np.union1d(np.linspace(0.0, 1.0, DENSE), drawn_t)
+    drawn, dense = {}, {}
+    for method in methods:
+        drawn[method] = assess_figure(keys.a, keys.b, drawn_t, method, keys.closed, tolerance)
+        dense[method] = assess_figure(keys.a, keys.b, dense_t, method, keys.closed, tolerance)
+    return Study(keys, tuple(methods), tolerance, easing, drawn, dense)
+
+
+def _percent(value: float) -> str:
+    if not np.isfinite(value):
+        return "   inf" if value > 0 else "  -inf"
+    return f"{100 * value:+.1f}%"
+
+
+def format_table(study: Study) -> str:
+    """The per-part, per-t error table with pass/fail, and a verdict per part."""
+    keys = study.keys
+    steps_t = study.steps_t
+    closed_kinds = sorted({"area" if c else "length" for c in keys.closed.values()})
+    lines = [
+        f"{keys.source}: {len(keys.names)} part{'s' * (len(keys.names) > 1)}, {len(steps_t)} in-betweens"
+        f"{' (' + study.easing + ' spacing)' if study.easing != 'linear' else ''}, tolerance ±{100 * study.tolerance:g}%",
+        f"error = (achieved - ideal) / ideal of the {' / '.join(closed_kinds)}, the ideal varying linearly "
+        f"between the keys; worst over {DENSE} values of t",
+        "",
+    ]
+    name_width = max(len(WHOLE), *(len(n) for n in keys.names))
+    header = f"{'part':<{name_width}}  {'method':<9}" + "".join(f"{'t=' + format(t, '.3f'):>9}" for t in steps_t)
+    header += f"{'worst':>9}  {'timing':<12}result"
+    lines += [header, "-" * len(header)]
+    previous = ""
+    for name, method, drawn, dense in study.rows():
+        cells = [f"{_percent(error) + ('*' if bad else ' '):>9}"
+                 for error, bad in zip(drawn.error[1:-1], drawn.failing()[1:-1])]
+        kind = "-" if name is None else study.timing_of(method, name)
+        label = study.label(name) if study.label(name) != previous else ""
+        lines.append(f"{label:<{name_width}}  {method:<9}" + "".join(cells)
+                     + f"{_percent(dense.worst):>9}  {kind:<12}{'pass' if dense.passed else 'FAIL'}")
+        previous = study.label(name)
+    lines += ["", "* outside the tolerance; timing: spacing of the part's centroid key a -> key b",
+              "", "which method keeps the shape:"]
+    labels = [f"{study.label(n)} ({study.measure(n)})" for n in study.row_names()]
+    width = max(len(label) for label in labels)
+    for name, label in zip(study.row_names(), labels):
+        passing = study.passing(name)
+        lines.append(f"  {label:<{width}}  {', '.join(passing) if passing else 'none of them (add a key between)'}")
+    return "\n".join(lines)
