@@ -228,3 +228,21 @@ def test_any_parameters_give_a_finite_nonempty_frame(speed_share, wavelength, ji
         values = node.vertices if hasattr(node, "vertices") else node.centers
         assert np.all(np.isfinite(values))
     assert len(part(frame, "water").children) >= 1
+
+
+def test_two_processes_with_different_hash_seeds_write_identical_files(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    folders = []
+    for seed in ("0", "12345"):
+        out = tmp_path / seed
+        environment = {**os.environ, "PYTHONHASHSEED": seed}
+        subprocess.run([sys.executable, "-m", "vecfx.cli", "render", "--effect", "river", "--frames", "7:9",
+                        "--format", "png,svg,pdf,json", "--out", str(out), "--quiet"], env=environment, check=True)
+        folders.append(out)
+    names = sorted(os.listdir(folders[0]))
+    assert len(names) == 8
+    for name in names:
+        assert (folders[0] / name).read_bytes() == (folders[1] / name).read_bytes(), name

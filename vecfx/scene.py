@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterator, Mapping
 
 from . import effects as effect_registry
+from .camera import CameraRig
 from .control import Seeds, Track
 from .display import Color, Frame, Group
 from .effects.base import FrameContext, ParamError, ParamSpec, resolve, validate_value
@@ -85,6 +86,7 @@ class Scene:
             raise ParamError("scene.name", f"must be a non-empty string, got {name!r}")
         self.name = name
         self.camera = dict(camera or {})
+        self.camera_rig = CameraRig.from_table(self.camera) if self.camera else None
         self.environment = dict(environment or {})
         self.layers: list[Layer] = []
 
@@ -125,7 +127,7 @@ class Scene:
     def context(self, layer: Layer, index: int) -> FrameContext:
         return FrameContext(index=index, fps=self.fps, width=self.width, height=self.height,
                             seeds=Seeds(self.seed).child("layer", layer.name), frames=self.frames,
-                            debug=layer.debug, camera=self.camera or None,
+                            debug=layer.debug, camera=None if self.camera_rig is None else self.camera_rig.at(index),
                             environment=self.environment or None, background=self.background_at(index))
 
     def layer_group(self, layer: Layer, index: int) -> Group:
@@ -156,7 +158,6 @@ class Scene:
 # --- TOML scene files ------------------------------------------------------------------
 
 _SCENE_KEYS = {"name", "width", "height", "fps", "frames", "duration", "seed", "background"}
-_CAMERA_KEYS = {"position", "look_at", "up", "fov"}
 _LAYER_KEYS = {"effect", "name", "start", "end", "debug", "params"}
 
 
@@ -182,7 +183,6 @@ def scene_from_dict(data: dict, source: str | None = None, overrides: Mapping[st
     _unknown(problems, "scene", settings, _SCENE_KEYS)
     settings = {**settings, **(overrides or {})}
     camera = _table(problems, "camera", data.get("camera"))
-    _unknown(problems, "camera", camera, _CAMERA_KEYS)
     environment = _table(problems, "environment", data.get("environment"))
     fps = settings.get("fps", 24)
     frames = settings.get("frames")

@@ -1,0 +1,73 @@
+import math
+
+import numpy as np
+import pytest
+
+import vecfx
+from vecfx.camera import Camera, CameraRig, clip_segments, orbit, zoom
+
+
+def test_projection_hand_computed():
+    camera = Camera(position=(0, 0, -10), look_at=(0, 0, 0), up=(0, 1, 0), fov=90)
+    screen, depth, visible = camera.project([[0, 0, 0], [10, 0, 0], [0, 5, 0], [0, 0, -20]], 200, 100)
+    focal = 50.0  # half height / tan(45°)
+    np.testing.assert_allclose(screen[0], [100, 50])
+    np.testing.assert_allclose(screen[1], [100 + focal * 10 / 10, 50])
+    np.testing.assert_allclose(screen[2], [100, 50 - focal * 5 / 10])   # world up is screen up
+    np.testing.assert_allclose(depth[:3], 10)
+    assert list(visible) == [True, True, True, False]
+    assert np.all(np.isfinite(screen))
+
+
+def test_points_behind_or_on_the_camera_never_give_nan():
+    camera = Camera(position=(0, 0, 0), look_at=(0, 0, 1))
+    screen, depth, visible = camera.project(np.array([[0, 0, 0], [1, 1, -5], [0, 0, 1e-9]]), 64, 64)
+    assert np.all(np.isfinite(screen)) and not visible.any()
+
+
+def test_scale_falls_with_depth():
+    camera = Camera(fov=60)
+    assert camera.scale_at(2.0, 400) == pytest.approx(2 * camera.scale_at(4.0, 400))
+
+
+def test_clip_segments_to_near_plane():
+    camera = Camera(position=(0, 0, 0), look_at=(0, 0, 1))
+    a, b, keep = clip_segments([[0, 0, -5], [0, 0, -5]], [[0, 0, 5], [0, 0, -1]], camera, near=0.5)
+    assert list(keep) == [True, False]
+    np.testing.assert_allclose(a[0], [0, 0, 0.5])
+    np.testing.assert_allclose(b[0], [0, 0, 5])
+
+
+def test_keyframed_rig_orbit_and_zoom():
+    rig = CameraRig.from_table({"position": {"keys": [[0, [0, 2, -10]], [10, [10, 2, 0]]], "easing": "linear"},
+                                "fov": {"keys": [[0, 40], [10, 20]], "easing": "smooth"}})
+    assert rig.at(5).position == pytest.approx((5, 2, -5))
+    assert rig.at(5).fov == pytest.approx(30)
+    circling = orbit((0, 0, 0), 10, 3, 0, 90, 0, 30)
+    assert circling.at(0).position == pytest.approx((0, 3, -10))
+    assert circling.at(30).position == pytest.approx((10, 3, 0), abs=1e-9)
+    distances = [math.dist(circling.at(f).position[::2], (0, 0)) for f in range(0, 31, 3)]
+    assert max(distances) - min(distances) < 0.2
+    assert zoom(circling, 40, 10, 0, 30).at(30).fov == 10
+
+
+@pytest.mark.parametrize("table, key", [({"fov": 500}, "camera.fov"), ({"position": [1, 2]}, "camera.position"),
+                                        ({"lens": 3}, "camera.lens"), ({"position": [0, 0, 0]}, "camera")])
+def test_bad_camera_tables(table, key):
+    with pytest.raises((vecfx.effects.ParamError, ValueError)) as caught:
+        CameraRig.from_table(table)
+    assert str(caught.value).startswith(key)
+
+
+def test_scene_gives_effects_the_camera_of_the_frame(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text("[camera]\nposition = { keys = [[0, [0, 2, -10]], [10, [0, 4, -10]]] }\nfov = 35\n"
+                    "[[layer]]\neffect = 'river'\n")
+    scene = vecfx.load(path)
+    context = scene.context(scene.layers[0], 5)
+    assert context.camera.position == pytest.approx((0, 3, -10)) and context.camera.fov == 35
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[camera]\nfov = 0\n")
+    with pytest.raises(vecfx.SceneError) as caught:
+        vecfx.load(bad)
+    assert caught.value.problems[0][0] == "camera.fov"

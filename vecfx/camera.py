@@ -1,0 +1,176 @@
+"""A pinhole camera for 3D skeletons (EFFECTS.md §0, "2D and 3D").
+
+World space has +x right, +y up and +z away from the default camera (which stands at
+z = -10 looking toward +z), as DESIGN.md's scene example; the screen has +y down. Effects build their
+skeletons (banks, tracks, centres) in world space, project them here, and skin the
+projection in 2D — the source's "hybrid" approach, with no hidden-surface work.
+
+Points behind the camera (depth below `near`) are never divided by: they are clamped to
+the near plane and flagged invisible, so projection never yields NaN or infinity.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .control import EASINGS, Track
+from .effects.base import ParamError
+
+NEAR = 1e-3
+
+
+@dataclass(frozen=True)
+class Camera:
+    position: tuple[float, float, float] = (0.0, 2.0, -10.0)
+    look_at: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    fov: float = 40.0                      # vertical field of view, degrees
+
+    def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(right, up, forward) unit vectors; `up` is re-orthogonalised."""
+        forward = np.subtract(self.look_at, self.position).astype(np.float64)
+        norm = np.linalg.norm(forward)
+        if norm < 1e-12:
+            raise ValueError("camera: look_at must differ from position")
+        forward /= norm
+        right = np.cross(np.asarray(self.up, dtype=np.float64), forward)
+        if np.linalg.norm(right) < 1e-9:   # looking straight along `up`: pick any sideways axis
+            right = np.cross([0.0, 0.0, 1.0] if abs(forward[2]) < 0.9 else [1.0, 0.0, 0.0], forward)
+        right /= np.linalg.norm(right)
+        return right, np.cross(forward, right), forward
+
+    def focal(self, height: int) -> float:
+        """Focal length in pixels for a frame `height` pixels tall."""
+        return 0.5 * height / math.tan(math.radians(self.fov) / 2.0)
+
+    def to_camera(self, points) -> np.ndarray:
+        """(..., 3) world points → (..., 3) camera coordinates (x right, y up, z depth)."""
+        right, up, forward = self.basis()
+        relative = np.asarray(points, dtype=np.float64) - np.asarray(self.position, dtype=np.float64)
+        return np.stack([relative @ right, relative @ up, relative @ forward], axis=-1)
+
+    def project(self, points, width: int, height: int, near: float = NEAR):
+        """(screen (..., 2), depth (...), visible (...)) for world points (..., 3)."""
+        local = self.to_camera(points)
+        depth = local[..., 2]
+        visible = depth > near
+        safe = np.maximum(depth, near)
+        focal = self.focal(height)
+        screen = np.stack([0.5 * width + focal * local[..., 0] / safe,
+                           0.5 * height - focal * local[..., 1] / safe], axis=-1)
+        return screen, depth, visible
+
+    def scale_at(self, depth, height: int) -> np.ndarray:
+        """Pixels per world unit at `depth` (sizes and line widths shrink with distance)."""
+        return self.focal(height) / np.maximum(np.asarray(depth, dtype=np.float64), NEAR)
+
+    def facing(self, direction) -> float:
+        """|cos| of the angle between a world direction and the view axis (1 = straight at it)."""
+        direction = np.asarray(direction, dtype=np.float64)
+        return float(abs(direction @ self.basis()[2]) / max(np.linalg.norm(direction), 1e-12))
+
+
+def clip_segments(a, b, camera: Camera, near: float = 0.05):
+    """Clip world segments a→b (N, 3) to the part in front of the camera's near plane.
+
+    Returns (a', b', keep): endpoints moved onto the plane where needed, and which
+    segments have any visible part.
+    """
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    depth_a, depth_b = camera.to_camera(a)[..., 2], camera.to_camera(b)[..., 2]
+    keep = (depth_a > near) | (depth_b > near)
+    span = np.where(np.abs(depth_b - depth_a) < 1e-12, 1e-12, depth_b - depth_a)
+    t = np.clip((near - depth_a) / span, 0.0, 1.0)[..., None]
+    crossing = a + t * (b - a)
+    return np.where((depth_a <= near)[..., None], crossing, a), np.where((depth_b <= near)[..., None], crossing, b), keep
+
+
+# --- camera keyframes from a scene's [camera] table --------------------------------------
+
+_VECTOR_KEYS = ("position", "look_at", "up")
+
+
+def _vector(key: str, value) -> tuple[float, float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 3 or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value):
+        raise ParamError(key, f"must be a point [x, y, z], got {value!r}")
+    return tuple(float(v) for v in value)
+
+
+def _fov(key: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (1.0 <= value <= 170.0):
+        raise ParamError(key, f"must be a number in [1, 170] (degrees), got {value!r}")
+    return float(value)
+
+
+def _track(key: str, value, check):
+    """A constant, or {keys = [[frame, value], ...], easing = ...} → Track."""
+    if not isinstance(value, dict):
+        return check(key, value)
+    unknown = set(value) - {"keys", "easing"}
+    if unknown:
+        raise ParamError(f"{key}.{sorted(unknown)[0]}", "unknown key in a keyframe track (use keys, easing)")
+    easing = value.get("easing", "linear")
+    if easing not in EASINGS:
+        raise ParamError(f"{key}.easing", f"must be one of {', '.join(EASINGS)}, got {easing!r}")
+    keys = value.get("keys")
+    if not isinstance(keys, list) or not keys:
+        raise ParamError(f"{key}.keys", "must be a non-empty list of [frame, value] pairs")
+    pairs = []
+    for index, pair in enumerate(keys):
+        if not isinstance(pair, list) or len(pair) != 2 or not isinstance(pair[0], (int, float)):
+            raise ParamError(f"{key}.keys[{index}]", f"must be [frame, value], got {pair!r}")
+        pairs.append((float(pair[0]), check(f"{key}.keys[{index}][1]", pair[1])))
+    frames = [f for f, _ in pairs]
+    if frames != sorted(frames) or len(set(frames)) != len(frames):
+        raise ParamError(f"{key}.keys", f"frames must increase strictly, got {frames}")
+    return Track(tuple(pairs), easing)
+
+
+@dataclass(frozen=True)
+class CameraRig:
+    """A camera whose position, look_at, up and fov may each be keyframed."""
+
+    position: object = (0.0, 2.0, -10.0)
+    look_at: object = (0.0, 0.0, 0.0)
+    up: object = (0.0, 1.0, 0.0)
+    fov: object = 40.0
+
+    @staticmethod
+    def from_table(table: dict, prefix: str = "camera") -> "CameraRig":
+        unknown = set(table) - {*_VECTOR_KEYS, "fov"}
+        if unknown:
+            name = sorted(unknown)[0]
+            raise ParamError(f"{prefix}.{name}", "unknown key (known: fov, look_at, position, up)")
+        values = {key: _track(f"{prefix}.{key}", table[key], _vector) for key in _VECTOR_KEYS if key in table}
+        if "fov" in table:
+            values["fov"] = _track(f"{prefix}.fov", table["fov"], _fov)
+        rig = CameraRig(**values)
+        rig.at(0).basis()
+        return rig
+
+    def at(self, frame: float) -> Camera:
+        def value(v):
+            return v.value_at(frame) if isinstance(v, Track) else v
+        return Camera(tuple(map(float, np.ravel(value(self.position)))), tuple(map(float, np.ravel(value(self.look_at)))),
+                      tuple(map(float, np.ravel(value(self.up)))), float(value(self.fov)))
+
+
+def orbit(center, radius: float, height: float, start_degrees: float, end_degrees: float,
+          start_frame: float, end_frame: float, steps: int = 16, fov: float = 40.0) -> CameraRig:
+    """A rig circling `center` at `radius` and `height` between two frames (smooth keys)."""
+    frames = np.linspace(start_frame, end_frame, steps)
+    angles = np.radians(np.linspace(start_degrees, end_degrees, steps))
+    center = np.asarray(center, dtype=np.float64)
+    keys = tuple((float(f), center + np.array([radius * math.sin(a), height, -radius * math.cos(a)]))
+                 for f, a in zip(frames, angles))
+    return CameraRig(Track(keys, "linear"), tuple(center), (0.0, 1.0, 0.0), fov)
+
+
+def zoom(rig: CameraRig, start_fov: float, end_fov: float, start_frame: float, end_frame: float) -> CameraRig:
+    """The same rig with its field of view eased from `start_fov` to `end_fov`."""
+    return CameraRig(rig.position, rig.look_at, rig.up,
+                     Track(((start_frame, start_fov), (end_frame, end_fov)), "smooth"))
