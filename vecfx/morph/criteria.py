@@ -13,7 +13,9 @@
   `ease-in` (slow in: spacing shrinks toward the end, the motion settles into its last
   key — a cannonball reaching the top), `ease-out` (slow out: spacing grows, the motion
   leaves its first key slowly and speeds up), `ease-in-out` (both; small spacing at both
-  ends), `uniform` (even spacing — a balloon rising steadily), `irregular` otherwise.
+  ends), `slow-middle` (tightest spacing mid-way: fast at both keys, like a walk's hip
+  at mid-stance), `uniform` (even spacing — a balloon rising steadily), `still` (no
+  motion), `irregular` otherwise.
   Note CSS uses "ease-in" for the opposite (a slow *start*); these names follow the
   animator's "slow in / slow out" to the key.
 """
@@ -26,10 +28,10 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..geometry import polygon_area, polyline_length
-from .interpolate import METHODS, inbetween
+from .interpolate import METHODS, inbetween, segments, wrap_angle
 
 TOLERANCE = 0.10
-TIMING_KINDS = ("uniform", "ease-in", "ease-out", "ease-in-out", "irregular", "still")
+TIMING_KINDS = ("uniform", "ease-in", "ease-out", "ease-in-out", "slow-middle", "irregular", "still")
 
 
 def area(polygon) -> np.ndarray:
@@ -180,6 +182,24 @@ def _whole(a, b, parts, flags, t, method, tolerance) -> PartResult | None:
     return PartResult("figure", method, use_closed, t, error, None, tolerance)
 
 
+def turn_conflicts(a, b) -> np.ndarray:
+    """Segments (0-based) that PCLI turns the short way round against the shape's bending.
+
+    PCLI turns every segment by its own shorter angle. Following the shape instead —
+    the first segment's shorter turn plus, vertex by vertex, the change of the bend
+    between the keys — gives each segment's turn as the shape bends; where the two
+    differ by a whole revolution, PCLI turns that segment the other way and the
+    in-between folds (a whip curling more than half a turn). The area or length can
+    still pass; the cure is an extra key, or the intrinsic method.
+    """
+    _, angle_a = segments(a)
+    _, angle_b = segments(b)
+    short = wrap_angle(angle_b - angle_a)
+    bend_change = wrap_angle(np.diff(angle_b)) - wrap_angle(np.diff(angle_a))
+    along_shape = short[0] + np.concatenate([[0.0], np.cumsum(bend_change)])
+    return np.nonzero(np.abs(short - along_shape) > np.pi)[0]
+
+
 def spacing(trajectory) -> np.ndarray:
     """Distances (T-1,) between successive positions of a trajectory (T, 2)."""
     trajectory = np.asarray(trajectory, dtype=np.float64)
@@ -205,6 +225,8 @@ def timing(trajectory, tolerance: float = 0.1) -> str:
         return "uniform"
     if middle > max(start, end) + tolerance:
         return "ease-in-out"
+    if middle < min(start, end) - tolerance:
+        return "slow-middle"
     if end > start + tolerance and middle >= start - tolerance:
         return "ease-out"
     if start > end + tolerance and middle >= end - tolerance:

@@ -33,11 +33,12 @@ V, Z and their relative forms, one subpath; it is closed when it ends with Z. Cu
 commands (C, S, Q, T, A) are rejected with a message saying how to flatten them
 (Inkscape: Extensions → Modify Path → Flatten Beziers, or Path → Add Nodes then make
 the segments lines); vecfx never flattens silently, because the flattening would decide
-the vertex correspondence for you. `transform` attributes on the shapes and every
-enclosing group are applied. A part is named by its `data-part`, else `inkscape:label`,
-else its `id` with an `a-`/`b-` prefix (or `-a`/`-b` suffix) removed; parts are
-matched by name when both keys carry the same names, else by document order. The
-canvas is the root `viewBox`, else its width and height.
+the vertex correspondence for you. The root's `<title>`, if any, titles the report.
+`transform` attributes on the shapes and every enclosing group are applied. A part is
+named by its `data-part`, else `inkscape:label`, else its `id` with an `a-`/`b-`
+prefix (or `-a`/`-b` suffix) removed; parts are matched by name when both keys carry
+the same names, else by document order. The canvas (frame area for --frames) is the
+root `viewBox`, else its width and height.
 """
 
 from __future__ import annotations
@@ -273,7 +274,9 @@ def keys_from_svg(data: bytes | str, source: str = "keys.svg") -> KeyPair:
     for key, parts in (("a", a_parts), ("b", b_parts)):
         shapes[key] = {name: points for name, points, _ in parts}
         flags[key] = {name: closed for name, _, closed in parts}
-    return _pair(source, shapes["a"], shapes["b"], flags["a"], flags["b"], None, _svg_canvas(source, root))
+    title = root.find(f"{_SVG}title")
+    title = title.text.strip() if title is not None and title.text and title.text.strip() else None
+    return _pair(source, shapes["a"], shapes["b"], flags["a"], flags["b"], None, _svg_canvas(source, root), title)
 
 
 def _local(tag) -> str:

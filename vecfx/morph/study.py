@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control import ease
-from .criteria import FigureResult, assess_figure, timing
+from .criteria import FigureResult, assess_figure, timing, turn_conflicts
 from .keys import KeyPair
 
 DENSE = 201
@@ -21,7 +21,7 @@ WHOLE = "whole figure"
 METHOD_NOTES = {
     "ccli": "corresponding points, straight lines",
     "pcli": "polar segment vectors",
-    "intrinsic": "vertex angles + edge lengths, closed",
+    "intrinsic": "vertex angles + edge lengths",
 }
 
 
@@ -66,6 +66,13 @@ class Study:
             return "total area" if closed else "total length"
         return "area" if self.keys.closed[name] else "length"
 
+    def folds(self) -> dict[str, np.ndarray]:
+        """PCLI only: part name → segments (0-based) turned the short way against the bending."""
+        if "pcli" not in self.methods:
+            return {}
+        found = {name: turn_conflicts(self.keys.a[name], self.keys.b[name]) for name in self.keys.names}
+        return {name: segments for name, segments in found.items() if len(segments)}
+
     def timing_of(self, method: str, name: str) -> str:
         """Spacing of the part's vertex centroid through key a, the in-betweens and key b."""
         shapes = self.drawn[method].parts[name].shapes
@@ -85,7 +92,8 @@ def make_study(keys: KeyPair, methods, steps: int = 7, tolerance: float = 0.10, 
 def _percent(value: float) -> str:
     if not np.isfinite(value):
         return "   inf" if value > 0 else "  -inf"
-    return f"{100 * value:+.1f}%"
+    percent = 100 * value
+    return " 0.0%" if abs(percent) < 0.05 else f"{percent:+.1f}%"
 
 
 def format_table(study: Study) -> str:
@@ -95,7 +103,8 @@ def format_table(study: Study) -> str:
     closed_kinds = sorted({"area" if c else "length" for c in keys.closed.values()})
     lines = [
         f"{keys.source}: {len(keys.names)} part{'s' * (len(keys.names) > 1)}, {len(steps_t)} in-betweens"
-        f"{' (' + study.easing + ' spacing)' if study.easing != 'linear' else ''}, tolerance ±{100 * study.tolerance:g}%",
+        f"{' (' + study.easing + ' spacing)' if study.easing != 'linear' else ''}, "
+        f"tolerance ±{100 * study.tolerance:g}%",
         f"error = (achieved - ideal) / ideal of the {' / '.join(closed_kinds)}, the ideal varying linearly "
         f"between the keys; worst over {DENSE} values of t",
         "",
@@ -113,11 +122,26 @@ def format_table(study: Study) -> str:
         lines.append(f"{label:<{name_width}}  {method:<9}" + "".join(cells)
                      + f"{_percent(dense.worst):>9}  {kind:<12}{'pass' if dense.passed else 'FAIL'}")
         previous = study.label(name)
-    lines += ["", "* outside the tolerance; timing: spacing of the part's centroid key a -> key b",
-              "", "which method keeps the shape:"]
+    lines += ["", "* outside the tolerance; timing: spacing of the part's centroid key a -> key b"]
+    for name, segments in study.folds().items():
+        lines.append(f"! pcli, {name}: {describe_segments(segments)} turn the short way round, against the "
+                     f"shape's bending: the in-between folds there even where the {study.measure(name)} "
+                     f"passes (add a key between, or use intrinsic)")
+    lines += ["", "which method keeps the shape:"]
     labels = [f"{study.label(n)} ({study.measure(n)})" for n in study.row_names()]
     width = max(len(label) for label in labels)
     for name, label in zip(study.row_names(), labels):
-        passing = study.passing(name)
+        passing = [f"{m} (folds, see !)" if m == "pcli" and name in study.folds() else m
+                   for m in study.passing(name)]
         lines.append(f"  {label:<{width}}  {', '.join(passing) if passing else 'none of them (add a key between)'}")
     return "\n".join(lines)
+
+
+def describe_segments(segments) -> str:
+    """'segment 3' or 'segments 7-8' or 'segments 2, 5' (1-based, as an animator counts)."""
+    numbers = [int(s) + 1 for s in segments]
+    if len(numbers) == 1:
+        return f"segment {numbers[0]}"
+    if numbers == list(range(numbers[0], numbers[-1] + 1)):
+        return f"segments {numbers[0]}-{numbers[-1]}"
+    return "segments " + ", ".join(map(str, numbers))
