@@ -14,7 +14,7 @@ def run(*args, cwd=None):
 def test_demo_writes_png_svg_pdf(tmp_path):
     result = run("demo", "--out", str(tmp_path / "demo"), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    files = sorted(os.listdir(tmp_path / "demo"))
+    files = sorted(f for f in os.listdir(tmp_path / "demo") if f != "manifest.json")
     assert len(files) == 48 * 3 and files[0] == "frame_0000.pdf"
     assert str(tmp_path / "demo") in result.stdout
 
@@ -23,13 +23,14 @@ def test_render_effect_with_params_and_formats(tmp_path, capsys):
     code = main(["render", "--effect", "river", "--param", "speed=1.5", "--param", "style=gradient",
                  "--frames", "2:4", "--format", "json,svg", "--size", "320x240", "--out", str(tmp_path), "--quiet"])
     assert code == 0
-    assert sorted(os.listdir(tmp_path)) == ["frame_0002.json", "frame_0002.svg", "frame_0003.json", "frame_0003.svg"]
+    assert sorted(os.listdir(tmp_path)) == ["frame_0002.json", "frame_0002.svg", "frame_0003.json", "frame_0003.svg",
+                                            "manifest.json"]
 
 
 def test_name_pattern(tmp_path):
     assert main(["render", "--effect", "river", "--frames", "0:1", "--name", "shot010_{frame:05d}",
                  "--out", str(tmp_path), "--quiet"]) == 0
-    assert sorted(os.listdir(tmp_path)) == ["shot010_00000.png", "shot010_00000.svg"]
+    assert sorted(os.listdir(tmp_path)) == ["manifest.json", "shot010_00000.png", "shot010_00000.svg"]
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -243,6 +243,6 @@ def test_two_processes_with_different_hash_seeds_write_identical_files(tmp_path)
                         "--format", "png,svg,pdf,json", "--out", str(out), "--quiet"], env=environment, check=True)
         folders.append(out)
     names = sorted(os.listdir(folders[0]))
-    assert len(names) == 8
+    assert len(names) == 9 and "manifest.json" in names
     for name in names:
         assert (folders[0] / name).read_bytes() == (folders[1] / name).read_bytes(), name

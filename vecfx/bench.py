@@ -4,12 +4,13 @@ it in every format, at the sizes asked for (medians over several frames, warm-up
 from __future__ import annotations
 
 import json
+import os
 import statistics
 import time
 
 from . import effects as effect_registry
 from .render import FORMATS, to_bytes
-from .scene import Scene
+from .scene import Scene, load
 
 DEFAULT_SIZES = ((500, 400), (1920, 1080))
 
@@ -42,11 +43,17 @@ def bench_scene(scene: Scene, frames: int) -> dict:
     return result
 
 
-def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=None) -> int:
+def _print_row(label: str, width: int, height: int, result: dict) -> None:
+    print(f"{label:22s} {f'{width}x{height}':>10s} {result['build_ms']:8.2f} "
+          + " ".join(f"{result[f'{fmt}_ms']:8.2f}" for fmt in FORMATS), flush=True)
+
+
+def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=None, scenes=()) -> int:
+    """Time every registered effect (defaults) at each size, then each scene file given."""
     sizes = sizes or DEFAULT_SIZES
-    names = only or effect_registry.names()
+    names = only if only is not None else effect_registry.names()
     rows = []
-    header = f"{'effect':14s} {'size':>10s} {'build':>8s} " + " ".join(f"{fmt:>8s}" for fmt in FORMATS)
+    header = f"{'effect or scene':22s} {'size':>10s} {'build':>8s} " + " ".join(f"{fmt:>8s}" for fmt in FORMATS)
     print("milliseconds per frame (median of", frames, "frames)")
     print(header)
     for name in names:
@@ -57,8 +64,13 @@ def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=No
             scene.add(name)
             result = {"effect": name, "width": width, "height": height, **bench_scene(scene, frames)}
             rows.append(result)
-            print(f"{name:14s} {f'{width}x{height}':>10s} {result['build_ms']:8.2f} "
-                  + " ".join(f"{result[f'{fmt}_ms']:8.2f}" for fmt in FORMATS), flush=True)
+            _print_row(name, width, height, result)
+    for path in scenes:
+        scene = load(path)
+        result = {"scene": os.path.basename(path), "width": scene.width, "height": scene.height,
+                  **bench_scene(scene, min(frames, scene.frames))}
+        rows.append(result)
+        _print_row(os.path.basename(path), scene.width, scene.height, result)
     if json_path:
         with open(json_path, "w", encoding="utf-8") as stream:
             json.dump({"frames": frames, "results": rows}, stream, indent=2)

@@ -25,7 +25,8 @@ from .scene import Scene, SceneError, load
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 # Subcommands that live beside the code they drive: each module has COMMAND, HELP,
 # add_arguments(parser) and run(args) -> exit code (raising UsageError/ParamError for user errors).
-COMMAND_MODULES: tuple[str, ...] = ()
+COMMAND_MODULES: tuple[str, ...] = ("vecfx.output.sheet", "vecfx.output.flipbook", "vecfx.output.video",
+                                     "vecfx.output.lottie", "vecfx.morph.assess")
 
 
 class UsageError(Exception):
@@ -156,23 +157,41 @@ class Progress:
             sys.stderr.write("\n")
 
 
+def parse_shard(text: str | None) -> tuple[int, int] | None:
+    """'I/N' (1-based): this process renders shard I of N."""
+    if text is None:
+        return None
+    try:
+        number, count = (int(v) for v in text.split("/"))
+    except ValueError:
+        raise UsageError(f"--shard must be I/N (e.g. 2/3), got {text!r}") from None
+    if not 1 <= number <= count:
+        raise UsageError(f"--shard {text!r}: need 1 <= I <= N")
+    return number, count
+
+
 def _render(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
-            pattern: str, quiet: bool) -> int:
-    from .output.frames import check_pattern
+            pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None) -> int:
+    from .output.frames import MissingExtra, check_pattern, render_frames, shard_frames
+    from .output.manifest import ManifestMismatch
 
     try:
         check_pattern(pattern)
     except ValueError as error:
         raise UsageError(str(error)) from None
     frames = frames if frames is not None else range(scene.frames)
-    progress = Progress(len(frames), quiet)
+    progress = Progress(len(shard_frames(frames, shard)), quiet)
     written = skipped = 0
     try:
-        for result in scene.render(out, formats=formats, frames=frames, workers=workers, resume=resume,
-                                   pattern=pattern):
+        for result in render_frames(scene, out, formats=formats, frames=frames, workers=workers, resume=resume,
+                                    pattern=pattern, shard=shard, scheduler=scheduler):
             progress.step(result)
             skipped += result.skipped
             written += not result.skipped
+    except ManifestMismatch as error:
+        raise UsageError(str(error)) from None
+    except MissingExtra as error:
+        raise UsageError(str(error)) from None
     finally:
         progress.close()
     if not quiet:
@@ -184,15 +203,15 @@ def _render(scene: Scene, out: str, formats, frames: range | None, workers: int,
 # --- commands --------------------------------------------------------------------------
 
 def cmd_render(args) -> int:
-    if args.scheduler:
-        raise UsageError("--scheduler needs distributed rendering, which this build does not have yet; "
-                         "use --workers N")
     if args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    if args.scheduler and args.workers > 1:
+        raise UsageError("--scheduler sends frames to a Dask cluster; --workers is for local processes: give one")
+    shard = parse_shard(args.shard)
     scene = scene_from_args(args)
     frames = parse_frames(args.frames, scene.frames)
     return _render(scene, args.out, parse_formats(args.format), frames, args.workers, args.resume,
-                   args.name, args.quiet)
+                   args.name, args.quiet, shard, args.scheduler)
 
 
 def demo_scene() -> Scene:
@@ -260,7 +279,12 @@ def cmd_bench(args) -> int:
     sizes = [parse_size(args.size)] if args.size else None
     if args.frames < 1:
         raise UsageError(f"--frames must be at least 1, got {args.frames}")
-    return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=args.effect)
+    scenes = list(args.scene or ())
+    if args.samples:
+        folder = args.samples if os.path.isdir(args.samples) else "samples"
+        scenes += sorted(os.path.join(folder, name) for name in os.listdir(folder) if name.endswith(".toml"))
+    only = args.effect if args.effect else ([] if scenes and not args.all_effects else None)
+    return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes)
 
 
 # --- parser ----------------------------------------------------------------------------
@@ -292,7 +316,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--out", default="vecfx-out", help="output folder (default ./vecfx-out)")
     render.add_argument("--format", default="png,svg", help=f"comma list of {', '.join(FORMATS)}")
     render.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    render.add_argument("--scheduler", help="Dask distributed scheduler address")
+    render.add_argument("--scheduler", help="Dask distributed scheduler address (extra: vecfx[dask])")
+    render.add_argument("--shard", metavar="I/N", help="render only shard I of N (1-based; every N-th frame)")
     render.add_argument("--resume", action="store_true", help="skip frames already complete")
     render.add_argument("--name", default="frame_{frame:04d}", help="file stem pattern, e.g. shot010_{frame:04d}")
     render.add_argument("--quiet", action="store_true", help="no progress bar or summary")
@@ -316,6 +341,10 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--size", help="one frame size WIDTHxHEIGHT (default 500x400 and 1920x1080)")
     bench.add_argument("--frames", type=int, default=8, help="frames timed per measurement (median)")
     bench.add_argument("--effect", action="append", help="only this effect (repeat)")
+    bench.add_argument("--scene", action="append", help="also time this scene file (repeat)")
+    bench.add_argument("--samples", nargs="?", const="samples", help="also time every scene in this folder "
+                       "(default ./samples); with scenes given, effects are timed only with --all-effects")
+    bench.add_argument("--all-effects", action="store_true", help="time every effect even when timing scenes")
     bench.add_argument("--json", help="also write the results as JSON")
     bench.set_defaults(run=cmd_bench)
     return parser

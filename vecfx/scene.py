@@ -144,11 +144,17 @@ class Scene:
                      index, index / self.fps)
 
     def render(self, out, formats=("png", "svg"), frames: range | None = None, workers: int = 1,
-               resume: bool = False, pattern: str = "frame_{frame:04d}") -> Iterator[Any]:
-        """Write frame files to `out`, yielding one result per frame in frame order."""
+               resume: bool = False, pattern: str = "frame_{frame:04d}", shard: tuple[int, int] | None = None,
+               scheduler: str | None = None) -> Iterator[Any]:
+        """Write frame files to `out`, yielding one result per frame in frame order.
+
+        `shard=(i, n)` renders every n-th frame starting with the i-th (1-based);
+        `scheduler` sends frames to a Dask distributed cluster at that address.
+        """
         from .output.frames import render_frames
 
-        yield from render_frames(self, out, formats, frames, workers, resume, pattern)
+        yield from render_frames(self, out, formats, frames, workers, resume, pattern, shard=shard,
+                                 scheduler=scheduler)
 
     def __repr__(self) -> str:
         return (f"Scene({self.name!r}, {self.width}x{self.height}, {self.fps:g} fps, {self.frames} frames, "

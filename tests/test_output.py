@@ -1,0 +1,292 @@
+"""Frame sequences: manifest, resume, kill safety, interrupts, failures, workers, shards, Dask."""
+
+import errno
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+import vecfx
+from vecfx.cli import main
+from vecfx.output.frames import clean_stale_parts, render_frames, shard_frames, write_file
+from vecfx.output.manifest import ManifestMismatch, scene_hash
+
+SMALL = ["--effect", "river", "--size", "160x128", "--quiet"]
+
+
+def river(**overrides):
+    settings = dict(width=160, height=128, fps=24, frames=24, seed=3, background="#6f9a48", name="river")
+    settings.update(overrides)
+    scene = vecfx.Scene(**settings)
+    scene.add("river")
+    return scene
+
+
+def contents(folder):
+    """name -> bytes of every file in `folder` (the lock file aside)."""
+    return {name: open(os.path.join(folder, name), "rb").read()
+            for name in sorted(os.listdir(folder)) if name != ".vecfx-manifest.lock"}
+
+
+def frame_files(folder):
+    return {name: data for name, data in contents(folder).items() if name.startswith("frame_")}
+
+
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory):
+    """A clean serial render of 24 frames, png and svg."""
+    out = tmp_path_factory.mktemp("clean")
+    assert main(["render", *SMALL, "--frames", "0:24", "--out", str(out)]) == 0
+    return contents(out)
+
+
+def test_manifest_records_version_scene_hash_and_file_hashes(clean):
+    import hashlib
+
+    manifest = json.loads(clean["manifest.json"])
+    assert manifest["vecfx_manifest"] == 1 and manifest["vecfx"] == vecfx.__version__
+    assert manifest["scene"]["hash"].startswith("sha256:") and manifest["scene"]["frames"] == 48
+    assert sorted(manifest["frames"], key=int) == [str(i) for i in range(24)]
+    for index, entries in manifest["frames"].items():
+        assert sorted(entries) == ["png", "svg"]
+        for fmt, entry in entries.items():
+            data = clean[entry["file"]]
+            assert entry["file"] == f"frame_{int(index):04d}.{fmt}"
+            assert entry["sha256"] == hashlib.sha256(data).hexdigest() and entry["bytes"] == len(data)
+
+
+def test_workers_give_the_same_bytes_as_serial(tmp_path, clean):
+    assert main(["render", *SMALL, "--frames", "0:24", "--workers", "2", "--out", str(tmp_path)]) == 0
+    assert contents(tmp_path) == clean          # frame files and the manifest itself
+
+
+def test_shards_together_are_the_full_render(tmp_path, clean):
+    for number in (1, 2, 3):
+        assert main(["render", *SMALL, "--frames", "0:24", "--shard", f"{number}/3", "--out", str(tmp_path)]) == 0
+    assert contents(tmp_path) == clean
+    parts = [set(shard_frames(range(24), (i, 3))) for i in (1, 2, 3)]
+    assert set().union(*parts) == set(range(24)) and sum(map(len, parts)) == 24
+
+
+def test_shard_alone_renders_only_its_share(tmp_path):
+    assert main(["render", *SMALL, "--frames", "0:10", "--shard", "2/3", "--out", str(tmp_path)]) == 0
+    assert sorted(frame_files(tmp_path)) == [f"frame_{i:04d}.{e}" for i in (1, 4, 7) for e in ("png", "svg")]
+
+
+@pytest.mark.parametrize("shard", ["0/3", "4/3", "a/b", "3"])
+def test_bad_shard_is_a_usage_error(tmp_path, shard, capsys):
+    assert main(["render", *SMALL, "--shard", shard, "--out", str(tmp_path)]) == 2
+    assert "--shard" in capsys.readouterr().err
+
+
+def test_resume_skips_complete_frames_and_redoes_damaged_ones(tmp_path, clean, capsys):
+    out = str(tmp_path)
+    assert main(["render", *SMALL, "--frames", "0:24", "--out", out]) == 0
+    with open(os.path.join(out, "frame_0005.png"), "r+b") as stream:
+        stream.seek(100)
+        stream.write(b"damage")                       # same size, different bytes
+    os.unlink(os.path.join(out, "frame_0009.svg"))
+    assert main(["render", *SMALL[:-1], "--frames", "0:24", "--resume", "--out", out]) == 0
+    assert "wrote 2 frames (22 already complete)" in capsys.readouterr().out
+    assert contents(out) == clean
+    results = list(render_frames(river(), out + "/library", frames=range(3)))
+    results += list(render_frames(river(), out + "/library", frames=range(4), resume=True))
+    assert [r.skipped for r in results] == [False] * 3 + [True] * 3 + [False]
+
+
+def test_resume_refuses_another_scene(tmp_path, capsys):
+    out = str(tmp_path)
+    assert main(["render", *SMALL, "--frames", "0:2", "--out", out]) == 0
+    before = contents(out)
+    assert main(["render", *SMALL, "--frames", "0:2", "--seed", "9", "--resume", "--out", out]) == 2
+    assert "another scene" in capsys.readouterr().err
+    assert contents(out) == before
+    with pytest.raises(ManifestMismatch):
+        list(render_frames(river(seed=9), out, frames=range(2), resume=True))
+    # Without --resume a new scene simply renders over the folder with a new manifest.
+    assert main(["render", *SMALL, "--frames", "0:2", "--seed", "9", "--out", out]) == 0
+    assert json.loads(contents(out)["manifest.json"])["scene"]["hash"] != \
+        json.loads(before["manifest.json"])["scene"]["hash"]
+
+
+def test_scene_hash_is_stable_and_covers_the_definition():
+    base = scene_hash(river())
+    assert base == scene_hash(river()) == scene_hash(river(name="renamed"))
+    for change in (dict(seed=4), dict(width=161), dict(fps=25), dict(frames=25), dict(background="#6f9a49")):
+        assert scene_hash(river(**change)) != base, change
+    animated = river()
+    animated.layers.clear()
+    animated.add("river", speed={"keys": [[0, 1.0], [10, 1.5]], "easing": "smooth"})
+    assert scene_hash(animated) != base
+    # The hash is the same in a fresh interpreter (no hash randomisation, no ids).
+    code = ("import vecfx; from vecfx.output.manifest import scene_hash; s = vecfx.Scene(width=160, height=128, "
+            "frames=24, seed=3, background='#6f9a48', name='x'); s.add('river'); print(scene_hash(s))")
+    fresh = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert fresh.stdout.strip() == base
+
+
+def _start_render(out, frames, *extra):
+    return subprocess.Popen([sys.executable, "-m", "vecfx.cli", "render", *SMALL[:-1], "--frames", f"0:{frames}",
+                             "--out", str(out), *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_no_process_writing(out, timeout=5.0):
+    """Until no process (forked workers share their parent's command line) renders into `out`."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        busy = []
+        for pid in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                with open(f"/proc/{pid}/cmdline", "rb") as stream:
+                    command = stream.read()
+                with open(f"/proc/{pid}/stat") as stream:
+                    zombie = stream.read().rsplit(")", 1)[1].split()[0] == "Z"
+            except OSError:
+                continue
+            if str(out).encode() in command and not zombie:
+                busy.append(pid)
+        if not busy:
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"processes still rendering into {out}: {busy}")
+
+
+def _wait_for_frames(out, count, process, timeout=30.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and process.poll() is None:
+        if os.path.isdir(out) and sum(n.startswith("frame_") for n in os.listdir(out)) >= count:
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"render did not reach {count} files: {process.poll()}")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_sigkill_leaves_no_partial_frames_and_resume_completes(tmp_path, clean, workers):
+    out = tmp_path / "killed"
+    process = _start_render(out, 24, "--workers", str(workers))
+    _wait_for_frames(out, 12, process)
+    process.kill()
+    process.wait()
+    _wait_for_no_process_writing(out)              # pool workers die with their parent
+    # Every frame file present is complete; temporary files may remain.
+    left = frame_files(out)
+    assert left and len(left) < 48
+    assert all(clean[name] == data for name, data in left.items())
+    # A stale temporary file of a dead writer, as SIGKILL in mid-write leaves one.
+    stale = out / ".vecfx-abc.part"
+    stale.write_bytes(b"partial")
+    assert main(["render", *SMALL, "--frames", "0:24", "--resume", "--out", str(out)]) == 0
+    assert contents(out) == clean
+    assert not stale.exists()
+
+
+def test_sigint_stops_cleanly(tmp_path, clean):
+    out = tmp_path / "interrupted"
+    process = _start_render(out, 24, "--workers", "2")
+    _wait_for_frames(out, 6, process)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    left = contents(out)
+    assert not [name for name in left if name.endswith(".part")]
+    manifest = json.loads(left.pop("manifest.json"))
+    assert all(clean[name] == data for name, data in left.items())
+    # The manifest lists exactly the finished frames, so --resume picks up from there.
+    listed = {entry["file"] for entries in manifest["frames"].values() for entry in entries.values()}
+    assert listed <= set(left)
+    assert main(["render", *SMALL, "--frames", "0:24", "--resume", "--out", str(out)]) == 0
+    assert contents(out) == clean
+
+
+@pytest.mark.parametrize("error, message", [(errno.ENOSPC, "No space left on device"),
+                                            (errno.EACCES, "Permission denied")])
+def test_write_failure_is_a_clear_error_and_leaves_nothing_half_written(tmp_path, monkeypatch, capsys, clean,
+                                                                        error, message):
+    calls = {"n": 0}
+    real_fsync = os.fsync
+
+    def failing_fsync(fd):
+        calls["n"] += 1
+        if calls["n"] > 7:
+            raise OSError(error, os.strerror(error))
+        real_fsync(fd)
+
+    monkeypatch.setattr(os, "fsync", failing_fsync)
+    assert main(["render", *SMALL, "--frames", "0:24", "--out", str(tmp_path)]) == 1
+    stderr = capsys.readouterr().err
+    assert message in stderr and "frame_0003" in stderr and "Traceback" not in stderr
+    left = contents(tmp_path)
+    assert not [name for name in left if name.endswith(".part")]
+    assert all(clean[name] == data for name, data in left.items() if name.startswith("frame_"))
+
+
+def test_unwritable_output_folder(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["render", *SMALL, "--frames", "0:1", "--out", str(blocker / "out")]) == 1
+    assert str(blocker / "out") in capsys.readouterr().err
+
+
+def test_clean_stale_parts_keeps_live_writers(tmp_path):
+    import fcntl
+
+    dead, empty, old = tmp_path / ".vecfx-dead.part", tmp_path / ".vecfx-new.part", tmp_path / ".vecfx-old.part"
+    dead.write_bytes(b"x")
+    empty.write_bytes(b"")                  # a writer between creating and locking its file
+    old.write_bytes(b"")
+    os.utime(old, (time.time() - 7200, time.time() - 7200))
+    live = tmp_path / ".vecfx-live.part"
+    with open(live, "wb") as writer:
+        writer.write(b"being written")
+        writer.flush()
+        fcntl.flock(writer.fileno(), fcntl.LOCK_EX)
+        child = subprocess.run([sys.executable, "-c", "import sys; from vecfx.output.frames import clean_stale_parts; "
+                                f"print(clean_stale_parts({str(tmp_path)!r}))"], capture_output=True, text=True)
+        assert child.stdout.strip() == "2", child.stderr
+        assert live.exists() and empty.exists() and not dead.exists() and not old.exists()
+    assert clean_stale_parts(str(tmp_path)) == 1 and not live.exists()
+    write_file(str(tmp_path / "frame.txt"), b"data")
+    assert sorted(os.listdir(tmp_path)) == [".vecfx-new.part", "frame.txt"]
+
+
+def test_dask_local_cluster_gives_the_same_bytes(tmp_path, clean):
+    distributed = pytest.importorskip("distributed", reason="Dask distributed not installed (extra vecfx[dask])")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None, worker_dashboard_address=None) as cluster:
+        assert main(["render", *SMALL, "--frames", "0:24", "--scheduler", cluster.scheduler_address,
+                     "--out", str(tmp_path)]) == 0
+    assert contents(tmp_path) == clean
+
+
+def test_scheduler_without_dask_or_cluster_is_a_clear_error(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    assert main(["render", *SMALL, "--frames", "0:2", "--scheduler", "tcp://127.0.0.1:1", "--out",
+                 str(tmp_path)]) == 2
+    assert "pip install 'vecfx[dask]'" in capsys.readouterr().err
+
+
+def test_a_full_disk_for_real(tmp_path, capsys, clean):
+    """On a 300 KiB tmpfs (needs the right to mount; skipped without it)."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=300k", "tmpfs", str(disk)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.decode().strip()}")
+    try:
+        out = disk / "out"
+        assert main(["render", *SMALL, "--frames", "0:24", "--out", str(out)]) == 1
+        assert "No space left on device" in capsys.readouterr().err
+        left = contents(out)
+        # The manifest may not fit any more; if it was written it is whole and true.
+        manifest = json.loads(left.pop("manifest.json", '{"frames": {}}'))
+        assert left and not [name for name in left if not name.startswith("frame_")]
+        assert all(clean[name] == data for name, data in left.items())
+        listed = {entry["file"] for entries in manifest["frames"].values() for entry in entries.values()}
+        assert listed <= set(left)
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)

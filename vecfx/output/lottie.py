@@ -1,0 +1,247 @@
+"""`vecfx lottie`: frames baked into a Lottie animation (JSON, bodymovin 5.x schema).
+
+Each frame becomes one shape layer shown for exactly that frame (`ip` = k, `op` = k + 1),
+so any player shows the render frame by frame. The display list maps directly:
+- a Path's subpaths become Lottie Bézier shapes (`sh`): a cubic segment's control points
+  become the out-tangent of its start and the in-tangent of its end (relative to the
+  vertex), straight segments have zero tangents, a CLOSE closes the shape; one fill
+  (`fl`, nonzero rule) and/or stroke (`st`, caps, joins, dashes) styles all of them;
+  gradients become `gf`/`gs`;
+- Dots become ellipses (`el`) with one fill per colour;
+- Groups become Lottie groups (`gr`) with their opacity. Transforms are baked into the
+  coordinates (an affine map takes Béziers to Béziers exactly; stroke widths and dot
+  radii scale by the square root of the determinant), as Lottie has no matrix transform;
+- the background is a rectangle at the bottom of each frame layer.
+Colours are RGBA floats; opacity is 0–100. Lottie lists shapes top first, so drawing order
+is reversed on the way out. Group opacity in Lottie multiplies into each child rather than
+compositing the group first: overlapping children of a translucent group look slightly
+different than in SVG or PDF.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+
+from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path
+from ..render.colour_groups import dot_colour_groups
+from ._command import add_scene_arguments, check_out, scene_and_frames
+from .frames import write_file
+
+COMMAND = "lottie"
+HELP = "bake the frames into a Lottie animation (JSON)"
+
+IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+_CAPS = {"butt": 1, "round": 2, "square": 3}
+_JOINS = {"miter": 1, "round": 2, "bevel": 3}
+_DIGITS = 3
+
+
+def _static(value):
+    return {"a": 0, "k": value}
+
+
+def _round(values) -> list:
+    return np.round(np.asarray(values, dtype=np.float64), _DIGITS).tolist()
+
+
+def _compose(outer, inner):
+    a, b, c, d, e, f = outer
+    a2, b2, c2, d2, e2, f2 = inner
+    return (a * a2 + c * b2, b * a2 + d * b2, a * c2 + c * d2, b * c2 + d * d2,
+            a * e2 + c * f2 + e, b * e2 + d * f2 + f)
+
+
+def _apply(matrix, points: np.ndarray) -> np.ndarray:
+    a, b, c, d, e, f = matrix
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    return np.stack([a * points[:, 0] + c * points[:, 1] + e, b * points[:, 0] + d * points[:, 1] + f], axis=-1)
+
+
+def _linear_scale(matrix) -> float:
+    a, b, c, d, _, _ = matrix
+    return math.sqrt(abs(a * d - b * c))
+
+
+def _group_transform(opacity: float = 1.0) -> dict:
+    return {"ty": "tr", "a": _static([0, 0]), "p": _static([0, 0]), "s": _static([100, 100]),
+            "r": _static(0), "o": _static(round(100 * opacity, _DIGITS)), "sk": _static(0), "sa": _static(0)}
+
+
+def _gradient(paint, matrix) -> dict:
+    stops = paint.stops
+    colours = [v for offset, colour in stops for v in (offset, *colour.rgba[:3])]
+    alphas = [v for offset, colour in stops for v in (offset, colour.rgba[3])]
+    if isinstance(paint, LinearGradient):
+        start, end = _apply(matrix, [paint.start, paint.end])
+        kind = 1
+    else:
+        center = np.asarray(paint.center, dtype=np.float64)
+        start, end = _apply(matrix, [center, center + (paint.radius, 0.0)])
+        kind = 2
+    return {"t": kind, "s": _static(_round(start)), "e": _static(_round(end)),
+            "g": {"p": len(stops), "k": _static(_round(colours + alphas))}}
+
+
+def _fill(paint, matrix) -> dict:
+    if isinstance(paint, Color):
+        return {"ty": "fl", "c": _static(_round([*paint.rgba[:3], 1.0])), "o": _static(round(100 * paint.rgba[3], 2)),
+                "r": 1}
+    return {"ty": "gf", **_gradient(paint, matrix), "o": _static(100), "r": 1}
+
+
+def _stroke(stroke, matrix) -> dict:
+    style = {"w": _static(round(stroke.width * _linear_scale(matrix), _DIGITS)), "lc": _CAPS[stroke.cap],
+             "lj": _JOINS[stroke.join], "ml": 4}
+    if stroke.dash:
+        scale = _linear_scale(matrix)
+        style["d"] = [{"n": "d" if k % 2 == 0 else "g", "nm": "dash" if k % 2 == 0 else "gap",
+                       "v": _static(round(length * scale, _DIGITS))} for k, length in enumerate(stroke.dash)]
+    if isinstance(stroke.paint, Color):
+        colour = stroke.paint.rgba
+        return {"ty": "st", "c": _static(_round([*colour[:3], 1.0])), "o": _static(round(100 * colour[3], 2)), **style}
+    return {"ty": "gs", **_gradient(stroke.paint, matrix), "o": _static(100), **style}
+
+
+def bezier_shapes(vertices: np.ndarray, codes: np.ndarray) -> list[dict]:
+    """Lottie shape data ({"c", "v", "i", "o"}) for each subpath of a display-list path."""
+    shapes = []
+    knots, ins, outs, closed = [], [], [], False
+
+    def finish():
+        if len(knots) >= 1:
+            if closed and len(knots) > 1 and np.allclose(knots[-1], knots[0]):
+                ins[0] = ins[-1]            # the closing segment ends on the start: one knot
+                del knots[-1], ins[-1], outs[-1]
+            shapes.append({"c": closed, "v": _round(knots), "i": _round(ins), "o": _round(outs)})
+
+    k = 0
+    count = len(codes)
+    while k < count:
+        code = codes[k]
+        if code == MOVE:
+            finish()
+            knots, ins, outs, closed = [vertices[k]], [(0.0, 0.0)], [(0.0, 0.0)], False
+            k += 1
+        elif code == LINE:
+            knots.append(vertices[k]), ins.append((0.0, 0.0)), outs.append((0.0, 0.0))
+            k += 1
+        elif code == CUBIC:
+            first, second, end = vertices[k], vertices[k + 1], vertices[k + 2]
+            outs[-1] = first - knots[-1]
+            knots.append(end), ins.append(second - end), outs.append((0.0, 0.0))
+            k += 3
+        elif code == CLOSE:
+            if knots and not np.allclose(vertices[k], knots[-1]):
+                knots.append(vertices[k]), ins.append((0.0, 0.0)), outs.append((0.0, 0.0))
+            closed = True
+            k += 1
+        else:
+            raise ValueError(f"unknown path code {code}")
+    finish()
+    return shapes
+
+
+def _path_items(path: Path, matrix) -> list[dict]:
+    if len(path.codes) == 0 or (path.fill is None and path.stroke is None):
+        return []
+    vertices = _apply(matrix, path.vertices)
+    items = [{"ty": "sh", "nm": path.name, "ks": _static(shape)} for shape in bezier_shapes(vertices, path.codes)]
+    if path.stroke is not None:
+        items.append(_stroke(path.stroke, matrix))     # listed first: drawn above the fill
+    if path.fill is not None:
+        items.append(_fill(path.fill, matrix))
+    return [{"ty": "gr", "nm": path.name, "it": items + [_group_transform()]}]
+
+
+def _circle_path(center, radius) -> Path:
+    from ..geometry.shapes import KAPPA
+
+    unit = np.array([[1, 0], [1, KAPPA], [KAPPA, 1], [0, 1], [-KAPPA, 1], [-1, KAPPA], [-1, 0],
+                     [-1, -KAPPA], [-KAPPA, -1], [0, -1], [KAPPA, -1], [1, -KAPPA], [1, 0], [1, 0]])
+    codes = np.array([MOVE] + [CUBIC] * 12 + [CLOSE], dtype=np.uint8)
+    return Path("dot", center + radius * unit, codes, fill=Color(0, 0, 0))
+
+
+def _dots_items(dots: Dots, matrix) -> list[dict]:
+    if len(dots.centers) == 0:
+        return []
+    a, b, c, d, _, _ = matrix
+    similar = abs(b) < 1e-12 and abs(c) < 1e-12 and abs(a - d) < 1e-12
+    groups = []
+    for paint, mask in dot_colour_groups(dots):
+        centers, radii = dots.centers[mask], np.broadcast_to(dots.radii, (len(dots.centers),))[mask]
+        if similar:
+            placed, sizes = _apply(matrix, centers), 2 * radii * abs(a)
+            shapes = [{"ty": "el", "p": _static(_round(p)), "s": _static(_round([s, s]))}
+                      for p, s in zip(placed, sizes)]
+        else:
+            circles = (_circle_path(center, radius) for center, radius in zip(centers, radii))
+            shapes = [{"ty": "sh", "ks": _static(shape)} for circle in circles
+                      for shape in bezier_shapes(_apply(matrix, circle.vertices), circle.codes)]
+        groups.append({"ty": "gr", "nm": dots.name, "it": shapes + [_fill(paint, matrix), _group_transform()]})
+    return groups[::-1]
+
+
+def node_items(node, matrix=IDENTITY) -> list[dict]:
+    """Lottie shape items for a display-list node (top first)."""
+    if isinstance(node, Path):
+        return _path_items(node, matrix)
+    if isinstance(node, Dots):
+        return _dots_items(node, matrix)
+    if isinstance(node, Group):
+        if node.opacity <= 0.0:
+            return []
+        inner = matrix if node.transform is None else _compose(matrix, tuple(node.transform))
+        items = [item for child in reversed(node.children) for item in node_items(child, inner)]
+        return [{"ty": "gr", "nm": node.name, "it": items + [_group_transform(node.opacity)]}]
+    raise TypeError(f"not a display-list node: {node!r}")
+
+
+def _frame_layer(frame, position: int) -> dict:
+    shapes = node_items(frame.root)
+    if frame.background is not None:
+        shapes.append({"ty": "gr", "nm": "background", "it": [
+            {"ty": "rc", "p": _static([frame.width / 2, frame.height / 2]), "s": _static([frame.width, frame.height]),
+             "r": _static(0)}, _fill(frame.background, IDENTITY), _group_transform()]})
+    return {"ddd": 0, "ind": position + 1, "ty": 4, "nm": f"frame {frame.index}", "sr": 1, "ao": 0, "bm": 0,
+            "ip": position, "op": position + 1, "st": 0,
+            "ks": {"a": _static([0, 0, 0]), "p": _static([0, 0, 0]), "s": _static([100, 100, 100]),
+                   "r": _static(0), "o": _static(100)},
+            "shapes": shapes}
+
+
+def frames_document(frames, fps: float, name: str = "vecfx") -> dict:
+    """A Lottie animation showing display-list `frames` (a non-empty list) one per frame."""
+    layers = [_frame_layer(frame, position) for position, frame in enumerate(frames)]
+    return {"v": "5.7.0", "nm": name, "fr": fps, "ip": 0, "op": len(layers), "w": frames[0].width,
+            "h": frames[0].height, "ddd": 0, "assets": [], "markers": [], "layers": layers[::-1],
+            "meta": {"g": "vecfx", "first_frame": frames[0].index}}
+
+
+def lottie_document(scene, frames: range | None = None) -> dict:
+    frames = range(scene.frames) if frames is None else frames
+    return frames_document([scene.frame(index) for index in frames], scene.fps, scene.name)
+
+
+def lottie_bytes(scene, frames: range | None = None) -> bytes:
+    return json.dumps(lottie_document(scene, frames), separators=(",", ":"), allow_nan=False).encode("utf-8")
+
+
+def add_arguments(parser) -> None:
+    add_scene_arguments(parser)
+    parser.add_argument("--out", required=True, help="the Lottie JSON file to write")
+    parser.add_argument("--quiet", action="store_true")
+
+
+def run(args) -> int:
+    check_out(args.out, (".json",))
+    scene, frames = scene_and_frames(args)
+    data = lottie_bytes(scene, frames)
+    write_file(args.out, data)
+    if not args.quiet:
+        print(f"wrote {len(frames)} frames ({len(data) / 1e6:.1f} MB) to {os.path.abspath(args.out)}")
+    return 0

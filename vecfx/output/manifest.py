@@ -1,0 +1,189 @@
+"""`DIR/manifest.json`: which scene a folder of frames belongs to, and each file's sha256.
+
+    {"vecfx_manifest": 1, "vecfx": "0.1.0",
+     "scene": {"name": "river", "hash": "sha256:…", "width": 500, "height": 400, "fps": 24.0, "frames": 48},
+     "frames": {"0": {"png": {"file": "frame_0000.png", "sha256": "…", "bytes": 51234}, "svg": {…}}, …}}
+
+The scene hash is the sha256 of a canonical JSON serialisation of everything a frame is
+made from: size, fps, frame count, seed, background, camera, environment and the layers
+(effect, name, start, end, debug, validated parameters including keyframe tracks). Keys
+are sorted, floats are written in Python's shortest round-trip form, tuples and arrays
+become lists, dataclasses (colours, tracks) become their type name plus fields. The
+scene name is left out: renaming a shot changes no pixel.
+
+Policy: `--resume` into a folder whose manifest names another scene hash or another
+vecfx version is refused (ManifestMismatch, exit 2) — mixing frames of two definitions
+is never what a production wants, and re-rendering silently could destroy a finished
+render. Without `--resume` the new render starts a new manifest.
+
+The manifest is written only by the process driving the render (never by pool or Dask
+workers), atomically (temporary file, fsync, rename) and merged with what is on disk;
+a shard (`--shard I/N`) also takes an advisory lock (`DIR/.vecfx-manifest.lock`) around
+that, so shards rendering into one shared folder at the same time keep each other's
+entries. Two renders without --shard into one folder at once are not supported.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import fcntl
+import hashlib
+import json
+import os
+import time
+from collections.abc import Mapping
+
+import numpy as np
+
+from .. import __version__
+
+MANIFEST_NAME = "manifest.json"
+_LOCK_NAME = ".vecfx-manifest.lock"
+_SAVE_EVERY_SECONDS = 1.0
+
+
+class ManifestMismatch(ValueError):
+    """The folder holds a render of a different scene or vecfx version."""
+
+
+def digest(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def file_matches(path: str, sha256: str, size: int) -> bool:
+    """True when `path` exists with exactly this size and sha256."""
+    try:
+        if os.path.getsize(path) != size:
+            return False
+        hasher = hashlib.sha256()
+        with open(path, "rb") as stream:
+            for block in iter(lambda: stream.read(1 << 20), b""):
+                hasher.update(block)
+        return hasher.hexdigest() == sha256
+    except OSError:
+        return False
+
+
+def canonical(value):
+    """A JSON-ready form of a scene value that is equal exactly when the values are."""
+    if value is None or isinstance(value, (bool, int, str)):
+        return value
+    if isinstance(value, float):
+        return value
+    if isinstance(value, np.generic):
+        return canonical(value.item())
+    if isinstance(value, np.ndarray):
+        return {"array": str(value.dtype), "data": canonical(value.tolist())}
+    if isinstance(value, enum.Enum):
+        return {"enum": type(value).__qualname__, "name": value.name}
+    if isinstance(value, Mapping):
+        return {str(key): canonical(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [canonical(item) for item in value]
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {f.name: canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return {"type": type(value).__qualname__, **fields}
+    return {"repr": f"{type(value).__qualname__}:{value!r}"}
+
+
+def scene_definition(scene) -> dict:
+    return {
+        "width": scene.width, "height": scene.height, "fps": scene.fps, "frames": scene.frames,
+        "seed": scene.seed, "background": canonical(scene.background),
+        "camera": canonical(scene.camera), "environment": canonical(scene.environment),
+        "layers": [{"effect": layer.effect, "name": layer.name, "start": layer.start, "end": layer.end,
+                    "debug": layer.debug, "params": canonical(dict(layer.params))} for layer in scene.layers],
+    }
+
+
+def scene_hash(scene) -> str:
+    text = json.dumps(scene_definition(scene), sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return "sha256:" + digest(text.encode("utf-8"))
+
+
+def _read(path: str) -> dict | None:
+    try:
+        with open(path, "rb") as stream:
+            data = json.load(stream)
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or not isinstance(data.get("frames"), dict) \
+            or not isinstance(data.get("scene"), dict):
+        return None
+    return data
+
+
+class Manifest:
+    """The manifest of one render in progress (held by the driving process only)."""
+
+    def __init__(self, out: str, header: dict, frames: dict, shared: bool = False):
+        self.out = out
+        self.shared = shared            # other processes (shards) may update it too
+        self.path = os.path.join(out, MANIFEST_NAME)
+        self.header = header
+        self.frames = frames            # "index" -> {format: {"file", "sha256", "bytes"}}
+        self.recorded: dict[str, dict] = {}
+        self.saved_at = time.monotonic()
+
+    @classmethod
+    def open(cls, out: str, scene, resume: bool, shared: bool = False) -> "Manifest":
+        header = {"vecfx_manifest": 1, "vecfx": __version__,
+                  "scene": {"name": scene.name, "hash": scene_hash(scene), "width": scene.width,
+                            "height": scene.height, "fps": scene.fps, "frames": scene.frames}}
+        existing = _read(os.path.join(out, MANIFEST_NAME))
+        if existing is not None and cls._same(existing, header):
+            return cls(out, header, existing["frames"], shared)
+        if existing is not None and resume:
+            theirs = existing["scene"]
+            raise ManifestMismatch(
+                f"--resume: {out} holds a render of another scene or version "
+                f"({theirs.get('name')!r}, {theirs.get('hash')}, vecfx {existing.get('vecfx')}; this is "
+                f"{scene.name!r}, {header['scene']['hash']}, vecfx {__version__}); render into a new --out, "
+                f"or drop --resume to render this scene over it")
+        return cls(out, header, {}, shared)
+
+    @staticmethod
+    def _same(existing: dict, header: dict) -> bool:
+        return existing.get("vecfx") == header["vecfx"] and \
+            existing.get("scene", {}).get("hash") == header["scene"]["hash"]
+
+    def matches(self, index: int, fmt: str, path: str) -> bool:
+        entry = self.frames.get(str(index), {}).get(fmt)
+        return isinstance(entry, dict) and entry.get("file") == os.path.basename(path) and \
+            file_matches(path, entry.get("sha256", ""), entry.get("bytes", -1))
+
+    def record(self, result) -> None:
+        names = {path.rsplit(".", 1)[1]: os.path.basename(path) for path in result.paths}
+        entries = {fmt: {"file": names[fmt], "sha256": sha, "bytes": size} for fmt, sha, size in result.files}
+        self.frames.setdefault(str(result.index), {}).update(entries)
+        self.recorded.setdefault(str(result.index), {}).update(entries)
+        if time.monotonic() - self.saved_at >= _SAVE_EVERY_SECONDS:
+            self.save(strict=True)
+
+    def _merge_and_write(self) -> None:
+        from .frames import write_file
+
+        disk = _read(self.path)
+        if disk is not None and self._same(disk, self.header):
+            for index, entries in disk["frames"].items():
+                self.frames[index] = {**entries, **self.frames.get(index, {}), **self.recorded.get(index, {})}
+        frames = {key: dict(sorted(self.frames[key].items())) for key in sorted(self.frames, key=int)}
+        text = json.dumps({**self.header, "frames": frames}, indent=1)
+        write_file(self.path, (text + "\n").encode("utf-8"))
+
+    def save(self, strict: bool) -> None:
+        """Merge with the manifest on disk (other shards) and replace it atomically.
+        Not strict (on the way out of a failure): a failing write is left unreported, as
+        the old manifest stays intact and the original error matters more."""
+        try:
+            if self.shared:
+                with open(os.path.join(self.out, _LOCK_NAME), "a") as lock:
+                    fcntl.flock(lock, fcntl.LOCK_EX)
+                    self._merge_and_write()
+            else:
+                self._merge_and_write()
+        except OSError:
+            if strict:
+                raise
+        self.saved_at = time.monotonic()
