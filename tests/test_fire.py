@@ -1,0 +1,269 @@
+"""The fire's rules (EFFECTS.md §3.1) measured on the display list and the model's functions."""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import vecfx
+from vecfx.control import Seeds
+from vecfx.display import CUBIC, Path
+from vecfx.effects import ParamError
+from vecfx.effects import fire
+from vecfx.effects.base import FrameContext
+from vecfx.render import to_bytes
+
+from helpers import assert_renderers_agree, check_golden
+
+WIDTH, HEIGHT = 500, 400
+
+
+def fire_scene(seed=7, width=WIDTH, height=HEIGHT, frames=2000, debug=False, **params):
+    scene = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#17131f")
+    scene.add("fire", debug=debug, **params)
+    return scene
+
+
+def body(frame):
+    return frame.root.find("fire/body")
+
+
+def flame_outline(frame, j) -> Path:
+    return body(frame).find(f"flame-{j}/outline")
+
+
+def context(index=0, seed=7):
+    return FrameContext(index=index, fps=24, width=WIDTH, height=HEIGHT, seeds=Seeds(seed).child("layer", "fire"))
+
+
+def segment_ends(path):
+    """The on-curve points of a single-subpath Bézier Path (the bent control points)."""
+    cubic = np.flatnonzero(path.codes == CUBIC)
+    return np.concatenate([path.vertices[:1], path.vertices[cubic[2::3]]])
+
+
+def test_group_names_and_order():
+    frame = fire_scene().frame(5)
+    layer = frame.root.find("fire")
+    assert [g.name for g in layer.children] == ["glow", "body", "top-flames"]
+    names = {child.name for child in body(frame).children}
+    assert names == {f"flame-{j}" for j in range(7)} | {f"connection-{j}" for j in range(1, 7)}
+    assert all(child.name.startswith("top-flame-") for child in layer.find("top-flames").children)
+    debug = fire_scene(debug=True).frame(0).root.find("fire")
+    assert [g.name for g in debug.children][-1] == "debug"
+
+
+@pytest.mark.parametrize("params", [{}, {"positions": "noise"}, {"wind": 0.2, "sway": [0.1, 20]}])
+def test_base_end_points_fixed_across_frames(params):
+    scene = fire_scene(**params)
+    base_x, base_y = WIDTH / 2, 0.9 * HEIGHT
+    width = min(0.95 * 0.66 * HEIGHT, 0.8 * WIDTH)
+    for t in range(0, 120, 7):
+        frame = scene.frame(t)
+        left = flame_outline(frame, 0).vertices[0]
+        right = flame_outline(frame, 6).vertices[0]
+        assert left == pytest.approx([base_x - width / 2, base_y], abs=1e-6)
+        assert right == pytest.approx([base_x + width / 2, base_y], abs=1e-6)
+
+
+def test_outer_flames_keep_type_and_connection():
+    params = fire.FireParams()
+    lay = fire.layout(params, context())
+    seeds = Seeds(7).child("m")
+    rows = [fire.generated_matrix(params, lay, seeds, t) for t in range(0, 400, 3)]
+    codes = np.array([r.codes for r in rows])
+    connect = np.array([r.connect for r in rows])
+    outer = [0, 1, 5, 6]
+    assert (codes[:, outer] == codes[0, outer]).all()
+    assert (connect[:, outer] == connect[0, outer]).all()
+    # Interior flames do change type over time, and sizes vary for all of them.
+    assert len(np.unique(codes[:, 3])) > 1
+    lengths = np.array([r.length for r in rows])
+    assert (lengths.std(axis=0) > 0).all()
+
+
+def test_top_flames_rise_linearly_and_shrink():
+    params = fire.FireParams(hold=1, rise=20)
+    ctx = context()
+    lay = fire.layout(params, ctx)
+    seeds = Seeds(3).child("top")
+    tracks = {}
+    for t in range(60):
+        tops = fire.top_flames(params, lay, seeds, t)
+        for ident, points, progress, centre in zip(tops.ids, tops.points, tops.progress, tops.centres):
+            size = np.ptp(points[:, 1]) + np.ptp(points[:, 0])
+            tracks.setdefault(int(ident), []).append((t, progress, centre[1], size))
+    full = [np.array(track) for track in tracks.values() if len(track) >= 15]
+    assert len(full) >= 4
+    for track in full:
+        t, progress, height, size = track.T
+        assert np.allclose(np.diff(progress), 1 / params.rise)          # linear in time
+        assert (np.diff(height) > 0).all()                              # rising
+        assert np.allclose(np.diff(np.diff(height)), 0, atol=1e-9)      # linearly
+        late = progress > 0.15
+        assert size[late][-1] < 0.5 * size[late][0]                     # shrinking
+    assert max(track[:, 1].max() for track in full) > 0.9
+
+
+def test_wind_bend_matches_the_closed_form_and_is_zero_at_the_base():
+    ymax = 300.0
+    points = np.array([[0.0, 0.0], [40.0, 0.0], [-20.0, 75.0], [10.0, 150.0], [0.0, 300.0], [5.0, 380.0]])
+    for delta in (-0.3, 0.1, 0.5):
+        bent = fire.bend(points, delta, ymax)
+        fa = points[:, 1] / ymax
+        expected = points[:, 0] + ymax * np.tan(delta) * (1 - np.cos(fa * np.pi / 2))
+        assert bent[:, 0] == pytest.approx(expected)
+        assert bent[:, 1] == pytest.approx(points[:, 1])
+        assert bent[:2, 0] == pytest.approx(points[:2, 0])
+
+
+def test_wind_moves_every_control_point_by_the_formula():
+    matrix = [[[3, -90, 0, 80, 30, 100, 0], [1, 0, 30, 160, 35, 90, 2], [-2, 90, 0, 110, 30, 70, 4]]]
+    still = fire_scene(matrix=matrix, flames=3, top_flames=False).frame(0)
+    windy = fire_scene(matrix=matrix, flames=3, top_flames=False, wind=0.3).frame(0)
+    height, base_y = 0.66 * HEIGHT, 0.9 * HEIGHT
+    for j in range(3):
+        a, b = segment_ends(flame_outline(still, j)), segment_ends(flame_outline(windy, j))
+        fa = (base_y - a[:, 1]) / height
+        assert b[:, 1] == pytest.approx(a[:, 1])
+        assert b[:, 0] - a[:, 0] == pytest.approx(height * np.tan(0.3) * (1 - np.cos(fa * np.pi / 2)), abs=1e-9)
+    assert (segment_ends(flame_outline(windy, 1))[:, 0] >= segment_ends(flame_outline(still, 1))[:, 0]).all()
+
+
+def test_wind_limits():
+    with pytest.warns(UserWarning, match="light-wind"):
+        fire_scene(wind=0.45)
+    with pytest.warns(UserWarning, match="light-wind"):
+        fire_scene(wind=0.2, sway=[0.2, 30])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fire_scene(wind=0.3)
+    for params in ({"wind": 0.7}, {"wind": -0.65}, {"wind": 0.4, "sway": [0.3, 30]}, {"sway": [0.1]},
+                   {"sway": [0.1, 1]}):
+        with pytest.raises(ParamError):
+            fire_scene(**params)
+
+
+def test_wind_track_and_sway_animate_the_bend():
+    scene = fire_scene(wind={"keys": [[0, 0.0], [20, 0.25]], "easing": "smooth"}, sway=[0.05, 10])
+    layer = scene.layers[0]
+    from vecfx.effects import get
+    model = get("fire")
+    winds = [fire.wind_at(model.instantiate(layer.params, t), t) for t in (0, 10, 20, 22.5, 25)]
+    assert winds[0] == pytest.approx(0.0)
+    assert winds[2] == pytest.approx(0.25, abs=1e-9)
+    assert winds[3] == pytest.approx(0.30)
+    assert winds[4] == pytest.approx(0.25, abs=1e-9)
+
+
+def test_noise_positions_never_repeat_and_keep_the_ends():
+    params = fire.FireParams(positions="noise")
+    lay = fire.layout(params, context())
+    seeds = Seeds(11).child("positions")
+    skeletons = np.array([fire.position_skeleton(params, lay, seeds, t) for t in range(1000)])
+    flat = skeletons.reshape(1000, -1)
+    assert len(np.unique(flat, axis=0)) == 1000
+    gaps = np.linalg.norm(np.diff(flat, axis=0), axis=1)
+    assert gaps.min() > 0
+    # Smooth: neighbouring frames move little compared with the spread over time.
+    assert gaps.max() < 0.25 * flat.std(axis=0).max() * 4
+    assert np.ptp(skeletons[:, 0], axis=0) == pytest.approx([0, 0], abs=1e-9)
+    assert np.ptp(skeletons[:, -1], axis=0) == pytest.approx([0, 0], abs=1e-9)
+    # No cycle: late frames do not come back to early ones.
+    early, late = flat[:100], flat[500:]
+    assert np.min(np.linalg.norm(early[:, None] - late[None], axis=-1)) > 1e-6
+
+
+def test_fan_positions_change_per_drawing_and_hold():
+    scene = fire_scene(hold=2)
+    a, b, c = (flame_outline(scene.frame(t), 3).vertices for t in (10, 11, 12))
+    assert np.array_equal(a, b) and not np.array_equal(b, c)
+
+
+def test_authored_matrix_is_cycled():
+    matrix = [[[1, -60, 0, 90, 25, 95, 0], [2, 0, 20, 120, 25, 90, 3], [-1, 60, 0, 90, 25, 85, 1]],
+              [[3, -60, 0, 70, 25, 95, 0], [-1, 0, 20, 140, 25, 90, 2], [-2, 60, 0, 120, 25, 80, 9]]]
+    scene = fire_scene(matrix=matrix, flames=3)
+    assert np.array_equal(flame_outline(scene.frame(0), 0).vertices, flame_outline(scene.frame(2), 0).vertices)
+    assert not np.array_equal(flame_outline(scene.frame(0), 0).vertices, flame_outline(scene.frame(1), 0).vertices)
+
+
+def test_every_flame_and_connection_type_builds():
+    rows = [[code, -300 + 100 * j, 10, 90, 30, 90, connect, opened]
+            for j, (code, connect, opened) in enumerate([(1, 0, 0), (15, 1, 0), (2, 2, 0), (2, 3, 1), (-3, 4, 0),
+                                                         (4, 5, 0), (-5, 9, 0)])]
+    frame = fire_scene(matrix=[rows], flames=7, width=800, height=300).frame(0)
+    for child in body(frame).children:
+        paths = [child] if isinstance(child, Path) else list(child.children)
+        for path in paths:
+            assert np.isfinite(path.vertices).all() and len(path.codes) > 4
+    # Mirror symmetry: a negative code is the positive one reflected about its reference point.
+    left = fire.flame_shapes(fire.Matrix(np.array([1]), np.array([0.0]), np.array([0.0]), np.array([100.0]),
+                                         np.array([30.0]), np.array([np.pi / 2]), np.array([0]),
+                                         np.array([False]), np.array([0.0]))).points[0]
+    right = fire.flame_shapes(fire.Matrix(np.array([-1]), np.array([0.0]), np.array([0.0]), np.array([100.0]),
+                                          np.array([30.0]), np.array([np.pi / 2]), np.array([0]),
+                                          np.array([False]), np.array([0.0]))).points[0]
+    assert right[:, 0] == pytest.approx(-left[:, 0])
+    assert fire.decode(15) == (1, 0.5, 1) and fire.decode(-3) == (3, 1.0, -1)
+
+
+def test_colours_run_from_yellow_core_to_red_sides():
+    paint = flame_outline(fire_scene().frame(0), 3).fill
+    first, last = paint.stops[0][1], paint.stops[-1][1]
+    assert first.g > 0.7 and first.r > 0.9          # yellow at the hot centre
+    assert last.g < 0.3 and last.r > 0.6            # red at the cool sides
+    glow = fire_scene().frame(0).root.find("fire/glow").children[0]
+    assert glow.fill.stops[-1][1].a == 0
+
+
+def test_determinism_in_every_format():
+    one, two = fire_scene().frame(9), fire_scene().frame(9)
+    for fmt in ("png", "svg", "pdf", "json"):
+        assert to_bytes(one, fmt) == to_bytes(two, fmt)
+
+
+def test_random_access():
+    scene = fire_scene(positions="noise")
+    alone = to_bytes(fire_scene(positions="noise").frame(37), "json")
+    for t in (3, 80, 36):
+        scene.frame(t)
+    assert to_bytes(scene.frame(37), "json") == alone
+
+
+def test_seeds_differ():
+    assert to_bytes(fire_scene(seed=1).frame(4), "json") != to_bytes(fire_scene(seed=2).frame(4), "json")
+
+
+def test_renderers_agree():
+    assert_renderers_agree(fire_scene(wind=0.15).frame(13))
+
+
+def test_golden():
+    check_golden("fire_small", fire_scene(width=160, height=128, seed=5).frame(6))
+
+
+@pytest.mark.parametrize("params", [
+    {"flames": 2}, {"flames": 16}, {"variation": 1.5}, {"palette": "purple"}, {"positions": "grid"},
+    {"width": 0}, {"height": -5}, {"glow": 2}, {"hold": 0}, {"base": [1, 2, 3]},
+    {"matrix": [[[1, 0, 0, 50, 20, 90, 0]]], "flames": 3},                      # one flame
+    {"matrix": [[[7, 0, 0, 50, 20, 90, 0], [1, -20, 0, 50, 20, 90, 1], [1, 10, 0, 50, 20, 90, 1]]], "flames": 3},   # no type 7
+    {"matrix": [[[1, 0, 0, 50, 20, 90, 0], [1, -20, 0, 50, 20, 90, 1], [1, 10, 0, 50, 20, 90, 6]]], "flames": 3},   # no connection 6
+    {"matrix": [[[1, 0, 0, -5, 20, 90, 0], [1, -20, 0, 50, 20, 90, 1], [1, 10, 0, 50, 20, 90, 1]]], "flames": 3},   # l <= 0
+    {"matrix": [[[1, 0, 0, 50, 20, 90, 0], [1, -20, 0, 50, 20, 90, 1], [1, 10, 0, 50, 20, 90, 1]]]},  # flames 7 ≠ 3
+    {"matrix": "flames"},
+])
+def test_bad_input_is_a_param_error(params):
+    with pytest.raises(ParamError):
+        fire_scene(**params)
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.integers(3, 15), st.floats(0, 1), st.floats(-0.3, 0.3), st.sampled_from(["fan", "noise"]),
+       st.integers(0, 500))
+def test_any_valid_parameters_give_finite_geometry(flames, variation, wind, positions, t):
+    frame = fire_scene(flames=flames, variation=variation, wind=wind, positions=positions).frame(t)
+    paths = [n for n in frame.root.walk() if isinstance(n, Path)]
+    assert len(paths) >= 2 * flames
+    assert all(np.isfinite(p.vertices).all() for p in paths)

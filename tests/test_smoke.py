@@ -1,0 +1,249 @@
+"""Smoke skeleton, skein and puffs (EFFECTS.md §3.2-3.4) measured on the display list."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import vecfx
+from vecfx.control import Seeds
+from vecfx.display import Color, Dots, Path
+from vecfx.effects import ParamError
+from vecfx.effects import smoke_puffs, smoke_skein
+from vecfx.effects._smoke import smoke_skeleton
+from vecfx.render import to_bytes
+
+from helpers import assert_renderers_agree, check_golden
+
+WIDTH, HEIGHT = 500, 400
+SAMPLES = smoke_skein._SAMPLES
+
+
+def scene(effect, seed=7, width=WIDTH, height=HEIGHT, background="#1d2230", debug=False, **params):
+    result = vecfx.Scene(width=width, height=height, frames=5000, seed=seed, background=background)
+    result.add(effect, debug=debug, **params)
+    return result
+
+
+def skein_pieces(frame):
+    return list(frame.root.find("smoke-skein/skein").children)
+
+
+def outline_points(path):
+    """The 2 S + 2 on-curve outline points of a piece: bottom tip, left side, top tip, right side."""
+    return path.vertices[:-1:3][:2 * SAMPLES + 2]
+
+
+def piece_widths(path):
+    points = outline_points(path)
+    left = points[1:SAMPLES + 1]
+    right = points[SAMPLES + 2:][::-1]
+    return np.linalg.norm(left - right, axis=-1), 0.5 * (left + right)
+
+
+def puff_groups(frame):
+    return list(frame.root.find("smoke-puffs/puffs").children)
+
+
+def puff_centre_radius(group):
+    base = group.find("base")
+    return base.centers[0], base.radii[0]
+
+
+# --- skeleton -----------------------------------------------------------------------------
+
+def test_crests_rise_with_time():
+    column = smoke_skeleton((250, 380), 300, (0.02, 0.12), (1.0, 2.5), 3.0, 0.3, Seeds(1))
+    u = np.linspace(0, 300, 6001)
+    for t in (0, 17, 230):
+        now, later = column.offset(u, t), column.offset(u, t + 1)
+        crests_now = u[1:-1][(now[1:-1] > now[:-2]) & (now[1:-1] > now[2:])]
+        crests_later = u[1:-1][(later[1:-1] > later[:-2]) & (later[1:-1] > later[2:])]
+        for crest in crests_now[(crests_now > 20) & (crests_now < 260)]:
+            moved = crests_later[np.argmin(np.abs(crests_later - crest))] - crest
+            assert 0 < moved < 6
+
+
+def test_amplitude_and_frequency_grow_with_height():
+    column = smoke_skeleton((0, 0), 300, (0.02, 0.12), (1.0, 2.5), 3.0, 0.0, Seeds(1))
+    assert column.amplitude_at(300, 0) > column.amplitude_at(0, 0)
+    low, high = np.diff(column.phase([0, 10], 5))[0], np.diff(column.phase([290, 300], 5))[0]
+    assert high > low > 0
+
+
+def test_crossings_are_axis_crossings():
+    column = smoke_skeleton((100, 300), 300, (0.02, 0.12), (1.0, 2.5), 3.0, 0.3, Seeds(1))
+    numbers, heights = column.crossings(42.0, 50, 300)
+    assert len(heights) >= 2 and np.all(np.diff(heights) > 0) and np.all(np.diff(numbers) == 1)
+    assert column.offset(heights, 42.0) == pytest.approx(0, abs=1e-9)
+
+
+def test_amplitude_never_cycles():
+    column = smoke_skeleton((0, 0), 300, (0.02, 0.12), (1.0, 2.5), 3.0, 0.3, Seeds(4))
+    period = 2 * np.pi / column.omega
+    u = np.linspace(0, 300, 50)
+    shapes = np.array([column.offset(u, t) for t in np.arange(20) * period])
+    differences = np.linalg.norm(shapes[:, None] - shapes[None], axis=-1)[np.triu_indices(20, 1)]
+    assert differences.min() > 1e-3 and np.median(differences) > 5.0
+
+
+# --- skein --------------------------------------------------------------------------------
+
+def test_skein_group_and_piece_names():
+    frame = scene("smoke-skein").frame(10)
+    layer = frame.root.find("smoke-skein")
+    assert [g.name for g in layer.children] == ["skein"]
+    names = [p.name for p in skein_pieces(frame)]
+    assert len(names) >= 3 and all(name.startswith("piece-") for name in names)
+    assert len(set(names)) == len(names)
+    assert [g.name for g in scene("smoke-skein", debug=True).frame(0).root.find("smoke-skein").children] == \
+        ["skein", "debug"]
+
+
+def test_breaks_only_above_break_height_and_gaps_widen_with_height():
+    params = smoke_skein.SmokeSkeinParams()
+    result = scene("smoke-skein")
+    height, source_y = 0.72 * HEIGHT, 0.86 * HEIGHT
+    for t in (0, 40, 313):
+        pieces = skein_pieces(result.frame(t))
+        spans = []
+        for piece in pieces:
+            points = outline_points(piece)
+            spans.append((source_y - points[0, 1], source_y - points[SAMPLES + 1, 1]))
+        spans.sort()
+        assert spans[0][0] == pytest.approx(0, abs=1e-6)              # the skein starts at the source
+        gaps = np.array([b[0] - a[1] for a, b in zip(spans[:-1], spans[1:])])
+        centres = np.array([0.5 * (b[0] + a[1]) for a, b in zip(spans[:-1], spans[1:])])
+        assert len(gaps) >= 2
+        assert (centres > params.break_height * height).all()
+        assert (np.diff(gaps) > 0).all()
+
+
+def test_pieces_keep_their_identity_and_rise():
+    result = scene("smoke-skein")
+    tops = {}
+    for t in (20, 21, 22, 23):
+        for piece in skein_pieces(result.frame(t)):
+            tops.setdefault(piece.name, []).append(outline_points(piece)[SAMPLES + 1, 1])
+    risen = [np.diff(y) for y in tops.values() if len(y) == 4]
+    assert len(risen) >= 3 and all((d < 0).all() for d in risen)
+
+
+def test_skein_width_decreases_with_height_and_tapers_per_piece():
+    pieces = skein_pieces(scene("smoke-skein").frame(55))
+    maxima = []
+    for piece in pieces:
+        widths, centre = piece_widths(piece)
+        assert widths[0] < widths.max() and widths[-1] < widths.max()   # bump: tapers at both ends
+        maxima.append((-centre[np.argmax(widths), 1], widths.max()))
+    maxima.sort()
+    assert (np.diff([w for _, w in maxima]) < 0).all()
+
+
+def test_skein_colour_runs_from_background_to_light_grey():
+    frame = scene("smoke-skein", background="#2a1f1a").frame(0)
+    paint = skein_pieces(frame)[0].fill
+    assert paint.stops[0][1] == Color.parse("#2a1f1a")
+    assert paint.stops[-1][1] == Color.parse("#d6d6d6")
+    assert paint.start[1] > paint.end[1]          # from the bottom up
+
+
+# --- puffs --------------------------------------------------------------------------------
+
+def test_puff_group_names():
+    frame = scene("smoke-puffs").frame(50)
+    assert [g.name for g in frame.root.find("smoke-puffs").children] == ["puffs"]
+    groups = puff_groups(frame)
+    assert len(groups) >= 5 and all(g.name.startswith("puff-") for g in groups)
+    assert {c.name for c in groups[0].children} == {"outline", "arcs", "base"}
+
+
+def test_puffs_denser_near_the_bottom():
+    source_y, height = 0.88 * HEIGHT, 0.78 * HEIGHT
+    result = scene("smoke-puffs")
+    for t in (100, 173, 400):
+        heights = np.sort([source_y - puff_centre_radius(g)[0][1] for g in puff_groups(result.frame(t))])
+        lower = np.sum(heights < height / 2)
+        assert lower > len(heights) - lower
+        spacing = np.diff(heights)
+        assert spacing[-1] > spacing[0]
+
+
+def test_puffs_rise_and_grow_then_shrink():
+    result = scene("smoke-puffs")
+    track = [(c[1], r) for t in range(100, 240) for g in puff_groups(result.frame(t)) if g.name == "puff-20"
+             for c, r in [puff_centre_radius(g)]]
+    y, radius = np.array(track).T
+    assert len(y) > 40 and (np.diff(y) < 0).all()
+    peak = np.argmax(radius)
+    assert 0 < peak < len(radius) - 1
+    assert radius[peak] > 1.5 * radius[0] and radius[peak] > 2 * radius[-1]
+
+
+def test_scalloped_arcs_with_random_shades():
+    group = puff_groups(scene("smoke-puffs").frame(60))[3]
+    arcs = group.find("arcs")
+    centre, radius = puff_centre_radius(group)
+    assert 3 <= len(arcs.centers) <= smoke_puffs._MAX_ARCS
+    reach = np.linalg.norm(arcs.centers - centre, axis=1) + arcs.radii
+    assert (reach > radius).all()                                # each arc shows outside the base circle
+    assert len({tuple(c) for c in arcs.fill}) == len(arcs.centers)
+
+
+def test_palettes_and_merge():
+    grey = puff_groups(scene("smoke-puffs", palette="grey").frame(60))[2].find("arcs").fill
+    brown = puff_groups(scene("smoke-puffs", palette="brown").frame(60))[2].find("arcs").fill
+    assert np.allclose(grey[:, 0], grey[:, 2], atol=0.05)        # grey scale
+    assert (brown[:, 0] > brown[:, 2] + 0.05).all()               # brown scale
+    apart = [puff_centre_radius(g)[1] for g in puff_groups(scene("smoke-puffs", merge=0).frame(60))]
+    merged = [puff_centre_radius(g)[1] for g in puff_groups(scene("smoke-puffs", merge=1).frame(60))]
+    assert np.sum(merged) > 1.5 * np.sum(apart)
+
+
+# --- both ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("effect", ["smoke-skein", "smoke-puffs"])
+def test_determinism_random_access_and_seeds(effect):
+    one, two = scene(effect).frame(33), scene(effect).frame(33)
+    for fmt in ("png", "svg", "pdf", "json"):
+        assert to_bytes(one, fmt) == to_bytes(two, fmt)
+    busy = scene(effect)
+    for t in (5, 90, 32):
+        busy.frame(t)
+    assert to_bytes(busy.frame(33), "json") == to_bytes(one, "json")
+    assert to_bytes(scene(effect, seed=1).frame(33), "json") != to_bytes(scene(effect, seed=2).frame(33), "json")
+
+
+@pytest.mark.parametrize("effect,background", [("smoke-skein", "#1d2230"), ("smoke-puffs", "#9cc3e0")])
+def test_renderers_agree(effect, background):
+    assert_renderers_agree(scene(effect, background=background).frame(48))
+
+
+def test_golden():
+    check_golden("smoke_skein_small", scene("smoke-skein", width=160, height=128, seed=3).frame(30))
+    check_golden("smoke_puffs_small", scene("smoke-puffs", width=160, height=128, seed=3,
+                                            background="#9cc3e0").frame(30))
+
+
+@pytest.mark.parametrize("effect,params", [
+    ("smoke-skein", {"height": 0}), ("smoke-skein", {"amplitude": [0.2, 0.1]}), ("smoke-skein", {"gap": -1}),
+    ("smoke-skein", {"frequency": [0, 2]}), ("smoke-skein", {"break_height": 1.5}),
+    ("smoke-skein", {"color": "smoky"}), ("smoke-skein", {"source": [1]}),
+    ("smoke-puffs", {"palette": "blue"}), ("smoke-puffs", {"merge": 2}), ("smoke-puffs", {"interval": 0}),
+    ("smoke-puffs", {"life": 1}), ("smoke-puffs", {"arcs": 20}), ("smoke-puffs", {"outline": "yes"}),
+    ("smoke-puffs", {"size": -3}),
+])
+def test_bad_input_is_a_param_error(effect, params):
+    with pytest.raises(ParamError):
+        scene(effect, **params)
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.floats(0, 1), st.floats(0, 5), st.floats(0.5, 4), st.integers(0, 3000), st.floats(0, 1))
+def test_any_valid_parameters_give_finite_geometry(break_height, gap, frequency, t, merge):
+    skein = scene("smoke-skein", break_height=break_height, gap=gap, frequency=[frequency, frequency * 1.5]).frame(t)
+    puffs = scene("smoke-puffs", merge=merge, frequency=[frequency / 2, frequency]).frame(t)
+    for frame in (skein, puffs):
+        nodes = [n for n in frame.root.walk() if isinstance(n, (Path, Dots))]
+        assert nodes
+        for node in nodes:
+            assert np.isfinite(node.vertices if isinstance(node, Path) else node.centers).all()

@@ -1,0 +1,190 @@
+"""Candle flame (EFFECTS.md §3.1, "Candle"): three key shapes, slow in-betweens, a glow.
+
+Drawing steps: a warm glow around the flame → the flame: outer teardrop, pale inner
+core, the blue base hugging the wick, the wick itself.
+
+- Key shapes (ours; the source gives none): A calm — tall, pointed, even; B breath —
+  shorter and rounder, the belly swollen; C stretch — taller and slimmer with the tip
+  flicked to one side. Each key is a closed teardrop outline sampled as a polyline of
+  21 points from the tip, down one side, round the bottom, up the other side, back to
+  the tip (the profile: a round bottom below the belly, a concave taper above it).
+- In-betweens: PCLI (vecfx.morph.pcli) from one key to the next, anchored at the
+  bottom point so the flame stays on its wick, with a smooth (ease-in-out) timing over
+  `period` frames: the flame lingers in each key and moves slowly between them. PCLI
+  swings the outline's segments on arcs, so the flicked tip of C bends over rather
+  than sliding. The last point is snapped back onto the first (the outline closes).
+- Key order: segment s goes from key k_s to k_{s+1}, k_s = (sum over i <= s of
+  (1 + b_i)) mod 3 with b_i random bits from the segment's identity — consecutive keys
+  always differ, and the sequence never cycles; any frame is computed alone.
+- `flicker`: on top of the slow in-betweens, quick value noise (about 2.5 frames per
+  lattice step) stretches the flame's height and flicks its tip sideways, and the
+  glow's strength follows it.
+- Draught (`wind`, radians, + toward +x): the fire's bend formula
+  (vecfx.effects.fire.bend) with ymax = the flame's height, applied to every control
+  point; the bottom stays on the wick. Same light-wind warning and hard limit as the
+  fire.
+- The outline is an open spline from tip to tip (sharp tip, smooth bottom), closed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control import Seeds, ease
+from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths
+from ..geometry import catmull_rom_beziers, ellipse_beziers
+from ..morph import pcli
+from .base import FrameContext, color, number, point, register
+from .fire import HARD_WIND, bend, check_wind
+
+_SIDE = 10                                   # points per side between tip and bottom
+# (height, belly height, belly half-width, tip lean), all in units of the flame's height
+KEYS = {
+    "calm": (1.0, 0.24, 0.21, 0.0),
+    "breath": (0.84, 0.26, 0.25, -0.02),
+    "stretch": (1.12, 0.22, 0.18, 0.1),
+}
+_KEY_NAMES = tuple(KEYS)
+
+
+def key_outline(height: float, belly: float, half_width: float, lean: float) -> np.ndarray:
+    """(2 _SIDE + 1, 2) local outline (y up, bottom at the origin): tip, right side down, bottom, left side up."""
+    s = np.linspace(0.0, 1.0, _SIDE + 1)[1:-1]
+    heights = height * (1 + np.cos(np.pi * s)) / 2          # denser near the tip and the bottom
+    taper = np.clip((height - heights) / (height - belly), 0, 1)
+    above = half_width * np.sin(0.5 * np.pi * taper) ** 1.4   # concave taper to the tip
+    below = half_width * np.sqrt(1 - (1 - np.clip(heights / belly, 0, 1)) ** 2)   # round bottom
+    widths = np.where(heights >= belly, above, below)
+    shift = lean * np.clip((heights - belly) / (height - belly), 0, 1) ** 2
+    right = np.stack([shift + widths, heights], -1)
+    left = np.stack([shift - widths, heights], -1)[::-1]
+    tip = np.array([[lean, height]])
+    return np.concatenate([tip, right, [[0.0, 0.0]], left, tip])
+
+
+def key_shapes() -> list[np.ndarray]:
+    return [key_outline(*KEYS[name]) for name in _KEY_NAMES]
+
+
+@dataclass(frozen=True)
+class CandleParams:
+    """Candle flame: three key shapes in slow in-betweens, flicker, a draught, a glow."""
+
+    base: tuple | None = point(None, "bottom of the flame, on the wick (default: centre of the frame)")
+    size: float | None = number(None, "flame height (default: relative to the frame)", 0, low_open=True,
+                                units="px", optional=True)
+    period: float = number(18.0, "frames of each in-between from one key shape to the next", 2, 10000,
+                           units="frames")
+    flicker: float = number(0.25, "quick flicker on top of the slow in-betweens", 0, 1)
+    wind: float = number(0.0, "draught bend Δθ, radians; + leans toward +x (warns above 0.35)", -HARD_WIND,
+                         HARD_WIND, units="rad")
+    glow: float = number(0.8, "strength of the glow", 0, 1)
+    flame: Color = color("#ffb43c", "outer flame colour")
+    core: Color = color("#fff8dc", "inner core colour")
+    glow_color: Color = color("#ffb347", "glow colour")
+
+    def __post_init__(self):
+        check_wind(self.wind)
+
+
+def key_sequence(seeds: Seeds, segment: int) -> tuple[int, int]:
+    """(key from, key to) of in-between segment `segment` (never the same key twice running)."""
+    steps = 1 + (seeds.uniform(np.arange(segment + 2), 1) < 0.5)
+    keys = np.cumsum(steps) % len(_KEY_NAMES)
+    return int(keys[segment]), int(keys[segment + 1])
+
+
+def outline_at(params: CandleParams, seeds: Seeds, index: float) -> np.ndarray:
+    """The flame's local outline (unit height) at frame `index`: in-between plus flicker."""
+    segment = int(np.floor(index / params.period))
+    progress = float(ease("smooth", index / params.period - segment))
+    keys = key_shapes()
+    first, second = key_sequence(seeds.child("keys"), segment)
+    shape = pcli(keys[first], keys[second], progress, anchor=_SIDE)
+    shape[-1] = shape[0]
+    stretch = 1 + 0.14 * params.flicker * seeds.noise(0, index / 2.5, 2)
+    flick = 0.07 * params.flicker * seeds.noise(0, index / 2.5, 3)
+    shape = shape * np.array([1.0, stretch])
+    rise = np.clip(shape[:, 1] / max(shape[:, 1].max(), 1e-9), 0, 1)
+    shape[:, 0] += flick * rise ** 2
+    return shape
+
+
+def _place(local: np.ndarray, base: np.ndarray, size: float, wind: float) -> np.ndarray:
+    bent = bend(local * size, wind, size)
+    return np.stack([base[0] + bent[..., 0], base[1] - bent[..., 1]], -1)
+
+
+def _closed_path(name: str, points: np.ndarray, paint) -> Path:
+    beziers = catmull_rom_beziers(points)
+    vertices = np.concatenate([beziers[:1, 0], beziers[:, 1:].reshape(-1, 2), beziers[:1, 0]])
+    codes = np.r_[MOVE, np.full(3 * len(beziers), CUBIC), CLOSE].astype(np.uint8)
+    return Path(name, vertices, codes, paint)
+
+
+def _layout(params: CandleParams, ctx: FrameContext) -> tuple[np.ndarray, float]:
+    size = params.size if params.size is not None else 0.3 * ctx.height
+    base = np.array(params.base if params.base is not None else (0.5 * ctx.width, 0.5 * ctx.height + 0.5 * size),
+                    float)
+    return base, float(size)
+
+
+def _flame_group(params: CandleParams, local: np.ndarray, base, size: float) -> Group:
+    outer = _place(local, base, size, params.wind)
+    centre = _place(np.array([[0.0, 0.3]]), base, size, params.wind)[0]
+    outer_paint = RadialGradient(tuple(centre), 0.85 * size, (
+        (0.0, params.core), (0.35, params.core.mix(params.flame, 0.6)), (0.7, params.flame),
+        (1.0, params.flame.mix(Color(0.85, 0.25, 0.05), 0.6))))
+    # The core: the same outline shrunk toward a point low in the flame.
+    anchor = np.array([0.0, 0.12])
+    inner = _place(anchor + (local - anchor) * np.array([0.5, 0.55]), base, size, params.wind)
+    blue = Color(0.25, 0.45, 0.95, 0.85)
+    base_points = _place(anchor + (local - anchor) * np.array([0.55, 0.2]) - np.array([0.0, 0.02]), base, size,
+                         params.wind)
+    wick = _place(np.array([[0.0, -0.08], [0.01, 0.05], [0.035, 0.14]]), base, size, params.wind)
+    wick_beziers = catmull_rom_beziers(wick)
+    vertices, codes = cubic_subpaths(wick_beziers[None])
+    return Group("flame", (
+        _closed_path("outer", outer, outer_paint),
+        _closed_path("blue-base", base_points, blue),
+        _closed_path("core", inner, params.core.with_alpha(0.95)),
+        Path("wick", vertices, codes, None, Stroke(Color(0.12, 0.08, 0.06), max(1.0, 0.035 * size), cap="round")),
+    ))
+
+
+def _glow_group(params: CandleParams, seeds: Seeds, base, size: float, index: float) -> Group:
+    if params.glow <= 0:
+        return Group("glow")
+    strength = float(np.clip(params.glow * (1 + 0.25 * params.flicker * seeds.noise(0, index / 2.5, 2)), 0, 1))
+    centre = _place(np.array([[0.0, 0.45]]), base, size, 0.5 * params.wind)[0]
+    colour = params.glow_color
+    # One gradient circle: a bright aura near the flame fading into a wide warm halo
+    # (two overlapping gradients would cost twice the raster time for the same look).
+    radius = 2.4 * size
+    paint = RadialGradient(tuple(centre), radius, (
+        (0.0, colour.mix(params.core, 0.5).with_alpha(0.62 * strength)), (0.16, colour.with_alpha(0.36 * strength)),
+        (0.4, colour.with_alpha(0.14 * strength)), (1.0, colour.with_alpha(0.0))))
+    vertices, codes = cubic_subpaths(ellipse_beziers(centre[None], radius, radius), closed=True)
+    return Group("glow", (Path("halo", vertices, codes, paint),))
+
+
+def _debug(local: np.ndarray, base, size: float, wind: float, ctx: FrameContext) -> Group:
+    points = _place(local, base, size, wind)
+    width = max(0.7, 0.0025 * ctx.size)
+    return Group("debug", (Dots("outline-points", points, 2 * width, Color(1, 1, 1, 1)),
+                           Dots("anchor", points[[_SIDE]], 4 * width, Color(0.3, 0.9, 1.0, 1.0))))
+
+
+@register("candle", CandleParams, parts=("glow", "flame"), background="#14121c")
+def draw(params: CandleParams, ctx: FrameContext) -> list[Group]:
+    """Candle flame: three key shapes in slow in-betweens, flicker, a draught, a glow."""
+    seeds = ctx.seeds.child("candle")
+    base, size = _layout(params, ctx)
+    local = outline_at(params, seeds, float(ctx.index))
+    groups = [_glow_group(params, seeds.child("glow"), base, size, float(ctx.index)),
+              _flame_group(params, local, base, size)]
+    if ctx.debug:
+        groups.append(_debug(local, base, size, params.wind, ctx))
+    return groups

@@ -1,0 +1,787 @@
+"""Fire: bonfire or torch (EFFECTS.md §3.1).
+
+Drawing steps, as an animator draws a fire: a back-lit glow → the fire body (flames on a
+position skeleton, joined by connections) → top flames that break off and rise. The
+base stays planted; everything above it flickers, drawing after drawing, and bends in
+the wind.
+
+Local frame. The model works in (u, v): u across from the base centre (+x), v up from
+the base line; screen x = base_x + u, y = base_y - v. `width` W spans the base,
+`height` H is ymax, the height the top flames rise to.
+
+Position skeleton (`positions`). Guide lines fan out from the base centre to each
+flame's reference point F_j. The points lie on a mound: u_j spread evenly over the base
+(less the outer flames' half-widths) and v_j on a half ellipse of height 0.22 H, so the
+outermost flames sit at v = 0 with their outer base corners exactly on the base's end
+points (-W/2, 0) and (+W/2, 0): the base never slides. `fan` (the source): each drawing
+jitters the interior points along and across their guides (y + rnd(y)). `noise`
+(hyperprocedure, beyond the source): the displacement is read from a noise texture — a
+smooth value-noise field over the fan, one per texture index m, built on Seeds.noise —
+and blended from texture m to texture m+1 by a smootherstep weight over
+`texture_frames` frames (normalised so the blend keeps its variance). Textures never
+recur, so positions never cycle; they move every frame. Both keep the end points fixed
+(the displacement envelope is sin(pi s), zero at the ends).
+
+Flame skeleton: the source's triangle, top = F + l (cos theta, sin theta) (theta in
+the local, y-up frame: 90° is straight up), left = F - (w, 0), right = F + (w, 0).
+Each flame type places nine control points in the triangle's oblique frame
+p = F + a (top - F) + b w e, with a from the base (0) to the top (1) and b across in
+units of the half-width; e = (-1, 0) for a left-side flame (positive type) and (+1, 0)
+for a right-side one (negative type), so b > 0 is always the flame's *outer* side and
+the sign mirrors the shape. Points run outer corner (0) → outer side → tip (4) →
+inner side → inner corner (8); the spline breaks (sharp corners) where a type says so.
+
+Flame types (the source's figures are lost; these are ours, shown in
+samples/fire-anatomy.toml):
+- 1 full tongue — the source's rule: side points at 0.20 and 0.45 of the way from the
+  tip to the base corner (plus one at 0.75, the belly), pushed outward by a
+  width-related Δ (0.20 w, 0.32 w, 0.30 w), sharp tip.
+- 2 hooked tongue — the tip flicks over to the outer side, a concave underside below
+  it; `open` (8th matrix column) splits the hook off into a second prong: a forked
+  tongue with a V notch.
+- 3 short lobe — a low, round-topped bulb (a reaches only 0.7), for the fire's flanks.
+- 4 detached teardrop — round bottom, sharp flicked top; closed (no base column).
+- 5 thin wisp — an S-bent sliver, sharp at both ends; closed.
+Types 1-3 build the body, 4-5 the top flames (the matrix may use any). A second digit
+is the asymmetry: 15 → type 1 with side-length control 0.5: the inner side's push Δ and
+its reach up the flame are scaled by 0.5, so that side is straighter and shorter (the
+tongue leans its weight outward). Body flames (1-3) are closed down to the base line
+by straight edges below their corners, so the body has no holes over the mound.
+
+Connections (between flame j-1's right corner P1 and flame j's left corner P6; its type
+is stored in flame j's row; the sign picks the end the shape leads from: positive from
+P1, negative mirrored from P6). Control points in units of the chord, heights in units
+of its length g = |P6 - P1|, lifted perpendicular to it:
+- 1 hump — after the source (P2 raised 0.5 wd over P1-P3, then a small ripple to P6).
+- 2 valley — a sag below the chord, the V between two tongues.
+- 3 double scallop — two small bumps.
+- 4 small tongue — a little sharp flame rising between two big ones.
+- 5 taut bridge — nearly straight, a slight swell.
+- 9 composite — a dip point D below both ends, then a hump (1) from P1 to D and a taut
+  bridge (5) from D to P6, sharp at D: for partly overlapping flames.
+Heights are in units of wd = max(chord, the neighbours' mean half-width) and lift away
+from the base centre (outward on the steep flanks). Each connection is filled down to
+the base line and under half of each neighbouring body flame, and connections are
+drawn behind the flames, so no seam shows between the pieces. Flames are drawn outer
+ones first, the middle ones last (in front).
+
+Parameter matrix MP[i][j] = (type, x, y, l, w, theta, connect[, open]). Authored
+(`matrix`, frame i of the scene uses row set i mod len) or generated with the source's
+rules: outer flames (1st, 2nd and the last two) keep type and connection for ever
+(drawn from their identity; the outermost two are short lobes on the flanks); their l,
+w, theta vary. Interior flames re-draw type (full tongue 45%, hook 40%, lobe 15%, lobes
+only off-centre), asymmetry, `open` and connection every few drawings. Sizes jitter
+l + rnd(l), w + rnd(w) (scaled by `variation`) partly per drawing (the boil of a
+hand-drawn cycle) and partly with slow value noise (tongues stretching and dropping);
+the middle flames are the tallest, and a narrow fire keeps tongue lengths within 1.6 W.
+Beyond the MP columns, each generated tongue also curls (its axis bends toward its outer
+side by curl a², in half-widths, changing slowly): licks, not straight spikes. A
+drawing is held for `hold` frames (2 = on twos, as a hand-drawn cycle is shot); each
+drawing is new, so the fire never repeats.
+
+Top flames: three groups (left, middle, right thirds of the body), each referenced to
+the lowest body flame of its group: a top flame starts at that flame's tip (taken once,
+when the top flame is born: from the authored matrix, or from the nominal skeleton the
+generated body flickers around), rises linearly with time to H over `rise` frames,
+while its length and width shrink linearly (with noise) to nothing; it grows in over
+the first tenth of its rise, so it never pops; a second layer runs half a rise behind.
+Each rise is a new flame (type 4 or 5, size, lean and drift from its identity: group,
+layer, rise number). `top_flames = false` leaves the group empty (body studies).
+
+Colour (`palette`): one radial gradient, shared by every body and top flame path, hot
+core at the lower centre (yellow) through orange to red at the sides and tips; since all
+pieces share one paint, overlaps are invisible and a rising top flame emerges from the
+body seamlessly. Each body flame also carries an inner tongue (`core`), the flame's own
+shape scaled toward its base, in the pale core colours: the cartoon's nested tongues.
+The glow is a soft radial gradient behind the fire whose strength (`glow`) flickers
+slightly with the fire.
+
+Wind (`wind` = Δθ, radians, + bends toward +x) by the source's formula,
+u' = u + H tan(Δθ) (1 - cos(fa pi / 2)), fa = v / H, applied to the skeleton
+reference points and to every control point after the shapes are built (v = 0 does
+not move: the base stays put). The formula holds for light wind: above |Δθ| = 0.35 rad
+(LIGHT_WIND, about 20°) a warning says so; the parameter range stops at 0.6 rad
+(HARD_WIND). `sway` = (amplitude, period in frames) adds amplitude sin(2 pi t / period)
+to Δθ: a swaying fire; |wind| + amplitude must stay within the hard limit.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control import Seeds
+from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths,
+                       join_subpaths, polyline)
+from ..geometry import catmull_rom_beziers, ellipse_beziers
+from .base import FrameContext, choice, flag, integer, number, numbers, point, register, table
+
+LIGHT_WIND = 0.35
+HARD_WIND = 0.6
+BODY_TYPES = (1, 2, 3)
+TOP_TYPES = (4, 5)
+CONNECTION_TYPES = (1, 2, 3, 4, 5, 9)
+MOUND = 0.17            # mound height of the position skeleton, share of H
+
+PALETTES = {
+    # core (hottest), yellow, orange, red, deep red (coolest edge), glow
+    "classic": ("#fff7c2", "#ffd83a", "#ff8c1a", "#e8381c", "#a8141a", "#ff7417"),
+    "gold": ("#fffbe6", "#ffe066", "#ffaa2b", "#f26a1b", "#c2401a", "#ffa030"),
+    "blue": ("#f0fbff", "#9fe3ff", "#3fa4ff", "#2b5bea", "#1c2a9e", "#3f8cff"),
+    "green": ("#f5ffe0", "#c6ff5a", "#5fe03a", "#1f9c3a", "#0d5e2e", "#5ce04a"),
+}
+
+
+def _flame_code(value, key: str) -> int:
+    code = int(value)
+    if code != value or code == 0:
+        raise ValueError(f"{key}: a flame type must be a non-zero integer, got {value!r}")
+    kind, digit = (abs(code), 0) if abs(code) < 10 else divmod(abs(code), 10)
+    if kind not in BODY_TYPES + TOP_TYPES or abs(code) > 59:
+        raise ValueError(f"{key}: flame type must be ±1..±5, or ±11..±59 (second digit = asymmetry), "
+                         f"got {value!r}")
+    return code
+
+
+def _check_matrix(value):
+    """The authored parameter matrix: frames of rows (type, x, y, l, w, theta°, connect[, open])."""
+    if not isinstance(value, (list, tuple)) or not value:
+        raise ValueError("must be a non-empty list of frames, each a list of flame rows "
+                         "[type, x, y, l, w, theta, connect] (x, y, l, w in px from the base centre, y up; "
+                         "theta in degrees, 90 = up; optional 8th column open = 0 or 1)")
+    frames = []
+    for i, rows in enumerate(value):
+        if not isinstance(rows, (list, tuple)) or len(rows) < 2:
+            raise ValueError(f"frame {i}: must be a list of at least 2 flame rows")
+        if len(rows) != len(value[0]):
+            raise ValueError(f"frame {i}: has {len(rows)} flames, frame 0 has {len(value[0])}")
+        checked = []
+        for j, row in enumerate(rows):
+            where = f"frame {i} flame {j}"
+            if not isinstance(row, (list, tuple)) or len(row) not in (7, 8) or any(
+                    isinstance(c, bool) or not isinstance(c, (int, float)) or not np.isfinite(c) for c in row):
+                raise ValueError(f"{where}: must be 7 or 8 numbers [type, x, y, l, w, theta, connect, open], "
+                                 f"got {row!r}")
+            code = _flame_code(row[0], where)
+            if row[2] < 0 or row[3] <= 0 or row[4] <= 0:
+                raise ValueError(f"{where}: y must be >= 0 and l, w > 0, got {row!r}")
+            if not 0 < row[5] < 180:
+                raise ValueError(f"{where}: theta must lie in (0, 180) degrees, got {row[5]!r}")
+            connect = int(row[6])
+            if connect != row[6] or (j > 0 and abs(connect) not in CONNECTION_TYPES):
+                raise ValueError(f"{where}: connect must be ±1..±5 or ±9 (flame 0's is unused), got {row[6]!r}")
+            opened = row[7] if len(row) == 8 else 0
+            if opened not in (0, 1):
+                raise ValueError(f"{where}: open must be 0 or 1, got {opened!r}")
+            checked.append((code, float(row[1]), float(row[2]), float(row[3]), float(row[4]), float(row[5]),
+                            connect, int(opened)))
+        frames.append(tuple(checked))
+    return tuple(frames)
+
+
+def check_wind(wind: float, sway: tuple = (0.0, 48.0)) -> None:
+    """Hard limit (ValueError) on the largest bend, and the light-wind warning above LIGHT_WIND."""
+    if len(sway) != 2 or sway[1] < 2:
+        raise ValueError(f"sway: must be [amplitude, period] with period >= 2 frames, got {list(sway)}")
+    reach = abs(wind) + abs(sway[0])
+    if reach > HARD_WIND:
+        raise ValueError(f"sway: |wind| + sway amplitude must be at most {HARD_WIND} rad, got {reach:g}")
+    if reach > LIGHT_WIND:
+        warnings.warn(f"wind: bends above {LIGHT_WIND} rad (about 20 degrees) exceed the light-wind limit of the "
+                      f"bend formula; shapes will shear (hard limit {HARD_WIND} rad)", stacklevel=3)
+
+
+@dataclass(frozen=True)
+class FireParams:
+    """Bonfire or torch: flames on a fan skeleton, top flames rising, a glow; wind and sway."""
+
+    base: tuple | None = point(None, "centre of the fire's base (default: bottom centre of the frame)")
+    width: float | None = number(None, "base width W (default: relative to the frame)", 0, low_open=True,
+                                 units="px", optional=True)
+    height: float | None = number(None, "ymax H: top flames rise to it (default: relative to the frame)", 0,
+                                  low_open=True, units="px", optional=True)
+    flames: int = integer(7, "body flames (source FN); with a matrix, must equal its rows per frame", 3, 15)
+    variation: float = number(0.35, "how much flames change drawing to drawing (scales the source's rnd "
+                              "jitter)", 0, 1)
+    positions: str = choice("fan", ("fan", "noise"), "fan: the source's jittered guide lines; noise: "
+                            "positions from blended noise textures, never cycling")
+    texture_frames: float = number(36.0, "frames to blend from one noise texture to the next (positions = "
+                                   "noise)", 2, 10000, units="frames")
+    matrix: tuple | None = table(None, "authored parameter matrix MP: frames of flame rows [type, x, y, l, w, "
+                                 "theta°, connect(, open)], px from the base centre, y up; cycled",
+                                 _check_matrix)
+    hold: int = integer(2, "frames each drawing is held (2 = on twos)", 1, 12, units="frames")
+    rise: int = integer(16, "frames a top flame takes to rise to the top", 4, 400, units="frames")
+    top_flames: bool = flag(True, "draw the top flames (off for a body-only study)")
+    wind: float = number(0.0, "wind bend Δθ, radians; + bends toward +x (warns above 0.35)", -HARD_WIND,
+                         HARD_WIND, units="rad")
+    sway: tuple = numbers((0.0, 48.0), "sway [amplitude rad, period frames]: a sinusoid added to the wind",
+                          0, None, min_items=2)
+    palette: str = choice("classic", tuple(PALETTES), "flame colours, hot core to cool edge: classic "
+                          "(yellow → red), gold, blue (gas), green")
+    glow: float = number(0.7, "strength of the back-lit glow", 0, 1)
+    core: float = number(0.55, "size of the pale inner tongues, share of each flame (0 = none)", 0, 0.9)
+
+    def __post_init__(self):
+        check_wind(self.wind, self.sway)
+        if self.matrix is not None and len(self.matrix[0]) != self.flames:
+            raise ValueError(f"flames: must equal the matrix's {len(self.matrix[0])} flames per frame, "
+                             f"got {self.flames}")
+
+
+# --- flame and connection shapes ---------------------------------------------------------
+
+def _side(tip_a, tip_b, pushes, fractions=(0.75, 0.45, 0.20)):
+    """Outer side points (a, b) from corner to tip along the edge tip → corner (0, 1), pushed out."""
+    return [(0.0, 1.0)] + [(tip_a * (1 - f), (1 - f) * tip_b + f + p) for f, p in zip(fractions, pushes)] \
+        + [(tip_a, tip_b)]
+
+
+def _shape(outer, inner):
+    """Nine (a, b) points: outer side corner → tip, then the inner side tip → corner (b negated)."""
+    inner = [(a, -b) for a, b in inner]
+    return np.array(outer + inner[::-1][1:], dtype=np.float64)
+
+
+_TONGUE_OUTER = _side(1.0, 0.0, (0.37, 0.40, 0.25))
+_HOOK_OUTER = [(0.0, 1.0), (0.30, 1.14), (0.60, 0.74), (0.80, 0.80), (0.92, 1.08)]
+_HOOK_INNER = [(0.0, 1.0), (0.42, 1.02), (0.78, 0.30), (1.0, -0.45), (0.92, 1.08)]
+_LOBE = [(0.0, 1.0), (0.20, 1.26), (0.44, 1.12), (0.58, 0.66), (0.64, 0.0)]
+# Each type: outer side corner → tip, inner side corner → tip (b toward the inner side), spline breaks.
+_TYPES = {
+    1: (_TONGUE_OUTER, _TONGUE_OUTER, (4,)),
+    2: (_HOOK_OUTER, _HOOK_INNER, (4,)),
+    3: (_LOBE, _LOBE, ()),
+}
+# The open hook: the hook becomes a prong (index 2), a notch (4) and the main tip (6).
+_OPEN_HOOK = np.array([(0.0, 1.0), (0.32, 1.08), (0.84, 0.98), (0.64, 0.55), (0.56, 0.30), (0.80, 0.12),
+                       (1.04, -0.12), (0.62, -0.72), (0.0, -1.0)])
+_OPEN_BREAKS = (2, 4, 6)
+
+
+def _wisp() -> np.ndarray:
+    a = np.array([1.0, 0.75, 0.5, 0.25, 0.0])
+    centre = 0.3 * np.sin(2 * np.pi * a - 0.4)
+    half = 0.24 * np.sin(np.pi * a) ** 0.8
+    out = np.stack([a, centre + half], -1)
+    back = np.stack([a, centre - half], -1)[::-1][1:]
+    return np.concatenate([out, back])
+
+
+# Top types run tip → one side → bottom (4) → other side → tip (closed).
+_TOP_SHAPES = {
+    4: (np.array([(1.0, 0.12), (0.66, 0.42), (0.30, 0.72), (0.04, 0.48), (-0.06, 0.0), (0.04, -0.48),
+                  (0.30, -0.72), (0.66, -0.42), (1.0, 0.12)]), ()),
+    5: (_wisp(), (4,)),
+}
+
+
+def _type_points(kind: int, control: float, opened: bool) -> tuple[np.ndarray, tuple]:
+    """(9, 2) oblique points and spline breaks for one flame type and its asymmetry control."""
+    if kind in _TOP_SHAPES:
+        points, breaks = _TOP_SHAPES[kind]
+        return points.copy(), breaks
+    if kind == 2 and opened:
+        points = _OPEN_HOOK.copy()
+        _straighten(points, 7, control)
+        return points, _OPEN_BREAKS
+    outer, inner, breaks = _TYPES[kind]
+    points = _shape(outer, inner)
+    _straighten(points, 5, control)
+    return points, breaks
+
+
+def _straighten(points: np.ndarray, first: int, control: float) -> None:
+    """Asymmetry: move the inner side's points (first..7) toward the straight edge tip → inner
+    corner by (1 - control), and lower them, so that side is straighter and shorter."""
+    tip, corner = points[first - 1], points[8]
+    inner = points[first:8]
+    along = np.clip(1 - inner[:, 0] / max(tip[0], 1e-9), 0, 1)[:, None]
+    straight = tip + along * (corner - tip)
+    points[first:8] = straight + control * (inner - straight)
+    points[first:8, 0] *= 0.6 + 0.4 * control
+
+
+def decode(code: int) -> tuple[int, float, int]:
+    """(type, asymmetry control, side sign) from a flame code: 15 → (1, 0.5, +1); -3 → (3, 1.0, -1)."""
+    magnitude = abs(int(code))
+    kind, digit = (magnitude, 0) if magnitude < 10 else divmod(magnitude, 10)
+    return kind, (digit / 10.0 if digit else 1.0), (1 if code > 0 else -1)
+
+
+def _beziers(points: np.ndarray, breaks: tuple) -> np.ndarray:
+    """Chained Béziers (B, n-1, 4, 2) through (B, n, 2), with sharp corners at `breaks`."""
+    cuts = (0,) + tuple(breaks) + (points.shape[1] - 1,)
+    return np.concatenate([catmull_rom_beziers(points[:, a:b + 1]) for a, b in zip(cuts[:-1], cuts[1:])], axis=1)
+
+
+_CONNECTIONS = {
+    1: ((0.0, 0.0), (0.22, 0.36), (0.46, 0.06), (0.62, 0.16), (0.80, 0.03), (1.0, 0.0)),
+    2: ((0.0, 0.0), (0.2, -0.18), (0.4, -0.3), (0.6, -0.3), (0.8, -0.18), (1.0, 0.0)),
+    3: ((0.0, 0.0), (0.24, 0.34), (0.48, 0.04), (0.72, 0.34), (0.9, 0.12), (1.0, 0.0)),
+    4: ((0.0, 0.0), (0.3, 0.16), (0.5, 0.85), (0.58, 0.36), (0.78, 0.12), (1.0, 0.0)),
+    5: ((0.0, 0.0), (0.2, 0.05), (0.4, 0.08), (0.6, 0.08), (0.8, 0.05), (1.0, 0.0)),
+}
+_CONNECTION_BREAKS = {4: (2,)}
+
+
+def connection_points(kind: int, start, end, scale: float = 0.0) -> tuple[np.ndarray, tuple]:
+    """Control points (local, y up) of a connection from `start` (P1) to `end` (P6); kind signed.
+
+    Heights are in units of wd = max(chord length, `scale`) (the neighbours' mean half-width),
+    so a connection between nearly touching flames still shows its shape. They are lifted
+    away from the base centre (up in the middle of the fire, outward on its steep flanks,
+    where "up" would push into the body).
+    """
+    start, end = np.asarray(start, float), np.asarray(end, float)
+    chord = end - start
+    length = float(np.linalg.norm(chord))
+    unit = max(length, scale, 1e-6)
+    if abs(kind) == 9:
+        dip = np.array([0.5 * (start[0] + end[0]), max(min(start[1], end[1]) - 0.35 * unit, 0.0)])
+        first, _ = connection_points(1 if kind > 0 else -1, start, dip, scale)
+        second, _ = connection_points(5, dip, end, scale)
+        return np.concatenate([first, second[1:]]), (5,)
+    local = np.array(_CONNECTIONS[abs(kind)])
+    breaks = _CONNECTION_BREAKS.get(abs(kind), ())
+    if kind < 0:
+        local = np.stack([1 - local[::-1, 0], local[::-1, 1]], -1)
+        breaks = tuple(5 - b for b in breaks)
+    normal = np.array([-chord[1], chord[0]]) / max(length, 1e-9) if length > 1e-9 else np.array([0.0, 1.0])
+    outward = 0.5 * (start + end) + np.array([0.0, 0.25 * unit])
+    normal = normal if normal @ outward >= 0 else -normal
+    points = start + local[:, :1] * chord + local[:, 1:] * unit * normal
+    points[:, 1] = np.maximum(points[:, 1], 0.0)
+    return points, breaks
+
+
+# --- the parameter matrix -----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Layout:
+    base: np.ndarray     # (2,) screen position of the base centre
+    width: float
+    height: float
+
+
+def layout(params: FireParams, ctx: FrameContext) -> Layout:
+    height = params.height if params.height is not None else 0.66 * ctx.height
+    width = params.width if params.width is not None else min(0.95 * height, 0.8 * ctx.width)
+    base = np.array(params.base if params.base is not None else (0.5 * ctx.width, 0.9 * ctx.height), float)
+    return Layout(base, float(width), float(height))
+
+
+def _smootherstep(x):
+    return x * x * x * (x * (x * 6 - 15) + 10)
+
+
+def _spread(count: int) -> np.ndarray:
+    return np.linspace(0.0, 1.0, count)
+
+
+def half_widths(count: int, width: float) -> np.ndarray:
+    """Nominal flame half-widths: flames fill the base with room for connections."""
+    share = 0.50    # of the spacing between reference points: the rest is room for connections
+    middle = np.sin(np.pi * _spread(count))
+    return share * width / (count - 1 + 2 * share) * (0.85 + 0.3 * middle)
+
+
+def _mound(count: int, lay: Layout, widths: np.ndarray) -> np.ndarray:
+    """Undisturbed reference points (N, 2): u spread over the base, v on the mound."""
+    s = _spread(count)
+    u = (lay.width / 2 - widths) * (2 * s - 1)
+    v = MOUND * lay.height * np.sin(np.pi * s) ** 0.8
+    return np.stack([u, v], -1)
+
+
+def _nominal_lengths(count: int, lay: Layout) -> np.ndarray:
+    """Tongue lengths before jitter: the middle flames are the tallest; a narrow fire (a torch)
+    keeps them in proportion to its width."""
+    scale = min(lay.height, 1.6 * lay.width)
+    return (0.27 + 0.38 * np.sin(np.pi * _spread(count)) ** 1.5) * scale
+
+
+def _lean(points: np.ndarray) -> np.ndarray:
+    """Tongue angle from the fan guide: outer flames lean out a little."""
+    return np.pi / 2 + 0.22 * (np.arctan2(points[:, 1], points[:, 0]) - np.pi / 2)
+
+
+def nominal_tips(params: FireParams, lay: Layout) -> tuple[np.ndarray, np.ndarray]:
+    """(references, tips) of the generated body without any jitter."""
+    references = _mound(params.flames, lay, half_widths(params.flames, lay.width))
+    theta = _lean(references)
+    tips = references + _nominal_lengths(params.flames, lay)[:, None] * np.stack([np.cos(theta), np.sin(theta)], -1)
+    return references, tips
+
+
+def position_skeleton(params: FireParams, lay: Layout, seeds: Seeds, frame: float,
+                      widths: np.ndarray | None = None) -> np.ndarray:
+    """(N, 2) reference points (u, v) of the body flames at `frame` (see the module doc)."""
+    count = params.flames
+    s = _spread(count)
+    widths = half_widths(count, lay.width) if widths is None else widths
+    u, v = _mound(count, lay, widths).T
+    envelope = np.sin(np.pi * s)
+    spacing = lay.width / (count - 1)
+    if params.positions == "noise":
+        along, across = _noise_field(seeds.child("texture"), s, frame / params.texture_frames)
+    else:
+        drawing = np.floor(frame / params.hold)
+        ids = np.arange(count) + 4096 * drawing.astype(np.int64)
+        along, across = seeds.rnd(ids, 1), seeds.rnd(ids, 2)
+    amount = 0.35 + params.variation
+    guide = np.arctan2(v, u)
+    radial = envelope * along * amount * 0.45 * MOUND * lay.height
+    tangential = envelope * across * amount * 0.22 * spacing
+    u = u + radial * np.cos(guide) - tangential * np.sin(guide)
+    v = np.maximum(v + radial * np.sin(guide) + tangential * np.cos(guide), 0.0)
+    return np.stack([u, v], -1)
+
+
+def _noise_field(seeds: Seeds, s: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """Two displacement components in [-1, 1] over the fan, blended between noise textures."""
+    texture = int(np.floor(t))
+    weight = _smootherstep(t - texture)
+    norm = np.sqrt((1 - weight) ** 2 + weight ** 2)
+    result = []
+    for component in (0, 1):
+        # Texture m: value noise over the fan position, 3 lattice cells across, drifting slowly.
+        coordinate = 3.0 * s + 0.25 * t
+        here = seeds.noise(np.full_like(s, 2 * texture + component, dtype=np.int64), coordinate, 7)
+        after = seeds.noise(np.full_like(s, 2 * (texture + 1) + component, dtype=np.int64), coordinate, 7)
+        result.append(np.clip(((1 - weight) * here + weight * after) / norm, -1, 1))
+    return result[0], result[1]
+
+
+@dataclass(frozen=True)
+class Matrix:
+    """One frame's row of MP: per flame (N,) arrays in local px, theta in radians."""
+
+    codes: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    length: np.ndarray
+    width: np.ndarray
+    theta: np.ndarray
+    connect: np.ndarray
+    opened: np.ndarray
+    curl: np.ndarray      # tip swing toward the outer side, in half-widths (not in the source's MP: 0 if authored)
+
+
+def authored_matrix(params: FireParams, index: int) -> Matrix:
+    rows = np.array(params.matrix[index % len(params.matrix)], dtype=np.float64)
+    return Matrix(rows[:, 0].astype(np.int64), rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 4],
+                  np.radians(rows[:, 5]), rows[:, 6].astype(np.int64), rows[:, 7].astype(bool), np.zeros(len(rows)))
+
+
+def _outer(count: int) -> np.ndarray:
+    j = np.arange(count)
+    return (j < 2) | (j >= count - 2)
+
+
+def generated_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Matrix:
+    """The source's stochastic rules (see the module doc) for frame `index`."""
+    count = params.flames
+    j = np.arange(count)
+    s = _spread(count)
+    drawing = index // params.hold
+    ids = j + 4096 * drawing
+    outer = _outer(count)
+    widths = half_widths(count, lay.width) * (1 + 0.25 * params.variation * seeds.rnd(ids, 20))
+    points = position_skeleton(params, lay, seeds.child("positions"), index, widths)
+    # Type, asymmetry, open flag and connection: outer flames from their identity, others every few drawings.
+    epoch = np.floor((drawing + 3 * seeds.uniform(j, 30)) / 3).astype(np.int64)
+    shape_ids = np.where(outer, j, j + 4096 * (epoch + 1))
+    # Interior: mostly full and hooked tongues, now and then a short lobe.
+    pick = np.searchsorted(np.cumsum([0.45, 0.4, 0.15]), seeds.uniform(shape_ids, 31), side="right")
+    kinds = np.where(j % (count - 1) == 0, 3, np.array(BODY_TYPES)[np.minimum(pick, 2)])
+    kinds = np.where((kinds == 3) & (np.abs(2 * s - 1) < 0.4), 1, kinds)      # lobes stay on the flanks
+    kinds = np.where(outer & (j % (count - 1) != 0) & (kinds == 3), 2, kinds)
+    digits = np.where(seeds.uniform(shape_ids, 32) < 0.45, (5 + 5 * seeds.uniform(shape_ids, 33)).astype(int), 0)
+    centre = np.abs(2 * s - 1) < 1e-9
+    side = np.where(points[:, 0] < 0, 1, np.where(centre & (seeds.uniform(shape_ids, 34) < 0.5), 1, -1))
+    codes = side * np.where(digits > 0, 10 * kinds + digits, kinds)
+    connect_kind = np.array(CONNECTION_TYPES)[(seeds.uniform(shape_ids, 35) * len(CONNECTION_TYPES)).astype(int)]
+    connect_kind = np.where(outer, np.array([1, 5, 2, 3])[(seeds.uniform(j, 36) * 4).astype(int)], connect_kind)
+    connect = connect_kind * np.where(points[:, 0] - widths < 0, 1, -1)
+    opened = (kinds == 2) & (seeds.uniform(shape_ids, 37) < 0.5)
+    # Sizes: l + rnd(l) per drawing plus slow noise; the middle flames are the tallest.
+    drawing_time = drawing / 3.0
+    middle = np.sin(np.pi * s)
+    amount = params.variation
+    stretch = 0.65 * seeds.noise(j, drawing_time, 40) + 0.35 * seeds.rnd(ids, 41)
+    length = _nominal_lengths(count, lay) * (1 + 0.55 * amount * stretch)
+    length = np.where(kinds == 3, length * 1.1, length)
+    theta = _lean(points) + amount * (0.30 * seeds.noise(j, drawing_time, 42) + 0.12 * seeds.rnd(ids, 43))
+    # Curl: tongues bend like licks of flame, more on the flanks, changing slowly over drawings.
+    curl = (0.25 + 0.35 * (1 - middle)) + amount * 1.3 * seeds.noise(j, drawing_time, 44)
+    return Matrix(codes.astype(np.int64), points[:, 0], points[:, 1], length, widths, theta,
+                  connect.astype(np.int64), opened, curl)
+
+
+# --- geometry ------------------------------------------------------------------------------
+
+def bend(points, delta: float, ymax: float) -> np.ndarray:
+    """The source's wind bend: u' = u + ymax tan(Δθ) (1 - cos(fa pi/2)), fa = v / ymax (local, y up)."""
+    points = np.array(points, dtype=np.float64)
+    fa = np.maximum(points[..., 1], 0.0) / ymax
+    points[..., 0] += ymax * np.tan(delta) * (1 - np.cos(fa * np.pi / 2))
+    return points
+
+
+def wind_at(params: FireParams, index: float) -> float:
+    amplitude, period = params.sway
+    return params.wind + amplitude * np.sin(2 * np.pi * index / period)
+
+
+@dataclass(frozen=True)
+class FlameShapes:
+    points: np.ndarray          # (N, 9, 2) local control points (unbent)
+    breaks: list                # per flame spline breaks
+    body: np.ndarray            # (N,) True for body types 1-3 (closed down to the base line)
+    tips: np.ndarray            # (N, 2) triangle tops
+    references: np.ndarray      # (N, 2)
+
+
+def flame_shapes(matrix: Matrix) -> FlameShapes:
+    count = len(matrix.codes)
+    references = np.stack([matrix.x, matrix.y], -1)
+    tips = references + matrix.length[:, None] * np.stack([np.cos(matrix.theta), np.sin(matrix.theta)], -1)
+    oblique = np.empty((count, 9, 2))
+    breaks, body = [], np.zeros(count, dtype=bool)
+    for j, code in enumerate(matrix.codes):
+        kind, control, sign = decode(code)
+        oblique[j], flame_breaks = _type_points(kind, control, bool(matrix.opened[j]))
+        oblique[j, :, 1] += matrix.curl[j] * oblique[j, :, 0] ** 2
+        breaks.append(flame_breaks)
+        body[j] = kind in BODY_TYPES
+    sides = np.where(matrix.codes > 0, -1.0, 1.0)
+    axis = tips - references
+    points = (references[:, None, :] + oblique[..., :1] * axis[:, None, :]
+              + (oblique[..., 1] * matrix.width[:, None] * sides[:, None])[..., None] * np.array([1.0, 0.0]))
+    points[..., 1] = np.maximum(points[..., 1], 0.0)
+    return FlameShapes(points, breaks, body, tips, references)
+
+
+def _to_screen(points, lay: Layout) -> np.ndarray:
+    points = np.asarray(points, dtype=np.float64)
+    return np.stack([lay.base[0] + points[..., 0], lay.base[1] - points[..., 1]], -1)
+
+
+def _outline_paths(points: np.ndarray, breaks_list: list, closed_bottom: np.ndarray, delta: float,
+                   lay: Layout) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(vertices, codes) per flame: splines through bent control points, body flames closed to the base."""
+    bent = bend(points, delta, lay.height)
+    groups: dict[tuple, list[int]] = {}
+    for j, breaks in enumerate(breaks_list):
+        groups.setdefault(tuple(breaks), []).append(j)
+    beziers = np.empty((len(points), points.shape[1] - 1, 4, 2))
+    for breaks, members in groups.items():
+        beziers[members] = _beziers(_to_screen(bent[members], lay), breaks)
+    result = []
+    for j in range(len(points)):
+        segments = beziers[j, :, 1:].reshape(-1, 2)
+        start = beziers[j, 0, 0]
+        if closed_bottom[j]:
+            corners = points[j, [8, 0]]
+            feet = _to_screen(np.stack([corners[:, 0], np.zeros(2)], -1), lay)
+            vertices = np.concatenate([[start], segments, feet, [start]])
+            codes = np.r_[MOVE, np.full(len(segments), CUBIC), LINE, LINE, CLOSE]
+        else:
+            vertices = np.concatenate([[start], segments, [start]])
+            codes = np.r_[MOVE, np.full(len(segments), CUBIC), CLOSE]
+        result.append((vertices, codes.astype(np.uint8)))
+    return result
+
+
+def _connection_paths(shapes: FlameShapes, matrix: Matrix, delta: float, lay: Layout):
+    """(name, vertices, codes, control points) per connection j (between flames j-1 and j)."""
+    result = []
+    refs = shapes.references
+    for j in range(1, len(matrix.codes)):
+        start = refs[j - 1] + np.array([matrix.width[j - 1], 0.0])
+        end = refs[j] - np.array([matrix.width[j], 0.0])
+        scale = 0.5 * (matrix.width[j - 1] + matrix.width[j])
+        control, breaks = connection_points(int(matrix.connect[j]), start, end, scale)
+        # Under-lay: from P6 along flame j's base to its reference, down, across, up under flame j-1.
+        # (Only under body flames: a closed top-type flame has no column to hide it.)
+        right = refs[j][0] if shapes.body[j] else end[0]
+        left = refs[j - 1][0] if shapes.body[j - 1] else start[0]
+        under = np.array([[right, end[1]], [right, 0.0], [left, 0.0], [left, start[1]]])
+        bent = bend(np.concatenate([control, under]), delta, lay.height)
+        screen = _to_screen(bent, lay)
+        beziers = _beziers(screen[None, :len(control)], breaks)[0]
+        segments = beziers[:, 1:].reshape(-1, 2)
+        vertices = np.concatenate([screen[:1], segments, screen[len(control):], screen[:1]])
+        codes = np.r_[MOVE, np.full(len(segments), CUBIC), np.full(4, LINE), CLOSE].astype(np.uint8)
+        result.append((f"connection-{j}", vertices, codes, control))
+    return result
+
+
+def _paint(palette: str, lay: Layout, delta: float) -> tuple[RadialGradient, RadialGradient]:
+    core, yellow, orange, red, deep, _ = (Color.parse(c) for c in PALETTES[palette])
+    centre = _to_screen(bend([[0.0, 0.2 * lay.height]], delta, lay.height), lay)[0]
+    radius = 0.95 * max(0.8 * min(lay.height, 1.6 * lay.width), 0.75 * lay.width)
+    body = RadialGradient(tuple(centre), radius, ((0.0, yellow), (0.22, yellow.mix(orange, 0.35)), (0.42, orange),
+                                                   (0.7, red), (1.0, red.mix(deep, 0.6))))
+    inner = RadialGradient(tuple(centre), radius, ((0.0, core), (0.3, yellow), (0.6, yellow.mix(orange, 0.6)),
+                                                    (1.0, orange)))
+    return body, inner
+
+
+def _core_points(shapes: FlameShapes, scale: float) -> np.ndarray:
+    """Each flame's inner tongue: its control points scaled toward the middle of its base."""
+    anchor = shapes.references.copy()
+    anchor[:, 1] *= 0.5
+    return anchor[:, None, :] + scale * (shapes.points - anchor[:, None, :])
+
+
+def _drawing_order(count: int) -> np.ndarray:
+    """Outer flames first, the middle ones last (in front), as the fire's depth reads."""
+    j = np.arange(count)
+    return j[np.argsort(-np.abs(j - (count - 1) / 2), kind="stable")]
+
+
+def _body_group(params: FireParams, matrix: Matrix, shapes: FlameShapes, delta: float, lay: Layout, paints):
+    body_paint, inner_paint = paints
+    connections = [Path(name, vertices, codes, body_paint)
+                   for name, vertices, codes, _ in _connection_paths(shapes, matrix, delta, lay)]
+    outlines = _outline_paths(shapes.points, shapes.breaks, shapes.body, delta, lay)
+    cores = (_outline_paths(_core_points(shapes, params.core), shapes.breaks, np.zeros(len(outlines), bool), delta,
+                            lay) if params.core > 0 else None)
+    flames = []
+    for j in _drawing_order(len(outlines)):
+        children = [Path("outline", *outlines[j], body_paint)]
+        if cores is not None and shapes.body[j]:
+            children.append(Path("core", *cores[j], inner_paint))
+        flames.append(Group(f"flame-{j}", tuple(children)))
+    return Group("body", tuple(connections) + tuple(flames))
+
+
+@dataclass(frozen=True)
+class TopFlames:
+    ids: np.ndarray             # (T,) identity (group, layer, rise number)
+    points: np.ndarray          # (T, 9, 2) local control points
+    kinds: np.ndarray           # (T,)
+    progress: np.ndarray        # (T,) 0 at the start, 1 at the top
+    centres: np.ndarray         # (T, 2) local reference point of each top flame
+
+
+def top_flames(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> TopFlames:
+    """Three groups × two layers of detached flames rising linearly to H while shrinking.
+
+    Each top flame takes its reference (the lowest tip of its group) once, at the frame it
+    is born in, so its rise is linear from there whatever the body does later: from the
+    authored matrix at that frame, or for a generated fire from the nominal (unjittered)
+    skeleton, which the body flickers around.
+    """
+    drawing_time = (index // params.hold) * params.hold
+    ids, points, kinds, progress, centres = [], [], [], [], []
+    for group in range(3):
+        for layer in range(2):
+            offset = 0.5 * layer + seeds.uniform(group, 1)
+            clock = drawing_time / params.rise + offset
+            number = int(np.floor(clock))
+            phase = clock - number
+            born = max(0, int(round((number - offset) * params.rise)))
+            references, tips = _references_at(params, lay, born)
+            members = np.array_split(np.arange(len(tips)), 3)[group]
+            lowest = members[np.argmin(tips[members, 1])]
+            start = tips[lowest]
+            reference_length = np.linalg.norm(tips[lowest] - references[lowest])
+            identity = (number * 3 + group) * 2 + layer
+            kind = TOP_TYPES[int(seeds.uniform(identity, 2) * 2)]
+            # Shrinks linearly (with noise) as it rises; grows in over the first tenth so it never pops.
+            shrink = min(1.0, phase / 0.1) * (1 - phase) * (1 + 0.15 * seeds.noise(identity, phase * 3, 3))
+            length = shrink * reference_length * seeds.uniform(identity, 4, 0.35, 0.55)
+            half = length * (0.42 if kind == 4 else 0.5)
+            sway = lay.width * 0.08 * (seeds.rnd(identity, 5) + 0.5 * seeds.noise(identity, phase * 2, 6))
+            centre = np.array([start[0] + sway * phase, start[1] + (lay.height - start[1]) * phase])
+            lean = np.pi / 2 + 0.35 * seeds.rnd(identity, 7)
+            oblique, _ = _type_points(kind, 1.0, False)
+            axis = length * np.array([np.cos(lean), np.sin(lean)])
+            side = 1.0 if seeds.uniform(identity, 8) < 0.5 else -1.0
+            local = centre + oblique[:, :1] * axis + (oblique[:, 1:] * half * side) * np.array([1.0, 0.0])
+            ids.append(identity)
+            points.append(local)
+            kinds.append(kind)
+            progress.append(phase)
+            centres.append(centre)
+    return TopFlames(np.array(ids), np.array(points), np.array(kinds), np.array(progress), np.array(centres))
+
+
+def _references_at(params: FireParams, lay: Layout, frame: int) -> tuple[np.ndarray, np.ndarray]:
+    if params.matrix is None:
+        return nominal_tips(params, lay)
+    shapes = flame_shapes(authored_matrix(params, frame))
+    return shapes.references, shapes.tips
+
+
+def _top_group(tops: TopFlames, delta: float, lay: Layout, paint) -> Group:
+    breaks = [_TOP_SHAPES[int(kind)][1] for kind in tops.kinds]
+    outlines = _outline_paths(tops.points, breaks, np.zeros(len(tops.ids), bool), delta, lay)
+    visible = tops.progress < 0.999
+    return Group("top-flames", tuple(Path(f"top-flame-{identity}", *outline, paint)
+                                     for identity, outline, shown in zip(tops.ids, outlines, visible) if shown))
+
+
+def _glow_group(params: FireParams, lay: Layout, seeds: Seeds, delta: float, index: int) -> Group:
+    if params.glow <= 0:
+        return Group("glow")
+    colour = Color.parse(PALETTES[params.palette][5])
+    flicker = 1 + 0.12 * seeds.noise(0, index / 5.0, 1)
+    strength = float(np.clip(params.glow * flicker, 0, 1))
+    centre = _to_screen(bend([[0.0, 0.32 * lay.height]], delta, lay.height), lay)[0]
+    radius = 0.85 * max(lay.height, lay.width)
+    paint = RadialGradient(tuple(centre), radius, (
+        (0.0, colour.with_alpha(0.7 * strength)), (0.25, colour.with_alpha(0.38 * strength)),
+        (0.55, colour.with_alpha(0.12 * strength)), (1.0, colour.with_alpha(0.0))))
+    vertices, codes = cubic_subpaths(ellipse_beziers(centre[None], radius, radius), closed=True)
+    return Group("glow", (Path("glow", vertices, codes, paint),))
+
+
+def _debug_group(shapes: FlameShapes, matrix: Matrix, delta: float, lay: Layout, size: float) -> Group:
+    origin = _to_screen([[0.0, 0.0]], lay)[0]
+    refs = _to_screen(bend(shapes.references, delta, lay.height), lay)
+    guides = [polyline(np.stack([origin, ref])) for ref in refs]
+    corners = np.stack([shapes.references - np.c_[matrix.width, 0 * matrix.width], shapes.tips,
+                        shapes.references + np.c_[matrix.width, 0 * matrix.width]], 1)
+    triangles = [polyline(tri, closed=True) for tri in _to_screen(bend(corners, delta, lay.height), lay)]
+    width = max(0.7, 0.0025 * size)
+    controls = _to_screen(bend(shapes.points, delta, lay.height), lay).reshape(-1, 2)
+    return Group("debug", (
+        Path("guide-lines", *join_subpaths(guides), None, Stroke(Color(0.3, 0.9, 1.0, 0.9), width, dash=(4 * width, 3 * width))),
+        Path("flame-skeletons", *join_subpaths(triangles), None, Stroke(Color(1, 1, 1, 0.9), width)),
+        Dots("reference-points", refs, 3 * width, Color(0.3, 0.9, 1.0, 1.0)),
+        Dots("control-points", controls, 1.8 * width, Color(1.0, 1.0, 1.0, 1.0)),
+        Path("base", *polyline(_to_screen([[-lay.width / 2, 0], [lay.width / 2, 0]], lay)), None,
+             Stroke(Color(0.3, 0.9, 1.0, 0.9), 2 * width)),
+    ))
+
+
+def frame_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Matrix:
+    if params.matrix is not None:
+        return authored_matrix(params, index)
+    return generated_matrix(params, lay, seeds.child("matrix"), index)
+
+
+@register("fire", FireParams, parts=("glow", "body", "top-flames"), background="#17131f")
+def draw(params: FireParams, ctx: FrameContext) -> list[Group]:
+    """Bonfire or torch: a body of flames on a fan skeleton, top flames, glow; wind and sway."""
+    seeds = ctx.seeds.child("fire")
+    lay = layout(params, ctx)
+    delta = wind_at(params, ctx.index)
+    matrix = frame_matrix(params, lay, seeds, ctx.index)
+    shapes = flame_shapes(matrix)
+    paints = _paint(params.palette, lay, delta)
+    tops = top_flames(params, lay, seeds.child("top"), ctx.index)
+    parts = [
+        _glow_group(params, lay, seeds.child("glow"), delta, ctx.index),
+        _body_group(params, matrix, shapes, delta, lay, paints),
+        _top_group(tops, delta, lay, paints[0]) if params.top_flames else Group("top-flames"),
+    ]
+    if ctx.debug:
+        parts.append(_debug_group(shapes, matrix, delta, lay, ctx.size))
+    return parts

@@ -1,0 +1,174 @@
+"""Smoke puffs: chimney, steam boat (EFFECTS.md §3.2, §3.4).
+
+Drawing steps: the smoke skeleton (vecfx.effects._smoke) → puffs placed along it,
+crowded near the source and spread out higher up → each puff a base circle ringed by
+arcs (a scalloped "plum blossom"), each arc shaded from the palette → puffs rise, grow,
+then shrink away at the top.
+
+- Emission and travel: puff n leaves the source at frame n * interval + jitter (from
+  its identity) and reaches the top after `life` frames; its height follows
+  u = H (age / life)^1.6, so it accelerates: puffs are dense near the bottom and
+  sparse near the top (the spacing between neighbours grows with height, tested).
+  Its x follows the skeleton x(u, t) plus `lean` u (the wind blowing the column over).
+- Size: size sin(pi (0.12 + 0.88 f))^0.7 with f = u / H (rises, peaks at 0.4 H,
+  falls to nothing at the top) times 1 + 0.15 noise, and grown in over its first
+  frames so no puff pops.
+- A puff: a base circle of radius 0.84 r and 6-9 arcs (circles of radius 0.36-0.62 r
+  centred 0.72-0.9 r out, at jittered angles, sizes from the puff's identity); the arcs peep out
+  around the base circle as scallops. Each arc is filled with a random shade from the
+  palette range (`grey` or `brown`), lighter toward the top of the puff so it reads
+  as lit from above; the base circle takes a middle shade. The puff turns slowly as it
+  rises. With `outline`, a dark rim (every circle enlarged by the line width, drawn
+  first) gives the cartoon contour of the whole silhouette.
+- `merge` scales the puffs up against their spacing: 0 keeps them separate, 1 makes
+  them overlap into one billowing column.
+- Drawing order: the highest (oldest) puff first, so newer puffs overlap older ones.
+Group `puffs`, children `puff-K` (K = the puff's emission number, its identity, counted from
+the first puff of the pre-roll: the chimney is already smoking at frame 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control import Seeds
+from ..display import Color, Dots, Group, Path, Stroke, polyline
+from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
+from .base import FrameContext, choice, flag, integer, number, point, register
+from .base import interval as interval_param
+
+PALETTES = {
+    # darkest and lightest shade of the arcs, outline
+    "grey": ("#8d9096", "#f2f2f0", "#4a4d55"),
+    "brown": ("#6e5743", "#d9c4a6", "#3b2c22"),
+}
+_TRAVEL = 1.35         # u = H (age / life)^_TRAVEL
+_MAX_ARCS = 9
+
+
+@dataclass(frozen=True)
+class SmokePuffsParams:
+    """Chimney or steam-boat smoke: scalloped puffs rising along a wavy skeleton."""
+
+    source: tuple | None = point(None, "chimney top (default: low left of centre)")
+    height: float | None = number(None, "column height H (default: relative to the frame)", 0, low_open=True,
+                                  units="px", optional=True)
+    size: float | None = number(None, "largest puff radius (default: relative to H)", 0, low_open=True,
+                                units="px", optional=True)
+    interval: float = number(12.0, "frames between puffs", 1, 1000, units="frames")
+    life: float = number(90.0, "frames a puff takes to rise to the top", 4, 10000, units="frames")
+    amplitude: tuple = interval_param((0.01, 0.06), "skeleton wave amplitude at the source and the top, share of H",
+                                0, 1)
+    frequency: tuple = interval_param((0.5, 1.0), "skeleton waves per column height at the source and the top",
+                                0, 50)
+    lean: float = number(0.25, "sideways drift per unit of height (wind); negative leans left", -3, 3)
+    merge: float = number(0.25, "0 = separate puffs, 1 = merged into a billowing column", 0, 1)
+    palette: str = choice("grey", tuple(PALETTES), "arc shades: grey (chimney, steam) or brown (coal smoke)")
+    outline: bool = flag(True, "dark cartoon contour around each puff")
+    variation: float = number(0.3, "noise on puff sizes and the skeleton amplitude", 0, 0.9)
+    arcs: int = integer(7, "mean number of arcs around a puff", 3, _MAX_ARCS)
+
+    def __post_init__(self):
+        validate_frequency(self.frequency)
+
+
+def _column(params: SmokePuffsParams, ctx: FrameContext, seeds: Seeds) -> SmokeSkeleton:
+    height = params.height if params.height is not None else 0.78 * ctx.height
+    source = params.source if params.source is not None else (0.4 * ctx.width, 0.88 * ctx.height)
+    return smoke_skeleton(source, height, params.amplitude, params.frequency, height / params.life,
+                          params.variation, seeds)
+
+
+@dataclass(frozen=True)
+class Puffs:
+    ids: np.ndarray        # (P,) emission numbers, oldest (highest) first
+    centres: np.ndarray    # (P, 2) screen
+    heights: np.ndarray    # (P,) u
+    radii: np.ndarray      # (P,)
+
+
+def puffs(params: SmokePuffsParams, column: SmokeSkeleton, seeds: Seeds, t: float, size: float) -> Puffs:
+    """Every puff alive at frame t: position along the skeleton and base radius."""
+    newest = int(np.floor(t / params.interval)) + 1
+    oldest = int(np.floor((t - params.life) / params.interval)) - 1
+    ids = np.arange(newest, oldest - 1, -1)[::-1]
+    emitted = (ids + 0.3 * seeds.rnd(ids, 1)) * params.interval
+    age = t - emitted
+    alive = (age >= 0) & (age < params.life)
+    ids, age = ids[alive], age[alive]
+    fraction = (age / params.life) ** _TRAVEL
+    heights = fraction * column.height
+    centres = column.points(heights, t)
+    centres[:, 0] += params.lean * heights
+    trend = np.sin(np.pi * (0.06 + 0.94 * fraction)) ** 0.75
+    radii = size * trend * (1 + 0.15 * params.variation / 0.3 * seeds.noise(ids, age / 20.0, 2))
+    radii *= np.clip(age / 4.0, 0.15, 1.0) * (1 + 0.8 * params.merge)
+    return Puffs(ids, centres, heights, np.maximum(radii, 0.0))
+
+
+def _shades(palette: str, amount: np.ndarray) -> np.ndarray:
+    dark, light, _ = (np.array(Color.parse(c).rgba) for c in PALETTES[palette])
+    return dark + np.clip(amount, 0, 1)[..., None] * (light - dark)
+
+
+def _puff_group(params: SmokePuffsParams, seeds: Seeds, ident: int, centre, radius: float, age_turn: float,
+                line: float, preroll: int) -> Group:
+    count = params.arcs + int(np.floor(seeds.uniform(ident, 10) * 3)) - 1
+    count = int(np.clip(count, 3, _MAX_ARCS))
+    k = np.arange(count)
+    arc_ids = ident * 16 + k
+    angle = 2 * np.pi * (k + 0.35 * seeds.rnd(arc_ids, 11)) / count + age_turn
+    arc_radii = radius * seeds.uniform(arc_ids, 12, 0.36, 0.62)
+    distance = radius * seeds.uniform(arc_ids, 13, 0.72, 0.9)
+    centres = np.asarray(centre) + np.stack([np.cos(angle), np.sin(angle)], -1) * distance[:, None]
+    # Random shade per arc, lighter on top (screen y up is -sin).
+    shade = 0.25 + 0.5 * seeds.uniform(arc_ids, 14) + 0.3 * (-np.sin(angle))
+    colours = _shades(params.palette, shade)
+    colours[:, 3] = 1.0
+    base = _shades(params.palette, np.array([0.55 + 0.1 * seeds.rnd(ident, 15)]))
+    children = []
+    if params.outline:
+        outline = Color(*(float(c) for c in Color.parse(PALETTES[params.palette][2]).rgba))
+        children.append(Dots("outline", np.vstack([centres, [centre]]), np.r_[arc_radii, 0.84 * radius] + line, outline))
+    children.append(Dots("arcs", centres, arc_radii, colours))
+    children.append(Dots("base", np.asarray(centre)[None], 0.84 * radius, Color(*map(float, base[0]))))
+    return Group(f"puff-{ident + preroll}", tuple(children))
+
+
+def _debug(column: SmokeSkeleton, params: SmokePuffsParams, items: Puffs, t: float, size: float) -> Group:
+    u = np.linspace(0, column.height, 96)
+    points = column.points(u, t)
+    points[:, 0] += params.lean * u
+    width = max(0.7, 0.0025 * size)
+    return Group("debug", (
+        Path("skeleton", *polyline(points), None, Stroke(Color(1, 0.4, 0.3, 0.9), width)),
+        Dots("puff-centres", items.centres, 3 * width, Color(1, 1, 0.3, 1)),
+    ))
+
+
+@register("smoke-puffs", SmokePuffsParams, parts=("puffs",), background="#9cc3e0")
+def draw(params: SmokePuffsParams, ctx: FrameContext) -> list[Group]:
+    """Chimney or steam-boat smoke: scalloped puffs rising along a wavy skeleton."""
+    seeds = ctx.seeds.child("smoke-puffs")
+    column = _column(params, ctx, seeds.child("skeleton"))
+    size = params.size if params.size is not None else 0.08 * column.height
+    t = float(ctx.index)
+    items = puffs(params, column, seeds.child("travel"), t, size)
+    line = max(0.8, 0.05 * size)
+    shapes = seeds.child("shape")
+    children = []
+    # Names count puffs from the first one of the pre-roll (puffs already in the air at frame 0).
+    preroll = int(np.ceil(params.life / params.interval)) + 2
+    for ident, centre, radius in zip(items.ids, items.centres, items.radii):
+        if radius <= 0:
+            continue
+        turn = 0.004 * (t - ident * params.interval) * (1 if ident % 2 else -1)
+        # The rim thins with the puff, so a dissolving puff fades to nothing, not to a ring.
+        rim = min(line, 0.12 * float(radius))
+        children.append(_puff_group(params, shapes, int(ident), centre, float(radius), turn, rim, preroll))
+    groups = [Group("puffs", tuple(children))]
+    if ctx.debug:
+        groups.append(_debug(column, params, items, t, ctx.size))
+    return groups
