@@ -231,7 +231,7 @@ def cmd_demo(args) -> int:
 
 def _default_text(spec, value) -> str:
     if value is None:
-        return "(relative to frame)" if spec.kind in ("point", "points", "number") else "(none)"
+        return "(automatic: see above)"
     if isinstance(value, Color):
         return value.hex()
     if isinstance(value, tuple):

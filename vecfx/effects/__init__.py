@@ -20,7 +20,10 @@ def _load() -> None:
     _loaded = True
     for module in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
         if module.name not in _BUILTIN_SKIP and not module.name.startswith("_"):
-            importlib.import_module(f"{__name__}.{module.name}")
+            try:
+                importlib.import_module(f"{__name__}.{module.name}")
+            except Exception as error:  # one broken module must not take every effect down
+                _PLUGIN_ERRORS[module.name] = f"{type(error).__name__}: {error}"
     for entry in sorted(metadata.entry_points(group="vecfx.effects"), key=lambda e: e.name):
         try:
             entry.load()

@@ -78,3 +78,50 @@ def slide(track_ids: np.ndarray, period: np.ndarray, phase: np.ndarray, travel: 
     keep = (along >= low[:, None]) & (along <= high[:, None]) & (seeds.uniform(ids, _PRESENCE) < presence)
     rows = np.broadcast_to(np.arange(len(track_ids))[:, None], k.shape)
     return Slots(rows[keep], ids[keep], along[keep])
+
+
+# --- the aliasing measures (EFFECTS.md §0: tests measure the guard on the geometry) ---------
+
+def pattern_score(point_sets, width: float, height: float, cells: int = 32) -> float:
+    """Regular spatial patterns (rows, diagonal bands, moiré) in a level's elements.
+
+    `point_sets`: element positions (N_f, 2) of several *independent* frames (frames far
+    apart: random access makes them cheap). Each frame's density on a cells x cells grid,
+    minus the mean over frames (which removes intended gradients such as fizzling), goes
+    through a 2D FFT; the score is the peak of the frame-averaged power spectrum over its
+    mean. Only patterns of two or more cycles across the frame count: whole-frame
+    gradients (a gust compressing the snowfall) are not moiré. Random placement scores
+    about 1.5 for 40 frames; all tracks sharing one slot lattice score 40 to 100.
+    """
+    grids = np.array([np.histogram2d(points[:, 1], points[:, 0], bins=cells, range=((0, height), (0, width)))[0]
+                      for points in point_sets])
+    power = (np.abs(np.fft.rfft2(grids - grids.mean(axis=0))) ** 2).mean(axis=0)
+    rows = np.minimum(np.arange(cells), cells - np.arange(cells))[:, None]
+    columns = np.arange(power.shape[1])[None, :]
+    patterns = power[np.maximum(rows, columns) >= 2]
+    return float(patterns.max() / patterns.mean())
+
+
+def repeat_score(point_sets, width: float, height: float, speed: float, cell: float = 4.0,
+                 longest_lag: int = 64) -> float:
+    """Repetition in time: does the picture come back after some lag?
+
+    `point_sets`: element heads (N_f, 2) of consecutive frames; `speed`: the level's
+    slowest on-screen travel, px per frame. Heads are binned to `cell` px; the score is
+    the largest mean correlation between the occupancy of frame t and frame t + lag, over
+    lags from the first at which every element has moved two cells (so an element never
+    matches itself) up to `longest_lag`. Random tracks score about 0; tracks sharing one
+    slot period come back whenever the lag times the speed is a multiple of it and score
+    the share of filled slots (0.3 in the tests' control).
+    """
+    columns, rows = int(np.ceil(width / cell)), int(np.ceil(height / cell))
+    grids = np.zeros((len(point_sets), rows * columns))
+    for index, points in enumerate(point_sets):
+        inside = (points[:, 0] >= 0) & (points[:, 0] < width) & (points[:, 1] >= 0) & (points[:, 1] < height)
+        cells = (points[inside] // cell).astype(np.int64)
+        np.add.at(grids[index], cells[:, 1] * columns + cells[:, 0], 1.0)
+    grids -= grids.mean(axis=1, keepdims=True)
+    grids /= np.maximum(np.linalg.norm(grids, axis=1, keepdims=True), 1e-12)
+    first = max(1, int(np.ceil(2.0 * cell / speed)))
+    lags = range(first, min(longest_lag, len(point_sets) - 8) + 1)
+    return float(max(np.mean(np.sum(grids[:-lag] * grids[lag:], axis=1)) for lag in lags))

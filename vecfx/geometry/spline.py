@@ -59,7 +59,7 @@ def sample_beziers(beziers, per_segment: int = 16) -> np.ndarray:
     beziers = np.asarray(beziers, dtype=np.float64)
     basis, _ = _bernstein(per_segment, endpoint=False)
     inner = np.einsum("sc,...kcd->...ksd", basis, beziers)
-    inner = inner.reshape(beziers.shape[:-3] + (-1, 2))
+    inner = inner.reshape(beziers.shape[:-3] + (beziers.shape[-3] * per_segment, 2))
     return np.concatenate([inner, beziers[..., -1:, 3, :]], axis=-2)
 
 
@@ -67,7 +67,8 @@ def bezier_tangents(beziers, per_segment: int = 16) -> np.ndarray:
     """Derivatives at the same parameters as `sample_beziers`."""
     beziers = np.asarray(beziers, dtype=np.float64)
     _, derivative = _bernstein(per_segment, endpoint=False)
-    inner = np.einsum("sc,...kcd->...ksd", derivative, beziers).reshape(beziers.shape[:-3] + (-1, 2))
+    inner = np.einsum("sc,...kcd->...ksd", derivative, beziers).reshape(
+        beziers.shape[:-3] + (beziers.shape[-3] * per_segment, 2))
     last = 3.0 * (beziers[..., -1:, 3, :] - beziers[..., -1:, 2, :])
     return np.concatenate([inner, last], axis=-2)
 

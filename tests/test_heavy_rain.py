@@ -1,0 +1,262 @@
+"""Heavy rain's rules (EFFECTS.md §4.2) measured on the model and the display list."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import vecfx
+from vecfx.control import Seeds
+from vecfx.effects import ParamError, get
+from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score, slide
+from vecfx.effects.heavy_rain import drop_segments, mood_values, splash_states, splash_vectors
+from vecfx.display import LINE, MOVE, Path
+from vecfx.render import FORMATS, to_bytes
+
+from helpers import assert_renderers_agree, check_golden, nodes
+
+WIDTH, HEIGHT = 500, 400
+# Aliasing bounds (documented in _tracks): random placement scores ~1.5 and ~0; a shared
+# slot lattice scores 6 to 100 and 0.3. Dense rain (every slot filled) reaches 2.5 / 0.07.
+PATTERN_BOUND = 3.0
+REPEAT_BOUND = 0.1
+
+
+def rain_scene(seed=7, width=WIDTH, height=HEIGHT, frames=48, **params):
+    scene = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#1b2430")
+    scene.add("heavy-rain", **params)
+    return scene
+
+
+def model(scene, index):
+    """(params, ctx) of the scene's only layer at frame `index`."""
+    layer = scene.layers[0]
+    return get("heavy-rain").instantiate(layer.params, index), scene.context(layer, index)
+
+
+def drops_at(scene, index):
+    return drop_segments(*model(scene, index))
+
+
+def matched(scene, index, level):
+    """Heads and tails of the drops of `level` present in frames index and index + 1."""
+    now, later = drops_at(scene, index)[level], drops_at(scene, index + 1)[level]
+    _, a, b = np.intersect1d(now.ids, later.ids, return_indices=True)
+    return now.heads[a], now.tails[a], later.heads[b], later.tails[b]
+
+
+def segments_of(path: Path):
+    """(N, 2, 2) tail/head pairs of a Path of MOVE, LINE subpaths."""
+    assert np.all(path.codes[0::2] == MOVE) and np.all(path.codes[1::2] == LINE)
+    return path.vertices.reshape(-1, 2, 2)
+
+
+def test_groups_in_drawing_order_and_batched():
+    frame = rain_scene().frame(5)
+    parts = frame.root.find("heavy-rain").children
+    assert [g.name for g in parts] == ["back", "middle", "front", "splashes"]
+    for level in LEVELS:
+        paths = nodes(frame.root.find(f"heavy-rain/{level}"), Path)
+        assert len(paths) == 1 and len(paths[0].codes) > 20     # one Path, many subpaths
+    assert [p.name for p in nodes(frame.root.find("heavy-rain/splashes"), Path)] == ["tails", "drops"]
+    debug = rain_scene(frames=4)
+    debug.layers.clear()
+    debug.add("heavy-rain", debug=True)
+    assert debug.frame(0).root.find("heavy-rain").children[-1].name == "debug"
+
+
+def test_drop_lengths_follow_the_source_ratios():
+    scene = rain_scene()
+    front = 1.1 * HEIGHT / 6
+    frame = scene.frame(9)
+    for level, share in zip(LEVELS, (0.35, 0.55, 1.0)):
+        drops = drops_at(scene, 9)[level]
+        assert np.allclose(np.linalg.norm(drops.heads - drops.tails, axis=1), share * front)
+        drawn = segments_of(frame.root.find(f"heavy-rain/{level}").children[0])
+        assert np.allclose(np.linalg.norm(drawn[:, 1] - drawn[:, 0], axis=1), share * front)
+        assert np.allclose(drawn[:, 0], drops.tails) and np.allclose(drawn[:, 1], drops.heads)
+
+
+def test_front_crosses_in_crossing_frames_with_ten_percent_overlap():
+    for crossing in (6.0, 9.0):
+        scene = rain_scene(crossing=crossing)
+        head, tail, next_head, _ = matched(scene, 12, "front")
+        assert len(head) > 10
+        assert np.allclose(np.linalg.norm(next_head - head, axis=1), HEIGHT / crossing)
+    # Source: six frames to cross, consecutive drawings of a drop overlap by about 10%.
+    head, tail, next_head, next_tail = matched(rain_scene(), 12, "front")
+    length = np.linalg.norm(head - tail, axis=1)
+    overlap = np.sum((head - next_tail) * (head - tail), axis=1) / length ** 2
+    assert np.allclose(overlap, 1 - 1 / 1.1) and 0.08 < overlap.mean() < 0.11
+
+
+def test_speeds_are_four_to_two_to_one():
+    scene = rain_scene()
+    speeds = {}
+    for level in LEVELS:
+        head, _, next_head, _ = matched(scene, 20, level)
+        step = np.linalg.norm(next_head - head, axis=1)
+        assert np.ptp(step) < 1e-9
+        speeds[level] = step.mean()
+    assert speeds["front"] == pytest.approx(2 * speeds["middle"]) == pytest.approx(4 * speeds["back"])
+
+
+def test_strobing_guard_drops_on_a_track_are_far_apart():
+    """The nearest drawing in the next frame is the same drop moved on, never the one behind."""
+    scene = rain_scene(density=[3000, 3000, 3000])
+    params, ctx = model(scene, 30)
+    _, crossing = mood_values(params)
+    for level, share, length_share in zip(LEVELS, (0.25, 0.5, 1.0), (0.35, 0.55, 1.0)):
+        drops = drop_segments(params, ctx)[level]
+        order = np.lexsort((drops.heads[:, 1], drops.track_ids))
+        same = np.diff(drops.track_ids[order]) == 0
+        gaps = np.linalg.norm(np.diff(drops.heads[order], axis=0), axis=1)[same]
+        travel = HEIGHT / crossing * share
+        assert gaps.min() >= max(2.2 * travel, 1.4 * length_share * 1.1 * HEIGHT / 6) - 1e-6
+
+
+def test_moods_set_angle_and_speed_and_parameters_override():
+    def measured(**params):
+        head, tail, next_head, _ = matched(rain_scene(**params), 10, "front")
+        direction = np.mean(head - tail, axis=0)
+        return np.arctan2(direction[0], direction[1]), np.linalg.norm(next_head - head, axis=1).mean()
+
+    miserable, normal, violent = (measured(mood=m) for m in ("miserable", "normal", "violent"))
+    assert abs(miserable[0]) < 0.06 and miserable[1] == pytest.approx(HEIGHT / 12)
+    assert normal[1] == pytest.approx(HEIGHT / 6)
+    assert violent[0] > 0.45 and violent[1] > normal[1]
+    angle, speed = measured(mood="violent", angle=-0.1, crossing=8)
+    assert angle == pytest.approx(-0.1, abs=0.01) and speed == pytest.approx(HEIGHT / 8)
+
+
+def test_density_counts_drops_and_animating_it_only_adds_drops():
+    scene = rain_scene(width=800, height=400, density=[200, 100, 40])
+    counts = np.mean([[len(drops_at(scene, t)[level].ids) for level in LEVELS] for t in range(0, 40, 4)], axis=0)
+    # Drops in view (partly visible ones included) per square of frame height, times 2:1.
+    assert np.allclose(counts / 2, [200, 100, 40], rtol=0.2)
+    light, heavy = rain_scene(density=[50, 30, 10]), rain_scene(density=[200, 100, 40])
+    for level in LEVELS:
+        few, many = drops_at(light, 17)[level], drops_at(heavy, 17)[level]
+        common, a, b = np.intersect1d(few.ids, many.ids, return_indices=True)
+        assert len(common) == len(few.ids) and len(many.ids) > 2 * len(few.ids)
+        assert np.allclose(few.heads[a], many.heads[b])
+
+
+def test_splashes_live_exactly_six_frames_then_die_a_random_time():
+    scene = rain_scene(splashes=10)
+    history = {}
+    for t in range(120):
+        splashes = splash_states(*model(scene, t))
+        assert set(splashes.life) <= set(range(1, 7))
+        for identity, life in zip(splashes.ids, splashes.life):
+            history.setdefault(int(identity), []).append((t, int(life)))
+    complete = [h for h in history.values() if h[0][0] > 0 and h[-1][0] < 119]
+    assert len(complete) > 50
+    for frames in complete:
+        assert [life for _, life in frames] == [1, 2, 3, 4, 5, 6]
+        assert [t for t, _ in frames] == list(range(frames[0][0], frames[0][0] + 6))
+    starts = {}
+    for identity, frames in history.items():
+        starts.setdefault(identity >> 32, []).append(frames[0][0] - frames[0][1] + 1)
+    dead = np.concatenate([np.diff(sorted(s)) - 6 for s in starts.values() if len(s) > 2])
+    assert dead.min() >= 0 and len(np.unique(dead)) > 10
+
+
+def test_splash_vectors_follow_the_sine_law_and_are_drawn():
+    scene = rain_scene(splashes=10)
+    lengths = {}
+    for t in range(40, 60):
+        params, ctx = model(scene, t)
+        splashes = splash_states(params, ctx)
+        _, _, vector_lengths = splash_vectors(params, ctx, splashes)
+        for identity, life, values in zip(splashes.ids, splashes.life, vector_lengths):
+            lengths.setdefault(int(identity), {})[int(life)] = values
+        frame = scene.frame(t)
+        drawn = frame.root.find("heavy-rain/splashes/drops")
+        assert np.count_nonzero(drawn.codes == MOVE) == 6 * np.count_nonzero(splashes.life < 6)
+        tails = frame.root.find("heavy-rain/splashes/tails")
+        assert np.count_nonzero(tails.codes == MOVE) == np.count_nonzero(splashes.life == 1)
+    full = [v for v in lengths.values() if len(v) == 6]
+    assert len(full) > 5
+    for life in full:
+        for k in range(1, 7):
+            assert np.allclose(life[k], life[3] * np.sin(k * np.pi / 6), atol=1e-9)
+
+
+def test_aliasing_measures_stay_below_their_bounds():
+    for params in ({}, {"density": [3000, 3000, 3000]}, {"mood": "miserable"}):
+        scene = rain_scene(**params)
+        far = [drops_at(scene, t) for t in range(0, 40 * 997, 997)]
+        near = [drops_at(scene, t) for t in range(96)]
+        _, crossing = mood_values(model(scene, 0)[0])
+        for level, share in zip(LEVELS, (0.25, 0.5, 1.0)):
+            centres = [(d[level].heads + d[level].tails) / 2 for d in far]
+            assert pattern_score(centres, WIDTH, HEIGHT) < PATTERN_BOUND, (params, level)
+            speed = HEIGHT / crossing * share * np.cos(0.25)
+            assert repeat_score([d[level].heads for d in near], WIDTH, HEIGHT, speed) < REPEAT_BOUND, (params, level)
+
+
+def test_aliasing_measures_catch_a_shared_lattice():
+    """Control: the same controller with one period for every track scores far above the bounds."""
+    xs = np.arange(0, WIDTH, 4.0)
+    ids = np.arange(len(xs))
+    period = np.full(len(ids), 107.5)
+
+    def lattice_frame(t, phase):
+        slots = slide(ids, period, phase, 25.0 * t, np.zeros(len(ids)), np.full(len(ids), HEIGHT), 0.3, 0.0, Seeds(2))
+        return np.stack([xs[slots.track], slots.along], axis=1)
+
+    aligned = np.zeros(len(ids))
+    assert pattern_score([lattice_frame(t, aligned) for t in range(0, 280, 7)], WIDTH, HEIGHT) > 20
+    shifted = Seeds(1).uniform(ids) * period
+    assert pattern_score([lattice_frame(t, shifted) for t in range(0, 280, 7)], WIDTH, HEIGHT) > PATTERN_BOUND
+    assert repeat_score([lattice_frame(t, shifted) for t in range(96)], WIDTH, HEIGHT, 25.0) > 2 * REPEAT_BOUND
+
+
+def test_determinism_random_access_and_seeds():
+    scene = rain_scene()
+    first = {fmt: to_bytes(scene.frame(7), fmt) for fmt in FORMATS}
+    for t in (0, 3, 11):
+        scene.frame(t)
+    again = rain_scene()
+    assert all(to_bytes(again.frame(7), fmt) == data for fmt, data in first.items())
+    assert to_bytes(rain_scene(seed=8).frame(7), "json") != first["json"]
+
+
+def test_renderers_agree_and_golden():
+    assert_renderers_agree(rain_scene(width=320, height=240).frame(14))
+    check_golden("rain_heavy", rain_scene(width=160, height=128, seed=3).frame(10))
+
+
+def test_default_shot_at_any_size_has_every_part():
+    for width, height in ((500, 400), (1920, 1080), (3840, 2160)):
+        scene = rain_scene(width=width, height=height, seed=1)
+        parts = scene.frame(12).root.find("heavy-rain").children
+        assert all(len(p.children[-1].codes) > 0 for p in parts), (width, height)
+        for path in nodes(scene.frame(12).root, Path):
+            assert np.all(np.isfinite(path.vertices))
+
+
+@settings(max_examples=15)
+@given(angle=st.floats(-1.2, 1.2), crossing=st.floats(2, 96),
+       density=st.lists(st.floats(0, 800), min_size=3, max_size=3), frame=st.integers(0, 5000))
+def test_any_valid_parameters_give_finite_geometry(angle, crossing, density, frame):
+    scene = rain_scene(angle=angle, crossing=crossing, density=density, frames=1)
+    params, ctx = model(scene, frame)
+    for level, share in zip(LEVELS, (0.35, 0.55, 1.0)):
+        drops = drop_segments(params, ctx)[level]
+        assert np.all(np.isfinite(drops.heads))
+        assert np.allclose(np.linalg.norm(drops.heads - drops.tails, axis=1), share * 1.1 * HEIGHT / 6)
+    assert all(np.all(np.isfinite(p.vertices)) for p in nodes(scene.frame(frame).root, Path))
+
+
+@pytest.mark.parametrize("params", [
+    {"density": [1, 2]}, {"density": [1, 2, -3]}, {"density": [1, 2, 3, 4]}, {"angle": 1.5},
+    {"crossing": 1}, {"crossing": 0}, {"mood": "grim"}, {"ground": [300, 200]}, {"ground": [1, 2, 3]},
+    {"splashes": -1}, {"length": 0}, {"width": -2}, {"splash_size": 0}, {"perspective": 0},
+    {"color": "#12"}, {"far_color": "rain"}, {"angle": "steep"}, {"crossing": {"keys": [[0, 6], [9, 8]]}},
+    {"wind": 0.2},
+])
+def test_bad_parameters_raise_param_error(params):
+    with pytest.raises(ParamError) as error:
+        rain_scene().add("heavy-rain", name="other", **params)
+    assert error.value.key.startswith("layer[1].params")

@@ -1,0 +1,198 @@
+"""Snow's rules (EFFECTS.md §4.3) measured on the model and the display list."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import vecfx
+from vecfx.display import Dots
+from vecfx.effects import ParamError, get
+from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score
+from vecfx.effects.snow import flake_positions, wind_angles
+from vecfx.render import FORMATS, to_bytes
+
+from helpers import assert_renderers_agree, check_golden, nodes
+
+WIDTH, HEIGHT, FPS = 500, 400, 24
+# Documented in _tracks; random placement scores ~1.5 and ~0 (see test_heavy_rain's control).
+PATTERN_BOUND = 3.0
+REPEAT_BOUND = 0.1
+
+
+def snow_scene(seed=7, width=WIDTH, height=HEIGHT, frames=96, **params):
+    scene = vecfx.Scene(width=width, height=height, fps=FPS, frames=frames, seed=seed, background="#34425a")
+    scene.add("snow", **params)
+    return scene
+
+
+def model(scene, index):
+    layer = scene.layers[0]
+    return get("snow").instantiate(layer.params, index), scene.context(layer, index)
+
+
+def flakes_at(scene, index):
+    return flake_positions(*model(scene, index))
+
+
+def histories(scene, frames, level):
+    """Flake identity → (frames, centres, radii) over `frames`."""
+    result = {}
+    for t in frames:
+        flakes = flakes_at(scene, t)[level]
+        for identity, centre, radius, fizzling in zip(flakes.ids, flakes.centres, flakes.radii, flakes.fizzling):
+            entry = result.setdefault(int(identity), ([], [], [], bool(fizzling)))
+            entry[0].append(t)
+            entry[1].append(centre)
+            entry[2].append(radius)
+    return {k: (np.array(a), np.array(b), np.array(c), d) for k, (a, b, c, d) in result.items()}
+
+
+def test_groups_are_levels_of_dots_batches():
+    frame = snow_scene().frame(5)
+    parts = frame.root.find("snow").children
+    assert [g.name for g in parts] == ["back", "middle", "front"]
+    for group in parts:
+        dots = nodes(group, Dots)
+        assert [d.name for d in dots] == ["halo-0", "halo-1", "flakes"] and len(dots[-1].centers) > 10
+    debug = snow_scene(frames=2)
+    debug.layers.clear()
+    debug.add("snow", debug=True)
+    assert debug.frame(0).root.find("snow").children[-1].name == "debug"
+
+
+def test_front_flakes_are_larger_and_faster_than_middle_and_back():
+    scene = snow_scene()
+    sizes, speeds = {}, {}
+    for level in LEVELS:
+        now, later = flakes_at(scene, 30)[level], flakes_at(scene, 31)[level]
+        _, a, b = np.intersect1d(now.ids, later.ids, return_indices=True)
+        steady = ~now.fizzling[a]
+        speeds[level] = np.median(np.linalg.norm(later.centres[b] - now.centres[a], axis=1)[steady])
+        drawn = scene.frame(30).root.find(f"snow/{level}/flakes")
+        sizes[level] = np.median(drawn.radii)
+        assert np.allclose(drawn.radii, now.radii) and np.allclose(drawn.centers, now.centres)
+    assert sizes["front"] > sizes["middle"] > sizes["back"]
+    assert speeds["front"] > speeds["middle"] > speeds["back"]
+
+
+@pytest.mark.parametrize("crossing", [2.0, 1.0])
+def test_front_flakes_cross_the_frame_in_crossing_seconds(crossing):
+    scene = snow_scene(crossing=crossing, angle=0.0, frames=200)
+    times = []
+    for frames, centres, _, _ in histories(scene, range(0, int(4 * crossing * FPS)), "front").values():
+        y = centres[:, 1]
+        if frames[0] > 0 and frames[-1] < 4 * crossing * FPS - 1 and len(y) > 3:
+            # Frames between its first and last drawing, plus the fractions of a frame it
+            # took to reach the top edge and, at the end, the bottom edge.
+            times.append(frames[-1] - frames[0] + y[0] / (y[1] - y[0]) + (HEIGHT - y[-1]) / (y[-1] - y[-2]))
+    assert len(times) > 10
+    assert np.median(times) / FPS == pytest.approx(crossing, rel=0.08)
+
+
+def test_tracks_are_wavy_flakes_sway_from_side_to_side():
+    scene = snow_scene(angle=0.0)
+    swings = []
+    for frames, centres, _, fizzling in histories(scene, range(0, 60), "front").values():
+        if len(frames) > 40:
+            sideways = np.diff(centres[:, 0])
+            swings.append(np.count_nonzero(np.diff(np.sign(sideways[np.abs(sideways) > 1e-6])) != 0))
+    assert len(swings) > 10 and np.median(swings) >= 2
+
+
+def test_distant_flakes_fizzle_out_inside_the_frame():
+    scene = snow_scene(fizzle=1.0)
+    ended = 0
+    for frames, centres, radii, fizzling in histories(scene, range(0, 96), "back").values():
+        leaves_sideways = not 10 < centres[-1, 0] < WIDTH - 10
+        if fizzling and frames[-1] < 95 and len(frames) > 3 and not leaves_sideways:
+            # Its last drawing is inside the frame, shrinking; then it is gone.
+            assert 0 <= centres[-1, 1] <= HEIGHT
+            assert radii[-1] < radii[-2] < radii.max()
+            ended += 1
+    assert ended > 30
+    front = snow_scene(fizzle=1.0)
+    assert not any(f.fizzling.any() for f in [flakes_at(front, 10)["front"]])
+
+
+def test_gusts_turn_the_tracks_over_time():
+    calm, gusty = snow_scene(angle=0.3), snow_scene(angle=0.3, gust=[0.5, 1.0])
+    angles = wind_angles(*model(gusty, 200), np.arange(0, 200))
+    assert np.ptp(angles) > 0.5 and np.all(np.abs(angles - 0.3) <= 0.5 + 1e-9)
+    assert np.max(np.abs(np.diff(angles))) < 0.2                       # smoothly
+
+    def directions(scene):
+        """Mean motion direction of all flakes (their waves average out) at several times."""
+        result = []
+        for t in range(10, 90, 8):
+            steps = []
+            for level in LEVELS:
+                now, later = flakes_at(scene, t)[level], flakes_at(scene, t + 1)[level]
+                _, a, b = np.intersect1d(now.ids, later.ids, return_indices=True)
+                steps.append(later.centres[b] - now.centres[a])
+            step = np.concatenate(steps).mean(axis=0)
+            result.append(np.arctan2(step[0], step[1]))
+        return np.array(result)
+
+    assert np.ptp(directions(calm)) < 0.1 and np.ptp(directions(gusty)) > 0.3
+
+
+def test_aliasing_measures_stay_below_their_bounds():
+    for params in ({}, {"angle": 0.6, "gust": [0.4, 1.5], "crossing": 1.1, "density": [600, 300, 80]}):
+        scene = snow_scene(**params)
+        far = [flakes_at(scene, t) for t in range(0, 30 * 997, 997)]
+        near = [flakes_at(scene, t) for t in range(80)]
+        params, _ = model(scene, 0)
+        for index, level in enumerate(LEVELS):
+            assert pattern_score([f[level].centres for f in far], WIDTH, HEIGHT) < PATTERN_BOUND, (params, level)
+            speed = 0.5 * HEIGHT / (params.crossing * FPS) * params.speeds[index]
+            assert repeat_score([f[level].centres for f in near], WIDTH, HEIGHT, speed) < REPEAT_BOUND, level
+
+
+def test_density_counts_flakes():
+    scene = snow_scene(width=800, height=400, density=[200, 100, 40], fizzle=0.0, angle=0.0)
+    counts = np.mean([[len(flakes_at(scene, t)[level].ids) for level in LEVELS] for t in range(0, 400, 40)], axis=0)
+    assert np.allclose(counts / 2, [200, 100, 40], rtol=0.25)
+
+
+def test_determinism_random_access_and_seeds():
+    scene = snow_scene(gust=[0.3, 2.0])
+    first = {fmt: to_bytes(scene.frame(9), fmt) for fmt in FORMATS}
+    for t in (0, 4, 30):
+        scene.frame(t)
+    again = snow_scene(gust=[0.3, 2.0])
+    assert all(to_bytes(again.frame(9), fmt) == data for fmt, data in first.items())
+    assert to_bytes(snow_scene(seed=8, gust=[0.3, 2.0]).frame(9), "json") != first["json"]
+
+
+def test_renderers_agree_and_golden():
+    assert_renderers_agree(snow_scene(width=320, height=240).frame(14))
+    check_golden("snow_default", snow_scene(width=160, height=128, seed=3).frame(10))
+
+
+def test_default_shot_at_any_size():
+    for width, height in ((500, 400), (1920, 1080), (3840, 2160)):
+        frame = snow_scene(width=width, height=height, seed=1).frame(12)
+        for level in LEVELS:
+            dots = frame.root.find(f"snow/{level}/flakes")
+            assert len(dots.centers) > 20 and np.all(np.isfinite(dots.centers)), (width, height, level)
+
+
+@settings(max_examples=15)
+@given(angle=st.floats(-1.0, 1.0), crossing=st.floats(0.2, 60), sway=st.floats(0, 0.25),
+       gust=st.tuples(st.floats(0, 0.3), st.floats(0.1, 20)), frame=st.integers(0, 5000))
+def test_any_valid_parameters_give_finite_flakes(angle, crossing, sway, gust, frame):
+    scene = snow_scene(angle=angle, crossing=crossing, sway=sway, gust=list(gust), frames=1)
+    for flakes in flakes_at(scene, frame).values():
+        assert np.all(np.isfinite(flakes.centres)) and np.all(flakes.radii > 0)
+
+
+@pytest.mark.parametrize("params", [
+    {"speeds": [1.0, 0.6, 0.35]}, {"speeds": [0.3, 0.6]}, {"speeds": [0.3, 0.6, 2.0]},
+    {"sizes": [4, 3, 2]}, {"sizes": [0, 1, 2]}, {"sizes": [1, 2]}, {"density": [1, 2]}, {"density": [1, -2, 3]},
+    {"gust": [0.5]}, {"gust": [0.5, 0]}, {"gust": [0.9, 1], "angle": 0.9}, {"angle": 1.2}, {"crossing": 0.1},
+    {"sway": 0.5}, {"fizzle": 1.5}, {"color": "snowy"}, {"crossing": {"keys": [[0, 2], [9, 3]]}}, {"wind": 1},
+])
+def test_bad_parameters_raise_param_error(params):
+    with pytest.raises(ParamError) as error:
+        snow_scene().add("snow", name="other", **params)
+    assert error.value.key.startswith("layer[1].params")

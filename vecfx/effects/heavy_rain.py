@@ -1,0 +1,328 @@
+"""Heavy rain (EFFECTS.md §4.2): three depth levels of straight drops on tracks, splashes.
+
+Drawing steps, as an animator draws them: the back level of short, faint, slow drops →
+the middle level → the long, bright, fast front drops → the splashes on the ground.
+Static structure: per level a set of parallel straight tracks across the frame; dynamic
+structure: a positional controller slides down each track (`_tracks.slide`) and a drop is
+drawn where it is 1 and inside the frame. Splashes are independent of the drops.
+
+The source's figures, and the choices where it is silent:
+- Lengths FrtLG = 1.1 * ScrH / 6, MidLG = 0.55 FrtLG, BckLG = 0.35 FrtLG, and speeds
+  FrtSPD = 2 MidSPD = 4 BckSPD, with the front crossing one frame height in `crossing`
+  frames (source: six, so consecutive drawings of a front drop overlap by 1 - 1/1.1 ≈ 9%).
+  Lengths and speeds are measured along the track; `crossing` does not change lengths,
+  only timing, as the source's moods do.
+- Strobing guard: on one track, consecutive drop heads are at least 2.2 frames of travel
+  apart, so the nearest drawing in the next frame is always the same drop moved forward,
+  never the drop behind it (which would read as backward motion), and at least 1.4 drop
+  lengths apart, so drops never merge.
+- Aliasing guard (no moiré bands, no beating): track offsets are a jittered lattice, each
+  track has its own period (1 to 1.7 times the minimum) and phase, each slot is jittered
+  and filled at random (see `_tracks`). `density` only changes the fill probability, so
+  "rain getting heavier" can be keyframed without any drop jumping.
+- Tracks are tilted by `angle` with a small per-track jitter (±0.02 rad), the hand-drawn
+  look of lines that are almost, not exactly, parallel; the track lattice is laid across
+  the frame through its centre, so an animated angle turns the rain about the centre.
+- `crossing` cannot be keyframed: a frame only knows today's parameters, and a drop's
+  position is speed times time, so a changing speed would make every drop jump. Density
+  and angle animate smoothly.
+- Moods set `angle` and `crossing` (miserable 0.04 rad / 12 frames, normal 0.18 / 6,
+  violent 0.55 / 4); explicit values override the mood.
+- A drop partly inside the frame is kept whole (the frame edge clips it); drops wholly
+  outside are left out.
+- Splashes: sites spread over the ground band; each site repeats a life cycle of a
+  random whole number of frames (12 to 24): alive for six frames at a random moment of
+  the cycle (a sawtooth life controller 1..6, 0 when dead), at a new random place each
+  cycle. Dead times between splashes of a site are therefore random (0 to 36 frames).
+  Life 1 is the hitting drop: a tail along the rain down into the impact point. At life
+  k = 1..6 six drops sit on an ellipse growing from 0.3 to 1 of its size (axis ratio
+  `perspective`), at nearly equal angles (±0.2 rad) from its horizontal axis, so the
+  crown fans out symmetrically and no drop hides another by pointing at the viewer. Each
+  is a teardrop (§2.2), head outward, on a vector of length L0 sin(k pi / 6) (life 6:
+  length 0, gone) times a factor fixed per drop (0.7 to 1.15). A vector points outward
+  (the unit screen direction from the centre) plus 0.6 of that upward, so the drops read
+  as a crown thrown up, not as a star lying flat, leaning downwind by 0.6 sin(angle)
+  (the falling drop's sideways momentum). Splashes at the top (far edge) of the
+  band are half the size of those at its bottom.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
+from ..geometry import catmull_rom_beziers, teardrop_points
+from ._tracks import LEVELS, Slots, lattice, slide
+from .base import FrameContext, choice, number, numbers, register
+from .base import color as colour_param
+
+_MOODS = {"miserable": (0.04, 12.0), "normal": (0.18, 6.0), "violent": (0.55, 4.0)}
+_LENGTH_SHARE = {"back": 0.35, "middle": 0.55, "front": 1.0}   # of FrtLG (source)
+_SPEED_SHARE = {"back": 0.25, "middle": 0.5, "front": 1.0}     # of FrtSPD (source)
+_WIDTH_SHARE = {"back": 0.42, "middle": 0.65, "front": 1.0}
+_FRONT_MIX = {"back": 0.0, "middle": 0.5, "front": 1.0}        # far_color → color
+_TRACK_SPACING = 1.0 / 320.0     # mean track spacing, share of the frame height
+_ANGLE_JITTER = 0.02             # per-track tilt jitter, radians
+_SLOT_JITTER = 0.15              # per-slot head jitter, share of the track's period
+_PERIOD_SPREAD = 1.7             # track periods are 1 to 1.7 times the minimum
+_STROBE_FRAMES = 2.2             # minimum head spacing on a track, frames of travel
+_GAP_LENGTHS = 1.4               # minimum head spacing on a track, drop lengths
+_SPLASH_LIFE = 6
+_SPLASH_CYCLE = (12, 24)         # whole frames, inclusive
+_SPLASH_DROPS = 6
+_LIFT = 0.6                      # upward part of a splash vector, share of its outward part
+_LEAN = 0.6                      # downwind part, times sin(angle)
+
+
+def _optional_band(value):
+    if value is not None and (len(value) != 2 or not value[0] < value[1]):
+        raise ValueError(f"ground: must be [top, bottom] with top < bottom, got {list(value)}")
+
+
+@dataclass(frozen=True)
+class HeavyRainParams:
+    """Heavy rain: three depth levels of straight drops on tracks, and splashes on the ground."""
+
+    mood: str = choice("normal", tuple(_MOODS), "sets angle and crossing: miserable = near vertical and slow "
+                       "(12 frames to cross), normal = slight tilt (6), violent = strong tilt, fast (4)")
+    angle: float | None = number(None, "tilt of the tracks from vertical, radians; + falls toward +x "
+                                 "(default from mood: 0.04 / 0.18 / 0.55)", -1.2, 1.2, units="rad",
+                                 optional=True)
+    crossing: float | None = number(None, "frames a front drop takes to travel one frame height along its "
+                                    "track (source: 6); middle drops are 2x, back 4x slower (default from "
+                                    "mood: 12 / 6 / 4)", 2, 96, units="frames", optional=True,
+                                    animatable=False)
+    density: tuple = numbers((230, 110, 36), "mean drops in view per level (back, middle, front), per "
+                             "square of frame height (a 16:9 frame shows 1.78 times as many); capped where "
+                             "every slot is filled", 0, 5000, min_items=3)
+    length: float | None = number(None, "front drop length FrtLG (default 1.1 x frame height / 6); middle "
+                                  "0.55, back 0.35 of it", 0, None, low_open=True, units="px", optional=True)
+    width: float | None = number(None, "front drop line width (default 0.3% of the frame height); middle "
+                                 "0.65, back 0.42 of it", 0, None, low_open=True, units="px", optional=True)
+    splashes: float = number(18, "mean splashes alive at once, per frame height of frame width", 0, 1000)
+    ground: tuple | None = numbers(None, "[top, bottom] y of the ground band splashes land on (default "
+                                   "80% to 98% of the frame height)", optional=True, min_items=2, units="px")
+    splash_size: float | None = number(None, "splash vector length L0 at the bottom (near edge) of the ground "
+                                       "band, half at its top (default 3.5% of the frame height)", 0, None,
+                                       low_open=True, units="px", optional=True)
+    perspective: float = number(0.3, "splash ellipse axis ratio, height / width (how flat the ground is seen)",
+                                0.05, 1.0)
+    color: Color = colour_param("#d6e6f7e6", "front drops and splashes")
+    far_color: Color = colour_param("#8096b180", "back drops (middle drops are halfway to `color`)")
+
+    def __post_init__(self):
+        if len(self.density) != 3:
+            raise ValueError(f"density: give three values (back, middle, front), got {list(self.density)}")
+        _optional_band(self.ground)
+
+
+def mood_values(params: HeavyRainParams) -> tuple[float, float]:
+    """(angle, crossing): the mood's, each overridden by an explicit parameter."""
+    angle, crossing = _MOODS[params.mood]
+    return (angle if params.angle is None else params.angle,
+            crossing if params.crossing is None else params.crossing)
+
+
+@dataclass(frozen=True)
+class RainTracks:
+    """The straight tracks of one level (the skeleton; skinning happens elsewhere)."""
+
+    level: str
+    ids: np.ndarray          # (T,) stable track identities
+    anchors: np.ndarray      # (T, 2) where each track crosses the line through the frame centre
+    directions: np.ndarray   # (T, 2) unit vectors, downward along the rain
+    low: np.ndarray          # (T,) head positions along the track in which a drop is in view
+    high: np.ndarray
+    period: np.ndarray       # (T,) slot period of the positional controller, px
+    phase: np.ndarray        # (T,) its phase, px
+    length: float            # drop length, px
+    speed: float             # px per frame along the track
+    presence: float          # share of slots holding a drop
+
+
+def _line_in_box(anchors: np.ndarray, directions: np.ndarray, width: float, height: float):
+    """Parameter range [enter, leave] of each line anchor + s * direction inside the frame."""
+    size = np.array([width, height])
+    safe = np.where(np.abs(directions) > 1e-12, directions, 1e-12)
+    first, second = (0.0 - anchors) / safe, (size - anchors) / safe
+    return np.minimum(first, second).max(axis=-1), np.maximum(first, second).min(axis=-1)
+
+
+def _front_length(params: HeavyRainParams, ctx: FrameContext) -> float:
+    return params.length if params.length is not None else 1.1 * ctx.height / 6.0
+
+
+def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainTracks:
+    """The level's tracks: a jittered lattice of near-parallel lines across the frame."""
+    angle, crossing = mood_values(params)
+    seeds = ctx.seeds.child("heavy-rain", level)
+    length = _front_length(params, ctx) * _LENGTH_SHARE[level]
+    speed = ctx.height / crossing * _SPEED_SHARE[level]
+    across = np.array([np.cos(angle), -np.sin(angle)])
+    center = np.array([ctx.width, ctx.height]) / 2.0
+    reach = 0.5 * (ctx.width * abs(np.cos(angle)) + ctx.height * abs(np.sin(angle))) \
+        + 0.05 * np.hypot(ctx.width, ctx.height)
+    spacing = _TRACK_SPACING * ctx.height
+    ids, offsets = lattice(-reach, reach, spacing, seeds)
+    tilt = angle + _ANGLE_JITTER * seeds.rnd(ids, 1)
+    directions = np.stack([np.sin(tilt), np.cos(tilt)], axis=-1)
+    anchors = center + offsets[:, None] * across
+    enter, leave = _line_in_box(anchors, directions, ctx.width, ctx.height)
+    seen = enter < leave
+    ids, anchors, directions, enter, leave = ids[seen], anchors[seen], directions[seen], enter[seen], leave[seen]
+    shortest = max(_STROBE_FRAMES * speed, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
+    period = shortest * seeds.uniform(ids, 2, 1.0, _PERIOD_SPREAD)
+    phase = seeds.uniform(ids, 3) * period
+    # Mean of 1/period over the spread, so `density` counts drops, not slots.
+    effective_period = shortest * (_PERIOD_SPREAD - 1.0) / np.log(_PERIOD_SPREAD)
+    presence = params.density[LEVELS.index(level)] * spacing * effective_period / ctx.height ** 2
+    return RainTracks(level, ids, anchors, directions, enter, leave + length, period, phase, length, speed,
+                      float(min(presence, 1.0)))
+
+
+@dataclass(frozen=True)
+class Drops:
+    """The drops of one level in one frame: straight segments, tail to head."""
+
+    level: str
+    track_ids: np.ndarray    # (N,)
+    ids: np.ndarray          # (N,) drop identity (stable while the drop falls)
+    heads: np.ndarray        # (N, 2)
+    tails: np.ndarray        # (N, 2)
+
+
+def drop_segments(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
+    """Every level's drops in frame ctx.index (the model that `draw` skins)."""
+    result = {}
+    for level in LEVELS:
+        tracks = rain_tracks(params, ctx, level)
+        slots: Slots = slide(tracks.ids, tracks.period, tracks.phase, tracks.speed * ctx.index, tracks.low,
+                             tracks.high, tracks.presence, _SLOT_JITTER,
+                             ctx.seeds.child("heavy-rain", level, "slots"))
+        directions = tracks.directions[slots.track]
+        heads = tracks.anchors[slots.track] + slots.along[:, None] * directions
+        result[level] = Drops(level, tracks.ids[slots.track], slots.ids, heads, heads - tracks.length * directions)
+    return result
+
+
+def _band(params: HeavyRainParams, ctx: FrameContext) -> tuple[float, float]:
+    return tuple(params.ground) if params.ground is not None else (0.80 * ctx.height, 0.98 * ctx.height)
+
+
+def _splash_length(params: HeavyRainParams, ctx: FrameContext) -> float:
+    return params.splash_size if params.splash_size is not None else 0.035 * ctx.height
+
+
+@dataclass(frozen=True)
+class Splashes:
+    """Splashes alive in one frame."""
+
+    ids: np.ndarray          # (S,) identity of (site, cycle): one splash
+    centres: np.ndarray      # (S, 2) impact points
+    life: np.ndarray         # (S,) life controller value 1..6
+    scale: np.ndarray        # (S,) 0.5 at the band's far edge to 1 at its near edge
+
+
+def splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
+    """Sawtooth life controllers of the splash sites, evaluated at frame ctx.index."""
+    seeds = ctx.seeds.child("heavy-rain", "splashes")
+    low, high = _SPLASH_CYCLE
+    sites = np.arange(int(round(params.splashes * ctx.width / ctx.height * (low + high) / 2 / _SPLASH_LIFE)))
+    cycle_length = low + np.floor(seeds.uniform(sites, 0) * (high - low + 1)).astype(np.int64)
+    clock = ctx.index + np.floor(seeds.uniform(sites, 1) * cycle_length).astype(np.int64)
+    cycle, moment = clock // cycle_length, clock % cycle_length
+    ids = sites * (1 << 32) + cycle
+    start = np.floor(seeds.uniform(ids, 2) * (cycle_length - _SPLASH_LIFE + 1)).astype(np.int64)
+    life = moment - start + 1
+    alive = (life >= 1) & (life <= _SPLASH_LIFE)
+    ids, life = ids[alive], life[alive]
+    top, bottom = _band(params, ctx)
+    depth = seeds.uniform(ids, 4)
+    centres = np.stack([seeds.uniform(ids, 3) * ctx.width, top + depth * (bottom - top)], axis=-1)
+    return Splashes(ids, centres, life, 0.5 + 0.5 * depth)
+
+
+def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes):
+    """(bases (S, 6, 2), unit directions (S, 6, 2), lengths (S, 6)) of the six splash drops.
+
+    Length is L0 * sin(k pi / 6) times a factor fixed per drop, so each drop follows the
+    sine law exactly over its life.
+    """
+    size = _splash_length(params, ctx) * splashes.scale
+    drops = np.arange(_SPLASH_DROPS)
+    drop_ids = splashes.ids[:, None] * 8 + drops
+    seeds = ctx.seeds.child("heavy-rain", "splash-drops")
+    theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, 1)
+    ground = np.stack([np.cos(theta), params.perspective * np.sin(theta)], axis=-1)
+    growth = 0.3 + 0.7 * (splashes.life - 1) / (_SPLASH_LIFE - 1)
+    bases = splashes.centres[:, None, :] + (0.9 * size * growth)[:, None, None] * ground
+    angle, _ = mood_values(params)
+    # Upward lift, and a lean downwind carrying the falling drop's sideways momentum.
+    outward = ground / np.linalg.norm(ground, axis=-1, keepdims=True) + np.array([_LEAN * np.sin(angle), -_LIFT])
+    directions = outward / np.linalg.norm(outward, axis=-1, keepdims=True)
+    lengths = (size * np.sin(splashes.life * np.pi / _SPLASH_LIFE))[:, None] * seeds.uniform(drop_ids, 2, 0.7, 1.15)
+    return bases, directions, lengths
+
+
+def _front_width(params: HeavyRainParams, ctx: FrameContext) -> float:
+    return params.width if params.width is not None else 0.003 * ctx.height
+
+
+def _segments(starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    vertices = np.stack([starts, ends], axis=1).reshape(-1, 2)
+    return vertices, np.tile(np.array([MOVE, LINE], dtype=np.uint8), len(starts))
+
+
+def _level_group(params: HeavyRainParams, ctx: FrameContext, drops: Drops) -> Group:
+    level = drops.level
+    paint = params.far_color.mix(params.color, _FRONT_MIX[level])
+    stroke = Stroke(paint, _front_width(params, ctx) * _WIDTH_SHARE[level], cap="round")
+    vertices, codes = _segments(drops.tails, drops.heads)
+    return Group(level, (Path("drops", vertices, codes, None, stroke),))
+
+
+def _splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes) -> Group:
+    angle, _ = mood_values(params)
+    size = _splash_length(params, ctx) * splashes.scale
+    hitting = splashes.life == 1
+    rain = np.array([np.sin(angle), np.cos(angle)])
+    centres = splashes.centres[hitting]
+    tail_vertices, tail_codes = _segments(centres - (1.6 * size[hitting])[:, None] * rain, centres)
+    tail_width = _front_width(params, ctx) * float(np.mean(splashes.scale)) if len(splashes.ids) else 1.0
+    children = [Path("tails", tail_vertices, tail_codes, None, Stroke(params.color, tail_width, cap="round"))]
+    bases, directions, lengths = splash_vectors(params, ctx, splashes)
+    shown = lengths > 0.02 * _splash_length(params, ctx)
+    heads = bases[shown] + lengths[shown][:, None] * directions[shown]
+    angles = np.arctan2(directions[shown][:, 1], directions[shown][:, 0])
+    outlines = teardrop_points(heads, lengths[shown], angles, width_ratio=0.24)
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(outlines, closed=True), closed=True)
+    children.append(Path("drops", vertices, codes, params.color))
+    return Group("splashes", tuple(children))
+
+
+def _debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
+    children = []
+    for level in LEVELS:
+        tracks = rain_tracks(params, ctx, level)
+        starts = tracks.anchors + (tracks.low - tracks.length)[:, None] * tracks.directions
+        ends = tracks.anchors + (tracks.high - tracks.length)[:, None] * tracks.directions
+        vertices, codes = _segments(starts, ends)
+        children.append(Path(f"tracks-{level}", vertices, codes, None, Stroke(Color(1, 0.4, 0.1, 0.25), 0.5)))
+    top, bottom = _band(params, ctx)
+    band = np.array([[0, top], [ctx.width, top], [ctx.width, bottom], [0, bottom], [0, top]], dtype=np.float64)
+    codes = np.array([MOVE, LINE, LINE, LINE, CLOSE], dtype=np.uint8)
+    children.append(Path("ground", band, codes, None, Stroke(Color(1, 0.8, 0, 0.8), 1.0)))
+    return Group("debug", tuple(children))
+
+
+@register("heavy-rain", HeavyRainParams, parts=("back", "middle", "front", "splashes"), background="#1b2430")
+def draw(params: HeavyRainParams, ctx: FrameContext) -> list[Group]:
+    """Heavy rain: three depth levels of straight drops on tracks, and splashes on the ground."""
+    drops = drop_segments(params, ctx)
+    parts = [_level_group(params, ctx, drops[level]) for level in LEVELS]
+    parts.append(_splash_group(params, ctx, splash_states(params, ctx)))
+    if ctx.debug:
+        parts.append(_debug_group(params, ctx))
+    return parts

@@ -1,0 +1,318 @@
+"""Snow (EFFECTS.md §4.3): three depth levels of flakes drifting down wavy tracks.
+
+Drawing steps, as an animator draws them: the back level of small, faint, slow flakes →
+the middle level → the large, bright, fast front flakes. Static structure: per level a
+set of wavy tracks; dynamic structure: a positional controller slides down each track
+(`_tracks.slide`, as in heavy rain) and a flake is drawn where it is 1.
+
+The source's model, and the choices where it is silent:
+- Track skeleton: a base line tilted by `angle` from vertical, starting just above the
+  frame and long enough to leave it at the bottom; 3 to 5 nearly equally spaced points
+  on it (spacing jittered ±20%), from each a perpendicular offset, alternately to either
+  side, of varied length (0.5 to 1 of `sway` times the track length); the interpolating
+  spline through the base line's ends and the offsets' tips is the wavy track, kept as
+  its exact Bézier segments. A flake at controller position u along the base line is
+  drawn at the point of the segment covering u at the matching local parameter, so it
+  swoops a little faster across the waves, as flakes do.
+- Depth: flake radii `sizes` back < middle < front (each flake ±30%), speeds `speeds`
+  back < middle < front; sway scales with the level's speed share, so far tracks wave
+  less on screen (parallax). A front flake travels one frame height along its base
+  line in `crossing` seconds (source: about two).
+- The tracks breathe: each offset varies by ±30% with slow noise (period 4 s), so flakes
+  following one track at different times never trace the same wave twice.
+- Distant flakes fizzle out: a share `fizzle` of the back flakes (half that share in the
+  middle level) each has a random height in 15% to 90% of the frame at which it shrinks
+  to nothing over 5% of the frame height, instead of leaving at the bottom.
+- Gusts / blizzard: the base direction turns over time, angle(t) = `angle` + amplitude *
+  noise(t / period) with `gust` = (amplitude, period). A flake does not pivot with its
+  track (that would swing distant flakes wildly); it is carried: its position is the
+  integral of the base direction over its own past, so a gust pushes every flake
+  sideways alike and the whole snowfall bends. Each frame integrates the wind over the
+  oldest visible flake's lifetime, from the wind's own noise, so frames stay independent.
+- `crossing` cannot be keyframed (positions are speed times time; a changing speed would
+  make every flake jump); density, angle, gust, sway animate smoothly. A keyframed angle
+  or gust amplitude applies to each flake's whole integrated past, so while it changes
+  older flakes drift sideways a little faster (a smooth shear, like the wind turning);
+  nothing jumps.
+- Skin: each level is one Dots batch of flakes over two faint, larger halo batches
+  (1.3 and 1.65 times the radius, 22% and 10% opacity), a soft edge on the night sky.
+- Aliasing guard as in heavy rain (`_tracks`): jittered track offsets, random period
+  (0.45 to 0.85 frame heights) and phase per track, jittered and randomly filled slots.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
+from ..geometry import catmull_rom_beziers
+from ._tracks import LEVELS, Slots, lattice, slide
+from .base import FrameContext, number, numbers, register
+from .base import color as colour_param
+
+_FRONT_MIX = {"back": 0.0, "middle": 0.5, "front": 1.0}    # far_color → color
+_FIZZLE_SHARE = {"back": 1.0, "middle": 0.5, "front": 0.0}  # of `fizzle`
+_DEFAULT_SIZES = (0.0025, 0.005, 0.0095)   # radius, share of the frame's shorter side
+_TRACK_SPACING = 1.0 / 800.0               # mean anchor spacing, share of the frame height
+_PERIOD = (0.45, 0.85)                     # track slot period range, frame heights
+_SLOT_JITTER = 0.2
+_WAVE_POINTS = (3, 5)
+_POINT_JITTER = 0.2                        # of the spacing of the wave points
+_BREATHE = 0.3                             # offset variation, share of the offset
+_BREATHE_PERIOD = 4.0                      # seconds
+_SIZE_SPREAD = (0.7, 1.3)
+_FIZZLE_HEIGHTS = (0.15, 0.9)              # share of the frame height
+_FIZZLE_FADE = 0.05                        # shrink distance, share of the frame height
+_HALOS = ((1.65, 0.10), (1.3, 0.22))      # (radius, opacity) shares: a soft edge
+_MAX_TILT = 1.3                            # |angle| + gust amplitude: tracks must still fall
+
+
+def _increasing(name: str, values: tuple) -> None:
+    if len(values) != 3:
+        raise ValueError(f"{name}: give three values (back, middle, front), got {list(values)}")
+    if not values[0] < values[1] < values[2]:
+        raise ValueError(f"{name}: must increase from back to middle to front (nearer is "
+                         f"{'larger' if name == 'sizes' else 'faster'}), got {list(values)}")
+
+
+@dataclass(frozen=True)
+class SnowParams:
+    """Snow: three depth levels of flakes drifting down wavy tracks; gusts turn the tracks."""
+
+    angle: float = number(0.2, "tilt of the tracks' base lines from vertical, radians; + drifts toward +x",
+                          -1.0, 1.0, units="rad")
+    crossing: float = number(2.0, "seconds a front flake takes to travel one frame height along its track "
+                             "(source: about two)", 0.2, 60, units="s", animatable=False)
+    speeds: tuple = numbers((0.35, 0.6, 1.0), "speed of each level (back, middle, front), share of the front "
+                            "speed; must increase", 0.02, 1.0, min_items=3)
+    density: tuple = numbers((260, 110, 30), "mean flakes in view per level (back, middle, front), per square "
+                             "of frame height (a 16:9 frame shows 1.78 times as many)", 0, 20000, min_items=3)
+    sizes: tuple | None = numbers(None, "mean flake radius per level (back, middle, front), px; must increase "
+                                  "(default 0.25%, 0.5%, 0.95% of the frame's shorter side)", 0, None,
+                                  optional=True, min_items=3, units="px")
+    sway: float = number(0.045, "wave of the front tracks: perpendicular offset of their 3 to 5 points, share "
+                         "of the track length (deeper levels sway less)", 0, 0.25)
+    gust: tuple = numbers((0.0, 3.0), "gusts [amplitude, period]: the tracks turn by smooth noise of this "
+                          "amplitude (rad), changing about once a period (s); e.g. [0.5, 1.5] for a blizzard",
+                          0, None, min_items=2)
+    fizzle: float = number(0.75, "share of back flakes that melt away at random heights inside the frame "
+                           "(half that share in the middle level)", 0, 1)
+    color: Color = colour_param("#ffffff", "front flakes")
+    far_color: Color = colour_param("#b7c5dab3", "back flakes (middle flakes are halfway to `color`)")
+
+    def __post_init__(self):
+        _increasing("speeds", self.speeds)
+        if len(self.density) != 3:
+            raise ValueError(f"density: give three values (back, middle, front), got {list(self.density)}")
+        if self.sizes is not None:
+            _increasing("sizes", self.sizes)
+            if self.sizes[0] <= 0:
+                raise ValueError(f"sizes: radii must be > 0, got {list(self.sizes)}")
+        if len(self.gust) != 2 or self.gust[1] <= 0:
+            raise ValueError(f"gust: must be [amplitude, period] with period > 0 seconds, got {list(self.gust)}")
+        if abs(self.angle) + self.gust[0] > _MAX_TILT:
+            raise ValueError(f"gust: |angle| + amplitude must be at most {_MAX_TILT} rad so flakes keep falling, "
+                             f"got {abs(self.angle) + self.gust[0]:g}")
+
+
+@dataclass(frozen=True)
+class _Level:
+    """Per-level figures derived from the parameters and the frame."""
+
+    name: str
+    speed: float         # px per frame along the base line
+    radius: float        # mean flake radius, px
+    sway: float          # offset amplitude, px
+    length: float        # track length U, px
+    start: float         # y of the anchors (just above the frame)
+    presence: float
+
+
+def _levels(params: SnowParams, ctx: FrameContext) -> list[_Level]:
+    sizes = params.sizes if params.sizes is not None else tuple(s * ctx.size for s in _DEFAULT_SIZES)
+    tilt = min(abs(params.angle) + params.gust[0], _MAX_TILT)
+    front_speed = ctx.height / (params.crossing * ctx.fps)
+    spacing = _TRACK_SPACING * ctx.height
+    low, high = _PERIOD
+    effective_period = (high - low) / np.log(high / low) * ctx.height
+    result = []
+    for index, name in enumerate(LEVELS):
+        radius = sizes[index]
+        start = -(2.0 * _SIZE_SPREAD[1] * radius + 0.02 * ctx.height)
+        sway = params.sway * params.speeds[index]
+        length = (ctx.height - start + 2.0 * _SIZE_SPREAD[1] * radius) / np.cos(tilt) * (1.0 + 2.0 * sway)
+        presence = params.density[index] * spacing * np.cos(params.angle) * effective_period / ctx.height ** 2
+        result.append(_Level(name, front_speed * params.speeds[index], radius, sway * length, length, start,
+                             float(min(presence, 1.0))))
+    return result
+
+
+def wind_angles(params: SnowParams, ctx: FrameContext, ages: np.ndarray) -> np.ndarray:
+    """Base-line direction angle at `ages` frames before ctx.index (gusts as slow noise)."""
+    amplitude, period = params.gust
+    if amplitude == 0:
+        return np.full(np.shape(ages), params.angle)
+    times = (ctx.index - np.asarray(ages, dtype=np.float64)) / (period * ctx.fps)
+    return params.angle + amplitude * ctx.seeds.child("snow", "gust").noise(np.zeros(np.shape(ages), np.int64),
+                                                                            times)
+
+
+def _carried(params: SnowParams, ctx: FrameContext, speed: float, ages: np.ndarray) -> np.ndarray:
+    """Displacement (N, 2) of flakes of `ages` frames since they left their anchors: the
+    integral of speed times the base direction over each flake's past."""
+    if params.gust[0] == 0:
+        return ages[:, None] * speed * np.array([np.sin(params.angle), np.cos(params.angle)])
+    steps = np.arange(int(np.ceil(ages.max(initial=0.0))) + 2, dtype=np.float64)
+    angles = wind_angles(params, ctx, steps)
+    directions = np.stack([np.sin(angles), np.cos(angles)], axis=-1)
+    cumulative = np.concatenate([np.zeros((1, 2)), np.cumsum(0.5 * (directions[1:] + directions[:-1]), axis=0)])
+    return speed * np.stack([np.interp(ages, steps, cumulative[:, 0]), np.interp(ages, steps, cumulative[:, 1])], -1)
+
+
+@dataclass(frozen=True)
+class SnowTracks:
+    """The anchors and slot lattice of one level's tracks (the skeleton's fixed part)."""
+
+    level: _Level
+    ids: np.ndarray          # (T,)
+    anchors: np.ndarray      # (T, 2) start of each base line
+    period: np.ndarray       # (T,) slot period, px along the base line
+    phase: np.ndarray        # (T,)
+
+
+def snow_tracks(params: SnowParams, ctx: FrameContext, level: _Level) -> SnowTracks:
+    """Anchors spread along a line above the frame, wide enough for any drift the wind allows."""
+    seeds = ctx.seeds.child("snow", level.name)
+    extreme = (params.angle - params.gust[0], params.angle + params.gust[0])
+    left = -level.length * max(np.sin(extreme[1]), 0.0) - level.sway - level.radius * 3
+    right = ctx.width - level.length * min(np.sin(extreme[0]), 0.0) + level.sway + level.radius * 3
+    ids, offsets = lattice(left, right, _TRACK_SPACING * ctx.height, seeds)
+    anchors = np.stack([offsets, np.full(len(ids), level.start)], axis=-1)
+    period = seeds.uniform(ids, 2, *_PERIOD) * ctx.height
+    return SnowTracks(level, ids, anchors, period, seeds.uniform(ids, 3) * period)
+
+
+def track_waves(params: SnowParams, ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: int):
+    """Local control points (R, count + 2, 2) of the wavy tracks `rows`: (along, across)
+    from the base line's start, through the offset tips, to its end."""
+    seeds = ctx.seeds.child("snow", tracks.level.name, "waves")
+    ids = tracks.ids[rows]
+    points = np.arange(1, count + 1)
+    point_ids = ids[:, None] * 8 + points
+    length = tracks.level.length
+    along = length * (points + _POINT_JITTER * seeds.rnd(point_ids, 0)) / (count + 1)
+    side = np.where(seeds.uniform(ids, 1) < 0.5, -1.0, 1.0)[:, None] * (-1.0) ** points
+    breathe = 1.0 + _BREATHE * seeds.noise(point_ids, ctx.time / _BREATHE_PERIOD, 2)
+    across = side * tracks.level.sway * seeds.uniform(point_ids, 3, 0.5, 1.0) * breathe
+    ends = np.zeros((len(ids), 1))
+    return np.stack([np.concatenate([ends, along, ends + length], axis=1),
+                     np.concatenate([ends, across, ends], axis=1)], axis=-1)
+
+
+def _wave_counts(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray) -> np.ndarray:
+    low, high = _WAVE_POINTS
+    draw = ctx.seeds.child("snow", tracks.level.name, "waves").uniform(tracks.ids[rows], 4)
+    return low + np.floor(draw * (high - low + 1)).astype(np.int64)
+
+
+def _on_waves(params: SnowParams, ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray,
+              along: np.ndarray) -> np.ndarray:
+    """Local (along, across) points (N, 2) of flakes at base positions `along` on tracks `rows`."""
+    local = np.zeros((len(rows), 2))
+    counts = _wave_counts(ctx, tracks, rows)
+    for count in range(_WAVE_POINTS[0], _WAVE_POINTS[1] + 1):
+        mine = np.flatnonzero(counts == count)
+        if len(mine) == 0:
+            continue
+        control = track_waves(params, ctx, tracks, rows[mine], count)
+        beziers = catmull_rom_beziers(control)                       # (M, count + 1, 4, 2)
+        knots = control[:, :, 0]
+        u = along[mine]
+        segment = np.clip((knots[:, 1:-1] <= u[:, None]).sum(axis=1), 0, count)
+        start, end = knots[np.arange(len(mine)), segment], knots[np.arange(len(mine)), segment + 1]
+        s = np.clip((u - start) / (end - start), 0.0, 1.0)[:, None]
+        b = beziers[np.arange(len(mine)), segment]
+        r = 1.0 - s
+        local[mine] = r ** 3 * b[:, 0] + 3 * r * r * s * b[:, 1] + 3 * r * s * s * b[:, 2] + s ** 3 * b[:, 3]
+    return local
+
+
+@dataclass(frozen=True)
+class Flakes:
+    """The flakes of one level in one frame."""
+
+    level: str
+    track_ids: np.ndarray    # (N,)
+    ids: np.ndarray          # (N,) flake identity (stable while it falls)
+    centres: np.ndarray      # (N, 2)
+    radii: np.ndarray        # (N,) after fizzling (a fizzled flake is not listed)
+    fizzling: np.ndarray     # (N,) bool: this flake melts away at `ends`
+    ends: np.ndarray         # (N,) y at which a fizzling flake is gone (inf for the others)
+
+
+def flake_positions(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
+    """Every level's visible flakes in frame ctx.index (the model that `draw` skins)."""
+    result = {}
+    angle_now = float(wind_angles(params, ctx, np.zeros(1))[0])
+    along_now = np.array([np.sin(angle_now), np.cos(angle_now)])
+    across_now = np.array([np.cos(angle_now), -np.sin(angle_now)])
+    for level in _levels(params, ctx):
+        tracks = snow_tracks(params, ctx, level)
+        seeds = ctx.seeds.child("snow", level.name, "slots")
+        slots = slide(tracks.ids, tracks.period, tracks.phase, level.speed * ctx.index, np.zeros(len(tracks.ids)),
+                      np.full(len(tracks.ids), level.length), level.presence, _SLOT_JITTER, seeds)
+        carried = tracks.anchors[slots.track] + _carried(params, ctx, level.speed, slots.along / level.speed)
+        # The wave moves a flake at most (1 + breathing) * sway off its carried point.
+        reach = (1.0 + _BREATHE) * level.sway + 2.0 * _SIZE_SPREAD[1] * level.radius
+        near = ((carried[:, 0] > -reach) & (carried[:, 0] < ctx.width + reach)
+                & (carried[:, 1] > -reach) & (carried[:, 1] < ctx.height + reach))
+        slots = Slots(slots.track[near], slots.ids[near], slots.along[near])
+        carried = carried[near]
+        local = _on_waves(params, ctx, tracks, slots.track, slots.along)
+        centres = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * across_now
+        flake_seeds = ctx.seeds.child("snow", level.name, "flakes")
+        radii = level.radius * flake_seeds.uniform(slots.ids, 0, *_SIZE_SPREAD)
+        fizzling = flake_seeds.uniform(slots.ids, 1) < params.fizzle * _FIZZLE_SHARE[level.name]
+        ends = np.where(fizzling, ctx.height * flake_seeds.uniform(slots.ids, 2, *_FIZZLE_HEIGHTS), np.inf)
+        radii = radii * np.clip((ends - carried[:, 1]) / (_FIZZLE_FADE * ctx.height), 0.0, 1.0)
+        inside = ((radii > 0) & (centres[:, 0] > -radii) & (centres[:, 0] < ctx.width + radii)
+                  & (centres[:, 1] > -radii) & (centres[:, 1] < ctx.height + radii))
+        result[level.name] = Flakes(level.name, tracks.ids[slots.track][inside], slots.ids[inside],
+                                    centres[inside], radii[inside], fizzling[inside], ends[inside])
+    return result
+
+
+def _level_group(params: SnowParams, flakes: Flakes) -> Group:
+    paint = params.far_color.mix(params.color, _FRONT_MIX[flakes.level])
+    halos = tuple(Dots(f"halo-{index}", flakes.centres, flakes.radii * size, paint.with_alpha(paint.a * alpha))
+                  for index, (size, alpha) in enumerate(_HALOS))
+    return Group(flakes.level, halos + (Dots("flakes", flakes.centres, flakes.radii, paint),))
+
+
+def _debug_group(params: SnowParams, ctx: FrameContext, flakes: dict[str, Flakes]) -> Group:
+    """The current wavy tracks of the front flakes, drawn with today's wind direction."""
+    angle = float(wind_angles(params, ctx, np.zeros(1))[0])
+    rotation = np.array([[np.sin(angle), np.cos(angle)], [np.cos(angle), -np.sin(angle)]])
+    level = _levels(params, ctx)[-1]
+    tracks = snow_tracks(params, ctx, level)
+    rows = np.flatnonzero(np.isin(tracks.ids, flakes["front"].track_ids))
+    children = []
+    counts = _wave_counts(ctx, tracks, rows)
+    for count in np.unique(counts):
+        mine = rows[counts == count]
+        control = track_waves(params, ctx, tracks, mine, int(count)) @ rotation + tracks.anchors[mine][:, None]
+        vertices, codes = cubic_subpaths(catmull_rom_beziers(control))
+        children.append(Path(f"tracks-{count}", vertices, codes, None, Stroke(Color(1, 0.4, 0.1, 0.5), 0.8)))
+    return Group("debug", tuple(children))
+
+
+@register("snow", SnowParams, parts=LEVELS, background="#34425a")
+def draw(params: SnowParams, ctx: FrameContext) -> list[Group]:
+    """Snow: three depth levels of flakes drifting down wavy tracks; gusts turn the tracks."""
+    flakes = flake_positions(params, ctx)
+    parts = [_level_group(params, flakes[level]) for level in LEVELS]
+    if ctx.debug:
+        parts.append(_debug_group(params, ctx, flakes))
+    return parts
