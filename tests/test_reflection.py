@@ -1,0 +1,145 @@
+"""Reflection rules (EFFECTS.md §2.5) measured on the display list."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import vecfx
+from vecfx.control import NOISE_MAX_SLOPE
+from vecfx.display import Color
+from vecfx.effects import ParamError
+from vecfx.render import FORMATS, to_bytes
+
+from helpers import assert_renderers_agree, check_golden
+
+WIDTH, HEIGHT = 500, 400
+LAMP = dict(start_point=[250, 120], end_point=[250, 380])
+
+
+def scene_with(seed=7, width=WIDTH, height=HEIGHT, frames=48, **params):
+    scene = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#14233b")
+    scene.add("reflection", **params)
+    return scene
+
+
+def bands(frame):
+    return frame.root.find("reflection/reflection").children
+
+
+def sides(path):
+    """Left and right side anchors (N, 2) each, start to end."""
+    anchors = path.vertices[:-1][::3][:-1]
+    count = len(anchors) // 2
+    return anchors[:count], anchors[count:][::-1]
+
+
+def test_group_names():
+    frame = scene_with().frame(0)
+    assert [g.name for g in frame.root.find("reflection").children] == ["reflection"]
+    assert [p.name for p in bands(frame)] == ["light-0", "light-1", "light-2"]
+
+
+def test_band_widens_from_start_to_end():
+    left, right = sides(bands(scene_with(**LAMP).frame(5))[0])
+    width = np.linalg.norm(left - right, axis=-1)
+    assert np.all(np.diff(width) > 0)
+    assert width[-1] > 4 * width[0]
+
+
+def side_changes(lines):
+    changes = []
+    for t in (0, 9, 17):
+        left, right = sides(bands(scene_with(lines=lines, **LAMP).frame(t))[0])
+        offset = ((left + right) / 2)[:, 0] - 250.0
+        changes.append(int(np.sum(np.diff(np.sign(offset)) != 0)))
+    return np.mean(changes)
+
+
+def test_more_lines_give_more_side_changes():
+    few, many = side_changes(10), side_changes(60)
+    assert many > 3 * few > 0
+    assert side_changes(60) > 0.6 * 60      # mostly alternating
+
+
+def test_light_colour_at_the_start_by_default_and_source_formula_on_request():
+    light, water = Color.parse("#ffe7a3"), Color.parse("#14233b")
+    stops = bands(scene_with(**LAMP).frame(0))[0].fill.stops
+    assert stops[0][1].hex() == light.hex() and stops[-1][1].hex() == water.hex()
+    stops = bands(scene_with(fade="start", **LAMP).frame(0))[0].fill.stops
+    assert stops[0][1].hex() == water.hex() and stops[-1][1].hex() == light.hex()
+    # The cosine profile: at u = 1/3 the light share is cos(pi/6) for fade = "end".
+    u, colour = bands(scene_with(**LAMP).frame(0))[0].fill.stops[2]
+    assert colour.r == pytest.approx(water.r + np.cos(u * np.pi / 2) * (light.r - water.r))
+
+
+def test_moving_light_and_table_of_lights():
+    moving = scene_with(start_point={"keys": [[0, [100, 150]], [20, [400, 150]]]},
+                        end_point={"keys": [[0, [100, 380]], [20, [400, 380]]]})
+    x0 = sides(bands(moving.frame(0))[0])[0][:, 0].mean()
+    x1 = sides(bands(moving.frame(20))[0])[0][:, 0].mean()
+    assert x1 - x0 == pytest.approx(300, abs=10)
+    lights = [{"start": [100, 100], "end": [100, 300], "light": "#ff0000ff"},
+              {"start": [300, 100], "end": [320, 390], "width": [2, 40]}]
+    paths = bands(scene_with(lights=lights).frame(3))
+    assert len(paths) == 2 and paths[0].fill.stops[0][1].hex() == "#ff0000ff"
+
+
+def test_still_water_with_period_zero_is_frozen():
+    scene = scene_with(period=0.0, **LAMP)
+    assert to_bytes(scene.frame(0), "json").split(b'"root"')[1] == to_bytes(scene.frame(30), "json").split(b'"root"')[1]
+
+
+def test_motion_is_gentle():
+    """Free ends move at most NOISE_MAX_SLOPE / period times their jitter per frame."""
+    jitter, lines, period = 14.0, 26, 10.0
+    scene = scene_with(length_jitter=jitter, lines=lines, period=period, **LAMP)
+    bound = NOISE_MAX_SLOPE / period * (jitter + 0.35 * 260 / lines) + 1e-6
+    for t in range(0, 30):
+        a, b = (np.concatenate(sides(bands(scene.frame(u))[0])) for u in (t, t + 1))
+        assert np.linalg.norm(a - b, axis=-1).max() <= bound
+
+
+def test_same_seed_same_bytes_and_different_seed_differs():
+    first, second = scene_with(seed=4).frame(9), scene_with(seed=4).frame(9)
+    for fmt in FORMATS:
+        assert to_bytes(first, fmt) == to_bytes(second, fmt)
+    assert to_bytes(scene_with(seed=5).frame(9), "json") != to_bytes(first, "json")
+
+
+def test_random_access():
+    scene = scene_with()
+    sequence = [to_bytes(scene.frame(t), "json") for t in range(12)]
+    assert to_bytes(scene_with().frame(11), "json") == sequence[11]
+
+
+@pytest.mark.parametrize("bad, where", [
+    (dict(lights=[{"start": [0, 0]}]), "lights[0].end"),
+    (dict(lights=[{"start": [0, 0], "end": [1, 1]}, {"start": "a", "end": [1, 1]}]), "lights[1].start"),
+    (dict(lights=[{"start": [0, 0], "end": [1, 1], "light": "nope"}]), "lights[0].light"),
+    (dict(lights=[{"start": [0, 0], "end": [1, 1], "size": 3}]), "lights[0].size"),
+    (dict(lights=[]), "lights"), (dict(lines=1), "lines"), (dict(start_point=[1, 1]), "start_point"),
+    (dict(lights=[{"start": [0, 0], "end": [1, 1]}], start_point=[1, 1], end_point=[2, 2]), "start_point"),
+    (dict(fade="middle"), "fade")])
+def test_invalid_parameters_are_rejected_naming_the_item(bad, where):
+    with pytest.raises(ParamError) as error:
+        scene_with(**bad)
+    assert where in str(error.value)
+
+
+def test_svg_matches_cairo():
+    assert_renderers_agree(scene_with().frame(10))
+
+
+def test_golden():
+    check_golden("reflection_default", scene_with(width=160, height=128).frame(10))
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(lines=st.integers(2, 200), repeat=st.floats(0, 1), jitter=st.floats(0, 0.49), period=st.floats(0, 50),
+       length=st.floats(0, 500), t=st.integers(0, 300), same=st.booleans())
+def test_any_parameters_give_a_finite_frame(lines, repeat, jitter, period, length, t, same):
+    end = [250, 120] if same else [260, 390]
+    frame = scene_with(lines=lines, repeat=repeat, position_jitter=jitter, period=period, length_jitter=length,
+                       start_point=[250, 120], end_point=end, frames=400).frame(t)
+    for path in bands(frame):
+        assert np.all(np.isfinite(path.vertices))

@@ -1,0 +1,372 @@
+"""Water jet: a hose, a fountain, a fireman's sweep (EFFECTS.md §2.2).
+
+Drawing steps, as an animator draws them: the trajectory (skeleton) → the jet's two
+boundaries, widening from nozzle to far end → travelling waves across the jet, each a
+sinusoid carrying a few drops → short speed lines by the nozzle → loose drops inside and
+outside the jet, more of them the farther from the nozzle.
+
+Skeleton construction and skinning are separate: `jet_skeleton` returns JN points (2D
+here; a later 3D version projects a world-space trajectory and hands the projection to
+`skin` unchanged). The skeleton is either the spline through `points` (blended toward
+`skeleton_end` by `sweep`) or the parabola of a projectile: nozzle, `direction` (degrees
+above the +x axis, counter-clockwise on screen), `exit_speed` (px/s) and `gravity`
+(px/s², pulling toward +y), flown for `flight` seconds. Animate either way: keyframe the
+points, or the model's parameters (a sweeping `direction`).
+
+Choices where the source is silent:
+- Everything that travels (waves, gaps, drops) sits at skeleton-sample positions
+  `k * spacing + t * speed`, keyed by identity k, so it keeps its look while it moves
+  along a skeleton that may itself be sweeping.
+- Partial gaps: a share `gaps` of the waves open a gap in the body just behind them. A
+  gap's length grows with distance from the nozzle (closed near it), so gaps open
+  gradually as they travel and never pop; the jet reads as breaking up far away.
+- Waves grow in over their first wavelength and fade over the last one; drops grow in
+  where they appear (loose drops appear at random places, more often far from the
+  nozzle) and shrink to nothing over the jet's last 5%.
+- Speed lines stay by the nozzle; their length and angle breathe with slow noise
+  (a flicker that is smooth, not a per-frame jump).
+- Drops: `drop_width` (source ~0.1) of their length wide; a share `open_drops` drawn as
+  open teardrops (a stroke, not a filled shape). Outside drops drift outward as they go.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control import Seeds
+from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
+from ..geometry import catmull_rom_beziers, spline_points, teardrop_beziers
+from .base import FrameContext, color, integer, number, point, register
+from .base import points as point_list
+
+_WAVE_POINTS = 7          # control points across the jet per wave
+_WAVE_DROPS = 2           # drop candidates carried by each wave
+_PIECE_POINTS = 24        # boundary points per body piece (resampled, so pieces batch)
+_EPSILON = 1e-9
+
+
+@dataclass(frozen=True)
+class JetParams:
+    """A water jet on a parabolic or spline skeleton: body, travelling waves, speed lines, drops."""
+
+    points: tuple | None = point_list(None, "skeleton control points from the nozzle on (default: the parabola "
+                                  "model)")
+    skeleton_end: tuple | None = point_list(None, "second set of control points; the skeleton blends toward it "
+                                        "by `sweep`")
+    sweep: float | None = number(None, "blend from `points` to `skeleton_end` (default: 0 → 1 over the shot)",
+                                 0, 1, optional=True)
+    nozzle: tuple | None = point(None, "nozzle position (default: lower left of the frame)")
+    direction: float = number(50.0, "exit direction, degrees above the +x axis", -180, 180, units="deg")
+    exit_speed: float | None = number(None, "exit speed (default: relative to the frame)", 0, 1e6,
+                                      low_open=True, units="px/s", optional=True)
+    gravity: float | None = number(None, "gravity, pulling toward +y (default: relative to the frame)",
+                                   -1e6, 1e6, units="px/s²", optional=True)
+    flight: float = number(1.1, "flight time shown by the parabola model", 0.05, 30, units="s")
+    samples: int = integer(160, "skeleton samples (source JN); more = finer per-frame motion", 16, 4000,
+                           animatable=False)
+    nozzle_width: float | None = number(None, "jet width at the nozzle (source JW1)", 0, 1e5, units="px",
+                                        optional=True)
+    end_width: float | None = number(None, "jet width at the far end (source JW2)", 0, 1e5, units="px",
+                                     optional=True)
+    wavelength: int = integer(14, "skeleton samples between waves", 2, 1000, units="samples", animatable=False)
+    speed: float = number(2.0, "wave and drop travel, skeleton samples per frame (source JSpd)", -500, 500,
+                          units="samples/frame")
+    amplitude: float = number(0.35, "largest wave amplitude, share of the wavelength", 0, 1)
+    gaps: float = number(0.35, "share of waves followed by a partial gap in the body", 0, 1)
+    gap_size: float = number(0.35, "largest gap length, share of the wavelength", 0, 0.9)
+    speed_lines: int = integer(6, "speed lines by the nozzle", 0, 60, animatable=False)
+    drops: int = integer(70, "mean number of loose drops", 0, 2000, animatable=False)
+    inside: float = number(0.35, "share of loose drops inside the jet", 0, 1)
+    spread: float = number(1.4, "how far outside drops fly from the jet, share of its local width", 0, 10)
+    drop_length: float | None = number(None, "mean drop length (default: relative to the frame)", 0, 1e4,
+                                       low_open=True, units="px", optional=True)
+    drop_width: float = number(0.1, "drop width, share of its length (source ~0.1)", 0.02, 1)
+    open_drops: float = number(0.3, "share of drops drawn open (a stroke, not a filled teardrop)", 0, 1)
+    line_width: float | None = number(None, "outline width (default: relative to the frame)", 0, 200,
+                                      low_open=True, units="px", optional=True)
+    water: Color = color("#eaf6ff", "body and drop fill")
+    line: Color = color("#2b6cb0", "outlines, waves, speed lines")
+
+    def __post_init__(self):
+        if abs(self.speed) > self.wavelength / 2:
+            raise ValueError(f"speed: |speed| must be at most wavelength / 2 = {self.wavelength / 2:g} samples per "
+                             f"frame (faster reads as backward motion), got {self.speed:g}")
+        if self.wavelength * 2 > self.samples:
+            raise ValueError(f"wavelength: must be at most samples / 2 = {self.samples // 2}, got {self.wavelength}")
+        if self.skeleton_end is not None and self.points is None:
+            raise ValueError("skeleton_end: needs `points` to blend from")
+        if self.skeleton_end is not None and len(self.skeleton_end) != len(self.points):
+            raise ValueError(f"skeleton_end: must have as many points as `points` ({len(self.points)}), "
+                             f"got {len(self.skeleton_end)}")
+
+
+# --- skeleton (2D points; a 3D version would project its trajectory here) -------------
+
+def jet_skeleton(params: JetParams, ctx: FrameContext) -> np.ndarray:
+    """(JN, 2) skeleton samples evenly spaced by arc length, nozzle first."""
+    if params.points is not None:
+        control = np.array(params.points, dtype=np.float64)
+        if params.skeleton_end is not None:
+            blend = params.sweep
+            if blend is None:
+                blend = ctx.index / max(1, (ctx.frames or 1) - 1)
+            control = control + min(1.0, max(0.0, blend)) * (np.array(params.skeleton_end) - control)
+    else:
+        control = _parabola(params, ctx)
+    # Coincident control points (a zero-length jet) give a degenerate spline: nudge them apart.
+    control = control + np.arange(len(control))[:, None] * np.array([_EPSILON * 1e3, 0.0])
+    return spline_points(control, params.samples)
+
+
+def _parabola(params: JetParams, ctx: FrameContext) -> np.ndarray:
+    nozzle = np.array(params.nozzle if params.nozzle is not None else (0.1 * ctx.width, 0.78 * ctx.height))
+    speed = params.exit_speed if params.exit_speed is not None else 1.5 * ctx.size
+    gravity = params.gravity if params.gravity is not None else 2.0 * ctx.size
+    angle = np.radians(params.direction)
+    time = np.linspace(0.0, params.flight, 9)[:, None]
+    velocity = speed * np.array([np.cos(angle), -np.sin(angle)])
+    return nozzle + velocity * time + 0.5 * np.array([0.0, gravity]) * time ** 2
+
+
+# --- skinning ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class _Skin:
+    skeleton: np.ndarray     # (JN, 2)
+    tangents: np.ndarray     # (JN, 2) unit, toward the far end
+    normals: np.ndarray      # (JN, 2) unit, left of the tangent
+    widths: np.ndarray       # (JN,) full jet width
+    spacing: float           # px per skeleton sample
+
+
+def skin(params: JetParams, ctx: FrameContext, skeleton: np.ndarray) -> _Skin:
+    tangents = np.gradient(skeleton, axis=0)
+    length = np.linalg.norm(tangents, axis=-1, keepdims=True)
+    tangents = np.where(length > _EPSILON, tangents / np.maximum(length, _EPSILON), np.array([1.0, 0.0]))
+    normals = np.stack([tangents[:, 1], -tangents[:, 0]], axis=-1)
+    near = params.nozzle_width if params.nozzle_width is not None else 0.035 * ctx.size
+    far = params.end_width if params.end_width is not None else 0.11 * ctx.size
+    s = np.linspace(0.0, 1.0, len(skeleton))
+    # The far end is rounded off over its last 4% so the jet does not end in a square cut.
+    end_round = np.sqrt(np.clip((1.0 - s) / 0.04, 0.0, 1.0))
+    widths = (near + (far - near) * s) * np.maximum(end_round, 0.15)
+    spacing = float(np.linalg.norm(np.diff(skeleton, axis=0), axis=-1).mean())
+    return _Skin(skeleton, tangents, normals, widths, spacing)
+
+
+def _at(values: np.ndarray, position: np.ndarray) -> np.ndarray:
+    """Values (JN, ...) at fractional sample positions (clamped to the skeleton)."""
+    index = np.clip(position, 0.0, len(values) - 1.000001)
+    low = np.floor(index).astype(np.int64)
+    weight = (index - low).reshape(index.shape + (1,) * (values.ndim - 1))
+    return values[low] * (1 - weight) + values[low + 1] * weight
+
+
+def _travelling(spacing: float, count: int, travel: float, margin: float = 1.0):
+    """Identities and positions of lattice elements k * spacing + travel covering the skeleton."""
+    first = int(np.floor(-travel / spacing - margin))
+    last = int(np.ceil((count - 1 - travel) / spacing + margin))
+    ids = np.arange(first, last + 1)
+    return ids, ids * spacing + travel
+
+
+def _line_width(params: JetParams, ctx: FrameContext) -> float:
+    return params.line_width if params.line_width is not None else 0.005 * ctx.size
+
+
+def _gap_spans(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> np.ndarray:
+    """(G, 2) sample ranges cut out of the body, behind the waves that carry a gap."""
+    last = len(jet.skeleton) - 1
+    has_gap = seeds.uniform(ids, 1) < params.gaps
+    s = positions / last
+    opening = np.clip((s - 0.3) / 0.4, 0.0, 1.0)
+    length = params.gap_size * params.wavelength * opening * seeds.uniform(ids, 2, 0.5, 1.0)
+    centre = positions - np.sign(params.speed or 1.0) * 0.5 * params.wavelength
+    keep = has_gap & (length > 0.05)
+    return np.stack([centre - 0.5 * length, centre + 0.5 * length], axis=-1)[keep]
+
+
+def _pieces(count: int, gaps: np.ndarray) -> np.ndarray:
+    """(P, 2) sample ranges of the body left between the gaps."""
+    last = count - 1.0
+    gaps = gaps[(gaps[:, 1] > 0) & (gaps[:, 0] < last)]
+    gaps = gaps[np.argsort(gaps[:, 0])]
+    starts = np.concatenate([[0.0], np.clip(gaps[:, 1], 0, last)])
+    ends = np.concatenate([np.clip(gaps[:, 0], 0, last), [last]])
+    pieces = np.stack([starts, ends], axis=-1)
+    return pieces[pieces[:, 1] - pieces[:, 0] > 0.5]
+
+
+def _body_group(params, ctx, jet: _Skin, gaps: np.ndarray) -> Group:
+    pieces = _pieces(len(jet.skeleton), gaps)
+    u = np.linspace(0.0, 1.0, _PIECE_POINTS)
+    positions = pieces[:, :1] + u[None, :] * (pieces[:, 1:] - pieces[:, :1])
+    centre, normal = _at(jet.skeleton, positions), _at(jet.normals, positions)
+    half = 0.5 * _at(jet.widths, positions)[..., None]
+    left, right = centre + normal * half, centre - normal * half
+    outline = np.concatenate([left, right[:, ::-1]], axis=1)
+    fill_vertices, fill_codes = cubic_subpaths(catmull_rom_beziers(outline, closed=True), closed=True)
+    sides = np.concatenate([left, right])
+    line_vertices, line_codes = cubic_subpaths(catmull_rom_beziers(sides))
+    width = _line_width(params, ctx)
+    return Group("body", (
+        Path("body-fill", fill_vertices, fill_codes, params.water),
+        Path("body-outline", line_vertices, line_codes, None, Stroke(params.line, width)),
+    ))
+
+
+@dataclass(frozen=True)
+class _Waves:
+    ids: np.ndarray
+    positions: np.ndarray
+    curves: np.ndarray       # (W, _WAVE_POINTS, 2)
+    alpha: np.ndarray        # (W,) envelope
+
+
+def _waves(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> _Waves:
+    last = len(jet.skeleton) - 1
+    entering = np.clip(positions / params.wavelength, 0.0, 1.0)
+    leaving = np.clip((last - positions) / params.wavelength, 0.0, 1.0)
+    if params.speed < 0:
+        entering, leaving = leaving, entering
+    alpha = entering * leaving
+    u = np.linspace(0.0, 1.0, _WAVE_POINTS)[None, :]
+    centre, normal, tangent = (_at(a, positions) for a in (jet.skeleton, jet.normals, jet.tangents))
+    half = 0.5 * _at(jet.widths, positions)
+    amplitude = params.amplitude * params.wavelength * jet.spacing * seeds.uniform(ids, 3, 0.3, 1.0) * entering
+    phase = seeds.uniform(ids, 4, 0, 2 * np.pi)
+    bulge = amplitude[:, None] * np.sin(2 * np.pi * u + phase[:, None]) * np.sin(np.pi * u)
+    across = (1 - 2 * u) * half[:, None]
+    curves = centre[:, None] + normal[:, None] * across[..., None] + tangent[:, None] * bulge[..., None]
+    visible = alpha > 0
+    return _Waves(ids[visible], positions[visible], curves[visible], alpha[visible])
+
+
+def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
+    if len(waves.ids) == 0:
+        return Group("waves")
+    width = 0.8 * _line_width(params, ctx)
+    beziers = catmull_rom_beziers(waves.curves)
+    children = []
+    # Waves share a stroke except while they grow in or fade out (a handful at a time).
+    levels = np.round(waves.alpha * 8) / 8
+    for level in np.unique(levels):
+        vertices, codes = cubic_subpaths(beziers[levels == level])
+        children.append(Path(f"wave-lines-{int(level * 8)}", vertices, codes, None,
+                             Stroke(params.line.with_alpha(params.line.a * float(level)), width)))
+    # A few drops ride each wave, on its line, pointing downstream.
+    identity = waves.ids[:, None] * _WAVE_DROPS + np.arange(_WAVE_DROPS)
+    shown = seeds.uniform(identity, 5) < 0.6
+    along = seeds.uniform(identity, 6, 0.15, 0.85) * (_WAVE_POINTS - 1)
+    rows = np.broadcast_to(np.arange(len(waves.ids))[:, None], along.shape)
+    low = np.floor(along).astype(np.int64)
+    weight = (along - low)[..., None]
+    heads = waves.curves[rows, low] * (1 - weight) + waves.curves[rows, low + 1] * weight
+    tangent = _at(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape)) * np.sign(params.speed or 1)
+    length = _drop_length(params, ctx) * seeds.uniform(identity, 7, 0.4, 0.8) * waves.alpha[:, None]
+    drops = _drop_paths(params, ctx, "wave-drops", heads[shown], length[shown],
+                        np.arctan2(tangent[..., 1], tangent[..., 0])[shown], seeds.uniform(identity, 8)[shown])
+    return Group("waves", tuple(children) + drops)
+
+
+def _drop_length(params: JetParams, ctx: FrameContext) -> float:
+    return params.drop_length if params.drop_length is not None else 0.05 * ctx.size
+
+
+def _drop_paths(params, ctx, name: str, heads, lengths, angles, open_draws) -> tuple[Path, ...]:
+    keep = lengths > 0.5
+    heads, lengths, angles, open_draws = heads[keep], lengths[keep], angles[keep], open_draws[keep]
+    width = 0.6 * _line_width(params, ctx)
+    paths = []
+    closed = open_draws >= params.open_drops
+    if closed.any():
+        vertices, codes = cubic_subpaths(teardrop_beziers(heads[closed], lengths[closed], angles[closed],
+                                                          params.drop_width), closed=True)
+        paths.append(Path(name, vertices, codes, params.water, Stroke(params.line, width)))
+    if (~closed).any():
+        vertices, codes = cubic_subpaths(teardrop_beziers(heads[~closed], lengths[~closed], angles[~closed],
+                                                          params.drop_width, open_tail=True))
+        paths.append(Path(f"{name}-open", vertices, codes, None, Stroke(params.line, width)))
+    return tuple(paths)
+
+
+def _speed_lines_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
+    if params.speed_lines == 0:
+        return Group("speed-lines")
+    ids = np.arange(params.speed_lines)
+    last = len(jet.skeleton) - 1
+    side = np.where(ids % 2 == 0, 1.0, -1.0)
+    start = seeds.uniform(ids, 1, 0.01, 0.1) * last
+    time = ctx.index / 6.0
+    length = (0.04 + 0.06 * (0.5 + 0.5 * seeds.noise(ids, time, 2))) * last
+    position = np.stack([start, start + length], axis=-1)
+    centre, normal = _at(jet.skeleton, position), _at(jet.normals, position)
+    half = 0.5 * _at(jet.widths, position)
+    offset = half * (1.3 + seeds.uniform(ids, 3, 0.0, 1.0)[:, None] * 0.9)
+    # The far end fans out a little, and breathes: lines spread from the nozzle.
+    offset = offset + np.array([0.0, 1.0]) * (0.25 + 0.15 * seeds.noise(ids, time, 4))[:, None] * half[:, :1]
+    lines = centre + normal * (side[:, None] * offset)[..., None]
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(lines))
+    return Group("speed-lines", (Path("speed-line-strokes", vertices, codes, None,
+                                      Stroke(params.line, 0.7 * _line_width(params, ctx))),))
+
+
+def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
+    if params.drops == 0:
+        return Group("drops")
+    last = len(jet.skeleton) - 1
+    # Slots every `step` samples, travelling with the jet; presence ∝ s^1.5 (mean 0.4),
+    # so the expected count is `drops` and the far half holds ~82% of them.
+    step = last / (2.5 * params.drops)
+    ids, positions = _travelling(step, len(jet.skeleton), ctx.index * params.speed, margin=2)
+    positions = positions + step * seeds.uniform(ids, 1, -0.45, 0.45)
+    s = np.clip(positions / last, 0.0, 1.0)
+    if params.speed < 0:
+        s = 1.0 - s
+    # A drop appears where s^1.5 passes its draw and grows in over the next stretch, so none pops.
+    appear = np.clip((s ** 1.5 - seeds.uniform(ids, 2)) / 0.08, 0.0, 1.0)
+    keep = (positions >= 0) & (positions <= last) & (appear > 0)
+    ids, positions, s, appear = ids[keep], positions[keep], s[keep], appear[keep]
+    centre, normal, tangent = (_at(a, positions) for a in (jet.skeleton, jet.normals, jet.tangents))
+    half = 0.5 * _at(jet.widths, positions)
+    inside = seeds.uniform(ids, 3) < params.inside
+    side = np.where(seeds.uniform(ids, 4) < 0.5, -1.0, 1.0)
+    inner = seeds.rnd(ids, 5) * 0.75
+    outer = side * (1.0 + 0.15 + params.spread * seeds.uniform(ids, 6) * (0.3 + 0.7 * s))
+    across = np.where(inside, inner, outer) * half
+    heads = centre + normal * across[:, None]
+    grow = appear * np.clip((1.0 - s) / 0.05, 0.0, 1.0)
+    lengths = _drop_length(params, ctx) * seeds.uniform(ids, 7, 0.5, 1.3) * grow
+    direction = tangent * np.sign(params.speed or 1.0)
+    angles = np.arctan2(direction[:, 1], direction[:, 0]) + 0.15 * seeds.rnd(ids, 8) + 0.1 * across / np.maximum(
+        half, _EPSILON) * s
+    return Group("drops", _drop_paths(params, ctx, "drop-shapes", heads, lengths, angles, seeds.uniform(ids, 9)))
+
+
+def _debug_group(jet: _Skin) -> Group:
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(jet.skeleton[np.r_[0:len(jet.skeleton) - 1:8, -1]][None]))
+    return Group("debug", (
+        Path("skeleton", vertices, codes, None, Stroke(Color(1, 0, 0, 0.9), 1.0)),
+        Dots("skeleton-samples", jet.skeleton, 1.0, Color(1, 0.5, 0, 0.9)),
+    ))
+
+
+@register("jet", JetParams, parts=("body", "waves", "speed-lines", "drops"), background="#8fbfe0")
+def draw(params: JetParams, ctx: FrameContext) -> list[Group]:
+    """A water jet on a parabolic or spline skeleton: body, travelling waves, speed lines, drops."""
+    seeds = ctx.seeds.child("jet")
+    jet = skin(params, ctx, jet_skeleton(params, ctx))
+    ids, positions = _travelling(params.wavelength, len(jet.skeleton), ctx.index * params.speed)
+    wave_seeds = seeds.child("waves")
+    gaps = _gap_spans(params, jet, ids, positions, wave_seeds)
+    parts = [
+        _body_group(params, ctx, jet, gaps),
+        _waves_group(params, ctx, jet, _waves(params, jet, ids, positions, wave_seeds), wave_seeds),
+        _speed_lines_group(params, ctx, jet, seeds.child("speed-lines")),
+        _drops_group(params, ctx, jet, seeds.child("drops")),
+    ]
+    if ctx.debug:
+        parts.append(_debug_group(jet))
+    return parts

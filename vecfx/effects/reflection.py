@@ -1,0 +1,226 @@
+"""Reflections of lights on nearly still water (EFFECTS.md §2.5).
+
+Drawing steps: the undistorted reflection, a base line from the light's foot (`start`)
+toward the viewer (`end`) → StN short lines across it, alternating sides → a spline
+through their free ends (the central skeleton) → two side curves whose distance from it
+grows from start to end → the band between them, coloured from light to water.
+
+- Short line i: base point `start + u (end - start)` with u = i / StN, moved along the
+  base line by `position_jitter` (a share of the line spacing, so the order never
+  changes) and of length `StLG_i = min_length + u * rnd() * length_jitter` (irregularity
+  grows along the line), on side StOrt_i: alternating, repeating the previous side with
+  probability `repeat` (identity-seeded, so a reflection keeps its character).
+- Still water still moves a little: the rnd() draws of length and position are slow
+  value noise over time (`period` frames per noise cell), so the band ripples gently and
+  no line ever jumps; `period = 0` freezes it.
+- Colour: the source's cosine blend `Lt + cos(u pi/2) (Wt - Lt)` puts the water colour
+  at the start. For a light on the far bank the reflection is brightest by the light, so
+  the default `fade = "end"` runs the same cosine the other way (light at the start,
+  fading to water toward the viewer); `fade = "start"` is the source's formula. The band
+  is one Path per light filled with a linear gradient sampling that cosine.
+- Several lights: the `lights` table (each item start, end and optionally light, water,
+  width); without it, the top-level `start_point`/`end_point` (animatable: a car's
+  light moving along a beach; not `start`/`end`, which name a layer's frame range) make
+  one light, and with neither a row of three lamps on a far
+  bank is shown.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control import Seeds
+from ..display import Color, ColorError, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
+from ..geometry import catmull_rom_beziers
+from .base import FrameContext, choice, color, integer, interval, number, point, register, table
+
+_GRADIENT_STOPS = 7
+_DEFAULT_LIGHTS = ((0.22, 0.30, 0.20, 0.92), (0.52, 0.27, 0.54, 0.95), (0.80, 0.31, 0.82, 0.90))
+LIGHTS_DOC = ("a list of lights, each {start = [x, y], end = [x, y]} with optional light (colour), "
+              "water (colour) and width ([start, end] px)")
+
+
+@dataclass(frozen=True)
+class Light:
+    start: tuple
+    end: tuple
+    light: Color | None = None
+    water: Color | None = None
+    width: tuple | None = None
+
+
+def _point(item: int, key: str, value) -> tuple:
+    if not isinstance(value, (list, tuple)) or len(value) != 2 or not all(
+            isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in value):
+        raise ValueError(f"lights[{item}].{key}: must be a point [x, y], got {value!r}")
+    return (float(value[0]), float(value[1]))
+
+
+def _colour(item: int, key: str, value) -> Color | None:
+    if value is None:
+        return None
+    try:
+        return Color.parse(value)
+    except ColorError as error:
+        raise ValueError(f"lights[{item}].{key}: {error}") from None
+
+
+def validate_lights(value):
+    """The `lights` table: a non-empty list of {start, end, light?, water?, width?}."""
+    if value is None:
+        return None
+    if not isinstance(value, (list, tuple)) or not value:
+        raise ValueError(f"must be {LIGHTS_DOC}, got {value!r}")
+    lights = []
+    for item, entry in enumerate(value):
+        if isinstance(entry, Light):
+            lights.append(entry)
+            continue
+        if not isinstance(entry, dict):
+            raise ValueError(f"lights[{item}]: must be a table {{start = [x, y], end = [x, y], ...}}, got {entry!r}")
+        unknown = set(entry) - {"start", "end", "light", "water", "width"}
+        if unknown:
+            raise ValueError(f"lights[{item}].{sorted(unknown)[0]}: unknown key (known: start, end, light, water, "
+                             "width)")
+        for key in ("start", "end"):
+            if key not in entry:
+                raise ValueError(f"lights[{item}].{key}: missing")
+        width = entry.get("width")
+        if width is not None:
+            if not isinstance(width, (list, tuple)) or len(width) != 2 or not all(
+                    isinstance(w, (int, float)) and not isinstance(w, bool) and math.isfinite(w) and w >= 0
+                    for w in width):
+                raise ValueError(f"lights[{item}].width: must be [start, end] widths >= 0 px, got {width!r}")
+            width = (float(width[0]), float(width[1]))
+        lights.append(Light(_point(item, "start", entry["start"]), _point(item, "end", entry["end"]),
+                            _colour(item, "light", entry.get("light")), _colour(item, "water", entry.get("water")),
+                            width))
+    return tuple(lights)
+
+
+@dataclass(frozen=True)
+class ReflectionParams:
+    """Lights reflected on nearly still water: a rippled band, widening and fading toward the viewer."""
+
+    lights: tuple | None = table(None, LIGHTS_DOC, validate_lights)
+    start_point: tuple | None = point(None, "single light: where the reflection starts (the light's foot); "
+                                      "named so as not to clash with a layer's start frame")
+    end_point: tuple | None = point(None, "single light: where it ends, toward the viewer")
+    lines: int = integer(26, "short lines across the base line (source StN); more = rougher water", 2, 400,
+                          animatable=False)
+    min_length: float | None = number(None, "short line length (source StLGM; default: relative to the frame)",
+                                      0, 1e4, units="px", optional=True)
+    length_jitter: float | None = number(None, "short line length variation at the end (source V(StLG))", 0, 1e4,
+                                         units="px", optional=True)
+    position_jitter: float = number(0.35, "short line position jitter, share of their spacing (source "
+                                    "V(StLineP))", 0, 0.49)
+    repeat: float = number(0.15, "chance a short line repeats the previous side instead of alternating", 0, 1)
+    width: tuple | None = interval((0.014, 0.085), "band width at start and end, share of the frame's shorter "
+                                   "side (per-light `width` in the table is in px)", 0, 1)
+    period: float = number(10.0, "frames per cell of the slow noise that ripples the band; 0 freezes it", 0, 1000,
+                           units="frames")
+    light: Color = color("#ffe7a3", "light colour")
+    water: Color = color("#14233b", "water colour the band fades into")
+    fade: str = choice("end", ("end", "start"), "end: brightest at the start (a light on the far bank); start: "
+                       "the source's formula, water colour at the start")
+
+    def __post_init__(self):
+        if (self.start_point is None) != (self.end_point is None):
+            raise ValueError("start_point, end_point: give both points or neither")
+        if self.lights is not None and self.start_point is not None:
+            raise ValueError("start_point: give either the `lights` table or start_point/end_point, not both")
+
+
+def _lights(params: ReflectionParams, ctx: FrameContext) -> list[Light]:
+    if params.lights is not None:
+        return list(params.lights)
+    if params.start_point is not None:
+        return [Light(params.start_point, params.end_point)]
+    size = np.array([ctx.width, ctx.height])
+    return [Light(tuple(np.array(l[:2]) * size), tuple(np.array(l[2:]) * size)) for l in _DEFAULT_LIGHTS]
+
+
+@dataclass(frozen=True)
+class _Bands:
+    starts: np.ndarray      # (L, 2)
+    ends: np.ndarray        # (L, 2)
+    centres: np.ndarray     # (L, N, 2) central skeleton: the short lines' free ends
+    normals: np.ndarray     # (L, 2) unit normal of each base line
+    half: np.ndarray        # (L, N) half band width
+
+
+def _bands(params: ReflectionParams, ctx: FrameContext, lights: list[Light], seeds: Seeds) -> _Bands:
+    starts = np.array([l.start for l in lights], dtype=np.float64)
+    ends = np.array([l.end for l in lights], dtype=np.float64)
+    base = ends - starts
+    length = np.maximum(np.linalg.norm(base, axis=-1, keepdims=True), 1e-9)
+    direction = base / length
+    normals = np.stack([direction[:, 1], -direction[:, 0]], axis=-1)
+    count = params.lines + 1
+    u = np.arange(count) / params.lines
+    ids = np.arange(len(lights))[:, None] * 4096 + np.arange(count)[None, :]
+    time = ctx.index / params.period if params.period > 0 else 0.0
+    draw = (lambda stream: seeds.noise(ids, time, stream)) if params.period > 0 else (lambda s: seeds.rnd(ids, s))
+    along = u + params.position_jitter / params.lines * draw(1) * (u > 0) * (u < 1)
+    minimum = params.min_length if params.min_length is not None else 0.012 * ctx.size
+    jitter = params.length_jitter if params.length_jitter is not None else 0.035 * ctx.size
+    lengths = minimum + u * np.abs(draw(2)) * jitter
+    sides = _sides(ids, params.repeat, seeds)
+    centres = (starts[:, None] + along[..., None] * base[:, None]
+               + normals[:, None] * (sides * lengths)[..., None])
+    widths = np.array([l.width if l.width is not None else tuple(np.array(params.width) * ctx.size)
+                       for l in lights], dtype=np.float64)
+    half = 0.5 * (widths[:, :1] + (widths[:, 1:] - widths[:, :1]) * u[None, :])
+    return _Bands(starts, ends, centres, normals, half)
+
+
+def _sides(ids: np.ndarray, repeat: float, seeds: Seeds) -> np.ndarray:
+    """StOrt: ±1 per short line, alternating except where a draw says repeat."""
+    flips = (seeds.uniform(ids, 3) >= repeat).astype(np.int64)
+    flips[:, 0] = 0
+    return np.where(np.cumsum(flips, axis=1) % 2 == 0, 1.0, -1.0) * np.where(
+        seeds.uniform(ids[:, :1], 4) < 0.5, 1.0, -1.0)
+
+
+def _paint(params: ReflectionParams, light: Light, start, end) -> LinearGradient:
+    lit = light.light or params.light
+    water = light.water or params.water
+    u = np.linspace(0.0, 1.0, _GRADIENT_STOPS)
+    # Share of light colour: source cos(u pi/2) weights water at u=0; "end" mirrors it.
+    weight = np.cos(u * np.pi / 2) if params.fade == "end" else 1.0 - np.cos(u * np.pi / 2)
+    stops = tuple((float(s), water.mix(lit, float(w))) for s, w in zip(u, weight))
+    return LinearGradient(tuple(map(float, start)), tuple(map(float, end)), stops)
+
+
+def _reflection_group(params: ReflectionParams, lights: list[Light], bands: _Bands) -> Group:
+    left = bands.centres + bands.normals[:, None] * bands.half[..., None]
+    right = bands.centres - bands.normals[:, None] * bands.half[..., None]
+    outline = np.concatenate([left, right[:, ::-1]], axis=1)
+    beziers = catmull_rom_beziers(outline, closed=True)
+    children = []
+    for index, light in enumerate(lights):
+        vertices, codes = cubic_subpaths(beziers[index], closed=True)
+        children.append(Path(f"light-{index}", vertices, codes,
+                             _paint(params, light, bands.starts[index], bands.ends[index])))
+    return Group("reflection", tuple(children))
+
+
+def _debug_group(bands: _Bands) -> Group:
+    base = np.stack([bands.starts, bands.ends], axis=1)
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(base))
+    return Group("debug", (Path("base-lines", vertices, codes, None, Stroke(Color(1, 0, 0, 0.9), 1.0)),
+                           Dots("free-ends", bands.centres.reshape(-1, 2), 1.5, Color(1, 0.5, 0, 1))))
+
+
+@register("reflection", ReflectionParams, parts=("reflection",), background="#14233b")
+def draw(params: ReflectionParams, ctx: FrameContext) -> list[Group]:
+    """Lights reflected on nearly still water: a rippled band, widening and fading toward the viewer."""
+    lights = _lights(params, ctx)
+    bands = _bands(params, ctx, lights, ctx.seeds.child("reflection"))
+    parts = [_reflection_group(params, lights, bands)]
+    if ctx.debug:
+        parts.append(_debug_group(bands))
+    return parts
