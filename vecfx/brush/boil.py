@@ -12,7 +12,13 @@ particles (a redrawn dry-brush stroke never repeats its speckle). Colours stay: 
 the same paint. Absent (the default) means no boil.
 
 `boil_key(boil, frame)` is the redraw epoch (frame // on), or None without boil; effects
-fold it into the seeds of whatever they want to boil.
+fold it into the seeds of whatever they want to boil: `boil_seeds` for re-scattered
+draws, `wobble` for points. The brush functions take `boil=..., frame=...` and do both.
+An effect declares the parameter as
+
+    boil: object = table(None, BOIL_DOC, validate_boil)
+
+and passes `params.boil, ctx.index` to the brush calls.
 """
 
 from __future__ import annotations

@@ -35,11 +35,13 @@ def quantise(draws, levels: int) -> np.ndarray:
     return np.round(np.asarray(draws) * half) / half
 
 
-def vary(colors, value_draws, warmth_draws, variance: float) -> np.ndarray:
-    """Colours jittered by `variance`: value + warm/cool shifts from draws in [-1, 1]."""
+def vary(colors, value_draws, warmth_draws, variance: float, value_levels: int = VALUE_LEVELS,
+         warmth_levels: int = WARMTH_LEVELS) -> np.ndarray:
+    """Colours jittered by `variance`: value + warm/cool shifts from draws in [-1, 1]
+    (warmth_levels = 1: no warm/cool shift)."""
     colors = np.array(rgba(colors), dtype=np.float64, copy=True)
-    value = quantise(value_draws, VALUE_LEVELS) * variance
-    warmth = quantise(warmth_draws, WARMTH_LEVELS) * variance * WARMTH_SHARE
+    value = quantise(value_draws, value_levels) * variance
+    warmth = (quantise(warmth_draws, warmth_levels) if warmth_levels > 1 else 0.0) * variance * WARMTH_SHARE
     colors[..., :3] += value[..., None]
     colors[..., 0] += warmth
     colors[..., 2] -= warmth
@@ -47,10 +49,12 @@ def vary(colors, value_draws, warmth_draws, variance: float) -> np.ndarray:
     return colors
 
 
-def vary_seeded(colors, seeds: Seeds, ids, variance: float, stream: int = 0) -> np.ndarray:
+def vary_seeded(colors, seeds: Seeds, ids, variance: float, stream: int = 0, value_levels: int = VALUE_LEVELS,
+                warmth_levels: int = WARMTH_LEVELS) -> np.ndarray:
     """`vary` with draws keyed by element ids (one colour per id)."""
     ids = np.asarray(ids, dtype=np.int64)
-    return vary(colors, seeds.rnd(ids, 2 * stream + 101), seeds.rnd(ids, 2 * stream + 102), variance)
+    return vary(colors, seeds.rnd(ids, 2 * stream + 101), seeds.rnd(ids, 2 * stream + 102), variance,
+                value_levels, warmth_levels)
 
 
 def choose(palettes, weights, draws) -> np.ndarray:
@@ -74,20 +78,28 @@ def darker(colors, amount: float) -> np.ndarray:
 
 
 def light(colors, ndotl, *, pivot: float, contrast: float, light_color, shadow_color,
-          depth=0.0, depth_color=None, depth_amount: float = 0.0) -> np.ndarray:
+          depth=0.0, depth_color=None, depth_amount: float = 0.0, levels: int | None = None) -> np.ndarray:
     """Painterly lighting (EFFECTS.md §1.2, §1.3): colour from N·L with exaggerated shifts.
 
-    The source's colour = k_cb (N·L) + jitter + depth colour is painterly, not physical:
-    a face lit more than `pivot` (the N·L at which the base colour shows unchanged) moves
-    toward the warm `light_color`, a face lit less moves toward the cool, dark
-    `shadow_color`, by contrast * (N·L - pivot), clipped to [-1, 1] — a value *and* a hue
-    shift, as painters exaggerate both. `depth` in [0, 1] (0 = near) then mixes in
-    `depth_color` (aerial perspective) by depth * depth_amount.
+    The source's colour = k_cb (N·L) + jitter + depth colour is painterly, not physical.
+    shift = contrast * (N·L - pivot), clipped to [-1, 1], where `pivot` is the N·L at
+    which the base colour shows unchanged. A lit face (shift > 0) moves toward its
+    light tone — the base brightened two thirds of the way toward the warm
+    `light_color`; a shaded face (shift < 0) toward its shadow tone — the base at half
+    value, half mixed with the cool `shadow_color` — so value *and* hue shift, as
+    painters exaggerate both, while the local colour still reads. `depth` in [0, 1]
+    (0 = near) then mixes in `depth_color` by depth * depth_amount (aerial
+    perspective). `levels` quantises the shift to that many steps per unit (a painter's
+    few mixed tones; fewer distinct colours to draw).
     """
     colors = np.array(rgba(colors), dtype=np.float64, copy=True)
+    rgb = colors[..., :3]
     shift = np.clip(contrast * (np.asarray(ndotl, dtype=np.float64) - pivot), -1.0, 1.0)[..., None]
-    toward = np.where(shift > 0, rgba(light_color)[:3], rgba(shadow_color)[:3])
-    rgb = colors[..., :3] + (toward - colors[..., :3]) * np.abs(shift)
+    if levels:
+        shift = np.round(shift * levels) / levels
+    lit_tone = rgb + (rgba(light_color)[:3] - rgb) * (2.0 / 3.0)
+    shadow_tone = 0.5 * (0.5 * rgb) + 0.5 * rgba(shadow_color)[:3]
+    rgb = rgb + (np.where(shift > 0, lit_tone, shadow_tone) - rgb) * np.abs(shift)
     if depth_color is not None and depth_amount > 0:
         mix = np.clip(np.asarray(depth, dtype=np.float64) * depth_amount, 0.0, 1.0)[..., None]
         rgb = rgb + (rgba(depth_color)[:3] - rgb) * mix
@@ -96,8 +108,7 @@ def light(colors, ndotl, *, pivot: float, contrast: float, light_color, shadow_c
 
 
 def to_color(rgba_row) -> Color:
-    r, g, b, a = (float(np.clip(c, 0.0, 1.0)) for c in rgba_row)
-    return Color(r, g, b, a)
+    return Color(*np.clip(np.asarray(rgba_row, dtype=np.float64), 0.0, 1.0).tolist())
 
 
 def snap(colors, step: float = 1.0 / 48.0) -> np.ndarray:

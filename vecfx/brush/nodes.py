@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..display import CLOSE, CUBIC, MOVE, Dots, Path
-from .colour import to_color
+from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Path
 
 
 def color_keys(colors) -> np.ndarray:
@@ -53,15 +52,21 @@ def grouped_paths(name: str, vertices, codes, offsets, colors, order: str = "fir
         return []
     keys = color_keys(colors)
     unique, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    grouping = np.argsort(inverse, kind="stable")
-    bounds = np.r_[0, np.cumsum(np.bincount(inverse, minlength=len(unique)))]
     sizes = np.diff(offsets)
+    # Items sorted by colour group (stable), gathered in one pass, then cut per group.
+    items = np.argsort(inverse, kind="stable")
+    lengths = sizes[items]
+    ends = np.cumsum(lengths)
+    gather = np.repeat(offsets[items] - ends + lengths, lengths) + np.arange(ends[-1] if len(ends) else 0)
+    sorted_vertices, sorted_codes = vertices[gather], codes[gather]
+    group_items = np.r_[0, np.cumsum(np.bincount(inverse, minlength=len(unique)))]
+    cut = np.r_[0, ends][group_items]
+    paints = np.clip(colors[first], 0.0, 1.0).tolist()
     paths = []
     for number, group in enumerate(_order(colors, first, order)):
-        members = grouping[bounds[group]:bounds[group + 1]]
-        lengths = sizes[members]
-        index = np.repeat(offsets[members] - np.cumsum(lengths) + lengths, lengths) + np.arange(lengths.sum())
-        paths.append(Path(f"{name}-{number}", vertices[index], codes[index], fill=to_color(colors[first[group]])))
+        low, high = cut[group], cut[group + 1]
+        paths.append(Path(f"{name}-{number}", sorted_vertices[low:high], sorted_codes[low:high],
+                          fill=Color(*paints[group])))
     return paths
 
 

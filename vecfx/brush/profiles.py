@@ -76,7 +76,3 @@ def sample_profile(spec: Profile, s) -> np.ndarray:
     samples = np.asarray(check_profile(spec), dtype=np.float64)
     return np.interp(s, np.linspace(0.0, 1.0, len(samples)), samples)
 
-
-def guide_parameters(guides: int) -> np.ndarray:
-    """s at the GdN guiding points (evenly spaced by arc length, ends included)."""
-    return np.linspace(0.0, 1.0, guides)

@@ -175,19 +175,19 @@ def _counts(density, seeds: Seeds, ids) -> np.ndarray:
     return np.floor(np.maximum(density, 0.0) + draws).astype(np.int64)
 
 
-def _interpolate(values, position, closed: bool):
-    """Values (B, G, ...) at fractional guide positions (N,) of strokes (N,) — returns a
-    function of the per-dot stroke index; linear between guides, extrapolated past the
-    ends along the end segments (open) or wrapped (closed)."""
+def _interpolate(values, stroke, position, closed: bool) -> np.ndarray:
+    """Values (B, G, C) of each dot's stroke (N,) at fractional guide positions (N,):
+    linear between guides, extrapolated past the ends along the end segments (open) or
+    wrapped around (closed)."""
     guides = values.shape[1]
     if closed:
         base = np.floor(position).astype(np.int64)
-        weight = position - base
-        return lambda stroke: ((1 - weight)[:, None] * values[stroke, base % guides]
-                               + weight[:, None] * values[stroke, (base + 1) % guides])
-    base = np.clip(np.floor(position).astype(np.int64), 0, guides - 2)
-    weight = position - base
-    return lambda stroke: ((1 - weight)[:, None] * values[stroke, base] + weight[:, None] * values[stroke, base + 1])
+        low, high = base % guides, (base + 1) % guides
+    else:
+        base = np.clip(np.floor(position).astype(np.int64), 0, guides - 2)
+        low, high = base, base + 1
+    weight = (position - base)[:, None]
+    return (1 - weight) * values[stroke, low] + weight * values[stroke, high]
 
 
 def _footprint_offsets(brush: Brush, u1, u2) -> tuple[np.ndarray, np.ndarray]:
@@ -202,12 +202,13 @@ def _footprint_offsets(brush: Brush, u1, u2) -> tuple[np.ndarray, np.ndarray]:
 
 def spray_dots(skeleton, widths_left, widths_right, density, seeds: Seeds, *, colors, weights=None,
                ids=None, brush: Brush = Brush(), closed: bool = False, boil: Boil | None = None,
-               frame: int = 0) -> Spray:
+               frame: int = 0, dot=None, variance=None) -> Spray:
     """The spray of a batch of strokes (dry brush), all dots in one array.
 
     skeleton (B, G, 2); widths_left/right and density (B, G) (or broadcastable);
     colors: a colour, (K, 4) shared or (B, K, 4) per-stroke palettes, with weights (K,)
-    or (B, K) (default equal); ids (B,) stroke identities for the seeds (default 0..B-1).
+    or (B, K) (default equal); ids (B,) stroke identities for the seeds (default 0..B-1);
+    dot, variance: per-stroke (B,) dot radius and colour variance instead of the brush's.
     With boil, the spray is re-scattered every boil.on frames.
     """
     skeleton = np.asarray(skeleton, dtype=np.float64)
@@ -237,14 +238,18 @@ def spray_dots(skeleton, widths_left, widths_right, density, seeds: Seeds, *, co
         position = np.clip(position, 0.0, guides - 1.0)
     _, normals = frames(skeleton, closed)
     at = _interpolate(np.concatenate([skeleton, normals, left[..., None], right[..., None]], axis=-1),
-                      position, closed)(stroke)
-    point, normal, wl, wr = at[:, :2], at[:, 2:4], at[:, 4], at[:, 5]
+                      stroke, position, closed)
+    point, normal = at[:, :2], at[:, 2:4]
+    wl, wr = np.maximum(at[:, 4], 0.0), np.maximum(at[:, 5], 0.0)
     normal = normal / np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), _EPSILON)
     centers = point + normal * (0.5 * (wl - wr) + across * 0.5 * (wl + wr))[:, None]
-    radii = brush.dot * (1.0 + brush.dot_jitter * seeds.rnd(dot_ids, 4))
+    dot = np.broadcast_to(np.asarray(brush.dot if dot is None else dot, dtype=np.float64), (count,))
+    radii = dot[stroke] * (1.0 + brush.dot_jitter * seeds.rnd(dot_ids, 4))
     palettes, palette_weights = _palettes(colors, weights, count)
     chosen = colour.choose(palettes[stroke], palette_weights[stroke], seeds.uniform(dot_ids, 5))
-    chosen = colour.vary_seeded(chosen, seeds, dot_ids, brush.variance)
+    variance = np.broadcast_to(np.asarray(brush.variance if variance is None else variance, dtype=np.float64),
+                               (count,))
+    chosen = colour.vary_seeded(chosen, seeds, dot_ids, variance[stroke])
     s = np.clip(position / max(guides - 1, 1), 0.0, 1.0) if not closed else (position / guides) % 1.0
     return Spray(centers, radii, chosen, stroke, s)
 

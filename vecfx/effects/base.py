@@ -250,7 +250,7 @@ def validate_value(spec: ParamSpec, key: str, value):
     """A constant, or a keyframe table `{keys = [[frame, value], ...], easing = "..."}` → Track."""
     if isinstance(value, Track):
         return value
-    if not isinstance(value, dict):
+    if not isinstance(value, dict) or spec.kind == "table":
         return validate_constant(spec, key, value)
     if not spec.animatable:
         raise ParamError(key, f"cannot be animated; must be {spec.allowed()}")

@@ -1,0 +1,132 @@
+"""Light rain (EFFECTS.md §4.1): random doping of cels with dry-brush strokes.
+
+Drawing step, as an animator draws it: on each cel, a scatter of short, slightly bent
+strokes with a dry brush. Nothing travels: every frame is a new, independent random
+cel, and the eye reads the flicker of strokes as drizzle.
+
+The source's model, and the choices where it is silent:
+- Count: Poisson with mean `density` per square of frame height (times the frame's
+  aspect), drawn anew per frame; positions uniform over the frame grown by half a
+  stroke length on every side, so strokes cross the edges as often as anywhere else.
+- Stroke: tilt `angle` + rnd() * `angle_jitter`, length `length` * (1 + rnd() *
+  `length_jitter`); the skeleton is the spline through its two ends and its middle
+  pushed sideways by rnd() * `bend` of the length ("slightly bent"), sampled at 20
+  guiding points.
+- Skin: the spray brush (§1.1, `vecfx.brush`) in its dry look: width profile (b) leaf,
+  sin(pi s), on both sides; density `dots` * sin(pi s) per footprint, proportional to the
+  width as the source says; circle footprints with gradient spray (denser on the
+  skeleton), so a stroke reads as a streak with a soft, broken edge.
+- Colour model: each stroke takes one of three tints between `far_color` and `color`
+  at random (nearer = brighter). Dots may also vary around their stroke's tint by
+  `variance` (the brush's quantised value and warm/cool shifts); it is off by default
+  because at drizzle dot sizes it is barely visible yet multiplies the colour batches
+  the renderer fills (3 → 45, 8 → 21 ms at 500x400).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..brush import Brush, Spray, leaf, skeletons, spray_dots
+from ..display import LINE, MOVE, Color, Dots, Group, Path, Stroke
+from .base import FrameContext, number, register
+from .base import color as colour_param
+
+_GUIDES = 20
+_TINTS = 3
+
+
+@dataclass(frozen=True)
+class LightRainParams:
+    """Light rain: every frame a new cel of slightly bent dry-brush strokes."""
+
+    angle: float = number(0.15, "mean tilt of the strokes from vertical, radians; + falls toward +x", -1.2, 1.2,
+                          units="rad")
+    angle_jitter: float = number(0.06, "tilt jitter: angle + rnd() * this", 0, 0.6, units="rad")
+    length: float | None = number(None, "mean stroke length (default 11% of the frame height)", 0, None,
+                                  low_open=True, units="px", optional=True)
+    length_jitter: float = number(0.35, "length jitter, share of the length: length * (1 + rnd() * this)", 0, 0.9)
+    density: float = number(40, "mean strokes per frame, per square of frame height (a 16:9 frame shows 1.78 "
+                            "times as many); the count is drawn anew every frame", 0, 5000)
+    width: float | None = number(None, "stroke width where widest (leaf profile; default 1% of the frame "
+                                 "height)", 0, None, low_open=True, units="px", optional=True)
+    bend: float = number(0.05, "sideways bow of the skeleton's middle, share of the length", 0, 0.4)
+    dots: float = number(9, "spray dots per footprint where the stroke is widest (density follows the width)",
+                         0.5, 60)
+    dot_size: float | None = number(None, "spray dot radius (default 0.17% of the frame height)", 0, None,
+                                    low_open=True, units="px", optional=True)
+    color: Color = colour_param("#d3e0eee6", "nearest strokes")
+    far_color: Color = colour_param("#8da0b78c", "farthest strokes (each stroke takes one of three tints between)")
+    variance: float = number(0.0, "colour variance of each spray dot (a value and warm/cool shift; each "
+                             "distinct colour is one more batch to draw, up to 45)", 0, 0.5)
+
+
+@dataclass(frozen=True)
+class Strokes:
+    """One cel's strokes: skeletons and the attributes along them."""
+
+    skeletons: np.ndarray    # (B, G, 2) guiding points
+    widths: np.ndarray       # (B, G) half-width on each side
+    density: np.ndarray      # (B, G) spray dots per footprint
+    tints: np.ndarray        # (B, 4) RGBA
+    angles: np.ndarray       # (B,) tilt from vertical
+    lengths: np.ndarray      # (B,)
+
+
+def _length(params: LightRainParams, ctx: FrameContext) -> float:
+    return params.length if params.length is not None else 0.11 * ctx.height
+
+
+def rain_strokes(params: LightRainParams, ctx: FrameContext) -> Strokes:
+    """The strokes of cel ctx.index (independent of every other frame)."""
+    seeds = ctx.seeds.child("light-rain", "cel", ctx.index)
+    mean_length = _length(params, ctx)
+    grown = np.array([ctx.width, ctx.height]) + mean_length
+    mean_count = params.density * ctx.width / ctx.height * (grown[0] * grown[1]) / (ctx.width * ctx.height)
+    ids = np.arange(seeds.rng().poisson(mean_count))
+    centres = np.stack([seeds.uniform(ids, 0), seeds.uniform(ids, 1)], axis=-1) * grown - mean_length / 2
+    angles = params.angle + params.angle_jitter * seeds.rnd(ids, 2)
+    lengths = mean_length * (1.0 + params.length_jitter * seeds.rnd(ids, 3))
+    down = np.stack([np.sin(angles), np.cos(angles)], axis=-1)
+    across = np.stack([down[:, 1], -down[:, 0]], axis=-1)
+    half = (0.5 * lengths)[:, None] * down
+    middle = centres + (params.bend * lengths * seeds.rnd(ids, 4))[:, None] * across
+    control = np.stack([centres - half, middle, centres + half], axis=1)
+    # An empty cel is valid (density 0, or a Poisson zero); the spline code needs strokes.
+    skeleton = skeletons(control, _GUIDES) if len(ids) else np.zeros((0, _GUIDES, 2))
+    profile = leaf(np.linspace(0.0, 1.0, _GUIDES))[None, :]
+    width = params.width if params.width is not None else 0.01 * ctx.height
+    tint = np.floor(seeds.uniform(ids, 5) * _TINTS) / (_TINTS - 1)
+    far, near = np.array(params.far_color.rgba), np.array(params.color.rgba)
+    tints = far + (near - far) * tint[:, None]
+    return Strokes(skeleton, np.broadcast_to(0.5 * width * profile, skeleton.shape[:2]),
+                   np.broadcast_to(params.dots * profile, skeleton.shape[:2]), tints, angles, lengths)
+
+
+def rain_spray(params: LightRainParams, ctx: FrameContext, strokes: Strokes) -> Spray:
+    """The strokes skinned with the dry spray brush: every dot of the cel in one batch."""
+    dot = params.dot_size if params.dot_size is not None else 0.0017 * ctx.height
+    brush = Brush(footprint="circle", spray="gradient", dot=dot, dot_jitter=0.35, variance=params.variance)
+    return spray_dots(strokes.skeletons, strokes.widths, strokes.widths, strokes.density,
+                      ctx.seeds.child("light-rain", "spray", ctx.index), colors=strokes.tints[:, None, :],
+                      brush=brush)
+
+
+def _debug_group(strokes: Strokes) -> Group:
+    count, guides = strokes.skeletons.shape[:2]
+    vertices = strokes.skeletons.reshape(-1, 2)
+    codes = np.tile(np.r_[MOVE, np.full(guides - 1, LINE)].astype(np.uint8), count)
+    return Group("debug", (Path("skeletons", vertices, codes, None, Stroke(Color(1, 0.4, 0.1, 0.7), 0.6)),))
+
+
+@register("light-rain", LightRainParams, parts=("strokes",), background="#27313f")
+def draw(params: LightRainParams, ctx: FrameContext) -> list[Group]:
+    """Light rain: every frame a new cel of slightly bent dry-brush strokes."""
+    strokes = rain_strokes(params, ctx)
+    spray = rain_spray(params, ctx, strokes)
+    parts = [Group("strokes", (Dots("spray", spray.centers, spray.radii, spray.colors),))]
+    if ctx.debug:
+        parts.append(_debug_group(strokes))
+    return parts

@@ -1,0 +1,211 @@
+"""Pavement (EFFECTS.md §1.3's reference scene): paving blocks in watercolour.
+
+Steps, as a painter does them: a wash of the joint colour over the whole ground; each
+block a painterly surface (wobbly base wash, overlapping translucent patches from its
+subdivision, granulation particles, a band of bleeding particles along its edge);
+darker broken painterly lines round every block.
+
+Choices the source leaves open:
+- Layout: blocks on a ground plane in a running bond (rows offset by half a block) or
+  a plain grid. Perspective is a projective map (homography) of the unit square onto a
+  trapezoid whose far edge spans the frame and whose near edge is wider by
+  1 / (1 - perspective), so rows foreshorten and columns converge exactly as a
+  photographed pavement does; perspective = 0 is the view from above. Rows default to
+  the count that makes the nearest blocks about 0.6 (0.8 from above) as deep as wide.
+- Colour: each block's colour is the base jittered by `color_jitter` (value and
+  warm/cool, quantised to a painter's few mixes), then lit: the block's normal is tilted
+  at random by up to `tilt` (hand-laid blocks are uneven) and N·L against `light`
+  (ground coordinates: x right, y away from the viewer, z up) is exaggerated by
+  `lighting` toward a warm light colour or a cool shadow colour; far blocks mix
+  toward `depth_color` (aerial perspective).
+- Brush sizes scale with the frame (shorter side / 400) and with each block's
+  perspective size, so far blocks get finer brushwork.
+Seeds are per block (by row and column), so the pavement is still unless `boil` asks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, validate_boil
+from ..brush import colour
+from ..brush.keys import combine
+from ..brush.polygons import signed_area
+from ..display import Color, Group, Path, Stroke, polyline
+from .base import FrameContext, choice, integer, number, point, register, table
+from .base import color as colour_param
+
+REFERENCE_SIZE = 400.0
+
+
+@dataclass(frozen=True)
+class PavementParams:
+    """Watercolour pavement: lit paving blocks with darker painterly joints."""
+
+    columns: int = integer(8, "blocks across the far edge of the pavement", 1, 60)
+    rows: int | None = integer(None, "rows of blocks (default: near blocks about 0.6 as deep as wide)",
+                               1, 120, optional=True)
+    pattern: str = choice("running", ("running", "grid"), "running bond (rows offset half a block) or grid")
+    perspective: float = number(0.45, "the far edge is this share narrower than the near edge (0 = from above)",
+                                0.0, 0.9)
+    gap: float = number(0.08, "joint width, as a share of a block's smaller side", 0.0, 0.45)
+    color: Color = colour_param("#b89c7c", "base block colour")
+    color_jitter: float = number(0.06, "block colour variance (value and warm/cool shifts)", 0.0, 0.4)
+    mortar: Color = colour_param("#857a6c", "joint (ground) colour")
+    tilt: float = number(0.12, "random tilt of each block's normal", 0.0, 0.6, units="rad")
+    light: tuple = point((-0.5, 0.35, 0.8), "direction toward the light (ground x right, y away, z up)",
+                         optional=False, dimension=3, units="")
+    lighting: float = number(2.6, "exaggeration of N·L into value and hue shifts (0 = flat)", 0.0, 12.0)
+    light_color: Color = colour_param("#fff0cc", "colour lit blocks move toward")
+    shadow_color: Color = colour_param("#4c5070", "colour shaded blocks move toward")
+    depth_color: Color = colour_param("#d5dbe2", "aerial-perspective colour at the far edge")
+    depth: float = number(0.35, "mix toward depth_color at the far edge", 0.0, 1.0)
+    piece: float = number(70.0, "subdivision piece size at the reference size (shorter side 400 px)", 4.0, 400.0,
+                          units="px")
+    particles: float = number(4.0, "interior particles per piece (source: PrtlN0)", 0.0, 200.0)
+    particle_jitter: float = number(2.0, "particle count variance per piece (source: V)", 0.0, 100.0)
+    bleed: float = number(2.5, "diffusion band width at the reference size (source: DPrtlW)", 0.0, 40.0, units="px")
+    line_width: float = number(1.4, "boundary line width at the reference size", 0.1, 20.0, units="px")
+    line_jitter: float = number(0.7, "boundary line jitter at the reference size (source: V(LineP))", 0.0, 10.0,
+                                units="px")
+    breaks: float = number(0.3, "chance a boundary sub-segment breaks away", 0.0, 1.0)
+    boil: object = table(None, BOIL_DOC, validate_boil)
+
+    def __post_init__(self):
+        norm = float(np.linalg.norm(self.light))
+        if norm == 0.0:
+            raise ValueError("light: must not be the zero vector")
+
+
+@register("pavement", PavementParams, parts=("mortar", "wash", "particles", "boundaries"), background="#f3ede1")
+def draw(params: PavementParams, ctx: FrameContext) -> list[Group]:
+    """A pavement of paving blocks in watercolour, lit, with darker joints."""
+    unit = ctx.size / REFERENCE_SIZE
+    quad = _ground_quad(ctx.width, ctx.height, params.perspective, unit)
+    rows = params.rows or _default_rows(quad, params.columns, params.perspective)
+    blocks, centers, keys = _blocks(params, rows)
+    screen = _project(quad, blocks)
+    visible = _on_screen(screen, ctx.width, ctx.height, 4.0 * unit)
+    screen, centers, keys = screen[visible], centers[visible], keys[visible]
+    area = np.abs(signed_area(screen))
+    scale = np.clip(np.sqrt(area / area.max()), 0.3, 1.0) * unit
+    seeds = ctx.seeds.child("blocks")
+    base = _block_colors(params, seeds, keys, centers)
+    surface = painterly_surface(list(screen), base, seeds, ids=keys, scale=scale, boil=params.boil,
+                                frame=ctx.index, style=_block_style(params))
+    groups = [_mortar(params, ctx, quad, unit)] + surface.groups()
+    if ctx.debug:
+        groups.append(_debug(quad, screen))
+    return groups
+
+
+def _block_style(params: PavementParams) -> SurfaceStyle:
+    return SurfaceStyle(piece=params.piece, particles=params.particles, particle_jitter=params.particle_jitter,
+                        bleed=params.bleed, bleed_density=0.1, particle_size=0.8, particle_variance=0.2,
+                        particle_alpha=0.8,
+                        boundary=LineStyle(step=6.0, run=5, width=params.line_width, jitter=params.line_jitter,
+                                           breaks=params.breaks))
+
+
+def _mortar(params: PavementParams, ctx: FrameContext, quad, unit: float) -> Group:
+    """The joints: one opaque wash over the whole ground, no outline; the blocks' bleed
+    particles speckle it."""
+    margin = 8.0 * unit
+    ground = np.array([[-margin, -margin], [ctx.width + margin, -margin], [ctx.width + margin, ctx.height + margin],
+                       [-margin, ctx.height + margin]])
+    style = SurfaceStyle(piece=None, particles=0.0, particle_jitter=0.0, bleed=0.0, boundary=None,
+                         fill_alpha=1.0, rim=0.0)
+    surface = painterly_surface([ground], colour.rgba(params.mortar), ctx.seeds.child("mortar"),
+                                style=style, scale=unit, boil=params.boil, frame=ctx.index)
+    return Group("mortar", surface.wash)
+
+
+def _ground_quad(width: int, height: int, perspective: float, unit: float) -> np.ndarray:
+    """Corners (near-left, near-right, far-right, far-left) of the pavement on screen."""
+    margin = 12.0 * unit
+    half_far = 0.5 * width + margin
+    half_near = half_far / (1.0 - perspective)
+    middle = 0.5 * width
+    near, far = height + margin, -margin
+    return np.array([[middle - half_near, near], [middle + half_near, near], [middle + half_far, far],
+                     [middle - half_far, far]])
+
+
+def _homography(quad: np.ndarray) -> np.ndarray:
+    """3x3 projective map of the unit square (u right, v up the pavement) onto `quad`."""
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = quad
+    dx1, dx2, dx3 = x1 - x2, x3 - x2, x0 - x1 + x2 - x3
+    dy1, dy2, dy3 = y1 - y2, y3 - y2, y0 - y1 + y2 - y3
+    if abs(dx3) < 1e-12 and abs(dy3) < 1e-12:
+        g = h = 0.0
+    else:
+        det = dx1 * dy2 - dx2 * dy1
+        g = (dx3 * dy2 - dx2 * dy3) / det
+        h = (dx1 * dy3 - dx3 * dy1) / det
+    # Heckbert's square-to-quad with corners (0,0)→q0, (1,0)→q1, (1,1)→q2, (0,1)→q3.
+    return np.array([[x1 - x0 + g * x1, x3 - x0 + h * x3, x0],
+                     [y1 - y0 + g * y1, y3 - y0 + h * y3, y0],
+                     [g, h, 1.0]])
+
+
+def _project(quad: np.ndarray, points) -> np.ndarray:
+    points = np.asarray(points, dtype=np.float64)
+    matrix = _homography(quad)
+    flat = points.reshape(-1, 2)
+    mapped = np.c_[flat, np.ones(len(flat))] @ matrix.T
+    return (mapped[:, :2] / mapped[:, 2:]).reshape(points.shape)
+
+
+def _default_rows(quad: np.ndarray, columns: int, perspective: float) -> int:
+    """Rows making the nearest blocks about 0.6 (0.8 from above) as deep as wide."""
+    near_width = (quad[1, 0] - quad[0, 0]) / columns
+    ratio = 0.8 if perspective == 0 else 0.6
+    candidates = np.arange(1, 121)
+    heights = quad[0, 1] - _project(quad, np.stack([np.full(len(candidates), 0.5), 1.0 / candidates], -1))[:, 1]
+    return int(candidates[np.argmin(np.abs(heights - ratio * near_width))])
+
+
+def _blocks(params: PavementParams, rows: int):
+    """Block corners in the unit square (n, 4, 2), their centres and identities."""
+    columns = params.columns
+    row = np.repeat(np.arange(rows), columns + 1)
+    column = np.tile(np.arange(-1, columns), rows)
+    shift = 0.5 * (row % 2) if params.pattern == "running" else np.zeros(len(row))
+    u0, u1 = (column + shift) / columns, (column + shift + 1) / columns
+    v0, v1 = row / rows, (row + 1) / rows
+    joint = 0.5 * params.gap * min(1.0 / columns, 1.0 / rows)
+    keep = (u1 > 0) & (u0 < 1)
+    u0, u1, v0, v1 = u0[keep] + joint, u1[keep] - joint, v0[keep] + joint, v1[keep] - joint
+    # Corners clockwise on screen (v runs up the screen): near-left, far-left, far-right, near-right.
+    corners = np.stack([np.stack([u0, v0], -1), np.stack([u0, v1], -1), np.stack([u1, v1], -1),
+                        np.stack([u1, v0], -1)], axis=1)
+    centers = corners.mean(axis=1)
+    return corners, centers, combine(row[keep], column[keep] + 1)
+
+
+def _on_screen(polygons: np.ndarray, width: int, height: int, margin: float) -> np.ndarray:
+    low, high = polygons.min(axis=1), polygons.max(axis=1)
+    return ((high[:, 0] > -margin) & (low[:, 0] < width + margin)
+            & (high[:, 1] > -margin) & (low[:, 1] < height + margin))
+
+
+def _block_colors(params: PavementParams, seeds, keys, centers) -> np.ndarray:
+    """Base jittered per block, then lit by its tilted normal and hazed with depth."""
+    count = len(keys)
+    base = colour.vary_seeded(np.broadcast_to(colour.rgba(params.color), (count, 4)), seeds, keys,
+                              params.color_jitter, stream=7)
+    normals = np.stack([params.tilt * seeds.rnd(keys, 71), params.tilt * seeds.rnd(keys, 72), np.ones(count)], -1)
+    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
+    light = np.asarray(params.light, dtype=np.float64) / np.linalg.norm(params.light)
+    return colour.light(base, normals @ light, pivot=float(light[2]), contrast=params.lighting,
+                        light_color=params.light_color, shadow_color=params.shadow_color, depth=centers[:, 1],
+                        depth_color=params.depth_color, depth_amount=params.depth, levels=6)
+
+
+def _debug(quad, screen) -> Group:
+    outline = Path("ground", *polyline(quad, closed=True), stroke=Stroke(Color(1, 0, 0, 0.8), 1.5))
+    vertices, codes = zip(*(polyline(block, closed=True) for block in screen))
+    blocks = Path("blocks", np.concatenate(vertices), np.concatenate(codes), stroke=Stroke(Color(0, 0.4, 1, 0.6), 0.8))
+    return Group("debug", (outline, blocks))

@@ -1,0 +1,299 @@
+"""Ripples around a partly submerged object: a pole, a rock, a boat (EFFECTS.md §2.3).
+
+Drawing steps: the object → concentric skeletons around it → a brush stroke along each
+skeleton (vecfx.brush.stroke_outline: skeleton + left/right widths → filled outline).
+
+- Skeletons: ellipses of major semi-axis R and minor `perspective` * R around `center`,
+  or, with an `outline` (a ship's waterline, closed control points), that outline
+  offset outward by R - R0 (the offset's y shrunk by `perspective` too). `count` (RplN)
+  skeletons share the reach: spacing RD = (max_radius - R0) / RplN, so the outermost
+  ripple reaches `max_radius` exactly (the source writes RplRmax / RplN with radii
+  R0 + i RD; measuring the reach from the object keeps the outermost inside max_radius).
+- Radius of ripple n at frame t: R = R0 + t RplD - n RD with RplD = RD / 5 (five
+  in-betweens between skeletons, against strobing). n is the ripple's identity (its
+  group is `ripple-K`, K = n + RplN >= 0, increasing with birth): its
+  widths, pieces and phase are drawn from it, so a ripple keeps its look while it grows.
+  A ripple's width grows in over its first spacing and dies over its last one, so
+  births and deaths never pop.
+- Widths: InW(s) and OutW(s) are concatenated sinusoid units (6–14 per ripple, random
+  lengths and amplitudes), each `0.3 + 0.7 a sin(pi x)` so a closed ripple never pinches
+  shut; the width factor RplW falls linearly to 25% at max_radius (outer ripples thinner).
+- Splitting: beyond R = `split_threshold` * max_radius the ring becomes pieces. The ring
+  is cut into identity-seeded cells; in each cell a switch Bl(s) is on for a share of
+  the cell that shrinks, with a random rate per cell, as the ripple grows (on-durations
+  shrink, off-durations grow), and the shape weight W(s) = sin(pi x) over each piece
+  tapers it. W fades in over the first 30% beyond the threshold, so a ripple passes from
+  closed to split without a jump. Final widths RplW * InW * Bl * W (inner side) and
+  RplW * OutW * Bl * W (outer side).
+- A moving object (`velocity`, px per frame) carries its skeletons: all ripples stay
+  centred on it (the source's rule). A pole (`pole_height` > 0) hides the part of each
+  ripple's far half behind it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..brush import stroke_outline
+from ..control import Seeds
+from ..display import Color, Dots, Group, Path, cubic_subpaths
+from ..geometry import catmull_rom_beziers, ellipse_beziers, spline_points
+from .base import FrameContext, color, flag, integer, number, point, register
+from .base import points as point_list
+
+_RING_GUIDES = 120       # guiding points of a closed ripple
+_PIECE_GUIDES = 14       # guiding points of each piece of a split ripple
+_UNITS = (6, 15)         # sinusoid width units per ripple side: [low, high)
+_CELLS = (5, 10)         # split cells per ripple: [low, high)
+_FRAMES_PER_SPACING = 5  # RplD = RD / 5
+_SHAPE_FADE = 0.3        # W(s) fades in over this share of the split range
+
+
+@dataclass(frozen=True)
+class RipplesParams:
+    """Concentric brush-stroke ripples around a pole, a rock or a boat."""
+
+    center: tuple | None = point(None, "object centre on the water (default: middle of the frame)")
+    object_radius: float | None = number(None, "object radius R0 (default: relative to the frame)", 0, 1e5,
+                                         low_open=True, units="px", optional=True)
+    outline: tuple | None = point_list(None, "closed waterline control points of an object of any shape (a "
+                                       "ship); ripples follow it offset outward", min_items=3)
+    max_radius: float | None = number(None, "reach of the outermost ripple (source RplRmax)", 0, 1e5,
+                                      low_open=True, units="px", optional=True)
+    count: int = integer(6, "ripples within the reach (source RplN)", 1, 60, animatable=False)
+    perspective: float = number(0.35, "minor / major axis ratio (source beta; 1 = seen from above)", 0.02, 1)
+    velocity: tuple = point((0.0, 0.0), "object velocity; the ripples travel with it", optional=False,
+                            units="px/frame")
+    width: float | None = number(None, "largest ripple width, each side (default: relative to the frame)",
+                                 0, 1e4, low_open=True, units="px", optional=True)
+    split_threshold: float = number(0.5, "ripples wider than this share of max_radius split into pieces "
+                                    "(source RplT / RplRmax)", 0, 1)
+    pole_height: float | None = number(None, "height of the pole drawn above a round object; 0 = none (default: "
+                                       "4 R0 without an outline)", 0, 1e5, units="px", optional=True)
+    draw_object: bool = flag(True, "draw the object (false: leave it to another layer)")
+    ripple: Color = color("#d8ecf5", "ripple strokes")
+    object_color: Color = color("#3b2b20", "object (pole, hull)")
+
+
+@dataclass(frozen=True)
+class _Layout:
+    center: np.ndarray       # (2,) object centre now
+    radius: float            # R0
+    reach: float             # max_radius
+    spacing: float           # RD
+    outline: np.ndarray | None   # (G, 2) waterline samples now, or None
+    width: float
+
+
+def _layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
+    shift = np.array(params.velocity) * ctx.index
+    outline = None
+    if params.outline is not None:
+        control = np.array(params.outline, dtype=np.float64)
+        outline = spline_points(control, _RING_GUIDES + 1, closed=True)[:-1] + shift
+        center = outline.mean(axis=0)
+        radius = params.object_radius if params.object_radius is not None else 0.0
+    else:
+        center = np.array(params.center if params.center is not None else (0.5 * ctx.width, 0.5 * ctx.height))
+        center = center + shift
+        radius = params.object_radius if params.object_radius is not None else 0.035 * ctx.size
+    reach = params.max_radius if params.max_radius is not None else radius + 0.55 * ctx.size
+    reach = max(reach, radius + 1e-6)
+    width = params.width if params.width is not None else 0.011 * ctx.size
+    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width)
+
+
+@dataclass(frozen=True)
+class _Ripples:
+    ids: np.ndarray          # (R,) identities (birth order)
+    radii: np.ndarray        # (R,) major semi-axis
+    scale: np.ndarray        # (R,) RplW times the birth/death ramps
+    split: np.ndarray        # (R,) 0 below the threshold, rising to 1 at max_radius
+
+
+def _ripples(params: RipplesParams, ctx: FrameContext, layout: _Layout) -> _Ripples:
+    """The ripples alive at this frame: R_n = R0 + t RD / 5 - n RD."""
+    grown = ctx.index * layout.spacing / _FRAMES_PER_SPACING
+    newest = int(np.floor(grown / layout.spacing))
+    ids = np.arange(newest - params.count, newest + 1)
+    radii = layout.radius + grown - ids * layout.spacing
+    keep = (radii > layout.radius) & (radii < layout.reach)
+    ids, radii = ids[keep], radii[keep]
+    distance = (radii - layout.radius) / (layout.reach - layout.radius)
+    ramps = np.clip((radii - layout.radius) / layout.spacing, 0, 1) * np.clip((layout.reach - radii) / layout.spacing, 0, 1)
+    scale = (1.0 - 0.75 * distance) * ramps
+    threshold = params.split_threshold * layout.reach
+    split = np.clip((radii - threshold) / max(layout.reach - threshold, 1e-9), 0.0, 1.0) * (radii > threshold)
+    return _Ripples(ids, radii, scale, split)
+
+
+def skeleton_points(params: RipplesParams, layout: _Layout, radii: np.ndarray, s: np.ndarray,
+                    phases: np.ndarray) -> np.ndarray:
+    """Points (R, S, 2) on each ripple's skeleton at driving parameters s (R, S) in [0, 1)."""
+    angle = 2 * np.pi * ((s + phases[:, None]) % 1.0)
+    if layout.outline is None:
+        r = radii[:, None]
+        return layout.center + np.stack([r * np.cos(angle), params.perspective * r * np.sin(angle)], axis=-1)
+    # Around an outline: the waterline, offset outward by R - R0 (perspective-squashed in y).
+    count = len(layout.outline)
+    position = angle / (2 * np.pi) * count
+    low = np.floor(position).astype(np.int64) % count
+    weight = (position - np.floor(position))[..., None]
+    base = layout.outline[low] * (1 - weight) + layout.outline[(low + 1) % count] * weight
+    normals = _outward_normals(layout.outline)
+    normal = normals[low] * (1 - weight) + normals[(low + 1) % count] * weight
+    normal /= np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-9)
+    offset = (radii - layout.radius)[:, None, None] * normal * np.array([1.0, params.perspective])
+    return base + offset
+
+
+def _outward_normals(outline: np.ndarray) -> np.ndarray:
+    tangents = np.roll(outline, -1, axis=0) - np.roll(outline, 1, axis=0)
+    normals = np.stack([tangents[:, 1], -tangents[:, 0]], axis=-1)
+    normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-9)
+    # Pointing away from the centroid (either winding of the outline).
+    outward = np.sign(np.sum((outline - outline.mean(axis=0)) * normals))
+    return normals * (outward or 1.0)
+
+
+def sinusoid_units(seeds: Seeds, ids: np.ndarray, s: np.ndarray, stream: int) -> np.ndarray:
+    """InW or OutW (R, S): concatenated sinusoid units of random length and amplitude."""
+    units = _UNITS[1] - 1
+    identity = ids[:, None] * 64 + np.arange(units)
+    count = np.floor(seeds.uniform(ids, stream, *_UNITS)).astype(np.int64)
+    lengths = seeds.uniform(identity, stream + 1, 0.5, 1.5) * (np.arange(units) < count[:, None])
+    edges = np.concatenate([np.zeros((len(ids), 1)), np.cumsum(lengths, axis=1)], axis=1)
+    edges /= edges[:, -1:]
+    amplitude = seeds.uniform(identity, stream + 2, 0.35, 1.0)
+    unit = np.clip((edges[:, None, 1:] <= s[..., None]).sum(axis=-1), 0, units - 1)
+    rows = np.arange(len(ids))[:, None]
+    start, end = edges[rows, unit], edges[rows, unit + 1]
+    x = (s - start) / np.maximum(end - start, 1e-9)
+    return 0.3 + 0.7 * amplitude[rows, unit] * np.sin(np.pi * np.clip(x, 0, 1))
+
+
+def _pieces(seeds: Seeds, ripples: _Ripples, rows: np.ndarray):
+    """Split ripples' visible pieces: (row, s_start, s_end) per piece, and its W fade-in."""
+    cells = _CELLS[1] - 1
+    ids = ripples.ids[rows]
+    identity = ids[:, None] * 64 + np.arange(cells)
+    count = np.floor(seeds.uniform(ids, 30, *_CELLS)).astype(np.int64)
+    present = np.arange(cells) < count[:, None]
+    lengths = seeds.uniform(identity, 31, 0.6, 1.4) * present
+    edges = np.concatenate([np.zeros((len(ids), 1)), np.cumsum(lengths, axis=1)], axis=1)
+    edges /= edges[:, -1:]
+    split = ripples.split[rows][:, None]
+    on = np.clip(1.0 - split * seeds.uniform(identity, 32, 0.45, 1.0), 0.1, 1.0)
+    cell = edges[:, 1:] - edges[:, :-1]
+    centre = edges[:, :-1] + cell * (0.5 + 0.5 * (1 - on) * seeds.rnd(identity, 33))
+    starts, ends = centre - 0.5 * on * cell, centre + 0.5 * on * cell
+    which = np.nonzero(present)
+    return rows[which[0]], starts[which], ends[which]
+
+
+def _stroke_widths(params, layout, ripples, seeds, rows, s, mask):
+    inner = sinusoid_units(seeds, ripples.ids[rows], s, 10)
+    outer = sinusoid_units(seeds, ripples.ids[rows], s, 20)
+    scale = (layout.width * ripples.scale[rows])[:, None] * mask
+    return inner * scale, outer * scale
+
+
+def _occlusion(params: RipplesParams, layout: _Layout, points: np.ndarray, pole: float) -> np.ndarray:
+    """1 where a ripple is visible, 0 on the far half behind the pole (smooth edges)."""
+    if pole <= 0 or layout.outline is not None:
+        return np.ones(points.shape[:-1])
+    dx = np.abs(points[..., 0] - layout.center[0]) / max(layout.radius, 1e-9)
+    behind = points[..., 1] < layout.center[1]
+    return np.where(behind, np.clip((dx - 0.9) / 0.35, 0.0, 1.0), 1.0)
+
+
+def _pole_height(params: RipplesParams, layout: _Layout) -> float:
+    if params.pole_height is not None:
+        return params.pole_height
+    return 0.0 if layout.outline is not None else 4.0 * layout.radius
+
+
+def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds) -> tuple[Group, list]:
+    phases = seeds.uniform(ripples.ids, 1)
+    pole = _pole_height(params, layout)
+    outlines: dict[int, list] = {}
+    skeletons = []
+    closed = np.flatnonzero(ripples.split <= 0)
+    if len(closed):
+        s = np.broadcast_to(np.arange(_RING_GUIDES) / _RING_GUIDES, (len(closed), _RING_GUIDES))
+        points = skeleton_points(params, layout, ripples.radii[closed], s, phases[closed])
+        inner, outer = _stroke_widths(params, layout, ripples, seeds, closed, s, _occlusion(params, layout, points,
+                                                                                             pole))
+        # Left of travel is outward for these skeletons (they run clockwise on screen).
+        vertices, codes = stroke_outline(points, outer, inner, closed=True)
+        per = len(codes) // len(closed)
+        for k, row in enumerate(closed):
+            outlines.setdefault(row, []).append((vertices[k * per:(k + 1) * per], codes[k * per:(k + 1) * per]))
+        skeletons.extend(zip(closed, points))
+    split = np.flatnonzero(ripples.split > 0)
+    if len(split):
+        rows, starts, ends = _pieces(seeds, ripples, split)
+        u = np.linspace(0.0, 1.0, _PIECE_GUIDES)
+        s = starts[:, None] + u * (ends - starts)[:, None]
+        fade = np.clip(ripples.split[rows] / _SHAPE_FADE, 0.0, 1.0)[:, None]
+        shape = (1 - fade) + fade * np.sin(np.pi * u)[None, :]
+        points = skeleton_points(params, layout, ripples.radii[rows], s % 1.0, phases[rows])
+        mask = shape * _occlusion(params, layout, points, pole)
+        inner, outer = _stroke_widths(params, layout, ripples, seeds, rows, s % 1.0, mask)
+        vertices, codes = stroke_outline(points, outer, inner)
+        per = len(codes) // len(rows)
+        for k, row in enumerate(rows):
+            outlines.setdefault(row, []).append((vertices[k * per:(k + 1) * per], codes[k * per:(k + 1) * per]))
+        skeletons.extend(zip(rows, points))
+    children = []
+    for row in sorted(outlines):
+        vertices = np.concatenate([v for v, _ in outlines[row]])
+        codes = np.concatenate([c for _, c in outlines[row]])
+        children.append(Group(f"ripple-{ripples.ids[row] + params.count}", (Path("stroke", vertices, codes, params.ripple),)))
+    return Group("ripples", tuple(children)), skeletons
+
+
+def _object_group(params: RipplesParams, layout: _Layout) -> Group:
+    if layout.outline is not None:
+        vertices, codes = cubic_subpaths(catmull_rom_beziers(layout.outline[::4], closed=True), closed=True)
+        return Group("object", (Path("hull", vertices, codes, params.object_color),))
+    r = layout.radius
+    waterline = ellipse_beziers(layout.center, r, params.perspective * r)
+    vertices, codes = cubic_subpaths(waterline, closed=True)
+    children = [Path("waterline", vertices, codes, params.object_color)]
+    height = _pole_height(params, layout)
+    if height > 0:
+        top = layout.center - np.array([0.0, height])
+        cap = ellipse_beziers(top, r, params.perspective * r)[0]
+        # The pole: the waterline's near half, up both sides, and the top cap's far half.
+        near, far = ellipse_beziers(layout.center, r, params.perspective * r)[0][:2], cap[2:]
+        body = np.concatenate([near, _straight(near[-1, 3], far[0, 0]), far, _straight(far[-1, 3], near[0, 0])])
+        vertices, codes = cubic_subpaths(body[None], closed=True)
+        shade = params.object_color.mix(Color(1, 1, 1, params.object_color.a), 0.18)
+        children.append(Path("pole", vertices, codes, params.object_color))
+        top_vertices, top_codes = cubic_subpaths(cap[None], closed=True)
+        children.append(Path("pole-top", top_vertices, top_codes, shade))
+    return Group("object", tuple(children))
+
+
+def _straight(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.stack([a, a + (b - a) / 3, a + 2 * (b - a) / 3, b])[None]
+
+
+def _debug_group(params: RipplesParams, ripples: _Ripples, skeletons: list) -> Group:
+    return Group("debug", tuple(Dots(f"skeleton-{ripples.ids[row] + params.count}-{k}", points, 1.0, Color(1, 0, 0, 0.8))
+                                for k, (row, points) in enumerate(skeletons)))
+
+
+@register("ripples", RipplesParams, parts=("object", "ripples"), background="#3f6f8e")
+def draw(params: RipplesParams, ctx: FrameContext) -> list[Group]:
+    """Concentric brush-stroke ripples around a pole, a rock or a boat."""
+    layout = _layout(params, ctx)
+    ripples = _ripples(params, ctx, layout)
+    group, skeletons = _ripples_group(params, ctx, layout, ripples, ctx.seeds.child("ripples"))
+    parts = ([_object_group(params, layout)] if params.draw_object else []) + [group]
+    if ctx.debug:
+        parts.append(_debug_group(params, ripples, skeletons))
+    return parts

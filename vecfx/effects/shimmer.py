@@ -1,0 +1,183 @@
+"""Shimmering light on a moving water surface (EFFECTS.md §2.4).
+
+No mark moves: frame coherence lives in the distribution. As a hand animator does, the
+model paints cels of random light marks and cross-dissolves each into the next, every
+dissolve lasting between `mix` frames; the two cels being mixed are the groups `cel-a`
+(outgoing, opacity 1 - w) and `cel-b` (incoming, opacity w), so the opacities sum to 1.
+
+Marks (brush strokes, vecfx.brush.stroke_outline, on short level skeletons):
+- `stylish`: a sinusoid line (1–2 cycles, random phase) with a leaf-shaped width;
+- `stylish-ripple`: a level stroke whose upper width is the ripple's inner-width profile
+  (concatenated sinusoid units, see ripples.sinusoid_units) under a leaf taper, with a
+  thin flat underside;
+- `realistic`: level strokes with separate up and down widths, both sinusoid units
+  under a leaf taper, lengths varied by `length_jitter`.
+Distribution: horizontal uniform over `area`; vertical `uniform`, or `perspective`:
+mark size grows linearly from `far_scale` at the top of the area to 1 at the bottom, and
+the density per unit area falls as 1 / size², so spacing grows with size toward the
+viewer. Rows are drawn by the inverse CDF of that density (closed form). `density` is
+marks per (0.1 × the frame's shorter side)² at full size, so a frame of any size looks
+the same.
+
+Random access (cel timing). Cel c dissolves into c + 1 over m_c frames, back to back.
+Finding the cel at frame t needs B_c = m_0 + ... + m_{c-1}, which would mean summing
+from the first cel. Instead mix lengths come in blocks of four: two integers a, b drawn
+in [mix_low, mix_high], their partners mix_low + mix_high - a and - b, the four in an
+order drawn from the block's hash. Every m_c is in the range (each is uniform there), a
+block always lasts 2 (mix_low + mix_high) frames, so the block holding t is found by a
+division and the cel by at most four steps inside it: any frame is computed alone.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..brush import stroke_outline
+from ..control import Seeds
+from ..display import Color, Group, Path
+from .base import FrameContext, choice, color, interval, number, numbers, register
+from .ripples import sinusoid_units
+
+_GUIDES = 12
+_BLOCK = 4
+# Every order of a block's four lengths (a, a', b, b'); the block's hash picks one.
+_ORDERS = np.array(list(itertools.permutations(range(_BLOCK))))
+
+
+@dataclass(frozen=True)
+class ShimmerParams:
+    """Shimmering light on water: random cels of light marks, cross-dissolved."""
+
+    kind: str = choice("stylish", ("stylish", "stylish-ripple", "realistic"), "mark type: sinusoid lines, "
+                       "ripple-profile strokes, or realistic up/down-width strokes")
+    area: tuple | None = numbers(None, "[x0, y0, x1, y1] where marks go (default: the lower 55% of the frame)",
+                                 optional=True, min_items=4, units="px")
+    density: float = number(0.9, "marks per (0.1 × frame's shorter side)² at full size", 0, 100)
+    length: float | None = number(None, "mean mark length at full size (default: relative to the frame)", 0, 1e4,
+                                  low_open=True, units="px", optional=True)
+    length_jitter: float = number(0.45, "mark length variation, share of the mean", 0, 0.95)
+    thickness: float | None = number(None, "largest mark width at full size (default: relative to the frame)",
+                                     0, 1e3, low_open=True, units="px", optional=True)
+    vertical: str = choice("perspective", ("uniform", "perspective"), "vertical distribution: uniform, or "
+                           "perspective (size and spacing grow toward the viewer)")
+    far_scale: float = number(0.3, "perspective: mark size at the top of the area, share of the size at the "
+                              "bottom", 0.02, 1)
+    mix: tuple = interval((2, 10), "dissolve length range, frames (source 2 to 10)", 1, 1000, units="frames")
+    light: Color = color("#fff6d8", "mark colour")
+
+    def __post_init__(self):
+        if self.area is not None:
+            if len(self.area) != 4:
+                raise ValueError(f"area: must be [x0, y0, x1, y1], got {len(self.area)} numbers")
+            if not (self.area[2] > self.area[0] and self.area[3] > self.area[1]):
+                raise ValueError(f"area: needs x1 > x0 and y1 > y0, got {list(self.area)}")
+        if math.ceil(self.mix[0]) > math.floor(self.mix[1]):
+            raise ValueError(f"mix: must contain a whole number of frames, got {list(self.mix)}")
+
+
+# --- cel timing ------------------------------------------------------------------------
+
+def mix_lengths(seeds: Seeds, low: int, high: int, cels: np.ndarray) -> np.ndarray:
+    """m_c for cel indices c: blocks of four with a constant total 2 (low + high)."""
+    block, slot = np.divmod(np.asarray(cels, dtype=np.int64), _BLOCK)
+    pair = seeds.uniform(block[..., None] * 2 + np.arange(2), 1)
+    drawn = low + np.floor(pair * (high - low + 1)).astype(np.int64)
+    values = np.stack([drawn[..., 0], low + high - drawn[..., 0], drawn[..., 1], low + high - drawn[..., 1]], -1)
+    order = _ORDERS[np.floor(seeds.uniform(block, 2) * len(_ORDERS)).astype(np.int64)]
+    return np.take_along_axis(values, np.take_along_axis(order, slot[..., None], -1), -1)[..., 0]
+
+
+def cel_at(seeds: Seeds, low: int, high: int, frame: float) -> tuple[int, float]:
+    """(c, w): frame lies in the dissolve from cel c to c + 1, w in [0, 1) of the way."""
+    period = 2 * (low + high)
+    block = int(frame // period)
+    lengths = mix_lengths(seeds, low, high, block * _BLOCK + np.arange(_BLOCK))
+    offset = frame - block * period
+    bounds = np.concatenate([[0], np.cumsum(lengths)])
+    slot = int(np.searchsorted(bounds, offset, side="right")) - 1
+    return block * _BLOCK + slot, float((offset - bounds[slot]) / lengths[slot])
+
+
+# --- marks -------------------------------------------------------------------------------
+
+def _area(params: ShimmerParams, ctx: FrameContext) -> np.ndarray:
+    if params.area is not None:
+        return np.array(params.area, dtype=np.float64)
+    return np.array([0.0, 0.45 * ctx.height, float(ctx.width), float(ctx.height)])
+
+
+def _rows(params: ShimmerParams, draws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(v in [0, 1] top to bottom, size scale k) by the inverse CDF of density ∝ 1 / k²."""
+    if params.vertical == "uniform":
+        return draws, np.ones_like(draws)
+    a = params.far_scale
+    if a >= 1.0:
+        return draws, np.ones_like(draws)
+    k = 1.0 / (1.0 / a - draws * (1.0 / a - 1.0))
+    return (k - a) / (1.0 - a), k
+
+
+def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
+    unit = (0.1 * ctx.size) ** 2
+    extent = (area[2] - area[0]) * (area[3] - area[1])
+    if params.vertical == "perspective" and params.far_scale < 1:
+        # Mean of 1 / k² over the area's height, k linear from far_scale to 1.
+        extent *= 1.0 / params.far_scale
+    return int(round(params.density * extent / unit))
+
+
+def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
+    """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks."""
+    area = _area(params, ctx)
+    count = _count(params, ctx, area)
+    if count == 0:
+        return None
+    ids = np.int64(cel) * 1_000_003 + np.arange(count)
+    v, k = _rows(params, seeds.uniform(ids, 1))
+    x = area[0] + seeds.uniform(ids, 2) * (area[2] - area[0])
+    y = area[1] + v * (area[3] - area[1])
+    mean = params.length if params.length is not None else 0.07 * ctx.size
+    length = mean * k * (1.0 + params.length_jitter * seeds.rnd(ids, 3))
+    thick = (params.thickness if params.thickness is not None else 0.009 * ctx.size) * k
+    s = np.linspace(0.0, 1.0, _GUIDES)
+    along = (s[None, :] - 0.5) * length[:, None]
+    leaf = np.sin(np.pi * s)[None, :]
+    lift = np.zeros_like(along)
+    if params.kind == "stylish":
+        cycles = 1 + np.floor(seeds.uniform(ids, 4) * 2)
+        phase = seeds.uniform(ids, 5, 0, 2 * np.pi)
+        lift = 0.06 * length[:, None] * np.sin(2 * np.pi * cycles[:, None] * s + phase[:, None])
+        up = down = 0.5 * thick[:, None] * leaf
+    else:
+        grid = np.broadcast_to(s, (count, _GUIDES))
+        up = thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, 10)
+        if params.kind == "stylish-ripple":
+            down = 0.15 * thick[:, None] * leaf
+        else:
+            down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, 20)
+    skeleton = np.stack([x[:, None] + along, y[:, None] + lift], axis=-1)
+    return skeleton, up, down
+
+
+def _cel_group(params, ctx, seeds: Seeds, name: str, cel: int, opacity: float) -> Group:
+    marks = cel_marks(params, ctx, seeds, cel)
+    if marks is None:
+        return Group(name, (), opacity=opacity)
+    skeleton, up, down = marks
+    vertices, codes = stroke_outline(skeleton, up, down, cap="butt")
+    return Group(name, (Path(f"marks-{cel}", vertices, codes, params.light),), opacity=opacity)
+
+
+@register("shimmer", ShimmerParams, parts=("cel-a", "cel-b"), background="#2d6a93")
+def draw(params: ShimmerParams, ctx: FrameContext) -> list[Group]:
+    """Shimmering light on water: random cels of light marks, cross-dissolved."""
+    seeds = ctx.seeds.child("shimmer")
+    low, high = math.ceil(params.mix[0]), math.floor(params.mix[1])
+    cel, w = cel_at(seeds.child("timing"), low, high, ctx.index)
+    marks = seeds.child("marks")
+    return [_cel_group(params, ctx, marks, "cel-a", cel, 1.0 - w),
+            _cel_group(params, ctx, marks, "cel-b", cel + 1, w)]

@@ -1,0 +1,303 @@
+"""Strokes: skeletal spray-brush strokes listed in the scene (EFFECTS.md §1.1).
+
+Each stroke gives the control points of its skeleton and its attributes along s:
+width (full width at the profile's peak, or each side's half-width with its own
+profile), density (spray points per footprint), colours with weights and variance,
+footprint (circle or rect), spray distribution (uniform or gradient) and mode:
+`solid` (the filled outline), `spray` (dry brush: dots only) or `wet` (a translucent
+outline with particles on top). Attributes a stroke leaves out come from the layer.
+
+Strokes draw in list order. Consecutive strokes with the same mode and brush are
+computed in one batch; solid outlines of consecutive strokes that share a colour merge
+into one Path, the dots of consecutive spray strokes into one Dots node, and a wet
+stroke's outline is followed by its own particles, so overlaps layer as listed.
+
+Without `strokes`, the layer paints a sheet of `count` sample strokes in a grid (the
+three profiles across, the three modes down when mode = "auto"): `count = 2000`,
+`mode = "spray"` is the spray benchmark.
+
+Choices: a solid or wet outline is painted in the stroke's heaviest colour (its body),
+jittered by its variance; spray and wet particles pick among all its colours by weight,
+per dot. Wet outlines are painted at `wet_alpha` and carry half the stroke's density
+as particles. Boil wobbles the control points and re-scatters the spray every
+boil.on frames.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..brush import (BOIL_DOC, FOOTPRINTS, MODES, PROFILES, SPRAYS, Brush, outline_beziers, sample_profile,
+                     skeletons, spray_dots, validate_boil, wobble)
+from ..brush import colour
+from ..brush.keys import combine
+from ..brush.nodes import dots
+from ..brush.tables import Field, Item, describe, item_list
+from ..display import Color, Group, Path, Stroke, cubic_subpaths
+from ..geometry import catmull_rom_beziers
+from .base import FrameContext, choice, integer, number, register, table
+from .base import color as colour_param
+
+REFERENCE_SIZE = 400.0
+WET_DENSITY_SHARE = 0.5
+
+STROKE_FIELDS = {
+    "points": Field("points", "the skeleton's control points [[x, y], ...]", required=True, min_items=2),
+    "width": Field("number", low=0.0, low_open=True),
+    "profile": Field("profile"),
+    "width_left": Field("number", low=0.0),
+    "width_right": Field("number", low=0.0),
+    "profile_left": Field("profile"),
+    "profile_right": Field("profile"),
+    "density": Field("number", low=0.0, high=10000.0),
+    "density_profile": Field("profile"),
+    "colors": Field("colors"),
+    "weights": Field("numbers", low=0.0),
+    "variance": Field("number", low=0.0, high=1.0),
+    "mode": Field("choice", choices=MODES),
+    "footprint": Field("choice", choices=FOOTPRINTS),
+    "spray": Field("choice", choices=SPRAYS),
+    "dot": Field("number", low=0.0, low_open=True, high=100.0),
+    "guides": Field("integer", low=4, high=512),
+    "closed": Field("flag", default=False),
+}
+
+
+def _check_stroke(item, where: str) -> None:
+    if item.weights is not None:
+        count = len(item.colors) if item.colors is not None else 1
+        if len(item.weights) != count:
+            raise ValueError(f"{where}.weights: needs one weight per colour ({count}), got {len(item.weights)}")
+        if sum(item.weights) <= 0:
+            raise ValueError(f"{where}.weights: must have a positive sum, got {list(item.weights)}")
+    if item.closed and len(item.points) < 3:
+        raise ValueError(f"{where}.points: a closed stroke needs at least 3 points, got {len(item.points)}")
+
+
+validate_strokes = item_list("strokes", STROKE_FIELDS, _check_stroke)
+
+
+@dataclass(frozen=True)
+class StrokesParams:
+    """Brush strokes from control points: solid, dry spray or wet, with width profiles."""
+
+    strokes: tuple | None = table(None, describe("stroke", STROKE_FIELDS) +
+                                  "; absent: a sheet of sample strokes", validate_strokes)
+    count: int = integer(9, "strokes in the sample sheet (used without `strokes`)", 1, 20000)
+    mode: str = choice("auto", ("auto",) + MODES,
+                       "mode of strokes that give none (auto: solid; the sheet cycles all three)")
+    width: float | None = number(None, "full stroke width at the profile's peak (default: 3.5% of the frame)",
+                                 low=0.0, low_open=True, units="px", optional=True)
+    profile: str = choice("leaf", PROFILES, "width profile of strokes that give none")
+    density: float = number(14.0, "spray points per footprint (source: BD)", 0.0, 10000.0)
+    color: Color = colour_param("#27426f", "main colour of strokes that give none")
+    second_color: Color = colour_param("#5a82bd", "second colour of strokes that give none (weight 1:3)")
+    variance: float = number(0.06, "colour variance of strokes that give none", 0.0, 1.0)
+    footprint: str = choice("circle", FOOTPRINTS, "footprint of strokes that give none")
+    spray: str = choice("uniform", SPRAYS, "spray distribution of strokes that give none")
+    dot: float | None = number(None, "spray dot radius (default: 0.8 px at a 400 px frame side)",
+                               low=0.0, low_open=True, units="px", optional=True)
+    guides: int = integer(32, "guiding points per skeleton (source: GdN)", 4, 512)
+    wet_alpha: float = number(0.85, "opacity of a wet stroke's outline", 0.0, 1.0)
+    boil: object = table(None, BOIL_DOC, validate_boil)
+
+
+@dataclass(frozen=True, eq=False)
+class _Stroke:
+    """One stroke with the layer's defaults filled in."""
+
+    index: int
+    points: np.ndarray
+    left: float
+    right: float
+    profile_left: object
+    profile_right: object
+    density: float
+    density_profile: object
+    palette: np.ndarray
+    weights: np.ndarray
+    variance: float
+    mode: str
+    footprint: str
+    spray: str
+    dot: float
+    guides: int
+    closed: bool
+
+    def batch_key(self) -> tuple:
+        return (self.mode, self.footprint, self.spray, self.guides, self.closed)
+
+
+@register("strokes", StrokesParams, parts=("strokes",), background="#f2ead9")
+def draw(params: StrokesParams, ctx: FrameContext) -> list[Group]:
+    """Brush strokes in solid, dry-spray or wet mode, drawn in list order."""
+    unit = ctx.size / REFERENCE_SIZE
+    strokes = _resolve(params, ctx, unit)
+    seeds = ctx.seeds.child("strokes")
+    children: list = []
+    for run in _runs(strokes):
+        children.extend(_draw_run(run, params, seeds, ctx.index))
+    groups = [Group("strokes", tuple(children))]
+    if ctx.debug:
+        groups.append(_debug(strokes, unit))
+    return groups
+
+
+def _resolve(params: StrokesParams, ctx: FrameContext, unit: float) -> list[_Stroke]:
+    items = params.strokes if params.strokes is not None else _sheet(params, ctx)
+    width = params.width if params.width is not None else 0.035 * ctx.size
+    default_mode = "solid" if params.mode == "auto" else params.mode
+    default_dot = params.dot if params.dot is not None else 0.8 * unit
+    palettes = {None: (np.stack([colour.rgba(params.color), colour.rgba(params.second_color)]), np.array([3.0, 1.0]))}
+    result = []
+    for index, item in enumerate(items):
+        if item.colors not in palettes:
+            palettes[item.colors] = (np.stack([colour.rgba(c) for c in item.colors]), np.ones(len(item.colors)))
+        palette, weights = palettes[item.colors]
+        stroke_width = item.get("width", width)
+        result.append(_Stroke(
+            index=index, points=np.asarray(item.points, dtype=np.float64),
+            left=item.get("width_left", 0.5 * stroke_width), right=item.get("width_right", 0.5 * stroke_width),
+            profile_left=item.get("profile_left", item.get("profile", params.profile)),
+            profile_right=item.get("profile_right", item.get("profile", params.profile)),
+            density=item.get("density", params.density), density_profile=item.get("density_profile", "constant"),
+            palette=palette, weights=np.asarray(item.get("weights", weights), dtype=np.float64),
+            variance=item.get("variance", params.variance), mode=item.get("mode", default_mode),
+            footprint=item.get("footprint", params.footprint), spray=item.get("spray", params.spray),
+            dot=item.get("dot", default_dot), guides=item.get("guides", params.guides), closed=bool(item.closed)))
+    return result
+
+
+def _runs(strokes: list[_Stroke]) -> list[list[_Stroke]]:
+    """Maximal runs of consecutive strokes that batch together."""
+    runs: list[list[_Stroke]] = []
+    for stroke in strokes:
+        if runs and runs[-1][0].batch_key() == stroke.batch_key():
+            runs[-1].append(stroke)
+        else:
+            runs.append([stroke])
+    return runs
+
+
+def _profiles(run: list[_Stroke], attribute: str, s: np.ndarray) -> np.ndarray:
+    """(B, G) profile values, each distinct profile evaluated once."""
+    values = np.zeros((len(run), len(s)))
+    cache: dict = {}
+    for row, stroke in enumerate(run):
+        spec = getattr(stroke, attribute)
+        key = spec if not callable(spec) else id(spec)
+        if key not in cache:
+            cache[key] = sample_profile(spec, s)
+        values[row] = cache[key]
+    return values
+
+
+def _draw_run(run: list[_Stroke], params: StrokesParams, seeds, frame: int) -> list:
+    first = run[0]
+    ids = np.array([stroke.index for stroke in run], dtype=np.int64)
+    control = [stroke.points for stroke in run]
+    if params.boil is not None:
+        control = [wobble(points, seeds, combine(stroke.index, np.arange(len(points))), params.boil, frame)
+                   for stroke, points in zip(run, control)]
+    skeleton = skeletons(control, first.guides, first.closed)
+    s = np.linspace(0.0, 1.0, first.guides, endpoint=not first.closed)
+    left = _profiles(run, "profile_left", s) * np.array([stroke.left for stroke in run])[:, None]
+    right = _profiles(run, "profile_right", s) * np.array([stroke.right for stroke in run])[:, None]
+    if first.mode in ("solid", "wet"):
+        beziers = outline_beziers(skeleton, left, right, cap="round" if first.footprint == "circle" else "butt",
+                                  closed=first.closed)
+        alpha = 1.0 if first.mode == "solid" else params.wet_alpha
+        fills = _stroke_colors(run, seeds, ids, alpha)
+    if first.mode == "solid":
+        return _ordered_outlines(run, beziers, fills)
+    density = _profiles(run, "density_profile", s) * np.array([stroke.density for stroke in run])[:, None]
+    if first.mode == "wet":
+        density = density * WET_DENSITY_SHARE
+    spray = _spray(run, skeleton, left, right, density, seeds, ids, params, frame)
+    if first.mode == "spray":
+        return [dots(f"spray-{first.index}", spray.centers, spray.radii, spray.colors)]
+    nodes: list = []
+    bounds = np.searchsorted(spray.stroke, np.arange(len(run) + 1))      # dots come grouped by stroke
+    for row, stroke in enumerate(run):
+        nodes.extend(_ordered_outlines([stroke], beziers[row:row + 1], fills[row:row + 1]))
+        mine = slice(bounds[row], bounds[row + 1])
+        nodes.append(dots(f"wet-{stroke.index}", spray.centers[mine], spray.radii[mine], spray.colors[mine]))
+    return nodes
+
+
+def _spray(run, skeleton, left, right, density, seeds, ids, params: StrokesParams, frame: int):
+    first = run[0]
+    size = max(len(stroke.palette) for stroke in run)
+    palettes = np.zeros((len(run), size, 4))
+    weights = np.zeros((len(run), size))
+    for row, stroke in enumerate(run):
+        palettes[row, :len(stroke.palette)] = stroke.palette
+        weights[row, :len(stroke.weights)] = stroke.weights
+    spray = spray_dots(skeleton, left, right, density, seeds.child("spray"), colors=palettes, weights=weights,
+                       ids=ids, brush=Brush(footprint=first.footprint, spray=first.spray), closed=first.closed,
+                       boil=params.boil, frame=frame, dot=[stroke.dot for stroke in run],
+                       variance=[stroke.variance for stroke in run])
+    return type(spray)(spray.centers, spray.radii, colour.snap(spray.colors, 1.0 / 32.0), spray.stroke, spray.s)
+
+
+def _stroke_colors(run: list[_Stroke], seeds, ids, alpha: float) -> np.ndarray:
+    """One fill per stroke: its heaviest colour (the body), jittered by its variance."""
+    colors = np.stack([stroke.palette[int(np.argmax(stroke.weights))] for stroke in run])
+    variance = np.array([stroke.variance for stroke in run])
+    colors = colour.vary_seeded(colors, seeds, ids, variance, stream=6)
+    colors[:, 3] *= alpha
+    return colour.snap(colors, 1.0 / 64.0)
+
+
+def _ordered_outlines(run: list[_Stroke], beziers: np.ndarray, fills: np.ndarray) -> list[Path]:
+    """Outline Paths in stroke order, consecutive strokes of one colour merged."""
+    keys = np.round(fills * 255).astype(np.int64) @ np.array([1 << 24, 1 << 16, 1 << 8, 1])
+    starts = np.r_[0, np.flatnonzero(np.diff(keys)) + 1, len(run)]
+    paths = []
+    for low, high in zip(starts[:-1], starts[1:]):
+        piece = beziers[low:high]
+        vertices, codes = cubic_subpaths(piece.reshape((-1,) + piece.shape[2:]), closed=True)
+        paths.append(Path(f"{run[low].mode}-{run[low].index}", vertices, codes, fill=colour.to_color(fills[low])))
+    return paths
+
+
+def _sheet(params: StrokesParams, ctx: FrameContext) -> list:
+    """`count` sample strokes in a grid: profiles across, modes down (auto mode)."""
+    count = params.count
+    columns = 3 if count <= 9 else int(np.ceil(np.sqrt(count * ctx.width / ctx.height)))
+    rows = int(np.ceil(count / columns))
+    cell_w, cell_h = ctx.width / columns, ctx.height / rows
+    index = np.arange(count)
+    column, row = index % columns, index // columns
+    rng = ctx.seeds.child("sheet")
+    bend = rng.uniform(index, 1, 0.15, 0.35) * cell_h * np.where(rng.uniform(index, 2) < 0.5, -1.0, 1.0)
+    tilt = rng.rnd(index, 3) * 0.12 * cell_h
+    x = column[:, None] * cell_w + cell_w * np.array([0.12, 0.38, 0.62, 0.88])[None, :]
+    wave = (np.array([0.0, 1.0, -1.0, 0.0])[None, :] * bend[:, None]
+            + np.array([-1.0, -0.3, 0.3, 1.0])[None, :] * tilt[:, None])
+    y = (row[:, None] + 0.5) * cell_h + wave
+    width = params.width if params.width is not None else min(0.035 * ctx.size, 0.3 * cell_h)
+    # Footprints about half a width apart, so density (points per footprint) reads the
+    # same on a small sheet cell as on a large one.
+    guides = int(np.clip(round(0.8 * cell_w / (0.5 * width)), 6, params.guides))
+    dot = params.dot if params.dot is not None else min(0.8 * ctx.size / REFERENCE_SIZE, 0.12 * width)
+    items = []
+    for i in range(count):
+        item = {"points": tuple(map(tuple, np.stack([x[i], y[i]], -1))), "profile": PROFILES[i % 3], "width": width,
+                "guides": guides, "dot": dot}
+        if params.mode == "auto":
+            item["mode"] = MODES[(i // 3) % 3]
+        items.append(Item({**dict.fromkeys(STROKE_FIELDS), "closed": False, **item}))
+    return items
+
+
+def _debug(strokes: list[_Stroke], unit: float) -> Group:
+    pieces = [cubic_subpaths(catmull_rom_beziers(stroke.points, stroke.closed), closed=False) for stroke in strokes]
+    vertices = np.concatenate([v for v, _ in pieces])
+    codes = np.concatenate([c for _, c in pieces])
+    skeleton = Path("skeletons", vertices, codes, stroke=Stroke(Color(1, 0, 0, 0.7), 0.8 * unit))
+    points = np.concatenate([stroke.points for stroke in strokes])
+    marks = dots("control-points", points, 1.6 * unit, np.tile([0.0, 0.4, 1.0, 0.9], (len(points), 1)))
+    return Group("debug", (skeleton, marks))
