@@ -284,7 +284,8 @@ def cmd_bench(args) -> int:
         folder = args.samples if os.path.isdir(args.samples) else "samples"
         scenes += sorted(os.path.join(folder, name) for name in os.listdir(folder) if name.endswith(".toml"))
     only = args.effect if args.effect else ([] if scenes and not args.all_effects else None)
-    return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes)
+    return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes,
+                     cases=not args.effect and not args.no_cases, throughput=args.throughput)
 
 
 # --- parser ----------------------------------------------------------------------------
@@ -345,6 +346,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--samples", nargs="?", const="samples", help="also time every scene in this folder "
                        "(default ./samples); with scenes given, effects are timed only with --all-effects")
     bench.add_argument("--all-effects", action="store_true", help="time every effect even when timing scenes")
+    bench.add_argument("--no-cases", action="store_true", help="skip the named workloads (pavement, spray "
+                       "sheet, 1,500-drop rain)")
+    bench.add_argument("--throughput", action="store_true", help="also time 96-frame renders with 1 and 2 workers")
     bench.add_argument("--json", help="also write the results as JSON")
     bench.set_defaults(run=cmd_bench)
     return parser
