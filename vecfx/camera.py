@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .control import EASINGS, Track
-from .effects.base import ParamError
+from .control import Track
+from .effects.base import ParamError, ParamSpec, validate_value
 
 NEAR = 1e-3
 
@@ -91,43 +91,8 @@ def clip_segments(a, b, camera: Camera, near: float = 0.05):
 # --- camera keyframes from a scene's [camera] table --------------------------------------
 
 _VECTOR_KEYS = ("position", "look_at", "up")
-
-
-def _vector(key: str, value) -> tuple[float, float, float]:
-    if not isinstance(value, (list, tuple)) or len(value) != 3 or not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value):
-        raise ParamError(key, f"must be a point [x, y, z], got {value!r}")
-    return tuple(float(v) for v in value)
-
-
-def _fov(key: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (1.0 <= value <= 170.0):
-        raise ParamError(key, f"must be a number in [1, 170] (degrees), got {value!r}")
-    return float(value)
-
-
-def _track(key: str, value, check):
-    """A constant, or {keys = [[frame, value], ...], easing = ...} → Track."""
-    if not isinstance(value, dict):
-        return check(key, value)
-    unknown = set(value) - {"keys", "easing"}
-    if unknown:
-        raise ParamError(f"{key}.{sorted(unknown)[0]}", "unknown key in a keyframe track (use keys, easing)")
-    easing = value.get("easing", "linear")
-    if easing not in EASINGS:
-        raise ParamError(f"{key}.easing", f"must be one of {', '.join(EASINGS)}, got {easing!r}")
-    keys = value.get("keys")
-    if not isinstance(keys, list) or not keys:
-        raise ParamError(f"{key}.keys", "must be a non-empty list of [frame, value] pairs")
-    pairs = []
-    for index, pair in enumerate(keys):
-        if not isinstance(pair, list) or len(pair) != 2 or not isinstance(pair[0], (int, float)):
-            raise ParamError(f"{key}.keys[{index}]", f"must be [frame, value], got {pair!r}")
-        pairs.append((float(pair[0]), check(f"{key}.keys[{index}][1]", pair[1])))
-    frames = [f for f, _ in pairs]
-    if frames != sorted(frames) or len(set(frames)) != len(frames):
-        raise ParamError(f"{key}.keys", f"frames must increase strictly, got {frames}")
-    return Track(tuple(pairs), easing)
+_SPECS = {key: ParamSpec("point", f"camera {key}", dimension=3) for key in _VECTOR_KEYS}
+_SPECS["fov"] = ParamSpec("number", "vertical field of view", 1.0, 170.0, units="degrees")
 
 
 @dataclass(frozen=True)
@@ -145,10 +110,8 @@ class CameraRig:
         if unknown:
             name = sorted(unknown)[0]
             raise ParamError(f"{prefix}.{name}", "unknown key (known: fov, look_at, position, up)")
-        values = {key: _track(f"{prefix}.{key}", table[key], _vector) for key in _VECTOR_KEYS if key in table}
-        if "fov" in table:
-            values["fov"] = _track(f"{prefix}.fov", table["fov"], _fov)
-        rig = CameraRig(**values)
+        rig = CameraRig(**{key: validate_value(spec, f"{prefix}.{key}", table[key])
+                           for key, spec in _SPECS.items() if key in table})
         rig.at(0).basis()
         return rig
 

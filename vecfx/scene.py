@@ -16,7 +16,7 @@ from . import effects as effect_registry
 from .camera import CameraRig
 from .control import Seeds, Track
 from .display import Color, Frame, Group
-from .effects.base import FrameContext, ParamError, ParamSpec, resolve, validate_value
+from .effects.base import FrameContext, ParamError, ParamSpec, validate_value
 
 _BACKGROUND = ParamSpec("color", "frame background colour")
 

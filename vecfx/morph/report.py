@@ -159,7 +159,6 @@ def _strips(context, study: Study, top: float) -> float:
 
 def _strip_label(context, study: Study, method: str, y: float, cell_height: float) -> None:
     """Method name and note in its colour, then the verdict (and PCLI's folds)."""
-    figure = study.drawn[method]
     color = METHOD_COLORS[method]
     _rect(context, MARGIN, y + 2, 3, cell_height - 4, fill=color)
     _text(context, MARGIN + 8, y + 13, method.upper(), 9.5, bold=True, color=_rgb(color))

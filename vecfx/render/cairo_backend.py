@@ -15,7 +15,7 @@ import os
 import cairocffi
 import numpy as np
 
-from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient,
+from ..display import (CLOSE, CUBIC, MOVE, Color, Dots, Frame, Group, LinearGradient,
                        Path, RadialGradient, Stroke)
 from ..geometry.shapes import KAPPA
 from .colour_groups import dot_colour_groups
