@@ -20,7 +20,7 @@ from . import effects as effect_registry
 from .display import Color
 from .effects.base import ParamError, specs
 from .render import FORMATS
-from .scene import Scene, SceneError, load
+from .scene import Scene, SceneError, load, scene_from_dict
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 # Subcommands that live beside the code they drive: each module has COMMAND, HELP,
@@ -109,25 +109,36 @@ def _scene_overrides(args) -> dict:
 
 
 def scene_from_args(args) -> Scene:
-    """The scene named by a SCENE file or --effect/--param, with --size/--fps/--seed applied."""
+    """The scene named by a SCENE file or --effect/--param, with --size/--fps/--seed and
+    --set applied (all validated together, like the file)."""
     overrides = _scene_overrides(args)
+    settings = [parse_setting(text) for text in getattr(args, "set", None) or ()]
     if getattr(args, "effect", None):
         if args.scene:
             raise UsageError("give a SCENE file or --effect NAME, not both")
         model = effect_registry.get(args.effect)
-        width, height = overrides.get("width", 500), overrides.get("height", 400)
         requested = parse_frames(args.frames, None) if args.frames else None
-        scene = Scene(width=width, height=height, fps=overrides.get("fps", 24),
-                      frames=max(48, requested.stop) if requested else 48,
-                      seed=overrides.get("seed", 0), background=model.background, name=model.name)
-        params = dict(parse_param(p) for p in args.param or ())
-        scene.add(model.name, debug=bool(getattr(args, "debug", False)), **params)
-        return scene
+        layer = {"effect": model.name, "params": dict(parse_param(p) for p in args.param or ())}
+        if getattr(args, "debug", False):
+            layer["debug"] = True
+        document = {"scene": {"name": model.name, "width": 500, "height": 400, "fps": 24, "seed": 0,
+                              "frames": max(48, requested.stop) if requested else 48,
+                              "background": model.background},
+                    "layer": [layer]}
+        return scene_from_dict(document, None, overrides, settings)
     if not args.scene:
         raise UsageError("give a SCENE file or --effect NAME (see vecfx effects)")
     if args.param:
-        raise UsageError("--param goes with --effect; edit the scene file's [layer.params] instead")
-    return load(args.scene, overrides)
+        raise UsageError("--param goes with --effect; edit the scene file's [layer.params] or use --set")
+    return load(args.scene, overrides, settings)
+
+
+def parse_setting(text: str) -> tuple[str, object]:
+    """--set KEY.PATH=VALUE, the value read as TOML (a bare word as a string)."""
+    if "=" not in text:
+        raise UsageError(f"--set must be KEY.PATH=VALUE (e.g. environment.wind=0.3), got {text!r}")
+    key, value = parse_param(text)
+    return key, value
 
 
 # --- progress --------------------------------------------------------------------------
@@ -299,6 +310,8 @@ def _add_scene_source(parser) -> None:
     parser.add_argument("--seed", type=int, help="random seed")
     parser.add_argument("--frames", help="frame range A:B (half-open), default all")
     parser.add_argument("--debug", action="store_true", help="with --effect: draw skeletons and guides")
+    parser.add_argument("--set", action="append", metavar="KEY.PATH=V",
+                        help="override a scene value, e.g. environment.wind=0.3 or layer.NAME.params.K=V; repeat")
 
 
 def build_parser() -> argparse.ArgumentParser:

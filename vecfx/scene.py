@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 from typing import Any, Iterator, Mapping
 
 from . import effects as effect_registry
-from .camera import CameraRig
+from .camera import Camera, CameraRig
+from .environment import Environment, EnvironmentTracks
 from .control import Seeds, Track
 from .display import Color, Frame, Group
 from .effects.base import FrameContext, ParamError, ParamSpec, validate_value
@@ -39,6 +40,7 @@ class Layer:
     start: int = 0
     end: int | None = None
     debug: bool = False
+    space: str = "screen"       # "world": point parameters are [x, y, z], projected by the camera
 
     def active(self, index: int) -> bool:
         return index >= self.start and (self.end is None or index < self.end)
@@ -88,10 +90,11 @@ class Scene:
         self.camera = dict(camera or {})
         self.camera_rig = CameraRig.from_table(self.camera) if self.camera else None
         self.environment = dict(environment or {})
+        self.environment_tracks = EnvironmentTracks.from_table(self.environment) if self.environment else None
         self.layers: list[Layer] = []
 
     def add(self, effect: str, name: str | None = None, *, start: int = 0, end: int | None = None,
-            debug: bool = False, **params) -> Layer:
+            debug: bool = False, space: str = "screen", **params) -> Layer:
         """Add a layer on top; parameters are validated now, so a bad one writes nothing later."""
         index = len(self.layers)
         prefix = f"layer[{index}]"
@@ -109,13 +112,16 @@ class Scene:
             end = _check_int(f"{prefix}.end", end, start + 1)
         if not isinstance(debug, bool):
             raise ParamError(f"{prefix}.debug", f"must be true or false, got {debug!r}")
-        validated = model.validate(params, prefix=f"{prefix}.params")
+        if space not in model.spaces:
+            raise ParamError(f"{prefix}.space", f"must be one of {', '.join(map(repr, model.spaces))} for "
+                                                f"{effect}, got {space!r}")
+        validated = model.validate(params, prefix=f"{prefix}.params", space=space)
         # Build one frame's parameters now so cross-field problems surface before rendering.
         try:
-            model.instantiate(validated, start)
+            model.instantiate(validated, start, self.environment_at(start))
         except ValueError as error:
             raise _cross_field_error(f"{prefix}.params", str(error), model.spec()) from None
-        layer = Layer(effect, name, validated, start, end, debug)
+        layer = Layer(effect, name, validated, start, end, debug, space)
         self.layers.append(layer)
         return layer
 
@@ -124,15 +130,22 @@ class Scene:
             return Color(*(min(1.0, max(0.0, float(c))) for c in self.background.value_at(index)))
         return self.background
 
+    def environment_at(self, index: int) -> Environment | None:
+        return None if self.environment_tracks is None else self.environment_tracks.at(index)
+
+    def camera_at(self, index: int) -> Camera:
+        return Camera() if self.camera_rig is None else self.camera_rig.at(index)
+
     def context(self, layer: Layer, index: int) -> FrameContext:
         return FrameContext(index=index, fps=self.fps, width=self.width, height=self.height,
                             seeds=Seeds(self.seed).child("layer", layer.name), frames=self.frames,
-                            debug=layer.debug, camera=None if self.camera_rig is None else self.camera_rig.at(index),
-                            environment=self.environment or None, background=self.background_at(index))
+                            debug=layer.debug, camera=self.camera_at(index),
+                            environment=self.environment_at(index) or Environment(),
+                            background=self.background_at(index), space=layer.space)
 
     def layer_group(self, layer: Layer, index: int) -> Group:
         model = effect_registry.get(layer.effect)
-        params = model.instantiate(layer.params, index)
+        params = model.instantiate(layer.params, index, self.environment_at(index))
         parts = model.draw(params, self.context(layer, index))
         return Group(layer.name, tuple(parts))
 
@@ -164,7 +177,7 @@ class Scene:
 # --- TOML scene files ------------------------------------------------------------------
 
 _SCENE_KEYS = {"name", "width", "height", "fps", "frames", "duration", "seed", "background"}
-_LAYER_KEYS = {"effect", "name", "start", "end", "debug", "params"}
+_LAYER_KEYS = {"effect", "name", "start", "end", "debug", "space", "params"}
 
 
 def _table(problems, key, value) -> dict:
@@ -181,9 +194,59 @@ def _unknown(problems, key, table: dict, known: set[str]) -> None:
         problems.append((f"{key}.{name}", f"unknown key (known: {', '.join(sorted(known))})"))
 
 
-def scene_from_dict(data: dict, source: str | None = None, overrides: Mapping[str, Any] | None = None) -> Scene:
-    """A validated Scene from a parsed TOML document, or SceneError listing every problem."""
-    problems: list[tuple[str, str]] = []
+def apply_settings(data: dict, settings) -> tuple[dict, list[tuple[str, str]]]:
+    """The document with `--set` values applied: (key path, value) pairs such as
+    ("environment.wind", 0.3), ("layer.campfire.params.flames", 9) or ("layer[1].end", 40).
+
+    Returns the new document and the problems found (a path naming nothing settable).
+    """
+    import copy
+
+    data = copy.deepcopy(data)
+    problems = []
+    for path, value in settings:
+        parts = path.split(".")
+        head = parts[0]
+        if head in ("scene", "camera", "environment") and len(parts) >= 2:
+            target = data.setdefault(head, {})
+            rest = parts[1:]
+        elif head.startswith("layer"):
+            layers = data.setdefault("layer", [])
+            if head.startswith("layer[") and head.endswith("]") and head[6:-1].isdigit():
+                index, rest = int(head[6:-1]), parts[1:]
+            elif head == "layer" and len(parts) >= 3:
+                names = [layer.get("name", layer.get("effect")) for layer in layers]
+                if parts[1] not in names:
+                    problems.append((f"--set {path}", f"no layer named {parts[1]!r} (layers: {', '.join(map(str, names))})"))
+                    continue
+                index, rest = names.index(parts[1]), parts[2:]
+            else:
+                problems.append((f"--set {path}", "use layer.NAME.KEY or layer[I].KEY"))
+                continue
+            if index >= len(layers) or not rest:
+                problems.append((f"--set {path}", f"the scene has {len(layers)} layers"))
+                continue
+            target = layers[index]
+        else:
+            problems.append((f"--set {path}", "must start with scene., camera., environment. or layer."))
+            continue
+        for key in rest[:-1]:
+            target = target.setdefault(key, {})
+            if not isinstance(target, dict):
+                problems.append((f"--set {path}", f"{key} is not a table"))
+                break
+        else:
+            target[rest[-1]] = value
+    return data, problems
+
+
+def scene_from_dict(data: dict, source: str | None = None, overrides: Mapping[str, Any] | None = None,
+                    settings=()) -> Scene:
+    """A validated Scene from a parsed TOML document, or SceneError listing every problem.
+
+    `overrides` replace [scene] values; `settings` are `--set` (key path, value) pairs.
+    """
+    data, problems = apply_settings(data, settings)
     _unknown(problems, "(top level)", data, {"scene", "camera", "layer", "environment"})
     settings = _table(problems, "scene", data.get("scene"))
     _unknown(problems, "scene", settings, _SCENE_KEYS)
@@ -227,7 +290,7 @@ def scene_from_dict(data: dict, source: str | None = None, overrides: Mapping[st
         params = _table(problems, f"{key}.params", layer.get("params"))
         try:
             scene.add(layer["effect"], layer.get("name"), start=layer.get("start", 0), end=layer.get("end"),
-                      debug=layer.get("debug", False), **params)
+                      debug=layer.get("debug", False), space=layer.get("space", "screen"), **params)
         except ParamError as error:
             problems.append((error.key, error.reason))
             # Keep later layers' indices aligned with the file; the scene is discarded anyway.
@@ -237,7 +300,7 @@ def scene_from_dict(data: dict, source: str | None = None, overrides: Mapping[st
     return scene
 
 
-def load(path: str | os.PathLike, overrides: Mapping[str, Any] | None = None) -> Scene:
+def load(path: str | os.PathLike, overrides: Mapping[str, Any] | None = None, settings=()) -> Scene:
     """A Scene from a TOML file; SceneError names the file, key path and reason."""
     source = os.fspath(path)
     try:
@@ -247,4 +310,4 @@ def load(path: str | os.PathLike, overrides: Mapping[str, Any] | None = None) ->
         raise SceneError([("(file)", "no such file")], source) from None
     except tomllib.TOMLDecodeError as error:
         raise SceneError([("(syntax)", str(error))], source) from None
-    return scene_from_dict(data, source, overrides)
+    return scene_from_dict(data, source, overrides, settings)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -45,6 +45,7 @@ class ParamSpec:
     animatable: bool = True
     min_items: int = 0
     dimension: int = 2              # coordinates per point (3 for world-space points)
+    world: bool = True              # point kinds: [x, y, z] when the layer has space = "world"
     validator: Callable[[Any], Any] | None = None
 
     def allowed(self) -> str:
@@ -112,15 +113,16 @@ def color(default: str, doc, *, optional=False):
                   ParamSpec("color", doc, optional=optional))
 
 
-def point(default, doc, *, optional=True, dimension=2, units="px"):
+def point(default, doc, *, optional=True, dimension=2, units="px", world=True):
+    """A position; with `world` it becomes [x, y, z] on layers with space = "world"."""
     return _param(None if default is None else tuple(default),
-                  ParamSpec("point", doc, optional=optional, dimension=dimension, units=units))
+                  ParamSpec("point", doc, optional=optional, dimension=dimension, units=units, world=world))
 
 
-def points(default, doc, *, optional=True, min_items=2, dimension=2, units="px"):
+def points(default, doc, *, optional=True, min_items=2, dimension=2, units="px", world=True):
     return _param(None if default is None else tuple(map(tuple, default)),
                   ParamSpec("points", doc, optional=optional, min_items=min_items,
-                            dimension=dimension, units=units))
+                            dimension=dimension, units=units, world=world))
 
 
 def interval(default, doc, low=None, high=None, *, units=""):
@@ -317,9 +319,10 @@ class FrameContext:
     seeds: Seeds
     frames: int | None = None
     debug: bool = False
-    camera: Any = None
-    environment: Any = None
+    camera: Any = None              # vecfx.camera.Camera at this frame (space = "world" layers)
+    environment: Any = None         # vecfx.environment.Environment at this frame, if the scene has one
     background: Color | None = None
+    space: str = "screen"           # "world": point parameters are world [x, y, z], project with camera
 
     @property
     def time(self) -> float:
@@ -340,13 +343,20 @@ class Effect:
     parts: tuple[str, ...] = ()
     origin: str = "vecfx"
     background: str = "#ffffff"     # what `vecfx render --effect` shows it on by default
+    # Parameter name → function(Environment) giving its value when the layer leaves it unset.
+    environment: Mapping[str, Callable[[Any], Any]] = dataclasses.field(default_factory=dict)
+    spaces: tuple[str, ...] = ("screen",)
 
-    def spec(self) -> dict[str, ParamSpec]:
-        return specs(self.params)
+    def spec(self, space: str = "screen") -> dict[str, ParamSpec]:
+        known = specs(self.params)
+        if space == "world":
+            known = {k: dataclasses.replace(v, dimension=3) if v.kind in ("point", "points") and v.world else v
+                     for k, v in known.items()}
+        return known
 
-    def validate(self, values: dict, prefix: str = "params") -> dict:
+    def validate(self, values: dict, prefix: str = "params", space: str = "screen") -> dict:
         """Check user values (constants or keyframe tables); unknown keys are errors."""
-        known = self.spec()
+        known = self.spec(space)
         result = {}
         for key, value in values.items():
             if key not in known:
@@ -358,18 +368,37 @@ class Effect:
             result[key] = checked
         return result
 
-    def instantiate(self, validated: dict, frame: float):
-        """The parameter dataclass at `frame`, tracks resolved."""
-        known = self.spec()
-        return self.params(**{k: resolve(known[k], v, frame) for k, v in validated.items()})
+    def instantiate(self, validated: dict, frame: float, environment=None):
+        """The parameter dataclass at `frame`, tracks resolved; parameters the layer left
+        unset that follow the environment take its value (clipped to their range)."""
+        known = specs(self.params)
+        values = {k: resolve(known[k], v, frame) for k, v in validated.items()}
+        if environment is not None:
+            for key, follow in self.environment.items():
+                if key not in values:
+                    values[key] = _clip_to_spec(known[key], follow(environment))
+        return self.params(**values)
+
+
+def _clip_to_spec(spec: ParamSpec, value):
+    if spec.kind == "number" and isinstance(value, (int, float)):
+        low = -math.inf if spec.low is None else spec.low
+        high = math.inf if spec.high is None else spec.high
+        return float(min(max(value, low), high))
+    return value
 
 
 _REGISTRY: dict[str, Effect] = {}
 
 
 def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "vecfx",
-             background: str = "#ffffff"):
-    """Decorator for a draw function: `@register("river", RiverParams, parts=(...))`."""
+             background: str = "#ffffff", environment: Mapping[str, Callable[[Any], Any]] | None = None,
+             spaces: Sequence[str] = ("screen",)):
+    """Decorator for a draw function: `@register("river", RiverParams, parts=(...))`.
+
+    `environment` maps parameter names to functions of the scene's Environment (e.g.
+    `{"wind": lambda env: env.wind}`); `spaces` says whether layers may use "world".
+    """
 
     def decorate(draw):
         if not dataclasses.is_dataclass(params) or not params.__dataclass_params__.frozen:
@@ -378,7 +407,11 @@ def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "
             if "vecfx" not in f.metadata:
                 raise TypeError(f"{name}.{f.name}: declare fields with vecfx.effects.base helpers")
         doc = ((draw.__doc__ or params.__doc__ or "").strip().splitlines() or [""])[0]
-        _REGISTRY[name] = Effect(name, params, draw, doc, tuple(parts), origin, background)
+        for key in environment or {}:
+            if key not in {f.name for f in dataclasses.fields(params)}:
+                raise TypeError(f"{name}: environment names unknown parameter {key!r}")
+        _REGISTRY[name] = Effect(name, params, draw, doc, tuple(parts), origin, background,
+                                 dict(environment or {}), tuple(spaces))
         return draw
 
     return decorate
