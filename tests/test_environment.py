@@ -26,6 +26,11 @@ def _draw(params, ctx: FrameContext):
     return [Group("probe")]
 
 
+@register("test-flat-probe", _ProbeParams)
+def _draw_flat(params, ctx: FrameContext):
+    return [Group("probe")]
+
+
 def test_wind_angle_and_vector_forms():
     assert EnvironmentTracks.from_table({"wind": 0.25}).at(0).wind == 0.25
     vector = EnvironmentTracks.from_table({"wind": [15.0, 0.0, 0.0]}).at(0)
@@ -72,7 +77,7 @@ def test_world_space_points_are_three_dimensional():
         scene.add("test-probe", name="flat", space="world", where=[1, 2])
     assert caught.value.key == "layer[1].params.where"
     with pytest.raises(ParamError) as caught:
-        scene.add("river", name="r", space="world")
+        scene.add("test-flat-probe", name="r", space="world")
     assert caught.value.key == "layer[1].space"
 
 

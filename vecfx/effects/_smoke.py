@@ -11,6 +11,10 @@ x(u, t) = x0 + SmkAM(u, t) sin(phase(u, t)), u = height above the source (px, up
   modulated by slow value noise carried up with the wave (its argument is the base
   phase omega t - k(0) u), so no two periods are alike. The modulation is a positive
   factor, so the axis crossings (phase = n pi) stay exactly where the formula puts them.
+- Wind (`wind` = Δθ, radians, + toward +x): the whole column bends downwind with height by
+  fire's bend formula (§3.1), x += H tan(Δθ) (1 - cos(pi u / 2H)): rising straight from
+  the source, leaning over higher up. The axis bends with it, so break points (crossings
+  of the column's own axis) are unchanged.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ class SmokeSkeleton:
     speed: float              # crest speed at the source, px per frame
     variation: float          # amplitude noise, share of A
     seeds: Seeds
+    wind: float = 0.0         # bend Δθ, radians, + toward screen +x
 
     @property
     def k0(self) -> float:
@@ -60,10 +65,19 @@ class SmokeSkeleton:
         """x(u, t) - x0."""
         return self.amplitude_at(u, t) * np.sin(self.phase(u, t))
 
+    def bend(self, u) -> np.ndarray:
+        """The wind's sideways displacement of the axis at heights u."""
+        u = np.asarray(u, dtype=np.float64)
+        return self.height * np.tan(self.wind) * (1 - np.cos(0.5 * np.pi * np.clip(u / self.height, 0, None)))
+
+    def lateral(self, u, t) -> np.ndarray:
+        """x(u, t) - x0 including the wind's bend."""
+        return self.offset(u, t) + self.bend(u)
+
     def points(self, u, t) -> np.ndarray:
         """Screen points (..., 2) of the skeleton at heights u."""
         u = np.asarray(u, dtype=np.float64)
-        return np.stack([self.x0 + self.offset(u, t), self.y0 - u], axis=-1)
+        return np.stack([self.x0 + self.lateral(u, t), self.y0 - u], axis=-1)
 
     def crossings(self, t, low: float, high: float) -> tuple[np.ndarray, np.ndarray]:
         """(n, u_n): heights in (low, high) where the skeleton crosses its axis (phase = n pi)."""
@@ -79,11 +93,12 @@ class SmokeSkeleton:
         return n[inside], u[inside]
 
 
-def smoke_skeleton(source, height, amplitude_share, frequency, speed, variation, seeds) -> SmokeSkeleton:
+def smoke_skeleton(source, height, amplitude_share, frequency, speed, variation, seeds,
+                   wind: float = 0.0) -> SmokeSkeleton:
     """A skeleton with amplitudes given as shares of the column height."""
     return SmokeSkeleton(float(source[0]), float(source[1]), float(height),
                          (amplitude_share[0] * height, amplitude_share[1] * height), tuple(frequency),
-                         float(speed), float(variation), seeds)
+                         float(speed), float(variation), seeds, float(wind))
 
 
 def validate_frequency(frequency) -> None:

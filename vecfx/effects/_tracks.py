@@ -125,3 +125,55 @@ def repeat_score(point_sets, width: float, height: float, speed: float, cell: fl
     first = max(1, int(np.ceil(2.0 * cell / speed)))
     lags = range(first, min(longest_lag, len(point_sets) - 8) + 1)
     return float(max(np.mean(np.sum(grids[:-lag] * grids[lag:], axis=1)) for lag in lags))
+
+
+# --- world space (EFFECTS.md §0 "2D and 3D", §4.2 and §4.3 "3D") --------------------------
+#
+# In world space the tracks start on a plane above the ground inside a world rectangle
+# `area` = [x_min, z_min, x_max, z_max]. Track starts are keyed by 1 x 1 unit ground cells
+# (cell (i, k) holds a few tracks at random places inside it), so tracks keep their places
+# when the area changes (an animated area, the default area following the camera): the
+# area only decides which cells exist. The projected skeleton is skinned in 2D and the
+# elements are sorted into the three levels by depth bands.
+
+WORLD_CELL = 1.0                 # world units per cell side
+_BAND_SHARES = (0.6, 1.5)        # front / middle / back borders, shares of the camera's look distance
+
+
+def world_area(area, camera) -> tuple[float, float, float, float]:
+    """The rectangle [x_min, z_min, x_max, z_max]; default: centred on the camera's look_at,
+    reaching well past the camera on every side (so rain falls around and behind it)."""
+    if area is not None:
+        return tuple(float(a) for a in area)
+    look = np.asarray(camera.look_at, dtype=np.float64)
+    reach = 1.3 * float(np.hypot(*(np.subtract(camera.position, camera.look_at)[::2]))) + 8.0
+    return (look[0] - reach, look[2] - reach, look[0] + reach, look[2] + reach)
+
+
+def world_cells(area, per_cell: int, seeds: Seeds):
+    """(ids (T,), xz (T, 2)): `per_cell` places in each cell of `area`, keyed by the cell."""
+    x_min, z_min, x_max, z_max = area
+    columns = np.arange(int(np.floor(x_min / WORLD_CELL)), int(np.ceil(x_max / WORLD_CELL)), dtype=np.int64)
+    rows = np.arange(int(np.floor(z_min / WORLD_CELL)), int(np.ceil(z_max / WORLD_CELL)), dtype=np.int64)
+    i, k = (a.ravel() for a in np.meshgrid(columns, rows, indexing="ij"))
+    # Cell (i, k) → a non-negative identity (|i|, |k| < 2**20), then one id per place.
+    cells = ((i + (1 << 20)) << 21) + (k + (1 << 20))
+    ids = (cells[:, None] * 8 + np.arange(per_cell)).ravel()
+    corner = np.repeat(np.stack([i, k], axis=-1) * WORLD_CELL, per_cell, axis=0).astype(np.float64)
+    xz = corner + np.stack([seeds.uniform(ids, 10), seeds.uniform(ids, 11)], axis=-1) * WORLD_CELL
+    inside = (xz[:, 0] >= x_min) & (xz[:, 0] <= x_max) & (xz[:, 1] >= z_min) & (xz[:, 1] <= z_max)
+    return ids[inside], xz[inside]
+
+
+def depth_bands(depth: np.ndarray, camera) -> np.ndarray:
+    """Level index (0 back, 1 middle, 2 front) of elements at camera `depth`."""
+    distance = float(np.linalg.norm(np.subtract(camera.look_at, camera.position)))
+    front, middle = (share * distance for share in _BAND_SHARES)
+    return np.where(depth < front, 2, np.where(depth < middle, 1, 0))
+
+
+def on_screen(points: np.ndarray, width: float, height: float, margin) -> np.ndarray:
+    """Which screen points (..., 2) lie inside the frame grown by `margin`."""
+    margin = np.asarray(margin, dtype=np.float64)
+    return ((points[..., 0] > -margin) & (points[..., 0] < width + margin)
+            & (points[..., 1] > -margin) & (points[..., 1] < height + margin))

@@ -22,7 +22,8 @@ core, the blue base hugging the wick, the wick itself.
 - Draught (`wind`, radians, + toward +x): the fire's bend formula
   (vecfx.effects.fire.bend) with ymax = the flame's height, applied to every control
   point; the bottom stays on the wick. Same light-wind warning and hard limit as the
-  fire.
+  fire. It follows half the scene's wind (Δθ = 0.5 env.wind: a candle is sheltered, a
+  lantern or a room, and a full lean blows it out) unless the layer sets `wind`.
 - The outline is an open spline from tip to tip (sharp tip, smooth bottom), closed.
 """
 
@@ -177,7 +178,8 @@ def _debug(local: np.ndarray, base, size: float, wind: float, ctx: FrameContext)
                            Dots("anchor", points[[_SIDE]], 4 * width, Color(0.3, 0.9, 1.0, 1.0))))
 
 
-@register("candle", CandleParams, parts=("glow", "flame"), background="#14121c")
+@register("candle", CandleParams, parts=("glow", "flame"), background="#14121c",
+          environment={"wind": lambda env: 0.5 * env.wind})
 def draw(params: CandleParams, ctx: FrameContext) -> list[Group]:
     """Candle flame: three key shapes in slow in-betweens, flicker, a draught, a glow."""
     seeds = ctx.seeds.child("candle")

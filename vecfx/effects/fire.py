@@ -103,6 +103,9 @@ not move: the base stays put). The formula holds for light wind: above |Δθ| = 
 (LIGHT_WIND, about 20°) a warning says so; the parameter range stops at 0.6 rad
 (HARD_WIND). `sway` = (amplitude, period in frames) adds amplitude sin(2 pi t / period)
 to Δθ: a swaying fire; |wind| + amplitude must stay within the hard limit.
+Environment: `wind` follows the scene's wind (Δθ = env.wind) unless the layer sets it;
+without an [environment] the default 0.0 stays. (A layer with a sway amplitude under a
+strong environment wind can exceed the hard limit: that is reported as a parameter error.)
 """
 
 from __future__ import annotations
@@ -767,7 +770,8 @@ def frame_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> M
     return generated_matrix(params, lay, seeds.child("matrix"), index)
 
 
-@register("fire", FireParams, parts=("glow", "body", "top-flames"), background="#17131f")
+@register("fire", FireParams, parts=("glow", "body", "top-flames"), background="#17131f",
+          environment={"wind": lambda env: env.wind})
 def draw(params: FireParams, ctx: FrameContext) -> list[Group]:
     """Bonfire or torch: a body of flames on a fan skeleton, top flames, glow; wind and sway."""
     seeds = ctx.seeds.child("fire")

@@ -44,6 +44,30 @@ The source's figures, and the choices where it is silent:
   as a crown thrown up, not as a star lying flat, leaning downwind by 0.6 sin(angle)
   (the falling drop's sideways momentum). Splashes at the top (far edge) of the
   band are half the size of those at its bottom.
+- Environment: `angle` follows the scene's wind (tilt = env.wind, + toward +x) unless the
+  layer sets it; with an [environment] the wind, not the mood, sets the tilt (the mood
+  still sets `crossing`). Without an [environment] nothing changes.
+- World space (`space = "world"`, §4.2 "3D"), one parameter set: tracks start on the
+  plane y = `top` (default ground + 12; ground = env.ground) over the world rectangle
+  `area` [x_min, z_min, x_max, z_max] (default: centred on the camera's look_at,
+  reaching past the camera so rain falls around and behind it), two per 1 x 1 ground
+  cell, keyed by the cell (they keep their places when the area changes), and end on
+  the ground, upwind starts so they land inside the area. Near-vertical: tilted by
+  `angle` toward world +x, each perturbed ±0.03 rad in x and z. Drops fall 2.25 /
+  `crossing` units per frame (9 units/s at 24 fps for the source's 6), are `length`
+  (default 1.1 x the fall per frame: the source's 10% overlap) long and `width` (0.012)
+  wide in world units; `drops` per square unit are in the air; the strobing guards hold
+  on every track in world units. Projection gives lengths, speeds and widths (front /
+  middle / back feel); levels are depth bands (below 0.6, 0.6 to 1.5, beyond 1.5 times
+  the camera's look distance), farthest first in each. A drop is a tapered streak (tail
+  0.35 of the head's width, at least 0.6 px); it sinks into the ground; segments
+  crossing the near plane (0.4 units) are clipped (camera.clip_segments), drops wholly
+  behind it culled, and drops beyond 45 units dropped (lost in the haze). Splashes:
+  sites keyed by ground cell (`splashes` alive per 40 square units), the same sawtooth
+  life; the six drops sit on a growing circle lying on the ground (its projection is
+  the perspective ellipse; `perspective` is screen-only), vectors outward, lifted 0.6,
+  leaning downwind, of length `splash_size` (default 0.1 units) times sin(k pi / 6).
+  `density` and `ground` are screen-only.
 """
 
 from __future__ import annotations
@@ -54,7 +78,8 @@ import numpy as np
 
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, teardrop_points
-from ._tracks import LEVELS, Slots, lattice, slide
+from ..camera import clip_segments
+from ._tracks import LEVELS, WORLD_CELL, Slots, depth_bands, lattice, on_screen, slide, world_area, world_cells
 from .base import FrameContext, choice, number, numbers, register
 from .base import color as colour_param
 
@@ -81,6 +106,12 @@ def _optional_band(value):
         raise ValueError(f"ground: must be [top, bottom] with top < bottom, got {list(value)}")
 
 
+def _optional_area(value):
+    if value is not None and (len(value) != 4 or not (value[0] < value[2] and value[1] < value[3])):
+        raise ValueError(f"area: must be [x_min, z_min, x_max, z_max] with x_min < x_max and z_min < z_max, "
+                         f"got {list(value)}")
+
+
 @dataclass(frozen=True)
 class HeavyRainParams:
     """Heavy rain: three depth levels of straight drops on tracks, and splashes on the ground."""
@@ -98,24 +129,36 @@ class HeavyRainParams:
                              "square of frame height (a 16:9 frame shows 1.78 times as many); capped where "
                              "every slot is filled", 0, 5000, min_items=3)
     length: float | None = number(None, "front drop length FrtLG (default 1.1 x frame height / 6); middle "
-                                  "0.55, back 0.35 of it", 0, None, low_open=True, units="px", optional=True)
+                                  "0.55, back 0.35 of it; world space: every drop's length in world units "
+                                  "(default 1.1 x its fall per frame)", 0, None, low_open=True, units="px", optional=True)
     width: float | None = number(None, "front drop line width (default 0.3% of the frame height); middle "
-                                 "0.65, back 0.42 of it", 0, None, low_open=True, units="px", optional=True)
-    splashes: float = number(18, "mean splashes alive at once, per frame height of frame width", 0, 1000)
+                                 "0.65, back 0.42 of it; world space: drop width in world units (default "
+                                 "0.012)", 0, None, low_open=True, units="px", optional=True)
+    splashes: float = number(18, "mean splashes alive at once, per frame height of frame width; world "
+                             "space: per 40 square units of the area", 0, 1000)
     ground: tuple | None = numbers(None, "[top, bottom] y of the ground band splashes land on (default "
                                    "80% to 98% of the frame height)", optional=True, min_items=2, units="px")
     splash_size: float | None = number(None, "splash vector length L0 at the bottom (near edge) of the ground "
-                                       "band, half at its top (default 3.5% of the frame height)", 0, None,
+                                       "band, half at its top (default 3.5% of the frame height); world space: "
+                                       "world units (default 0.1)", 0, None,
                                        low_open=True, units="px", optional=True)
-    perspective: float = number(0.3, "splash ellipse axis ratio, height / width (how flat the ground is seen)",
+    perspective: float = number(0.3, "splash ellipse axis ratio, height / width (how flat the ground is seen; "
+                                "world space: the projection gives it)",
                                 0.05, 1.0)
     color: Color = colour_param("#d6e6f7e6", "front drops and splashes")
     far_color: Color = colour_param("#8096b180", "back drops (middle drops are halfway to `color`)")
+    area: tuple | None = numbers(None, "world space: [x_min, z_min, x_max, z_max] world rectangle the rain falls "
+                                 "on (default: centred on the camera's look_at, reaching past the camera)",
+                                 optional=True, min_items=4, units="units")
+    top: float | None = number(None, "world space: height (world y) of the plane the drops start from (default: "
+                               "ground + 12)", -1e6, 1e6, units="units", optional=True)
+    drops: float = number(3.0, "world space: mean drops in the air per square unit of the area", 0, 200)
 
     def __post_init__(self):
         if len(self.density) != 3:
             raise ValueError(f"density: give three values (back, middle, front), got {list(self.density)}")
         _optional_band(self.ground)
+        _optional_area(self.area)
 
 
 def mood_values(params: HeavyRainParams) -> tuple[float, float]:
@@ -317,9 +360,263 @@ def _debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
     return Group("debug", tuple(children))
 
 
-@register("heavy-rain", HeavyRainParams, parts=("back", "middle", "front", "splashes"), background="#1b2430")
+# --- world space (EFFECTS.md §4.2 "3D") -----------------------------------------------------
+
+_WORLD_SPEED = 2.25        # units per frame times `crossing`: 9 units/s at 24 fps for the source's 6 frames
+_WORLD_TOP = 12.0          # default start plane, units above the ground
+_WORLD_WIDTH = 0.012       # default drop width, units
+_WORLD_SPLASH = 0.1        # default splash vector length L0, units
+_WORLD_TRACKS = 2          # tracks per ground cell
+_WORLD_TILT_JITTER = 0.03  # per-track tilt jitter (x and z), radians: near-vertical, not parallel
+_WORLD_NEAR = 0.4          # near clipping plane, units in front of the camera
+_WORLD_FADE = 45.0         # drops farther than this (units) are left out: lost in the rain's haze
+_TAPER = 0.35              # drop tail width, share of its head width
+
+
+def _world_ground(ctx: FrameContext) -> float:
+    return float(ctx.environment.ground) if ctx.environment is not None else 0.0
+
+
+def _world_top(params: HeavyRainParams, ctx: FrameContext) -> float:
+    return params.top if params.top is not None else _world_ground(ctx) + _WORLD_TOP
+
+
+def _world_step(params: HeavyRainParams) -> float:
+    """Fall per frame along a track, world units."""
+    return _WORLD_SPEED / mood_values(params)[1]
+
+
+def _world_length(params: HeavyRainParams) -> float:
+    return params.length if params.length is not None else 1.1 * _world_step(params)
+
+
+@dataclass(frozen=True)
+class WorldTracks:
+    """Straight world tracks from the top plane down to the ground (the 3D skeleton)."""
+
+    ids: np.ndarray          # (T,)
+    starts: np.ndarray       # (T, 3) on the top plane
+    directions: np.ndarray   # (T, 3) unit, downward
+    reach: np.ndarray        # (T,) track length from the top plane to the ground
+    period: np.ndarray       # (T,) slot period, units along the track
+    phase: np.ndarray        # (T,)
+    length: float            # drop length, units
+    step: float              # units per frame
+    presence: float
+
+
+def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> WorldTracks:
+    """Near-vertical tracks over the area: tilted downwind by `angle` (+ toward world +x),
+    each perturbed by ±0.03 rad in x and z; starts keyed by ground cell (`_tracks`)."""
+    seeds = ctx.seeds.child("heavy-rain", "world")
+    angle, _ = mood_values(params)
+    ids, xz = world_cells(world_area(params.area, ctx.camera), _WORLD_TRACKS, seeds)
+    top, ground = _world_top(params, ctx), _world_ground(ctx)
+    tilt_x = angle + _WORLD_TILT_JITTER * seeds.rnd(ids, 1)
+    tilt_z = _WORLD_TILT_JITTER * seeds.rnd(ids, 4)
+    directions = np.stack([np.tan(tilt_x), -np.ones(len(ids)), np.tan(tilt_z)], axis=-1)
+    directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
+    # Tracks end on the ground; they start upwind so that they land inside the area.
+    fall = max(top - ground, 1e-6)
+    reach = fall / -directions[:, 1]
+    starts = np.stack([xz[:, 0], np.full(len(ids), top), xz[:, 1]], axis=-1) - (reach[:, None] * directions
+                                                                                 * np.array([1.0, 0.0, 1.0]))
+    step, length = _world_step(params), _world_length(params)
+    shortest = max(_STROBE_FRAMES * step, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
+    period = shortest * seeds.uniform(ids, 2, 1.0, _PERIOD_SPREAD)
+    effective_period = shortest * (_PERIOD_SPREAD - 1.0) / np.log(_PERIOD_SPREAD)
+    # drops per square unit = tracks per square unit * (fall / period) * presence
+    presence = params.drops / (_WORLD_TRACKS / WORLD_CELL ** 2) * effective_period / fall
+    return WorldTracks(ids, starts, directions, reach, period, seeds.uniform(ids, 3) * period, length, step,
+                       float(min(presence, 1.0)))
+
+
+@dataclass(frozen=True)
+class WorldDrops:
+    """Visible world drops of one frame, clipped to the near plane, farthest first."""
+
+    ids: np.ndarray          # (N,)
+    tails: np.ndarray        # (N, 3) world, after clipping to the ground and the near plane
+    heads: np.ndarray        # (N, 3)
+    screen_tails: np.ndarray # (N, 2)
+    screen_heads: np.ndarray # (N, 2)
+    depth: np.ndarray        # (N,) camera depth of the drop's middle
+    widths: np.ndarray       # (N,) head width, px
+    levels: np.ndarray       # (N,) 0 back, 1 middle, 2 front (depth bands)
+
+
+def world_drops(params: HeavyRainParams, ctx: FrameContext) -> WorldDrops:
+    """The drops in frame ctx.index: slots sliding down the world tracks, projected."""
+    tracks = world_tracks(params, ctx)
+    slots = slide(tracks.ids, tracks.period, tracks.phase, tracks.step * ctx.index, np.zeros(len(tracks.ids)),
+                  tracks.reach + tracks.length, tracks.presence, _SLOT_JITTER,
+                  ctx.seeds.child("heavy-rain", "world", "slots"))
+    reach = tracks.reach[slots.track]
+    directions, starts = tracks.directions[slots.track], tracks.starts[slots.track]
+    # A drop reaching the ground sinks into it: head and tail stop at the ground.
+    heads = starts + np.minimum(slots.along, reach)[:, None] * directions
+    tails = starts + np.clip(slots.along - tracks.length, 0.0, reach)[:, None] * directions
+    camera = ctx.camera
+    tails, heads, keep = clip_segments(tails, heads, camera, _WORLD_NEAR)
+    keep &= np.linalg.norm(heads - tails, axis=-1) > 1e-9
+    ids, tails, heads = slots.ids[keep], tails[keep], heads[keep]
+    screen_tails, depth_tails, _ = camera.project(tails, ctx.width, ctx.height)
+    screen_heads, depth_heads, _ = camera.project(heads, ctx.width, ctx.height)
+    depth = 0.5 * (depth_tails + depth_heads)
+    scale = camera.scale_at(np.maximum(depth_heads, _WORLD_NEAR), ctx.height)
+    widths = (params.width if params.width is not None else _WORLD_WIDTH) * scale
+    margin = widths + 1.0
+    seen = (on_screen(screen_tails, ctx.width, ctx.height, margin) | on_screen(screen_heads, ctx.width, ctx.height,
+                                                                                margin)) & (depth < _WORLD_FADE)
+    order = np.argsort(-depth[seen], kind="stable")
+    pick = np.flatnonzero(seen)[order]
+    return WorldDrops(ids[pick], tails[pick], heads[pick], screen_tails[pick], screen_heads[pick], depth[pick],
+                      widths[pick], depth_bands(depth[pick], camera))
+
+
+def _quads(tails: np.ndarray, heads: np.ndarray, widths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Tapered streaks: thin at the tail, full width at the head (one subpath each)."""
+    along = heads - tails
+    size = np.maximum(np.linalg.norm(along, axis=-1, keepdims=True), 1e-9)
+    side = np.stack([-along[:, 1], along[:, 0]], axis=-1) / size * (0.5 * widths)[:, None]
+    vertices = np.stack([tails + _TAPER * side, heads + side, heads - side, tails - _TAPER * side, tails + _TAPER * side],
+                        axis=1).reshape(-1, 2)
+    codes = np.tile(np.array([MOVE, LINE, LINE, LINE, CLOSE], dtype=np.uint8), len(tails))
+    return vertices, codes
+
+
+def _world_level_groups(params: HeavyRainParams, drops: WorldDrops) -> list[Group]:
+    groups = []
+    for index, level in enumerate(LEVELS):
+        mine = drops.levels == index
+        paint = params.far_color.mix(params.color, _FRONT_MIX[level])
+        # Sub-pixel drops keep a hairline and give up opacity instead (a thinner line reads fainter).
+        widths = np.maximum(drops.widths[mine], 0.6)
+        vertices, codes = _quads(drops.screen_tails[mine], drops.screen_heads[mine], widths)
+        groups.append(Group(level, (Path("drops", vertices, codes, paint),)))
+    return groups
+
+
+@dataclass(frozen=True)
+class WorldSplashes:
+    """Splashes alive in one frame on the ground plane, farthest first."""
+
+    ids: np.ndarray          # (S,)
+    centres: np.ndarray      # (S, 3) world, y = ground
+    life: np.ndarray         # (S,) 1..6
+    depth: np.ndarray        # (S,)
+
+
+def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> WorldSplashes:
+    """Sawtooth life controllers of splash sites spread over the ground cells; each cycle
+    a new random place in its cell."""
+    seeds = ctx.seeds.child("heavy-rain", "world-splashes")
+    low, high = _SPLASH_CYCLE
+    # Alive share of a site: six frames of a mean cycle of (low + high) / 2.
+    sites_per_cell = params.splashes / 40.0 * WORLD_CELL ** 2 * (low + high) / 2 / _SPLASH_LIFE
+    per_cell = max(int(np.ceil(sites_per_cell)), 1)
+    sites, corners = world_cells(world_area(params.area, ctx.camera), per_cell, seeds)
+    present = seeds.uniform(sites, 5) < sites_per_cell / per_cell
+    sites, corners = sites[present], np.floor(corners[present] / WORLD_CELL) * WORLD_CELL
+    cycle_length = low + np.floor(seeds.uniform(sites, 0) * (high - low + 1)).astype(np.int64)
+    clock = ctx.index + np.floor(seeds.uniform(sites, 1) * cycle_length).astype(np.int64)
+    cycle, moment = clock // cycle_length, clock % cycle_length
+    ids = sites * 4096 + cycle % 4096
+    start = np.floor(seeds.uniform(ids, 2) * (cycle_length - _SPLASH_LIFE + 1)).astype(np.int64)
+    life = moment - start + 1
+    alive = (life >= 1) & (life <= _SPLASH_LIFE)
+    ids, life, corners = ids[alive], life[alive], corners[alive]
+    xz = corners + np.stack([seeds.uniform(ids, 3), seeds.uniform(ids, 4)], axis=-1) * WORLD_CELL
+    centres = np.stack([xz[:, 0], np.full(len(ids), _world_ground(ctx)), xz[:, 1]], axis=-1)
+    screen, depth, _ = ctx.camera.project(centres, ctx.width, ctx.height)
+    size = _world_splash(params) * ctx.camera.scale_at(depth, ctx.height)
+    seen = (depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & on_screen(screen, ctx.width, ctx.height, 3 * size)
+    order = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
+    return WorldSplashes(ids[order], centres[order], life[order], depth[order])
+
+
+def _world_splash(params: HeavyRainParams) -> float:
+    return params.splash_size if params.splash_size is not None else _WORLD_SPLASH
+
+
+def _world_rain_direction(params: HeavyRainParams) -> np.ndarray:
+    angle, _ = mood_values(params)
+    return np.array([np.sin(angle), -np.cos(angle), 0.0])
+
+
+def world_splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: WorldSplashes):
+    """(bases (S, 6, 3), heads (S, 6, 3)) of the six splash drops in world space: bases on a
+    growing circle lying on the ground (its projection is the perspective ellipse), vectors
+    outward, lifted 0.6 and leaning downwind, of length L0 sin(k pi / 6)."""
+    size = _world_splash(params)
+    drops = np.arange(_SPLASH_DROPS)
+    drop_ids = splashes.ids[:, None] * 8 + drops
+    seeds = ctx.seeds.child("heavy-rain", "world-splash-drops")
+    theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, 1)
+    ring = np.stack([np.cos(theta), np.zeros_like(theta), np.sin(theta)], axis=-1)
+    growth = 0.3 + 0.7 * (splashes.life - 1) / (_SPLASH_LIFE - 1)
+    bases = splashes.centres[:, None, :] + (0.9 * size * growth)[:, None, None] * ring
+    angle, _ = mood_values(params)
+    outward = ring + np.array([_LEAN * np.sin(angle), _LIFT, 0.0])
+    directions = outward / np.linalg.norm(outward, axis=-1, keepdims=True)
+    lengths = (size * np.sin(splashes.life * np.pi / _SPLASH_LIFE))[:, None] * seeds.uniform(drop_ids, 2, 0.7, 1.15)
+    return bases, bases + lengths[..., None] * directions
+
+
+def _world_splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: WorldSplashes) -> Group:
+    camera, size = ctx.camera, _world_splash(params)
+    hitting = splashes.life == 1
+    centres = splashes.centres[hitting]
+    tails = centres - 1.6 * size * _world_rain_direction(params)
+    screen_tails, _, _ = camera.project(tails, ctx.width, ctx.height)
+    screen_centres, depth, _ = camera.project(centres, ctx.width, ctx.height)
+    width = params.width if params.width is not None else _WORLD_WIDTH
+    widths = np.maximum(width * camera.scale_at(depth, ctx.height), 0.6)
+    tail_vertices, tail_codes = _quads(screen_tails, screen_centres, widths)
+    children = [Path("tails", tail_vertices, tail_codes, params.color)]
+    bases, heads = world_splash_vectors(params, ctx, splashes)
+    screen_bases, _, _ = camera.project(bases, ctx.width, ctx.height)
+    screen_heads, _, _ = camera.project(heads, ctx.width, ctx.height)
+    vectors = screen_heads - screen_bases
+    lengths = np.linalg.norm(vectors, axis=-1)
+    shown = lengths > 0.5
+    angles = np.arctan2(vectors[..., 1], vectors[..., 0])[shown]
+    outlines = teardrop_points(screen_heads[shown], lengths[shown], angles, width_ratio=0.24)
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(outlines, closed=True), closed=True) if len(outlines) \
+        else (np.zeros((0, 2)), np.zeros(0, dtype=np.uint8))
+    children.append(Path("drops", vertices, codes, params.color))
+    return Group("splashes", tuple(children))
+
+
+def _world_debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
+    """The area's outline on the ground and on the top plane."""
+    x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
+    corners = np.array([[x_min, z_min], [x_max, z_min], [x_max, z_max], [x_min, z_max], [x_min, z_min]])
+    children = []
+    for name, height in (("ground", _world_ground(ctx)), ("top", _world_top(params, ctx))):
+        ring = np.stack([corners[:, 0], np.full(5, height), corners[:, 1]], axis=-1)
+        a, b, keep = clip_segments(ring[:-1], ring[1:], ctx.camera, _WORLD_NEAR)
+        screen_a, _, _ = ctx.camera.project(a[keep], ctx.width, ctx.height)
+        screen_b, _, _ = ctx.camera.project(b[keep], ctx.width, ctx.height)
+        vertices, codes = _segments(screen_a, screen_b)
+        children.append(Path(name, vertices, codes, None, Stroke(Color(1, 0.8, 0, 0.8), 1.0)))
+    return Group("debug", tuple(children))
+
+
+def _draw_world(params: HeavyRainParams, ctx: FrameContext) -> list[Group]:
+    parts = _world_level_groups(params, world_drops(params, ctx))
+    parts.append(_world_splash_group(params, ctx, world_splash_states(params, ctx)))
+    if ctx.debug:
+        parts.append(_world_debug_group(params, ctx))
+    return parts
+
+
+@register("heavy-rain", HeavyRainParams, parts=("back", "middle", "front", "splashes"), background="#1b2430",
+          environment={"angle": lambda env: env.wind}, spaces=("screen", "world"))
 def draw(params: HeavyRainParams, ctx: FrameContext) -> list[Group]:
     """Heavy rain: three depth levels of straight drops on tracks, and splashes on the ground."""
+    if ctx.space == "world":
+        return _draw_world(params, ctx)
     drops = drop_segments(params, ctx)
     parts = [_level_group(params, ctx, drops[level]) for level in LEVELS]
     parts.append(_splash_group(params, ctx, splash_states(params, ctx)))

@@ -21,6 +21,8 @@ The source's model, and the choices where it is silent:
   `variance` (the brush's quantised value and warm/cool shifts); it is off by default
   because at drizzle dot sizes it is barely visible yet multiplies the colour batches
   the renderer fills (3 → 45, 8 → 21 ms at 500x400).
+- Environment: `angle` follows the scene's wind (tilt = env.wind, + toward +x) unless the
+  layer sets it; without an [environment] the default 0.15 stays.
 """
 
 from __future__ import annotations
@@ -121,7 +123,8 @@ def _debug_group(strokes: Strokes) -> Group:
     return Group("debug", (Path("skeletons", vertices, codes, None, Stroke(Color(1, 0.4, 0.1, 0.7), 0.6)),))
 
 
-@register("light-rain", LightRainParams, parts=("strokes",), background="#27313f")
+@register("light-rain", LightRainParams, parts=("strokes",), background="#27313f",
+          environment={"angle": lambda env: env.wind})
 def draw(params: LightRainParams, ctx: FrameContext) -> list[Group]:
     """Light rain: every frame a new cel of slightly bent dry-brush strokes."""
     strokes = rain_strokes(params, ctx)

@@ -23,6 +23,14 @@ then shrink away at the top.
 - `merge` scales the puffs up against their spacing: 0 keeps them separate, 1 makes
   them overlap into one billowing column.
 - Drawing order: the highest (oldest) puff first, so newer puffs overlap older ones.
+- Environment: `lean` follows the scene's wind as tan(env.wind) (+ toward +x) unless the
+  layer sets it; without an [environment] the default 0.25 stays.
+- World space (`space = "world"`, §3.4 "3D"): `source` is the chimney top [x, y, z]
+  (default 1 unit above env.ground at the camera's look_at); the skeleton rises along
+  world +y for `height` units (default 5), its wave and lean across world x; `size` is
+  in world units (default 0.08 H); each puff's screen radius is its world radius times
+  camera.scale_at(depth) and its outline 5% of that (at least 0.8 px); puffs behind the
+  camera (depth < 0.3) or off screen are left out; drawing order stays oldest first.
 Group `puffs`, children `puff-K` (K = the puff's emission number, its identity, counted from
 the first puff of the pre-roll: the chimney is already smoking at frame 0).
 """
@@ -35,6 +43,7 @@ import numpy as np
 
 from ..control import Seeds
 from ..display import Color, Dots, Group, Path, Stroke, polyline
+from ._tracks import on_screen
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
 from .base import FrameContext, choice, flag, integer, number, point, register
 from .base import interval as interval_param
@@ -52,18 +61,20 @@ _MAX_ARCS = 9
 class SmokePuffsParams:
     """Chimney or steam-boat smoke: scalloped puffs rising along a wavy skeleton."""
 
-    source: tuple | None = point(None, "chimney top (default: low left of centre)")
-    height: float | None = number(None, "column height H (default: relative to the frame)", 0, low_open=True,
-                                  units="px", optional=True)
-    size: float | None = number(None, "largest puff radius (default: relative to H)", 0, low_open=True,
-                                units="px", optional=True)
+    source: tuple | None = point(None, "chimney top (default: low left of centre); world space: [x, y, z] "
+                                 "(default: 1 unit above the ground at the camera's look_at)")
+    height: float | None = number(None, "column height H (default: relative to the frame; world space: units, "
+                                  "default 5)", 0, low_open=True, units="px", optional=True)
+    size: float | None = number(None, "largest puff radius (default: relative to H; world space: units)", 0,
+                                low_open=True, units="px", optional=True)
     interval: float = number(12.0, "frames between puffs", 1, 1000, units="frames")
     life: float = number(90.0, "frames a puff takes to rise to the top", 4, 10000, units="frames")
     amplitude: tuple = interval_param((0.01, 0.06), "skeleton wave amplitude at the source and the top, share of H",
                                 0, 1)
     frequency: tuple = interval_param((0.5, 1.0), "skeleton waves per column height at the source and the top",
                                 0, 50)
-    lean: float = number(0.25, "sideways drift per unit of height (wind); negative leans left", -3, 3)
+    lean: float = number(0.25, "sideways drift per unit of height (wind; follows the environment as "
+                         "tan(wind)); negative leans left", -3, 3)
     merge: float = number(0.25, "0 = separate puffs, 1 = merged into a billowing column", 0, 1)
     palette: str = choice("grey", tuple(PALETTES), "arc shades: grey (chimney, steam) or brown (coal smoke)")
     outline: bool = flag(True, "dark cartoon contour around each puff")
@@ -148,20 +159,54 @@ def _debug(column: SmokeSkeleton, params: SmokePuffsParams, items: Puffs, t: flo
     ))
 
 
-@register("smoke-puffs", SmokePuffsParams, parts=("puffs",), background="#9cc3e0")
+_WORLD_HEIGHT = 5.0       # default column height in world space, units
+_WORLD_NEAR = 0.3
+
+
+def world_source(params: SmokePuffsParams, ctx: FrameContext) -> np.ndarray:
+    """The chimney top in world space (default: 1 unit above the ground below the camera's look_at)."""
+    if params.source is not None:
+        return np.asarray(params.source, dtype=np.float64)
+    ground = float(ctx.environment.ground) if ctx.environment is not None else 0.0
+    return np.array([ctx.camera.look_at[0], ground + 1.0, ctx.camera.look_at[2]])
+
+
+def world_puffs(params: SmokePuffsParams, ctx: FrameContext, seeds: Seeds, t: float):
+    """(Puffs on screen, world centres (P, 3), depth (P,)): the skeleton rises along world +y
+    from the chimney top, its wave and the wind's lean (`lean` per unit of height, +
+    toward world +x) across world x; puffs are sized by camera.scale_at(depth)."""
+    height = params.height if params.height is not None else _WORLD_HEIGHT
+    column = smoke_skeleton((0.0, 0.0), height, params.amplitude, params.frequency, height / params.life,
+                            params.variation, seeds.child("skeleton"))
+    size = params.size if params.size is not None else 0.08 * column.height
+    local = puffs(params, column, seeds.child("travel"), t, size)
+    world = world_source(params, ctx) + np.stack([local.centres[:, 0], local.heights, np.zeros(len(local.ids))], -1)
+    centres, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
+    radii = local.radii * ctx.camera.scale_at(depth, ctx.height)
+    seen = (depth > _WORLD_NEAR) & on_screen(centres, ctx.width, ctx.height, 1.2 * radii)
+    return Puffs(local.ids[seen], centres[seen], local.heights[seen], radii[seen]), world[seen], depth[seen]
+
+
+@register("smoke-puffs", SmokePuffsParams, parts=("puffs",), background="#9cc3e0",
+          environment={"lean": lambda env: float(np.tan(env.wind))}, spaces=("screen", "world"))
 def draw(params: SmokePuffsParams, ctx: FrameContext) -> list[Group]:
     """Chimney or steam-boat smoke: scalloped puffs rising along a wavy skeleton."""
     seeds = ctx.seeds.child("smoke-puffs")
-    column = _column(params, ctx, seeds.child("skeleton"))
-    size = params.size if params.size is not None else 0.08 * column.height
     t = float(ctx.index)
-    items = puffs(params, column, seeds.child("travel"), t, size)
-    line = max(0.8, 0.05 * size)
+    if ctx.space == "world":
+        items, _, _ = world_puffs(params, ctx, seeds, t)
+        column = None
+        lines = np.maximum(0.8, 0.05 * items.radii)
+    else:
+        column = _column(params, ctx, seeds.child("skeleton"))
+        size = params.size if params.size is not None else 0.08 * column.height
+        items = puffs(params, column, seeds.child("travel"), t, size)
+        lines = np.full(len(items.ids), max(0.8, 0.05 * size))
     shapes = seeds.child("shape")
     children = []
     # Names count puffs from the first one of the pre-roll (puffs already in the air at frame 0).
     preroll = int(np.ceil(params.life / params.interval)) + 2
-    for ident, centre, radius in zip(items.ids, items.centres, items.radii):
+    for ident, centre, radius, line in zip(items.ids, items.centres, items.radii, lines):
         if radius <= 0:
             continue
         turn = 0.004 * (t - ident * params.interval) * (1 if ident % 2 else -1)
@@ -169,6 +214,6 @@ def draw(params: SmokePuffsParams, ctx: FrameContext) -> list[Group]:
         rim = min(line, 0.12 * float(radius))
         children.append(_puff_group(params, shapes, int(ident), centre, float(radius), turn, rim, preroll))
     groups = [Group("puffs", tuple(children))]
-    if ctx.debug:
+    if ctx.debug and column is not None:
         groups.append(_debug(column, params, items, t, ctx.size))
     return groups

@@ -19,6 +19,8 @@ at the source to light grey at the top.
   ends, dispersing. The lowest piece tapers into the source, as a cigarette's thread.
 - Colour: one vertical gradient over the column from ctx.background (the scene's
   background: the hot smoke at the source looks transparent) to `color` at the top.
+- Wind (`wind`, Δθ): the column bends downwind with height (vecfx.effects._smoke); it
+  follows the scene environment's wind unless the layer sets it.
 - Each piece is one closed outline: the skeleton's offsets left and right, joined at
   the two tips, as one closed spline (Béziers); all pieces are built in one batch.
 """
@@ -55,6 +57,8 @@ class SmokeSkeinParams:
     break_height: float = number(0.3, "SmkRH: breaks only above this share of H", 0, 1)
     gap: float = number(1.4, "C_w: gap growth, GapS = C_w SmkAM(u) (u - SmkRH) / H", 0, 20)
     variation: float = number(0.3, "slow noise on the amplitude, so no wave period repeats", 0, 0.9)
+    wind: float = number(0.0, "wind bend Δθ, radians; + bends the column toward +x with height (fire's "
+                         "formula; follows the environment's wind)", -0.6, 0.6, units="rad")
     color: Color = color("#d6d6d6", "smoke colour at the top (light grey)")
 
     def __post_init__(self):
@@ -73,7 +77,7 @@ def _column(params: SmokeSkeinParams, ctx: FrameContext) -> SmokeSkeleton:
     source = params.source if params.source is not None else (0.5 * ctx.width, 0.86 * ctx.height)
     speed = params.speed if params.speed is not None else height / 90.0
     return smoke_skeleton(source, height, params.amplitude, params.frequency, speed, params.variation,
-                          ctx.seeds.child("smoke-skein", "skeleton"))
+                          ctx.seeds.child("smoke-skein", "skeleton"), params.wind)
 
 
 def gap_lengths(params: SmokeSkeinParams, column: SmokeSkeleton, u: np.ndarray, t: float) -> np.ndarray:
@@ -110,7 +114,7 @@ def piece_outlines(params: SmokeSkeinParams, column: SmokeSkeleton, parts: list[
     u = low + (high - low) * s
     centre = column.points(u, t)
     step = 1e-3 * column.height
-    slope = (column.offset(u + step, t) - column.offset(u - step, t)) / (2 * step)
+    slope = (column.lateral(u + step, t) - column.lateral(u - step, t)) / (2 * step)
     # Screen tangent of the rising line is (slope, -1); its left normal is (-1, -slope) normalised.
     normal = np.stack([np.ones_like(slope), slope], -1) / np.sqrt(1 + slope ** 2)[..., None]
     widths = skein_width(params, column, u) * np.sin(np.pi * s) ** 0.6
@@ -143,7 +147,8 @@ def _debug(column: SmokeSkeleton, params: SmokeSkeinParams, t: float, size: floa
     ))
 
 
-@register("smoke-skein", SmokeSkeinParams, parts=("skein",), background="#1d2230")
+@register("smoke-skein", SmokeSkeinParams, parts=("skein",), background="#1d2230",
+          environment={"wind": lambda env: env.wind})
 def draw(params: SmokeSkeinParams, ctx: FrameContext) -> list[Group]:
     """A cigarette's skein of smoke or steam from a cup: a wavy thread breaking into pieces."""
     column = _column(params, ctx)

@@ -38,6 +38,20 @@ The source's model, and the choices where it is silent:
   (1.3 and 1.65 times the radius, 22% and 10% opacity), a soft edge on the night sky.
 - Aliasing guard as in heavy rain (`_tracks`): jittered track offsets, random period
   (0.45 to 0.85 frame heights) and phase per track, jittered and randomly filled slots.
+- Environment: `angle` follows the scene's wind (angle = env.wind, + toward +x) unless
+  the layer sets it; without an [environment] the default 0.2 stays.
+- World space (`space = "world"`, §0 "2D and 3D"): tracks start on the plane y = `top`
+  (default ground + 10; ground = env.ground) over the world rectangle `area`
+  [x_min, z_min, x_max, z_max] (default: centred on the camera's look_at, reaching past
+  the camera), two per 1 x 1 ground cell, keyed by the cell; `flakes` per square unit
+  in the air. The base line tilts by `angle` toward world +x (gusts as on screen), the
+  wave lies in a vertical plane turned at random per track; flakes fall 2.2 / `crossing`
+  units per second, land and shrink away on the ground (`fizzle` is screen-only: in
+  depth, flakes end on the ground). On screen a flake's radius is `flake_size` (±30%)
+  times camera.scale_at(depth) (at least 0.4 px); flakes nearer than 1.2 units or
+  farther than 40 are left out; levels back / middle / front are depth bands (beyond
+  1.5, 0.6 to 1.5, below 0.6 times the camera's look distance), farthest first.
+  `sizes`, `speeds`, `density` are screen-only.
 """
 
 from __future__ import annotations
@@ -48,7 +62,7 @@ import numpy as np
 
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
-from ._tracks import LEVELS, Slots, lattice, slide
+from ._tracks import LEVELS, WORLD_CELL, Slots, depth_bands, lattice, on_screen, slide, world_area, world_cells
 from .base import FrameContext, number, numbers, register
 from .base import color as colour_param
 
@@ -101,6 +115,14 @@ class SnowParams:
                            "(half that share in the middle level)", 0, 1)
     color: Color = colour_param("#ffffff", "front flakes")
     far_color: Color = colour_param("#b7c5dab3", "back flakes (middle flakes are halfway to `color`)")
+    area: tuple | None = numbers(None, "world space: [x_min, z_min, x_max, z_max] world rectangle the snow falls "
+                                 "on (default: centred on the camera's look_at, reaching past the camera)",
+                                 optional=True, min_items=4, units="units")
+    top: float | None = number(None, "world space: height (world y) of the plane the flakes start from "
+                               "(default: ground + 10)", -1e6, 1e6, units="units", optional=True)
+    flakes: float = number(10.0, "world space: mean flakes in the air per square unit of the area", 0, 500)
+    flake_size: float = number(0.03, "world space: mean flake radius, units (on screen it follows the depth)",
+                               0, None, low_open=True, units="units")
 
     def __post_init__(self):
         _increasing("speeds", self.speeds)
@@ -112,6 +134,10 @@ class SnowParams:
                 raise ValueError(f"sizes: radii must be > 0, got {list(self.sizes)}")
         if len(self.gust) != 2 or self.gust[1] <= 0:
             raise ValueError(f"gust: must be [amplitude, period] with period > 0 seconds, got {list(self.gust)}")
+        if self.area is not None and (len(self.area) != 4 or not (self.area[0] < self.area[2]
+                                                                  and self.area[1] < self.area[3])):
+            raise ValueError(f"area: must be [x_min, z_min, x_max, z_max] with x_min < x_max and z_min < z_max, "
+                             f"got {list(self.area)}")
         if abs(self.angle) + self.gust[0] > _MAX_TILT:
             raise ValueError(f"gust: |angle| + amplitude must be at most {_MAX_TILT} rad so flakes keep falling, "
                              f"got {abs(self.angle) + self.gust[0]:g}")
@@ -308,9 +334,106 @@ def _debug_group(params: SnowParams, ctx: FrameContext, flakes: dict[str, Flakes
     return Group("debug", tuple(children))
 
 
-@register("snow", SnowParams, parts=LEVELS, background="#34425a")
+# --- world space (EFFECTS.md §4.3, §0 "2D and 3D") -------------------------------------------
+
+_WORLD_FALL = 2.2          # units per second times `crossing`: 1.1 units/s for the source's two seconds
+_WORLD_TOP = 10.0          # default start plane, units above the ground
+_WORLD_TRACKS = 2          # tracks per ground cell
+_WORLD_PERIOD = (1.0, 1.9) # track slot period range, units along the base line
+_WORLD_SIZE = 0.03         # default flake radius, units
+_WORLD_NEAR = 1.2          # flakes nearer the camera than this are left out (no lens-sized blobs)
+_WORLD_FADE = 40.0         # and those farther than this: lost in the snowfall
+_WORLD_SETTLE = 0.05       # a flake shrinks away over this height above the ground (settling)
+_SMALLEST = 0.4            # px: smaller flakes keep this radius
+
+
+def _world_ground(ctx: FrameContext) -> float:
+    return float(ctx.environment.ground) if ctx.environment is not None else 0.0
+
+
+def _world_level(params: SnowParams, ctx: FrameContext, fall: float) -> _Level:
+    tilt = min(abs(params.angle) + params.gust[0], _MAX_TILT)
+    sway = params.sway * params.speeds[-1]
+    length = fall / np.cos(tilt) * (1.0 + 2.0 * sway)
+    low, high = _WORLD_PERIOD
+    effective_period = (high - low) / np.log(high / low)
+    presence = params.flakes / (_WORLD_TRACKS / WORLD_CELL ** 2) * effective_period / (fall / np.cos(params.angle))
+    return _Level("world", _WORLD_FALL / params.crossing / ctx.fps, params.flake_size, sway * length, length, 0.0,
+                  float(min(presence, 1.0)))
+
+
+@dataclass(frozen=True)
+class WorldFlakes:
+    """Visible world flakes of one frame, farthest first."""
+
+    ids: np.ndarray          # (N,)
+    points: np.ndarray       # (N, 3) world
+    centres: np.ndarray      # (N, 2) screen
+    depth: np.ndarray        # (N,)
+    radii: np.ndarray        # (N,) px (world radius times camera.scale_at(depth))
+    levels: np.ndarray       # (N,) 0 back, 1 middle, 2 front (depth bands)
+
+
+def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
+    """Flakes on wavy world tracks from the top plane down to the ground, projected.
+
+    As on screen, a flake is carried by the wind (its track's base direction integrated
+    over its past, + angle toward world +x) and swings off it on the wavy spline; the
+    wave lies in a vertical plane turned at random about the vertical per track, so the
+    snowfall swirls in depth as well as across the screen.
+    """
+    seeds = ctx.seeds.child("snow", "world")
+    top = params.top if params.top is not None else _world_ground(ctx) + _WORLD_TOP
+    ground = _world_ground(ctx)
+    fall = max(top - ground, 1e-6)
+    level = _world_level(params, ctx, fall)
+    ids, xz = world_cells(world_area(params.area, ctx.camera), _WORLD_TRACKS, seeds)
+    # Start upwind, so that the mean track lands inside the area.
+    anchors = np.stack([xz[:, 0] - fall * np.tan(params.angle), np.full(len(ids), top), xz[:, 1]], axis=-1)
+    period = seeds.uniform(ids, 2, *_WORLD_PERIOD)
+    tracks = SnowTracks(level, ids, anchors, period, seeds.uniform(ids, 3) * period)
+    slots = slide(ids, period, tracks.phase, level.speed * ctx.index, np.zeros(len(ids)), np.full(len(ids), level.length),
+                  level.presence, _SLOT_JITTER, seeds.child("slots"))
+    carried_2d = _carried(params, ctx, level.speed, slots.along / level.speed)
+    carried = anchors[slots.track] + np.stack([carried_2d[:, 0], -carried_2d[:, 1], np.zeros(len(slots.ids))], -1)
+    local = _on_waves(params, ctx, tracks, slots.track, slots.along)
+    angle_now = float(wind_angles(params, ctx, np.zeros(1))[0])
+    along_now = np.array([np.sin(angle_now), -np.cos(angle_now), 0.0])
+    turn = np.pi * seeds.uniform(ids[slots.track], 5)
+    side = np.stack([np.cos(turn), np.zeros(len(turn)), np.sin(turn)], axis=-1)
+    side -= (side @ along_now)[:, None] * along_now
+    side /= np.maximum(np.linalg.norm(side, axis=-1, keepdims=True), 1e-12)
+    points = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * side
+    camera = ctx.camera
+    centres, depth, _ = camera.project(points, ctx.width, ctx.height)
+    flake_seeds = seeds.child("flakes")
+    settle = np.clip((points[:, 1] - ground) / _WORLD_SETTLE, 0.0, 1.0)
+    radii = level.radius * flake_seeds.uniform(slots.ids, 0, *_SIZE_SPREAD) * camera.scale_at(depth, ctx.height)
+    radii = np.maximum(radii, _SMALLEST) * settle
+    seen = ((depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & (radii > 0)
+            & on_screen(centres, ctx.width, ctx.height, radii * _HALOS[0][0]))
+    pick = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
+    return WorldFlakes(slots.ids[pick], points[pick], centres[pick], depth[pick], radii[pick],
+                       depth_bands(depth[pick], camera))
+
+
+def _draw_world(params: SnowParams, ctx: FrameContext) -> list[Group]:
+    flakes = world_flakes(params, ctx)
+    parts = []
+    for index, level in enumerate(LEVELS):
+        mine = flakes.levels == index
+        parts.append(_level_group(params, Flakes(level, flakes.ids[mine], flakes.ids[mine], flakes.centres[mine],
+                                                 flakes.radii[mine], np.zeros(int(mine.sum()), bool),
+                                                 np.full(int(mine.sum()), np.inf))))
+    return parts
+
+
+@register("snow", SnowParams, parts=LEVELS, background="#34425a", environment={"angle": lambda env: env.wind},
+          spaces=("screen", "world"))
 def draw(params: SnowParams, ctx: FrameContext) -> list[Group]:
     """Snow: three depth levels of flakes drifting down wavy tracks; gusts turn the tracks."""
+    if ctx.space == "world":
+        return _draw_world(params, ctx)
     flakes = flake_positions(params, ctx)
     parts = [_level_group(params, flakes[level]) for level in LEVELS]
     if ctx.debug:
