@@ -5,9 +5,8 @@ boundaries, widening from nozzle to far end → travelling waves across the jet,
 sinusoid carrying a few drops → short speed lines by the nozzle → loose drops inside and
 outside the jet, more of them the farther from the nozzle.
 
-Skeleton construction and skinning are separate: `jet_skeleton` returns JN points (2D
-here; a later 3D version projects a world-space trajectory and hands the projection to
-`skin` unchanged). The skeleton is either the spline through `points` (blended toward
+Skeleton construction and skinning are separate: `jet_skeleton` returns JN screen
+points, `world_skeleton` the projection of a world trajectory; `skin` takes either. The skeleton is either the spline through `points` (blended toward
 `skeleton_end` by `sweep`) or the parabola of a projectile: nozzle, `direction` (degrees
 above the +x axis, counter-clockwise on screen), `exit_speed` (px/s) and `gravity`
 (px/s², pulling toward +y), flown for `flight` seconds. Animate either way: keyframe the
@@ -27,11 +26,26 @@ Choices where the source is silent:
   (a flicker that is smooth, not a per-frame jump).
 - Drops: `drop_width` (source ~0.1) of their length wide; a share `open_drops` drawn as
   open teardrops (a stroke, not a filled shape). Outside drops drift outward as they go.
+
+World space (`space = "world"`): the skeleton is built in 3D and projected by the frame's
+camera; the skin is built in 2D on the projection (EFFECTS.md §0). `points` and
+`skeleton_end` are world [x, y, z] control points; or the parabola: `nozzle` [x, y, z]
+(default (-4, 0.6, 3)), `direction` = elevation in degrees above the horizontal plane,
+`heading` = azimuth in degrees in the horizontal plane (0 = world +x, 90 = +z, away from
+the default camera), `exit_speed` in m/s (default 9), `gravity` in m/s² pulling toward
+-y (default 9.81). Samples are spaced evenly by *world* arc length, so travel slows with
+distance on screen. `nozzle_width`, `end_width`, `drop_length` and `line_width` are in
+metres (defaults 0.08, 0.5, 0.14, 0.02); widths and drop lengths are scaled by the
+camera's px per metre at each skeleton sample (the outline's width at the median one).
+A jet aimed within ~14° of the view axis collapses on screen: it still renders (all
+geometry stays finite) and `warnings.warn` says so.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+import warnings
 
 import numpy as np
 
@@ -40,11 +54,16 @@ from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, spline_points, teardrop_beziers
 from .base import FrameContext, color, integer, number, point, register
 from .base import points as point_list
+from .river import world_spline_points
 
 _WAVE_POINTS = 7          # control points across the jet per wave
 _WAVE_DROPS = 2           # drop candidates carried by each wave
 _PIECE_POINTS = 24        # boundary points per body piece (resampled, so pieces batch)
 _EPSILON = 1e-9
+_FACING_WARNING = 0.97    # |cos| of the angle to the view axis beyond which the jet collapses on screen
+# World-space defaults (metres, seconds): a garden-hose arc in front of the default camera.
+_WORLD = {"nozzle": (-4.0, 0.6, 3.0), "exit_speed": 9.0, "gravity": 9.81, "nozzle_width": 0.08,
+          "end_width": 0.5, "drop_length": 0.14, "line_width": 0.02}
 
 
 @dataclass(frozen=True)
@@ -58,7 +77,10 @@ class JetParams:
     sweep: float | None = number(None, "blend from `points` to `skeleton_end` (default: 0 → 1 over the shot)",
                                  0, 1, optional=True)
     nozzle: tuple | None = point(None, "nozzle position (default: lower left of the frame)")
-    direction: float = number(50.0, "exit direction, degrees above the +x axis", -180, 180, units="deg")
+    direction: float = number(50.0, "exit direction, degrees above the +x axis (world: elevation above the "
+                              "horizontal)", -180, 180, units="deg")
+    heading: float = number(0.0, "world space: exit azimuth in the horizontal plane, degrees (0 = +x, 90 = +z, "
+                            "away from the default camera)", -360, 360, units="deg")
     exit_speed: float | None = number(None, "exit speed (default: relative to the frame)", 0, 1e6,
                                       low_open=True, units="px/s", optional=True)
     gravity: float | None = number(None, "gravity, pulling toward +y (default: relative to the frame)",
@@ -102,18 +124,50 @@ class JetParams:
                              f"got {len(self.skeleton_end)}")
 
 
-# --- skeleton (2D points; a 3D version would project its trajectory here) -------------
+# --- skeleton: 2D points, or a world trajectory projected by the camera -----------------
+
+def _control_points(params: JetParams, ctx: FrameContext) -> np.ndarray | None:
+    """The user's control points (blended toward `skeleton_end`), or None for the parabola."""
+    if params.points is None:
+        return None
+    control = np.array(params.points, dtype=np.float64)
+    if params.skeleton_end is not None:
+        blend = params.sweep
+        if blend is None:
+            blend = ctx.index / max(1, (ctx.frames or 1) - 1)
+        control = control + min(1.0, max(0.0, blend)) * (np.array(params.skeleton_end) - control)
+    return control
+
+
+def world_skeleton(params: JetParams, ctx: FrameContext) -> tuple[np.ndarray, np.ndarray]:
+    """(JN, 2) projected skeleton and (JN,) px per metre, from a world trajectory sampled
+    evenly by world arc length; warns when the jet points (almost) at the camera."""
+    control = _control_points(params, ctx)
+    if control is None:
+        control = _world_parabola(params)
+    facing = ctx.camera.facing(control[1] - control[0])
+    if facing > _FACING_WARNING:
+        warnings.warn(f"jet: aimed almost straight at the camera (|cos| = {facing:.3f}); its projection collapses "
+                      "toward a point", stacklevel=3)
+    world = world_spline_points(control, params.samples)
+    screen, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
+    return screen, ctx.camera.scale_at(depth, ctx.height)
+
+
+def _world_parabola(params: JetParams) -> np.ndarray:
+    nozzle = np.array(params.nozzle if params.nozzle is not None else _WORLD["nozzle"])
+    speed = params.exit_speed if params.exit_speed is not None else _WORLD["exit_speed"]
+    gravity = params.gravity if params.gravity is not None else _WORLD["gravity"]
+    pitch, yaw = np.radians(params.direction), np.radians(params.heading)
+    velocity = speed * np.array([np.cos(pitch) * np.cos(yaw), np.sin(pitch), np.cos(pitch) * np.sin(yaw)])
+    time = np.linspace(0.0, params.flight, 9)[:, None]
+    return nozzle + velocity * time - 0.5 * np.array([0.0, gravity, 0.0]) * time ** 2
+
 
 def jet_skeleton(params: JetParams, ctx: FrameContext) -> np.ndarray:
     """(JN, 2) skeleton samples evenly spaced by arc length, nozzle first."""
-    if params.points is not None:
-        control = np.array(params.points, dtype=np.float64)
-        if params.skeleton_end is not None:
-            blend = params.sweep
-            if blend is None:
-                blend = ctx.index / max(1, (ctx.frames or 1) - 1)
-            control = control + min(1.0, max(0.0, blend)) * (np.array(params.skeleton_end) - control)
-    else:
+    control = _control_points(params, ctx)
+    if control is None:
         control = _parabola(params, ctx)
     # Coincident control points (a zero-length jet) give a degenerate spline: nudge them apart.
     control = control + np.arange(len(control))[:, None] * np.array([_EPSILON * 1e3, 0.0])
@@ -139,21 +193,26 @@ class _Skin:
     normals: np.ndarray      # (JN, 2) unit, left of the tangent
     widths: np.ndarray       # (JN,) full jet width
     spacing: float           # px per skeleton sample
+    scale: np.ndarray | None = None   # world space: (JN,) px per metre at each sample
 
 
-def skin(params: JetParams, ctx: FrameContext, skeleton: np.ndarray) -> _Skin:
+def skin(params: JetParams, ctx: FrameContext, skeleton: np.ndarray, scale: np.ndarray | None = None) -> _Skin:
     tangents = np.gradient(skeleton, axis=0)
     length = np.linalg.norm(tangents, axis=-1, keepdims=True)
     tangents = np.where(length > _EPSILON, tangents / np.maximum(length, _EPSILON), np.array([1.0, 0.0]))
     normals = np.stack([tangents[:, 1], -tangents[:, 0]], axis=-1)
-    near = params.nozzle_width if params.nozzle_width is not None else 0.035 * ctx.size
-    far = params.end_width if params.end_width is not None else 0.11 * ctx.size
+    if scale is None:
+        near = params.nozzle_width if params.nozzle_width is not None else 0.035 * ctx.size
+        far = params.end_width if params.end_width is not None else 0.11 * ctx.size
+    else:
+        near = (params.nozzle_width if params.nozzle_width is not None else _WORLD["nozzle_width"]) * scale
+        far = (params.end_width if params.end_width is not None else _WORLD["end_width"]) * scale
     s = np.linspace(0.0, 1.0, len(skeleton))
     # The far end is rounded off over its last 4% so the jet does not end in a square cut.
     end_round = np.sqrt(np.clip((1.0 - s) / 0.04, 0.0, 1.0))
     widths = (near + (far - near) * s) * np.maximum(end_round, 0.15)
     spacing = float(np.linalg.norm(np.diff(skeleton, axis=0), axis=-1).mean())
-    return _Skin(skeleton, tangents, normals, widths, spacing)
+    return _Skin(skeleton, tangents, normals, widths, spacing, scale)
 
 
 def _at(values: np.ndarray, position: np.ndarray) -> np.ndarray:
@@ -172,7 +231,10 @@ def _travelling(spacing: float, count: int, travel: float, margin: float = 1.0):
     return ids, ids * spacing + travel
 
 
-def _line_width(params: JetParams, ctx: FrameContext) -> float:
+def _line_width(params: JetParams, ctx: FrameContext, jet: _Skin) -> float:
+    if jet.scale is not None:
+        return (params.line_width if params.line_width is not None else _WORLD["line_width"]) * float(
+            np.median(jet.scale))
     return params.line_width if params.line_width is not None else 0.005 * ctx.size
 
 
@@ -210,7 +272,7 @@ def _body_group(params, ctx, jet: _Skin, gaps: np.ndarray) -> Group:
     fill_vertices, fill_codes = cubic_subpaths(catmull_rom_beziers(outline, closed=True), closed=True)
     sides = np.concatenate([left, right])
     line_vertices, line_codes = cubic_subpaths(catmull_rom_beziers(sides))
-    width = _line_width(params, ctx)
+    width = _line_width(params, ctx, jet)
     return Group("body", (
         Path("body-fill", fill_vertices, fill_codes, params.water),
         Path("body-outline", line_vertices, line_codes, None, Stroke(params.line, width)),
@@ -247,7 +309,7 @@ def _waves(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> _Wave
 def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
     if len(waves.ids) == 0:
         return Group("waves")
-    width = 0.8 * _line_width(params, ctx)
+    width = 0.8 * _line_width(params, ctx, jet)
     beziers = catmull_rom_beziers(waves.curves)
     children = []
     # Waves share a stroke except while they grow in or fade out (a handful at a time).
@@ -265,20 +327,25 @@ def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
     weight = (along - low)[..., None]
     heads = waves.curves[rows, low] * (1 - weight) + waves.curves[rows, low + 1] * weight
     tangent = _at(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape)) * np.sign(params.speed or 1)
-    length = _drop_length(params, ctx) * seeds.uniform(identity, 7, 0.4, 0.8) * waves.alpha[:, None]
-    drops = _drop_paths(params, ctx, "wave-drops", heads[shown], length[shown],
+    length = (np.reshape(_drop_length(params, ctx, jet, waves.positions), (-1, 1))
+              * seeds.uniform(identity, 7, 0.4, 0.8) * waves.alpha[:, None])
+    drops = _drop_paths(params, ctx, jet, "wave-drops", heads[shown], length[shown],
                         np.arctan2(tangent[..., 1], tangent[..., 0])[shown], seeds.uniform(identity, 8)[shown])
     return Group("waves", tuple(children) + drops)
 
 
-def _drop_length(params: JetParams, ctx: FrameContext) -> float:
+def _drop_length(params: JetParams, ctx: FrameContext, jet: _Skin, positions: np.ndarray):
+    """Mean drop length in px: a scalar, or per position in world space (px per metre there)."""
+    if jet.scale is not None:
+        return (params.drop_length if params.drop_length is not None else _WORLD["drop_length"]) * _at(
+            jet.scale, positions)
     return params.drop_length if params.drop_length is not None else 0.05 * ctx.size
 
 
-def _drop_paths(params, ctx, name: str, heads, lengths, angles, open_draws) -> tuple[Path, ...]:
+def _drop_paths(params, ctx, jet: _Skin, name: str, heads, lengths, angles, open_draws) -> tuple[Path, ...]:
     keep = lengths > 0.5
     heads, lengths, angles, open_draws = heads[keep], lengths[keep], angles[keep], open_draws[keep]
-    width = 0.6 * _line_width(params, ctx)
+    width = 0.6 * _line_width(params, ctx, jet)
     paths = []
     closed = open_draws >= params.open_drops
     if closed.any():
@@ -310,7 +377,7 @@ def _speed_lines_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     lines = centre + normal * (side[:, None] * offset)[..., None]
     vertices, codes = cubic_subpaths(catmull_rom_beziers(lines))
     return Group("speed-lines", (Path("speed-line-strokes", vertices, codes, None,
-                                      Stroke(params.line, 0.7 * _line_width(params, ctx))),))
+                                      Stroke(params.line, 0.7 * _line_width(params, ctx, jet))),))
 
 
 def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
@@ -338,11 +405,11 @@ def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     across = np.where(inside, inner, outer) * half
     heads = centre + normal * across[:, None]
     grow = appear * np.clip((1.0 - s) / 0.05, 0.0, 1.0)
-    lengths = _drop_length(params, ctx) * seeds.uniform(ids, 7, 0.5, 1.3) * grow
+    lengths = _drop_length(params, ctx, jet, positions) * seeds.uniform(ids, 7, 0.5, 1.3) * grow
     direction = tangent * np.sign(params.speed or 1.0)
     angles = np.arctan2(direction[:, 1], direction[:, 0]) + 0.15 * seeds.rnd(ids, 8) + 0.1 * across / np.maximum(
         half, _EPSILON) * s
-    return Group("drops", _drop_paths(params, ctx, "drop-shapes", heads, lengths, angles, seeds.uniform(ids, 9)))
+    return Group("drops", _drop_paths(params, ctx, jet, "drop-shapes", heads, lengths, angles, seeds.uniform(ids, 9)))
 
 
 def _debug_group(jet: _Skin) -> Group:
@@ -353,11 +420,13 @@ def _debug_group(jet: _Skin) -> Group:
     ))
 
 
-@register("jet", JetParams, parts=("body", "waves", "speed-lines", "drops"), background="#8fbfe0")
+@register("jet", JetParams, parts=("body", "waves", "speed-lines", "drops"), background="#8fbfe0",
+          spaces=("screen", "world"))
 def draw(params: JetParams, ctx: FrameContext) -> list[Group]:
     """A water jet on a parabolic or spline skeleton: body, travelling waves, speed lines, drops."""
     seeds = ctx.seeds.child("jet")
-    jet = skin(params, ctx, jet_skeleton(params, ctx))
+    jet = skin(params, ctx, *world_skeleton(params, ctx)) if ctx.space == "world" else skin(
+        params, ctx, jet_skeleton(params, ctx))
     ids, positions = _travelling(params.wavelength, len(jet.skeleton), ctx.index * params.speed)
     wave_seeds = seeds.child("waves")
     gaps = _gap_spans(params, jet, ids, positions, wave_seeds)

@@ -23,6 +23,21 @@ grows from start to end → the band between them, coloured from light to water.
   light moving along a beach; not `start`/`end`, which name a layer's frame range) make
   one light, and with neither a row of three lamps on a far
   bank is shown.
+
+World space (`space = "world"`): a light is the lamp itself, world [x, y, z]: table
+items `{position = [x, y, z], ...}` (or `start_point` = the lamp; default: three lamps
+on a far embankment). Its image is the lamp mirrored in the water plane y = `water_level`
+(default: the environment's `water`): M = (x, 2 water - y, z). The base skeleton runs on
+the water from the lamp's foot F = (x, water, z) toward the viewer, through the point S
+where the camera sees M (the ray camera → M crossing the plane, so the band passes
+through the mirrored lamp on screen), to E = F + `reach` (S - F), at most 85% of the way to the camera's foot (or `end_point` /
+item `end`, put on the plane). Short lines lie along `shore` (a world direction, the
+embankment face meets the water along it; default: horizontal, perpendicular to the
+base line), i.e. parallel to the embankment face and the water surface. Lengths
+(`min_length`, `length_jitter`, defaults 0.06 and 0.22 m) and band widths
+(`world_width`, [at F, at E] m; item `width`) are in metres; all is built on the
+plane and projected, so the band narrows with distance by perspective. A camera at or
+below the water sees no image: the base then runs a third of the way toward the camera.
 """
 
 from __future__ import annotations
@@ -36,27 +51,28 @@ from ..control import Seeds
 from ..display import Color, ColorError, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
 from .base import FrameContext, choice, color, integer, interval, number, point, register, table
+from .river import water_height
 
 _GRADIENT_STOPS = 7
 _DEFAULT_LIGHTS = ((0.22, 0.30, 0.20, 0.92), (0.52, 0.27, 0.54, 0.95), (0.80, 0.31, 0.82, 0.90))
 LIGHTS_DOC = ("a list of lights, each {start = [x, y], end = [x, y]} with optional light (colour), "
-              "water (colour) and width ([start, end] px)")
+              "water (colour) and width ([start, end] px); world space: {position = [x, y, z], end = [x, y, z]?}")
 
 
 @dataclass(frozen=True)
 class Light:
-    start: tuple
-    end: tuple
+    start: tuple             # screen: the light's foot; world: the lamp [x, y, z]
+    end: tuple | None
     light: Color | None = None
     water: Color | None = None
     width: tuple | None = None
 
 
-def _point(item: int, key: str, value) -> tuple:
-    if not isinstance(value, (list, tuple)) or len(value) != 2 or not all(
+def _point(item: int, key: str, value, dimension: int = 2) -> tuple:
+    if not isinstance(value, (list, tuple)) or len(value) != dimension or not all(
             isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in value):
-        raise ValueError(f"lights[{item}].{key}: must be a point [x, y], got {value!r}")
-    return (float(value[0]), float(value[1]))
+        raise ValueError(f"lights[{item}].{key}: must be a point [{', '.join('xyz'[:dimension])}], got {value!r}")
+    return tuple(float(c) for c in value)
 
 
 def _colour(item: int, key: str, value) -> Color | None:
@@ -81,11 +97,12 @@ def validate_lights(value):
             continue
         if not isinstance(entry, dict):
             raise ValueError(f"lights[{item}]: must be a table {{start = [x, y], end = [x, y], ...}}, got {entry!r}")
-        unknown = set(entry) - {"start", "end", "light", "water", "width"}
+        unknown = set(entry) - {"start", "end", "position", "light", "water", "width"}
         if unknown:
-            raise ValueError(f"lights[{item}].{sorted(unknown)[0]}: unknown key (known: start, end, light, water, "
-                             "width)")
-        for key in ("start", "end"):
+            raise ValueError(f"lights[{item}].{sorted(unknown)[0]}: unknown key (known: start, end, position, light, "
+                             "water, width)")
+        world = "position" in entry
+        for key in (("position",) if world else ("start", "end")):
             if key not in entry:
                 raise ValueError(f"lights[{item}].{key}: missing")
         width = entry.get("width")
@@ -95,7 +112,12 @@ def validate_lights(value):
                     for w in width):
                 raise ValueError(f"lights[{item}].width: must be [start, end] widths >= 0 px, got {width!r}")
             width = (float(width[0]), float(width[1]))
-        lights.append(Light(_point(item, "start", entry["start"]), _point(item, "end", entry["end"]),
+        if world:
+            end = None if entry.get("end") is None else _point(item, "end", entry["end"], 3)
+            start = _point(item, "position", entry["position"], 3)
+        else:
+            start, end = _point(item, "start", entry["start"]), _point(item, "end", entry["end"])
+        lights.append(Light(start, end,
                             _colour(item, "light", entry.get("light")), _colour(item, "water", entry.get("water")),
                             width))
     return tuple(lights)
@@ -126,15 +148,37 @@ class ReflectionParams:
     water: Color = color("#14233b", "water colour the band fades into")
     fade: str = choice("end", ("end", "start"), "end: brightest at the start (a light on the far bank); start: "
                        "the source's formula, water colour at the start")
+    reach: float = number(1.4, "world space: base line length, multiples of the way from the lamp's foot to its "
+                          "mirror image", 0.1, 20)
+    shore: tuple | None = point(None, "direction of the short lines (world: along the embankment face at the water; "
+                                "default: across the base line)", units="")
+    world_width: tuple = interval((0.2, 0.5), "world space: band width at the lamp's foot and at the end", 0,
+                                  1e4, units="m")
+    water_level: float | None = number(None, "world space: water plane height (default: the environment's "
+                                       "water)", -1e6, 1e6, units="m", optional=True)
 
     def __post_init__(self):
-        if (self.start_point is None) != (self.end_point is None):
+        if self.end_point is not None and self.start_point is None:
+            raise ValueError("start_point, end_point: give both points or neither")
+        if self.start_point is not None and self.end_point is None and len(self.start_point) != 3:
             raise ValueError("start_point, end_point: give both points or neither")
         if self.lights is not None and self.start_point is not None:
             raise ValueError("start_point: give either the `lights` table or start_point/end_point, not both")
 
 
+_DEFAULT_LAMPS = ((-6.0, 3.2, 16.0), (0.5, 3.6, 18.0), (6.5, 3.0, 15.0))
+
+
 def _lights(params: ReflectionParams, ctx: FrameContext) -> list[Light]:
+    if ctx.space == "world":
+        if params.lights is not None:
+            for item, light in enumerate(params.lights):
+                if len(light.start) != 3:
+                    raise ValueError(f"lights[{item}]: world-space layers give each light a position [x, y, z]")
+            return list(params.lights)
+        if params.start_point is not None:
+            return [Light(params.start_point, params.end_point)]
+        return [Light(lamp, None) for lamp in _DEFAULT_LAMPS]
     if params.lights is not None:
         return list(params.lights)
     if params.start_point is not None:
@@ -152,27 +196,59 @@ class _Bands:
     half: np.ndarray        # (L, N) half band width
 
 
+def world_base(params: ReflectionParams, ctx: FrameContext, lights: list[Light]):
+    """Per lamp: (feet (L, 3), ends (L, 3), mirror images (L, 3)) on/below the water plane."""
+    level = water_height(ctx, params.water_level)
+    lamps = np.array([l.start for l in lights], dtype=np.float64)
+    feet = lamps * [1, 0, 1] + [0, level, 0]
+    mirrors = lamps * [1, -1, 1] + [0, 2 * level, 0]
+    camera = np.asarray(ctx.camera.position, dtype=np.float64)
+    drop = camera[1] - mirrors[:, 1]
+    sees = (camera[1] > level + 1e-6) & (drop > 1e-6)
+    t = np.where(sees, (camera[1] - level) / np.where(sees, drop, 1.0), 0.0)[:, None]
+    specular = np.where(sees[:, None], camera + t * (mirrors - camera), feet + (camera * [1, 0, 1] + [0, level, 0] - feet) / 3)
+    # Never past 85% of the way to the camera's foot (the band would swamp the lens).
+    ground = camera * [1, 0, 1] + [0, level, 0]
+    limit = 0.85 * np.linalg.norm(ground - feet, axis=-1) / np.maximum(np.linalg.norm(specular - feet, axis=-1), 1e-9)
+    ends = feet + np.minimum(params.reach, limit)[:, None] * (specular - feet)
+    given = np.array([l.end is not None for l in lights])
+    if given.any():
+        ends[given] = np.array([l.end for l in lights if l.end is not None]) * [1, 0, 1] + [0, level, 0]
+    return feet, ends, mirrors
+
+
 def _bands(params: ReflectionParams, ctx: FrameContext, lights: list[Light], seeds: Seeds) -> _Bands:
-    starts = np.array([l.start for l in lights], dtype=np.float64)
-    ends = np.array([l.end for l in lights], dtype=np.float64)
+    world = ctx.space == "world"
+    if world:
+        starts, ends, _ = world_base(params, ctx, lights)
+    else:
+        starts = np.array([l.start for l in lights], dtype=np.float64)
+        ends = np.array([l.end for l in lights], dtype=np.float64)
     base = ends - starts
     length = np.maximum(np.linalg.norm(base, axis=-1, keepdims=True), 1e-9)
     direction = base / length
-    normals = np.stack([direction[:, 1], -direction[:, 0]], axis=-1)
+    if params.shore is not None:
+        shore = np.array(params.shore, dtype=np.float64) * ([1, 0, 1] if world else 1)
+        normals = np.broadcast_to(shore / max(float(np.linalg.norm(shore)), 1e-9), direction.shape)
+    elif world:   # horizontal, across the base line
+        normals = np.stack([direction[:, 2], np.zeros(len(direction)), -direction[:, 0]], axis=-1)
+        normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-9)
+    else:
+        normals = np.stack([direction[:, 1], -direction[:, 0]], axis=-1)
     count = params.lines + 1
     u = np.arange(count) / params.lines
     ids = np.arange(len(lights))[:, None] * 4096 + np.arange(count)[None, :]
     time = ctx.index / params.period if params.period > 0 else 0.0
     draw = (lambda stream: seeds.noise(ids, time, stream)) if params.period > 0 else (lambda s: seeds.rnd(ids, s))
     along = u + params.position_jitter / params.lines * draw(1) * (u > 0) * (u < 1)
-    minimum = params.min_length if params.min_length is not None else 0.012 * ctx.size
-    jitter = params.length_jitter if params.length_jitter is not None else 0.035 * ctx.size
+    minimum = params.min_length if params.min_length is not None else (0.06 if world else 0.012 * ctx.size)
+    jitter = params.length_jitter if params.length_jitter is not None else (0.22 if world else 0.035 * ctx.size)
     lengths = minimum + u * np.abs(draw(2)) * jitter
     sides = _sides(ids, params.repeat, seeds)
     centres = (starts[:, None] + along[..., None] * base[:, None]
                + normals[:, None] * (sides * lengths)[..., None])
-    widths = np.array([l.width if l.width is not None else tuple(np.array(params.width) * ctx.size)
-                       for l in lights], dtype=np.float64)
+    default = params.world_width if world else tuple(np.array(params.width) * ctx.size)
+    widths = np.array([l.width if l.width is not None else default for l in lights], dtype=np.float64)
     half = 0.5 * (widths[:, :1] + (widths[:, 1:] - widths[:, :1]) * u[None, :])
     return _Bands(starts, ends, centres, normals, half)
 
@@ -195,32 +271,38 @@ def _paint(params: ReflectionParams, light: Light, start, end) -> LinearGradient
     return LinearGradient(tuple(map(float, start)), tuple(map(float, end)), stops)
 
 
-def _reflection_group(params: ReflectionParams, lights: list[Light], bands: _Bands) -> Group:
+def _screen(ctx: FrameContext, points: np.ndarray) -> np.ndarray:
+    """World points projected by the camera; screen points as they are."""
+    return ctx.camera.project(points, ctx.width, ctx.height)[0] if ctx.space == "world" else points
+
+
+def _reflection_group(params: ReflectionParams, ctx: FrameContext, lights: list[Light], bands: _Bands) -> Group:
     left = bands.centres + bands.normals[:, None] * bands.half[..., None]
     right = bands.centres - bands.normals[:, None] * bands.half[..., None]
-    outline = np.concatenate([left, right[:, ::-1]], axis=1)
+    outline = _screen(ctx, np.concatenate([left, right[:, ::-1]], axis=1))
+    starts, ends = _screen(ctx, bands.starts), _screen(ctx, bands.ends)
     beziers = catmull_rom_beziers(outline, closed=True)
     children = []
     for index, light in enumerate(lights):
         vertices, codes = cubic_subpaths(beziers[index], closed=True)
         children.append(Path(f"light-{index}", vertices, codes,
-                             _paint(params, light, bands.starts[index], bands.ends[index])))
+                             _paint(params, light, starts[index], ends[index])))
     return Group("reflection", tuple(children))
 
 
-def _debug_group(bands: _Bands) -> Group:
-    base = np.stack([bands.starts, bands.ends], axis=1)
+def _debug_group(ctx: FrameContext, bands: _Bands) -> Group:
+    base = _screen(ctx, np.stack([bands.starts, bands.ends], axis=1))
     vertices, codes = cubic_subpaths(catmull_rom_beziers(base))
     return Group("debug", (Path("base-lines", vertices, codes, None, Stroke(Color(1, 0, 0, 0.9), 1.0)),
-                           Dots("free-ends", bands.centres.reshape(-1, 2), 1.5, Color(1, 0.5, 0, 1))))
+                           Dots("free-ends", _screen(ctx, bands.centres).reshape(-1, 2), 1.5, Color(1, 0.5, 0, 1))))
 
 
-@register("reflection", ReflectionParams, parts=("reflection",), background="#14233b")
+@register("reflection", ReflectionParams, parts=("reflection",), background="#14233b", spaces=("screen", "world"))
 def draw(params: ReflectionParams, ctx: FrameContext) -> list[Group]:
     """Lights reflected on nearly still water: a rippled band, widening and fading toward the viewer."""
     lights = _lights(params, ctx)
     bands = _bands(params, ctx, lights, ctx.seeds.child("reflection"))
-    parts = [_reflection_group(params, lights, bands)]
+    parts = [_reflection_group(params, ctx, lights, bands)]
     if ctx.debug:
-        parts.append(_debug_group(bands))
+        parts.append(_debug_group(ctx, bands))
     return parts

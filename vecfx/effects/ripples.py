@@ -28,6 +28,23 @@ skeleton (vecfx.brush.stroke_outline: skeleton + left/right widths → filled ou
 - A moving object (`velocity`, px per frame) carries its skeletons: all ripples stay
   centred on it (the source's rule). A pole (`pole_height` > 0) hides the part of each
   ripple's far half behind it.
+- Embankment (`shape = "embankment"`): ripples are lines parallel to the `embankment`
+  segment (two end points), born at it and moving away at RplD = RD / 5 per frame to
+  `max_radius` (the distance from the wall; R0 = 0). The water is on the right of the
+  first → second end point as seen on the map/screen (for a wall drawn left to right
+  across the far side, the ripples come toward the viewer). Lines taper at both ends and
+  split into pieces beyond `split_threshold` like the rings.
+
+World space (`space = "world"`): skeletons lie on the water plane y = `water_level`
+(default: the scene environment's `water`), in metres: `center` [x, y, z] (its y is
+replaced by the plane's; default (0, water, 6)), `object_radius` (default 0.15),
+`max_radius` (default R0 + 3, embankment 5), `width` (default 0.07), `pole_height`
+(default 12 R0), `velocity` [x, y, z] metres per frame, `outline` and `embankment` world
+points. Circles (or the offset outline, or the wall-parallel lines) are built in 3D and
+projected by the camera, so perspective comes from the camera and `perspective` is
+ignored; stroke widths are scaled by the camera's px per metre at every guiding point.
+The pole is drawn from its projected foot and top, with the waterline ellipse's ratio
+taken from the angle at which the camera sees the water there.
 """
 
 from __future__ import annotations
@@ -40,8 +57,9 @@ from ..brush import stroke_outline
 from ..control import Seeds
 from ..display import Color, Dots, Group, Path, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers, spline_points
-from .base import FrameContext, color, flag, integer, number, point, register
+from .base import FrameContext, choice, color, flag, integer, number, point, register
 from .base import points as point_list
+from .river import water_height
 
 _RING_GUIDES = 120       # guiding points of a closed ripple
 _PIECE_GUIDES = 14       # guiding points of each piece of a split ripple
@@ -49,13 +67,20 @@ _UNITS = (6, 15)         # sinusoid width units per ripple side: [low, high)
 _CELLS = (5, 10)         # split cells per ripple: [low, high)
 _FRAMES_PER_SPACING = 5  # RplD = RD / 5
 _SHAPE_FADE = 0.3        # W(s) fades in over this share of the split range
+_LINE_TAPER = 0.08       # embankment lines taper over this share of their length at each end
 
 
 @dataclass(frozen=True)
 class RipplesParams:
     """Concentric brush-stroke ripples around a pole, a rock or a boat."""
 
+    shape: str = choice("object", ("object", "embankment"), "object: rings around `center` or `outline`; "
+                        "embankment: lines parallel to `embankment`, moving away from it")
     center: tuple | None = point(None, "object centre on the water (default: middle of the frame)")
+    embankment: tuple | None = point_list(None, "embankment shape: the wall's two end points; water on the right "
+                                          "of first → second (default: across the upper part of the frame)")
+    water_level: float | None = number(None, "world space: water plane height (default: the environment's "
+                                       "water)", -1e6, 1e6, units="m", optional=True)
     object_radius: float | None = number(None, "object radius R0 (default: relative to the frame)", 0, 1e5,
                                          low_open=True, units="px", optional=True)
     outline: tuple | None = point_list(None, "closed waterline control points of an object of any shape (a "
@@ -76,18 +101,83 @@ class RipplesParams:
     ripple: Color = color("#d8ecf5", "ripple strokes")
     object_color: Color = color("#3b2b20", "object (pole, hull)")
 
+    def __post_init__(self):
+        if self.embankment is not None and len(self.embankment) != 2:
+            raise ValueError(f"embankment: must be two end points, got {len(self.embankment)}")
+
 
 @dataclass(frozen=True)
 class _Layout:
-    center: np.ndarray       # (2,) object centre now
+    center: np.ndarray       # (2,) object centre now ((3,) in world space)
     radius: float            # R0
     reach: float             # max_radius
     spacing: float           # RD
-    outline: np.ndarray | None   # (G, 2) waterline samples now, or None
+    outline: np.ndarray | None   # (G, 2) waterline samples now, or None ((G, 3) in world space)
     width: float
+    wall: np.ndarray | None = None     # embankment: (2, D) end points
+    away: np.ndarray | None = None     # embankment: (D,) unit direction the ripples travel
+    world: bool = False
+
+
+def _wall(params: RipplesParams, ctx: FrameContext, level: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Embankment end points and the unit direction away from the wall, into the water."""
+    if params.embankment is not None:
+        wall = np.array(params.embankment, dtype=np.float64)
+    elif level is None:
+        wall = np.array([[0.05 * ctx.width, 0.3 * ctx.height], [0.95 * ctx.width, 0.3 * ctx.height]])
+    else:
+        wall = np.array([[-8.0, level, 8.0], [8.0, level, 8.0]])
+    d = wall[1] - wall[0]
+    if level is None:   # screen (y down): the right of the wall's direction
+        away = np.array([-d[1], d[0]])
+    else:
+        wall[:, 1] = level
+        away = np.array([d[2], 0.0, -d[0]])
+    return wall, away / max(float(np.linalg.norm(away)), 1e-9)
+
+
+def _world_layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
+    level = water_height(ctx, params.water_level)
+    velocity = np.array(params.velocity, dtype=np.float64)
+    shift = (np.array([velocity[0], 0.0, velocity[1]]) if velocity.size == 2 else velocity * [1, 0, 1]) * ctx.index
+    width = params.width if params.width is not None else 0.07
+    if params.shape == "embankment":
+        wall, away = _wall(params, ctx, level)
+        reach = params.max_radius if params.max_radius is not None else 5.0
+        return _Layout(wall.mean(axis=0), 0.0, reach, reach / params.count, None, width, wall + shift, away, True)
+    outline = None
+    if params.outline is not None:
+        control = np.array(params.outline, dtype=np.float64)
+        control[:, 1] = level
+        outline = world_closed_points(control) + shift
+        center = outline.mean(axis=0)
+        radius = params.object_radius if params.object_radius is not None else 0.0
+    else:
+        center = np.array(params.center if params.center is not None else (0.0, level, 6.0), dtype=np.float64)
+        center[1] = level
+        center = center + shift
+        radius = params.object_radius if params.object_radius is not None else 0.15
+    reach = params.max_radius if params.max_radius is not None else radius + 3.0
+    reach = max(reach, radius + 1e-6)
+    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width, world=True)
+
+
+def world_closed_points(control: np.ndarray) -> np.ndarray:
+    """_RING_GUIDES points along the closed spline through world points on the water plane
+    (splined and spaced in the plane's x, z; y kept)."""
+    flat = spline_points(control[:, ::2], _RING_GUIDES + 1, closed=True)[:-1]
+    return np.stack([flat[:, 0], np.full(len(flat), control[0, 1]), flat[:, 1]], axis=-1)
 
 
 def _layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
+    if ctx.space == "world":
+        return _world_layout(params, ctx)
+    if params.shape == "embankment":
+        wall, away = _wall(params, ctx, None)
+        shift = np.array(params.velocity) * ctx.index
+        reach = params.max_radius if params.max_radius is not None else 0.55 * ctx.size
+        width = params.width if params.width is not None else 0.011 * ctx.size
+        return _Layout(wall.mean(axis=0) + shift, 0.0, reach, reach / params.count, None, width, wall + shift, away)
     shift = np.array(params.velocity) * ctx.index
     outline = None
     if params.outline is not None:
@@ -131,10 +221,15 @@ def _ripples(params: RipplesParams, ctx: FrameContext, layout: _Layout) -> _Ripp
 
 def skeleton_points(params: RipplesParams, layout: _Layout, radii: np.ndarray, s: np.ndarray,
                     phases: np.ndarray) -> np.ndarray:
-    """Points (R, S, 2) on each ripple's skeleton at driving parameters s (R, S) in [0, 1)."""
+    """Points (R, S, 2) on each ripple's skeleton at driving parameters s (R, S) in [0, 1)
+    ((R, S, 3) on the water plane in world space, before projection)."""
+    if layout.wall is not None:   # lines parallel to the embankment, `radii` away from it
+        return layout.wall[0] + s[..., None] * (layout.wall[1] - layout.wall[0]) + radii[:, None, None] * layout.away
     angle = 2 * np.pi * ((s + phases[:, None]) % 1.0)
     if layout.outline is None:
         r = radii[:, None]
+        if layout.world:   # counter-clockwise seen from above = clockwise on screen seen from the front
+            return layout.center + np.stack([r * np.cos(angle), np.zeros_like(angle), -r * np.sin(angle)], axis=-1)
         return layout.center + np.stack([r * np.cos(angle), params.perspective * r * np.sin(angle)], axis=-1)
     # Around an outline: the waterline, offset outward by R - R0 (perspective-squashed in y).
     count = len(layout.outline)
@@ -145,13 +240,16 @@ def skeleton_points(params: RipplesParams, layout: _Layout, radii: np.ndarray, s
     normals = _outward_normals(layout.outline)
     normal = normals[low] * (1 - weight) + normals[(low + 1) % count] * weight
     normal /= np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-9)
-    offset = (radii - layout.radius)[:, None, None] * normal * np.array([1.0, params.perspective])
-    return base + offset
+    squash = np.array([1.0, 0.0, 1.0]) if layout.world else np.array([1.0, params.perspective])
+    return base + (radii - layout.radius)[:, None, None] * normal * squash
 
 
 def _outward_normals(outline: np.ndarray) -> np.ndarray:
     tangents = np.roll(outline, -1, axis=0) - np.roll(outline, 1, axis=0)
-    normals = np.stack([tangents[:, 1], -tangents[:, 0]], axis=-1)
+    if outline.shape[-1] == 3:   # world: in the water plane (x, z)
+        normals = np.stack([tangents[:, 2], np.zeros(len(tangents)), -tangents[:, 0]], axis=-1)
+    else:
+        normals = np.stack([tangents[:, 1], -tangents[:, 0]], axis=-1)
     normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-9)
     # Pointing away from the centroid (either winding of the outline).
     outward = np.sign(np.sum((outline - outline.mean(axis=0)) * normals))
@@ -200,19 +298,56 @@ def _stroke_widths(params, layout, ripples, seeds, rows, s, mask):
     return inner * scale, outer * scale
 
 
-def _occlusion(params: RipplesParams, layout: _Layout, points: np.ndarray, pole: float) -> np.ndarray:
+def _project(ctx: FrameContext, layout: _Layout, points: np.ndarray):
+    """Screen points and a width factor: 1 in screen space, the camera's px per metre in world space."""
+    if not layout.world:
+        return points, 1.0
+    screen, depth, _ = ctx.camera.project(points, ctx.width, ctx.height)
+    return screen, ctx.camera.scale_at(depth, ctx.height)
+
+
+def _occlusion(params: RipplesParams, ctx: FrameContext, layout: _Layout, points: np.ndarray, world_points,
+               pole: float) -> np.ndarray:
     """1 where a ripple is visible, 0 on the far half behind the pole (smooth edges)."""
-    if pole <= 0 or layout.outline is not None:
+    if pole <= 0 or layout.outline is not None or layout.wall is not None:
         return np.ones(points.shape[:-1])
-    dx = np.abs(points[..., 0] - layout.center[0]) / max(layout.radius, 1e-9)
-    behind = points[..., 1] < layout.center[1]
+    if layout.world:
+        foot, _, _, radius = _world_pole(ctx, layout, pole)
+        behind = ctx.camera.to_camera(world_points)[..., 2] > ctx.camera.to_camera(layout.center)[2]
+    else:
+        foot, radius = layout.center, layout.radius
+        behind = points[..., 1] < layout.center[1]
+    dx = np.abs(points[..., 0] - foot[0]) / max(radius, 1e-9)
     return np.where(behind, np.clip((dx - 0.9) / 0.35, 0.0, 1.0), 1.0)
 
 
 def _pole_height(params: RipplesParams, layout: _Layout) -> float:
+    if layout.wall is not None:
+        return 0.0
     if params.pole_height is not None:
         return params.pole_height
-    return 0.0 if layout.outline is not None else 4.0 * layout.radius
+    if layout.outline is not None:
+        return 0.0
+    return (12.0 if layout.world else 4.0) * layout.radius
+
+
+def _world_pole(ctx: FrameContext, layout: _Layout, height: float):
+    """The pole on screen: (foot (2,), top (2,), waterline minor/major ratio, radius px)."""
+    ends = np.stack([layout.center, layout.center + np.array([0.0, height, 0.0])])
+    screen, depth, _ = ctx.camera.project(ends, ctx.width, ctx.height)
+    ray = layout.center - np.asarray(ctx.camera.position, dtype=np.float64)
+    ratio = float(np.clip(abs(ray[1]) / max(np.linalg.norm(ray), 1e-9), 0.02, 1.0))
+    return screen[0], screen[1], ratio, float(layout.radius * ctx.camera.scale_at(depth[0], ctx.height))
+
+
+def _line_taper(s: np.ndarray) -> np.ndarray:
+    return np.clip(np.minimum(s, 1.0 - s) / _LINE_TAPER, 0.0, 1.0)
+
+
+def _add(outlines: dict, rows, vertices, codes):
+    per = len(codes) // len(rows)
+    for k, row in enumerate(rows):
+        outlines.setdefault(row, []).append((vertices[k * per:(k + 1) * per], codes[k * per:(k + 1) * per]))
 
 
 def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds) -> tuple[Group, list]:
@@ -220,17 +355,18 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
     pole = _pole_height(params, layout)
     outlines: dict[int, list] = {}
     skeletons = []
+    lines = layout.wall is not None
     closed = np.flatnonzero(ripples.split <= 0)
     if len(closed):
-        s = np.broadcast_to(np.arange(_RING_GUIDES) / _RING_GUIDES, (len(closed), _RING_GUIDES))
-        points = skeleton_points(params, layout, ripples.radii[closed], s, phases[closed])
-        inner, outer = _stroke_widths(params, layout, ripples, seeds, closed, s, _occlusion(params, layout, points,
-                                                                                             pole))
+        guides = _RING_GUIDES + lines
+        s = np.broadcast_to(np.arange(guides) / (guides - lines), (len(closed), guides))
+        world_points = skeleton_points(params, layout, ripples.radii[closed], s, phases[closed])
+        points, scale = _project(ctx, layout, world_points)
+        mask = _occlusion(params, ctx, layout, points, world_points, pole) * (_line_taper(s) if lines else 1.0)
+        inner, outer = _stroke_widths(params, layout, ripples, seeds, closed, s, mask * scale)
         # Left of travel is outward for these skeletons (they run clockwise on screen).
-        vertices, codes = stroke_outline(points, outer, inner, closed=True)
-        per = len(codes) // len(closed)
-        for k, row in enumerate(closed):
-            outlines.setdefault(row, []).append((vertices[k * per:(k + 1) * per], codes[k * per:(k + 1) * per]))
+        vertices, codes = stroke_outline(points, outer, inner, closed=not lines)
+        _add(outlines, closed, vertices, codes)
         skeletons.extend(zip(closed, points))
     split = np.flatnonzero(ripples.split > 0)
     if len(split):
@@ -239,13 +375,15 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
         s = starts[:, None] + u * (ends - starts)[:, None]
         fade = np.clip(ripples.split[rows] / _SHAPE_FADE, 0.0, 1.0)[:, None]
         shape = (1 - fade) + fade * np.sin(np.pi * u)[None, :]
-        points = skeleton_points(params, layout, ripples.radii[rows], s % 1.0, phases[rows])
-        mask = shape * _occlusion(params, layout, points, pole)
-        inner, outer = _stroke_widths(params, layout, ripples, seeds, rows, s % 1.0, mask)
+        s = s if lines else s % 1.0
+        world_points = skeleton_points(params, layout, ripples.radii[rows], s, phases[rows])
+        points, scale = _project(ctx, layout, world_points)
+        mask = shape * _occlusion(params, ctx, layout, points, world_points, pole) * scale
+        if lines:
+            mask = mask * _line_taper(s)
+        inner, outer = _stroke_widths(params, layout, ripples, seeds, rows, s, mask)
         vertices, codes = stroke_outline(points, outer, inner)
-        per = len(codes) // len(rows)
-        for k, row in enumerate(rows):
-            outlines.setdefault(row, []).append((vertices[k * per:(k + 1) * per], codes[k * per:(k + 1) * per]))
+        _add(outlines, rows, vertices, codes)
         skeletons.extend(zip(rows, points))
     children = []
     for row in sorted(outlines):
@@ -255,20 +393,24 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
     return Group("ripples", tuple(children)), skeletons
 
 
-def _object_group(params: RipplesParams, layout: _Layout) -> Group:
+def _object_group(params: RipplesParams, ctx: FrameContext, layout: _Layout) -> Group:
     if layout.outline is not None:
-        vertices, codes = cubic_subpaths(catmull_rom_beziers(layout.outline[::4], closed=True), closed=True)
+        hull = layout.outline if not layout.world else _project(ctx, layout, layout.outline)[0]
+        vertices, codes = cubic_subpaths(catmull_rom_beziers(hull[::4], closed=True), closed=True)
         return Group("object", (Path("hull", vertices, codes, params.object_color),))
-    r = layout.radius
-    waterline = ellipse_beziers(layout.center, r, params.perspective * r)
+    height = _pole_height(params, layout)
+    if layout.world:   # the pole on screen, drawn as in 2D from its projected foot and top
+        center, top, ratio, r = _world_pole(ctx, layout, height)
+    else:
+        center, r, ratio = layout.center, layout.radius, params.perspective
+        top = layout.center - np.array([0.0, height])
+    waterline = ellipse_beziers(center, r, ratio * r)
     vertices, codes = cubic_subpaths(waterline, closed=True)
     children = [Path("waterline", vertices, codes, params.object_color)]
-    height = _pole_height(params, layout)
     if height > 0:
-        top = layout.center - np.array([0.0, height])
-        cap = ellipse_beziers(top, r, params.perspective * r)[0]
+        cap = ellipse_beziers(top, r, ratio * r)[0]
         # The pole: the waterline's near half, up both sides, and the top cap's far half.
-        near, far = ellipse_beziers(layout.center, r, params.perspective * r)[0][:2], cap[2:]
+        near, far = waterline[0][:2], cap[2:]
         body = np.concatenate([near, _straight(near[-1, 3], far[0, 0]), far, _straight(far[-1, 3], near[0, 0])])
         vertices, codes = cubic_subpaths(body[None], closed=True)
         shade = params.object_color.mix(Color(1, 1, 1, params.object_color.a), 0.18)
@@ -287,13 +429,13 @@ def _debug_group(params: RipplesParams, ripples: _Ripples, skeletons: list) -> G
                                 for k, (row, points) in enumerate(skeletons)))
 
 
-@register("ripples", RipplesParams, parts=("object", "ripples"), background="#3f6f8e")
+@register("ripples", RipplesParams, parts=("object", "ripples"), background="#3f6f8e", spaces=("screen", "world"))
 def draw(params: RipplesParams, ctx: FrameContext) -> list[Group]:
     """Concentric brush-stroke ripples around a pole, a rock or a boat."""
     layout = _layout(params, ctx)
     ripples = _ripples(params, ctx, layout)
     group, skeletons = _ripples_group(params, ctx, layout, ripples, ctx.seeds.child("ripples"))
-    parts = ([_object_group(params, layout)] if params.draw_object else []) + [group]
+    parts = ([_object_group(params, ctx, layout)] if params.draw_object and layout.wall is None else []) + [group]
     if ctx.debug:
         parts.append(_debug_group(params, ripples, skeletons))
     return parts

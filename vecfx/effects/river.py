@@ -18,6 +18,17 @@ Choices where the source is silent (documented here and shown in the gallery):
 - Waves grow in over their first wavelength of bank and fade out over the last, so none
   pops; with the default banks this happens outside the frame anyway.
 - Line widths scale with the local river width (thinner far away).
+
+World space (`space = "world"`, EFFECTS.md §0 hybrid approach): `left_bank`/`right_bank`
+are world [x, y, z] control points (on the water plane; defaults: a river on the
+scene's water plane running from 50 m away to just below the default camera). The
+banks are splined and sampled by *world* arc length (so waves travel at a constant
+world speed and slow down on screen with distance), extended, and projected by the
+frame's camera; the 2D model then runs unchanged on the projected samples. In world
+space `line_width` is in metres (default 3% of the median river width) and every
+wave's line width is scaled by the camera's pixels-per-metre at its depth (held within
+0.25–2.5× of the median, so lines right in front of the lens stay lines). The strobing
+budget uses each wave's own projected travel, so the guard holds under perspective.
 """
 
 from __future__ import annotations
@@ -31,6 +42,13 @@ from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradi
                        cubic_subpaths)
 from ..geometry import catmull_rom_beziers, spline_points
 from .base import FrameContext, choice, color, integer, interval, number, points, register
+
+_DEFAULT_WORLD_LEFT = ((-5.0, 50.0), (-1.5, 30.0), (-4.5, 16.0), (-2.5, 7.0), (-4.5, 0.0), (-5.5, -6.0))
+_DEFAULT_WORLD_RIGHT = ((2.0, 50.0), (5.0, 30.0), (2.5, 16.0), (4.0, 7.0), (2.5, 0.0), (3.5, -6.0))
+# Line widths follow the camera's px per metre, held within this factor of the median (a
+# drawn line never becomes a slab right in front of the lens).
+_WORLD_LINE_RANGE = (0.25, 2.5)
+_WORLD_OUTLINE_POINTS = 40   # projected bank samples splined into the bank lines and the water fill
 
 _DEFAULT_LEFT = ((0.40, -0.06), (0.47, 0.18), (0.36, 0.42), (0.22, 0.66), (0.12, 0.86), (-0.03, 1.07))
 _DEFAULT_RIGHT = ((0.57, -0.06), (0.65, 0.18), (0.61, 0.42), (0.57, 0.66), (0.67, 0.86), (0.86, 1.07))
@@ -68,7 +86,8 @@ class RiverParams:
                          0, 1)
     style: str = choice("plain", ("plain", "gradient"), "plain: light water, dark wave lines; gradient: "
                         "bands shaded light to dark, no vertical waves")
-    line_width: float | None = number(None, "horizontal wave line width (default: relative to the frame)",
+    line_width: float | None = number(None, "horizontal wave line width (default: relative to the frame; world "
+                                      "space: metres, default 3% of the river width)",
                                       0, 200, low_open=True, units="px", optional=True)
     water: Color = color("#8cc4ea", "water fill (plain style)")
     wave: Color = color("#1d4f8c", "horizontal and vertical wave lines")
@@ -99,9 +118,78 @@ class _Banks:
     right: np.ndarray
     margin: int
     spacing: float               # mean px per bank sample
+    local: np.ndarray | None = None   # world space: (samples + 2 margin, 1) px per sample there
+    scale: np.ndarray | None = None   # world space: (samples + 2 margin, 1) px per metre there
+    line_width: float | None = None   # world space: default wave line width, metres
+
+
+def water_height(ctx: FrameContext, override: float | None = None) -> float:
+    """The water plane's world y: a layer's own value, else the scene environment's."""
+    if override is not None:
+        return override
+    return float(ctx.environment.water) if ctx.environment is not None else 0.0
+
+
+def world_spline_points(points, count: int, closed: bool = False) -> np.ndarray:
+    """(..., count, 3) points evenly spaced by world arc length on the spline through (..., N, 3)."""
+    beziers = catmull_rom_beziers(points, closed)
+    per = max(8, 4 * count // beziers.shape[-3])
+    u = np.linspace(0.0, 1.0, per, endpoint=False)[:, None]
+    basis = np.concatenate([(1 - u) ** 3, 3 * (1 - u) ** 2 * u, 3 * (1 - u) * u ** 2, u ** 3], axis=1)
+    inner = np.einsum("sc,...kcd->...ksd", basis, beziers)
+    dense = np.concatenate([inner.reshape(beziers.shape[:-3] + (-1, 3)), beziers[..., -1:, 3, :]], axis=-2)
+    flat = dense.reshape(-1, dense.shape[-2], 3)
+    steps = np.linalg.norm(np.diff(flat, axis=1), axis=-1)
+    lengths = np.concatenate([np.zeros((len(flat), 1)), np.cumsum(steps, axis=1)], axis=1)
+    result = np.empty((len(flat), count, 3))
+    for row in range(len(flat)):   # a handful of curves (two banks, one jet)
+        targets = np.linspace(0.0, lengths[row, -1], count)
+        for axis in range(3):
+            result[row, :, axis] = np.interp(targets, lengths[row], flat[row, :, axis])
+    return result.reshape(dense.shape[:-2] + (count, 3))
+
+
+def _extend(samples: np.ndarray, margin: int) -> np.ndarray:
+    """Bank samples continued straight past both ends by `margin` samples (waves enter and leave there)."""
+    steps = np.arange(1, margin + 1)[:, None]
+    head = samples[0] + (samples[0] - samples[1]) * steps[::-1]
+    tail = samples[-1] + (samples[-1] - samples[-2]) * steps
+    return np.concatenate([head, samples, tail])
+
+
+def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
+    """Banks sampled in world space, then projected: the 2D model runs on the projection."""
+    if params.left_bank is None:
+        level = water_height(ctx)
+        left_world, right_world = ([(x, level, z) for x, z in bank] for bank in (_DEFAULT_WORLD_LEFT,
+                                                                                  _DEFAULT_WORLD_RIGHT))
+    else:
+        left_world, right_world = params.left_bank, params.right_bank
+    both = world_spline_points(np.array([left_world, right_world], dtype=np.float64), params.samples)
+    margin = params.wavelength + 2
+    world = np.stack([_extend(samples, margin) for samples in both])
+    screen, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
+    middle = np.linalg.norm(np.diff(screen, axis=1), axis=-1).mean(axis=0)
+    local = np.concatenate([middle, middle[-1:]])[:, None]
+    scale = ctx.camera.scale_at(depth.mean(axis=0), ctx.height)[:, None]
+    real = screen[:, margin:margin + params.samples]
+    pick = np.unique(np.linspace(0, params.samples - 1, min(_WORLD_OUTLINE_POINTS, params.samples)).astype(int))
+    river_width = float(np.median(np.linalg.norm(both[0] - both[1], axis=-1)))
+    spacing = float(np.linalg.norm(np.diff(real, axis=1), axis=-1).sum(axis=1).mean() / (params.samples - 1))
+    return _Banks(real[0, pick], real[1, pick], screen[0], screen[1], margin, spacing, local, scale,
+                  0.03 * river_width)
+
+
+def _spacing_at(banks: _Banks, positions: np.ndarray):
+    """Px per bank sample at fractional positions (the mean in screen space)."""
+    if banks.local is None:
+        return banks.spacing
+    return _at(banks.local, banks.margin, positions)[:, 0]
 
 
 def _banks(params: RiverParams, ctx: FrameContext) -> _Banks:
+    if ctx.space == "world":
+        return _world_banks(params, ctx)
     size = np.array([ctx.width, ctx.height], dtype=np.float64)
     if params.left_bank is None:
         left_points, right_points = np.array(_DEFAULT_LEFT) * size, np.array(_DEFAULT_RIGHT) * size
@@ -109,12 +197,7 @@ def _banks(params: RiverParams, ctx: FrameContext) -> _Banks:
         left_points, right_points = np.array(params.left_bank), np.array(params.right_bank)
     both = spline_points(np.stack([left_points, right_points]), params.samples)
     margin = params.wavelength + 2
-    steps = np.arange(1, margin + 1)[:, None]
-    extended = []
-    for samples in both:
-        head = samples[0] + (samples[0] - samples[1]) * steps[::-1]
-        tail = samples[-1] + (samples[-1] - samples[-2]) * steps
-        extended.append(np.concatenate([head, samples, tail]))
+    extended = [_extend(samples, margin) for samples in both]
     lengths = np.linalg.norm(np.diff(both, axis=1), axis=-1).sum(axis=1)
     spacing = float(lengths.mean() / (params.samples - 1))
     return _Banks(left_points, right_points, extended[0], extended[1], margin, spacing)
@@ -140,6 +223,7 @@ class _Waves:
     envelope: np.ndarray     # (W,) entering * leaving: line opacity
     widths: np.ndarray       # (W,) river width at each wave
     time: float              # frame index (noise time axis)
+    scale: np.ndarray | None = None   # world space: (W,) px per metre at each wave
 
 
 def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) -> _Waves:
@@ -158,8 +242,8 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
     downstream *= np.where(flow_sign == 0, 1.0, flow_sign)[:, None] * np.sign(params.speed or 1.0)
     # Wobble period long enough that its drift stays within the budget shared with cap fronts.
     amplitude = params.jitter * params.wobble * widths
-    speed_px = abs(params.speed) * banks.spacing
-    period = np.maximum(24.0, NOISE_MAX_SLOPE * amplitude / max(0.5 * _DRIFT_BUDGET * speed_px, 1e-9))
+    speed_px = abs(params.speed) * _spacing_at(banks, positions)
+    period = np.maximum(24.0, NOISE_MAX_SLOPE * amplitude / np.maximum(0.5 * _DRIFT_BUDGET * speed_px, 1e-9))
     inner = []
     for m, fraction in enumerate(_INNER_FRACTIONS):
         along = params.jitter * widths * seeds.rnd(ids, 10 + m)
@@ -171,8 +255,9 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
     entering, leaving = _envelopes(params, positions)
     # Display numbers grow as waves are born, whichever way the river flows.
     numbers = (last // params.wavelength + 2) + (ids if params.speed < 0 else -ids)
+    scale = None if banks.scale is None else _at(banks.scale, banks.margin, positions)[:, 0]
     return _Waves(ids, numbers, positions, control, samples, entering, leaving, entering * leaving, widths,
-                  float(ctx.index))
+                  float(ctx.index), scale)
 
 
 def _envelopes(params: RiverParams, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -187,9 +272,14 @@ def _envelopes(params: RiverParams, positions: np.ndarray) -> tuple[np.ndarray, 
     return downstream, upstream * np.clip((positions - (last - reach)) / wavelength, 0.0, 1.0)
 
 
-def _stroke_width(params: RiverParams, ctx: FrameContext, widths: np.ndarray, reference: float) -> np.ndarray:
+def _stroke_width(params: RiverParams, ctx: FrameContext, waves: _Waves, reference: float, banks: _Banks,
+                  rows=slice(None)) -> np.ndarray:
+    if waves.scale is not None:   # world space: metres times the camera's px per metre at each wave
+        base = params.line_width if params.line_width is not None else banks.line_width
+        median = float(np.median(banks.scale))
+        return base * np.clip(waves.scale[rows], _WORLD_LINE_RANGE[0] * median, _WORLD_LINE_RANGE[1] * median)
     base = params.line_width if params.line_width is not None else 0.0062 * ctx.size
-    return base * np.clip(widths / reference, 0.45, 1.6)
+    return base * np.clip(waves.widths[rows] / reference, 0.45, 1.6)
 
 
 def _water_path(banks: _Banks, fill) -> Path:
@@ -205,12 +295,15 @@ def _water_path(banks: _Banks, fill) -> Path:
 def _banks_group(params: RiverParams, ctx: FrameContext, banks: _Banks) -> Group:
     beziers = catmull_rom_beziers(np.stack([banks.left_points, banks.right_points]))
     vertices, codes = cubic_subpaths(beziers)
-    stroke = Stroke(params.bank, 0.009 * ctx.size)
+    width = 0.009 * ctx.size
+    if banks.scale is not None:
+        width = 1.5 * (params.line_width or banks.line_width) * float(np.median(banks.scale))
+    stroke = Stroke(params.bank, width)
     return Group("banks", (Path("bank-lines", vertices, codes, None, stroke),))
 
 
-def _horizontal_group(params, ctx, waves: _Waves, reference: float) -> Group:
-    widths = _stroke_width(params, ctx, waves.widths, reference)
+def _horizontal_group(params, ctx, waves: _Waves, reference: float, banks: _Banks) -> Group:
+    widths = _stroke_width(params, ctx, waves, reference, banks)
     beziers = catmull_rom_beziers(waves.control)
     children = []
     for index in np.flatnonzero(waves.envelope[:-1] > 0):
@@ -226,7 +319,7 @@ def _gaps(waves: _Waves) -> np.ndarray:
     return waves.samples[1:] - waves.samples[:-1]
 
 
-def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float) -> Group:
+def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float, banks: _Banks) -> Group:
     visible = np.flatnonzero(waves.envelope[:-1] > 0)
     if params.style == "gradient" or len(visible) == 0:
         return Group("vertical-waves")
@@ -247,7 +340,7 @@ def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float) 
     middle = 0.5 * (starts + ends) + sideways * (bend * waves.envelope[visible][:, None])[..., None] * lengths
     arcs = np.stack([starts, middle, ends], axis=2)[shown]
     vertices, codes = cubic_subpaths(catmull_rom_beziers(arcs))
-    width = 0.6 * float(np.median(_stroke_width(params, ctx, waves.widths[visible], reference)))
+    width = 0.6 * float(np.median(_stroke_width(params, ctx, waves, reference, banks, visible)))
     return Group("vertical-waves", (Path("vertical-wave-lines", vertices, codes, None,
                                          Stroke(params.wave, width)),))
 
@@ -290,8 +383,9 @@ def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds) -> _C
     entering, leaving = waves.entering[visible][:, None], waves.leaving[visible][:, None]
     if params.speed:
         # Front drift slope ≤ NOISE_MAX_SLOPE·(high-low)/2·gap/period: keep it inside the budget.
-        budget = max(0.5 * _DRIFT_BUDGET * abs(params.speed) * banks.spacing, 1e-9)
-        period = np.maximum(12.0, NOISE_MAX_SLOPE * 0.5 * (high - low) * gap_length / budget)
+        spacing = _spacing_at(banks, waves.positions[visible])
+        budget = np.maximum(0.5 * _DRIFT_BUDGET * abs(params.speed) * np.asarray(spacing), 1e-9)
+        period = np.maximum(12.0, NOISE_MAX_SLOPE * 0.5 * (high - low) * gap_length / np.reshape(budget, (-1, 1)))
         cap_ids = identity[..., None] * 256 + np.arange(stretch)
         drift = seeds.noise(cap_ids, waves.time / period[..., None], 41)
     else:
@@ -365,7 +459,7 @@ def _debug_group(banks: _Banks, waves: _Waves) -> Group:
 
 
 @register("river", RiverParams, parts=("banks", "water", "horizontal-waves", "vertical-waves", "caps", "foam"),
-          background="#6f9a48")
+          background="#6f9a48", spaces=("screen", "world"))
 def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
     """Flowing water between two banks: travelling waves, vertical waves, caps and foam."""
     seeds = ctx.seeds.child("river")
@@ -378,8 +472,8 @@ def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
     parts = [
         _banks_group(params, ctx, banks),
         water,
-        _horizontal_group(params, ctx, waves, reference),
-        _vertical_group(params, ctx, waves, seeds.child("vertical"), reference),
+        _horizontal_group(params, ctx, waves, reference, banks),
+        _vertical_group(params, ctx, waves, seeds.child("vertical"), reference, banks),
         _caps_group(params, caps),
         _foam_group(params, ctx, caps, seeds.child("foam")),
     ]

@@ -26,6 +26,16 @@ in [mix_low, mix_high], their partners mix_low + mix_high - a and - b, the four 
 order drawn from the block's hash. Every m_c is in the range (each is uniform there), a
 block always lasts 2 (mix_low + mix_high) frames, so the block holding t is found by a
 division and the cel by at most four steps inside it: any frame is computed alone.
+
+World space (`space = "world"`): `area` is [x0, z0, x1, z1], a rectangle of the water
+plane y = `water_level` (default: the environment's `water`; default area
+[-15, 2, 15, 40] m). Marks are spread uniformly over it (`density` marks per m²; the
+`vertical` distribution is not used: perspective comes from the camera), their level
+skeletons laid along `heading` (degrees in the water plane, 0 = world +x) with the
+stylish sinusoid's lift across it in the plane, `length` and `thickness` in metres
+(defaults 0.6 and 0.07); the skeletons are projected and the widths scaled by the
+camera's px per metre at each guiding point. Marks off screen or behind the camera are
+dropped.
 """
 
 from __future__ import annotations
@@ -40,6 +50,7 @@ from ..brush import stroke_outline
 from ..control import Seeds
 from ..display import Color, Group, Path
 from .base import FrameContext, choice, color, interval, number, numbers, register
+from .river import water_height
 from .ripples import sinusoid_units
 
 _GUIDES = 12
@@ -68,6 +79,10 @@ class ShimmerParams:
                               "bottom", 0.02, 1)
     mix: tuple = interval((2, 10), "dissolve length range, frames (source 2 to 10)", 1, 1000, units="frames")
     light: Color = color("#fff6d8", "mark colour")
+    heading: float = number(0.0, "world space: mark direction in the water plane, degrees (0 = +x)", -360, 360,
+                            units="deg")
+    water_level: float | None = number(None, "world space: water plane height (default: the environment's "
+                                       "water)", -1e6, 1e6, units="m", optional=True)
 
     def __post_init__(self):
         if self.area is not None:
@@ -132,17 +147,20 @@ def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
 
 def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
     """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks."""
-    area = _area(params, ctx)
-    count = _count(params, ctx, area)
+    world = ctx.space == "world"
+    area = np.array(params.area if params.area is not None else (-15.0, 2.0, 15.0, 40.0)) if world else _area(
+        params, ctx)
+    count = int(round(params.density * (area[2] - area[0]) * (area[3] - area[1]))) if world else _count(
+        params, ctx, area)
     if count == 0:
         return None
     ids = np.int64(cel) * 1_000_003 + np.arange(count)
-    v, k = _rows(params, seeds.uniform(ids, 1))
+    v, k = _rows(params, seeds.uniform(ids, 1)) if not world else (seeds.uniform(ids, 1), np.ones(count))
     x = area[0] + seeds.uniform(ids, 2) * (area[2] - area[0])
     y = area[1] + v * (area[3] - area[1])
-    mean = params.length if params.length is not None else 0.07 * ctx.size
+    mean = params.length if params.length is not None else (0.6 if world else 0.07 * ctx.size)
     length = mean * k * (1.0 + params.length_jitter * seeds.rnd(ids, 3))
-    thick = (params.thickness if params.thickness is not None else 0.009 * ctx.size) * k
+    thick = (params.thickness if params.thickness is not None else (0.07 if world else 0.009 * ctx.size)) * k
     s = np.linspace(0.0, 1.0, _GUIDES)
     along = (s[None, :] - 0.5) * length[:, None]
     leaf = np.sin(np.pi * s)[None, :]
@@ -159,8 +177,27 @@ def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
             down = 0.15 * thick[:, None] * leaf
         else:
             down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, 20)
+    if world:
+        return _project_marks(params, ctx, x, y, along, lift, up, down)
     skeleton = np.stack([x[:, None] + along, y[:, None] + lift], axis=-1)
     return skeleton, up, down
+
+
+def _project_marks(params: ShimmerParams, ctx: FrameContext, x, z, along, lift, up, down):
+    """World marks at (x, z) on the water plane → screen skeletons and depth-scaled widths."""
+    heading = np.radians(params.heading)
+    direction, across = np.array([np.cos(heading), np.sin(heading)]), np.array([-np.sin(heading), np.cos(heading)])
+    plane = np.stack([x, z], axis=-1)[:, None, :] + along[..., None] * direction + lift[..., None] * across
+    level = np.full(plane.shape[:-1], water_height(ctx, params.water_level))
+    screen, depth, visible = ctx.camera.project(np.stack([plane[..., 0], level, plane[..., 1]], axis=-1),
+                                                ctx.width, ctx.height)
+    margin = 0.1 * ctx.size
+    inside = ((screen[..., 0] > -margin) & (screen[..., 0] < ctx.width + margin)
+              & (screen[..., 1] > -margin) & (screen[..., 1] < ctx.height + margin) & visible).all(axis=1)
+    if not inside.any():
+        return None
+    scale = ctx.camera.scale_at(depth, ctx.height)[inside]
+    return screen[inside], up[inside] * scale, down[inside] * scale
 
 
 def _cel_group(params, ctx, seeds: Seeds, name: str, cel: int, opacity: float) -> Group:
@@ -172,7 +209,7 @@ def _cel_group(params, ctx, seeds: Seeds, name: str, cel: int, opacity: float) -
     return Group(name, (Path(f"marks-{cel}", vertices, codes, params.light),), opacity=opacity)
 
 
-@register("shimmer", ShimmerParams, parts=("cel-a", "cel-b"), background="#2d6a93")
+@register("shimmer", ShimmerParams, parts=("cel-a", "cel-b"), background="#2d6a93", spaces=("screen", "world"))
 def draw(params: ShimmerParams, ctx: FrameContext) -> list[Group]:
     """Shimmering light on water: random cels of light marks, cross-dissolved."""
     seeds = ctx.seeds.child("shimmer")

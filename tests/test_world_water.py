@@ -1,0 +1,151 @@
+"""World-space water (EFFECTS.md §0 hybrid): skeletons built in 3D, projected, skinned in 2D."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+import vecfx
+from vecfx.camera import Camera
+from vecfx.display import frame_to_json
+from vecfx.effects.reflection import ReflectionParams, world_base, _lights
+from vecfx.effects.river import world_spline_points
+
+W, H = 200, 160
+MOVING = {"position": {"keys": [[0, [-2, 2.5, -10]], [23, [2, 3.0, -9]]]}, "look_at": [0, 0.5, 6]}
+TOP = {"position": [0, 20, 0], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov": 60}
+
+
+def world_scene(effect, camera=MOVING, **params):
+    scene = vecfx.Scene(width=W, height=H, frames=24, seed=3, camera=camera)
+    scene.add(effect, space="world", **params)
+    return scene
+
+
+def test_world_spline_samples_are_evenly_spaced_in_3d():
+    samples = world_spline_points(np.array([[0, 0, 0], [3, 0, 4], [6, 1, 8.0]]), 50)
+    steps = np.linalg.norm(np.diff(samples, axis=0), axis=1)
+    assert samples.shape == (50, 3) and steps.std() / steps.mean() < 0.02
+    np.testing.assert_allclose(samples[[0, -1]], [[0, 0, 0], [6, 1, 8]])
+
+
+def test_projected_skeletons_hand_computed():
+    # Camera at the origin looking down +z, fov 90: focal = H / 2, a point (x, y, z) lands at
+    # (W/2 + f x / z, H/2 - f y / z).
+    camera = {"position": [0, 0, 0], "look_at": [0, 0, 1], "fov": 90}
+    f = H / 2
+    scene = world_scene("jet", camera, points=[[0, 0, 5], [2, 0, 5]], speed=0.0, drops=0, speed_lines=0,
+                        debug=True, samples=32, wavelength=8)
+    skeleton = scene.frame(0).root.find("jet/debug").children[1].centers
+    np.testing.assert_allclose(skeleton[0], [W / 2, H / 2])
+    np.testing.assert_allclose(skeleton[-1], [W / 2 + f * 2 / 5, H / 2], atol=1e-6)
+    # Ripple rings on the plane y = -2 around (0, -2, 8) of radius r project to points
+    # (W/2 + f r cos / (8 - r sin), H/2 + 2 f / (8 - r sin)).
+    scene = world_scene("ripples", camera, center=[0, 5, 8], water_level=-2.0, draw_object=False, debug=True,
+                        count=1, object_radius=0.5, max_radius=3.0, split_threshold=1.0)
+    points = scene.frame(2).root.find("ripples/debug").children[0].centers
+    depth = 2 * f / (points[:, 1] - H / 2)           # from screen y: the plane is 2 m below the eye
+    x = (points[:, 0] - W / 2) * depth / f
+    radius = np.hypot(x, depth - 8)
+    assert np.ptp(radius) < 1e-6 and radius[0] == pytest.approx(0.5 + 2 * 2.5 / 5)
+
+
+@pytest.mark.parametrize("effect, params", [
+    ("river", {}), ("jet", {"heading": 30}), ("ripples", {}), ("ripples", {"shape": "embankment"}),
+    ("shimmer", {"area": [-8, 2, 8, 20]}), ("reflection", {})])
+def test_each_effect_renders_under_a_moving_camera(effect, params):
+    scene = world_scene(effect, **params)
+    for t in (0, 11, 23):
+        text = json.dumps(frame_to_json(scene.frame(t)))
+        assert "NaN" not in text and "Infinity" not in text
+        assert '"vertices": [[' in text or '"centers": [[' in text, (effect, t)
+
+
+def test_jet_aimed_at_the_camera_warns_and_renders():
+    scene = world_scene("jet", {"position": [0, 2, -10], "look_at": [0, 2, 0]}, nozzle=[0, 2, 0], direction=0,
+                        heading=-90, gravity=1e-6, flight=0.6)
+    with pytest.warns(UserWarning, match="straight at the camera"):
+        frame = scene.frame(5)
+    text = json.dumps(frame_to_json(frame))
+    assert "NaN" not in text and "Infinity" not in text and '"vertices": [[' in text
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        world_scene("jet").frame(5)
+
+
+def test_ripples_grow_a_fifth_of_their_spacing_per_frame_in_world_units():
+    # Top-down camera 20 m above the plane: screen distance = focal * metres / 20, exactly.
+    scene = world_scene("ripples", TOP, center=[0, 0, 0], object_radius=0.2, max_radius=6.2, count=6,
+                        debug=True, draw_object=False, split_threshold=1.0)
+    focal = Camera(**{k: tuple(v) if isinstance(v, list) else v for k, v in TOP.items()}).focal(H)
+    def radii(t):
+        return {d.name.split("-")[1]: float(np.linalg.norm(d.centers - [W / 2, H / 2], axis=1).mean()) * 20 / focal
+                for d in scene.frame(t).root.find("ripples/debug").children}
+    now, later = radii(7), radii(8)
+    growth = [later[k] - now[k] for k in set(now) & set(later)]
+    assert len(growth) >= 3 and np.allclose(growth, 1.0 / 5, atol=1e-6)
+
+
+def test_embankment_ripples_are_parallel_lines_moving_away():
+    scene = world_scene("ripples", TOP, shape="embankment", embankment=[[-4, 0, 3], [4, 0, 3]], max_radius=5.0,
+                        count=5, debug=True, split_threshold=1.0)
+    def lines(t):
+        return {d.name.split("-")[1]: d.centers for d in scene.frame(t).root.find("ripples/debug").children}
+    now, later = lines(6), lines(7)
+    for key in set(now) & set(later):
+        assert np.ptp(now[key][:, 1]) < 1e-6                      # parallel to the wall (screen horizontal)
+        assert later[key][0, 1] > now[key][0, 1]                   # away from it, toward -z (screen down)
+
+
+def test_reflection_is_the_light_mirrored_below_it():
+    camera = {"position": [0, 2, -10], "look_at": [0, 0, 10]}
+    scene = world_scene("reflection", camera, start_point=[1.0, 4.0, 12.0], period=0.0, debug=True)
+    ctx = scene.context(scene.layers[0], 0)
+    params = ReflectionParams(start_point=(1.0, 4.0, 12.0))
+    feet, ends, mirrors = world_base(params, ctx, _lights(params, ctx))
+    np.testing.assert_allclose(mirrors[0], [1, -4, 12])
+    np.testing.assert_allclose(feet[0], [1, 0, 12])
+    foot, lamp, image = ctx.camera.project(np.array([feet[0], [1, 4, 12], mirrors[0]]), W, H)[0]
+    assert abs(foot[0] - lamp[0]) < 0.5 and foot[1] > lamp[1]             # the band starts below the lamp
+    base = scene.frame(0).root.find("reflection/debug").children[0].vertices
+    start, end = base[0], base[-1]
+    # The base line on screen passes through the lamp's mirror image, and runs toward the viewer.
+    along = (image - start) @ (end - start) / np.sum((end - start) ** 2)
+    assert 0 < along < 1 and end[1] > start[1]
+    closest = start + along * (end - start)
+    assert np.linalg.norm(image - closest) < 1.0
+
+
+def test_river_cap_guard_holds_in_world_space_with_a_still_camera():
+    scene = world_scene("river", {"position": [0, 6, -12], "look_at": [0, 0, 10]})
+    from test_river import _front_anchors, waves, part
+    against = total = 0
+    previous = scene.frame(0)
+    for t in range(1, 30):
+        current = scene.frame(t)
+        before, after = waves(previous), waves(current)
+        caps_before = {c.name: c for c in part(previous, "caps").children}
+        for cap in part(current, "caps").children:
+            wave = "wave-" + cap.name.split("-")[1]
+            if cap.name not in caps_before or wave not in before or wave not in after:
+                continue
+            flow = (after[wave].vertices[[0, -1]] - before[wave].vertices[[0, -1]]).mean(axis=0)
+            flow /= np.linalg.norm(flow)
+            moves = (_front_anchors(cap) - _front_anchors(caps_before[cap.name])) @ flow
+            against += int(np.sum(moves < -1e-9))
+            total += len(moves)
+        previous = current
+    assert total > 200 and against == 0
+
+
+def test_world_line_widths_fall_with_depth():
+    scene = world_scene("river", {"position": [0, 6, -12], "look_at": [0, 0, 10]})
+    lines = scene.frame(5).root.find("river/horizontal-waves").children
+    far_to_near = sorted(lines, key=lambda p: p.vertices[:, 1].mean())
+    assert far_to_near[0].stroke.width < far_to_near[-1].stroke.width
+
+
+def test_world_points_must_be_three_dimensional():
+    with pytest.raises(vecfx.effects.ParamError):
+        world_scene("ripples", center=[1, 2])
