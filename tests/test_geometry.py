@@ -106,3 +106,14 @@ def test_spline_never_produces_nan(points):
     beziers = catmull_rom_beziers(np.array(points))
     assert np.all(np.isfinite(beziers))
     assert np.all(np.isfinite(spline_points(np.array(points), 9)))
+
+
+def test_splines_work_in_three_dimensions():
+    points = np.array([[0, 0, 0], [10, 5, 2], [20, 0, 8], [30, -4, 8]], dtype=float)
+    beziers = catmull_rom_beziers(points)
+    assert beziers.shape == (3, 4, 3)
+    samples = spline_points(points, 40)
+    assert samples.shape == (40, 3)
+    steps = np.linalg.norm(np.diff(samples, axis=0), axis=1)
+    assert steps.std() / steps.mean() < 0.01
+    np.testing.assert_allclose(samples[[0, -1]], points[[0, -1]], atol=1e-9)

@@ -10,7 +10,7 @@ import vecfx
 from vecfx.camera import Camera
 from vecfx.display import frame_to_json
 from vecfx.effects.reflection import ReflectionParams, world_base, _lights
-from vecfx.effects.river import world_spline_points
+from vecfx.geometry import spline_points
 
 W, H = 200, 160
 MOVING = {"position": {"keys": [[0, [-2, 2.5, -10]], [23, [2, 3.0, -9]]]}, "look_at": [0, 0.5, 6]}
@@ -24,7 +24,7 @@ def world_scene(effect, camera=MOVING, **params):
 
 
 def test_world_spline_samples_are_evenly_spaced_in_3d():
-    samples = world_spline_points(np.array([[0, 0, 0], [3, 0, 4], [6, 1, 8.0]]), 50)
+    samples = spline_points(np.array([[0, 0, 0], [3, 0, 4], [6, 1, 8.0]]), 50)
     steps = np.linalg.norm(np.diff(samples, axis=0), axis=1)
     assert samples.shape == (50, 3) and steps.std() / steps.mean() < 0.02
     np.testing.assert_allclose(samples[[0, -1]], [[0, 0, 0], [6, 1, 8]])

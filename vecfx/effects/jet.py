@@ -54,7 +54,6 @@ from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, spline_points, teardrop_beziers
 from .base import FrameContext, color, integer, number, point, register
 from .base import points as point_list
-from .river import world_spline_points
 
 _WAVE_POINTS = 7          # control points across the jet per wave
 _WAVE_DROPS = 2           # drop candidates carried by each wave
@@ -149,7 +148,7 @@ def world_skeleton(params: JetParams, ctx: FrameContext) -> tuple[np.ndarray, np
     if facing > _FACING_WARNING:
         warnings.warn(f"jet: aimed almost straight at the camera (|cos| = {facing:.3f}); its projection collapses "
                       "toward a point", stacklevel=3)
-    world = world_spline_points(control, params.samples)
+    world = spline_points(control, params.samples)
     screen, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
     return screen, ctx.camera.scale_at(depth, ctx.height)
 

@@ -130,25 +130,6 @@ def water_height(ctx: FrameContext, override: float | None = None) -> float:
     return float(ctx.environment.water) if ctx.environment is not None else 0.0
 
 
-def world_spline_points(points, count: int, closed: bool = False) -> np.ndarray:
-    """(..., count, 3) points evenly spaced by world arc length on the spline through (..., N, 3)."""
-    beziers = catmull_rom_beziers(points, closed)
-    per = max(8, 4 * count // beziers.shape[-3])
-    u = np.linspace(0.0, 1.0, per, endpoint=False)[:, None]
-    basis = np.concatenate([(1 - u) ** 3, 3 * (1 - u) ** 2 * u, 3 * (1 - u) * u ** 2, u ** 3], axis=1)
-    inner = np.einsum("sc,...kcd->...ksd", basis, beziers)
-    dense = np.concatenate([inner.reshape(beziers.shape[:-3] + (-1, 3)), beziers[..., -1:, 3, :]], axis=-2)
-    flat = dense.reshape(-1, dense.shape[-2], 3)
-    steps = np.linalg.norm(np.diff(flat, axis=1), axis=-1)
-    lengths = np.concatenate([np.zeros((len(flat), 1)), np.cumsum(steps, axis=1)], axis=1)
-    result = np.empty((len(flat), count, 3))
-    for row in range(len(flat)):   # a handful of curves (two banks, one jet)
-        targets = np.linspace(0.0, lengths[row, -1], count)
-        for axis in range(3):
-            result[row, :, axis] = np.interp(targets, lengths[row], flat[row, :, axis])
-    return result.reshape(dense.shape[:-2] + (count, 3))
-
-
 def _extend(samples: np.ndarray, margin: int) -> np.ndarray:
     """Bank samples continued straight past both ends by `margin` samples (waves enter and leave there)."""
     steps = np.arange(1, margin + 1)[:, None]
@@ -165,7 +146,7 @@ def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
                                                                                   _DEFAULT_WORLD_RIGHT))
     else:
         left_world, right_world = params.left_bank, params.right_bank
-    both = world_spline_points(np.array([left_world, right_world], dtype=np.float64), params.samples)
+    both = spline_points(np.array([left_world, right_world], dtype=np.float64), params.samples)
     margin = params.wavelength + 2
     world = np.stack([_extend(samples, margin) for samples in both])
     screen, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)

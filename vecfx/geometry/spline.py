@@ -8,8 +8,9 @@ conversion to a cubic Bézier is exact: with tangents m1, m2 at the segment's en
 P1 + m1/3 and P2 - m2/3. Open curves get phantom end points mirrored through the first
 and last point, so the end tangents point along the first and last chords.
 
-Every function takes arrays of shape (..., N, 2): the leading axes are a batch of curves
-with the same number of points, evaluated in one numpy call.
+Every function takes arrays of shape (..., N, D): the leading axes are a batch of curves
+with the same number of points, evaluated in one numpy call; D is 2 (screen) or 3 (world)
+except for the normals, which are planar.
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ def sample_beziers(beziers, per_segment: int = 16) -> np.ndarray:
     beziers = np.asarray(beziers, dtype=np.float64)
     basis, _ = _bernstein(per_segment, endpoint=False)
     inner = np.einsum("sc,...kcd->...ksd", basis, beziers)
-    inner = inner.reshape(beziers.shape[:-3] + (beziers.shape[-3] * per_segment, 2))
+    inner = inner.reshape(beziers.shape[:-3] + (beziers.shape[-3] * per_segment, beziers.shape[-1]))
     return np.concatenate([inner, beziers[..., -1:, 3, :]], axis=-2)
 
 
@@ -68,7 +69,7 @@ def bezier_tangents(beziers, per_segment: int = 16) -> np.ndarray:
     beziers = np.asarray(beziers, dtype=np.float64)
     _, derivative = _bernstein(per_segment, endpoint=False)
     inner = np.einsum("sc,...kcd->...ksd", derivative, beziers).reshape(
-        beziers.shape[:-3] + (beziers.shape[-3] * per_segment, 2))
+        beziers.shape[:-3] + (beziers.shape[-3] * per_segment, beziers.shape[-1]))
     last = 3.0 * (beziers[..., -1:, 3, :] - beziers[..., -1:, 2, :])
     return np.concatenate([inner, last], axis=-2)
 
@@ -90,8 +91,9 @@ def polyline_lengths(points) -> np.ndarray:
 def resample_polyline(points, count: int) -> np.ndarray:
     """`count` points evenly spaced by arc length along each polyline of a batch."""
     points = np.asarray(points, dtype=np.float64)
+    dimension = points.shape[-1]
     lengths = polyline_lengths(points)
-    flat_points = points.reshape(-1, points.shape[-2], 2)
+    flat_points = points.reshape(-1, points.shape[-2], dimension)
     flat_lengths = lengths.reshape(-1, lengths.shape[-1])
     total = flat_lengths[:, -1:]
     targets = np.linspace(0.0, 1.0, count)[None, :] * total
@@ -105,7 +107,7 @@ def resample_polyline(points, count: int) -> np.ndarray:
     left, right = flat_lengths[rows, index - 1], flat_lengths[rows, index]
     weight = np.where(right - left > _EPSILON, (targets - left) / np.maximum(right - left, _EPSILON), 0.0)
     result = flat_points[rows, index - 1] + weight[..., None] * (flat_points[rows, index] - flat_points[rows, index - 1])
-    return result.reshape(points.shape[:-2] + (count, 2))
+    return result.reshape(points.shape[:-2] + (count, dimension))
 
 
 def left_normals(points) -> np.ndarray:
