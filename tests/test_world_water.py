@@ -149,3 +149,14 @@ def test_world_line_widths_fall_with_depth():
 def test_world_points_must_be_three_dimensional():
     with pytest.raises(vecfx.effects.ParamError):
         world_scene("ripples", center=[1, 2])
+
+
+def test_shimmer_crests_lie_across_the_wind():
+    from vecfx.effects.base import registry
+    from vecfx.environment import Environment
+
+    follow = registry()["shimmer"].environment["heading"]
+    assert follow(Environment(wind_vector=(5.0, 0.0, 0.0))) == pytest.approx(90.0)
+    assert follow(Environment(wind_vector=(0.0, 0.0, 5.0))) == pytest.approx(180.0) or \
+        follow(Environment(wind_vector=(0.0, 0.0, 5.0))) == pytest.approx(-180.0)
+    assert follow(Environment(wind=0.3)) == 0.0

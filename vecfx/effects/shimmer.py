@@ -209,7 +209,17 @@ def _cel_group(params, ctx, seeds: Seeds, name: str, cel: int, opacity: float) -
     return Group(name, (Path(f"marks-{cel}", vertices, codes, params.light),), opacity=opacity)
 
 
-@register("shimmer", ShimmerParams, parts=("cel-a", "cel-b"), background="#2d6a93", spaces=("screen", "world"))
+def _crest_heading(environment) -> float:
+    """Marks are wave crests, which lie across the wind: the wind's horizontal direction
+    turned by 90 degrees (0, the default, while the wind is a lean angle without direction)."""
+    x, _, z = environment.wind_vector
+    if abs(x) + abs(z) < 1e-12:
+        return 0.0
+    return float((np.degrees(np.arctan2(z, x)) + 90.0 + 180.0) % 360.0 - 180.0)
+
+
+@register("shimmer", ShimmerParams, parts=("cel-a", "cel-b"), background="#2d6a93", spaces=("screen", "world"),
+          environment={"heading": _crest_heading})
 def draw(params: ShimmerParams, ctx: FrameContext) -> list[Group]:
     """Shimmering light on water: random cels of light marks, cross-dissolved."""
     seeds = ctx.seeds.child("shimmer")
