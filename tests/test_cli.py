@@ -115,3 +115,12 @@ def test_bench_json(tmp_path, capsys):
 
     data = json.loads(target.read_text())
     assert data["results"][0]["effect"] == "river" and data["results"][0]["png_ms"] > 0
+
+
+def test_workers_give_identical_large_pngs(tmp_path):
+    """Large frames are deflated in bands; the bytes must not depend on the process."""
+    for workers in ("1", "2"):
+        assert main(["render", "--effect", "river", "--frames", "0:2", "--size", "1280x720", "--workers", workers,
+                     "--format", "png", "--out", str(tmp_path / workers), "--quiet"]) == 0
+    for name in ("frame_0000.png", "frame_0001.png"):
+        assert (tmp_path / "1" / name).read_bytes() == (tmp_path / "2" / name).read_bytes()

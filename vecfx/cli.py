@@ -182,7 +182,8 @@ def parse_shard(text: str | None) -> tuple[int, int] | None:
 
 
 def _render(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
-            pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None) -> int:
+            pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None,
+            png_compression: int = 6) -> int:
     from .output.frames import MissingExtra, check_pattern, render_frames, shard_frames
     from .output.manifest import ManifestMismatch
 
@@ -195,7 +196,8 @@ def _render(scene: Scene, out: str, formats, frames: range | None, workers: int,
     written = skipped = 0
     try:
         for result in render_frames(scene, out, formats=formats, frames=frames, workers=workers, resume=resume,
-                                    pattern=pattern, shard=shard, scheduler=scheduler):
+                                    pattern=pattern, shard=shard, scheduler=scheduler,
+                                    png_compression=png_compression):
             progress.step(result)
             skipped += result.skipped
             written += not result.skipped
@@ -218,11 +220,13 @@ def cmd_render(args) -> int:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")
     if args.scheduler and args.workers > 1:
         raise UsageError("--scheduler sends frames to a Dask cluster; --workers is for local processes: give one")
+    if not 0 <= args.png_compression <= 9:
+        raise UsageError(f"--png-compression must be 0-9, got {args.png_compression}")
     shard = parse_shard(args.shard)
     scene = scene_from_args(args)
     frames = parse_frames(args.frames, scene.frames)
     return _render(scene, args.out, parse_formats(args.format), frames, args.workers, args.resume,
-                   args.name, args.quiet, shard, args.scheduler)
+                   args.name, args.quiet, shard, args.scheduler, args.png_compression)
 
 
 def demo_scene() -> Scene:
@@ -295,8 +299,11 @@ def cmd_bench(args) -> int:
         folder = args.samples if os.path.isdir(args.samples) else "samples"
         scenes += sorted(os.path.join(folder, name) for name in os.listdir(folder) if name.endswith(".toml"))
     only = args.effect if args.effect else ([] if scenes and not args.all_effects else None)
+    full = args.full
     return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes,
-                     cases=not args.effect and not args.no_cases, throughput=args.throughput)
+                     cases=not args.effect and not args.no_cases, throughput=args.throughput or full,
+                     floor=not args.no_floor, peer=args.peer or full, scale=args.scaling or full,
+                     plot=args.plot, memory=args.memory or full)
 
 
 # --- parser ----------------------------------------------------------------------------
@@ -335,6 +342,9 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--resume", action="store_true", help="skip frames already complete")
     render.add_argument("--name", default="frame_{frame:04d}", help="file stem pattern, e.g. shot010_{frame:04d}")
     render.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    render.add_argument("--png-compression", type=int, default=6, metavar="0-9",
+                        help="zlib level for PNG (default 6; with the RLE strategy 1-9 give the same "
+                        "files at the same speed, 0 stores uncompressed: larger, barely faster)")
     render.set_defaults(run=cmd_render)
 
     listing = commands.add_parser("effects", help="list effects, or one effect's parameters")
@@ -361,7 +371,19 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--all-effects", action="store_true", help="time every effect even when timing scenes")
     bench.add_argument("--no-cases", action="store_true", help="skip the named workloads (pavement, spray "
                        "sheet, 1,500-drop rain)")
-    bench.add_argument("--throughput", action="store_true", help="also time 96-frame renders with 1 and 2 workers")
+    bench.add_argument("--throughput", action="store_true", help="also time 96-frame 1920x1080 renders with 1 "
+                       "and 2 workers (about a minute)")
+    bench.add_argument("--no-floor", action="store_true", help="skip the floor: the same display list replayed "
+                       "call by call through cairocffi with Cairo's own PNG writer (png/fl = vecfx / floor)")
+    bench.add_argument("--peer", action="store_true", help="also time drawsvg (SVG) and drawsvg + CairoSVG "
+                       "(PNG) on the same frames; skipped with a note if they are not installed")
+    bench.add_argument("--scaling", action="store_true", help="also time models against element count "
+                       "(drops, flakes, flames, waves; ~10 to ~100k elements)")
+    bench.add_argument("--plot", metavar="FILE", help="draw the scaling measurements to FILE (.png or .svg); "
+                       "implies --scaling")
+    bench.add_argument("--memory", action="store_true", help="also measure peak RSS of a 1,000-frame 1920x1080 "
+                       "render in a subprocess (several minutes)")
+    bench.add_argument("--full", action="store_true", help="everything: --peer --scaling --memory --throughput")
     bench.add_argument("--json", help="also write the results as JSON")
     bench.set_defaults(run=cmd_bench)
     return parser

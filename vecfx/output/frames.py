@@ -30,7 +30,7 @@ import threading
 import time
 from dataclasses import dataclass
 
-from ..render import FORMATS, to_bytes
+from ..render import FORMATS, PNG_COMPRESSION, to_bytes
 from .manifest import Manifest, digest, file_matches
 
 DEFAULT_PATTERN = "frame_{frame:04d}"
@@ -143,7 +143,7 @@ def clean_stale_parts(out: str) -> int:
 
 
 def _render_one(scene, out: str, pattern: str, formats: tuple[str, ...], index: int,
-                write: tuple[str, ...]) -> FrameResult:
+                write: tuple[str, ...], png_compression: int = PNG_COMPRESSION) -> FrameResult:
     """Build frame `index` and write the formats in `write`; hash every file it writes."""
     paths = frame_paths(out, pattern, index, formats)
     began = time.perf_counter()
@@ -151,7 +151,7 @@ def _render_one(scene, out: str, pattern: str, formats: tuple[str, ...], index: 
     files = []
     for fmt, path in zip(formats, paths):
         if fmt in write:
-            data = to_bytes(frame, fmt)
+            data = to_bytes(frame, fmt, png_compression)
             write_file(path, data)
             files.append((fmt, digest(data), len(data)))
     return FrameResult(index, paths, seconds=time.perf_counter() - began, files=tuple(files))
@@ -247,7 +247,7 @@ def _dask_results(scene, jobs, scheduler: str):
 
 def render_frames(scene, out, formats=("png", "svg"), frames: range | None = None, workers: int = 1,
                   resume: bool = False, pattern: str = DEFAULT_PATTERN, shard: tuple[int, int] | None = None,
-                  scheduler: str | None = None):
+                  scheduler: str | None = None, png_compression: int = PNG_COMPRESSION):
     """Render `frames` (default all; with `shard` only its share) of `scene` into folder `out`,
     yielding FrameResults in frame order, keeping `out/manifest.json` up to date.
 
@@ -255,6 +255,7 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     holding another scene's render (different scene hash or vecfx version) raises
     ManifestMismatch rather than mixing two renders. `scheduler`: a Dask scheduler
     address; the folder must be on a filesystem the Dask workers share.
+    `png_compression`: zlib level 0-9 for PNG files.
     """
     formats = tuple(formats)
     for fmt in formats:
@@ -276,7 +277,7 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
         if resume:
             write = tuple(fmt for fmt, path in zip(formats, paths) if not manifest.matches(index, fmt, path))
         todo.append((index, paths, write))
-    jobs = [(out, pattern, formats, index, write) for index, _, write in todo if write]
+    jobs = [(out, pattern, formats, index, write, png_compression) for index, _, write in todo if write]
     if scheduler:
         results = _dask_results(scene, jobs, scheduler)
     elif workers > 1 and len(jobs) > 1:

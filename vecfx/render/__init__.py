@@ -18,9 +18,16 @@ FORMATS = ("png", "svg", "pdf", "json")
 _ENCODERS = {"png": png_bytes, "svg": svg_bytes, "pdf": pdf_bytes, "json": json_bytes}
 
 
-def to_bytes(frame: Frame, fmt: str) -> bytes:
+# zlib level for PNG files. With the RLE strategy the levels 1-9 give identical files at
+# the same speed (`vecfx bench`); 0 stores uncompressed (10-20x larger, barely faster).
+PNG_COMPRESSION = 6
+
+
+def to_bytes(frame: Frame, fmt: str, png_compression: int = PNG_COMPRESSION) -> bytes:
     if fmt not in _ENCODERS:
         raise ValueError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
+    if fmt == "png":
+        return png_bytes(frame, compression=png_compression)
     return _ENCODERS[fmt](frame)
 
 
@@ -42,8 +49,8 @@ def write_atomic(path: str | os.PathLike, data: bytes) -> None:
         raise
 
 
-def png(frame: Frame, path) -> None:
-    write_atomic(path, png_bytes(frame))
+def png(frame: Frame, path, compression: int = PNG_COMPRESSION) -> None:
+    write_atomic(path, png_bytes(frame, compression=compression))
 
 
 def svg(frame: Frame, path) -> None:
@@ -58,5 +65,5 @@ def json(frame: Frame, path) -> None:
     write_atomic(path, json_bytes(frame))
 
 
-__all__ = ["FORMATS", "json", "json_bytes", "pdf", "pdf_bytes", "png", "png_bytes", "svg",
+__all__ = ["FORMATS", "PNG_COMPRESSION", "json", "json_bytes", "pdf", "pdf_bytes", "png", "png_bytes", "svg",
            "svg_bytes", "to_bytes", "write_atomic"]

@@ -3,7 +3,9 @@
 Paths go to Cairo in one call each: the display list's vertices and codes are packed
 into a `cairo_path_data_t` buffer with numpy and handed over by `cairo_append_path`,
 instead of one cairocffi call (0.5–0.9 µs) per segment. Dots become one path of
-four-Bézier circles per colour.
+four-Bézier circles per colour. (A coarser flattening tolerance for sub-1.5 px dots was
+measured and dropped: ~5% faster rasterising, but it doubled the share of pixels off
+by >16/255 against resvg, past the agreement gate.)
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import os
 import cairocffi
 import numpy as np
 
-from ..display import (CLOSE, CUBIC, MOVE, Color, Dots, Frame, Group, LinearGradient,
+from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient,
                        Path, RadialGradient, Stroke)
 from ..geometry.shapes import KAPPA
 from .colour_groups import dot_colour_groups
@@ -35,6 +37,38 @@ _UNIT_CIRCLE = np.array([
     [1, KAPPA], [KAPPA, 1], [0, 1], [-KAPPA, 1], [-1, KAPPA], [-1, 0],
     [-1, -KAPPA], [-KAPPA, -1], [0, -1], [KAPPA, -1], [1, -KAPPA], [1, 0],
 ], dtype=np.float64)
+# Path-data entries per header, by code: MOVE and LINE 2, CUBIC 4, CLOSE 1.
+_HEADER_LENGTH = np.array([2, 2, 4, 1], dtype=np.int32)
+
+
+def _path_layout(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(template, point rows, point vertex indices) for a codes array: the template is the
+    path data with every header filled in and the points zero.
+
+    Cubic codes come in whole segments, so a cubic code starts a segment exactly when the
+    number of cubic codes before it is a multiple of 3.
+    """
+    is_cubic = codes == CUBIC
+    cubic_before = np.cumsum(is_cubic) - is_cubic
+    has_header = ~is_cubic | (cubic_before % 3 == 0)
+    has_point = codes != CLOSE
+    entries = has_header.view(np.uint8) + has_point.view(np.uint8)
+    start = np.cumsum(entries, dtype=np.int64) - entries
+    template = np.zeros((int(start[-1] + entries[-1]), 2), dtype=np.float64)
+    headers = template.view(np.int32).reshape(-1, 4)
+    header_rows = start[has_header]
+    header_codes = codes[has_header]
+    headers[header_rows, 0] = header_codes
+    headers[header_rows, 1] = _HEADER_LENGTH[header_codes]
+    return template, (start + has_header)[has_point], np.flatnonzero(has_point)
+
+
+# Layouts of recently seen code arrays: effects redraw paths of the same structure every
+# frame, so the ~15 numpy calls of a layout (~40 µs, most of a small path's cost) are paid
+# once. Bounded in entries and in code length (at most ~20 MB).
+_LAYOUTS: dict[bytes, tuple] = {}
+_LAYOUT_ENTRIES = 256
+_LAYOUT_MAX_CODES = 2048
 
 
 def path_data(vertices: np.ndarray, codes: np.ndarray) -> np.ndarray:
@@ -43,53 +77,53 @@ def path_data(vertices: np.ndarray, codes: np.ndarray) -> np.ndarray:
     Each MOVE/LINE takes a header and a point, each cubic segment a header and three
     points, each CLOSE a header alone.
     """
-    count = len(codes)
-    is_cubic = codes == CUBIC
-    index = np.arange(count)
-    run_start = np.maximum.accumulate(np.where(~is_cubic | np.r_[True, ~is_cubic[:-1]], index, 0))
-    segment_first = is_cubic & ((index - run_start) % 3 == 0)
-    has_header = ~is_cubic | segment_first
-    has_point = codes != CLOSE
-    entries = has_header.astype(np.int64) + has_point
-    start = np.cumsum(entries) - entries
-    data = np.zeros((int(entries.sum()), 2), dtype=np.float64)
-    points_at = (start + has_header)[has_point]
-    data[points_at] = vertices[has_point]
-    headers = data.view(np.int32).reshape(-1, 4)
-    header_rows = start[has_header]
-    header_codes = codes[has_header].astype(np.int32)
-    headers[header_rows, 0] = header_codes
-    headers[header_rows, 1] = np.choose(header_codes, [2, 2, 4, 1])
+    codes = np.asarray(codes, dtype=np.uint8)
+    if len(codes) == 0:
+        return np.zeros((0, 2), dtype=np.float64)
+    if len(codes) > _LAYOUT_MAX_CODES:
+        template, rows, points = _path_layout(codes)
+    else:
+        key = codes.tobytes()
+        layout = _LAYOUTS.get(key)
+        if layout is None:
+            if len(_LAYOUTS) >= _LAYOUT_ENTRIES:
+                _LAYOUTS.pop(next(iter(_LAYOUTS)))
+            layout = _LAYOUTS[key] = _path_layout(codes)
+        template, rows, points = layout
+    data = template.copy()
+    data[rows] = vertices[points]
     return data
 
 
 def append_path(context: cairocffi.Context, data: np.ndarray) -> None:
     if len(data) == 0:
         return
+    _append(context._pointer, data)
+
+
+def _append(pointer, data: np.ndarray) -> None:
     buffer = _FFI.cast("cairo_path_data_t *", _FFI.from_buffer(data))
     path = _FFI.new("cairo_path_t *", {"status": 0, "data": buffer, "num_data": len(data)})
-    _LIB.cairo_append_path(context._pointer, path)
+    _LIB.cairo_append_path(pointer, path)
 
 
 def circles_path_data(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
     """Path data for many circles, each a move and four Bézier quarter arcs, closed."""
     count = len(centers)
-    points = centers[:, None, :] + radii[:, None, None] * _UNIT_CIRCLE[None]
-    data = np.zeros((count, 19, 2), dtype=np.float64)
-    headers = data.view(np.int32).reshape(count, 19, 4)
-    headers[:, 0, 0], headers[:, 0, 1] = MOVE, 2
-    data[:, 1] = centers + np.stack([radii, np.zeros(count)], axis=-1)
-    for quarter in range(4):
-        row = 2 + quarter * 4
-        headers[:, row, 0], headers[:, row, 1] = CUBIC, 4
-        data[:, row + 1:row + 4] = points[:, quarter * 3:quarter * 3 + 3]
-    headers[:, 18, 0], headers[:, 18, 1] = CLOSE, 1
+    data = np.empty((count, 19, 2), dtype=np.float64)
+    data.view(np.int32).reshape(count, 19, 4)[:, _CIRCLE_HEADER_ROWS] = _CIRCLE_HEADERS
+    data[:, _CIRCLE_POINT_ROWS] = centers[:, None, :] + radii[:, None, None] * _CIRCLE_POINTS
     return data.reshape(-1, 2)
 
 
-def _source(paint) -> cairocffi.Pattern:
-    if isinstance(paint, Color):
-        return cairocffi.SolidPattern(*paint.rgba)
+# One circle's path data: MOVE to (r, 0), four CUBIC quarter arcs, CLOSE.
+_CIRCLE_HEADER_ROWS = np.array([0, 2, 6, 10, 14, 18])
+_CIRCLE_HEADERS = np.array([[MOVE, 2, 0, 0]] + [[CUBIC, 4, 0, 0]] * 4 + [[CLOSE, 1, 0, 0]], dtype=np.int32)
+_CIRCLE_POINT_ROWS = np.array([1, 3, 4, 5, 7, 8, 9, 11, 12, 13, 15, 16, 17])
+_CIRCLE_POINTS = np.vstack([[1.0, 0.0], _UNIT_CIRCLE])
+
+
+def _pattern(paint) -> cairocffi.Pattern:
     if isinstance(paint, LinearGradient):
         pattern = cairocffi.LinearGradient(*paint.start, *paint.end)
     elif isinstance(paint, RadialGradient):
@@ -101,65 +135,133 @@ def _source(paint) -> cairocffi.Pattern:
     return pattern
 
 
-def _apply_stroke(context: cairocffi.Context, stroke: Stroke) -> None:
-    context.set_source(_source(stroke.paint))
-    context.set_line_width(stroke.width)
-    context.set_line_cap(_CAPS[stroke.cap])
-    context.set_line_join(_JOINS[stroke.join])
-    context.set_dash(list(stroke.dash) if stroke.dash else [])
+def _set_source(pointer, paint) -> None:
+    """Solid colours in one call (no pattern object); gradients through a pattern."""
+    if isinstance(paint, Color):
+        _LIB.cairo_set_source_rgba(pointer, paint.r, paint.g, paint.b, paint.a)
+    else:
+        pattern = _pattern(paint)  # kept alive until Cairo holds its own reference
+        _LIB.cairo_set_source(pointer, pattern._pointer)
 
 
-def _draw_path(context: cairocffi.Context, path: Path) -> None:
+def _apply_stroke(pointer, stroke: Stroke) -> None:
+    _set_source(pointer, stroke.paint)
+    _LIB.cairo_set_line_width(pointer, stroke.width)
+    _LIB.cairo_set_line_cap(pointer, _CAPS[stroke.cap])
+    _LIB.cairo_set_line_join(pointer, _JOINS[stroke.join])
+    if stroke.dash:
+        _LIB.cairo_set_dash(pointer, _FFI.new("double[]", list(stroke.dash)), len(stroke.dash), 0.0)
+    else:
+        _LIB.cairo_set_dash(pointer, _FFI.NULL, 0, 0.0)
+
+
+# Cairo is called through the raw cffi library (`_LIB.cairo_*`), not cairocffi's wrapper
+# methods, which add a Python layer and a status query to every call; Cairo's error
+# status is sticky, so one check per drawn frame (`_check`) reports any failure.
+def _draw_path(pointer, path: Path) -> None:
     if len(path.codes) == 0 or (path.fill is None and path.stroke is None):
         return
-    context.new_path()
-    append_path(context, path_data(path.vertices, path.codes))
+    _LIB.cairo_new_path(pointer)
+    _append(pointer, path_data(path.vertices, path.codes))
     if path.fill is not None:
-        context.set_source(_source(path.fill))
+        _set_source(pointer, path.fill)
         if path.stroke is not None:
-            context.fill_preserve()
+            _LIB.cairo_fill_preserve(pointer)
         else:
-            context.fill()
+            _LIB.cairo_fill(pointer)
     if path.stroke is not None:
-        _apply_stroke(context, path.stroke)
-        context.stroke()
+        _apply_stroke(pointer, path.stroke)
+        _LIB.cairo_stroke(pointer)
 
 
-def _draw_dots(context: cairocffi.Context, dots: Dots) -> None:
+def _draw_dots(pointer, dots: Dots) -> None:
     if len(dots.centers) == 0:
         return
-    for paint, mask in dot_colour_groups(dots):
-        context.new_path()
-        append_path(context, circles_path_data(dots.centers[mask], dots.radii[mask]))
-        context.set_source(_source(paint))
-        context.fill()
+    if _LIB.cairo_surface_get_type(_LIB.cairo_get_target(pointer)) == cairocffi.SURFACE_TYPE_PDF:
+        _draw_dots_as_strokes(pointer, dots)
+        return
+    for paint, members in dot_colour_groups(dots):
+        _LIB.cairo_new_path(pointer)
+        _append(pointer, circles_path_data(dots.centers[members], dots.radii[members]))
+        _set_source(pointer, paint)
+        _LIB.cairo_fill(pointer)
 
 
-def draw_node(context: cairocffi.Context, node) -> None:
+# On PDF surfaces a dot is a zero-length segment stroked with round caps (PDF 1.7
+# §8.5.3.2: a degenerate subpath is painted as a dot when caps are round): 2 points per
+# dot instead of 13, so Cairo's PDF writer, which spends ~25 µs per four-Bézier circle,
+# is ~4x faster and the file ~5x smaller. One stroke per colour and pen width; widths
+# are rounded to 1/64 px (radius within 1/128 px), invisible at any zoom a frame sees.
+# (Keeping circles for pen widths shared by few dots was measured: slower.)
+PDF_DOT_WIDTH_STEP = 1.0 / 64.0
+
+
+def _draw_dots_as_strokes(pointer, dots: Dots) -> None:
+    _LIB.cairo_save(pointer)
+    _LIB.cairo_set_line_cap(pointer, cairocffi.LINE_CAP_ROUND)
+    _LIB.cairo_set_dash(pointer, _FFI.NULL, 0, 0.0)
+    for paint, members in dot_colour_groups(dots):
+        centers = dots.centers[members]
+        widths = np.round(2.0 * dots.radii[members] / PDF_DOT_WIDTH_STEP)
+        order = np.argsort(widths, kind="stable")
+        order = order[widths[order] > 0]  # a zero pen would be a hairline dot in PDF
+        bounds = np.flatnonzero(np.diff(widths[order])) + 1
+        _set_source(pointer, paint)
+        for chosen in np.split(order, bounds) if len(order) else ():
+            _LIB.cairo_new_path(pointer)
+            _append(pointer, _dot_segments(centers[chosen]))
+            _LIB.cairo_set_line_width(pointer, widths[chosen[0]] * PDF_DOT_WIDTH_STEP)
+            _LIB.cairo_stroke(pointer)
+    _LIB.cairo_restore(pointer)
+
+
+def _dot_segments(centers: np.ndarray) -> np.ndarray:
+    """Path data of a MOVE and a LINE to the same point, per centre."""
+    count = len(centers)
+    data = np.empty((count, 4, 2), dtype=np.float64)
+    headers = data.view(np.int32).reshape(count, 4, 4)
+    headers[:, 0] = (MOVE, 2, 0, 0)
+    headers[:, 2] = (LINE, 2, 0, 0)
+    data[:, 1] = centers
+    data[:, 3] = centers
+    return data.reshape(-1, 2)
+
+
+def _draw(pointer, node) -> None:
     if isinstance(node, Path):
-        _draw_path(context, node)
+        _draw_path(pointer, node)
     elif isinstance(node, Dots):
-        _draw_dots(context, node)
+        _draw_dots(pointer, node)
     elif isinstance(node, Group):
-        _draw_group(context, node)
+        _draw_group(pointer, node)
     else:
         raise TypeError(f"not a display-list node: {node!r}")
 
 
-def _draw_group(context: cairocffi.Context, group: Group) -> None:
+def _draw_group(pointer, group: Group) -> None:
     if group.opacity <= 0.0:
         return
-    context.save()
+    _LIB.cairo_save(pointer)
     if group.transform is not None:
-        context.transform(cairocffi.Matrix(*group.transform))
+        matrix = cairocffi.Matrix(*group.transform)  # alive during the call
+        _LIB.cairo_transform(pointer, matrix._pointer)
     if group.opacity < 1.0:
-        context.push_group()
+        _LIB.cairo_push_group(pointer)
     for child in group.children:
-        draw_node(context, child)
+        _draw(pointer, child)
     if group.opacity < 1.0:
-        context.pop_group_to_source()
-        context.paint_with_alpha(group.opacity)
-    context.restore()
+        _LIB.cairo_pop_group_to_source(pointer)
+        _LIB.cairo_paint_with_alpha(pointer, group.opacity)
+    _LIB.cairo_restore(pointer)
+
+
+def _check(context: cairocffi.Context) -> None:
+    context._check_status()
+
+
+def draw_node(context: cairocffi.Context, node) -> None:
+    _draw(context._pointer, node)
+    _check(context)
 
 
 def draw_frame(context: cairocffi.Context, frame: Frame) -> None:

@@ -8,13 +8,25 @@ from ..display import Color, Dots
 
 
 def dot_colour_groups(dots: Dots):
-    """(paint, mask) pairs: one per distinct colour, in order of first appearance."""
+    """(paint, members) pairs: one per distinct colour (8-bit quantised), in order of first
+    appearance; `members` indexes the dots (a slice, or an index array in dot order).
+
+    One np.unique with return_inverse and one stable argsort, then a split: O(N log N)
+    whatever the number of colours (comparing every dot against every colour was O(N·K)).
+    """
     if not isinstance(dots.fill, np.ndarray):
         yield dots.fill, slice(None)
         return
     quantised = np.round(dots.fill * 255).astype(np.int64)
     keys = ((quantised[:, 0] * 256 + quantised[:, 1]) * 256 + quantised[:, 2]) * 256 + quantised[:, 3]
-    unique, first = np.unique(keys, return_index=True)
-    for key in unique[np.argsort(first)]:
-        rgba = quantised[np.argmax(keys == key)] / 255.0
-        yield Color(*rgba), keys == key
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    if len(first) == 1:
+        yield Color(*(quantised[0] / 255.0)), slice(None)
+        return
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+    group = rank[inverse.ravel()]
+    order = np.argsort(group, kind="stable")
+    bounds = np.flatnonzero(np.diff(group[order])) + 1
+    for members in np.split(order, bounds):
+        yield Color(*(quantised[members[0]] / 255.0)), members

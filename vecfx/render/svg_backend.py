@@ -16,17 +16,65 @@ from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, Linea
 from .colour_groups import dot_colour_groups
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+# Path data is formatted as numbers with two decimals, built for a whole node at once as
+# a numpy character matrix (one row per vertex or circle, one column per character),
+# leading zeros masked out: ~10x faster than Python's float formatting per number.
+_INT_DIGITS = 7
+_POWERS = 10 ** np.arange(_INT_DIGITS - 1, -1, -1, dtype=np.int64)
+_LIMIT = 10 ** (_INT_DIGITS + 2)  # beyond ±9,999,999.99 px: Python formatting instead
+# ASCII digits of 0000..9999, one row per number.
+_DIGITS4 = np.array([list(f"{n:04d}".encode("ascii")) for n in range(10000)], dtype=np.uint8)
+
+
+def _number(values: np.ndarray, keep: np.ndarray | None = None):
+    """(chars, keep) blocks for `values` written like '%.2f' (no '-0.00')."""
+    hundredths = np.rint(values * 100.0).astype(np.int64)
+    negative = hundredths < 0
+    magnitude = np.abs(hundredths)
+    whole, fraction = np.divmod(magnitude, 100)
+    high, low = np.divmod(whole, 10000)
+    chars = np.empty((len(values), _INT_DIGITS + 4), dtype=np.uint8)
+    chars[:, 0] = ord("-")
+    chars[:, 1:4] = _DIGITS4[high, 1:]
+    chars[:, 4:8] = _DIGITS4[low]
+    chars[:, 8] = ord(".")
+    chars[:, 9:11] = _DIGITS4[fraction, 2:]
+    shown = np.ones(chars.shape, dtype=bool)
+    shown[:, 0] = negative
+    shown[:, 1:_INT_DIGITS + 1] = (whole[:, None] >= _POWERS) | (_POWERS == 1)
+    if keep is not None:
+        shown &= keep[:, None]
+    return chars, shown
+
+
+def _literal(text: str, rows: int, keep: np.ndarray | None = None):
+    chars = np.broadcast_to(np.frombuffer(text.encode("ascii"), dtype=np.uint8), (rows, len(text)))
+    shown = np.ones(chars.shape, dtype=bool) if keep is None else np.repeat(keep[:, None], len(text), axis=1)
+    return chars, shown
+
+
+def _join(blocks) -> str:
+    chars = np.concatenate([block[0] for block in blocks], axis=1)
+    shown = np.concatenate([block[1] for block in blocks], axis=1)
+    return chars[shown].tobytes().decode("ascii")
+
+
+def _formattable(values: np.ndarray) -> bool:
+    return bool(np.all(np.isfinite(values)) and np.all(np.abs(values) * 100.0 < _LIMIT - 1))
+
+
 _TEMPLATES = {MOVE: "M%.2f %.2f", LINE: "L%.2f %.2f", CLOSE: "Z"}
+_PREFIX = np.array([ord("M"), ord("L"), ord("C"), ord("Z")], dtype=np.uint8)
 
 
-def path_d(vertices: np.ndarray, codes: np.ndarray) -> str:
-    """SVG path data for vertices/codes, formatted in one pass."""
-    if len(codes) == 0:
-        return ""
+def _cubic_first(codes: np.ndarray) -> np.ndarray:
     is_cubic = codes == CUBIC
-    index = np.arange(len(codes))
-    run_start = np.maximum.accumulate(np.where(~is_cubic | np.r_[True, ~is_cubic[:-1]], index, 0))
-    cubic_first = is_cubic & ((index - run_start) % 3 == 0)
+    return is_cubic & ((np.cumsum(is_cubic) - is_cubic) % 3 == 0)
+
+
+def _path_d_python(vertices: np.ndarray, codes: np.ndarray) -> str:
+    is_cubic = codes == CUBIC
+    cubic_first = _cubic_first(codes)
     pieces = np.empty(len(codes), dtype=object)
     pieces[:] = ""
     for code in (MOVE, LINE, CLOSE):
@@ -37,14 +85,37 @@ def path_d(vertices: np.ndarray, codes: np.ndarray) -> str:
     return "".join(pieces.tolist()) % tuple(values.tolist())
 
 
+def path_d(vertices: np.ndarray, codes: np.ndarray) -> str:
+    """SVG path data for vertices/codes, formatted in one pass."""
+    if len(codes) == 0:
+        return ""
+    codes = np.asarray(codes)
+    if not _formattable(vertices):
+        return _path_d_python(vertices, codes)
+    prefix = _PREFIX[codes].copy()
+    prefix[(codes == CUBIC) & ~_cubic_first(codes)] = ord(" ")
+    has_point = codes != CLOSE
+    count = len(codes)
+    return _join([(prefix[:, None], np.ones((count, 1), dtype=bool)), _number(vertices[:, 0], has_point),
+                  _literal(" ", count, has_point), _number(vertices[:, 1], has_point)])
+
+
 def circles_d(centers: np.ndarray, radii: np.ndarray) -> str:
     """Path data for many circles: two half-circle arcs each."""
     if len(centers) == 0:
         return ""
-    values = np.stack([centers[:, 0] + radii, centers[:, 1], radii, radii, centers[:, 0] - radii,
-                       centers[:, 1], radii, radii, centers[:, 0] + radii, centers[:, 1]], axis=-1)
-    template = "M%.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fZ" * len(centers)
-    return template % tuple(values.ravel().tolist())
+    x, y, r = centers[:, 0], centers[:, 1], radii
+    count = len(centers)
+    if not _formattable(np.concatenate([x + r, x - r, y, r])):
+        values = np.stack([x + r, y, r, r, x - r, y, r, r, x + r, y], axis=-1)
+        template = "M%.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fZ" * count
+        return template % tuple(values.ravel().tolist())
+    right, left, y_text, r_text = _number(x + r), _number(x - r), _number(y), _number(r)
+    space = _literal(" ", count)
+    arc = _literal(" 0 1 1 ", count)
+    return _join([_literal("M", count), right, space, y_text, _literal("A", count), r_text, space, r_text, arc,
+                  left, space, y_text, _literal("A", count), r_text, space, r_text, arc, right, space, y_text,
+                  _literal("Z", count)])
 
 
 class _Writer:

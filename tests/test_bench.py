@@ -1,0 +1,62 @@
+"""`vecfx bench`, the performance report: its columns, the floor, the peer, the plot."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from vecfx import bench
+from vecfx.cli import main
+from vecfx.render import cairo_backend
+
+from helpers import png_pixels
+from svg_validation import assert_valid_svg
+
+
+def test_bench_json_has_every_column_and_ratio(tmp_path, capsys):
+    target = tmp_path / "bench.json"
+    assert main(["bench", "--effect", "candle", "--size", "160x128", "--frames", "1", "--json", str(target)]) == 0
+    report = json.loads(target.read_text())
+    row = report["results"][0]
+    for key in ("model_ms", "raster_ms", "encode_ms", "png_ms", "svg_ms", "pdf_ms", "json_ms", "floor_ms",
+                "png_bytes", "svg_bytes", "pdf_bytes", "json_bytes", "cairo_calls", "floor_calls",
+                "png_vs_floor", "svg_vs_raster", "pdf_vs_raster"):
+        assert key in row, key
+    assert row["png_ms"] >= row["raster_ms"] + row["encode_ms"]
+    assert 0 < row["cairo_calls"] <= row["floor_calls"]
+    assert set(report["summary"]) == {"png_vs_floor", "svg_vs_raster", "pdf_vs_raster"}
+    assert "png/fl" in capsys.readouterr().out
+
+
+def test_floor_replays_the_same_picture():
+    frame = bench._effect_scene("fire", 200, 160, 3).frame(2)
+    floor = png_pixels(bench.floor_png(frame, bench.floor_ops(frame)))
+    ours = png_pixels(cairo_backend.png_bytes(frame))
+    assert np.abs(floor - ours).mean() < 0.05
+
+
+def test_cairo_calls_counts_few_calls_per_path():
+    frame = bench._effect_scene("heavy-rain", 200, 160, 3).frame(2)
+    assert bench.cairo_calls(frame) < len(bench.floor_ops(frame)) / 5
+
+
+@pytest.mark.skipif(not bench.peer_available(), reason="drawsvg/cairosvg not installed")
+def test_peer_builds_the_same_frame():
+    frame = bench._effect_scene("smoke-skein", 160, 128, 3).frame(1)
+    assert b"<svg" in bench.peer_svg(frame)
+    peer = png_pixels(bench.peer_png(frame))
+    assert peer.shape == (128, 160, 4)
+    assert np.abs(peer - png_pixels(cairo_backend.png_bytes(frame))).mean() < 3.0
+    row = bench.bench_scene(bench._effect_scene("smoke-skein", 160, 128, 3), 1, peer=True)
+    assert row["peer_svg_ms"] > 0 and row["peer_png_ms"] > 0
+
+
+def test_scaling_plot_png_and_svg(tmp_path):
+    rows = [{"effect": "a", "elements": n, "model_ms": n / 100} for n in (10, 100, 1000)]
+    rows += [{"effect": "b", "elements": n, "model_ms": n / 50 + 1} for n in (10, 1000, 100000)]
+    bench.scaling_plot(rows, str(tmp_path / "plot.png"))
+    bench.scaling_plot(rows, str(tmp_path / "plot.svg"))
+    assert png_pixels((tmp_path / "plot.png").read_bytes()).shape == (480, 720, 4)
+    assert_valid_svg((tmp_path / "plot.svg").read_bytes())

@@ -1,0 +1,186 @@
+"""Issue 10's renderer levers keep their promises: same geometry and pixels, valid SVG,
+bounded memory."""
+
+from __future__ import annotations
+
+import io
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from vecfx import effects as effect_registry
+from vecfx.bench import _effect_scene, peak_memory
+from vecfx.cli import main
+from vecfx.effects.base import ParamError
+from vecfx.display import CLOSE, CUBIC, Color, Dots, Frame, Group, cubic_subpaths, join_subpaths, polyline
+from vecfx.render import cairo_backend, png_encode, svg_backend, svg_bytes, to_bytes
+from vecfx.render.colour_groups import dot_colour_groups
+
+from helpers import assert_renderers_agree, png_pixels
+from svg_validation import assert_valid_svg
+
+
+def _reference_path_data(vertices, codes):
+    """The layout written out segment by segment (the obvious, slow way)."""
+    rows = []
+    index = 0
+    while index < len(codes):
+        code = int(codes[index])
+        if code == CUBIC:
+            rows.append(("h", CUBIC, 4))
+            rows += [("p", *vertices[index + k]) for k in range(3)]
+            index += 3
+            continue
+        rows.append(("h", code, 1 if code == CLOSE else 2))
+        if code != CLOSE:
+            rows.append(("p", *vertices[index]))
+        index += 1
+    data = np.zeros((len(rows), 2))
+    headers = data.view(np.int32).reshape(-1, 4)
+    for row, entry in enumerate(rows):
+        if entry[0] == "h":
+            headers[row, 0], headers[row, 1] = entry[1], entry[2]
+        else:
+            data[row] = entry[1:]
+    return data
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_path_data_matches_the_segment_by_segment_layout(seed):
+    rng = np.random.default_rng(seed)
+    pieces = []
+    for _ in range(rng.integers(1, 5)):
+        if rng.random() < 0.5:
+            pieces.append(cubic_subpaths(rng.random((rng.integers(1, 4), rng.integers(1, 5), 4, 2)), rng.random() < 0.5))
+        else:
+            pieces.append(polyline(rng.random((rng.integers(2, 6), 2)), rng.random() < 0.5))
+    vertices, codes = join_subpaths(pieces)
+    for _ in range(2):  # second call comes from the layout cache
+        assert cairo_backend.path_data(vertices, codes).tobytes() == _reference_path_data(vertices, codes).tobytes()
+    moved = vertices + 1.0
+    assert cairo_backend.path_data(moved, codes).tobytes() == _reference_path_data(moved, codes).tobytes()
+
+
+def test_dot_colour_groups_first_appearance_order_and_partition():
+    rng = np.random.default_rng(3)
+    palette = rng.random((7, 4))
+    choice = rng.integers(0, 7, 500)
+    dots = Dots("d", rng.random((500, 2)) * 100, 1.0, palette[choice])
+    groups = list(dot_colour_groups(dots))
+    first_seen = list(dict.fromkeys(choice.tolist()))
+    assert len(groups) == len(first_seen)
+    covered = np.concatenate([members for _, members in groups])
+    assert sorted(covered.tolist()) == list(range(500))
+    for (paint, members), colour in zip(groups, first_seen):
+        assert np.all(choice[members] == colour)
+        assert np.all(np.diff(members) > 0)  # dot order kept inside a colour
+        assert np.allclose(paint.rgba, np.round(palette[colour] * 255) / 255)
+    single = list(dot_colour_groups(Dots("s", [[1, 1], [2, 2]], 1.0, [[1, 0, 0, 1], [1, 0, 0, 1]])))
+    assert len(single) == 1
+
+
+def _cairo_png_pixels(surface):
+    buffer = io.BytesIO()
+    surface.write_to_png(buffer)
+    return png_pixels(buffer.getvalue())
+
+
+@pytest.mark.parametrize("size,alpha", [((64, 48), 1.0), ((64, 48), 0.5), ((1100, 1000), 1.0), ((1100, 1000), 0.6)])
+def test_png_encoder_gives_cairos_pixels(size, alpha):
+    """Small and large (two-band parallel deflate) images, opaque and translucent."""
+    rng = np.random.default_rng(1)
+    frame = Frame(*size, Group("root", (Dots("d", rng.random((300, 2)) * size, rng.random(300) * 20 + 1,
+                                                Color(0.9, 0.3, 0.1, 0.7)),)), Color(0.1, 0.2, 0.3, alpha))
+    surface = cairo_backend.raster(frame)
+    expected = _cairo_png_pixels(surface)
+    for level in (0, 1, 6, 9):
+        data = png_encode.encode_argb32(surface.get_data(), surface.get_width(), surface.get_height(),
+                                        surface.get_stride(), level)
+        assert np.array_equal(png_pixels(data), expected)
+    with pytest.raises(ValueError):
+        png_encode.encode_rgba(np.zeros((2, 2, 3), np.uint8), 10)
+
+
+def test_png_compression_threads_through_to_bytes_and_cli(tmp_path):
+    frame = _effect_scene("river", 160, 128, 2).frame(1)
+    stored, packed = to_bytes(frame, "png", png_compression=0), to_bytes(frame, "png")
+    assert len(stored) > len(packed)
+    assert np.array_equal(png_pixels(stored), png_pixels(packed))
+    assert to_bytes(frame, "png") == to_bytes(frame, "png", 6)
+    assert main(["render", "--effect", "river", "--size", "160x128", "--frames", "0:1", "--format", "png",
+                 "--png-compression", "0", "--out", str(tmp_path), "--quiet"]) == 0
+    assert (tmp_path / "frame_0000.png").stat().st_size > len(packed)
+    assert main(["render", "--effect", "river", "--png-compression", "12", "--out", str(tmp_path)]) == 2
+
+
+def test_sprays_of_tiny_dots_agree_across_renderers():
+    rng = np.random.default_rng(5)
+    centers = rng.random((3000, 2)) * [320, 240]
+    frame = Frame(320, 240, Group("root", (Dots("spray", centers, rng.uniform(0.3, 1.4, 3000),
+                                                  Color(0.1, 0.1, 0.4, 0.8)),)), Color(1, 1, 1, 1))
+    assert_renderers_agree(frame)
+
+
+def test_every_effects_svg_is_valid_svg_11():
+    checked = 0
+    for name in effect_registry.names():
+        try:
+            scene = _effect_scene(name, 200, 160, 3)
+        except ParamError:  # an effect that needs a world-space camera set-up
+            continue
+        assert_valid_svg(svg_bytes(scene.frame(2)))
+        checked += 1
+    assert checked >= 10
+
+
+def test_memory_stays_flat_over_a_long_render():
+    """Cheap version of the 1,000-frame 1920x1080 check (`vecfx bench --memory`)."""
+    result = peak_memory("river", frames=120, size=(500, 400))
+    early, middle, late = result["peak_rss_mb"]
+    assert late < 400
+    assert late - middle < 15, result
+
+
+@pytest.mark.skipif(shutil.which("pdftoppm") is None, reason="poppler's pdftoppm not installed")
+def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path):
+    """PDF dots are zero-length round-capped strokes: poppler must paint them as Cairo's
+    PNG circles (a zero radius paints nothing, not a hairline dot)."""
+    rng = np.random.default_rng(2)
+    colours = rng.random((400, 4)) * [1, 1, 1, 0.5] + [0, 0, 0, 0.5]
+    radii = rng.uniform(0.3, 6.0, 400)
+    radii[:20] = 0.0
+    frame = Frame(200, 160, Group("root", (Dots("d", rng.random((400, 2)) * [200, 160], radii, colours),)),
+                  Color(1, 1, 1, 1))
+    (tmp_path / "f.pdf").write_bytes(to_bytes(frame, "pdf"))
+    subprocess.run(["pdftoppm", "-png", "-r", "96", "-singlefile", str(tmp_path / "f.pdf"), str(tmp_path / "f")],
+                   check=True)
+    poppler = png_pixels((tmp_path / "f.png").read_bytes())
+    assert np.abs(poppler - png_pixels(to_bytes(frame, "png"))).mean() < 1.5
+    empty = Frame(40, 40, Group("root", (Dots("d", [[20, 20]], 0.0, Color(0, 0, 0, 1)),)), Color(1, 1, 1, 1))
+    (tmp_path / "e.pdf").write_bytes(to_bytes(empty, "pdf"))
+    subprocess.run(["pdftoppm", "-png", "-r", "96", "-singlefile", str(tmp_path / "e.pdf"), str(tmp_path / "e")],
+                   check=True)
+    assert png_pixels((tmp_path / "e.png").read_bytes()).min() == 255
+
+
+def _numbers(text):
+    return np.array(re.findall(r"-?\d+\.\d+", text), dtype=float)
+
+
+@pytest.mark.parametrize("scale", [0.01, 1.0, 500.0, 20000.0, 3e7])
+def test_vectorised_path_data_matches_python_formatting(scale):
+    """The character-matrix formatter writes what '%.2f' writes (to the last digit, up to
+    float rounding of ties), and falls back to Python formatting past its range."""
+    rng = np.random.default_rng(int(scale * 100) % 1000)
+    vertices, codes = join_subpaths([cubic_subpaths((rng.random((4, 3, 4, 2)) - 0.5) * scale, True),
+                                     polyline((rng.random((5, 2)) - 0.5) * scale)])
+    fast, slow = svg_backend.path_d(vertices, codes), svg_backend._path_d_python(vertices, codes)
+    assert re.sub(r"-?\d+\.\d+", "#", fast) == re.sub(r"-?\d+\.\d+", "#", slow).replace("-#", "#")
+    assert np.abs(_numbers(fast) - _numbers(slow)).max() <= 0.01 + 1e-9
+    centers, radii = (rng.random((30, 2)) - 0.5) * scale, rng.random(30) * scale
+    expected = "".join(f"M{x + r:.2f} {y:.2f}A{r:.2f} {r:.2f} 0 1 1 {x - r:.2f} {y:.2f}"
+                       f"A{r:.2f} {r:.2f} 0 1 1 {x + r:.2f} {y:.2f}Z" for (x, y), r in zip(centers, radii))
+    assert np.abs(_numbers(svg_backend.circles_d(centers, radii)) - _numbers(expected)).max() <= 0.01 + 1e-9
