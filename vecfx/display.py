@@ -300,6 +300,14 @@ def _stroke_to_json(stroke: Stroke | None):
             "dash": None if stroke.dash is None else [float(d) for d in stroke.dash]}
 
 
+def _hex_colours(rgba: np.ndarray) -> list[str]:
+    """'#rrggbbaa' per row of an (N, 4) array, formatting each distinct colour once."""
+    quantised = np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.int64)
+    unique, inverse = np.unique(quantised, axis=0, return_inverse=True)
+    names = np.array(["#%02x%02x%02x%02x" % tuple(row) for row in unique.tolist()], dtype=object)
+    return names[inverse.reshape(-1)].tolist()
+
+
 def _node_to_json(node) -> dict:
     if isinstance(node, Group):
         return {"type": "group", "name": node.name, "opacity": float(node.opacity),
@@ -310,8 +318,7 @@ def _node_to_json(node) -> dict:
                 "codes": node.codes.tolist(), "fill": _paint_to_json(node.fill),
                 "stroke": _stroke_to_json(node.stroke)}
     if isinstance(node, Dots):
-        fill = ([Color(*map(float, rgba)).hex() for rgba in node.fill]
-                if isinstance(node.fill, np.ndarray) else _paint_to_json(node.fill))
+        fill = _hex_colours(node.fill) if isinstance(node.fill, np.ndarray) else _paint_to_json(node.fill)
         return {"type": "dots", "name": node.name, "centers": node.centers.tolist(),
                 "radii": node.radii.tolist(), "fill": fill}
     raise TypeError(f"not a display-list node: {node!r}")
