@@ -340,7 +340,7 @@ def _effect_scene(name: str, width: int, height: int, frames: int, **params) -> 
     model = effect_registry.get(name)
     scene = Scene(width=width, height=height, fps=24, frames=max(48, frames + 2), seed=1,
                   background=model.background, name=name)
-    scene.add(name, **params)
+    scene.add(name, space="screen" if "screen" in model.spaces else model.spaces[0], **params)
     return scene
 
 

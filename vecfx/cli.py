@@ -119,6 +119,8 @@ def scene_from_args(args) -> Scene:
         model = effect_registry.get(args.effect)
         requested = parse_frames(args.frames, None) if args.frames else None
         layer = {"effect": model.name, "params": dict(parse_param(p) for p in args.param or ())}
+        if "screen" not in model.spaces:
+            layer["space"] = model.spaces[0]
         if getattr(args, "debug", False):
             layer["debug"] = True
         document = {"scene": {"name": model.name, "width": 500, "height": 400, "fps": 24, "seed": 0,

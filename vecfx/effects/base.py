@@ -56,10 +56,11 @@ class ParamSpec:
             return "true or false"
         if self.kind == "color":
             return "a colour: #rgb, #rrggbb, #rrggbbaa or a name"
+        coordinates = "[x, y]" if self.dimension == 2 else "[x, y, z]"
         if self.kind == "point":
-            return f"[x, y]{' in frame pixels' if self.dimension == 2 else ''}"
+            return f"{coordinates}{' in frame pixels' if self.dimension == 2 else ' in world units'}"
         if self.kind == "points":
-            return f"a list of at least {max(self.min_items, 1)} [x, y] points"
+            return f"a list of at least {max(self.min_items, 1)} {coordinates} points"
         if self.kind == "text":
             return "a string"
         if self.kind == "table":

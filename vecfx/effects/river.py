@@ -56,6 +56,7 @@ _INNER_FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)
 _CAP_CANDIDATES = 3
 # Share of the wave's own per-frame travel that shape drift (wobble, cap fronts) may use.
 _DRIFT_BUDGET = 0.8
+_JITTER_OF_GAP = 0.45
 
 
 @dataclass(frozen=True)
@@ -222,12 +223,16 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
     flow_sign = np.sign(np.sum(downstream * (_at(banks.left, banks.margin, positions + 1) - left), axis=-1))
     downstream *= np.where(flow_sign == 0, 1.0, flow_sign)[:, None] * np.sign(params.speed or 1.0)
     # Wobble period long enough that its drift stays within the budget shared with cap fronts.
-    amplitude = params.jitter * params.wobble * widths
-    speed_px = abs(params.speed) * _spacing_at(banks, positions)
+    spacing = _spacing_at(banks, positions)
+    # Jitter is a share of the river width, but never more than a share of the gap to the
+    # next wave: on a wide river (or near a world camera) waves would otherwise cross.
+    reach = np.minimum(params.jitter * widths, _JITTER_OF_GAP * params.wavelength * spacing)
+    amplitude = reach * params.wobble
+    speed_px = abs(params.speed) * spacing
     period = np.maximum(24.0, NOISE_MAX_SLOPE * amplitude / np.maximum(0.5 * _DRIFT_BUDGET * speed_px, 1e-9))
     inner = []
     for m, fraction in enumerate(_INNER_FRACTIONS):
-        along = params.jitter * widths * seeds.rnd(ids, 10 + m)
+        along = reach * seeds.rnd(ids, 10 + m)
         breathe = amplitude * seeds.noise(ids, ctx.index / period, 20 + m) if params.speed else 0.0
         slide = 0.5 * params.jitter * widths * seeds.rnd(ids, 30 + m)
         inner.append(left + fraction * chord + downstream * (along + breathe)[:, None] + across * slide[:, None])
