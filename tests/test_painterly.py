@@ -221,3 +221,22 @@ def test_invalid_parameters_name_the_item(effect, params, key):
     with pytest.raises(ParamError) as error:
         scene(effect, **params)
     assert key in str(error.value)
+
+
+def test_still_drawings_are_reused_and_equal_a_fresh_build():
+    still = scene("pavement", seed=4)
+    first = still.frame(0)
+    again = still.frame(7)
+    assert again.root.children[0] is first.root.children[0]           # reused, not rebuilt
+    assert json_of(scene("pavement", seed=4).frame(7)) == json_of(again)
+    boiling = scene("pavement", seed=4, boil=2)
+    assert boiling.frame(2).root.children[0] is not boiling.frame(0).root.children[0]
+    assert json_of(boiling.frame(3)) == json_of(scene("pavement", seed=4, boil=2).frame(3))
+
+
+def test_reused_drawings_are_not_sent_to_workers():
+    import pickle
+
+    still = scene("strokes", seed=1)
+    still.frame(0)
+    assert "_drawing_cache" not in pickle.loads(pickle.dumps(still)).__dict__

@@ -6,6 +6,7 @@ the scene's own values, so frames can be made alone, in any order, in any proces
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import tomllib
@@ -146,8 +147,27 @@ class Scene:
     def layer_group(self, layer: Layer, index: int) -> Group:
         model = effect_registry.get(layer.effect)
         params = model.instantiate(layer.params, index, self.environment_at(index))
-        parts = model.draw(params, self.context(layer, index))
-        return Group(layer.name, tuple(parts))
+        context = self.context(layer, index)
+        if model.frame_key is None:
+            return Group(layer.name, tuple(model.draw(params, context)))
+        # Still drawings are reused: the key holds everything the drawing depends on.
+        key = (repr(params), model.frame_key(params, context), repr(dataclasses.replace(context, index=0)))
+        cached = self._drawings.get(layer.name)
+        if cached is None or cached[0] != key:
+            cached = (key, Group(layer.name, tuple(model.draw(params, context))))
+            self._drawings[layer.name] = cached
+        return cached[1]
+
+    @property
+    def _drawings(self) -> dict:
+        if "_drawing_cache" not in self.__dict__:
+            self.__dict__["_drawing_cache"] = {}
+        return self.__dict__["_drawing_cache"]
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state.pop("_drawing_cache", None)   # workers build their own; never ship drawings
+        return state
 
     def frame(self, index: int) -> Frame:
         """Frame `index` as display-list data (pure: depends on nothing but the scene)."""

@@ -23,7 +23,7 @@ Everything is keyed by element identity (stroke, segment, polygon), never by fra
 still painterly scene gives byte-identical frames unless `boil` asks otherwise.
 """
 
-from .boil import BOIL_DOC, Boil, boil_key, boil_seeds, validate_boil, wobble
+from .boil import BOIL_DOC, Boil, boil_key, boil_seeds, still_until_boil, validate_boil, wobble
 from .colour import light
 from .painterly import LineStyle, Surface, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface
 from .profiles import PROFILES, bamboo, constant, leaf, sample_profile
@@ -32,7 +32,7 @@ from .spray import (FOOTPRINTS, MODES, SPRAYS, Brush, Spray, outline_beziers, sk
 
 __all__ = [
     "BOIL_DOC", "Boil", "Brush", "FOOTPRINTS", "LineStyle", "MODES", "PROFILES", "SPRAYS", "Spray",
-    "Surface", "SurfaceStyle", "bamboo", "boil_key", "boil_seeds", "constant", "leaf", "light",
+    "Surface", "SurfaceStyle", "bamboo", "boil_key", "boil_seeds", "still_until_boil", "constant", "leaf", "light",
     "outline_beziers", "painterly_curves", "painterly_lines", "painterly_surface", "sample_profile",
     "skeletons", "spray_dots", "stroke_outline", "validate_boil", "wobble",
 ]

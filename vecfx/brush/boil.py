@@ -93,3 +93,8 @@ def wobble(points, seeds: Seeds, ids, boil: Boil | None, frame: int) -> np.ndarr
     ids = np.asarray(ids, dtype=np.int64)
     offset = np.stack([stream.rnd(ids, 1), stream.rnd(ids, 2)], axis=-1)
     return points + boil.amplitude * offset
+
+
+def still_until_boil(params, ctx) -> int | None:
+    """Frame key for effects whose drawing changes only with the boil epoch (Effect.frame_key)."""
+    return boil_key(params.boil, ctx.index)

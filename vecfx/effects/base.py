@@ -347,6 +347,10 @@ class Effect:
     # Parameter name → function(Environment) giving its value when the layer leaves it unset.
     environment: Mapping[str, Callable[[Any], Any]] = dataclasses.field(default_factory=dict)
     spaces: tuple[str, ...] = ("screen",)
+    # For effects whose drawing depends on the frame only through a small key (a still
+    # painterly scene: its boil epoch), frame_key(params, ctx) returns that key and the
+    # scene reuses the last drawing while the key, the parameters and the context agree.
+    frame_key: Callable[[Any, FrameContext], Any] | None = None
 
     def spec(self, space: str = "screen") -> dict[str, ParamSpec]:
         known = specs(self.params)
@@ -394,7 +398,7 @@ _REGISTRY: dict[str, Effect] = {}
 
 def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "vecfx",
              background: str = "#ffffff", environment: Mapping[str, Callable[[Any], Any]] | None = None,
-             spaces: Sequence[str] = ("screen",)):
+             spaces: Sequence[str] = ("screen",), frame_key: Callable[[Any, FrameContext], Any] | None = None):
     """Decorator for a draw function: `@register("river", RiverParams, parts=(...))`.
 
     `environment` maps parameter names to functions of the scene's Environment (e.g.
@@ -412,7 +416,7 @@ def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "
             if key not in {f.name for f in dataclasses.fields(params)}:
                 raise TypeError(f"{name}: environment names unknown parameter {key!r}")
         _REGISTRY[name] = Effect(name, params, draw, doc, tuple(parts), origin, background,
-                                 dict(environment or {}), tuple(spaces))
+                                 dict(environment or {}), tuple(spaces), frame_key)
         return draw
 
     return decorate

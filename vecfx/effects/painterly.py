@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface,
-                     validate_boil)
+                     still_until_boil, validate_boil)
 from ..brush import colour
 from ..brush.tables import Field, Item, describe, item_list
 from ..display import Color, Group, Path, Stroke, polyline
@@ -106,6 +106,7 @@ class PainterlyParams:
 
 
 @register("painterly", PainterlyParams, parts=("wash", "particles", "boundaries", "lines"),
+          frame_key=still_until_boil,
           background="#f3ede1")
 def draw(params: PainterlyParams, ctx: FrameContext) -> list[Group]:
     """Watercolour polygons and painterly lines given in the scene."""

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, validate_boil
+from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, still_until_boil, validate_boil
 from ..brush import colour
 from ..brush.keys import combine
 from ..brush.polygons import signed_area
@@ -79,7 +79,8 @@ class PavementParams:
             raise ValueError("light: must not be the zero vector")
 
 
-@register("pavement", PavementParams, parts=("mortar", "wash", "particles", "boundaries"), background="#f3ede1")
+@register("pavement", PavementParams, parts=("mortar", "wash", "particles", "boundaries"), background="#f3ede1",
+          frame_key=still_until_boil)
 def draw(params: PavementParams, ctx: FrameContext) -> list[Group]:
     """A pavement of paving blocks in watercolour, lit, with darker joints."""
     unit = ctx.size / REFERENCE_SIZE

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..brush import (BOIL_DOC, FOOTPRINTS, MODES, PROFILES, SPRAYS, Brush, outline_beziers, sample_profile,
-                     skeletons, spray_dots, validate_boil, wobble)
+                     skeletons, spray_dots, still_until_boil, validate_boil, wobble)
 from ..brush import colour
 from ..brush.keys import combine
 from ..brush.nodes import dots
@@ -130,7 +130,8 @@ class _Stroke:
         return (self.mode, self.footprint, self.spray, self.guides, self.closed)
 
 
-@register("strokes", StrokesParams, parts=("strokes",), background="#f2ead9")
+@register("strokes", StrokesParams, parts=("strokes",), background="#f2ead9",
+          frame_key=still_until_boil)
 def draw(params: StrokesParams, ctx: FrameContext) -> list[Group]:
     """Brush strokes in solid, dry-spray or wet mode, drawn in list order."""
     unit = ctx.size / REFERENCE_SIZE
