@@ -70,7 +70,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_surface, validate_boil
+from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_surface, still_until_boil,
+                     validate_boil)
 from ..brush import colour
 from ..brush.boil import boil_seeds
 from ..brush.keys import combine
@@ -371,7 +372,7 @@ class _Paint:
 
 
 @register("props", PropsParams, parts=("props",), background="#dfe6ec", spaces=("world",),
-          environment={"light": lambda env: env.light})
+          environment={"light": lambda env: env.light}, frame_key=still_until_boil)
 def draw(params: PropsParams, ctx: FrameContext) -> list[Group]:
     """Painterly 3D props (boxes, roofs, planes, cylinders, cones, balls) lit by the scene light."""
     camera = ctx.camera if ctx.camera is not None else Camera()
