@@ -160,3 +160,21 @@ def test_shimmer_crests_lie_across_the_wind():
     assert follow(Environment(wind_vector=(0.0, 0.0, 5.0))) == pytest.approx(180.0) or \
         follow(Environment(wind_vector=(0.0, 0.0, 5.0))) == pytest.approx(-180.0)
     assert follow(Environment(wind=0.3)) == 0.0
+
+
+def test_world_river_under_the_camera_stays_bounded():
+    """Banks running behind the camera are cut at the near depth; caps keep a frame-relative size."""
+    scene = vecfx.Scene(width=640, height=360, frames=30, seed=3,
+                        camera={"position": [0.0, 1.7, -2.0], "look_at": [0.0, 0.8, 10.0], "fov": 50})
+    scene.add("river", space="world", left_bank=[[-2, 0, 40], [-2.5, 0, 10], [-3, 0, -10]],
+              right_bank=[[2, 0, 40], [2.5, 0, 10], [3, 0, -10]])
+    for t in (0, 15, 29):
+        river = scene.frame(t).root.find("river")
+        for node in river.walk():
+            values = getattr(node, "vertices", getattr(node, "centers", None))
+            if values is not None and len(values):
+                assert np.all(np.isfinite(values))
+                assert np.abs(values).max() < 200 * 640
+        for cap in river.find("caps").children:
+            extent = cap.vertices.max(axis=0) - cap.vertices.min(axis=0)
+            assert extent[1] < 0.5 * 360

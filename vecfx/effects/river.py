@@ -57,6 +57,9 @@ _CAP_CANDIDATES = 3
 # Share of the wave's own per-frame travel that shape drift (wobble, cap fronts) may use.
 _DRIFT_BUDGET = 0.8
 _JITTER_OF_GAP = 0.45
+_WORLD_NEAR = 0.3          # metres: no river drawn nearer to the camera than this...
+_WORLD_NEAR_SHARE = 0.02   # ...or than this share of the banks' median depth
+_WORLD_CAP_GAP = 0.12      # world space: caps measure at most this share of the frame's size
 
 
 @dataclass(frozen=True)
@@ -122,6 +125,8 @@ class _Banks:
     local: np.ndarray | None = None   # world space: (samples + 2 margin, 1) px per sample there
     scale: np.ndarray | None = None   # world space: (samples + 2 margin, 1) px per metre there
     line_width: float | None = None   # world space: default wave line width, metres
+    depth: np.ndarray | None = None   # world space: (samples + 2 margin, 1) nearer bank's depth
+    near: float = 0.0                 # world space: depth below which the river is not drawn
 
 
 def water_height(ctx: FrameContext, override: float | None = None) -> float:
@@ -151,15 +156,34 @@ def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
     margin = params.wavelength + 2
     world = np.stack([_extend(samples, margin) for samples in both])
     screen, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
+    nearer = depth.min(axis=0)
+    # Bank stretches behind or right at the camera project to huge or clamped points: the
+    # river is drawn only where both banks are farther than `near`, and waves fade there.
+    ahead = nearer[nearer > 0]
+    near = max(_WORLD_NEAR, _WORLD_NEAR_SHARE * float(np.median(ahead))) if len(ahead) else _WORLD_NEAR
     middle = np.linalg.norm(np.diff(screen, axis=1), axis=-1).mean(axis=0)
     local = np.concatenate([middle, middle[-1:]])[:, None]
     scale = ctx.camera.scale_at(depth.mean(axis=0), ctx.height)[:, None]
     real = screen[:, margin:margin + params.samples]
-    pick = np.unique(np.linspace(0, params.samples - 1, min(_WORLD_OUTLINE_POINTS, params.samples)).astype(int))
+    shown = _longest_run(nearer[margin:margin + params.samples] > near)
+    pick = np.unique(np.linspace(shown.start, shown.stop - 1, min(_WORLD_OUTLINE_POINTS, len(shown))).astype(int))
     river_width = float(np.median(np.linalg.norm(both[0] - both[1], axis=-1)))
     spacing = float(np.linalg.norm(np.diff(real, axis=1), axis=-1).sum(axis=1).mean() / (params.samples - 1))
     return _Banks(real[0, pick], real[1, pick], screen[0], screen[1], margin, spacing, local, scale,
-                  0.03 * river_width)
+                  0.03 * river_width, nearer[:, None], near)
+
+
+def _longest_run(mask: np.ndarray) -> range:
+    """The longest run of True in `mask` (at least two samples, so an outline exists)."""
+    best, start = range(0, 2), None
+    for index, value in enumerate(np.append(mask, False)):
+        if value and start is None:
+            start = index
+        elif not value and start is not None:
+            if index - start > len(best):
+                best = range(start, index)
+            start = None
+    return best
 
 
 def _spacing_at(banks: _Banks, positions: np.ndarray):
@@ -239,11 +263,22 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
     control = np.stack([left, inner[0], inner[1], right], axis=1)
     samples = spline_points(control, params.wave_samples)
     entering, leaving = _envelopes(params, positions)
+    if banks.depth is not None:
+        entering, leaving = _near_fade(banks, positions, entering, leaving)
     # Display numbers grow as waves are born, whichever way the river flows.
     numbers = (last // params.wavelength + 2) + (ids if params.speed < 0 else -ids)
     scale = None if banks.scale is None else _at(banks.scale, banks.margin, positions)[:, 0]
     return _Waves(ids, numbers, positions, control, samples, entering, leaving, entering * leaving, widths,
                   float(ctx.index), scale)
+
+
+def _near_fade(banks: _Banks, positions, entering, leaving):
+    """Waves fade out over the depth range [near, 2 near]: shrinking from behind where the
+    flow runs toward the camera, growing forward where it runs away (no backward motion)."""
+    depth = _at(banks.depth, banks.margin, positions)[:, 0]
+    fade = np.clip((depth - banks.near) / banks.near, 0.0, 1.0)
+    toward = _at(banks.depth, banks.margin, positions + 1)[:, 0] < depth
+    return np.where(toward, entering, entering * fade), np.where(toward, leaving * fade, leaving)
 
 
 def _envelopes(params: RiverParams, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -312,6 +347,8 @@ def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float, 
     inner = np.arange(1, params.wave_samples - 1)
     starts = waves.samples[visible][:, inner]
     gaps = _gaps(waves)[visible][:, inner]
+    if waves.scale is not None:
+        gaps = _limit_world_gaps(gaps, ctx.size)
     grid_ids = waves.ids[visible][:, None] * 1024 + inner[None, :]
     shown = seeds.uniform(grid_ids, 4) < params.vertical_density
     if not shown.any():
@@ -343,7 +380,14 @@ class _Caps:
 _FINE = 3  # cap outlines use waves sampled this many times finer than `wave_samples`
 
 
-def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds) -> _Caps | None:
+def _limit_world_gaps(gaps: np.ndarray, frame_size: float) -> np.ndarray:
+    """Right in front of a world camera the gaps between waves grow huge on screen (the next
+    wave may even be behind it): vertical waves, caps and foam keep a frame-relative size."""
+    lengths = np.linalg.norm(gaps, axis=-1, keepdims=True)
+    return gaps * np.minimum(1.0, _WORLD_CAP_GAP * frame_size / np.maximum(lengths, 1e-9))
+
+
+def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds, frame_size: float) -> _Caps | None:
     visible = np.flatnonzero(waves.envelope[:-1] > 0)
     fine_count = _FINE * (params.wave_samples - 1) + 1
     interior = fine_count - 2
@@ -364,6 +408,8 @@ def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds) -> _C
     rows = np.arange(len(visible))[:, None, None]
     back = back_waves[rows, columns]
     gap = next_waves[rows, columns] - back
+    if banks.depth is not None:
+        gap = _limit_world_gaps(gap, frame_size)
     gap_length = np.linalg.norm(gap, axis=-1).max(axis=-1)
     low, high = params.cap_front
     entering, leaving = waves.entering[visible][:, None], waves.leaving[visible][:, None]
@@ -452,7 +498,7 @@ def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
     banks = _banks(params, ctx)
     waves = _waves(params, ctx, banks, seeds.child("waves"))
     reference = float(np.median(waves.widths))
-    caps = _caps(params, waves, banks, seeds.child("caps"))
+    caps = _caps(params, waves, banks, seeds.child("caps"), ctx.size)
     water = (Group("water", (_water_path(banks, params.water),)) if params.style == "plain"
              else _gradient_water(params, waves, banks))
     parts = [
