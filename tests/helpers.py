@@ -92,3 +92,18 @@ def node_count(group) -> int:
 
 __all__ = ["Group", "agreement", "assert_renderers_agree", "check_golden", "node_count", "nodes",
            "png_pixels", "resvg_pixels"]
+
+
+def assert_deterministic(make_scene, frame: int, others=(0, 3, 11), seeds=(None, 8)) -> None:
+    """Determinism, random access and seed sensitivity of `make_scene(**kw)` at `frame`:
+    two fresh scenes give the same bytes in every format; a scene that drew `others` first
+    gives the same frame as a fresh one; another seed gives a different frame."""
+    fresh = make_scene() if seeds[0] is None else make_scene(seed=seeds[0])
+    first = {fmt: render.to_bytes(fresh.frame(frame), fmt) for fmt in render.FORMATS}
+    again = make_scene() if seeds[0] is None else make_scene(seed=seeds[0])
+    assert all(render.to_bytes(again.frame(frame), fmt) == data for fmt, data in first.items())
+    busy = make_scene() if seeds[0] is None else make_scene(seed=seeds[0])
+    for t in others:
+        busy.frame(t)
+    assert render.to_bytes(busy.frame(frame), "json") == first["json"]
+    assert render.to_bytes(make_scene(seed=seeds[1]).frame(frame), "json") != first["json"]

@@ -12,9 +12,8 @@ from vecfx.display import Path
 from vecfx.effects import ParamError
 from vecfx.effects import candle
 from vecfx.morph import pcli
-from vecfx.render import to_bytes
 
-from helpers import assert_renderers_agree, check_golden
+from helpers import assert_deterministic, assert_renderers_agree, check_golden
 
 WIDTH, HEIGHT = 400, 400
 
@@ -110,14 +109,7 @@ def test_glow_flickers_with_the_flame():
 
 
 def test_determinism_random_access_and_seeds():
-    one, two = candle_scene().frame(41), candle_scene().frame(41)
-    for fmt in ("png", "svg", "pdf", "json"):
-        assert to_bytes(one, fmt) == to_bytes(two, fmt)
-    busy = candle_scene()
-    for t in (7, 300, 40):
-        busy.frame(t)
-    assert to_bytes(busy.frame(41), "json") == to_bytes(one, "json")
-    assert to_bytes(candle_scene(seed=1).frame(41), "json") != to_bytes(candle_scene(seed=2).frame(41), "json")
+    assert_deterministic(candle_scene, 41, others=(7, 300, 40), seeds=(1, 2))
 
 
 def test_renderers_agree():

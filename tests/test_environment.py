@@ -1,4 +1,3 @@
-import math
 
 import pytest
 
@@ -34,7 +33,7 @@ def _draw_flat(params, ctx: FrameContext):
 def test_wind_angle_and_vector_forms():
     assert EnvironmentTracks.from_table({"wind": 0.25}).at(0).wind == 0.25
     vector = EnvironmentTracks.from_table({"wind": [15.0, 0.0, 0.0]}).at(0)
-    assert vector.wind == pytest.approx(math.pi / 4 if math.pi / 4 < 0.6 else 0.6)
+    assert vector.wind == pytest.approx(0.6)          # atan(15 / 15) = 45°, clamped to the 0.6 rad limit
     animated = EnvironmentTracks.from_table({"wind": {"keys": [[0, 0.0], [10, 0.4]]}})
     assert animated.at(5).wind == pytest.approx(0.2)
     light = EnvironmentTracks.from_table({"light": [0, 2, 0]}).at(0).light

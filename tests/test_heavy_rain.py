@@ -10,9 +10,8 @@ from vecfx.effects import ParamError, get
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score, slide
 from vecfx.effects.heavy_rain import drop_segments, mood_values, splash_states, splash_vectors
 from vecfx.display import LINE, MOVE, Path
-from vecfx.render import FORMATS, to_bytes
 
-from helpers import assert_renderers_agree, check_golden, nodes
+from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
 
 WIDTH, HEIGHT = 500, 400
 # Aliasing bounds (documented in _tracks): random placement scores ~1.5 and ~0; a shared
@@ -213,13 +212,7 @@ def test_aliasing_measures_catch_a_shared_lattice():
 
 
 def test_determinism_random_access_and_seeds():
-    scene = rain_scene()
-    first = {fmt: to_bytes(scene.frame(7), fmt) for fmt in FORMATS}
-    for t in (0, 3, 11):
-        scene.frame(t)
-    again = rain_scene()
-    assert all(to_bytes(again.frame(7), fmt) == data for fmt, data in first.items())
-    assert to_bytes(rain_scene(seed=8).frame(7), "json") != first["json"]
+    assert_deterministic(rain_scene, 7, others=(0, 3, 11))
 
 
 def test_renderers_agree_and_golden():

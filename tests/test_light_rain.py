@@ -8,9 +8,8 @@ import vecfx
 from vecfx.display import Dots
 from vecfx.effects import ParamError, get
 from vecfx.effects.light_rain import rain_spray, rain_strokes
-from vecfx.render import FORMATS, to_bytes
 
-from helpers import assert_renderers_agree, check_golden, nodes
+from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
 
 WIDTH, HEIGHT = 500, 400
 
@@ -98,13 +97,7 @@ def test_leaf_width_profile_and_density_proportional_to_width():
 
 
 def test_determinism_random_access_and_seeds():
-    scene = rain_scene()
-    first = {fmt: to_bytes(scene.frame(7), fmt) for fmt in FORMATS}
-    for t in (0, 3, 11):
-        scene.frame(t)
-    again = rain_scene()
-    assert all(to_bytes(again.frame(7), fmt) == data for fmt, data in first.items())
-    assert to_bytes(rain_scene(seed=8).frame(7), "json") != first["json"]
+    assert_deterministic(rain_scene, 7, others=(0, 3, 11))
 
 
 def test_renderers_agree_and_golden():

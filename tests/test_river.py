@@ -20,8 +20,8 @@ def river_scene(seed=7, width=WIDTH, height=HEIGHT, frames=60, **params):
     return scene
 
 
-def part(frame, name):
-    return frame.root.find(f"river/{name}")
+def part(frame, name, layer="river"):
+    return frame.root.find(f"{layer}/{name}")
 
 
 def beziers_of(path):
@@ -36,8 +36,8 @@ def arc_samples(path, count):
     return resample_polyline(sample_beziers(beziers_of(path), 64), count)
 
 
-def waves(frame):
-    return {p.name: p for p in part(frame, "horizontal-waves").children}
+def waves(frame, layer="river"):
+    return {p.name: p for p in part(frame, "horizontal-waves", layer).children}
 
 
 def bank_arc_position(point, bank_path_vertices):
@@ -98,26 +98,33 @@ def _front_anchors(cap):
     return anchors[len(anchors) // 2:]
 
 
-@pytest.mark.parametrize("seed, speed, cap_front", [(7, 0.8, (0.25, 0.55)), (3, 0.3, (0.25, 0.55)),
-                                                    (11, 2.5, (0.1, 0.9))])
-def test_cap_fronts_never_move_against_the_flow(seed, speed, cap_front):
-    scene = river_scene(seed=seed, speed=speed, cap_front=cap_front, frames=80)
+def cap_front_moves(scene, frames, layer="river", tolerance=0.0):
+    """(points moving against the flow, points measured) for every cap-front anchor of every
+    cap seen in two consecutive frames; the flow is the cap's own wave's displacement."""
     against = total = 0
-    previous = scene.frame(0)
-    for t in range(1, 60):
+    previous = scene.frame(frames[0])
+    for t in frames[1:]:
         current = scene.frame(t)
-        before, after = waves(previous), waves(current)
-        caps_before = {c.name: c for c in part(previous, "caps").children}
-        for cap in part(current, "caps").children:
+        before, after = waves(previous, layer), waves(current, layer)
+        caps_before = {c.name: c for c in part(previous, "caps", layer).children}
+        for cap in part(current, "caps", layer).children:
             wave = "wave-" + cap.name.split("-")[1]
             if cap.name not in caps_before or wave not in before or wave not in after:
                 continue
             flow = (after[wave].vertices[[0, -1]] - before[wave].vertices[[0, -1]]).mean(axis=0)
             flow /= np.linalg.norm(flow)
             moves = (_front_anchors(cap) - _front_anchors(caps_before[cap.name])) @ flow
-            against += int(np.sum(moves < 0))
+            against += int(np.sum(moves < -tolerance))
             total += len(moves)
         previous = current
+    return against, total
+
+
+@pytest.mark.parametrize("seed, speed, cap_front", [(7, 0.8, (0.25, 0.55)), (3, 0.3, (0.25, 0.55)),
+                                                    (11, 2.5, (0.1, 0.9))])
+def test_cap_fronts_never_move_against_the_flow(seed, speed, cap_front):
+    scene = river_scene(seed=seed, speed=speed, cap_front=cap_front, frames=80)
+    against, total = cap_front_moves(scene, range(60))
     assert total > 500
     assert against / total == 0
 

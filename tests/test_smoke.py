@@ -10,9 +10,8 @@ from vecfx.display import Color, Dots, Path
 from vecfx.effects import ParamError
 from vecfx.effects import smoke_puffs, smoke_skein
 from vecfx.effects._smoke import smoke_skeleton
-from vecfx.render import to_bytes
 
-from helpers import assert_renderers_agree, check_golden
+from helpers import assert_deterministic, assert_renderers_agree, check_golden
 
 WIDTH, HEIGHT = 500, 400
 SAMPLES = smoke_skein._SAMPLES
@@ -203,14 +202,7 @@ def test_palettes_and_merge():
 
 @pytest.mark.parametrize("effect", ["smoke-skein", "smoke-puffs"])
 def test_determinism_random_access_and_seeds(effect):
-    one, two = scene(effect).frame(33), scene(effect).frame(33)
-    for fmt in ("png", "svg", "pdf", "json"):
-        assert to_bytes(one, fmt) == to_bytes(two, fmt)
-    busy = scene(effect)
-    for t in (5, 90, 32):
-        busy.frame(t)
-    assert to_bytes(busy.frame(33), "json") == to_bytes(one, "json")
-    assert to_bytes(scene(effect, seed=1).frame(33), "json") != to_bytes(scene(effect, seed=2).frame(33), "json")
+    assert_deterministic(lambda **seed: scene(effect, **seed), 33, others=(5, 90, 32), seeds=(1, 2))
 
 
 @pytest.mark.parametrize("effect,background", [("smoke-skein", "#1d2230"), ("smoke-puffs", "#9cc3e0")])

@@ -9,9 +9,8 @@ from vecfx.display import Dots
 from vecfx.effects import ParamError, get
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score
 from vecfx.effects.snow import flake_positions, wind_angles
-from vecfx.render import FORMATS, to_bytes
 
-from helpers import assert_renderers_agree, check_golden, nodes
+from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
 
 WIDTH, HEIGHT, FPS = 500, 400, 24
 # Documented in _tracks; random placement scores ~1.5 and ~0 (see test_heavy_rain's control).
@@ -155,13 +154,7 @@ def test_density_counts_flakes():
 
 
 def test_determinism_random_access_and_seeds():
-    scene = snow_scene(gust=[0.3, 2.0])
-    first = {fmt: to_bytes(scene.frame(9), fmt) for fmt in FORMATS}
-    for t in (0, 4, 30):
-        scene.frame(t)
-    again = snow_scene(gust=[0.3, 2.0])
-    assert all(to_bytes(again.frame(9), fmt) == data for fmt, data in first.items())
-    assert to_bytes(snow_scene(seed=8, gust=[0.3, 2.0]).frame(9), "json") != first["json"]
+    assert_deterministic(lambda **seed: snow_scene(gust=[0.3, 2.0], **seed), 9, others=(0, 4, 30))
 
 
 def test_renderers_agree_and_golden():

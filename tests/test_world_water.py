@@ -119,23 +119,9 @@ def test_reflection_is_the_light_mirrored_below_it():
 
 def test_river_cap_guard_holds_in_world_space_with_a_still_camera():
     scene = world_scene("river", {"position": [0, 6, -12], "look_at": [0, 0, 10]})
-    from test_river import _front_anchors, waves, part
-    against = total = 0
-    previous = scene.frame(0)
-    for t in range(1, 30):
-        current = scene.frame(t)
-        before, after = waves(previous), waves(current)
-        caps_before = {c.name: c for c in part(previous, "caps").children}
-        for cap in part(current, "caps").children:
-            wave = "wave-" + cap.name.split("-")[1]
-            if cap.name not in caps_before or wave not in before or wave not in after:
-                continue
-            flow = (after[wave].vertices[[0, -1]] - before[wave].vertices[[0, -1]]).mean(axis=0)
-            flow /= np.linalg.norm(flow)
-            moves = (_front_anchors(cap) - _front_anchors(caps_before[cap.name])) @ flow
-            against += int(np.sum(moves < -1e-9))
-            total += len(moves)
-        previous = current
+    from test_river import cap_front_moves
+
+    against, total = cap_front_moves(scene, range(30), tolerance=1e-9)
     assert total > 200 and against == 0
 
 
@@ -157,8 +143,7 @@ def test_shimmer_crests_lie_across_the_wind():
 
     follow = registry()["shimmer"].environment["heading"]
     assert follow(Environment(wind_vector=(5.0, 0.0, 0.0))) == pytest.approx(90.0)
-    assert follow(Environment(wind_vector=(0.0, 0.0, 5.0))) == pytest.approx(180.0) or \
-        follow(Environment(wind_vector=(0.0, 0.0, 5.0))) == pytest.approx(-180.0)
+    assert follow(Environment(wind_vector=(0.0, 0.0, 5.0))) == pytest.approx(-180.0)
     assert follow(Environment(wind=0.3)) == 0.0
 
 
