@@ -24,7 +24,8 @@ def test_bench_json_has_every_column_and_ratio(tmp_path, capsys):
                 "png_bytes", "svg_bytes", "pdf_bytes", "json_bytes", "cairo_calls", "floor_calls",
                 "png_vs_floor", "svg_vs_raster", "pdf_vs_raster"):
         assert key in row, key
-    assert row["png_ms"] >= row["raster_ms"] + row["encode_ms"]
+    # The PNG column is end to end: model + raster + encode of the same frame.
+    assert row["png_ms"] == pytest.approx(row["model_ms"] + row["raster_ms"] + row["encode_ms"], rel=1e-6)
     assert 0 < row["cairo_calls"] <= row["floor_calls"]
     assert set(report["summary"]) == {"png_vs_floor", "svg_vs_raster", "pdf_vs_raster"}
     assert "png/fl" in capsys.readouterr().out

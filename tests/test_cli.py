@@ -108,14 +108,6 @@ def test_resume_skips_complete_frames(tmp_path, capsys):
     assert (tmp_path / "frame_0000.json").stat().st_mtime_ns == stamp
 
 
-def test_bench_json(tmp_path, capsys):
-    target = tmp_path / "bench.json"
-    assert main(["bench", "--size", "200x160", "--frames", "2", "--effect", "river", "--json", str(target)]) == 0
-    import json
-
-    data = json.loads(target.read_text())
-    assert data["results"][0]["effect"] == "river" and data["results"][0]["png_ms"] > 0
-
 
 def test_workers_give_identical_large_pngs(tmp_path):
     """Large frames are deflated in bands; the bytes must not depend on the process."""

@@ -306,7 +306,6 @@ def bench_scene(scene: Scene, frames: int, floor: bool = True, peer: bool = Fals
         if position == 0:
             calls = cairo_calls(frame)
     result = {f"{name}_ms": _median_ms(values) for name, values in samples.items() if values}
-    result["json_ms"] = _median_ms(samples["json"])
     result.update({f"{fmt}_bytes": int(statistics.median(values)) for fmt, values in sizes.items() if values})
     result["cairo_calls"] = calls
     if floor:

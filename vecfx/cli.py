@@ -80,10 +80,10 @@ def parse_formats(text: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(formats))
 
 
-def parse_param(text: str) -> tuple[str, object]:
+def parse_param(text: str, flag: str = "--param") -> tuple[str, object]:
     """K=V with V read as a TOML value; a bare word that is not TOML is taken as a string."""
     if "=" not in text:
-        raise UsageError(f"--param must be KEY=VALUE, got {text!r}")
+        raise UsageError(f"{flag} must be KEY=VALUE, got {text!r}")
     key, value = text.split("=", 1)
     key, value = key.strip(), value.strip()
     try:
@@ -91,7 +91,7 @@ def parse_param(text: str) -> tuple[str, object]:
     except tomllib.TOMLDecodeError:
         if value and all(c.isalnum() or c in "-_." for c in value):
             return key, value
-        raise UsageError(f"--param {key}: {value!r} is not a TOML value (quote strings, e.g. {key}=\"text\")") \
+        raise UsageError(f"{flag} {key}: {value!r} is not a TOML value (quote strings, e.g. {key}=\"text\")") \
             from None
 
 
@@ -139,8 +139,7 @@ def parse_setting(text: str) -> tuple[str, object]:
     """--set KEY.PATH=VALUE, the value read as TOML (a bare word as a string)."""
     if "=" not in text:
         raise UsageError(f"--set must be KEY.PATH=VALUE (e.g. environment.wind=0.3), got {text!r}")
-    key, value = parse_param(text)
-    return key, value
+    return parse_param(text, flag="--set")
 
 
 # --- progress --------------------------------------------------------------------------
@@ -203,9 +202,7 @@ def _render(scene: Scene, out: str, formats, frames: range | None, workers: int,
             progress.step(result)
             skipped += result.skipped
             written += not result.skipped
-    except ManifestMismatch as error:
-        raise UsageError(str(error)) from None
-    except MissingExtra as error:
+    except (ManifestMismatch, MissingExtra) as error:
         raise UsageError(str(error)) from None
     finally:
         progress.close()
@@ -246,13 +243,13 @@ def cmd_demo(args) -> int:
                    "frame_{frame:04d}", args.quiet)
 
 
-def _default_text(spec, value) -> str:
+def _default_text(value) -> str:
     if value is None:
         return "(automatic: see above)"
     if isinstance(value, Color):
         return value.hex()
     if isinstance(value, tuple):
-        return "[" + ", ".join(_default_text(spec, v) if isinstance(v, tuple) else f"{v:g}"
+        return "[" + ", ".join(_default_text(v) if isinstance(v, tuple) else f"{v:g}"
                                if isinstance(v, float) else str(v) for v in value) + "]"
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -270,7 +267,7 @@ def cmd_effects(args) -> int:
         print()
         instance = model.params()
         for key, spec in specs(model.params).items():
-            default = _default_text(spec, getattr(instance, key))
+            default = _default_text(getattr(instance, key))
             units = f" [{spec.units}]" if spec.units else ""
             animated = " (animatable)" if spec.animatable else ""
             print(f"  {key}{units}: {spec.doc}")
@@ -398,9 +395,10 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     try:
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        args = parser.parse_args(argv)
         if not getattr(args, "run", None):
-            build_parser().print_help(sys.stderr)
+            parser.print_help(sys.stderr)
             return EXIT_USAGE
         return args.run(args)
     except SceneError as error:

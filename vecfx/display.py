@@ -256,14 +256,6 @@ def join_subpaths(pieces) -> tuple[np.ndarray, np.ndarray]:
             np.concatenate([p[1] for p in pieces]).astype(np.uint8))
 
 
-def path_bounds(vertices: np.ndarray) -> tuple[float, float, float, float]:
-    """(xmin, ymin, xmax, ymax) of the control polygon, which contains every Bézier."""
-    if len(vertices) == 0:
-        return (0.0, 0.0, 0.0, 0.0)
-    low, high = vertices.min(axis=0), vertices.max(axis=0)
-    return (float(low[0]), float(low[1]), float(high[0]), float(high[1]))
-
-
 # --- JSON form (DESIGN.md §3, versioned and public) ----------------------------------
 
 def _paint_to_json(paint):

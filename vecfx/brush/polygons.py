@@ -14,14 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import polygon_area
+
 _EPSILON = 1e-12
-
-
-def signed_area(points) -> np.ndarray:
-    """Shoelace area (...,) of closed polygons (..., N, 2); positive = clockwise on screen."""
-    points = np.asarray(points, dtype=np.float64)
-    x, y = points[..., 0], points[..., 1]
-    return 0.5 * np.sum(x * np.roll(y, -1, axis=-1) - np.roll(x, -1, axis=-1) * y, axis=-1)
 
 
 def _cross(a, b):
@@ -32,7 +27,7 @@ def triangulate_batch(polygons: np.ndarray) -> np.ndarray:
     """Vertex indices (B, N - 2, 3) of triangles covering each simple polygon (B, N, 2)."""
     polygons = np.asarray(polygons, dtype=np.float64)
     count, size = polygons.shape[:2]
-    orientation = np.where(signed_area(polygons) >= 0, 1.0, -1.0)[:, None]
+    orientation = np.where(polygon_area(polygons) >= 0, 1.0, -1.0)[:, None]
     remaining = np.tile(np.arange(size), (count, 1))
     rows = np.arange(count)[:, None]
     triangles = []

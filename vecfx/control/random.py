@@ -80,12 +80,6 @@ class Seeds:
         """The source's rnd(): uniform in [-1, 1], one per element id."""
         return self.uniform(ids, stream, -1.0, 1.0)
 
-    def normal(self, ids, stream: int = 0) -> np.ndarray:
-        """Standard normal draws per element id (Box-Muller on two hashed streams)."""
-        u1 = self.uniform(ids, (_key_int(stream) * 2 + 1) & 0xFFFFFFFF)
-        u2 = self.uniform(ids, (_key_int(stream) * 2 + 2) & 0xFFFFFFFF)
-        return np.sqrt(-2.0 * np.log1p(-u1)) * np.cos(2 * np.pi * u2)
-
     def noise(self, ids, t, stream: int = 0) -> np.ndarray:
         """Smooth value noise in [-1, 1] over continuous `t` (lattice spacing 1), per id.
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control import Seeds
+from .fire import bend_offset
 
 
 @dataclass(frozen=True)
@@ -67,8 +68,7 @@ class SmokeSkeleton:
 
     def bend(self, u) -> np.ndarray:
         """The wind's sideways displacement of the axis at heights u."""
-        u = np.asarray(u, dtype=np.float64)
-        return self.height * np.tan(self.wind) * (1 - np.cos(0.5 * np.pi * np.clip(u / self.height, 0, None)))
+        return bend_offset(u, self.wind, self.height)
 
     def lateral(self, u, t) -> np.ndarray:
         """x(u, t) - x0 including the wind's bend."""

@@ -152,10 +152,6 @@ def specs(params_class) -> dict[str, ParamSpec]:
     return {f.name: f.metadata["vecfx"] for f in dataclasses.fields(params_class)}
 
 
-def defaults(params_class) -> dict[str, Any]:
-    return {f.name: getattr(params_class(), f.name) for f in dataclasses.fields(params_class)}
-
-
 # --- validation ----------------------------------------------------------------------
 
 def _check_bounds(spec: ParamSpec, key: str, value: float):

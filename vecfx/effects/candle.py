@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control import Seeds, ease
-from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths
+from ..display import Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers
 from ..morph import pcli
 from .base import FrameContext, color, number, point, register
@@ -119,9 +119,7 @@ def _place(local: np.ndarray, base: np.ndarray, size: float, wind: float) -> np.
 
 
 def _closed_path(name: str, points: np.ndarray, paint) -> Path:
-    beziers = catmull_rom_beziers(points)
-    vertices = np.concatenate([beziers[:1, 0], beziers[:, 1:].reshape(-1, 2), beziers[:1, 0]])
-    codes = np.r_[MOVE, np.full(3 * len(beziers), CUBIC), CLOSE].astype(np.uint8)
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(points), closed=True)
     return Path(name, vertices, codes, paint)
 
 

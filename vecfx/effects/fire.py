@@ -526,11 +526,16 @@ def generated_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) 
 
 # --- geometry ------------------------------------------------------------------------------
 
+def bend_offset(heights, delta: float, ymax: float) -> np.ndarray:
+    """The source's wind displacement ymax tan(Δθ) (1 - cos(fa pi/2)), fa = height / ymax (zero at the base)."""
+    fa = np.maximum(np.asarray(heights, dtype=np.float64), 0.0) / ymax
+    return ymax * np.tan(delta) * (1 - np.cos(fa * np.pi / 2))
+
+
 def bend(points, delta: float, ymax: float) -> np.ndarray:
-    """The source's wind bend: u' = u + ymax tan(Δθ) (1 - cos(fa pi/2)), fa = v / ymax (local, y up)."""
+    """Points (local, y up) bent by the wind: u' = u + bend_offset(v)."""
     points = np.array(points, dtype=np.float64)
-    fa = np.maximum(points[..., 1], 0.0) / ymax
-    points[..., 0] += ymax * np.tan(delta) * (1 - np.cos(fa * np.pi / 2))
+    points[..., 0] += bend_offset(points[..., 1], delta, ymax)
     return points
 
 

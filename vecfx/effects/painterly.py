@@ -30,7 +30,7 @@ from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painte
 from ..brush import colour
 from ..brush.tables import Field, Item, describe, item_list
 from ..display import Color, Group, Path, Stroke, polyline
-from ..geometry import catmull_rom_beziers
+from ..geometry import catmull_rom_beziers, polygon_area
 from .base import FrameContext, number, point, register, table
 from .base import color as colour_param
 
@@ -55,9 +55,7 @@ LINE_FIELDS = {
 
 
 def _check_polygon(item, where: str) -> None:
-    points = np.asarray(item.points)
-    area = 0.5 * np.sum(points[:, 0] * np.roll(points[:, 1], -1) - np.roll(points[:, 0], -1) * points[:, 1])
-    if abs(area) < 1e-6:
+    if abs(polygon_area(item.points)) < 1e-6:
         raise ValueError(f"{where}.points: the polygon has no area")
     if item.normal is not None and not np.any(item.normal):
         raise ValueError(f"{where}.normal: must not be the zero vector")

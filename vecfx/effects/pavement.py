@@ -32,8 +32,8 @@ import numpy as np
 from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, still_until_boil, validate_boil
 from ..brush import colour
 from ..brush.keys import combine
-from ..brush.polygons import signed_area
 from ..display import Color, Group, Path, Stroke, polyline
+from ..geometry import polygon_area
 from .base import FrameContext, choice, integer, number, point, register, table
 from .base import color as colour_param
 
@@ -90,7 +90,7 @@ def draw(params: PavementParams, ctx: FrameContext) -> list[Group]:
     screen = _project(quad, blocks)
     visible = _on_screen(screen, ctx.width, ctx.height, 4.0 * unit)
     screen, centers, keys = screen[visible], centers[visible], keys[visible]
-    area = np.abs(signed_area(screen))
+    area = np.abs(polygon_area(screen))
     scale = np.clip(np.sqrt(area / area.max()), 0.3, 1.0) * unit
     seeds = ctx.seeds.child("blocks")
     base = _block_colors(params, seeds, keys, centers)

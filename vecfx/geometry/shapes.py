@@ -33,14 +33,6 @@ def ellipse_beziers(centers, rx, ry, rotation=0.0) -> np.ndarray:
     return rotated + centers[:, None, None, :]
 
 
-def ellipse_points(center, rx, ry, count: int, rotation: float = 0.0, phase: float = 0.0) -> np.ndarray:
-    """`count` points on an ellipse at evenly spaced parameter angles (not arc length)."""
-    angle = phase + np.linspace(0.0, 2 * np.pi, count, endpoint=False)
-    x, y = rx * np.cos(angle), ry * np.sin(angle)
-    c, s = np.cos(rotation), np.sin(rotation)
-    return np.stack([x * c - y * s, x * s + y * c], axis=-1) + np.asarray(center, dtype=np.float64)
-
-
 def teardrop_points(heads, lengths, angles, width_ratio=0.1) -> np.ndarray:
     """Control points (B, 5, 2) of teardrops: round head at `heads`, tail of `lengths` behind.
 

@@ -44,12 +44,10 @@ def catmull_rom_beziers(points, closed: bool = False, alpha: float = 0.5) -> np.
     return np.stack([p1, p1 + m1 / 3.0, p2 - m2 / 3.0, p2], axis=-2)
 
 
-def _bernstein(samples: int, endpoint: bool) -> tuple[np.ndarray, np.ndarray]:
-    u = np.linspace(0.0, 1.0, samples, endpoint=endpoint)
+def _bernstein(samples: int) -> np.ndarray:
+    u = np.linspace(0.0, 1.0, samples, endpoint=False)
     v = 1.0 - u
-    basis = np.stack([v ** 3, 3 * v * v * u, 3 * v * u * u, u ** 3], axis=-1)
-    derivative = np.stack([-3 * v * v, 3 * v * v - 6 * u * v, 6 * u * v - 3 * u * u, 3 * u * u], axis=-1)
-    return basis, derivative
+    return np.stack([v ** 3, 3 * v * v * u, 3 * v * u * u, u ** 3], axis=-1)
 
 
 def sample_beziers(beziers, per_segment: int = 16) -> np.ndarray:
@@ -58,20 +56,10 @@ def sample_beziers(beziers, per_segment: int = 16) -> np.ndarray:
     One precomputed basis-matrix product serves every curve of the batch.
     """
     beziers = np.asarray(beziers, dtype=np.float64)
-    basis, _ = _bernstein(per_segment, endpoint=False)
+    basis = _bernstein(per_segment)
     inner = np.einsum("sc,...kcd->...ksd", basis, beziers)
     inner = inner.reshape(beziers.shape[:-3] + (beziers.shape[-3] * per_segment, beziers.shape[-1]))
     return np.concatenate([inner, beziers[..., -1:, 3, :]], axis=-2)
-
-
-def bezier_tangents(beziers, per_segment: int = 16) -> np.ndarray:
-    """Derivatives at the same parameters as `sample_beziers`."""
-    beziers = np.asarray(beziers, dtype=np.float64)
-    _, derivative = _bernstein(per_segment, endpoint=False)
-    inner = np.einsum("sc,...kcd->...ksd", derivative, beziers).reshape(
-        beziers.shape[:-3] + (beziers.shape[-3] * per_segment, beziers.shape[-1]))
-    last = 3.0 * (beziers[..., -1:, 3, :] - beziers[..., -1:, 2, :])
-    return np.concatenate([inner, last], axis=-2)
 
 
 def spline_points(points, count: int, closed: bool = False) -> np.ndarray:
@@ -126,21 +114,3 @@ def offset_polyline(points, distances) -> np.ndarray:
     """Points moved along their left normals by `distances` (scalar or (..., N))."""
     points = np.asarray(points, dtype=np.float64)
     return points + left_normals(points) * np.asarray(distances, dtype=np.float64)[..., None]
-
-
-class Spline:
-    """Convenience wrapper: an interpolating spline through control points."""
-
-    def __init__(self, points, closed: bool = False):
-        self.points = np.asarray(points, dtype=np.float64)
-        self.closed = closed
-        self.beziers = catmull_rom_beziers(self.points, closed)
-
-    def sample(self, per_segment: int = 16) -> np.ndarray:
-        return sample_beziers(self.beziers, per_segment)
-
-    def resample(self, count: int) -> np.ndarray:
-        return spline_points(self.points, count, self.closed)
-
-    def length(self) -> np.ndarray:
-        return polyline_lengths(self.sample(32))[..., -1]

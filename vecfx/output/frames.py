@@ -31,7 +31,7 @@ import time
 from dataclasses import dataclass
 
 from ..render import FORMATS, PNG_COMPRESSION, to_bytes
-from .manifest import Manifest, digest, file_matches
+from .manifest import Manifest, digest
 
 DEFAULT_PATTERN = "frame_{frame:04d}"
 _STALE_SECONDS = 3600.0
@@ -299,5 +299,5 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
         manifest.save(strict=completed)
 
 
-__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "check_pattern", "clean_stale_parts", "file_matches",
+__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "check_pattern", "clean_stale_parts",
            "frame_paths", "render_frames", "shard_frames", "write_file"]

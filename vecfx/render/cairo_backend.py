@@ -95,12 +95,6 @@ def path_data(vertices: np.ndarray, codes: np.ndarray) -> np.ndarray:
     return data
 
 
-def append_path(context: cairocffi.Context, data: np.ndarray) -> None:
-    if len(data) == 0:
-        return
-    _append(context._pointer, data)
-
-
 def _append(pointer, data: np.ndarray) -> None:
     buffer = _FFI.cast("cairo_path_data_t *", _FFI.from_buffer(data))
     path = _FFI.new("cairo_path_t *", {"status": 0, "data": buffer, "num_data": len(data)})
@@ -275,13 +269,11 @@ def draw_frame(context: cairocffi.Context, frame: Frame) -> None:
     draw_node(context, frame.root)
 
 
-def raster(frame: Frame, scale: float = 1.0, antialias: str = "default") -> cairocffi.ImageSurface:
+def raster(frame: Frame, scale: float = 1.0) -> cairocffi.ImageSurface:
     """The frame drawn on an ARGB32 image surface (`scale` times its nominal size)."""
     width, height = max(1, round(frame.width * scale)), max(1, round(frame.height * scale))
     surface = cairocffi.ImageSurface(cairocffi.FORMAT_ARGB32, width, height)
     context = cairocffi.Context(surface)
-    if antialias == "fast":
-        context.set_antialias(cairocffi.ANTIALIAS_FAST)
     context.scale(scale, scale)
     draw_frame(context, frame)
     surface.flush()
