@@ -49,7 +49,8 @@ def test_group_names_and_order():
     assert [g.name for g in layer.children] == ["glow", "body", "top-flames"]
     names = {child.name for child in body(frame).children}
     assert names == {f"flame-{j}" for j in range(7)} | {f"connection-{j}" for j in range(1, 7)}
-    assert all(child.name.startswith("top-flame-") for child in layer.find("top-flames").children)
+    top_flames = layer.find("top-flames").children
+    assert top_flames and all(child.name.startswith("top-flame-") for child in top_flames)
     debug = fire_scene(debug=True).frame(0).root.find("fire")
     assert [g.name for g in debug.children][-1] == "debug"
 

@@ -235,8 +235,9 @@ def test_default_shot_at_any_size_has_every_part():
 def test_any_valid_parameters_give_finite_geometry(angle, crossing, density, frame):
     scene = rain_scene(angle=angle, crossing=crossing, density=density, frames=1)
     params, ctx = model(scene, frame)
+    segments = drop_segments(params, ctx)
     for level, share in zip(LEVELS, (0.35, 0.55, 1.0)):
-        drops = drop_segments(params, ctx)[level]
+        drops = segments[level]
         assert np.all(np.isfinite(drops.heads))
         assert np.allclose(np.linalg.norm(drops.heads - drops.tails, axis=1), share * 1.1 * HEIGHT / 6)
     assert all(np.all(np.isfinite(p.vertices)) for p in nodes(scene.frame(frame).root, Path))

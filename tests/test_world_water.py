@@ -153,8 +153,10 @@ def test_world_river_under_the_camera_stays_bounded():
                         camera={"position": [0.0, 1.7, -2.0], "look_at": [0.0, 0.8, 10.0], "fov": 50})
     scene.add("river", space="world", left_bank=[[-2, 0, 40], [-2.5, 0, 10], [-3, 0, -10]],
               right_bank=[[2, 0, 40], [2.5, 0, 10], [3, 0, -10]])
+    caps_seen = 0
     for t in (0, 15, 29):
         river = scene.frame(t).root.find("river")
+        caps_seen += len(river.find("caps").children)
         for node in river.walk():
             values = getattr(node, "vertices", getattr(node, "centers", None))
             if values is not None and len(values):
@@ -163,3 +165,4 @@ def test_world_river_under_the_camera_stays_bounded():
         for cap in river.find("caps").children:
             extent = cap.vertices.max(axis=0) - cap.vertices.min(axis=0)
             assert extent[1] < 0.5 * 360
+    assert caps_seen > 0

@@ -177,3 +177,13 @@ def on_screen(points: np.ndarray, width: float, height: float, margin) -> np.nda
     margin = np.asarray(margin, dtype=np.float64)
     return ((points[..., 0] > -margin) & (points[..., 0] < width + margin)
             & (points[..., 1] > -margin) & (points[..., 1] < height + margin))
+
+
+def world_ground(ctx) -> float:
+    """The ground plane's world height: the scene environment's, else 0."""
+    return float(ctx.environment.ground) if ctx.environment is not None else 0.0
+
+
+def mean_period(low, high):
+    """Mean of periods drawn log-uniformly in [low, high]: (high - low) / ln(high / low)."""
+    return (high - low) / np.log(high / low)

@@ -79,7 +79,8 @@ import numpy as np
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, teardrop_points
 from ..camera import clip_segments
-from ._tracks import LEVELS, WORLD_CELL, Slots, depth_bands, lattice, on_screen, slide, world_area, world_cells
+from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
+                      world_cells, world_ground)
 from .base import FrameContext, choice, number, numbers, register
 from .base import color as colour_param
 
@@ -219,7 +220,7 @@ def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainT
     period = shortest * seeds.uniform(ids, 2, 1.0, _PERIOD_SPREAD)
     phase = seeds.uniform(ids, 3) * period
     # Mean of 1/period over the spread, so `density` counts drops, not slots.
-    effective_period = shortest * (_PERIOD_SPREAD - 1.0) / np.log(_PERIOD_SPREAD)
+    effective_period = mean_period(shortest, shortest * _PERIOD_SPREAD)
     presence = params.density[LEVELS.index(level)] * spacing * effective_period / ctx.height ** 2
     return RainTracks(level, ids, anchors, directions, enter, leave + length, period, phase, length, speed,
                       float(min(presence, 1.0)))
@@ -373,12 +374,8 @@ _WORLD_FADE = 45.0         # drops farther than this (units) are left out: lost 
 _TAPER = 0.35              # drop tail width, share of its head width
 
 
-def _world_ground(ctx: FrameContext) -> float:
-    return float(ctx.environment.ground) if ctx.environment is not None else 0.0
-
-
 def _world_top(params: HeavyRainParams, ctx: FrameContext) -> float:
-    return params.top if params.top is not None else _world_ground(ctx) + _WORLD_TOP
+    return params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP
 
 
 def _world_step(params: HeavyRainParams) -> float:
@@ -411,7 +408,7 @@ def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> WorldTracks:
     seeds = ctx.seeds.child("heavy-rain", "world")
     angle, _ = mood_values(params)
     ids, xz = world_cells(world_area(params.area, ctx.camera), _WORLD_TRACKS, seeds)
-    top, ground = _world_top(params, ctx), _world_ground(ctx)
+    top, ground = _world_top(params, ctx), world_ground(ctx)
     tilt_x = angle + _WORLD_TILT_JITTER * seeds.rnd(ids, 1)
     tilt_z = _WORLD_TILT_JITTER * seeds.rnd(ids, 4)
     directions = np.stack([np.tan(tilt_x), -np.ones(len(ids)), np.tan(tilt_z)], axis=-1)
@@ -424,7 +421,7 @@ def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> WorldTracks:
     step, length = _world_step(params), _world_length(params)
     shortest = max(_STROBE_FRAMES * step, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
     period = shortest * seeds.uniform(ids, 2, 1.0, _PERIOD_SPREAD)
-    effective_period = shortest * (_PERIOD_SPREAD - 1.0) / np.log(_PERIOD_SPREAD)
+    effective_period = mean_period(shortest, shortest * _PERIOD_SPREAD)
     # drops per square unit = tracks per square unit * (fall / period) * presence
     presence = params.drops / (_WORLD_TRACKS / WORLD_CELL ** 2) * effective_period / fall
     return WorldTracks(ids, starts, directions, reach, period, seeds.uniform(ids, 3) * period, length, step,
@@ -527,7 +524,7 @@ def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> WorldSpla
     alive = (life >= 1) & (life <= _SPLASH_LIFE)
     ids, life, corners = ids[alive], life[alive], corners[alive]
     xz = corners + np.stack([seeds.uniform(ids, 3), seeds.uniform(ids, 4)], axis=-1) * WORLD_CELL
-    centres = np.stack([xz[:, 0], np.full(len(ids), _world_ground(ctx)), xz[:, 1]], axis=-1)
+    centres = np.stack([xz[:, 0], np.full(len(ids), world_ground(ctx)), xz[:, 1]], axis=-1)
     screen, depth, _ = ctx.camera.project(centres, ctx.width, ctx.height)
     size = _world_splash(params) * ctx.camera.scale_at(depth, ctx.height)
     seen = (depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & on_screen(screen, ctx.width, ctx.height, 3 * size)
@@ -593,7 +590,7 @@ def _world_debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
     x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
     corners = np.array([[x_min, z_min], [x_max, z_min], [x_max, z_max], [x_min, z_max], [x_min, z_min]])
     children = []
-    for name, height in (("ground", _world_ground(ctx)), ("top", _world_top(params, ctx))):
+    for name, height in (("ground", world_ground(ctx)), ("top", _world_top(params, ctx))):
         ring = np.stack([corners[:, 0], np.full(5, height), corners[:, 1]], axis=-1)
         a, b, keep = clip_segments(ring[:-1], ring[1:], ctx.camera, _WORLD_NEAR)
         screen_a, _, _ = ctx.camera.project(a[keep], ctx.width, ctx.height)

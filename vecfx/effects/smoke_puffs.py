@@ -43,7 +43,7 @@ import numpy as np
 
 from ..control import Seeds
 from ..display import Color, Dots, Group, Path, Stroke, polyline
-from ._tracks import on_screen
+from ._tracks import on_screen, world_ground
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
 from .base import FrameContext, choice, flag, integer, number, point, register
 from .base import interval as interval_param
@@ -167,8 +167,7 @@ def world_source(params: SmokePuffsParams, ctx: FrameContext) -> np.ndarray:
     """The chimney top in world space (default: 1 unit above the ground below the camera's look_at)."""
     if params.source is not None:
         return np.asarray(params.source, dtype=np.float64)
-    ground = float(ctx.environment.ground) if ctx.environment is not None else 0.0
-    return np.array([ctx.camera.look_at[0], ground + 1.0, ctx.camera.look_at[2]])
+    return np.array([ctx.camera.look_at[0], world_ground(ctx) + 1.0, ctx.camera.look_at[2]])
 
 
 def world_puffs(params: SmokePuffsParams, ctx: FrameContext, seeds: Seeds, t: float):

@@ -62,7 +62,8 @@ import numpy as np
 
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
-from ._tracks import LEVELS, WORLD_CELL, Slots, depth_bands, lattice, on_screen, slide, world_area, world_cells
+from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
+                      world_cells, world_ground)
 from .base import FrameContext, number, numbers, register
 from .base import color as colour_param
 
@@ -162,7 +163,7 @@ def _levels(params: SnowParams, ctx: FrameContext) -> list[_Level]:
     front_speed = ctx.height / (params.crossing * ctx.fps)
     spacing = _TRACK_SPACING * ctx.height
     low, high = _PERIOD
-    effective_period = (high - low) / np.log(high / low) * ctx.height
+    effective_period = mean_period(low, high) * ctx.height
     result = []
     for index, name in enumerate(LEVELS):
         radius = sizes[index]
@@ -347,16 +348,12 @@ _WORLD_SETTLE = 0.05       # a flake shrinks away over this height above the gro
 _SMALLEST = 0.4            # px: smaller flakes keep this radius
 
 
-def _world_ground(ctx: FrameContext) -> float:
-    return float(ctx.environment.ground) if ctx.environment is not None else 0.0
-
-
 def _world_level(params: SnowParams, ctx: FrameContext, fall: float) -> _Level:
     tilt = min(abs(params.angle) + params.gust[0], _MAX_TILT)
     sway = params.sway * params.speeds[-1]
     length = fall / np.cos(tilt) * (1.0 + 2.0 * sway)
     low, high = _WORLD_PERIOD
-    effective_period = (high - low) / np.log(high / low)
+    effective_period = mean_period(low, high)
     presence = params.flakes / (_WORLD_TRACKS / WORLD_CELL ** 2) * effective_period / (fall / np.cos(params.angle))
     return _Level("world", _WORLD_FALL / params.crossing / ctx.fps, params.flake_size, sway * length, length, 0.0,
                   float(min(presence, 1.0)))
@@ -383,8 +380,8 @@ def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
     snowfall swirls in depth as well as across the screen.
     """
     seeds = ctx.seeds.child("snow", "world")
-    top = params.top if params.top is not None else _world_ground(ctx) + _WORLD_TOP
-    ground = _world_ground(ctx)
+    top = params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP
+    ground = world_ground(ctx)
     fall = max(top - ground, 1e-6)
     level = _world_level(params, ctx, fall)
     ids, xz = world_cells(world_area(params.area, ctx.camera), _WORLD_TRACKS, seeds)
