@@ -20,7 +20,7 @@ from . import effects as effect_registry
 from .display import Color
 from .effects.base import ParamError, specs
 from .render import FORMATS
-from .scene import Scene, SceneError, load, scene_from_dict
+from .scene import Scene, SceneError, demo_scene, load, scene_from_dict
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 # Subcommands that live beside the code they drive: each module has COMMAND, HELP,
@@ -226,13 +226,6 @@ def cmd_render(args) -> int:
     frames = parse_frames(args.frames, scene.frames)
     return _render(scene, args.out, parse_formats(args.format), frames, args.workers, args.resume,
                    args.name, args.quiet, shard, args.scheduler, args.png_compression)
-
-
-def demo_scene() -> Scene:
-    """The built-in demo: a cartoon river, 48 frames at 500x400 (samples/river.toml)."""
-    scene = Scene(width=500, height=400, fps=24, frames=48, seed=7, background="#6f9a48", name="river")
-    scene.add("river")
-    return scene
 
 
 def cmd_demo(args) -> int:

@@ -227,6 +227,13 @@ def polyline(points, closed: bool = False) -> tuple[np.ndarray, np.ndarray]:
     return points, codes
 
 
+def segment_starts(codes: np.ndarray) -> np.ndarray:
+    """Which codes begin a cubic segment: cubic codes come in whole segments, so one starts
+    exactly where the number of cubic codes before it is a multiple of 3."""
+    is_cubic = codes == CUBIC
+    return is_cubic & ((np.cumsum(is_cubic) - is_cubic) % 3 == 0)
+
+
 def cubic_subpaths(beziers, closed: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Vertices and codes for a batch of chained Bézier curves.
 

@@ -194,6 +194,13 @@ class Scene:
                 f"seed {self.seed}, {len(self.layers)} layers)")
 
 
+def demo_scene(width: int = 500, height: int = 400, frames: int = 48) -> Scene:
+    """The built-in demo: a cartoon river, 48 frames at 500x400 (samples/river.toml)."""
+    scene = Scene(width=width, height=height, fps=24, frames=frames, seed=7, background="#6f9a48", name="river")
+    scene.add("river")
+    return scene
+
+
 # --- TOML scene files ------------------------------------------------------------------
 
 _SCENE_KEYS = {"name", "width", "height", "fps", "frames", "duration", "seed", "background"}

@@ -29,7 +29,7 @@ from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painte
                      still_until_boil, validate_boil)
 from ..brush import colour
 from ..brush.tables import Field, Item, describe, item_list
-from ..display import Color, Group, Path, Stroke, polyline
+from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers, polygon_area
 from .base import FrameContext, number, point, register, table
 from .base import color as colour_param
@@ -216,6 +216,5 @@ def _landscape(width: int, height: int):
 def _debug(polygons, lines, unit: float) -> Group:
     shapes = [polyline(np.asarray(item.points), closed=True) for item in polygons]
     shapes += [polyline(np.asarray(item.points), closed=item.closed) for item in lines]
-    vertices = np.concatenate([v for v, _ in shapes]) if shapes else np.zeros((0, 2))
-    codes = np.concatenate([c for _, c in shapes]) if shapes else np.zeros(0, dtype=np.uint8)
+    vertices, codes = join_subpaths(shapes)
     return Group("debug", (Path("outlines", vertices, codes, stroke=Stroke(Color(1, 0, 0, 0.7), 0.8 * unit)),))

@@ -81,7 +81,7 @@ from ..brush.polygons import ranks, sample_triangles, triangle_areas
 from ..brush.tables import Field, Item, describe, item_list
 from ..camera import Camera
 from ..control import Seeds
-from ..display import Color, Group, Path, Stroke, polyline
+from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
 from .base import FrameContext, number, point, register, table
 from .base import color as colour_param
@@ -815,6 +815,5 @@ def _debug(solids, paint: _Paint) -> Group:
             shapes += [polyline(paint.project(face), closed=True) for face in solid.faces]
         else:
             shapes.append(polyline(paint.project(points), closed=False))
-    vertices = np.concatenate([v for v, _ in shapes]) if shapes else np.zeros((0, 2))
-    codes = np.concatenate([c for _, c in shapes]) if shapes else np.zeros(0, dtype=np.uint8)
+    vertices, codes = join_subpaths(shapes)
     return Group("debug", (Path("wireframe", vertices, codes, stroke=Stroke(Color(1, 0, 0, 0.7), 0.8)),))

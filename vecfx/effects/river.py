@@ -174,16 +174,14 @@ def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
 
 
 def _longest_run(mask: np.ndarray) -> range:
-    """The longest run of True in `mask` (at least two samples, so an outline exists)."""
-    best, start = range(0, 2), None
-    for index, value in enumerate(np.append(mask, False)):
-        if value and start is None:
-            start = index
-        elif not value and start is not None:
-            if index - start > len(best):
-                best = range(start, index)
-            start = None
-    return best
+    """The first longest run of True in `mask`, or range(0, 2) if none is longer than two
+    samples (an outline needs at least two)."""
+    edges = np.diff(np.r_[0, np.asarray(mask, dtype=np.int8), 0])
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    if len(starts) == 0 or (ends - starts).max() <= 2:
+        return range(0, 2)
+    longest = int(np.argmax(ends - starts))
+    return range(int(starts[longest]), int(ends[longest]))
 
 
 def _spacing_at(banks: _Banks, positions: np.ndarray):

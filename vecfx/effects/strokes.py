@@ -35,7 +35,7 @@ from ..brush import colour
 from ..brush.keys import combine
 from ..brush.nodes import dots
 from ..brush.tables import Field, Item, describe, item_list
-from ..display import Color, Group, Path, Stroke, cubic_subpaths
+from ..display import Color, Group, Path, Stroke, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers
 from .base import FrameContext, choice, integer, number, register, table
 from .base import color as colour_param
@@ -296,8 +296,7 @@ def _sheet(params: StrokesParams, ctx: FrameContext) -> list:
 
 def _debug(strokes: list[_Stroke], unit: float) -> Group:
     pieces = [cubic_subpaths(catmull_rom_beziers(stroke.points, stroke.closed), closed=False) for stroke in strokes]
-    vertices = np.concatenate([v for v, _ in pieces])
-    codes = np.concatenate([c for _, c in pieces])
+    vertices, codes = join_subpaths(pieces)
     skeleton = Path("skeletons", vertices, codes, stroke=Stroke(Color(1, 0, 0, 0.7), 0.8 * unit))
     points = np.concatenate([stroke.points for stroke in strokes])
     marks = dots("control-points", points, 1.6 * unit, np.tile([0.0, 0.4, 1.0, 0.9], (len(points), 1)))

@@ -8,6 +8,13 @@ from .spline import catmull_rom_beziers
 
 # Control-arm length of a cubic quarter circle (maximum radial error 0.027%).
 KAPPA = 4.0 * (np.sqrt(2.0) - 1.0) / 3.0
+# The unit circle as four chained quarter arcs: the start point, then three points per arc,
+# from angle 0 toward +y (clockwise on screen) back to the start.
+UNIT_CIRCLE = np.array([
+    [1, 0], [1, KAPPA], [KAPPA, 1], [0, 1], [-KAPPA, 1], [-1, KAPPA], [-1, 0],
+    [-1, -KAPPA], [-KAPPA, -1], [0, -1], [KAPPA, -1], [1, -KAPPA], [1, 0],
+], dtype=np.float64)
+_QUARTERS = UNIT_CIRCLE[3 * np.arange(4)[:, None] + np.arange(4)]
 
 
 def ellipse_beziers(centers, rx, ry, rotation=0.0) -> np.ndarray:
@@ -20,13 +27,7 @@ def ellipse_beziers(centers, rx, ry, rotation=0.0) -> np.ndarray:
     rx = np.broadcast_to(np.asarray(rx, dtype=np.float64), (count,))
     ry = np.broadcast_to(np.asarray(ry, dtype=np.float64), (count,))
     rotation = np.broadcast_to(np.asarray(rotation, dtype=np.float64), (count,))
-    unit = np.array([
-        [[1, 0], [1, KAPPA], [KAPPA, 1], [0, 1]],
-        [[0, 1], [-KAPPA, 1], [-1, KAPPA], [-1, 0]],
-        [[-1, 0], [-1, -KAPPA], [-KAPPA, -1], [0, -1]],
-        [[0, -1], [KAPPA, -1], [1, -KAPPA], [1, 0]],
-    ], dtype=np.float64)
-    scaled = unit[None] * np.stack([rx, ry], axis=-1)[:, None, None, :]
+    scaled = _QUARTERS[None] * np.stack([rx, ry], axis=-1)[:, None, None, :]
     cos, sin = np.cos(rotation)[:, None, None], np.sin(rotation)[:, None, None]
     x, y = scaled[..., 0], scaled[..., 1]
     rotated = np.stack([x * cos - y * sin, x * sin + y * cos], axis=-1)

@@ -27,6 +27,7 @@ import os
 import numpy as np
 
 from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path
+from ..geometry.shapes import UNIT_CIRCLE
 from ..render.colour_groups import dot_colour_groups
 from ._command import add_scene_arguments, check_out, scene_and_frames
 from .frames import write_file
@@ -158,10 +159,7 @@ def _path_items(path: Path, matrix) -> list[dict]:
 
 
 def _circle_path(center, radius) -> Path:
-    from ..geometry.shapes import KAPPA
-
-    unit = np.array([[1, 0], [1, KAPPA], [KAPPA, 1], [0, 1], [-KAPPA, 1], [-1, KAPPA], [-1, 0],
-                     [-1, -KAPPA], [-KAPPA, -1], [0, -1], [KAPPA, -1], [1, -KAPPA], [1, 0], [1, 0]])
+    unit = np.vstack([UNIT_CIRCLE, UNIT_CIRCLE[:1]])
     codes = np.array([MOVE] + [CUBIC] * 12 + [CLOSE], dtype=np.uint8)
     return Path("dot", center + radius * unit, codes, fill=Color(0, 0, 0))
 

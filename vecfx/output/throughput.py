@@ -9,20 +9,14 @@ import time
 from .frames import render_frames
 
 
-def _river(width: int, height: int, frames: int):
-    from ..scene import Scene
-
-    scene = Scene(width=width, height=height, fps=24, frames=frames, seed=7, background="#6f9a48", name="river")
-    scene.add("river")
-    return scene
-
-
 def render_throughput(scene=None, frames: int = 96, workers=(1, 2), formats=("png", "svg"),
                       size: tuple[int, int] = (500, 400)) -> dict:
     """Frames per second rendering `frames` frames of `scene` (default: the demo river at
     `size`) into a temporary folder with each worker count, and the scaling ratio of the
     last count over the first: {"frames", "formats", "size", "fps": {N: f/s}, "scaling"}."""
-    scene = scene or _river(*size, frames)
+    from ..scene import demo_scene
+
+    scene = scene or demo_scene(*size, frames)
     count = min(frames, scene.frames)
     rates = {}
     for number in workers:

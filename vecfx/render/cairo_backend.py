@@ -18,8 +18,8 @@ import cairocffi
 import numpy as np
 
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient,
-                       Path, RadialGradient, Stroke)
-from ..geometry.shapes import KAPPA
+                       Path, RadialGradient, Stroke, segment_starts)
+from ..geometry.shapes import UNIT_CIRCLE
 from .colour_groups import dot_colour_groups
 from .png_encode import encode_argb32
 
@@ -33,10 +33,6 @@ _JOINS = {"miter": cairocffi.LINE_JOIN_MITER, "round": cairocffi.LINE_JOIN_ROUND
 # PDF points per nominal pixel (CSS: 96 px per inch, 72 pt per inch).
 PT_PER_PX = 0.75
 
-_UNIT_CIRCLE = np.array([
-    [1, KAPPA], [KAPPA, 1], [0, 1], [-KAPPA, 1], [-1, KAPPA], [-1, 0],
-    [-1, -KAPPA], [-KAPPA, -1], [0, -1], [KAPPA, -1], [1, -KAPPA], [1, 0],
-], dtype=np.float64)
 # Path-data entries per header, by code: MOVE and LINE 2, CUBIC 4, CLOSE 1.
 _HEADER_LENGTH = np.array([2, 2, 4, 1], dtype=np.int32)
 
@@ -44,13 +40,8 @@ _HEADER_LENGTH = np.array([2, 2, 4, 1], dtype=np.int32)
 def _path_layout(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(template, point rows, point vertex indices) for a codes array: the template is the
     path data with every header filled in and the points zero.
-
-    Cubic codes come in whole segments, so a cubic code starts a segment exactly when the
-    number of cubic codes before it is a multiple of 3.
     """
-    is_cubic = codes == CUBIC
-    cubic_before = np.cumsum(is_cubic) - is_cubic
-    has_header = ~is_cubic | (cubic_before % 3 == 0)
+    has_header = (codes != CUBIC) | segment_starts(codes)
     has_point = codes != CLOSE
     entries = has_header.view(np.uint8) + has_point.view(np.uint8)
     start = np.cumsum(entries, dtype=np.int64) - entries
@@ -114,7 +105,7 @@ def circles_path_data(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
 _CIRCLE_HEADER_ROWS = np.array([0, 2, 6, 10, 14, 18])
 _CIRCLE_HEADERS = np.array([[MOVE, 2, 0, 0]] + [[CUBIC, 4, 0, 0]] * 4 + [[CLOSE, 1, 0, 0]], dtype=np.int32)
 _CIRCLE_POINT_ROWS = np.array([1, 3, 4, 5, 7, 8, 9, 11, 12, 13, 15, 16, 17])
-_CIRCLE_POINTS = np.vstack([[1.0, 0.0], _UNIT_CIRCLE])
+_CIRCLE_POINTS = UNIT_CIRCLE
 
 
 def _pattern(paint) -> cairocffi.Pattern:

@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 import svgwrite
 
-from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, RadialGradient
+from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, RadialGradient,
+                       segment_starts)
 from .colour_groups import dot_colour_groups
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
@@ -67,14 +68,9 @@ _TEMPLATES = {MOVE: "M%.2f %.2f", LINE: "L%.2f %.2f", CLOSE: "Z"}
 _PREFIX = np.array([ord("M"), ord("L"), ord("C"), ord("Z")], dtype=np.uint8)
 
 
-def _cubic_first(codes: np.ndarray) -> np.ndarray:
-    is_cubic = codes == CUBIC
-    return is_cubic & ((np.cumsum(is_cubic) - is_cubic) % 3 == 0)
-
-
 def _path_d_python(vertices: np.ndarray, codes: np.ndarray) -> str:
     is_cubic = codes == CUBIC
-    cubic_first = _cubic_first(codes)
+    cubic_first = segment_starts(codes)
     pieces = np.empty(len(codes), dtype=object)
     pieces[:] = ""
     for code in (MOVE, LINE, CLOSE):
@@ -93,7 +89,7 @@ def path_d(vertices: np.ndarray, codes: np.ndarray) -> str:
     if not _formattable(vertices):
         return _path_d_python(vertices, codes)
     prefix = _PREFIX[codes].copy()
-    prefix[(codes == CUBIC) & ~_cubic_first(codes)] = ord(" ")
+    prefix[(codes == CUBIC) & ~segment_starts(codes)] = ord(" ")
     has_point = codes != CLOSE
     count = len(codes)
     return _join([(prefix[:, None], np.ones((count, 1), dtype=bool)), _number(vertices[:, 0], has_point),
