@@ -9,6 +9,7 @@ scene validator all read the same field metadata.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
@@ -147,9 +148,20 @@ def table(default, doc, validator: Callable[[Any], Any], *, optional=True):
                                      validator=validator))
 
 
+@functools.cache
 def specs(params_class) -> dict[str, ParamSpec]:
-    """Field name → ParamSpec, in declaration order."""
+    """Field name → ParamSpec, in declaration order (read-only: shared between calls)."""
     return {f.name: f.metadata["vecfx"] for f in dataclasses.fields(params_class)}
+
+
+def check_travel(speed: float, wavelength: int, samples: int) -> None:
+    """Travelling waves (river, jet): moving more than half a wavelength a frame reads as
+    backward motion, and a wave needs at least two wavelengths of track."""
+    if abs(speed) > wavelength / 2:
+        raise ValueError(f"speed: |speed| must be at most wavelength / 2 = {wavelength / 2:g} samples per frame "
+                         f"(faster reads as backward motion), got {speed:g}")
+    if wavelength * 2 > samples:
+        raise ValueError(f"wavelength: must be at most samples / 2 = {samples // 2}, got {wavelength}")
 
 
 # --- validation ----------------------------------------------------------------------

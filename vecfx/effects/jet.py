@@ -52,7 +52,7 @@ import numpy as np
 from ..control import Seeds
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, spline_points, teardrop_beziers
-from .base import FrameContext, color, integer, number, point, register
+from .base import FrameContext, check_travel, color, integer, number, point, register
 from .base import points as point_list
 
 _WAVE_POINTS = 7          # control points across the jet per wave
@@ -111,11 +111,7 @@ class JetParams:
     line: Color = color("#2b6cb0", "outlines, waves, speed lines")
 
     def __post_init__(self):
-        if abs(self.speed) > self.wavelength / 2:
-            raise ValueError(f"speed: |speed| must be at most wavelength / 2 = {self.wavelength / 2:g} samples per "
-                             f"frame (faster reads as backward motion), got {self.speed:g}")
-        if self.wavelength * 2 > self.samples:
-            raise ValueError(f"wavelength: must be at most samples / 2 = {self.samples // 2}, got {self.wavelength}")
+        check_travel(self.speed, self.wavelength, self.samples)
         if self.skeleton_end is not None and self.points is None:
             raise ValueError("skeleton_end: needs `points` to blend from")
         if self.skeleton_end is not None and len(self.skeleton_end) != len(self.points):

@@ -41,7 +41,7 @@ from ..control import NOISE_MAX_SLOPE, Seeds
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, Stroke,
                        cubic_subpaths)
 from ..geometry import catmull_rom_beziers, spline_points
-from .base import FrameContext, choice, color, integer, interval, number, points, register
+from .base import FrameContext, check_travel, choice, color, integer, interval, number, points, register
 
 _DEFAULT_WORLD_LEFT = ((-5.0, 50.0), (-1.5, 30.0), (-4.5, 16.0), (-2.5, 7.0), (-4.5, 0.0), (-5.5, -6.0))
 _DEFAULT_WORLD_RIGHT = ((2.0, 50.0), (5.0, 30.0), (2.5, 16.0), (4.0, 7.0), (2.5, 0.0), (3.5, -6.0))
@@ -102,11 +102,7 @@ class RiverParams:
     bank: Color = color("#3b2f1e", "bank lines")
 
     def __post_init__(self):
-        if abs(self.speed) > self.wavelength / 2:
-            raise ValueError(f"speed: |speed| must be at most wavelength / 2 = {self.wavelength / 2:g} "
-                             f"samples per frame (faster reads as backward motion), got {self.speed:g}")
-        if self.wavelength * 2 > self.samples:
-            raise ValueError(f"wavelength: must be at most samples / 2 = {self.samples // 2}, got {self.wavelength}")
+        check_travel(self.speed, self.wavelength, self.samples)
         if (self.left_bank is None) != (self.right_bank is None):
             raise ValueError("left_bank, right_bank: give both banks or neither")
         if self.left_bank is not None and len(self.left_bank) != len(self.right_bank):

@@ -141,7 +141,7 @@ def _puff_group(params: SmokePuffsParams, seeds: Seeds, ident: int, centre, radi
     base = _shades(params.palette, np.array([0.55 + 0.1 * seeds.rnd(ident, 15)]))
     children = []
     if params.outline:
-        outline = Color(*(float(c) for c in Color.parse(PALETTES[params.palette][2]).rgba))
+        outline = Color.parse(PALETTES[params.palette][2])
         children.append(Dots("outline", np.vstack([centres, [centre]]), np.r_[arc_radii, 0.84 * radius] + line, outline))
     children.append(Dots("arcs", centres, arc_radii, colours))
     children.append(Dots("base", np.asarray(centre)[None], 0.84 * radius, Color(*map(float, base[0]))))
