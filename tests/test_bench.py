@@ -31,8 +31,9 @@ def test_bench_json_has_every_column_and_ratio(tmp_path, capsys):
     assert "png/fl" in capsys.readouterr().out
 
 
-def test_floor_replays_the_same_picture():
-    frame = bench._effect_scene("fire", 200, 160, 3).frame(2)
+@pytest.mark.parametrize("effect", ["fire", "snow"])   # paths, and dots (circles replayed as curves)
+def test_floor_replays_the_same_picture(effect):
+    frame = bench._effect_scene(effect, 200, 160, 3).frame(2)
     floor = png_pixels(bench.floor_png(frame, bench.floor_ops(frame)))
     ours = png_pixels(cairo_backend.png_bytes(frame))
     assert np.abs(floor - ours).mean() < 0.05

@@ -38,6 +38,7 @@ from .render import FORMATS, cairo_backend, to_bytes
 from .render.colour_groups import dot_colour_groups
 from .render.png_encode import encode_argb32
 from .effects.base import ParamError
+from .geometry.shapes import KAPPA
 from .scene import Scene, load
 
 DEFAULT_SIZES = ((500, 400), (1920, 1080))
@@ -129,7 +130,7 @@ def floor_ops(frame: Frame) -> list:
                 ops.append((C.new_path, ()))
                 for (x, y), r in zip(node.centers[members].tolist(), node.radii[members].tolist()):
                     ops.append((C.move_to, (x + r, y)))
-                    k = r * cairo_backend.KAPPA
+                    k = r * KAPPA
                     ops.append((C.curve_to, (x + r, y + k, x + k, y + r, x, y + r)))
                     ops.append((C.curve_to, (x - k, y + r, x - r, y + k, x - r, y)))
                     ops.append((C.curve_to, (x - r, y - k, x - k, y - r, x, y - r)))
