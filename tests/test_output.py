@@ -44,6 +44,16 @@ def clean(tmp_path_factory):
     return contents(out)
 
 
+LONG = 120  # frames: long enough that a kill after 12 files always lands mid-render
+
+
+@pytest.fixture(scope="module")
+def long_clean(tmp_path_factory):
+    out = tmp_path_factory.mktemp("long-clean")
+    assert main(["render", *SMALL, "--frames", f"0:{LONG}", "--out", str(out)]) == 0
+    return contents(out)
+
+
 def test_manifest_records_version_scene_hash_and_file_hashes(clean):
     import hashlib
 
@@ -165,22 +175,22 @@ def _wait_for_frames(out, count, process, timeout=30.0):
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_sigkill_leaves_no_partial_frames_and_resume_completes(tmp_path, clean, workers):
+def test_sigkill_leaves_no_partial_frames_and_resume_completes(tmp_path, long_clean, workers):
     out = tmp_path / "killed"
-    process = _start_render(out, 24, "--workers", str(workers))
+    process = _start_render(out, LONG, "--workers", str(workers))
     _wait_for_frames(out, 12, process)
     process.kill()
     process.wait()
     _wait_for_no_process_writing(out)              # pool workers die with their parent
     # Every frame file present is complete; temporary files may remain.
     left = frame_files(out)
-    assert left and len(left) < 48
-    assert all(clean[name] == data for name, data in left.items())
+    assert left and len(left) < 2 * LONG
+    assert all(long_clean[name] == data for name, data in left.items())
     # A stale temporary file of a dead writer, as SIGKILL in mid-write leaves one.
     stale = out / ".vecfx-abc.part"
     stale.write_bytes(b"partial")
-    assert main(["render", *SMALL, "--frames", "0:24", "--resume", "--out", str(out)]) == 0
-    assert contents(out) == clean
+    assert main(["render", *SMALL, "--frames", f"0:{LONG}", "--resume", "--out", str(out)]) == 0
+    assert contents(out) == long_clean
     assert not stale.exists()
 
 

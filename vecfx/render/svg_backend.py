@@ -9,6 +9,8 @@ Colours are written as #rrggbb plus fill-opacity / stroke-opacity.
 
 from __future__ import annotations
 
+from xml.sax.saxutils import escape
+
 import numpy as np
 import svgwrite
 
@@ -17,47 +19,84 @@ from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, Line
 from .colour_groups import dot_colour_groups
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
-# Path data is formatted as numbers with two decimals, built for a whole node at once as
-# a numpy character matrix (one row per vertex or circle, one column per character),
-# leading zeros masked out: ~10x faster than Python's float formatting per number.
+# Path data is formatted for a whole frame at once as a numpy character matrix (one row
+# per vertex or circle), leading zeros masked out: ~20x faster than Python's float
+# formatting. Each row is built from 4-byte words taken from tables (a number is three:
+# sign and three high digits, four low digits, '.' two decimals and the separator after
+# it), so a row costs a few table lookups rather than one numpy call per character.
 _INT_DIGITS = 7
-_POWERS = 10 ** np.arange(_INT_DIGITS - 1, -1, -1, dtype=np.int64)
 _LIMIT = 10 ** (_INT_DIGITS + 2)  # beyond ±9,999,999.99 px: Python formatting instead
-# ASCII digits of 0000..9999, one row per number.
-_DIGITS4 = np.array([list(f"{n:04d}".encode("ascii")) for n in range(10000)], dtype=np.uint8)
+_TENS = 10 ** np.arange(1, _INT_DIGITS, dtype=np.int64)
+_HIDDEN_STYLE = 2 * _INT_DIGITS  # the mask row of a number that is not written
 
 
-def _number(values: np.ndarray, keep: np.ndarray | None = None):
-    """(chars, keep) blocks for `values` written like '%.2f' (no '-0.00')."""
+def _words(texts: list[str]) -> np.ndarray:
+    """Four-character ASCII strings as native uint32 words (the byte order cancels out:
+    rows are viewed back as bytes in the same order)."""
+    return np.frombuffer("".join(texts).encode("ascii"), dtype=np.uint8).reshape(-1, 4).copy().view(np.uint32).ravel()
+
+
+_HIGH_WORDS = _words([f"{sign}{n:03d}" for sign in "+-" for n in range(1000)])
+_LOW_WORDS = _words([f"{n:04d}" for n in range(10000)])
+_FRACTION_WORDS: dict[str, np.ndarray] = {}
+
+
+def _fraction_words(separator: str) -> np.ndarray:
+    if separator not in _FRACTION_WORDS:
+        _FRACTION_WORDS[separator] = _words([f".{n:02d}{separator or ' '}" for n in range(100)])
+    return _FRACTION_WORDS[separator]
+
+
+def _number_masks(separator: bool) -> np.ndarray:
+    """Which of a number's 12 bytes are shown, as three words of 0/1 bytes, by style =
+    digits - 1 + 7 * negative; the last style hides all."""
+    masks = np.zeros((_HIDDEN_STYLE + 1, 12), dtype=np.uint8)
+    for negative in (0, 1):
+        for digits in range(1, _INT_DIGITS + 1):
+            row = masks[digits - 1 + _INT_DIGITS * negative]
+            row[0] = negative
+            row[1 + _INT_DIGITS - digits:11] = 1
+            row[11] = separator
+    return masks.view(np.uint32)
+
+
+_NUMBER_MASKS = {False: _number_masks(False), True: _number_masks(True)}
+
+
+def _number(values: np.ndarray, separator: str = "", keep: np.ndarray | None = None):
+    """(words, shown) of `values` written like '%.2f' (no '-0.00'), then `separator`."""
     hundredths = np.rint(values * 100.0).astype(np.int64)
     negative = hundredths < 0
-    magnitude = np.abs(hundredths)
-    whole, fraction = np.divmod(magnitude, 100)
+    whole, fraction = np.divmod(np.abs(hundredths), 100)
     high, low = np.divmod(whole, 10000)
-    chars = np.empty((len(values), _INT_DIGITS + 4), dtype=np.uint8)
-    chars[:, 0] = ord("-")
-    chars[:, 1:4] = _DIGITS4[high, 1:]
-    chars[:, 4:8] = _DIGITS4[low]
-    chars[:, 8] = ord(".")
-    chars[:, 9:11] = _DIGITS4[fraction, 2:]
-    shown = np.ones(chars.shape, dtype=bool)
-    shown[:, 0] = negative
-    shown[:, 1:_INT_DIGITS + 1] = (whole[:, None] >= _POWERS) | (_POWERS == 1)
+    words = np.empty((len(values), 3), dtype=np.uint32)
+    words[:, 0] = _HIGH_WORDS[high + 1000 * negative]
+    words[:, 1] = _LOW_WORDS[low]
+    words[:, 2] = _fraction_words(separator)[fraction]
+    style = np.searchsorted(_TENS, whole, side="right") + _INT_DIGITS * negative
     if keep is not None:
-        shown &= keep[:, None]
-    return chars, shown
+        style[~keep] = _HIDDEN_STYLE
+    return words, _NUMBER_MASKS[bool(separator)][style]
 
 
-def _literal(text: str, rows: int, keep: np.ndarray | None = None):
-    chars = np.broadcast_to(np.frombuffer(text.encode("ascii"), dtype=np.uint8), (rows, len(text)))
-    shown = np.ones(chars.shape, dtype=bool) if keep is None else np.repeat(keep[:, None], len(text), axis=1)
-    return chars, shown
+def _literal(text: str):
+    """(words, shown) of a fixed text, padded to whole words."""
+    padded = text + " " * (-len(text) % 4)
+    return _words([padded]), (np.arange(len(padded)) < len(text)).astype(np.uint8).view(np.uint32)
 
 
-def _join(blocks) -> str:
-    chars = np.concatenate([block[0] for block in blocks], axis=1)
-    shown = np.concatenate([block[1] for block in blocks], axis=1)
-    return chars[shown].tobytes().decode("ascii")
+def _rows(count: int, blocks) -> tuple[np.ndarray, np.ndarray]:
+    """(chars, shown) of `count` rows made of (words, shown words) blocks, side by side."""
+    width = sum(block[0].shape[-1] for block in blocks)
+    words = np.empty((count, width), dtype=np.uint32)
+    shown = np.empty((count, width), dtype=np.uint32)
+    column = 0
+    for block_words, block_shown in blocks:
+        size = block_words.shape[-1]
+        words[:, column:column + size] = block_words
+        shown[:, column:column + size] = block_shown
+        column += size
+    return words.view(np.uint8), shown.view(np.bool_)
 
 
 def _formattable(values: np.ndarray) -> bool:
@@ -65,7 +104,6 @@ def _formattable(values: np.ndarray) -> bool:
 
 
 _TEMPLATES = {MOVE: "M%.2f %.2f", LINE: "L%.2f %.2f", CLOSE: "Z"}
-_PREFIX = np.array([ord("M"), ord("L"), ord("C"), ord("Z")], dtype=np.uint8)
 
 
 def _path_d_python(vertices: np.ndarray, codes: np.ndarray) -> str:
@@ -81,52 +119,139 @@ def _path_d_python(vertices: np.ndarray, codes: np.ndarray) -> str:
     return "".join(pieces.tolist()) % tuple(values.tolist())
 
 
+# Command letters by code (MOVE, LINE, CUBIC, CLOSE), then the space that continues a cubic segment.
+_PREFIX_WORDS = _words(["M   ", "L   ", "C   ", "Z   ", "    "])
+_PREFIX_SHOWN = _literal("M")[1]
+_CONTINUED = len(_PREFIX_WORDS) - 1
+
+
+def _path_rows(vertices: np.ndarray, codes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(chars, shown) of path data, one row per code: its command letter (a space where a
+    cubic segment continues) and its point, if it has one."""
+    prefix = codes.astype(np.intp)
+    prefix[(codes == CUBIC) & ~segment_starts(codes)] = _CONTINUED
+    has_point = codes != CLOSE
+    return _rows(len(codes), [(_PREFIX_WORDS[prefix][:, None], _PREFIX_SHOWN),
+                              _number(vertices[:, 0], " ", has_point), _number(vertices[:, 1], "", has_point)])
+
+
 def path_d(vertices: np.ndarray, codes: np.ndarray) -> str:
     """SVG path data for vertices/codes, formatted in one pass."""
-    if len(codes) == 0:
-        return ""
-    codes = np.asarray(codes)
-    if not _formattable(vertices):
-        return _path_d_python(vertices, codes)
-    prefix = _PREFIX[codes].copy()
-    prefix[(codes == CUBIC) & ~segment_starts(codes)] = ord(" ")
-    has_point = codes != CLOSE
-    count = len(codes)
-    return _join([(prefix[:, None], np.ones((count, 1), dtype=bool)), _number(vertices[:, 0], has_point),
-                  _literal(" ", count, has_point), _number(vertices[:, 1], has_point)])
+    return batched_path_d([(vertices, codes)])[0]
+
+
+def batched_path_d(paths: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
+    """Path data for many paths, formatted in one numpy pass over all their vertices and
+    sliced per path: formatting each small path alone costs ~40 numpy calls, which made up
+    most of a frame's SVG time for hundreds of brush pieces, puffs or flames."""
+    return _batched([(vertices, np.asarray(codes)) for vertices, codes in paths], lambda v, c: v,
+                    _path_rows, _path_d_python)
+
+
+def _circles_python(centers: np.ndarray, radii: np.ndarray) -> str:
+    x, y, r = centers[:, 0], centers[:, 1], radii
+    values = np.stack([x + r, y, r, r, x - r, y, r, r, x + r, y], axis=-1)
+    template = "M%.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fZ" * len(centers)
+    return template % tuple(values.ravel().tolist())
+
+
+def _circle_rows(centers: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    x, y, r = centers[:, 0], centers[:, 1], radii
+    right, left = _number(x + r, " "), _number(x - r, " ")
+    y_arc, y_end, radius = _number(y, "A"), _number(y, "Z"), _number(r, " ")
+    arc = _literal("0 1 1 ")
+    return _rows(len(centers), [_literal("M"), right, y_arc, radius, radius, arc, left, y_arc, radius, radius, arc,
+                                right, y_end])
 
 
 def circles_d(centers: np.ndarray, radii: np.ndarray) -> str:
     """Path data for many circles: two half-circle arcs each."""
-    if len(centers) == 0:
-        return ""
-    x, y, r = centers[:, 0], centers[:, 1], radii
-    count = len(centers)
-    if not _formattable(np.concatenate([x + r, x - r, y, r])):
-        values = np.stack([x + r, y, r, r, x - r, y, r, r, x + r, y], axis=-1)
-        template = "M%.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fZ" * count
-        return template % tuple(values.ravel().tolist())
-    right, left, y_text, r_text = _number(x + r), _number(x - r), _number(y), _number(r)
-    space = _literal(" ", count)
-    arc = _literal(" 0 1 1 ", count)
-    return _join([_literal("M", count), right, space, y_text, _literal("A", count), r_text, space, r_text, arc,
-                  left, space, y_text, _literal("A", count), r_text, space, r_text, arc, right, space, y_text,
-                  _literal("Z", count)])
+    return batched_circles_d([(centers, radii)])[0]
+
+
+def batched_circles_d(batches: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
+    """Path data for many batches of circles (one per dot colour), formatted in one pass."""
+    return _batched(batches, lambda c, r: np.concatenate([c[:, 0] + r, c[:, 0] - r, c[:, 1], r]),
+                    _circle_rows, _circles_python)
+
+
+def _batched(items: list, numbers, rows, python) -> list[str]:
+    """Format every item's rows (path codes, circles) in one numpy pass and slice the text
+    per item; items with huge or non-finite numbers take Python's formatting alone."""
+    results = [""] * len(items)
+    chosen = [k for k, item in enumerate(items) if len(item[1])]
+    if not chosen:
+        return results
+    formattable = _formattable(np.concatenate([numbers(*items[k]) for k in chosen]))
+    if not formattable:
+        fast = [k for k in chosen if _formattable(numbers(*items[k]))]
+        for k in set(chosen) - set(fast):
+            results[k] = python(*items[k])
+        chosen = fast
+        if not chosen:
+            return results
+    chars, shown = rows(*(np.concatenate([items[k][part] for k in chosen]) for part in (0, 1)))
+    text = chars[shown].tobytes().decode("ascii")
+    row_ends = np.cumsum(shown.sum(axis=1))
+    ends = row_ends[np.cumsum([len(items[k][1]) for k in chosen]) - 1].tolist()
+    for k, begin, end in zip(chosen, [0] + ends[:-1], ends):
+        results[k] = text[begin:end]
+    return results
+
+
+_QUOTE = {'"': "&quot;"}
+
+
+def _attributes(attributes: dict[str, str]) -> str:
+    """' name="value"' for each attribute, in name order as svgwrite writes them."""
+    return "".join(f' {name}="{escape(value, _QUOTE)}"' for name, value in sorted(attributes.items()))
+
+
+def _opening_tag(node: Group, element_id: str, layer: bool) -> str:
+    attributes = {"id": element_id, "inkscape:label": node.name}
+    if layer:
+        attributes["inkscape:groupmode"] = "layer"
+    if node.opacity < 1.0:
+        attributes["opacity"] = f"{node.opacity:.4g}"
+    if node.transform is not None:
+        attributes["transform"] = "matrix(%s)" % " ".join(f"{v:.6g}" for v in node.transform)
+    return "<g" + _attributes(attributes) + ">"
+
+
+# svgwrite keeps the document's shell (root, <defs> and the background); the layer tree is
+# written as text where this empty group stands, ~10x faster than one svgwrite element
+# per node (~45 µs each, most of a painterly frame's SVG time).
+_PLACEHOLDER_ID = "vecfx-layers"
+_PATH_SLOT, _CIRCLES_SLOT = 0, 1
 
 
 class _Writer:
+    """Writes the layer tree as text into `self.parts`, leaving a slot for each element's
+    path data; the slots are filled by one batched formatting pass per kind (paths, dot
+    circles) for the whole frame."""
+
     def __init__(self, frame: Frame):
         self.frame = frame
         self.drawing = svgwrite.Drawing(size=(frame.width, frame.height), profile="full", debug=False)
         self.drawing.viewbox(0, 0, frame.width, frame.height)
         self.drawing.attribs["xmlns:inkscape"] = INKSCAPE_NS
-        self.used_ids: set[str] = set()
+        self.used_ids: set[str] = {_PLACEHOLDER_ID}
         self.gradient_count = 0
+        self.next_suffix: dict[str, int] = {}
+        self.parts: list = []
+        self.paths: list[tuple[np.ndarray, np.ndarray]] = []
+        self.circles: list[tuple[np.ndarray, np.ndarray]] = []
 
     def unique_id(self, wanted: str) -> str:
-        candidate, suffix = wanted, 2
-        while candidate in self.used_ids:
-            candidate, suffix = f"{wanted}-{suffix}", suffix + 1
+        """`wanted`, or `wanted-2`, `wanted-3`, ... (the first unused), remembering where
+        each name's search stopped: hundreds of same-named siblings stay linear."""
+        candidate, suffix = wanted, self.next_suffix.get(wanted, 2)
+        if candidate in self.used_ids:
+            candidate = f"{wanted}-{suffix}"
+            while candidate in self.used_ids:
+                suffix += 1
+                candidate = f"{wanted}-{suffix}"
+            self.next_suffix[wanted] = suffix + 1
         self.used_ids.add(candidate)
         return candidate
 
@@ -149,62 +274,75 @@ class _Writer:
         self.drawing.defs.add(gradient)
         return f"url(#{gradient_id})", 1.0
 
-    def path(self, node: Path, parent_id: str):
-        attributes = {"id": self.unique_id(f"{parent_id}-{node.name}"), "d": path_d(node.vertices, node.codes)}
+    def element(self, attributes: dict[str, str], slot) -> None:
+        """One `<path>` with its data in `slot` (_PATH_SLOT or _CIRCLES_SLOT), `d` first."""
+        self.parts.extend(('<path d="', slot, '"' + _attributes(attributes) + " />"))
+
+    def path(self, node: Path, parent_id: str) -> None:
+        attributes = {"id": self.unique_id(f"{parent_id}-{node.name}")}
         if node.fill is None:
             attributes["fill"] = "none"
         else:
             attributes["fill"], opacity = self.paint(node.fill)
             if opacity < 1.0:
-                attributes["fill_opacity"] = f"{opacity:.4g}"
+                attributes["fill-opacity"] = f"{opacity:.4g}"
         if node.stroke is not None:
             stroke = node.stroke
             attributes["stroke"], opacity = self.paint(stroke.paint)
             if opacity < 1.0:
-                attributes["stroke_opacity"] = f"{opacity:.4g}"
-            attributes["stroke_width"] = f"{stroke.width:.4g}"
-            attributes["stroke_linecap"] = stroke.cap
-            attributes["stroke_linejoin"] = stroke.join
+                attributes["stroke-opacity"] = f"{opacity:.4g}"
+            attributes["stroke-width"] = f"{stroke.width:.4g}"
+            attributes["stroke-linecap"] = stroke.cap
+            attributes["stroke-linejoin"] = stroke.join
             if stroke.dash:
-                attributes["stroke_dasharray"] = " ".join(f"{d:.4g}" for d in stroke.dash)
-        return self.drawing.path(**attributes)
+                attributes["stroke-dasharray"] = " ".join(f"{d:.4g}" for d in stroke.dash)
+        self.paths.append((node.vertices, node.codes))
+        self.element(attributes, _PATH_SLOT)
 
-    def dots(self, node: Dots, parent_id: str):
-        elements = []
+    def dots(self, node: Dots, parent_id: str) -> None:
         for paint, mask in dot_colour_groups(node):
             fill, opacity = self.paint(paint)
-            attributes = {"id": self.unique_id(f"{parent_id}-{node.name}"),
-                          "d": circles_d(node.centers[mask], node.radii[mask]), "fill": fill}
+            attributes = {"id": self.unique_id(f"{parent_id}-{node.name}"), "fill": fill}
             if opacity < 1.0:
-                attributes["fill_opacity"] = f"{opacity:.4g}"
-            elements.append(self.drawing.path(**attributes))
-        return elements
+                attributes["fill-opacity"] = f"{opacity:.4g}"
+            self.circles.append((node.centers[mask], node.radii[mask]))
+            self.element(attributes, _CIRCLES_SLOT)
 
-    def group(self, node: Group, element_id: str, layer: bool):
-        attributes = {"id": element_id}
-        if node.opacity < 1.0:
-            attributes["opacity"] = f"{node.opacity:.4g}"
-        if node.transform is not None:
-            attributes["transform"] = "matrix(%s)" % " ".join(f"{v:.6g}" for v in node.transform)
-        element = self.drawing.g(**attributes)
-        element.attribs["inkscape:label"] = node.name
-        if layer:
-            element.attribs["inkscape:groupmode"] = "layer"
+    def group(self, node: Group, element_id: str, layer: bool) -> None:
+        opening = len(self.parts)
+        self.parts.append(_opening_tag(node, element_id, layer))
         for child in node.children:
-            self.add(element, child, element_id)
-        return element
+            self.add(child, element_id)
+        if len(self.parts) == opening + 1:  # nothing drawn inside: an empty element, as svgwrite writes it
+            self.parts[opening] = self.parts[opening][:-1] + " />"
+        else:
+            self.parts.append("</g>")
 
-    def add(self, parent, node, parent_id: str):
+    def add(self, node, parent_id: str) -> None:
         if isinstance(node, Group):
-            parent.add(self.group(node, self.unique_id(f"{parent_id}-{node.name}"), layer=False))
+            self.group(node, self.unique_id(f"{parent_id}-{node.name}"), layer=False)
         elif isinstance(node, Path):
             if len(node.codes):
-                parent.add(self.path(node, parent_id))
+                self.path(node, parent_id)
         elif isinstance(node, Dots):
-            for element in self.dots(node, parent_id):
-                parent.add(element)
+            self.dots(node, parent_id)
         else:
             raise TypeError(f"not a display-list node: {node!r}")
+
+    def layers(self) -> str:
+        root = self.frame.root
+        wrapped = root.transform is not None or root.opacity < 1.0
+        if wrapped:
+            self.parts.append(_opening_tag(root, self.unique_id(root.name), layer=False))
+        for child in root.children:
+            if isinstance(child, Group):
+                self.group(child, self.unique_id(child.name), layer=True)
+            else:
+                self.add(child, root.name)
+        if wrapped:
+            self.parts.append("</g>")
+        data = {_PATH_SLOT: iter(batched_path_d(self.paths)), _CIRCLES_SLOT: iter(batched_circles_d(self.circles))}
+        return "".join(part if isinstance(part, str) else next(data[part]) for part in self.parts)
 
     def document(self) -> str:
         frame = self.frame
@@ -215,18 +353,9 @@ class _Writer:
             if opacity < 1.0:
                 background["fill_opacity"] = f"{opacity:.4g}"
             self.drawing.add(background)
-        root = frame.root
-        container = self.drawing
-        if root.transform is not None or root.opacity < 1.0:
-            container = self.group(Group(root.name, (), root.transform, root.opacity),
-                                   self.unique_id(root.name), layer=False)
-            self.drawing.add(container)
-        for child in root.children:
-            if isinstance(child, Group):
-                container.add(self.group(child, self.unique_id(child.name), layer=True))
-            else:
-                self.add(container, child, root.name)
-        return self.drawing.tostring()
+        layers = self.layers()
+        self.drawing.add(self.drawing.g(id=_PLACEHOLDER_ID))
+        return self.drawing.tostring().replace(f'<g id="{_PLACEHOLDER_ID}" />', layers, 1)
 
 
 def svg_text(frame: Frame) -> str:
