@@ -248,6 +248,12 @@ def test_clean_stale_parts_keeps_live_writers(tmp_path):
     dead, empty, old = tmp_path / ".vecfx-dead.part", tmp_path / ".vecfx-new.part", tmp_path / ".vecfx-old.part"
     dead.write_bytes(b"x")
     empty.write_bytes(b"")                  # a writer between creating and locking its file
+    # An empty file whose writer process is gone: killed between creating and locking.
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    orphan = tmp_path / f".vecfx-{gone.stdout.strip()}-x1y2.part"
+    orphan.write_bytes(b"")
+    mine = tmp_path / f".vecfx-{os.getpid()}-x3y4.part"       # this live process's, not yet locked
+    mine.write_bytes(b"")
     old.write_bytes(b"")
     os.utime(old, (time.time() - 7200, time.time() - 7200))
     live = tmp_path / ".vecfx-live.part"
@@ -257,11 +263,12 @@ def test_clean_stale_parts_keeps_live_writers(tmp_path):
         fcntl.flock(writer.fileno(), fcntl.LOCK_EX)
         child = subprocess.run([sys.executable, "-c", "import sys; from vecfx.output.frames import clean_stale_parts; "
                                 f"print(clean_stale_parts({str(tmp_path)!r}))"], capture_output=True, text=True)
-        assert child.stdout.strip() == "2", child.stderr
-        assert live.exists() and empty.exists() and not dead.exists() and not old.exists()
+        assert child.stdout.strip() == "3", child.stderr
+        assert live.exists() and empty.exists() and mine.exists()
+        assert not dead.exists() and not old.exists() and not orphan.exists()
     assert clean_stale_parts(str(tmp_path)) == 1 and not live.exists()
     write_file(str(tmp_path / "frame.txt"), b"data")
-    assert sorted(os.listdir(tmp_path)) == [".vecfx-new.part", "frame.txt"]
+    assert sorted(os.listdir(tmp_path)) == sorted([".vecfx-new.part", mine.name, "frame.txt"])
 
 
 def test_dask_local_cluster_gives_the_same_bytes(tmp_path, clean):

@@ -86,3 +86,24 @@ def test_write_atomic_leaves_no_temporary_files(tmp_path):
     render.png(sample_frame(), target)
     assert target.read_bytes()[:4] == b"\x89PNG"
     assert [p.name for p in tmp_path.iterdir()] == ["f.png"]
+
+
+def test_one_path_cel_opacity_matches_a_composited_group():
+    """A group of one solid path takes its opacity as the colour's alpha (no pushed group):
+    the pixels must equal the composited group's, overlapping subpaths included."""
+    from vecfx.display import Color, Frame, Group, Path, Stroke, polyline
+
+    square = polyline(np.array([[4.0, 4], [40, 4], [40, 40], [4, 40]]), closed=True)
+    overlap = polyline(np.array([[20.0, 20], [60, 20], [60, 44], [20, 44]]), closed=True)
+    vertices = np.concatenate([square[0], overlap[0]])
+    codes = np.concatenate([square[1], overlap[1]])
+    leaves = [Path("marks", vertices, codes, Color(1.0, 0.9, 0.5, 0.8)),
+              Path("lines", vertices, codes, None, Stroke(Color(0.1, 0.2, 0.9), 5.0))]
+    for leaf in leaves:
+        folded = Frame(64, 48, Group("scene", (Group("cel", (leaf,), opacity=0.35),)), Color(0.1, 0.3, 0.5))
+        # An empty sibling keeps the group from being folded: Cairo composites it.
+        composited = Frame(64, 48, Group("scene", (Group("cel", (leaf, Group("empty", ())), opacity=0.35),)),
+                           Color(0.1, 0.3, 0.5))
+        difference = np.abs(png_pixels(render.png_bytes(folded)).astype(int)
+                            - png_pixels(render.png_bytes(composited)).astype(int))
+        assert difference.max() <= 1, leaf.name

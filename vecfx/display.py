@@ -84,8 +84,7 @@ class Color:
     def mix(self, other: "Color", amount: float) -> "Color":
         """Linear blend: amount 0 gives self, 1 gives other."""
         amount = min(1.0, max(0.0, float(amount)))
-        return Color(*(float(np.clip(a + (b - a) * amount, 0.0, 1.0))
-                       for a, b in zip(self.rgba, other.rgba)))
+        return Color(*(min(1.0, max(0.0, a + (b - a) * amount)) for a, b in zip(self.rgba, other.rgba)))
 
     def with_alpha(self, alpha: float) -> "Color":
         return Color(self.r, self.g, self.b, float(min(1.0, max(0.0, alpha))))

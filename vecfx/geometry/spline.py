@@ -34,13 +34,15 @@ def catmull_rom_beziers(points, closed: bool = False, alpha: float = 0.5) -> np.
         first = 2 * points[..., :1, :] - points[..., 1:2, :]
         last = 2 * points[..., -1:, :] - points[..., -2:-1, :]
         extended = np.concatenate([first, points, last], axis=-2)
-    p0, p1 = extended[..., :-3, :], extended[..., 1:-2, :]
-    p2, p3 = extended[..., 2:-1, :], extended[..., 3:, :]
-    d01 = np.maximum(np.linalg.norm(p1 - p0, axis=-1) ** alpha, _EPSILON)[..., None]
-    d12 = np.maximum(np.linalg.norm(p2 - p1, axis=-1) ** alpha, _EPSILON)[..., None]
-    d23 = np.maximum(np.linalg.norm(p3 - p2, axis=-1) ** alpha, _EPSILON)[..., None]
-    m1 = d12 * ((p1 - p0) / d01 - (p2 - p0) / (d01 + d12) + (p2 - p1) / d12)
-    m2 = d12 * ((p2 - p1) / d12 - (p3 - p1) / (d12 + d23) + (p3 - p2) / d23)
+    # Chords between consecutive points and their lengths to the power alpha, once for
+    # all three knot intervals a segment needs (p0-p1, p1-p2, p2-p3).
+    chords = np.diff(extended, axis=-2)
+    spans = np.maximum(np.einsum("...i,...i->...", chords, chords) ** (0.5 * alpha), _EPSILON)[..., None]
+    c01, c12, c23 = chords[..., :-2, :], chords[..., 1:-1, :], chords[..., 2:, :]
+    d01, d12, d23 = spans[..., :-2, :], spans[..., 1:-1, :], spans[..., 2:, :]
+    m1 = d12 * (c01 / d01 - (c01 + c12) / (d01 + d12) + c12 / d12)
+    m2 = d12 * (c12 / d12 - (c12 + c23) / (d12 + d23) + c23 / d23)
+    p1, p2 = extended[..., 1:-2, :], extended[..., 2:-1, :]
     return np.stack([p1, p1 + m1 / 3.0, p2 - m2 / 3.0, p2], axis=-2)
 
 

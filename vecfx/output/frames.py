@@ -103,7 +103,7 @@ def write_file(path: str, data: bytes) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     temporary = None
     try:
-        handle, temporary = tempfile.mkstemp(prefix=_TEMP_PREFIX, suffix=_TEMP_SUFFIX, dir=folder)
+        handle, temporary = tempfile.mkstemp(prefix=f"{_TEMP_PREFIX}{os.getpid()}-", suffix=_TEMP_SUFFIX, dir=folder)
         with os.fdopen(handle, "wb") as stream:
             _lock(stream.fileno(), wait=True)
             stream.write(data)
@@ -120,11 +120,27 @@ def write_file(path: str, data: bytes) -> None:
             os.unlink(temporary)
 
 
+def _writer_alive(name: str) -> bool:
+    """Whether the process that created temporary file `name` (.vecfx-PID-....part) runs;
+    True when the name carries no process id."""
+    pid = name[len(_TEMP_PREFIX):].split("-", 1)[0]
+    if not pid.isdigit():
+        return True
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True                   # alive, another user's
+    return True
+
+
 def clean_stale_parts(out: str) -> int:
     """Delete temporary files whose writer is gone; the number deleted.
 
-    Stale: nobody holds its lock and it has data (a writer locks before writing), or it
-    is older than an hour (an empty leftover, or a filesystem without locks)."""
+    Stale: nobody holds its lock and it has data (a writer locks before writing), or its
+    writer process (named in the file name) is gone (a kill between creating the file and
+    locking it leaves it empty), or it is older than an hour (a filesystem without locks)."""
     removed = 0
     for name in os.listdir(out):
         if not (name.startswith(_TEMP_PREFIX) and name.endswith(_TEMP_SUFFIX)):
@@ -134,7 +150,8 @@ def clean_stale_parts(out: str) -> int:
             with open(path, "rb") as stream:
                 info = os.fstat(stream.fileno())
                 unlocked = _lock(stream.fileno(), wait=False)
-                if (unlocked and info.st_size > 0) or time.time() - info.st_mtime > _STALE_SECONDS:
+                if ((unlocked and (info.st_size > 0 or not _writer_alive(name)))
+                        or time.time() - info.st_mtime > _STALE_SECONDS):
                     os.unlink(path)
                     removed += 1
         except FileNotFoundError:

@@ -120,17 +120,18 @@ def _pattern(paint) -> cairocffi.Pattern:
     return pattern
 
 
-def _set_source(pointer, paint) -> None:
-    """Solid colours in one call (no pattern object); gradients through a pattern."""
+def _set_source(pointer, paint, alpha: float = 1.0) -> None:
+    """Solid colours in one call (no pattern object), their alpha times `alpha`; gradients
+    through a pattern (`alpha` is only ever below 1 for solid colours)."""
     if isinstance(paint, Color):
-        _LIB.cairo_set_source_rgba(pointer, paint.r, paint.g, paint.b, paint.a)
+        _LIB.cairo_set_source_rgba(pointer, paint.r, paint.g, paint.b, paint.a * alpha)
     else:
         pattern = _pattern(paint)  # kept alive until Cairo holds its own reference
         _LIB.cairo_set_source(pointer, pattern._pointer)
 
 
-def _apply_stroke(pointer, stroke: Stroke) -> None:
-    _set_source(pointer, stroke.paint)
+def _apply_stroke(pointer, stroke: Stroke, alpha: float = 1.0) -> None:
+    _set_source(pointer, stroke.paint, alpha)
     _LIB.cairo_set_line_width(pointer, stroke.width)
     _LIB.cairo_set_line_cap(pointer, _CAPS[stroke.cap])
     _LIB.cairo_set_line_join(pointer, _JOINS[stroke.join])
@@ -143,20 +144,29 @@ def _apply_stroke(pointer, stroke: Stroke) -> None:
 # Cairo is called through the raw cffi library (`_LIB.cairo_*`), not cairocffi's wrapper
 # methods, which add a Python layer and a status query to every call; Cairo's error
 # status is sticky, so one check per drawn frame (`_check`) reports any failure.
-def _draw_path(pointer, path: Path) -> None:
+def _draw_path(pointer, path: Path, alpha: float = 1.0) -> None:
     if len(path.codes) == 0 or (path.fill is None and path.stroke is None):
         return
     _LIB.cairo_new_path(pointer)
     _append(pointer, path_data(path.vertices, path.codes))
     if path.fill is not None:
-        _set_source(pointer, path.fill)
+        _set_source(pointer, path.fill, alpha)
         if path.stroke is not None:
             _LIB.cairo_fill_preserve(pointer)
         else:
             _LIB.cairo_fill(pointer)
     if path.stroke is not None:
-        _apply_stroke(pointer, path.stroke)
+        _apply_stroke(pointer, path.stroke, alpha)
         _LIB.cairo_stroke(pointer)
+
+
+def _single_paint(node) -> bool:
+    """Whether `node` is one Path painted once with a solid colour (a fill or a stroke, not
+    both): Cairo covers it in one operation, overlapping parts included, so drawing it at
+    alpha x is the same as drawing it into a group composited at opacity x."""
+    if not isinstance(node, Path) or (node.fill is None) == (node.stroke is None):
+        return False
+    return isinstance(node.fill if node.fill is not None else node.stroke.paint, Color)
 
 
 def _draw_dots(pointer, dots: Dots) -> None:
@@ -230,13 +240,19 @@ def _draw_group(pointer, group: Group) -> None:
     if group.transform is not None:
         matrix = cairocffi.Matrix(*group.transform)  # alive during the call
         _LIB.cairo_transform(pointer, matrix._pointer)
-    if group.opacity < 1.0:
+    if group.opacity < 1.0 and len(group.children) == 1 and _single_paint(group.children[0]):
+        # A cross-dissolving cel of one path: its colour's alpha instead of a pushed group
+        # (a whole-frame intermediate surface: about half of such a frame's raster time).
+        _draw_path(pointer, group.children[0], group.opacity)
+    elif group.opacity < 1.0:
         _LIB.cairo_push_group(pointer)
-    for child in group.children:
-        _draw(pointer, child)
-    if group.opacity < 1.0:
+        for child in group.children:
+            _draw(pointer, child)
         _LIB.cairo_pop_group_to_source(pointer)
         _LIB.cairo_paint_with_alpha(pointer, group.opacity)
+    else:
+        for child in group.children:
+            _draw(pointer, child)
     _LIB.cairo_restore(pointer)
 
 
