@@ -62,3 +62,23 @@ def test_scaling_plot_png_and_svg(tmp_path):
     bench.scaling_plot(rows, str(tmp_path / "plot.svg"))
     assert png_pixels((tmp_path / "plot.png").read_bytes()).shape == (480, 720, 4)
     assert_valid_svg((tmp_path / "plot.svg").read_bytes())
+
+
+def test_throughput_times_warm_runs_of_each_worker_count(monkeypatch):
+    from vecfx.output import throughput
+
+    calls = []
+    real = throughput.render_frames
+
+    def recording(scene, out, formats, frames, workers):
+        calls.append((frames, workers))
+        return real(scene, out, formats, frames, workers=workers)
+
+    monkeypatch.setattr(throughput, "render_frames", recording)
+    measured = throughput.render_throughput(frames=6, workers=(1, 2), size=(96, 64), repeats=2)
+    assert measured["frames"] == 6 and measured["size"] == "96x64" and measured["repeats"] == 2
+    assert measured["fps"][1] > 0 and measured["fps"][2] > 0
+    assert measured["scaling"] == pytest.approx(measured["fps"][2] / measured["fps"][1])
+    # Each timed run follows an untimed warm-up of other frames, counts taken in turns.
+    warm, timed = range(0, 4), range(4, 10)
+    assert calls == [(warm, 1), (timed, 1), (warm, 2), (timed, 2)] * 2

@@ -8,23 +8,37 @@ import time
 
 from .frames import render_frames
 
+# Frames rendered untimed before each timed run: the pool's start and each process's
+# first frames (imports, path-layout caches) are not throughput.
+_WARM_UP = 4
+
+
+def _rate(scene, formats, frames: range, workers: int) -> float:
+    with tempfile.TemporaryDirectory(prefix="vecfx-throughput-") as out:
+        for _ in render_frames(scene, out, formats, range(_WARM_UP), workers=workers):
+            pass
+        began = time.perf_counter()
+        for _ in render_frames(scene, out, formats, frames, workers=workers):
+            pass
+        return len(frames) / (time.perf_counter() - began)
+
 
 def render_throughput(scene=None, frames: int = 96, workers=(1, 2), formats=("png", "svg"),
-                      size: tuple[int, int] = (500, 400)) -> dict:
+                      size: tuple[int, int] = (500, 400), repeats: int = 2) -> dict:
     """Frames per second rendering `frames` frames of `scene` (default: the demo river at
-    `size`) into a temporary folder with each worker count, and the scaling ratio of the
-    last count over the first: {"frames", "formats", "size", "fps": {N: f/s}, "scaling"}."""
+    `size`) into a temporary folder with each worker count — the best of `repeats` runs,
+    taken in turns so that a slow spell of a shared machine does not favour one count —
+    and the scaling ratio of the last count over the first:
+    {"frames", "formats", "size", "fps": {N: f/s}, "scaling", "repeats"}."""
     from ..scene import demo_scene
 
-    scene = scene or demo_scene(*size, frames)
-    count = min(frames, scene.frames)
-    rates = {}
-    for number in workers:
-        with tempfile.TemporaryDirectory(prefix="vecfx-throughput-") as out:
-            began = time.perf_counter()
-            for _ in render_frames(scene, out, formats, range(count), workers=number):
-                pass
-            rates[number] = count / (time.perf_counter() - began)
+    scene = scene or demo_scene(*size, frames + _WARM_UP)
+    count = min(frames, scene.frames - _WARM_UP)
+    timed = range(_WARM_UP, _WARM_UP + count)
+    rates = {number: 0.0 for number in workers}
+    for _ in range(repeats):
+        for number in workers:
+            rates[number] = max(rates[number], _rate(scene, formats, timed, number))
     first, last = rates[workers[0]], rates[workers[-1]]
     return {"frames": count, "formats": list(formats), "size": f"{scene.width}x{scene.height}",
-            "fps": rates, "scaling": last / first}
+            "fps": rates, "scaling": last / first, "repeats": repeats}
