@@ -166,6 +166,18 @@ def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path):
     assert png_pixels((tmp_path / "e.png").read_bytes()).min() == 255
 
 
+def test_pdf_pen_width_classes_keep_every_dot_within_its_tolerance():
+    """PDF dots share strokes by pen-width class: every dot's radius stays within 1/128 px
+    or 0.5% of itself, and the classes are coarse enough to share (few per octave)."""
+    widths = np.concatenate([np.linspace(0.0, 50.0, 100001), [1e-12, 1.5625, 1e4]])
+    classes = cairo_backend.pdf_pen_classes(widths)
+    drawn = np.array([cairo_backend.pdf_pen_width(int(k)) for k in classes])
+    radius_error = np.abs(drawn - widths) / 2.0
+    assert np.all(radius_error <= np.maximum(1.0 / 128.0, 0.005 * widths / 2.0) + 1e-12)
+    assert np.all(np.diff(classes[:100001]) >= 0)
+    assert len(np.unique(classes[(widths >= 4.0) & (widths < 8.0)])) < 80
+
+
 def _numbers(text):
     return np.array(re.findall(r"-?\d+\.\d+", text), dtype=float)
 

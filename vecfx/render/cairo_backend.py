@@ -185,10 +185,30 @@ def _draw_dots(pointer, dots: Dots) -> None:
 # On PDF surfaces a dot is a zero-length segment stroked with round caps (PDF 1.7
 # §8.5.3.2: a degenerate subpath is painted as a dot when caps are round): 2 points per
 # dot instead of 13, so Cairo's PDF writer, which spends ~25 µs per four-Bézier circle,
-# is ~4x faster and the file ~5x smaller. One stroke per colour and pen width; widths
-# are rounded to 1/64 px (radius within 1/128 px), invisible at any zoom a frame sees.
-# (Keeping circles for pen widths shared by few dots was measured: slower.)
+# is ~4x faster and the file ~5x smaller. One stroke per colour and pen-width class;
+# each stroke costs Cairo ~10 µs, so the classes are as coarse as stays invisible: pen
+# widths to 1/64 px up to 1.5625 px, above that to 1% (a dot's radius within 1/128 px or
+# 0.5% of itself). (Keeping circles for pen widths shared by few dots was measured: slower.)
 PDF_DOT_WIDTH_STEP = 1.0 / 64.0
+PDF_DOT_WIDTH_RATIO = 1.01
+_RELATIVE_FROM = PDF_DOT_WIDTH_STEP / (PDF_DOT_WIDTH_RATIO - 1.0)   # where 1% is coarser than 1/64 px
+_FIRST_RELATIVE = round(_RELATIVE_FROM / PDF_DOT_WIDTH_STEP)
+
+
+def pdf_pen_classes(widths: np.ndarray) -> np.ndarray:
+    """Integer pen-width classes: multiples of PDF_DOT_WIDTH_STEP below _RELATIVE_FROM,
+    steps of PDF_DOT_WIDTH_RATIO above it (class numbers continue without a gap)."""
+    linear = np.round(widths / PDF_DOT_WIDTH_STEP)
+    with np.errstate(divide="ignore"):
+        relative = _FIRST_RELATIVE + np.round(np.log(np.maximum(widths, 1e-300) / _RELATIVE_FROM)
+                                              / np.log(PDF_DOT_WIDTH_RATIO))
+    return np.where(widths < _RELATIVE_FROM, linear, np.maximum(relative, _FIRST_RELATIVE)).astype(np.int64)
+
+
+def pdf_pen_width(pen_class: int) -> float:
+    if pen_class < _FIRST_RELATIVE:
+        return pen_class * PDF_DOT_WIDTH_STEP
+    return _RELATIVE_FROM * PDF_DOT_WIDTH_RATIO ** (pen_class - _FIRST_RELATIVE)
 
 
 def _draw_dots_as_strokes(pointer, dots: Dots) -> None:
@@ -197,15 +217,15 @@ def _draw_dots_as_strokes(pointer, dots: Dots) -> None:
     _LIB.cairo_set_dash(pointer, _FFI.NULL, 0, 0.0)
     for paint, members in dot_colour_groups(dots):
         centers = dots.centers[members]
-        widths = np.round(2.0 * dots.radii[members] / PDF_DOT_WIDTH_STEP)
-        order = np.argsort(widths, kind="stable")
-        order = order[widths[order] > 0]  # a zero pen would be a hairline dot in PDF
-        bounds = np.flatnonzero(np.diff(widths[order])) + 1
+        classes = pdf_pen_classes(2.0 * dots.radii[members])
+        order = np.argsort(classes, kind="stable")
+        order = order[classes[order] > 0]  # a zero pen would be a hairline dot in PDF
+        bounds = np.flatnonzero(np.diff(classes[order])) + 1
         _set_source(pointer, paint)
         for chosen in np.split(order, bounds) if len(order) else ():
             _LIB.cairo_new_path(pointer)
             _append(pointer, _dot_segments(centers[chosen]))
-            _LIB.cairo_set_line_width(pointer, widths[chosen[0]] * PDF_DOT_WIDTH_STEP)
+            _LIB.cairo_set_line_width(pointer, pdf_pen_width(int(classes[chosen[0]])))
             _LIB.cairo_stroke(pointer)
     _LIB.cairo_restore(pointer)
 
