@@ -26,7 +26,7 @@ import os
 
 import numpy as np
 
-from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path
+from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, segment_starts
 from ..geometry.shapes import UNIT_CIRCLE
 from ..render.colour_groups import dot_colour_groups
 from ._command import add_scene_arguments, check_out, scene_and_frames
@@ -107,43 +107,53 @@ def _stroke(stroke, matrix) -> dict:
     return {"ty": "gs", **_gradient(stroke.paint, matrix), "o": _static(100), **style}
 
 
+def _same_point(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise numpy.allclose(a, b)."""
+    return np.all(np.abs(a - b) <= 1e-8 + 1e-5 * np.abs(b), axis=-1)
+
+
 def bezier_shapes(vertices: np.ndarray, codes: np.ndarray) -> list[dict]:
-    """Lottie shape data ({"c", "v", "i", "o"}) for each subpath of a display-list path."""
-    shapes = []
-    knots, ins, outs, closed = [], [], [], False
+    """Lottie shape data ({"c", "v", "i", "o"}) for each subpath of a display-list path
+    (which starts with MOVE): knots with in- and out-tangents relative to them.
 
-    def finish():
-        if len(knots) >= 1:
-            if closed and len(knots) > 1 and np.allclose(knots[-1], knots[0]):
-                ins[0] = ins[-1]            # the closing segment ends on the start: one knot
-                del knots[-1], ins[-1], outs[-1]
-            shapes.append({"c": closed, "v": _round(knots), "i": _round(ins), "o": _round(outs)})
-
-    k = 0
-    count = len(codes)
-    while k < count:
-        code = codes[k]
-        if code == MOVE:
-            finish()
-            knots, ins, outs, closed = [vertices[k]], [(0.0, 0.0)], [(0.0, 0.0)], False
-            k += 1
-        elif code == LINE:
-            knots.append(vertices[k]), ins.append((0.0, 0.0)), outs.append((0.0, 0.0))
-            k += 1
-        elif code == CUBIC:
-            first, second, end = vertices[k], vertices[k + 1], vertices[k + 2]
-            outs[-1] = first - knots[-1]
-            knots.append(end), ins.append(second - end), outs.append((0.0, 0.0))
-            k += 3
-        elif code == CLOSE:
-            if knots and not np.allclose(vertices[k], knots[-1]):
-                knots.append(vertices[k]), ins.append((0.0, 0.0)), outs.append((0.0, 0.0))
-            closed = True
-            k += 1
-        else:
-            raise ValueError(f"unknown path code {code}")
-    finish()
-    return shapes
+    Built for all subpaths at once: knots are the MOVE and LINE points, the end point of
+    each cubic segment and, on CLOSE, the start point if the path is not back there yet.
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    codes = np.asarray(codes)
+    if len(codes) == 0:
+        return []
+    subpath = np.cumsum(codes == MOVE) - 1
+    cubic_end = np.zeros(len(codes), dtype=bool)
+    cubic_end[np.flatnonzero(segment_starts(codes)) + 2] = True
+    plain = (codes == MOVE) | (codes == LINE) | cubic_end
+    # A CLOSE adds a knot where it does not end on the last knot before it.
+    last_knot = np.maximum.accumulate(np.where(plain, np.arange(len(codes)), 0))
+    closing = codes == CLOSE
+    closing[closing] = ~_same_point(vertices[closing], vertices[last_knot[closing]])
+    rows = np.flatnonzero(plain | closing)
+    knots = vertices[rows]
+    ins = np.where(cubic_end[rows][:, None], vertices[rows - 1] - knots, 0.0)
+    outs = np.zeros_like(knots)
+    # The out-tangent of a knot followed by a cubic segment points to that segment's first control.
+    followed = np.flatnonzero(cubic_end[rows[1:]])
+    outs[followed] = vertices[rows[followed + 1] - 2] - knots[followed]
+    owner = subpath[rows]
+    closed = np.zeros(subpath[-1] + 1, dtype=bool)
+    closed[subpath[codes == CLOSE]] = True
+    starts = np.searchsorted(owner, np.arange(len(closed)))
+    ends = np.append(starts[1:], len(rows))
+    # A closed subpath whose last knot is its first: one knot, taking the last in-tangent.
+    merge = closed & (ends - starts > 1)
+    merge[merge] = _same_point(knots[ends[merge] - 1], knots[starts[merge]])
+    ins[starts[merge]] = ins[ends[merge] - 1]
+    keep = np.ones(len(rows), dtype=bool)
+    keep[ends[merge] - 1] = False
+    kept_before = np.concatenate([[0], np.cumsum(keep)])
+    starts, ends = kept_before[starts], kept_before[ends]
+    v, i, o = (_round(values[keep]) for values in (knots, ins, outs))
+    return [{"c": bool(closed[k]), "v": v[start:end], "i": i[start:end], "o": o[start:end]}
+            for k, (start, end) in enumerate(zip(starts.tolist(), ends.tolist())) if end > start]
 
 
 def _path_items(path: Path, matrix) -> list[dict]:
@@ -158,10 +168,15 @@ def _path_items(path: Path, matrix) -> list[dict]:
     return [{"ty": "gr", "nm": path.name, "it": items + [_group_transform()]}]
 
 
-def _circle_path(center, radius) -> Path:
-    unit = np.vstack([UNIT_CIRCLE, UNIT_CIRCLE[:1]])
-    codes = np.array([MOVE] + [CUBIC] * 12 + [CLOSE], dtype=np.uint8)
-    return Path("dot", center + radius * unit, codes, fill=Color(0, 0, 0))
+_CIRCLE = np.vstack([UNIT_CIRCLE, UNIT_CIRCLE[:1]])
+_CIRCLE_CODES = np.array([MOVE] + [CUBIC] * 12 + [CLOSE], dtype=np.uint8)
+
+
+def _circle_shapes(centers: np.ndarray, radii: np.ndarray, matrix) -> list[dict]:
+    """Four-Bézier circles through a general transform, as shape data, all in one pass."""
+    vertices = centers[:, None, :] + radii[:, None, None] * _CIRCLE
+    codes = np.tile(_CIRCLE_CODES, len(centers))
+    return [{"ty": "sh", "ks": _static(shape)} for shape in bezier_shapes(_apply(matrix, vertices), codes)]
 
 
 def _dots_items(dots: Dots, matrix) -> list[dict]:
@@ -173,13 +188,10 @@ def _dots_items(dots: Dots, matrix) -> list[dict]:
     for paint, mask in dot_colour_groups(dots):
         centers, radii = dots.centers[mask], np.broadcast_to(dots.radii, (len(dots.centers),))[mask]
         if similar:
-            placed, sizes = _apply(matrix, centers), 2 * radii * abs(a)
-            shapes = [{"ty": "el", "p": _static(_round(p)), "s": _static(_round([s, s]))}
-                      for p, s in zip(placed, sizes)]
+            placed, sizes = _round(_apply(matrix, centers)), _round(2 * radii * abs(a))
+            shapes = [{"ty": "el", "p": _static(p), "s": _static([s, s])} for p, s in zip(placed, sizes)]
         else:
-            circles = (_circle_path(center, radius) for center, radius in zip(centers, radii))
-            shapes = [{"ty": "sh", "ks": _static(shape)} for circle in circles
-                      for shape in bezier_shapes(_apply(matrix, circle.vertices), circle.codes)]
+            shapes = _circle_shapes(centers, radii, matrix)
         groups.append({"ty": "gr", "nm": dots.name, "it": shapes + [_fill(paint, matrix), _group_transform()]})
     return groups[::-1]
 
