@@ -551,17 +551,16 @@ def _densified(face: np.ndarray, step: float) -> np.ndarray:
 
 
 def clip_polygon(points: np.ndarray, normal, offset: float) -> np.ndarray:
-    """The part of a convex polygon (N, D) where points · normal >= offset."""
+    """The part of a convex polygon (N, D) where points · normal >= offset: Sutherland and
+    Hodgman's clip against one plane, in one numpy pass (each vertex, if kept, then the
+    crossing point of the edge leaving it, if the edge crosses the plane)."""
     inside = points @ np.asarray(normal, dtype=np.float64) - offset
-    result = []
-    for i in range(len(points)):
-        j = (i + 1) % len(points)
-        if inside[i] >= 0:
-            result.append(points[i])
-        if (inside[i] >= 0) != (inside[j] >= 0):
-            t = inside[i] / (inside[i] - inside[j])
-            result.append(points[i] + t * (points[j] - points[i]))
-    return np.array(result).reshape(-1, points.shape[1])
+    following, inside_next = np.roll(points, -1, axis=0), np.roll(inside, -1)
+    kept = inside >= 0
+    crossing = kept != (inside_next >= 0)
+    t = np.where(crossing, inside / np.where(crossing, inside - inside_next, 1.0), 0.0)
+    slots = np.stack([points, points + t[:, None] * (following - points)], axis=1)
+    return slots[np.stack([kept, crossing], axis=1)].reshape(-1, points.shape[1])
 
 
 def face_colors(item: Item, camera: Camera, light, params: PropsParams | None = None) -> dict[int, np.ndarray]:
