@@ -107,3 +107,26 @@ def test_one_path_cel_opacity_matches_a_composited_group():
         difference = np.abs(png_pixels(render.png_bytes(folded)).astype(int)
                             - png_pixels(render.png_bytes(composited)).astype(int))
         assert difference.max() <= 1, leaf.name
+
+
+def test_svg_text_writer_escapes_names_and_formats_every_path():
+    """The layer tree is written as text: names with XML characters round-trip through a
+    parser, a path with huge numbers takes Python's formatting beside batched ones, and
+    a root with a transform wraps the layers."""
+    from vecfx.display import Color, Frame, Group, Path, polyline
+
+    vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
+    name = 'a&b "<q>"'
+    layer = Group(name, (Path("p<1>", vertices, codes, Color(1, 0, 0)),
+                         Path("huge", vertices * 1e9, codes, Color(0, 0, 0)), Group("empty", ())))
+    root = Group("root", (layer,), transform=(1, 0, 0, 1, 5, 5), opacity=0.5)
+    text = render.svg_bytes(Frame(20, 20, root, Color(1, 1, 1))).decode()
+    tree = ElementTree.fromstring(text)
+    namespace = {"svg": "http://www.w3.org/2000/svg"}
+    wrapper = tree.find("svg:g", namespace)
+    assert wrapper.get("id") == "root" and wrapper.get("transform") == "matrix(1 0 0 1 5 5)"
+    (group,) = wrapper.findall("svg:g", namespace)
+    assert group.get("id") == name and group.get("{http://www.inkscape.org/namespaces/inkscape}label") == name
+    paths = {path.get("id"): path.get("d") for path in group.iter("{http://www.w3.org/2000/svg}path")}
+    assert paths == {f"{name}-p<1>": "M0.00 0.00L10.00 5.00L3.00 9.00Z",
+                     f"{name}-huge": "M0.00 0.00L10000000000.00 5000000000.00L3000000000.00 9000000000.00Z"}

@@ -195,12 +195,29 @@ def _banks(params: RiverParams, ctx: FrameContext) -> _Banks:
         left_points, right_points = np.array(_DEFAULT_LEFT) * size, np.array(_DEFAULT_RIGHT) * size
     else:
         left_points, right_points = np.array(params.left_bank), np.array(params.right_bank)
-    both = spline_points(np.stack([left_points, right_points]), params.samples)
-    margin = params.wavelength + 2
-    extended = [_extend(samples, margin) for samples in both]
-    lengths = np.linalg.norm(np.diff(both, axis=1), axis=-1).sum(axis=1)
-    spacing = float(lengths.mean() / (params.samples - 1))
-    return _Banks(left_points, right_points, extended[0], extended[1], margin, spacing)
+    return _screen_banks(left_points, right_points, params.samples, params.wavelength + 2)
+
+
+# Screen banks by (control points, samples, margin): banks stay put in most shots, and
+# their arc-length sampling is a fifth of a frame's model time. Bounded; read-only arrays.
+_BANKS: dict[tuple, _Banks] = {}
+_BANKS_LIMIT = 64
+
+
+def _screen_banks(left_points: np.ndarray, right_points: np.ndarray, samples: int, margin: int) -> _Banks:
+    key = (left_points.tobytes(), right_points.tobytes(), left_points.shape, right_points.shape, samples, margin)
+    banks = _BANKS.get(key)
+    if banks is None:
+        both = spline_points(np.stack([left_points, right_points]), samples)
+        extended = [_extend(points, margin) for points in both]
+        lengths = np.linalg.norm(np.diff(both, axis=1), axis=-1).sum(axis=1)
+        spacing = float(lengths.mean() / (samples - 1))
+        for array in (left_points, right_points, *extended):
+            array.setflags(write=False)
+        if len(_BANKS) >= _BANKS_LIMIT:
+            _BANKS.pop(next(iter(_BANKS)))
+        banks = _BANKS[key] = _Banks(left_points, right_points, extended[0], extended[1], margin, spacing)
+    return banks
 
 
 def _at(bank: np.ndarray, margin: int, position: np.ndarray) -> np.ndarray:
