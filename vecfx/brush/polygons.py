@@ -23,6 +23,25 @@ def _cross(a, b):
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
+def _convex(polygons: np.ndarray, orientation: np.ndarray) -> np.ndarray:
+    """(B,) whether each polygon turns one way at every vertex, collinear runs allowed
+    (a relative tolerance: densified straight edges turn by rounding noise)."""
+    before, after = np.roll(polygons, 1, axis=1), np.roll(polygons, -1, axis=1)
+    turn = orientation * _cross(polygons - before, after - polygons)
+    scale = np.sqrt(np.sum((polygons - before) ** 2, -1) * np.sum((after - polygons) ** 2, -1))
+    return np.all(turn >= -1e-9 * scale, axis=1)
+
+
+def _inside_ears(points, before, after, orientation) -> np.ndarray:
+    """(B, N): whether any other remaining vertex lies inside the ear (prev, i, next)."""
+    a, b, c = before[:, :, None], points[:, :, None], after[:, :, None]
+    p = points[:, None, :]
+    d1 = orientation[..., None] * _cross(b - a, p - a)
+    d2 = orientation[..., None] * _cross(c - b, p - b)
+    d3 = orientation[..., None] * _cross(a - c, p - c)
+    return ((d1 > _EPSILON) & (d2 > _EPSILON) & (d3 > _EPSILON)).any(axis=2)
+
+
 def triangulate_batch(polygons: np.ndarray) -> np.ndarray:
     """Vertex indices (B, N - 2, 3) of triangles covering each simple polygon (B, N, 2)."""
     polygons = np.asarray(polygons, dtype=np.float64)
@@ -30,19 +49,17 @@ def triangulate_batch(polygons: np.ndarray) -> np.ndarray:
     orientation = np.where(polygon_area(polygons) >= 0, 1.0, -1.0)[:, None]
     remaining = np.tile(np.arange(size), (count, 1))
     rows = np.arange(count)[:, None]
+    # Every convex vertex of a convex polygon is an ear (and stays one as ears are cut),
+    # so only the other polygons need the O(N²) test for vertices inside a candidate ear.
+    concave = np.flatnonzero(~_convex(polygons, orientation))
     triangles = []
     for width in range(size, 3, -1):
         points = polygons[rows, remaining]
         before, after = np.roll(points, 1, axis=1), np.roll(points, -1, axis=1)
         convex = orientation * _cross(points - before, after - points) > _EPSILON
-        # Any other remaining vertex inside the candidate ear (prev, i, next)?
-        a, b, c = before[:, :, None], points[:, :, None], after[:, :, None]
-        p = points[:, None, :]
-        d1 = orientation[..., None] * _cross(b - a, p - a)
-        d2 = orientation[..., None] * _cross(c - b, p - b)
-        d3 = orientation[..., None] * _cross(a - c, p - c)
-        inside = (d1 > _EPSILON) & (d2 > _EPSILON) & (d3 > _EPSILON)
-        ear = convex & ~inside.any(axis=2)
+        ear = convex.copy()
+        if len(concave):
+            ear[concave] &= ~_inside_ears(points[concave], before[concave], after[concave], orientation[concave])
         edges = (np.sum((points - before) ** 2, -1) + np.sum((after - points) ** 2, -1)
                  + np.sum((after - before) ** 2, -1))
         quality = np.abs(_cross(points - before, after - points)) / np.maximum(edges, _EPSILON)
