@@ -79,6 +79,18 @@ def test_throughput_times_warm_runs_of_each_worker_count(monkeypatch):
     assert measured["frames"] == 6 and measured["size"] == "96x64" and measured["repeats"] == 2
     assert measured["fps"][1] > 0 and measured["fps"][2] > 0
     assert measured["scaling"] == pytest.approx(measured["fps"][2] / measured["fps"][1])
+    assert measured["process_scaling"] == pytest.approx(measured["fps"][2] / measured["fps"]["1 one-thread"])
     # Each timed run follows an untimed warm-up of other frames, counts taken in turns.
     warm, timed = range(0, 4), range(4, 10)
-    assert calls == [(warm, 1), (timed, 1), (warm, 2), (timed, 2)] * 2
+    assert calls == [(warm, 1), (timed, 1), (warm, 2), (timed, 2), (warm, 1), (timed, 1)] * 2
+
+
+def test_one_thread_deflate_gives_the_same_png():
+    from vecfx.render import png_encode
+
+    pixels = np.random.default_rng(4).integers(0, 255, (600, 800 * 4), dtype=np.uint8)
+    threaded = png_encode._zlib_stream(pixels, 6)
+    with png_encode.one_thread():
+        assert not png_encode._parallel_allowed()
+        assert png_encode._zlib_stream(pixels, 6) == threaded
+    assert png_encode._parallel_allowed()

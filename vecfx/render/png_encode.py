@@ -7,6 +7,7 @@ Fully opaque frames are written as RGB, others as RGBA.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import struct
 import threading
@@ -47,8 +48,23 @@ PARALLEL_BYTES = 1 << 20
 _BANDS = 2
 
 
+_THREADS = {"allowed": True}
+
+
 def _parallel_allowed() -> bool:
-    return multiprocessing.parent_process() is None
+    return _THREADS["allowed"] and multiprocessing.parent_process() is None
+
+
+@contextlib.contextmanager
+def one_thread():
+    """Deflate on the calling thread alone, as in a worker process (the same bytes): lets
+    `vecfx bench` tell process scaling from the single process's second deflate thread."""
+    before = _THREADS["allowed"]
+    _THREADS["allowed"] = False
+    try:
+        yield
+    finally:
+        _THREADS["allowed"] = before
 
 
 def _deflate(data, compression: int, last: bool) -> bytes:
