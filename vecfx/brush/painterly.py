@@ -367,6 +367,11 @@ def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: Surfac
     if style.rim > 0:
         wash = [_with_rim(path, style, float(np.mean(scale))) for path in wash]
 
+    if style.piece is None and style.particles + style.particle_jitter < 0.5:
+        # No pieces and no interior particles (props' solids): nothing needs triangles.
+        particles = dots("particles", np.zeros((0, 2)), np.zeros(0), np.zeros((0, 4)))
+        return Surface(tuple(wash), particles, _bleed_particles(polygons, speckle_seeds, ids, base, style, scale),
+                       tuple(_boundaries(polygons, base, seeds, ids, style, scale, outline, boil, frame)))
     triangles, owner = triangulate(polygons)
     if style.piece is not None:
         # Pieces of `piece` px, but no more than max_pieces per polygon: a painter lays a
@@ -386,16 +391,22 @@ def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: Surfac
         groups, group_owner = owner, np.arange(count)
     particles = _interior_particles(triangles, groups, group_owner, speckle_seeds, ids, base, style, scale)
     bleed = _bleed_particles(polygons, speckle_seeds, ids, base, style, scale)
-    boundaries: list[Path] = []
-    if style.boundary is not None:
-        keep = np.ones(count, dtype=bool) if outline is None else np.asarray(outline, dtype=bool)
-        if keep.any():
-            members = np.flatnonzero(keep)
-            line_colors = colour.darker(base[members], style.boundary_darken)
-            boundaries = painterly_lines([polygons[i] for i in members], line_colors, seeds.child("boundary"),
-                                         ids=ids[members], style=style.boundary, closed=True,
-                                         scale=scale[members], boil=boil, frame=frame, name="boundary")
-    return Surface(tuple(wash), particles, bleed, tuple(boundaries))
+    return Surface(tuple(wash), particles, bleed,
+                   tuple(_boundaries(polygons, base, seeds, ids, style, scale, outline, boil, frame)))
+
+
+def _boundaries(polygons, base, seeds: Seeds, ids, style: SurfaceStyle, scale, outline, boil, frame) -> list[Path]:
+    """Darker painterly lines along the outlines of the polygons chosen by `outline`."""
+    if style.boundary is None:
+        return []
+    keep = np.ones(len(polygons), dtype=bool) if outline is None else np.asarray(outline, dtype=bool)
+    if not keep.any():
+        return []
+    members = np.flatnonzero(keep)
+    line_colors = colour.darker(base[members], style.boundary_darken)
+    return painterly_lines([polygons[i] for i in members], line_colors, seeds.child("boundary"),
+                           ids=ids[members], style=style.boundary, closed=True,
+                           scale=scale[members], boil=boil, frame=frame, name="boundary")
 
 
 def _with_rim(path: Path, style: SurfaceStyle, scale: float) -> Path:
