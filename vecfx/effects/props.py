@@ -479,20 +479,43 @@ def _plane_triangles(faces, normals, owners, piece: float):
     """World triangles (T, 3, 3) covering convex planar faces, split by longest-edge bisection in
     each face's plane until no edge is longer than `piece` metres (longer in faces that
     would need over MAX_PIECES), and the owner of each."""
-    origins = np.array([face[0] for face in faces])
-    u = np.array([face[1] - face[0] for face in faces])
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    v = np.cross(normals, u)
-    flat = [np.stack([(face - o) @ a, (face - o) @ b], axis=-1) for face, o, a, b in zip(faces, origins, u, v)]
-    # Every face of a prop is convex: a fan from its first corner covers it.
-    owner = np.concatenate([np.full(len(face) - 2, n) for n, face in enumerate(flat)])
-    triangles = np.concatenate([np.stack([np.broadcast_to(face[0], (len(face) - 2, 2)), face[1:-1], face[2:]], 1)
-                                for face in flat])
-    area = np.bincount(owner, weights=triangle_areas(triangles), minlength=len(faces))
-    limit = np.maximum(piece, np.sqrt(2.0 * area / MAX_PIECES))
-    triangles, owner = _bisect(triangles, owner, limit)
-    world = origins[owner][:, None] + triangles[..., :1] * u[owner][:, None] + triangles[..., 1:] * v[owner][:, None]
-    return world, np.asarray(owners)[owner]
+    pieces = [_face_triangles(np.asarray(face, dtype=np.float64), np.asarray(normal, dtype=np.float64), piece)
+              for face, normal in zip(faces, normals)]
+    if not pieces:
+        return np.zeros((0, 3, 3)), np.zeros(0, dtype=np.int64)
+    return np.concatenate(pieces), np.repeat(np.asarray(owners), [len(triangles) for triangles in pieces])
+
+
+# World triangles by (face, normal, piece length): a solid's faces stay where they are
+# while the camera moves, and their bisection was a seventh of a moving shot's props
+# time. Bounded; read-only arrays.
+_FACE_TRIANGLES: dict[tuple, np.ndarray] = {}
+_FACE_TRIANGLES_LIMIT = 4096
+
+
+def _face_triangles(face: np.ndarray, normal: np.ndarray, piece: float) -> np.ndarray:
+    key = (face.tobytes(), face.shape, normal.tobytes(), piece)
+    world = _FACE_TRIANGLES.get(key)
+    if world is None:
+        origin = face[0]
+        # Normalised as a (1, 3) row, as the batch of faces once was: bisection breaks ties
+        # between equal edges by their last bit, and the pieces' identities follow it.
+        u = (face[1:2] - face[:1]) / np.linalg.norm(face[1:2] - face[:1], axis=1, keepdims=True)
+        u = u[0]
+        v = np.cross(normal, u)
+        flat = np.stack([(face - origin) @ u, (face - origin) @ v], axis=-1)
+        # Every face of a prop is convex: a fan from its first corner covers it.
+        triangles = np.stack([np.broadcast_to(flat[0], (len(flat) - 2, 2)), flat[1:-1], flat[2:]], 1)
+        owner = np.zeros(len(triangles), dtype=np.int64)
+        area = np.bincount(owner, weights=triangle_areas(triangles), minlength=1)
+        limit = np.maximum(piece, np.sqrt(2.0 * area / MAX_PIECES))
+        triangles, _ = _bisect(triangles, owner, limit)
+        world = origin + triangles[..., :1] * u + triangles[..., 1:] * v
+        world.setflags(write=False)
+        if len(_FACE_TRIANGLES) >= _FACE_TRIANGLES_LIMIT:
+            _FACE_TRIANGLES.pop(next(iter(_FACE_TRIANGLES)))
+        _FACE_TRIANGLES[key] = world
+    return world
 
 
 def _bisect(triangles, owner, limit, rounds: int = 12):
