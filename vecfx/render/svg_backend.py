@@ -1,9 +1,12 @@
-"""The SVG of record: svgwrite documents that keep the display list's group tree.
+"""The SVG of record: documents that keep the display list's group tree.
 
+svgwrite builds the document (root, viewBox, <defs> with the gradients, background);
+the layer tree goes in as text, written in svgwrite's own form (attributes in name
+order, empty elements self-closed), since one svgwrite element per node costs ~45 µs.
 Top-level groups (the scene's layers) become Inkscape layers; every group gets a stable
 id made of its ancestors' names joined by '-' (`campfire-body-flame-3`) and an
-`inkscape:label` with its own name. Path data is formatted for a whole node at once
-with one %-template; a batch node is one `<path>` element, dots one `<path>` per colour.
+`inkscape:label` with its own name. A batch node is one `<path>` element, dots one
+`<path>` per colour; the path data of the whole frame is formatted in one numpy pass.
 Colours are written as #rrggbb plus fill-opacity / stroke-opacity.
 """
 
@@ -218,9 +221,7 @@ def _opening_tag(node: Group, element_id: str, layer: bool) -> str:
     return "<g" + _attributes(attributes) + ">"
 
 
-# svgwrite keeps the document's shell (root, <defs> and the background); the layer tree is
-# written as text where this empty group stands, ~10x faster than one svgwrite element
-# per node (~45 µs each, most of a painterly frame's SVG time).
+# The layer tree's text takes the place of this empty group in svgwrite's document.
 _PLACEHOLDER_ID = "vecfx-layers"
 _PATH_SLOT, _CIRCLES_SLOT = 0, 1
 
