@@ -307,3 +307,24 @@ def test_a_full_disk_for_real(tmp_path, capsys, clean):
         assert listed <= set(left)
     finally:
         subprocess.run(["umount", str(disk)], check=True)
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs /proc to name fsynced files")
+def test_frames_are_flushed_in_a_batch_before_the_manifest_lists_them(tmp_path, monkeypatch):
+    synced = []
+    real_fsync = os.fsync
+
+    def recording_fsync(fd):
+        synced.append(os.path.basename(os.readlink(f"/proc/self/fd/{fd}")))
+        real_fsync(fd)
+
+    monkeypatch.setattr(os, "fsync", recording_fsync)
+    assert main(["render", *SMALL, "--frames", "0:3", "--out", str(tmp_path)]) == 0
+    frames = sorted(name for name in os.listdir(tmp_path) if name.startswith("frame_"))
+    # No frame is synced under its temporary name; each is synced once, by its own name,
+    # then the folder, then the manifest's temporary file.
+    assert synced[:len(frames)] == frames
+    assert synced[len(frames)] == tmp_path.name
+    assert synced[len(frames) + 1].endswith(".part") and len(synced) == len(frames) + 2
+    listed = json.loads((tmp_path / "manifest.json").read_text())["frames"]
+    assert sorted(entry["file"] for entries in listed.values() for entry in entries.values()) == frames

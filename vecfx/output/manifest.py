@@ -17,7 +17,8 @@ is never what a production wants, and re-rendering silently could destroy a fini
 render. Without `--resume` the new render starts a new manifest.
 
 The manifest is written only by the process driving the render (never by pool or Dask
-workers), atomically (temporary file, fsync, rename) and merged with what is on disk;
+workers), atomically (temporary file, fsync, rename) and merged with what is on disk,
+after the frame files it newly lists have been flushed to the disk (`sync_files`);
 a shard (`--shard I/N`) also takes an advisory lock (`DIR/.vecfx-manifest.lock`) around
 that, so shards rendering into one shared folder at the same time keep each other's
 entries. Two renders without --shard into one folder at once are not supported.
@@ -124,6 +125,7 @@ class Manifest:
         self.header = header
         self.frames = frames            # "index" -> {format: {"file", "sha256", "bytes"}}
         self.recorded: dict[str, dict] = {}
+        self.unsynced: list[str] = []   # frame files written since the last save
         self.saved_at = time.monotonic()
 
     @classmethod
@@ -158,12 +160,15 @@ class Manifest:
         entries = {fmt: {"file": names[fmt], "sha256": sha, "bytes": size} for fmt, sha, size in result.files}
         self.frames.setdefault(str(result.index), {}).update(entries)
         self.recorded.setdefault(str(result.index), {}).update(entries)
+        self.unsynced += [path for path in result.paths if path.rsplit(".", 1)[1] in entries]
         if time.monotonic() - self.saved_at >= _SAVE_EVERY_SECONDS:
             self.save(strict=True)
 
     def _merge_and_write(self) -> None:
-        from .frames import write_file
+        from .frames import sync_files, write_file
 
+        sync_files(self.unsynced)
+        self.unsynced = []
         disk = _read(self.path)
         if disk is not None and self._same(disk, self.header):
             for index, entries in disk["frames"].items():
