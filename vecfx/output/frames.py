@@ -130,25 +130,21 @@ def sync_files(paths) -> None:
     """Flush files written without fsync to the disk, then their folders' entries (the
     renames); OSError names the file or folder."""
     for path in paths:
+        _fsync_path(path)
+    if os.name == "posix":                       # folders cannot be opened for fsync elsewhere
+        for folder in sorted({os.path.dirname(os.path.abspath(path)) for path in paths}):
+            _fsync_path(folder)
+
+
+def _fsync_path(path: str) -> None:
+    try:
+        handle = os.open(path, os.O_RDONLY)
         try:
-            handle = os.open(path, os.O_RDONLY)
-            try:
-                os.fsync(handle)
-            finally:
-                os.close(handle)
-        except OSError as error:
-            raise OSError(error.errno, error.strerror or str(error), path) from None
-    if os.name != "posix":
-        return                                   # folders cannot be opened for fsync elsewhere
-    for folder in sorted({os.path.dirname(os.path.abspath(path)) for path in paths}):
-        try:
-            handle = os.open(folder, os.O_RDONLY)
-            try:
-                os.fsync(handle)
-            finally:
-                os.close(handle)
-        except OSError as error:
-            raise OSError(error.errno, error.strerror or str(error), folder) from None
+            os.fsync(handle)
+        finally:
+            os.close(handle)
+    except OSError as error:
+        raise OSError(error.errno, error.strerror or str(error), path) from None
 
 
 def _writer_alive(name: str) -> bool:
