@@ -686,38 +686,38 @@ def top_flames(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Top
     skeleton, which the body flickers around.
     """
     drawing_time = (index // params.hold) * params.hold
-    ids, points, kinds, progress, centres = [], [], [], [], []
-    for group in range(3):
-        for layer in range(2):
-            offset = 0.5 * layer + seeds.uniform(group, 1)
-            clock = drawing_time / params.rise + offset
-            number = int(np.floor(clock))
-            phase = clock - number
-            born = max(0, int(round((number - offset) * params.rise)))
-            references, tips = _references_at(params, lay, born)
-            members = np.array_split(np.arange(len(tips)), 3)[group]
+    # The six flames (group, layer) drawn at once: each draw is keyed by identity, so the
+    # batch draws exactly what one call per flame would.
+    group, layer = np.repeat(np.arange(3), 2), np.tile(np.arange(2), 3)
+    offset = 0.5 * layer + seeds.uniform(group, 1)
+    clock = drawing_time / params.rise + offset
+    number = np.floor(clock).astype(np.int64)
+    phase = clock - number
+    born = np.maximum(0, np.round((number - offset) * params.rise).astype(np.int64))
+    starts, reference_lengths = np.empty((6, 2)), np.empty(6)
+    for moment in np.unique(born):
+        references, tips = _references_at(params, lay, int(moment))
+        thirds = np.array_split(np.arange(len(tips)), 3)
+        for k in np.flatnonzero(born == moment):
+            members = thirds[group[k]]
             lowest = members[np.argmin(tips[members, 1])]
-            start = tips[lowest]
-            reference_length = np.linalg.norm(tips[lowest] - references[lowest])
-            identity = (number * 3 + group) * 2 + layer
-            kind = TOP_TYPES[int(seeds.uniform(identity, 2) * 2)]
-            # Shrinks linearly (with noise) as it rises; grows in over the first tenth so it never pops.
-            shrink = min(1.0, phase / 0.1) * (1 - phase) * (1 + 0.15 * seeds.noise(identity, phase * 3, 3))
-            length = shrink * reference_length * seeds.uniform(identity, 4, 0.35, 0.55)
-            half = length * (0.42 if kind == 4 else 0.5)
-            sway = lay.width * 0.08 * (seeds.rnd(identity, 5) + 0.5 * seeds.noise(identity, phase * 2, 6))
-            centre = np.array([start[0] + sway * phase, start[1] + (lay.height - start[1]) * phase])
-            lean = np.pi / 2 + 0.35 * seeds.rnd(identity, 7)
-            oblique, _ = _type_points(kind, 1.0, False)
-            axis = length * np.array([np.cos(lean), np.sin(lean)])
-            side = 1.0 if seeds.uniform(identity, 8) < 0.5 else -1.0
-            local = centre + oblique[:, :1] * axis + (oblique[:, 1:] * half * side) * np.array([1.0, 0.0])
-            ids.append(identity)
-            points.append(local)
-            kinds.append(kind)
-            progress.append(phase)
-            centres.append(centre)
-    return TopFlames(np.array(ids), np.array(points), np.array(kinds), np.array(progress), np.array(centres))
+            starts[k] = tips[lowest]
+            reference_lengths[k] = np.linalg.norm(tips[lowest] - references[lowest])
+    identity = (number * 3 + group) * 2 + layer
+    kinds = np.array(TOP_TYPES)[(seeds.uniform(identity, 2) * 2).astype(np.int64)]
+    # Shrinks linearly (with noise) as it rises; grows in over the first tenth so it never pops.
+    shrink = np.minimum(1.0, phase / 0.1) * (1 - phase) * (1 + 0.15 * seeds.noise(identity, phase * 3, 3))
+    length = shrink * reference_lengths * seeds.uniform(identity, 4, 0.35, 0.55)
+    half = length * np.where(kinds == 4, 0.42, 0.5)
+    sway = lay.width * 0.08 * (seeds.rnd(identity, 5) + 0.5 * seeds.noise(identity, phase * 2, 6))
+    centres = np.stack([starts[:, 0] + sway * phase, starts[:, 1] + (lay.height - starts[:, 1]) * phase], axis=-1)
+    lean = np.pi / 2 + 0.35 * seeds.rnd(identity, 7)
+    oblique = np.stack([_type_points(int(kind), 1.0, False)[0] for kind in kinds])
+    axis = length[:, None] * np.stack([np.cos(lean), np.sin(lean)], axis=-1)
+    side = np.where(seeds.uniform(identity, 8) < 0.5, 1.0, -1.0)
+    points = (centres[:, None, :] + oblique[..., :1] * axis[:, None, :]
+              + (oblique[..., 1:] * half[:, None, None] * side[:, None, None]) * np.array([1.0, 0.0]))
+    return TopFlames(identity, points, kinds, phase, centres)
 
 
 def _references_at(params: FireParams, lay: Layout, frame: int) -> tuple[np.ndarray, np.ndarray]:
