@@ -588,20 +588,16 @@ def _outline_paths(points: np.ndarray, breaks_list: list, closed_bottom: np.ndar
     beziers = np.empty((len(points), points.shape[1] - 1, 4, 2))
     for breaks, members in groups.items():
         beziers[members] = _beziers(_to_screen(bent[members], lay), breaks)
-    result = []
-    for j in range(len(points)):
-        segments = beziers[j, :, 1:].reshape(-1, 2)
-        start = beziers[j, 0, 0]
-        if closed_bottom[j]:
-            corners = points[j, [8, 0]]
-            feet = _to_screen(np.stack([corners[:, 0], np.zeros(2)], -1), lay)
-            vertices = np.concatenate([[start], segments, feet, [start]])
-            codes = np.r_[MOVE, np.full(len(segments), CUBIC), LINE, LINE, CLOSE]
-        else:
-            vertices = np.concatenate([[start], segments, [start]])
-            codes = np.r_[MOVE, np.full(len(segments), CUBIC), CLOSE]
-        result.append((vertices, codes.astype(np.uint8)))
-    return result
+    count = len(points)
+    segments = beziers[:, :, 1:].reshape(count, -1, 2)
+    starts = beziers[:, :1, 0]
+    feet = _to_screen(np.stack([points[:, [8, 0], 0], np.zeros((count, 2))], -1), lay)
+    closed = np.concatenate([starts, segments, feet, starts], axis=1)
+    opened = np.concatenate([starts, segments, starts], axis=1)
+    cubics = np.full(segments.shape[1], CUBIC)
+    closed_codes = np.r_[MOVE, cubics, LINE, LINE, CLOSE].astype(np.uint8)
+    open_codes = np.r_[MOVE, cubics, CLOSE].astype(np.uint8)
+    return [(closed[j], closed_codes) if closed_bottom[j] else (opened[j], open_codes) for j in range(count)]
 
 
 def _connection_paths(shapes: FlameShapes, matrix: Matrix, delta: float, lay: Layout):
