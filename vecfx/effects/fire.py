@@ -602,8 +602,8 @@ def _outline_paths(points: np.ndarray, breaks_list: list, closed_bottom: np.ndar
 
 def _connection_paths(shapes: FlameShapes, matrix: Matrix, delta: float, lay: Layout):
     """(name, vertices, codes, control points) per connection j (between flames j-1 and j)."""
-    result = []
     refs = shapes.references
+    pieces = []
     for j in range(1, len(matrix.codes)):
         start = refs[j - 1] + np.array([matrix.width[j - 1], 0.0])
         end = refs[j] - np.array([matrix.width[j], 0.0])
@@ -614,14 +614,22 @@ def _connection_paths(shapes: FlameShapes, matrix: Matrix, delta: float, lay: La
         right = refs[j][0] if shapes.body[j] else end[0]
         left = refs[j - 1][0] if shapes.body[j - 1] else start[0]
         under = np.array([[right, end[1]], [right, 0.0], [left, 0.0], [left, start[1]]])
-        bent = bend(np.concatenate([control, under]), delta, lay.height)
-        screen = _to_screen(bent, lay)
-        beziers = _beziers(screen[None, :len(control)], breaks)[0]
-        segments = beziers[:, 1:].reshape(-1, 2)
-        vertices = np.concatenate([screen[:1], segments, screen[len(control):], screen[:1]])
-        codes = np.r_[MOVE, np.full(len(segments), CUBIC), np.full(4, LINE), CLOSE].astype(np.uint8)
-        result.append((f"connection-{j}", vertices, codes, control))
-    return result
+        pieces.append((j, control, under, breaks))
+    # Connections of one shape (point count and corners) are bent and splined together.
+    groups: dict[tuple, list] = {}
+    for piece in pieces:
+        groups.setdefault((len(piece[1]), piece[3]), []).append(piece)
+    result = {}
+    for (size, breaks), members in groups.items():
+        outline = np.stack([np.concatenate([control, under]) for _, control, under, _ in members])
+        screen = _to_screen(bend(outline, delta, lay.height), lay)
+        beziers = _beziers(screen[:, :size], breaks)
+        segments = beziers[:, :, 1:].reshape(len(members), -1, 2)
+        vertices = np.concatenate([screen[:, :1], segments, screen[:, size:], screen[:, :1]], axis=1)
+        codes = np.r_[MOVE, np.full(segments.shape[1], CUBIC), np.full(4, LINE), CLOSE].astype(np.uint8)
+        for row, (j, control, _, _) in enumerate(members):
+            result[j] = (f"connection-{j}", vertices[row], codes, control)
+    return [result[j] for j in sorted(result)]
 
 
 def _paint(palette: str, lay: Layout, delta: float) -> tuple[RadialGradient, RadialGradient]:
