@@ -148,16 +148,15 @@ def outline_beziers(skeleton, widths_left, widths_right, cap: str = "round",
     tangents, normals = frames(skeleton, closed)
     left_side = skeleton + normals * left[..., None]
     right_side = skeleton - normals * right[..., None]
+    # Both sides of every stroke in one spline batch: left, then right run backwards.
+    sides = catmull_rom_beziers(np.concatenate([left_side, right_side[:, ::-1]]), closed=closed)
+    outer, inner = sides[:len(skeleton)], sides[len(skeleton):]
     if closed:
-        outer = catmull_rom_beziers(left_side, closed=True)
-        inner = catmull_rom_beziers(right_side[:, ::-1], closed=True)
         return np.stack([outer, inner], axis=1)
     round_cap = cap == "round"
     end_cap = _cap(skeleton[:, -1], tangents[:, -1], normals[:, -1], left[:, -1], right[:, -1], round_cap)
     start_cap = _cap(skeleton[:, 0], -tangents[:, 0], -normals[:, 0], right[:, 0], left[:, 0], round_cap)
-    segments = np.concatenate([catmull_rom_beziers(left_side), end_cap,
-                               catmull_rom_beziers(right_side[:, ::-1]), start_cap], axis=1)
-    return segments[:, None]
+    return np.concatenate([outer, end_cap, inner, start_cap], axis=1)[:, None]
 
 
 def stroke_outline(skeleton, widths_left, widths_right, cap: str = "round",
