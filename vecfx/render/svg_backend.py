@@ -90,16 +90,16 @@ def _literal(text: str):
 
 def _rows(count: int, blocks) -> tuple[np.ndarray, np.ndarray]:
     """(chars, shown) of `count` rows made of (words, shown words) blocks, side by side."""
-    width = sum(block[0].shape[-1] for block in blocks)
-    words = np.empty((count, width), dtype=np.uint32)
-    shown = np.empty((count, width), dtype=np.uint32)
-    column = 0
-    for block_words, block_shown in blocks:
-        size = block_words.shape[-1]
-        words[:, column:column + size] = block_words
-        shown[:, column:column + size] = block_shown
-        column += size
+    words = np.concatenate([np.broadcast_to(block[0], (count, block[0].shape[-1])) for block in blocks], axis=1)
+    shown = np.concatenate([np.broadcast_to(block[1], (count, block[1].shape[-1])) for block in blocks], axis=1)
     return words.view(np.uint8), shown.view(np.bool_)
+
+
+def _row_lengths(shown: np.ndarray) -> np.ndarray:
+    """Shown characters per row, summed four at a time: each uint32 word of the 0/1 mask
+    bytes adds into four byte lanes that cannot carry (rows are far under 255 words)."""
+    total = shown.view(np.uint32).sum(axis=1, dtype=np.uint32)
+    return (total & 0xFF) + ((total >> 8) & 0xFF) + ((total >> 16) & 0xFF) + (total >> 24)
 
 
 def _formattable(values: np.ndarray) -> bool:
@@ -195,7 +195,7 @@ def _batched(items: list, numbers, rows, python) -> list[str]:
             return results
     chars, shown = rows(*(np.concatenate([items[k][part] for k in chosen]) for part in (0, 1)))
     text = chars[shown].tobytes().decode("ascii")
-    row_ends = np.cumsum(shown.sum(axis=1))
+    row_ends = np.cumsum(_row_lengths(shown))
     ends = row_ends[np.cumsum([len(items[k][1]) for k in chosen]) - 1].tolist()
     for k, begin, end in zip(chosen, [0] + ends[:-1], ends):
         results[k] = text[begin:end]
