@@ -71,3 +71,14 @@ def test_scene_gives_effects_the_camera_of_the_frame(tmp_path):
     with pytest.raises(vecfx.SceneError) as caught:
         vecfx.load(bad)
     assert caught.value.problems[0][0] == "camera.fov"
+
+
+def test_camera_axes_stay_read_only_through_pickle():
+    import pickle
+
+    camera = Camera(position=(1.0, 2.0, -6.0))
+    axes = camera.basis()
+    restored = pickle.loads(pickle.dumps(camera))
+    assert restored == camera
+    for before, after in zip(axes, restored.basis()):
+        assert not after.flags.writeable and np.array_equal(before, after)

@@ -61,6 +61,14 @@ def test_bezier_conversion_keeps_curves():
     assert shape["i"] == [[0, 0], [0, 0], [-5, 0]]           # control 2 relative to its end
 
 
+def test_bezier_conversion_closes_back_to_the_start_once():
+    """A closing line back to the start is one more knot; a repeated CLOSE adds nothing."""
+    vertices = np.array([[0, 0], [10, 0], [10, 5], [0, 0], [0, 0]], dtype=float)
+    once = bezier_shapes(vertices[:4], np.array([MOVE, LINE, LINE, CLOSE], dtype=np.uint8))
+    twice = bezier_shapes(vertices, np.array([MOVE, LINE, LINE, CLOSE, CLOSE], dtype=np.uint8))
+    assert once == twice and once[0]["v"] == [[0, 0], [10, 0], [10, 5]] and once[0]["c"] is True
+
+
 lottie = pytest.importorskip  # alias, keeps the skip reason next to each use
 
 

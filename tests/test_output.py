@@ -249,11 +249,16 @@ def test_clean_stale_parts_keeps_live_writers(tmp_path):
     dead.write_bytes(b"x")
     empty.write_bytes(b"")                  # a writer between creating and locking its file
     # An empty file whose writer process is gone: killed between creating and locking.
+    from vecfx.output.frames import _HOST
+
     gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
-    orphan = tmp_path / f".vecfx-{gone.stdout.strip()}-x1y2.part"
+    orphan = tmp_path / f".vecfx-{gone.stdout.strip()}@{_HOST}~x1y2.part"
     orphan.write_bytes(b"")
-    mine = tmp_path / f".vecfx-{os.getpid()}-x3y4.part"       # this live process's, not yet locked
+    mine = tmp_path / f".vecfx-{os.getpid()}@{_HOST}~x3y4.part"       # this live process's, not yet locked
     mine.write_bytes(b"")
+    # Another machine's writer (a shard on a shared folder): its PID means nothing here.
+    foreign = tmp_path / f".vecfx-{gone.stdout.strip()}@elsewhere~x5y6.part"
+    foreign.write_bytes(b"")
     old.write_bytes(b"")
     os.utime(old, (time.time() - 7200, time.time() - 7200))
     live = tmp_path / ".vecfx-live.part"
@@ -264,11 +269,11 @@ def test_clean_stale_parts_keeps_live_writers(tmp_path):
         child = subprocess.run([sys.executable, "-c", "import sys; from vecfx.output.frames import clean_stale_parts; "
                                 f"print(clean_stale_parts({str(tmp_path)!r}))"], capture_output=True, text=True)
         assert child.stdout.strip() == "3", child.stderr
-        assert live.exists() and empty.exists() and mine.exists()
+        assert live.exists() and empty.exists() and mine.exists() and foreign.exists()
         assert not dead.exists() and not old.exists() and not orphan.exists()
     assert clean_stale_parts(str(tmp_path)) == 1 and not live.exists()
     write_file(str(tmp_path / "frame.txt"), b"data")
-    assert sorted(os.listdir(tmp_path)) == sorted([".vecfx-new.part", mine.name, "frame.txt"])
+    assert sorted(os.listdir(tmp_path)) == sorted([".vecfx-new.part", mine.name, foreign.name, "frame.txt"])
 
 
 def test_dask_local_cluster_gives_the_same_bytes(tmp_path, clean):
@@ -328,3 +333,27 @@ def test_frames_are_flushed_in_a_batch_before_the_manifest_lists_them(tmp_path, 
     assert synced[len(frames) + 1].endswith(".part") and len(synced) == len(frames) + 2
     listed = json.loads((tmp_path / "manifest.json").read_text())["frames"]
     assert sorted(entry["file"] for entries in listed.values() for entry in entries.values()) == frames
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs /proc to name fsynced files")
+def test_a_frame_that_failed_to_sync_is_never_listed(tmp_path, monkeypatch, capsys):
+    """An fsync error stops the render naming the file; the manifest written on the way
+    out must not list that frame even though a second fsync would report success."""
+    from vecfx.output import manifest as manifest_module
+
+    monkeypatch.setattr(manifest_module, "_SAVE_EVERY_SECONDS", 0.0)
+    failed = []
+    real_fsync = os.fsync
+
+    def flaky_fsync(fd):
+        name = os.path.basename(os.readlink(f"/proc/self/fd/{fd}"))
+        if name == "frame_0001.png" and not failed:
+            failed.append(name)
+            raise OSError(errno.EIO, os.strerror(errno.EIO))
+        real_fsync(fd)
+
+    monkeypatch.setattr(os, "fsync", flaky_fsync)
+    assert main(["render", *SMALL, "--frames", "0:4", "--out", str(tmp_path)]) == 1
+    assert "frame_0001.png" in capsys.readouterr().err and failed
+    listed = json.loads((tmp_path / "manifest.json").read_text())["frames"]
+    assert "png" not in listed.get("1", {}) and set(listed["0"]) == {"png", "svg"}

@@ -130,3 +130,28 @@ def test_svg_text_writer_escapes_names_and_formats_every_path():
     paths = {path.get("id"): path.get("d") for path in group.iter("{http://www.w3.org/2000/svg}path")}
     assert paths == {f"{name}-p<1>": "M0.00 0.00L10.00 5.00L3.00 9.00Z",
                      f"{name}-huge": "M0.00 0.00L10000000000.00 5000000000.00L3000000000.00 9000000000.00Z"}
+
+
+def test_svg_text_writer_gives_svgwrites_bytes():
+    """Layer trees with awkward names (XML characters, newlines, tabs, empty), empty
+    groups and dots, per-dot colours, gradients, strokes with dashes and a wrapped empty
+    root: the same bytes as one svgwrite element per node."""
+    from svg_reference import svg_bytes as reference_svg_bytes
+    from vecfx import bench
+    from vecfx.display import Color, Dots, Frame, Group, LinearGradient, Path, Stroke, polyline
+
+    vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
+    gradient = LinearGradient((0, 0), (10, 0), ((0.0, Color(1, 0, 0)), (1.0, Color(0, 0, 1, 0.5))))
+    colours = np.array([[1, 0, 0, 1], [0, 1, 0, 0.5], [1, 0, 0, 1]])
+    awkward = Group('a&b "<q>"\nline\ttab\r', (
+        Path("", vertices, codes, gradient),
+        Path("p", vertices, codes, None, Stroke(Color(0, 1, 0, 0.5), 2, dash=(3, 1))),
+        Dots("d", np.array([[1.0, 2], [3, 4], [5, 6]]), np.array([1.0, 2, 0.5]), colours),
+        Dots("none", np.zeros((0, 2)), np.zeros(0), np.zeros((0, 4))),
+        Group("empty", ()), Group("vecfx-layers", (Path("x", vertices, codes, Color(0, 0, 0)),))))
+    frames = [Frame(20, 20, Group("root", (awkward,)), Color(1, 1, 1)),
+              Frame(20, 20, Group("root", (awkward,), transform=(1, 0, 0, 1, 5, 5), opacity=0.5), None),
+              Frame(20, 20, Group("root", (), opacity=0.5), Color(1, 1, 1, 0.5))]
+    frames += [bench._effect_scene(name, 160, 128, 3).frame(2) for name in ("fire", "painterly", "snow", "candle")]
+    for frame in frames:
+        assert render.svg_bytes(frame) == reference_svg_bytes(frame)

@@ -547,8 +547,8 @@ def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=No
         measured = render_throughput(frames=96, workers=(1, 2), size=(1920, 1080))
         report["throughput"] = {**measured, "fps": {str(k): v for k, v in measured["fps"].items()}}
         print(f"render throughput, {measured['frames']} frames {measured['size']} png+svg: "
-              + ", ".join(f"{k} worker{'' if k in (1, '1 one-thread') else 's'} {v:.1f} frames/s"
-                          for k, v in measured["fps"].items())
+              + ", ".join(f"{k} worker{'' if k == 1 else 's'} {v:.1f} frames/s" if isinstance(k, int)
+                          else f"{k} {v:.1f} frames/s" for k, v in measured["fps"].items())
               + f"; scaling {measured['scaling']:.2f}x (target >= 1.8), against one thread "
               f"{measured['process_scaling']:.2f}x")
     if json_path:

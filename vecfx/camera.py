@@ -52,6 +52,12 @@ class Camera:
             axis.setflags(write=False)
         return axes
 
+    def __getstate__(self) -> dict:
+        # The cached axes are read-only; pickle would bring them back writeable.
+        state = dict(self.__dict__)
+        state.pop("_basis", None)
+        return state
+
     def focal(self, height: int) -> float:
         """Focal length in pixels for a frame `height` pixels tall."""
         return 0.5 * height / math.tan(math.radians(self.fov) / 2.0)

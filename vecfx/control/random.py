@@ -100,12 +100,13 @@ class Seeds:
 
     def _salt(self, stream) -> np.uint64:
         """The mixed (node key, stream) word every id of this stream is combined with."""
-        salt = _SALTS.get((self.entropy, self.path, stream))
+        stream_key = _key_int(stream)    # not `stream`: True == 1 as dict keys, but not as streams
+        salt = _SALTS.get((self.entropy, self.path, stream_key))
         if salt is None:
             if len(_SALTS) >= _KEYS_LIMIT:
                 _SALTS.clear()
-            salt = np.uint64(_splitmix_int(int(self.key) ^ (_key_int(stream) * 0x2545F491 + 1)))
-            _SALTS[(self.entropy, self.path, stream)] = salt
+            salt = np.uint64(_splitmix_int(int(self.key) ^ (stream_key * 0x2545F491 + 1)))
+            _SALTS[(self.entropy, self.path, stream_key)] = salt
         return salt
 
     def bits(self, ids, stream: int = 0) -> np.ndarray:

@@ -9,10 +9,13 @@ Safety rules (what a killed, interrupted or failing render leaves behind):
   locked while written and renamed, so a frame file is either absent or complete, however
   the render is stopped; frame files are fsynced in a batch (with their folder) just
   before each manifest update that lists them, so after a power cut every frame the
-  manifest lists is on disk, and `--resume` redoes the others;
-- temporary files of writers that are gone (unlocked and not empty, or over an hour old)
-  are deleted when the next render into the folder starts; pool workers die with their
-  parent, so a SIGKILLed render leaves no process writing behind it;
+  manifest lists is on disk as listed, except one a later render was overwriting, which
+  `--resume` finds changed (it checks every file's sha256) and redoes with the others
+  (Dask workers, on other machines, fsync their own files);
+- temporary files of writers that are gone (unlocked and not empty, a process of this
+  machine that has ended, or over an hour old) are deleted when the next render into the
+  folder starts; pool workers die with their parent, so a SIGKILLed render leaves no
+  process writing behind it;
 - `DIR/manifest.json` (see manifest.py) is written only by the process that drives the
   render, atomically, as results arrive; `--resume` trusts a frame only if every format's
   file exists with the size and sha256 the manifest records for this scene.
@@ -27,7 +30,9 @@ import errno
 import fcntl
 import multiprocessing
 import os
+import re
 import signal
+import socket
 import tempfile
 import threading
 import time
@@ -84,6 +89,10 @@ def shard_frames(frames: range, shard: tuple[int, int] | None) -> range:
 # --- writing files -----------------------------------------------------------------------
 
 _TEMP_PREFIX, _TEMP_SUFFIX = ".vecfx-", ".part"
+# Temporary names carry their writer, PID@HOST~, so a dead local writer's leftover can be
+# told from a live writer's (shards on other machines share folders; their PIDs mean
+# nothing here).
+_HOST = re.sub(r"[^A-Za-z0-9.-]", "_", socket.gethostname()) or "host"
 
 
 def _lock(handle: int, wait: bool) -> bool:
@@ -108,7 +117,8 @@ def write_file(path: str, data: bytes, durable: bool = True) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     temporary = None
     try:
-        handle, temporary = tempfile.mkstemp(prefix=f"{_TEMP_PREFIX}{os.getpid()}-", suffix=_TEMP_SUFFIX, dir=folder)
+        handle, temporary = tempfile.mkstemp(prefix=f"{_TEMP_PREFIX}{os.getpid()}@{_HOST}~", suffix=_TEMP_SUFFIX,
+                                             dir=folder)
         with os.fdopen(handle, "wb") as stream:
             _lock(stream.fileno(), wait=True)
             stream.write(data)
@@ -131,9 +141,8 @@ def sync_files(paths) -> None:
     renames); OSError names the file or folder."""
     for path in paths:
         _fsync_path(path)
-    if os.name == "posix":                       # folders cannot be opened for fsync elsewhere
-        for folder in sorted({os.path.dirname(os.path.abspath(path)) for path in paths}):
-            _fsync_path(folder)
+    for folder in sorted({os.path.dirname(os.path.abspath(path)) for path in paths}):
+        _fsync_path(folder)
 
 
 def _fsync_path(path: str) -> None:
@@ -148,10 +157,11 @@ def _fsync_path(path: str) -> None:
 
 
 def _writer_alive(name: str) -> bool:
-    """Whether the process that created temporary file `name` (.vecfx-PID-....part) runs;
-    True when the name carries no process id."""
-    pid = name[len(_TEMP_PREFIX):].split("-", 1)[0]
-    if not pid.isdigit():
+    """Whether the process that created temporary file `name` (.vecfx-PID@HOST~....part)
+    may still run: False only for a process of this machine that is gone."""
+    writer, marked, _ = name[len(_TEMP_PREFIX):].partition("~")
+    pid, _, host = writer.partition("@")
+    if not marked or host != _HOST or not pid.isdigit():
         return True
     try:
         os.kill(int(pid), 0)
@@ -187,8 +197,10 @@ def clean_stale_parts(out: str) -> int:
 
 
 def _render_one(scene, out: str, pattern: str, formats: tuple[str, ...], index: int,
-                write: tuple[str, ...], png_compression: int = PNG_COMPRESSION) -> FrameResult:
-    """Build frame `index` and write the formats in `write`; hash every file it writes."""
+                write: tuple[str, ...], png_compression: int = PNG_COMPRESSION, durable: bool = False) -> FrameResult:
+    """Build frame `index` and write the formats in `write`; hash every file it writes.
+    Not `durable`: the driving process syncs the files before its manifest lists them,
+    which works on this machine's disks (pool workers), not for another machine's writes."""
     paths = frame_paths(out, pattern, index, formats)
     began = time.perf_counter()
     frame = scene.frame(index)
@@ -196,7 +208,7 @@ def _render_one(scene, out: str, pattern: str, formats: tuple[str, ...], index: 
     for fmt, path in zip(formats, paths):
         if fmt in write:
             data = to_bytes(frame, fmt, png_compression)
-            write_file(path, data, durable=False)      # synced before the manifest lists it
+            write_file(path, data, durable=durable)
             files.append((fmt, digest(data), len(data)))
     return FrameResult(index, paths, seconds=time.perf_counter() - began, files=tuple(files))
 
@@ -262,7 +274,9 @@ def _pool_results(scene, jobs, workers: int):
 
 
 def _dask_render(scene, arguments) -> FrameResult:
-    return _render_one(scene, *arguments)
+    # A worker on another machine must make its own files durable: the driver's fsync of a
+    # shared filesystem's file does not flush another client's writes.
+    return _render_one(scene, *arguments, durable=True)
 
 
 def _dask_results(scene, jobs, scheduler: str):

@@ -127,9 +127,12 @@ def bezier_shapes(vertices: np.ndarray, codes: np.ndarray) -> list[dict]:
     cubic_end = np.zeros(len(codes), dtype=bool)
     cubic_end[np.flatnonzero(segment_starts(codes)) + 2] = True
     plain = (codes == MOVE) | (codes == LINE) | cubic_end
-    # A CLOSE adds a knot where it does not end on the last knot before it.
+    # A CLOSE adds a knot where it does not end on the last knot before it (for a CLOSE
+    # right after another, that is where the first one ended).
     last_knot = np.maximum.accumulate(np.where(plain, np.arange(len(codes)), 0))
     closing = codes == CLOSE
+    after_close = np.flatnonzero(closing[1:] & closing[:-1]) + 1
+    last_knot[after_close] = after_close - 1
     closing[closing] = ~_same_point(vertices[closing], vertices[last_knot[closing]])
     rows = np.flatnonzero(plain | closing)
     knots = vertices[rows]

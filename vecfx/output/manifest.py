@@ -125,7 +125,8 @@ class Manifest:
         self.header = header
         self.frames = frames            # "index" -> {format: {"file", "sha256", "bytes"}}
         self.recorded: dict[str, dict] = {}
-        self.unsynced: list[str] = []   # frame files written since the last save
+        self.unsynced: list[tuple[str, str, str]] = []   # (index, format, path) written since the last save
+        self.dropped: set[tuple[str, str]] = set()        # entries whose file failed to reach the disk
         self.saved_at = time.monotonic()
 
     @classmethod
@@ -160,20 +161,37 @@ class Manifest:
         entries = {fmt: {"file": names[fmt], "sha256": sha, "bytes": size} for fmt, sha, size in result.files}
         self.frames.setdefault(str(result.index), {}).update(entries)
         self.recorded.setdefault(str(result.index), {}).update(entries)
-        self.unsynced += [path for path in result.paths if path.rsplit(".", 1)[1] in entries]
+        self.unsynced += [(str(result.index), path.rsplit(".", 1)[1], path) for path in result.paths
+                          if path.rsplit(".", 1)[1] in entries]
         if time.monotonic() - self.saved_at >= _SAVE_EVERY_SECONDS:
             self.save(strict=True)
 
-    def _merge_and_write(self) -> None:
-        from .frames import sync_files, write_file
+    def _sync(self) -> None:
+        """Flush the frame files recorded since the last save. If that fails, their entries
+        are dropped for good (a retried fsync can report success for lost data)."""
+        from .frames import sync_files
 
-        sync_files(self.unsynced)
-        self.unsynced = []
+        pending, self.unsynced = self.unsynced, []
+        try:
+            sync_files([path for _, _, path in pending])
+        except OSError:
+            for index, fmt, _ in pending:
+                for table in (self.frames, self.recorded):
+                    table.get(index, {}).pop(fmt, None)
+                self.dropped.add((index, fmt))
+            raise
+
+    def _merge_and_write(self) -> None:
+        from .frames import write_file
+
         disk = _read(self.path)
         if disk is not None and self._same(disk, self.header):
             for index, entries in disk["frames"].items():
                 self.frames[index] = {**entries, **self.frames.get(index, {}), **self.recorded.get(index, {})}
-        frames = {key: dict(sorted(self.frames[key].items())) for key in sorted(self.frames, key=int)}
+        for index, fmt in self.dropped:      # the disk may list the file's previous contents
+            self.frames.get(index, {}).pop(fmt, None)
+        frames = {key: dict(sorted(self.frames[key].items())) for key in sorted(self.frames, key=int)
+                  if self.frames[key]}
         text = json.dumps({**self.header, "frames": frames}, indent=1)
         write_file(self.path, (text + "\n").encode("utf-8"))
 
@@ -182,6 +200,7 @@ class Manifest:
         Not strict (on the way out of a failure): a failing write is left unreported, as
         the old manifest stays intact and the original error matters more."""
         try:
+            self._sync()                      # before the shards' lock: fsyncs take long
             if self.shared:
                 with open(os.path.join(self.out, _LOCK_NAME), "a") as lock:
                     fcntl.flock(lock, fcntl.LOCK_EX)

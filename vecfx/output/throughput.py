@@ -38,6 +38,9 @@ def render_throughput(scene=None, frames: int = 96, workers=(1, 2), formats=("pn
 
     scene = scene or demo_scene(*size, frames + _WARM_UP)
     count = min(frames, scene.frames - _WARM_UP)
+    if count < 1:
+        raise ValueError(f"throughput: the scene needs more than {_WARM_UP} frames (the warm-up), "
+                         f"it has {scene.frames}")
     timed = range(_WARM_UP, _WARM_UP + count)
     single = f"{workers[0]} one-thread"
     rates = {number: 0.0 for number in workers}

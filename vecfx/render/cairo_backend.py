@@ -163,7 +163,8 @@ def _draw_path(pointer, path: Path, alpha: float = 1.0) -> None:
 def _single_paint(node) -> bool:
     """Whether `node` is one Path painted once with a solid colour (a fill or a stroke, not
     both): Cairo covers it in one operation, overlapping parts included, so drawing it at
-    alpha x is the same as drawing it into a group composited at opacity x."""
+    alpha x matches drawing it into a group composited at opacity x (to 8-bit rounding:
+    pixels within 2/255)."""
     if not isinstance(node, Path) or (node.fill is None) == (node.stroke is None):
         return False
     return isinstance(node.fill if node.fill is not None else node.stroke.paint, Color)

@@ -10,10 +10,13 @@ from ..display import Color, Dots
 def dot_colour_groups(dots: Dots):
     """(paint, members) pairs: one per distinct colour (8-bit quantised), in order of first
     appearance; `members` indexes the dots (a slice, or an index array in dot order).
+    No dots, no pairs (so no backend writes an empty element).
 
     One np.unique with return_inverse and one stable argsort, then a split: O(N log N)
     whatever the number of colours (comparing every dot against every colour was O(N·K)).
     """
+    if len(dots.centers) == 0:
+        return
     if not isinstance(dots.fill, np.ndarray):
         yield dots.fill, slice(None)
         return

@@ -202,12 +202,14 @@ def _batched(items: list, numbers, rows, python) -> list[str]:
     return results
 
 
-_QUOTE = {'"': "&quot;"}
+# What ElementTree (svgwrite's writer) escapes in attribute values beyond &, < and >.
+_QUOTE = {'"': "&quot;", "\n": "&#10;", "\t": "&#09;", "\r": "&#13;"}
 
 
 def _attributes(attributes: dict[str, str]) -> str:
-    """' name="value"' for each attribute, in name order as svgwrite writes them."""
-    return "".join(f' {name}="{escape(value, _QUOTE)}"' for name, value in sorted(attributes.items()))
+    """' name="value"' for each attribute, in name order and without empty values, as
+    svgwrite writes them."""
+    return "".join(f' {name}="{escape(value, _QUOTE)}"' for name, value in sorted(attributes.items()) if value)
 
 
 def _opening_tag(node: Group, element_id: str, layer: bool) -> str:
@@ -236,7 +238,7 @@ class _Writer:
         self.drawing = svgwrite.Drawing(size=(frame.width, frame.height), profile="full", debug=False)
         self.drawing.viewbox(0, 0, frame.width, frame.height)
         self.drawing.attribs["xmlns:inkscape"] = INKSCAPE_NS
-        self.used_ids: set[str] = {_PLACEHOLDER_ID}
+        self.used_ids: set[str] = set()   # the placeholder is gone before anyone reads the ids
         self.gradient_count = 0
         self.next_suffix: dict[str, int] = {}
         self.parts: list = []
@@ -280,6 +282,12 @@ class _Writer:
         self.parts.extend(('<path d="', slot, '"' + _attributes(attributes) + " />"))
 
     def path(self, node: Path, parent_id: str) -> None:
+        attributes = self.path_attributes(node, parent_id)
+        self.paths.append((node.vertices, node.codes))
+        self.element(attributes, _PATH_SLOT)
+
+    def path_attributes(self, node: Path, parent_id: str) -> dict[str, str]:
+        """A path's attributes but its data: id, fill and stroke (gradients go to <defs>)."""
         attributes = {"id": self.unique_id(f"{parent_id}-{node.name}")}
         if node.fill is None:
             attributes["fill"] = "none"
@@ -297,8 +305,7 @@ class _Writer:
             attributes["stroke-linejoin"] = stroke.join
             if stroke.dash:
                 attributes["stroke-dasharray"] = " ".join(f"{d:.4g}" for d in stroke.dash)
-        self.paths.append((node.vertices, node.codes))
-        self.element(attributes, _PATH_SLOT)
+        return attributes
 
     def dots(self, node: Dots, parent_id: str) -> None:
         for paint, mask in dot_colour_groups(node):
@@ -310,10 +317,16 @@ class _Writer:
             self.element(attributes, _CIRCLES_SLOT)
 
     def group(self, node: Group, element_id: str, layer: bool) -> None:
-        opening = len(self.parts)
-        self.parts.append(_opening_tag(node, element_id, layer))
+        opening = self._open(node, element_id, layer)
         for child in node.children:
             self.add(child, element_id)
+        self._close(opening)
+
+    def _open(self, node: Group, element_id: str, layer: bool) -> int:
+        self.parts.append(_opening_tag(node, element_id, layer))
+        return len(self.parts) - 1
+
+    def _close(self, opening: int) -> None:
         if len(self.parts) == opening + 1:  # nothing drawn inside: an empty element, as svgwrite writes it
             self.parts[opening] = self.parts[opening][:-1] + " />"
         else:
@@ -333,19 +346,18 @@ class _Writer:
     def layers(self) -> str:
         root = self.frame.root
         wrapped = root.transform is not None or root.opacity < 1.0
-        if wrapped:
-            self.parts.append(_opening_tag(root, self.unique_id(root.name), layer=False))
+        opening = self._open(root, self.unique_id(root.name), layer=False) if wrapped else None
         for child in root.children:
             if isinstance(child, Group):
                 self.group(child, self.unique_id(child.name), layer=True)
             else:
                 self.add(child, root.name)
         if wrapped:
-            self.parts.append("</g>")
+            self._close(opening)
         data = {_PATH_SLOT: iter(batched_path_d(self.paths)), _CIRCLES_SLOT: iter(batched_circles_d(self.circles))}
         return "".join(part if isinstance(part, str) else next(data[part]) for part in self.parts)
 
-    def document(self) -> str:
+    def add_background(self) -> None:
         frame = self.frame
         if frame.background is not None:
             fill, opacity = self.paint(frame.background)
@@ -354,6 +366,9 @@ class _Writer:
             if opacity < 1.0:
                 background["fill_opacity"] = f"{opacity:.4g}"
             self.drawing.add(background)
+
+    def document(self) -> str:
+        self.add_background()
         layers = self.layers()
         self.drawing.add(self.drawing.g(id=_PLACEHOLDER_ID))
         return self.drawing.tostring().replace(f'<g id="{_PLACEHOLDER_ID}" />', layers, 1)
