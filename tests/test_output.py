@@ -249,7 +249,7 @@ def test_clean_stale_parts_keeps_live_writers(tmp_path):
     dead.write_bytes(b"x")
     empty.write_bytes(b"")                  # a writer between creating and locking its file
     # An empty file whose writer process is gone: killed between creating and locking.
-    from vecfx.output.frames import _HOST
+    from vecfx.files import _HOST
 
     gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
     orphan = tmp_path / f".vecfx-{gone.stdout.strip()}@{_HOST}~x1y2.part"
@@ -357,3 +357,20 @@ def test_a_frame_that_failed_to_sync_is_never_listed(tmp_path, monkeypatch, caps
     assert "frame_0001.png" in capsys.readouterr().err and failed
     listed = json.loads((tmp_path / "manifest.json").read_text())["frames"]
     assert "png" not in listed.get("1", {}) and set(listed["0"]) == {"png", "svg"}
+
+
+def test_single_frame_writes_are_safe_from_a_render_cleaning_the_folder(tmp_path, monkeypatch):
+    """vecfx.render.png and friends use the same locked writer as frame sequences: a render
+    starting in the same folder mid-write must not take the file for a dead writer's."""
+    from vecfx import files, render
+    from test_display import sample_frame
+
+    real_replace = os.replace
+
+    def replace_after_a_cleaning(source, target):
+        assert clean_stale_parts(str(tmp_path)) == 0      # the live, locked temporary stays
+        real_replace(source, target)
+
+    monkeypatch.setattr(files.os, "replace", replace_after_a_cleaning)
+    render.png(sample_frame(), tmp_path / "still.png")
+    assert sorted(os.listdir(tmp_path)) == ["still.png"]

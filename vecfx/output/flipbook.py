@@ -19,7 +19,8 @@ import json
 import os
 
 from ._command import add_scene_arguments, scene_and_frames, timecode
-from .frames import DEFAULT_PATTERN, frame_paths, render_frames, write_file
+from ..files import write_file
+from .frames import DEFAULT_PATTERN, frame_paths, render_frames
 
 COMMAND = "flipbook"
 HELP = "SVG frames and an index.html that plays them"

@@ -30,7 +30,7 @@ from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradie
 from ..geometry.shapes import UNIT_CIRCLE
 from ..render.colour_groups import dot_colour_groups
 from ._command import add_scene_arguments, check_out, scene_and_frames
-from .frames import write_file
+from ..files import write_file
 
 COMMAND = "lottie"
 HELP = "bake the frames into a Lottie animation (JSON)"

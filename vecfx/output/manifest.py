@@ -38,6 +38,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .. import __version__
+from ..files import sync_files, write_file
 
 MANIFEST_NAME = "manifest.json"
 _LOCK_NAME = ".vecfx-manifest.lock"
@@ -169,8 +170,6 @@ class Manifest:
     def _sync(self) -> None:
         """Flush the frame files recorded since the last save. If that fails, their entries
         are dropped for good (a retried fsync can report success for lost data)."""
-        from .frames import sync_files
-
         pending, self.unsynced = self.unsynced, []
         try:
             sync_files([path for _, _, path in pending])
@@ -182,8 +181,6 @@ class Manifest:
             raise
 
     def _merge_and_write(self) -> None:
-        from .frames import write_file
-
         disk = _read(self.path)
         if disk is not None and self._same(disk, self.header):
             for index, entries in disk["frames"].items():

@@ -18,7 +18,7 @@ import cairocffi
 
 from ..render.cairo_backend import draw_frame, pdf_surface
 from ._command import add_scene_arguments, check_out, scene_and_frames, timecode
-from .frames import write_file
+from ..files import write_file
 
 COMMAND = "sheet"
 HELP = "storyboard sheets: frames in a grid on PDF pages"

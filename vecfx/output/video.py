@@ -17,7 +17,8 @@ import numpy as np
 
 from ..render.cairo_backend import raster
 from ._command import add_scene_arguments, check_out, scene_and_frames
-from .frames import _TEMP_PREFIX, _TEMP_SUFFIX, MissingExtra, _lock
+from ..files import TEMP_SUFFIX, lock, temporary_prefix
+from .frames import MissingExtra
 
 COMMAND = "video"
 HELP = "the frames as an MP4 (H.264) or an animated GIF"
@@ -69,9 +70,9 @@ def write_video(scene, path: str, frames: range | None = None, crf: int = 18) ->
     kind = os.path.splitext(path)[1].lower()
     if kind not in (".mp4", ".gif"):
         raise ValueError(f"{path}: the video must be .mp4 or .gif")
-    handle, temporary = tempfile.mkstemp(prefix=_TEMP_PREFIX, suffix=_TEMP_SUFFIX,
+    handle, temporary = tempfile.mkstemp(prefix=temporary_prefix(), suffix=TEMP_SUFFIX,
                                          dir=os.path.dirname(os.path.abspath(path)))
-    _lock(handle, wait=True)       # held while the encoder writes: not a leftover
+    lock(handle, wait=True)       # held while the encoder writes: not a leftover
     try:
         if kind == ".mp4":
             _write_mp4(scene, frames, temporary, crf)

@@ -7,9 +7,9 @@ atomically (a temporary name in the same folder, then a rename).
 from __future__ import annotations
 
 import os
-import tempfile
 
 from ..display import Frame
+from ..files import write_file
 from .cairo_backend import pdf_bytes, png_bytes
 from .json_backend import json_bytes
 from .svg_backend import svg_bytes
@@ -32,21 +32,9 @@ def to_bytes(frame: Frame, fmt: str, png_compression: int = PNG_COMPRESSION) -> 
 
 
 def write_atomic(path: str | os.PathLike, data: bytes) -> None:
-    """Write `data` so that `path` is either absent, the old file, or complete."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    handle, temporary = tempfile.mkstemp(prefix=".vecfx-", suffix=".part", dir=folder)
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(data)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+    """Write `data` so that `path` is either absent, the old file, or complete (fsynced);
+    OSError names `path`."""
+    write_file(os.fspath(path), data)
 
 
 def png(frame: Frame, path, compression: int = PNG_COMPRESSION) -> None:
