@@ -51,7 +51,7 @@ def test_gif_frames_delay_and_loop(tmp_path):
 def test_missing_extra_gives_an_install_hint(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
     out = tmp_path / "river.mp4"
-    assert main(["video", *SMALL, "--size", "160x128", "--out", str(out)]) == 1
+    assert main(["video", *SMALL, "--size", "160x128", "--out", str(out)]) == 2   # as render without Dask
     err = capsys.readouterr().err
     assert "pip install 'vecfx[video]'" in err and "Traceback" not in err
     assert os.listdir(tmp_path) == []

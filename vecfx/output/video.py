@@ -94,8 +94,6 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    import sys
-
     from ..cli import UsageError
 
     check_out(args.out, (".mp4", ".gif"))
@@ -104,9 +102,8 @@ def run(args) -> int:
     scene, frames = scene_and_frames(args)
     try:
         write_video(scene, args.out, frames, args.crf)
-    except MissingExtra as error:
-        print(f"vecfx: error: {error}", file=sys.stderr)
-        return 1
+    except MissingExtra as error:           # as `render --scheduler` without Dask: exit 2
+        raise UsageError(str(error)) from None
     if not args.quiet:
         print(f"wrote {len(frames)} frames to {args.out}")
     return 0
