@@ -25,7 +25,8 @@ still painterly scene gives byte-identical frames unless `boil` asks otherwise.
 
 from .boil import BOIL_DOC, Boil, boil_key, boil_seeds, still_until_boil, validate_boil, wobble
 from .colour import light
-from .painterly import LineStyle, Surface, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface
+from .painterly import (LineStyle, Surface, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface,
+                        piece_patches)
 from .profiles import PROFILES, bamboo, constant, leaf, sample_profile
 from .spray import (FOOTPRINTS, MODES, SPRAYS, Brush, Spray, outline_beziers, skeletons, spray_dots,
                     stroke_outline)
@@ -33,6 +34,6 @@ from .spray import (FOOTPRINTS, MODES, SPRAYS, Brush, Spray, outline_beziers, sk
 __all__ = [
     "BOIL_DOC", "Boil", "Brush", "FOOTPRINTS", "LineStyle", "MODES", "PROFILES", "SPRAYS", "Spray",
     "Surface", "SurfaceStyle", "bamboo", "boil_key", "boil_seeds", "still_until_boil", "constant", "leaf", "light",
-    "outline_beziers", "painterly_curves", "painterly_lines", "painterly_surface", "sample_profile",
+    "outline_beziers", "painterly_curves", "painterly_lines", "painterly_surface", "piece_patches", "sample_profile",
     "skeletons", "spray_dots", "stroke_outline", "validate_boil", "wobble",
 ]

@@ -328,7 +328,7 @@ def _wash_outlines(polygons, seeds: Seeds, ids, style: SurfaceStyle, scale, boil
     return vertices, codes, offsets
 
 
-def _pieces(triangles, seeds: Seeds, piece_ids, style: SurfaceStyle, piece_size, boil, frame):
+def piece_patches(triangles, seeds: Seeds, piece_ids, style: SurfaceStyle, piece_size, boil, frame):
     """Soft patches (Q, 1, 6, 4, 2), one press of a round brush per piece: the closed
     interpolating spline through the piece's edge midpoints and its corners pulled a
     third of the way to the centre (a rounded, convex blob inside the piece), jittered,
@@ -380,7 +380,7 @@ def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: Surfac
         piece_size = np.maximum(style.piece * scale, np.sqrt(2.0 * area / style.max_pieces))
         triangles, owner = subdivide(triangles, owner, 0.5 * piece_size ** 2)
         piece_ids = combine(ids[owner], ranks(owner))
-        patch = _pieces(triangles, seeds, piece_ids, style, piece_size[owner], boil, frame)
+        patch = piece_patches(triangles, seeds, piece_ids, style, piece_size[owner], boil, frame)
         # Transparent glazes only darken: value shifts in [-variance, 0], warm/cool either way.
         patch_colors = colour.vary(base[owner], -seeds.uniform(piece_ids, 23), seeds.rnd(piece_ids, 24),
                                    style.piece_variance, value_levels=3)

@@ -70,13 +70,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_surface, still_until_boil,
-                     validate_boil)
+from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_surface, piece_patches,
+                     still_until_boil, validate_boil)
 from ..brush import colour
 from ..brush.boil import boil_seeds
 from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
-from ..brush.painterly import _pieces
 from ..brush.polygons import ranks, sample_triangles, triangle_areas
 from ..brush.tables import Field, Item, describe, item_list
 from ..camera import Camera
@@ -460,7 +459,7 @@ def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: f
         & (high[:, 1] > -margin) & (low[:, 1] < paint.height + margin)
     triangles, screen, ids, tone = triangles[keep], screen[keep], ids[keep], tones[owner[keep]]
     size = np.sqrt(2.0 * np.maximum(triangle_areas(screen), 1e-6))
-    patches = _pieces(screen, seeds, ids, style, size, p.boil, frame)
+    patches = piece_patches(screen, seeds, ids, style, size, p.boil, frame)
     patch_colors = colour.vary(tone, -seeds.uniform(ids, 23), seeds.rnd(ids, 24), style.piece_variance, value_levels=3)
     patch_colors[:, 3] = style.piece_alpha * tone[:, 3]
     speckle = boil_seeds(seeds, p.boil, frame)
