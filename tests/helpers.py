@@ -8,7 +8,7 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from vecfx import render
+from vecfx import effects, render
 from vecfx.display import Dots, Group, Path
 
 GOLDEN_DIR = FilePath(__file__).parent / "golden"
@@ -107,3 +107,11 @@ def assert_deterministic(make_scene, frame: int, others=(0, 3, 11), seeds=(None,
         busy.frame(t)
     assert render.to_bytes(busy.frame(frame), "json") == first["json"]
     assert render.to_bytes(make_scene(seed=seeds[1]).frame(frame), "json") != first["json"]
+
+
+def layer_model(scene, index: int, layer: int = 0):
+    """(params, ctx) that layer `layer`'s effect draws frame `index` from, for tests of a
+    model below its drawing."""
+    chosen = scene.layers[layer]
+    params = effects.get(chosen.effect).instantiate(chosen.params, index, scene.environment_at(index))
+    return params, scene.context(chosen, index)

@@ -12,9 +12,8 @@ from vecfx.display import CUBIC, Path
 from vecfx.effects import ParamError
 from vecfx.effects import fire
 from vecfx.effects.base import FrameContext
-from vecfx.render import to_bytes
 
-from helpers import assert_renderers_agree, check_golden
+from helpers import assert_deterministic, assert_renderers_agree, check_golden
 
 WIDTH, HEIGHT = 500, 400
 
@@ -219,22 +218,8 @@ def test_colours_run_from_yellow_core_to_red_sides():
     assert glow.fill.stops[-1][1].a == 0
 
 
-def test_determinism_in_every_format():
-    one, two = fire_scene().frame(9), fire_scene().frame(9)
-    for fmt in ("png", "svg", "pdf", "json"):
-        assert to_bytes(one, fmt) == to_bytes(two, fmt)
-
-
-def test_random_access():
-    scene = fire_scene(positions="noise")
-    alone = to_bytes(fire_scene(positions="noise").frame(37), "json")
-    for t in (3, 80, 36):
-        scene.frame(t)
-    assert to_bytes(scene.frame(37), "json") == alone
-
-
-def test_seeds_differ():
-    assert to_bytes(fire_scene(seed=1).frame(4), "json") != to_bytes(fire_scene(seed=2).frame(4), "json")
+def test_deterministic_with_random_access_and_seeds_differ():
+    assert_deterministic(lambda **seed: fire_scene(positions="noise", **seed), 37, others=(3, 80, 36), seeds=(1, 2))
 
 
 def test_renderers_agree():

@@ -68,7 +68,7 @@ def test_stepping_changes_the_shown_frame(book, tmp_path):
     body, errors, number, source, page_errors = browse(book, "?step=3", tmp_path=tmp_path)
     assert errors == "" and page_errors == []
     assert body["data-frame"] == "3" and source.endswith("frame_0003.svg") and number.startswith("frame 3 ")
-    body, errors, *_ = browse(book, f"?frame=10&step=3", tmp_path=tmp_path)
+    body, errors, *_ = browse(book, "?frame=10&step=3", tmp_path=tmp_path)
     assert errors == "" and body["data-frame"] == "1"      # loops past the end
 
 

@@ -6,12 +6,12 @@ from hypothesis import given, settings, strategies as st
 
 import vecfx
 from vecfx.control import Seeds
-from vecfx.effects import ParamError, get
+from vecfx.effects import ParamError
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score, slide
 from vecfx.effects.heavy_rain import drop_segments, mood_values, splash_states, splash_vectors
 from vecfx.display import LINE, MOVE, Path
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
+from helpers import assert_deterministic, assert_renderers_agree, check_golden, layer_model, nodes
 
 WIDTH, HEIGHT = 500, 400
 # Aliasing bounds (documented in _tracks): random placement scores ~1.5 and ~0; a shared
@@ -26,14 +26,8 @@ def rain_scene(seed=7, width=WIDTH, height=HEIGHT, frames=48, **params):
     return scene
 
 
-def model(scene, index):
-    """(params, ctx) of the scene's only layer at frame `index`."""
-    layer = scene.layers[0]
-    return get("heavy-rain").instantiate(layer.params, index), scene.context(layer, index)
-
-
 def drops_at(scene, index):
-    return drop_segments(*model(scene, index))
+    return drop_segments(*layer_model(scene, index))
 
 
 def matched(scene, index, level):
@@ -102,7 +96,7 @@ def test_speeds_are_four_to_two_to_one():
 def test_strobing_guard_drops_on_a_track_are_far_apart():
     """The nearest drawing in the next frame is the same drop moved on, never the one behind."""
     scene = rain_scene(density=[3000, 3000, 3000])
-    params, ctx = model(scene, 30)
+    params, ctx = layer_model(scene, 30)
     _, crossing = mood_values(params)
     for level, share, length_share in zip(LEVELS, (0.25, 0.5, 1.0), (0.35, 0.55, 1.0)):
         drops = drop_segments(params, ctx)[level]
@@ -144,7 +138,7 @@ def test_splashes_live_exactly_six_frames_then_die_a_random_time():
     scene = rain_scene(splashes=10)
     history = {}
     for t in range(120):
-        splashes = splash_states(*model(scene, t))
+        splashes = splash_states(*layer_model(scene, t))
         assert set(splashes.life) <= set(range(1, 7))
         for identity, life in zip(splashes.ids, splashes.life):
             history.setdefault(int(identity), []).append((t, int(life)))
@@ -164,7 +158,7 @@ def test_splash_vectors_follow_the_sine_law_and_are_drawn():
     scene = rain_scene(splashes=10)
     lengths = {}
     for t in range(40, 60):
-        params, ctx = model(scene, t)
+        params, ctx = layer_model(scene, t)
         splashes = splash_states(params, ctx)
         _, _, vector_lengths = splash_vectors(params, ctx, splashes)
         for identity, life, values in zip(splashes.ids, splashes.life, vector_lengths):
@@ -186,7 +180,7 @@ def test_aliasing_measures_stay_below_their_bounds():
         scene = rain_scene(**params)
         far = [drops_at(scene, t) for t in range(0, 40 * 997, 997)]
         near = [drops_at(scene, t) for t in range(96)]
-        _, crossing = mood_values(model(scene, 0)[0])
+        _, crossing = mood_values(layer_model(scene, 0)[0])
         for level, share in zip(LEVELS, (0.25, 0.5, 1.0)):
             centres = [(d[level].heads + d[level].tails) / 2 for d in far]
             assert pattern_score(centres, WIDTH, HEIGHT) < PATTERN_BOUND, (params, level)
@@ -234,7 +228,7 @@ def test_default_shot_at_any_size_has_every_part():
        density=st.lists(st.floats(0, 800), min_size=3, max_size=3), frame=st.integers(0, 5000))
 def test_any_valid_parameters_give_finite_geometry(angle, crossing, density, frame):
     scene = rain_scene(angle=angle, crossing=crossing, density=density, frames=1)
-    params, ctx = model(scene, frame)
+    params, ctx = layer_model(scene, frame)
     segments = drop_segments(params, ctx)
     for level, share in zip(LEVELS, (0.35, 0.55, 1.0)):
         drops = segments[level]

@@ -7,9 +7,8 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 import vecfx
 from vecfx.display import MOVE
 from vecfx.effects import ParamError
-from vecfx.render import FORMATS, to_bytes
 
-from helpers import assert_renderers_agree, check_golden
+from helpers import assert_deterministic, assert_renderers_agree, check_golden
 
 WIDTH, HEIGHT = 500, 400
 
@@ -107,18 +106,9 @@ def test_sweeping_points_blend_toward_skeleton_end():
     np.testing.assert_allclose(last[-1], end[-1], atol=1e-6)
 
 
-def test_same_seed_same_bytes_and_different_seed_differs():
-    first, second = jet_scene(seed=4).frame(9), jet_scene(seed=4).frame(9)
-    for fmt in FORMATS:
-        assert to_bytes(first, fmt) == to_bytes(second, fmt)
-    assert to_bytes(jet_scene(seed=5).frame(9), "json") != to_bytes(first, "json")
-
-
-def test_random_access():
-    scene = jet_scene(direction={"keys": [[0, 30.0], [20, 60.0]]})
-    sequence = [to_bytes(scene.frame(t), "json") for t in range(12)]
-    fresh = jet_scene(direction={"keys": [[0, 30.0], [20, 60.0]]})
-    assert to_bytes(fresh.frame(11), "json") == sequence[11]
+def test_deterministic_with_random_access_and_seeds_differ():
+    assert_deterministic(lambda **seed: jet_scene(direction={"keys": [[0, 30.0], [20, 60.0]]}, **seed), 11,
+                         others=range(11), seeds=(4, 5))
 
 
 @pytest.mark.parametrize("bad", [dict(speed=8.0), dict(wavelength=1), dict(drop_width=0.0),

@@ -6,10 +6,10 @@ from hypothesis import given, settings, strategies as st
 
 import vecfx
 from vecfx.display import Dots
-from vecfx.effects import ParamError, get
+from vecfx.effects import ParamError
 from vecfx.effects.light_rain import rain_spray, rain_strokes
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
+from helpers import assert_deterministic, assert_renderers_agree, check_golden, layer_model, nodes
 
 WIDTH, HEIGHT = 500, 400
 
@@ -21,8 +21,7 @@ def rain_scene(seed=7, width=WIDTH, height=HEIGHT, frames=48, **params):
 
 
 def strokes_at(scene, index):
-    layer = scene.layers[0]
-    return rain_strokes(get("light-rain").instantiate(layer.params, index), scene.context(layer, index))
+    return rain_strokes(*layer_model(scene, index))
 
 
 def spray_at(scene, index):
@@ -79,8 +78,7 @@ def test_leaf_width_profile_and_density_proportional_to_width():
     assert np.allclose(strokes.density, strokes.widths * (strokes.density.max() / strokes.widths.max()))
     # On the drawing: the spray is wide in the middle of a stroke and thin at its ends.
     scene = rain_scene(density=80)
-    layer = scene.layers[0]
-    params, ctx = get("light-rain").instantiate(layer.params, 4), scene.context(layer, 4)
+    params, ctx = layer_model(scene, 4)
     strokes = rain_strokes(params, ctx)
     spray = rain_spray(params, ctx, strokes)
     assert np.allclose(spray.centers, spray_at(scene, 4).centers)

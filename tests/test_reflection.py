@@ -8,9 +8,9 @@ import vecfx
 from vecfx.control import NOISE_MAX_SLOPE
 from vecfx.display import Color
 from vecfx.effects import ParamError
-from vecfx.render import FORMATS, to_bytes
+from vecfx.render import to_bytes
 
-from helpers import assert_renderers_agree, check_golden
+from helpers import assert_deterministic, assert_renderers_agree, check_golden
 
 WIDTH, HEIGHT = 500, 400
 LAMP = dict(start_point=[250, 120], end_point=[250, 380])
@@ -99,17 +99,8 @@ def test_motion_is_gentle():
         assert np.linalg.norm(a - b, axis=-1).max() <= bound
 
 
-def test_same_seed_same_bytes_and_different_seed_differs():
-    first, second = scene_with(seed=4).frame(9), scene_with(seed=4).frame(9)
-    for fmt in FORMATS:
-        assert to_bytes(first, fmt) == to_bytes(second, fmt)
-    assert to_bytes(scene_with(seed=5).frame(9), "json") != to_bytes(first, "json")
-
-
-def test_random_access():
-    scene = scene_with()
-    sequence = [to_bytes(scene.frame(t), "json") for t in range(12)]
-    assert to_bytes(scene_with().frame(11), "json") == sequence[11]
+def test_deterministic_with_random_access_and_seeds_differ():
+    assert_deterministic(scene_with, 11, others=range(11), seeds=(4, 5))
 
 
 @pytest.mark.parametrize("bad, where", [

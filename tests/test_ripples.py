@@ -8,9 +8,8 @@ import vecfx
 from vecfx.display import MOVE
 from vecfx.effects import ParamError
 from vecfx.geometry import polygon_area, sample_beziers
-from vecfx.render import FORMATS, to_bytes
 
-from helpers import assert_renderers_agree, check_golden
+from helpers import assert_deterministic, assert_renderers_agree, check_golden
 
 WIDTH, HEIGHT = 500, 400
 TOP_VIEW = dict(center=[250, 200], object_radius=20.0, max_radius=260.0, count=6, perspective=1.0, pole_height=0.0)
@@ -119,17 +118,8 @@ def test_outline_object():
     assert len(ripples(frame)) >= 4
 
 
-def test_same_seed_same_bytes_and_different_seed_differs():
-    first, second = scene_with(seed=4).frame(9), scene_with(seed=4).frame(9)
-    for fmt in FORMATS:
-        assert to_bytes(first, fmt) == to_bytes(second, fmt)
-    assert to_bytes(scene_with(seed=5).frame(9), "json") != to_bytes(first, "json")
-
-
-def test_random_access():
-    scene = scene_with(velocity=[1.0, 0.2])
-    sequence = [to_bytes(scene.frame(t), "json") for t in range(12)]
-    assert to_bytes(scene_with(velocity=[1.0, 0.2]).frame(11), "json") == sequence[11]
+def test_deterministic_with_random_access_and_seeds_differ():
+    assert_deterministic(lambda **seed: scene_with(velocity=[1.0, 0.2], **seed), 11, others=range(11), seeds=(4, 5))
 
 
 @pytest.mark.parametrize("bad", [dict(count=0), dict(perspective=0.0), dict(split_threshold=1.5),

@@ -7,9 +7,8 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 import vecfx
 from vecfx.display import CUBIC, MOVE, frame_to_json
 from vecfx.geometry import resample_polyline, sample_beziers
-from vecfx.render import FORMATS, to_bytes
 
-from helpers import assert_renderers_agree, check_golden
+from helpers import assert_deterministic, assert_renderers_agree, check_golden
 
 WIDTH, HEIGHT = 500, 400
 
@@ -185,17 +184,8 @@ def test_gradient_style_shades_bands_and_omits_vertical_waves():
     assert len(bands) > 10 and all(type(b.fill).__name__ == "LinearGradient" for b in bands)
 
 
-def test_same_seed_same_bytes_and_different_seed_differs():
-    first, second = river_scene(seed=4).frame(9), river_scene(seed=4).frame(9)
-    for fmt in FORMATS:
-        assert to_bytes(first, fmt) == to_bytes(second, fmt)
-    assert to_bytes(river_scene(seed=5).frame(9), "json") != to_bytes(first, "json")
-
-
-def test_random_access():
-    scene = river_scene()
-    sequence = [to_bytes(scene.frame(t), "json") for t in range(15)]
-    assert to_bytes(river_scene().frame(14), "json") == sequence[14]
+def test_deterministic_with_random_access_and_seeds_differ():
+    assert_deterministic(river_scene, 14, others=range(14), seeds=(4, 5))
 
 
 def test_defaults_scale_with_the_frame():

@@ -9,9 +9,8 @@ from vecfx.control import Seeds
 from vecfx.display import MOVE
 from vecfx.effects import ParamError
 from vecfx.effects.shimmer import cel_at, mix_lengths
-from vecfx.render import FORMATS, to_bytes
 
-from helpers import assert_renderers_agree, check_golden
+from helpers import assert_deterministic, assert_renderers_agree, check_golden
 
 WIDTH, HEIGHT = 500, 400
 
@@ -92,18 +91,9 @@ def test_every_kind_draws_marks_inside_the_area(kind):
         assert v[:, 1].min() > 150 and v[:, 1].max() < 400
 
 
-def test_same_seed_same_bytes_and_different_seed_differs():
-    first, second = scene_with(seed=4).frame(9), scene_with(seed=4).frame(9)
-    for fmt in FORMATS:
-        assert to_bytes(first, fmt) == to_bytes(second, fmt)
-    assert to_bytes(scene_with(seed=5).frame(9), "json") != to_bytes(first, "json")
-
-
-def test_random_access():
-    scene = scene_with()
-    sequence = [to_bytes(scene.frame(t), "json") for t in range(12)]
-    assert to_bytes(scene_with().frame(11), "json") == sequence[11]
-    assert to_bytes(scene_with().frame(150), "json") == to_bytes(scene.frame(150), "json")
+def test_deterministic_with_random_access_and_seeds_differ():
+    assert_deterministic(scene_with, 11, others=range(11), seeds=(4, 5))
+    assert_deterministic(scene_with, 150, others=range(12), seeds=(4, 5))
 
 
 @pytest.mark.parametrize("bad", [dict(kind="sparkle"), dict(area=[0, 0, 10]), dict(area=[10, 0, 0, 10]),

@@ -6,11 +6,11 @@ from hypothesis import given, settings, strategies as st
 
 import vecfx
 from vecfx.display import Dots
-from vecfx.effects import ParamError, get
+from vecfx.effects import ParamError
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score
 from vecfx.effects.snow import flake_positions, wind_angles
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
+from helpers import assert_deterministic, assert_renderers_agree, check_golden, layer_model, nodes
 
 WIDTH, HEIGHT, FPS = 500, 400, 24
 # Documented in _tracks; random placement scores ~1.5 and ~0 (see test_heavy_rain's control).
@@ -24,13 +24,8 @@ def snow_scene(seed=7, width=WIDTH, height=HEIGHT, frames=96, **params):
     return scene
 
 
-def model(scene, index):
-    layer = scene.layers[0]
-    return get("snow").instantiate(layer.params, index), scene.context(layer, index)
-
-
 def flakes_at(scene, index):
-    return flake_positions(*model(scene, index))
+    return flake_positions(*layer_model(scene, index))
 
 
 def histories(scene, frames, level):
@@ -115,7 +110,7 @@ def test_distant_flakes_fizzle_out_inside_the_frame():
 
 def test_gusts_turn_the_tracks_over_time():
     calm, gusty = snow_scene(angle=0.3), snow_scene(angle=0.3, gust=[0.5, 1.0])
-    angles = wind_angles(*model(gusty, 200), np.arange(0, 200))
+    angles = wind_angles(*layer_model(gusty, 200), np.arange(0, 200))
     assert np.ptp(angles) > 0.5 and np.all(np.abs(angles - 0.3) <= 0.5 + 1e-9)
     assert np.max(np.abs(np.diff(angles))) < 0.2                       # smoothly
 
@@ -140,7 +135,7 @@ def test_aliasing_measures_stay_below_their_bounds():
         scene = snow_scene(**params)
         far = [flakes_at(scene, t) for t in range(0, 30 * 997, 997)]
         near = [flakes_at(scene, t) for t in range(80)]
-        params, _ = model(scene, 0)
+        params, _ = layer_model(scene, 0)
         for index, level in enumerate(LEVELS):
             assert pattern_score([f[level].centres for f in far], WIDTH, HEIGHT) < PATTERN_BOUND, (params, level)
             speed = 0.5 * HEIGHT / (params.crossing * FPS) * params.speeds[index]

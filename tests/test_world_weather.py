@@ -12,7 +12,7 @@ from vecfx.effects.light_rain import rain_strokes
 from vecfx.effects.smoke_puffs import world_puffs
 from vecfx.effects.snow import world_flakes
 
-from helpers import nodes
+from helpers import layer_model, nodes
 
 W, H = 160, 128
 # Stand (0-8), orbit a quarter turn (8-16), zoom in (16-24).
@@ -27,15 +27,11 @@ def world_scene(effect, camera=None, environment=None, **params):
     return scene
 
 
-def model(scene, index):
-    layer = scene.layers[0]
-    return (get(layer.effect).instantiate(layer.params, index, scene.environment_at(index)),
-            scene.context(layer, index))
 
 
 def test_world_rain_tracks_near_vertical_and_lean_with_the_wind():
     for wind in (0.0, 0.3):
-        params, ctx = model(world_scene("heavy-rain", environment={"wind": wind}), 0)
+        params, ctx = layer_model(world_scene("heavy-rain", environment={"wind": wind}), 0)
         tracks = world_tracks(params, ctx)
         down = tracks.directions
         assert np.allclose(np.linalg.norm(down, axis=-1), 1) and np.all(down[:, 1] < 0)
@@ -46,7 +42,7 @@ def test_world_rain_tracks_near_vertical_and_lean_with_the_wind():
 
 
 def test_world_rain_hits_lie_on_the_ground_and_drops_stay_above_it():
-    params, ctx = model(world_scene("heavy-rain", environment={"ground": 0.5}), 7)
+    params, ctx = layer_model(world_scene("heavy-rain", environment={"ground": 0.5}), 7)
     splashes = world_splash_states(params, ctx)
     assert len(splashes.ids) > 10 and np.all(splashes.centres[:, 1] == 0.5)
     drops = world_drops(params, ctx)
@@ -57,7 +53,7 @@ def test_world_rain_hits_lie_on_the_ground_and_drops_stay_above_it():
 def test_world_rain_culls_and_clips_behind_the_camera():
     # The camera stands in the middle of the rain: many tracks lie behind it.
     scene = world_scene("heavy-rain", camera={"position": [0, 1.5, 0], "look_at": [0, 1.5, 10]})
-    params, ctx = model(scene, 3)
+    params, ctx = layer_model(scene, 3)
     tracks = world_tracks(params, ctx)
     assert np.sum(ctx.camera.to_camera(tracks.starts)[:, 2] < 0) > 100
     drops = world_drops(params, ctx)
@@ -80,15 +76,15 @@ def test_world_effects_render_with_a_moving_camera(effect):
 
 
 def test_world_sizes_follow_depth():
-    params, ctx = model(world_scene("snow"), 5)
+    params, ctx = layer_model(world_scene("snow"), 5)
     flakes = world_flakes(params, ctx)
     sized = (flakes.radii > 0.41) & (flakes.points[:, 1] > 0.05)    # not at the hairline floor, not settling
     world_radius = flakes.radii[sized] / ctx.camera.scale_at(flakes.depth[sized], H)
     assert sized.sum() > 20 and np.all((world_radius > 0.7 * 0.03 - 1e-9) & (world_radius < 1.3 * 0.03 + 1e-9))
     assert {0, 1, 2} <= set(flakes.levels.tolist())
-    params, ctx = model(world_scene("smoke-puffs", source=[0, 1, 0]), 40)
+    params, ctx = layer_model(world_scene("smoke-puffs", source=[0, 1, 0]), 40)
     near_items, _, near_depth = world_puffs(params, ctx, ctx.seeds.child("smoke-puffs"), 40.0)
-    params, ctx = model(world_scene("smoke-puffs", source=[0, 1, 10]), 40)
+    params, ctx = layer_model(world_scene("smoke-puffs", source=[0, 1, 10]), 40)
     far_items, _, far_depth = world_puffs(params, ctx, ctx.seeds.child("smoke-puffs"), 40.0)
     ratio = np.median(near_items.radii) / np.median(far_items.radii)
     assert ratio == pytest.approx(np.median(far_depth) / np.median(near_depth), rel=0.15)
@@ -116,7 +112,7 @@ def _smoke(scene):
 
 
 def _light_rain(scene):
-    params, ctx = model(scene, 3)
+    params, ctx = layer_model(scene, 3)
     strokes = rain_strokes(params, ctx)
     return float(np.mean(strokes.skeletons[:, -1, 0] - strokes.skeletons[:, 0, 0]))
 
@@ -128,7 +124,7 @@ def _heavy_rain(scene):
 
 
 def _snow(scene):
-    params, ctx = model(scene, 0)
+    params, ctx = layer_model(scene, 0)
     return float(np.mean(np.concatenate([flakes.centres[:, 0] for flakes in
                                          _snow_flakes(params, ctx).values()])))
 
@@ -177,8 +173,8 @@ def _world_snow_step(params, ctx):
 def test_world_rain_and_snow_follow_the_wind():
     for effect, measure in (("heavy-rain", lambda p, c: np.mean((world_drops(p, c).heads - world_drops(p, c).tails)[:, 0])),
                             ("snow", _world_snow_step)):
-        calm = measure(*model(world_scene(effect, environment={"wind": 0.0}), 30))
-        windy = measure(*model(world_scene(effect, environment={"wind": 0.3}), 30))
+        calm = measure(*layer_model(world_scene(effect, environment={"wind": 0.0}), 30))
+        windy = measure(*layer_model(world_scene(effect, environment={"wind": 0.3}), 30))
         assert windy > calm, effect
 
 

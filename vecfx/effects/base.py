@@ -164,6 +164,12 @@ def check_travel(speed: float, wavelength: int, samples: int) -> None:
         raise ValueError(f"wavelength: must be at most samples / 2 = {samples // 2}, got {wavelength}")
 
 
+def check_direction(name: str, vector) -> None:
+    """A direction (light, normal) must have a length to be normalised."""
+    if vector is not None and not np.any(vector):
+        raise ValueError(f"{name}: must not be the zero vector")
+
+
 # --- validation ----------------------------------------------------------------------
 
 def _check_bounds(spec: ParamSpec, key: str, value: float):

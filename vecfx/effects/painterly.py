@@ -31,7 +31,7 @@ from ..brush import colour
 from ..brush.tables import Field, Item, describe, item_list
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers, polygon_area
-from .base import FrameContext, number, point, register, table
+from .base import FrameContext, check_direction, number, point, register, table
 from .base import color as colour_param
 
 REFERENCE_SIZE = 400.0
@@ -57,13 +57,11 @@ LINE_FIELDS = {
 def _check_polygon(item, where: str) -> None:
     if abs(polygon_area(item.points)) < 1e-6:
         raise ValueError(f"{where}.points: the polygon has no area")
-    if item.normal is not None and not np.any(item.normal):
-        raise ValueError(f"{where}.normal: must not be the zero vector")
+    check_direction(f"{where}.normal", item.normal)
 
 
 def _check_line(item, where: str) -> None:
-    if item.normal is not None and not np.any(item.normal):
-        raise ValueError(f"{where}.normal: must not be the zero vector")
+    check_direction(f"{where}.normal", item.normal)
     if item.closed and len(item.points) < 3:
         raise ValueError(f"{where}.points: a closed line needs at least 3 points, got {len(item.points)}")
 
@@ -99,8 +97,7 @@ class PainterlyParams:
     boil: object = table(None, BOIL_DOC, validate_boil)
 
     def __post_init__(self):
-        if not np.any(self.light):
-            raise ValueError("light: must not be the zero vector")
+        check_direction("light", self.light)
 
 
 @register("painterly", PainterlyParams, parts=("wash", "particles", "boundaries", "lines"),

@@ -34,7 +34,7 @@ from ..brush import colour
 from ..brush.keys import combine
 from ..display import Color, Group, Path, Stroke, polyline
 from ..geometry import polygon_area
-from .base import FrameContext, choice, integer, number, point, register, table
+from .base import FrameContext, check_direction, choice, integer, number, point, register, table
 from .base import color as colour_param
 
 REFERENCE_SIZE = 400.0
@@ -74,9 +74,7 @@ class PavementParams:
     boil: object = table(None, BOIL_DOC, validate_boil)
 
     def __post_init__(self):
-        norm = float(np.linalg.norm(self.light))
-        if norm == 0.0:
-            raise ValueError("light: must not be the zero vector")
+        check_direction("light", self.light)
 
 
 @register("pavement", PavementParams, parts=("mortar", "wash", "particles", "boundaries"), background="#f3ede1",

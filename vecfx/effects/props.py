@@ -82,7 +82,7 @@ from ..camera import Camera
 from ..control import Seeds
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
-from .base import FrameContext, number, point, register, table
+from .base import FrameContext, check_direction, number, point, register, table
 from .base import color as colour_param
 
 SHAPES = ("box", "roof", "plane", "cylinder", "cone", "ellipsoid")
@@ -172,8 +172,7 @@ class PropsParams:
     boil: object = table(None, BOIL_DOC, validate_boil)
 
     def __post_init__(self):
-        if not np.any(self.light):
-            raise ValueError("light: must not be the zero vector")
+        check_direction("light", self.light)
 
 
 # --- geometry: solids in world space -------------------------------------------------
