@@ -298,6 +298,12 @@ def _stroke_to_json(stroke: Stroke | None):
             "dash": None if stroke.dash is None else [float(d) for d in stroke.dash]}
 
 
+def colour_keys(rgba) -> np.ndarray:
+    """One integer per colour of an (N, 4) array, equal for colours that agree in 8-bit RGBA."""
+    quantised = np.round(np.clip(np.asarray(rgba, dtype=np.float64), 0.0, 1.0) * 255).astype(np.int64)
+    return ((quantised[:, 0] * 256 + quantised[:, 1]) * 256 + quantised[:, 2]) * 256 + quantised[:, 3]
+
+
 def _hex_colours(rgba: np.ndarray) -> list[str]:
     """'#rrggbbaa' per row of an (N, 4) array, formatting each distinct colour once."""
     quantised = np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.int64)

@@ -8,17 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Path
-
-
-def color_keys(colors) -> np.ndarray:
-    """One integer per colour, equal for colours that agree in 8-bit RGBA."""
-    quantised = np.round(np.clip(np.asarray(colors), 0.0, 1.0) * 255).astype(np.int64)
-    return ((quantised[:, 0] * 256 + quantised[:, 1]) * 256 + quantised[:, 2]) * 256 + quantised[:, 3]
-
-
-def _closed_cubic_codes(segments: int) -> np.ndarray:
-    return np.concatenate([[MOVE], np.full(3 * segments, CUBIC), [CLOSE]]).astype(np.uint8)
+from ..display import Color, Dots, Path, colour_keys, cubic_subpaths
 
 
 def _order(colors, first, order: str) -> np.ndarray:
@@ -35,11 +25,8 @@ def paths_by_color(name: str, beziers, colors, order: str = "first") -> list[Pat
     if len(beziers) == 0:
         return []
     count, subpaths, segments = beziers.shape[:3]
-    starts = beziers[:, :, :1, 0, :]
-    body = beziers[:, :, :, 1:, :].reshape(count, subpaths, 3 * segments, 2)
-    vertices = np.concatenate([starts, body, starts], axis=2).reshape(-1, 2)
+    vertices, codes = cubic_subpaths(beziers.reshape((-1,) + beziers.shape[2:]), closed=True)
     size = subpaths * (3 * segments + 2)
-    codes = np.tile(_closed_cubic_codes(segments), subpaths * count)
     return grouped_paths(name, vertices, codes, np.arange(count + 1) * size, colors, order)
 
 
@@ -50,7 +37,7 @@ def grouped_paths(name: str, vertices, codes, offsets, colors, order: str = "fir
     offsets = np.asarray(offsets, dtype=np.int64)
     if len(colors) == 0:
         return []
-    keys = color_keys(colors)
+    keys = colour_keys(colors)
     unique, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
     sizes = np.diff(offsets)
     # Items sorted by colour group (stable), gathered in one pass, then cut per group.

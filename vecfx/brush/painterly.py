@@ -46,7 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..control import Seeds
-from ..display import CLOSE, CUBIC, Dots, Group, MOVE, Path, Stroke
+from ..display import Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, left_normals, resample_polyline, sample_beziers
 from . import colour
 from .boil import Boil, boil_seeds, wobble
@@ -316,15 +316,12 @@ def _wash_outlines(polygons, seeds: Seeds, ids, style: SurfaceStyle, scale, boil
     lengths = 3 * sizes + 2                      # move, three per cubic, close
     offsets = np.r_[0, np.cumsum(lengths)]
     vertices = np.zeros((offsets[-1], 2))
-    codes = np.full(offsets[-1], CUBIC, dtype=np.uint8)
-    codes[offsets[:-1]] = MOVE
-    codes[offsets[1:] - 1] = CLOSE
+    codes = np.zeros(offsets[-1], dtype=np.uint8)
     for size in np.unique(sizes):
         members = np.flatnonzero(sizes == size)
         beziers = catmull_rom_beziers(points[first[members][:, None] + np.arange(size)[None, :]], closed=True)
-        body = beziers[:, :, 1:, :].reshape(len(members), -1, 2)
-        ring = np.concatenate([beziers[:, :1, 0, :], body, beziers[:, :1, 0, :]], axis=1)
-        vertices[offsets[members][:, None] + np.arange(3 * size + 2)[None, :]] = ring
+        rows = (offsets[members][:, None] + np.arange(3 * size + 2)[None, :]).reshape(-1)
+        vertices[rows], codes[rows] = cubic_subpaths(beziers, closed=True)
     return vertices, codes, offsets
 
 
@@ -367,29 +364,27 @@ def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: Surfac
     if style.rim > 0:
         wash = [_with_rim(path, style, float(np.mean(scale))) for path in wash]
 
-    if style.piece is None and style.particles + style.particle_jitter < 0.5:
-        # No pieces and no interior particles (props' solids): nothing needs triangles.
-        particles = dots("particles", np.zeros((0, 2)), np.zeros(0), np.zeros((0, 4)))
-        return Surface(tuple(wash), particles, _bleed_particles(polygons, speckle_seeds, ids, base, style, scale),
-                       tuple(_boundaries(polygons, base, seeds, ids, style, scale, outline, boil, frame)))
-    triangles, owner = triangulate(polygons)
-    if style.piece is not None:
-        # Pieces of `piece` px, but no more than max_pieces per polygon: a painter lays a
-        # large wash in large strokes.
-        area = np.bincount(owner, weights=triangle_areas(triangles), minlength=count)
-        piece_size = np.maximum(style.piece * scale, np.sqrt(2.0 * area / style.max_pieces))
-        triangles, owner = subdivide(triangles, owner, 0.5 * piece_size ** 2)
-        piece_ids = combine(ids[owner], ranks(owner))
-        patch = piece_patches(triangles, seeds, piece_ids, style, piece_size[owner], boil, frame)
-        # Transparent glazes only darken: value shifts in [-variance, 0], warm/cool either way.
-        patch_colors = colour.vary(base[owner], -seeds.uniform(piece_ids, 23), seeds.rnd(piece_ids, 24),
-                                   style.piece_variance, value_levels=3)
-        patch_colors[:, 3] = style.piece_alpha * base[owner, 3]
-        wash = wash + paths_by_color("piece", patch, colour.snap(patch_colors, 1.0 / 16.0))
-        groups, group_owner = np.arange(len(owner)), owner
-    else:
+    # Pieces and interior particles lie in the polygons' triangles; with neither (props'
+    # solids: no pieces, no particles) the triangulation is skipped.
+    particles = dots("particles", np.zeros((0, 2)), np.zeros(0), np.zeros((0, 4)))
+    if style.piece is not None or style.particles + style.particle_jitter >= 0.5:
+        triangles, owner = triangulate(polygons)
         groups, group_owner = owner, np.arange(count)
-    particles = _interior_particles(triangles, groups, group_owner, speckle_seeds, ids, base, style, scale)
+        if style.piece is not None:
+            # Pieces of `piece` px, but no more than max_pieces per polygon: a painter lays a
+            # large wash in large strokes.
+            area = np.bincount(owner, weights=triangle_areas(triangles), minlength=count)
+            piece_size = np.maximum(style.piece * scale, np.sqrt(2.0 * area / style.max_pieces))
+            triangles, owner = subdivide(triangles, owner, 0.5 * piece_size ** 2)
+            piece_ids = combine(ids[owner], ranks(owner))
+            patch = piece_patches(triangles, seeds, piece_ids, style, piece_size[owner], boil, frame)
+            # Transparent glazes only darken: value shifts in [-variance, 0], warm/cool either way.
+            patch_colors = colour.vary(base[owner], -seeds.uniform(piece_ids, 23), seeds.rnd(piece_ids, 24),
+                                       style.piece_variance, value_levels=3)
+            patch_colors[:, 3] = style.piece_alpha * base[owner, 3]
+            wash = wash + paths_by_color("piece", patch, colour.snap(patch_colors, 1.0 / 16.0))
+            groups, group_owner = np.arange(len(owner)), owner
+        particles = _interior_particles(triangles, groups, group_owner, speckle_seeds, ids, base, style, scale)
     bleed = _bleed_particles(polygons, speckle_seeds, ids, base, style, scale)
     return Surface(tuple(wash), particles, bleed,
                    tuple(_boundaries(polygons, base, seeds, ids, style, scale, outline, boil, frame)))

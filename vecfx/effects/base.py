@@ -164,6 +164,13 @@ def check_travel(speed: float, wavelength: int, samples: int) -> None:
         raise ValueError(f"wavelength: must be at most samples / 2 = {samples // 2}, got {wavelength}")
 
 
+def check_ground_area(value) -> None:
+    """A world rectangle [x_min, z_min, x_max, z_max] on the ground (rain, snow), or None."""
+    if value is not None and (len(value) != 4 or not (value[0] < value[2] and value[1] < value[3])):
+        raise ValueError(f"area: must be [x_min, z_min, x_max, z_max] with x_min < x_max and z_min < z_max, "
+                         f"got {list(value)}")
+
+
 def check_direction(name: str, vector) -> None:
     """A direction (light, normal) must have a length to be normalised."""
     if vector is not None and not np.any(vector):

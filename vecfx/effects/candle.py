@@ -29,6 +29,7 @@ core, the blue base hugging the wick, the wick itself.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,8 +66,13 @@ def key_outline(height: float, belly: float, half_width: float, lean: float) -> 
     return np.concatenate([tip, right, [[0.0, 0.0]], left, tip])
 
 
-def key_shapes() -> list[np.ndarray]:
-    return [key_outline(*KEYS[name]) for name in _KEY_NAMES]
+@functools.cache
+def key_shapes() -> tuple[np.ndarray, ...]:
+    """The key outlines (read-only): the same in every frame, so built once."""
+    shapes = tuple(key_outline(*KEYS[name]) for name in _KEY_NAMES)
+    for shape in shapes:
+        shape.setflags(write=False)
+    return shapes
 
 
 @dataclass(frozen=True)

@@ -141,8 +141,7 @@ def _flame_code(value, key: str) -> int:
     code = int(value)
     if code != value or code == 0:
         raise ValueError(f"{key}: a flame type must be a non-zero integer, got {value!r}")
-    kind, digit = (abs(code), 0) if abs(code) < 10 else divmod(abs(code), 10)
-    if kind not in BODY_TYPES + TOP_TYPES or abs(code) > 59:
+    if decode(code)[0] not in BODY_TYPES + TOP_TYPES or abs(code) > 59:
         raise ValueError(f"{key}: flame type must be ±1..±5, or ±11..±59 (second digit = asymmetry), "
                          f"got {value!r}")
     return code
@@ -789,11 +788,12 @@ def draw(params: FireParams, ctx: FrameContext) -> list[Group]:
     matrix = frame_matrix(params, lay, seeds, ctx.index)
     shapes = flame_shapes(matrix)
     paints = _paint(params.palette, lay, delta)
-    tops = top_flames(params, lay, seeds.child("top"), ctx.index)
+    tops = _top_group(top_flames(params, lay, seeds.child("top"), ctx.index), delta, lay, paints[0]) \
+        if params.top_flames else Group("top-flames")
     parts = [
         _glow_group(params, lay, seeds.child("glow"), delta, ctx.index),
         _body_group(params, matrix, shapes, delta, lay, paints),
-        _top_group(tops, delta, lay, paints[0]) if params.top_flames else Group("top-flames"),
+        tops,
     ]
     if ctx.debug:
         parts.append(_debug_group(shapes, matrix, delta, lay, ctx.size))

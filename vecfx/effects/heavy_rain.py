@@ -77,11 +77,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
-from ..geometry import catmull_rom_beziers, teardrop_points
+from ..geometry import teardrop_beziers
 from ..camera import clip_segments
 from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
                       world_cells, world_ground)
-from .base import FrameContext, choice, number, numbers, register
+from .base import FrameContext, check_ground_area, choice, number, numbers, register
 from .base import color as colour_param
 
 _MOODS = {"miserable": (0.04, 12.0), "normal": (0.18, 6.0), "violent": (0.55, 4.0)}
@@ -105,12 +105,6 @@ _LEAN = 0.6                      # downwind part, times sin(angle)
 def _optional_band(value):
     if value is not None and (len(value) != 2 or not value[0] < value[1]):
         raise ValueError(f"ground: must be [top, bottom] with top < bottom, got {list(value)}")
-
-
-def _optional_area(value):
-    if value is not None and (len(value) != 4 or not (value[0] < value[2] and value[1] < value[3])):
-        raise ValueError(f"area: must be [x_min, z_min, x_max, z_max] with x_min < x_max and z_min < z_max, "
-                         f"got {list(value)}")
 
 
 @dataclass(frozen=True)
@@ -159,7 +153,7 @@ class HeavyRainParams:
         if len(self.density) != 3:
             raise ValueError(f"density: give three values (back, middle, front), got {list(self.density)}")
         _optional_band(self.ground)
-        _optional_area(self.area)
+        check_ground_area(self.area)
 
 
 def mood_values(params: HeavyRainParams) -> tuple[float, float]:
@@ -340,8 +334,7 @@ def _splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes
     shown = lengths > 0.02 * _splash_length(params, ctx)
     heads = bases[shown] + lengths[shown][:, None] * directions[shown]
     angles = np.arctan2(directions[shown][:, 1], directions[shown][:, 0])
-    outlines = teardrop_points(heads, lengths[shown], angles, width_ratio=0.24)
-    vertices, codes = cubic_subpaths(catmull_rom_beziers(outlines, closed=True), closed=True)
+    vertices, codes = cubic_subpaths(teardrop_beziers(heads, lengths[shown], angles, width_ratio=0.24), closed=True)
     children.append(Path("drops", vertices, codes, params.color))
     return Group("splashes", tuple(children))
 
@@ -578,9 +571,8 @@ def _world_splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: Wo
     lengths = np.linalg.norm(vectors, axis=-1)
     shown = lengths > 0.5
     angles = np.arctan2(vectors[..., 1], vectors[..., 0])[shown]
-    outlines = teardrop_points(screen_heads[shown], lengths[shown], angles, width_ratio=0.24)
-    vertices, codes = cubic_subpaths(catmull_rom_beziers(outlines, closed=True), closed=True) if len(outlines) \
-        else (np.zeros((0, 2)), np.zeros(0, dtype=np.uint8))
+    vertices, codes = cubic_subpaths(teardrop_beziers(screen_heads[shown], lengths[shown], angles, width_ratio=0.24),
+                                     closed=True)
     children.append(Path("drops", vertices, codes, params.color))
     return Group("splashes", tuple(children))
 

@@ -291,7 +291,7 @@ def _pieces(seeds: Seeds, ripples: _Ripples, rows: np.ndarray):
     return rows[which[0]], starts[which], ends[which]
 
 
-def _stroke_widths(params, layout, ripples, seeds, rows, s, mask):
+def _stroke_widths(layout, ripples, seeds, rows, s, mask):
     inner = sinusoid_units(seeds, ripples.ids[rows], s, 10)
     outer = sinusoid_units(seeds, ripples.ids[rows], s, 20)
     scale = (layout.width * ripples.scale[rows])[:, None] * mask
@@ -306,7 +306,7 @@ def _project(ctx: FrameContext, layout: _Layout, points: np.ndarray):
     return screen, ctx.camera.scale_at(depth, ctx.height)
 
 
-def _occlusion(params: RipplesParams, ctx: FrameContext, layout: _Layout, points: np.ndarray, world_points,
+def _occlusion(ctx: FrameContext, layout: _Layout, points: np.ndarray, world_points,
                pole: float) -> np.ndarray:
     """1 where a ripple is visible, 0 on the far half behind the pole (smooth edges)."""
     if pole <= 0 or layout.outline is not None or layout.wall is not None:
@@ -362,8 +362,8 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
         s = np.broadcast_to(np.arange(guides) / (guides - lines), (len(closed), guides))
         world_points = skeleton_points(params, layout, ripples.radii[closed], s, phases[closed])
         points, scale = _project(ctx, layout, world_points)
-        mask = _occlusion(params, ctx, layout, points, world_points, pole) * (_line_taper(s) if lines else 1.0)
-        inner, outer = _stroke_widths(params, layout, ripples, seeds, closed, s, mask * scale)
+        mask = _occlusion(ctx, layout, points, world_points, pole) * (_line_taper(s) if lines else 1.0)
+        inner, outer = _stroke_widths(layout, ripples, seeds, closed, s, mask * scale)
         # Left of travel is outward for these skeletons (they run clockwise on screen).
         vertices, codes = stroke_outline(points, outer, inner, closed=not lines)
         _add(outlines, closed, vertices, codes)
@@ -378,10 +378,10 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
         s = s if lines else s % 1.0
         world_points = skeleton_points(params, layout, ripples.radii[rows], s, phases[rows])
         points, scale = _project(ctx, layout, world_points)
-        mask = shape * _occlusion(params, ctx, layout, points, world_points, pole) * scale
+        mask = shape * _occlusion(ctx, layout, points, world_points, pole) * scale
         if lines:
             mask = mask * _line_taper(s)
-        inner, outer = _stroke_widths(params, layout, ripples, seeds, rows, s, mask)
+        inner, outer = _stroke_widths(layout, ripples, seeds, rows, s, mask)
         vertices, codes = stroke_outline(points, outer, inner)
         _add(outlines, rows, vertices, codes)
         skeletons.extend(zip(rows, points))

@@ -49,6 +49,7 @@ import numpy as np
 from ..brush import stroke_outline
 from ..control import Seeds
 from ..display import Color, Group, Path
+from ._tracks import on_screen
 from .base import FrameContext, choice, color, interval, number, numbers, register
 from .river import water_height
 from .ripples import sinusoid_units
@@ -192,8 +193,7 @@ def _project_marks(params: ShimmerParams, ctx: FrameContext, x, z, along, lift, 
     screen, depth, visible = ctx.camera.project(np.stack([plane[..., 0], level, plane[..., 1]], axis=-1),
                                                 ctx.width, ctx.height)
     margin = 0.1 * ctx.size
-    inside = ((screen[..., 0] > -margin) & (screen[..., 0] < ctx.width + margin)
-              & (screen[..., 1] > -margin) & (screen[..., 1] < ctx.height + margin) & visible).all(axis=1)
+    inside = (on_screen(screen, ctx.width, ctx.height, margin) & visible).all(axis=1)
     if not inside.any():
         return None
     scale = ctx.camera.scale_at(depth, ctx.height)[inside]

@@ -64,7 +64,7 @@ from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
 from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
                       world_cells, world_ground)
-from .base import FrameContext, number, numbers, register
+from .base import FrameContext, check_ground_area, number, numbers, register
 from .base import color as colour_param
 
 _FRONT_MIX = {"back": 0.0, "middle": 0.5, "front": 1.0}    # far_color → color
@@ -135,10 +135,7 @@ class SnowParams:
                 raise ValueError(f"sizes: radii must be > 0, got {list(self.sizes)}")
         if len(self.gust) != 2 or self.gust[1] <= 0:
             raise ValueError(f"gust: must be [amplitude, period] with period > 0 seconds, got {list(self.gust)}")
-        if self.area is not None and (len(self.area) != 4 or not (self.area[0] < self.area[2]
-                                                                  and self.area[1] < self.area[3])):
-            raise ValueError(f"area: must be [x_min, z_min, x_max, z_max] with x_min < x_max and z_min < z_max, "
-                             f"got {list(self.area)}")
+        check_ground_area(self.area)
         if abs(self.angle) + self.gust[0] > _MAX_TILT:
             raise ValueError(f"gust: |angle| + amplitude must be at most {_MAX_TILT} rad so flakes keep falling, "
                              f"got {abs(self.angle) + self.gust[0]:g}")
@@ -221,7 +218,7 @@ def snow_tracks(params: SnowParams, ctx: FrameContext, level: _Level) -> SnowTra
     return SnowTracks(level, ids, anchors, period, seeds.uniform(ids, 3) * period)
 
 
-def track_waves(params: SnowParams, ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: int):
+def track_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: int):
     """Local control points (R, count + 2, 2) of the wavy tracks `rows`: (along, across)
     from the base line's start, through the offset tips, to its end."""
     seeds = ctx.seeds.child("snow", tracks.level.name, "waves")
@@ -244,7 +241,7 @@ def _wave_counts(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray) -> np.
     return low + np.floor(draw * (high - low + 1)).astype(np.int64)
 
 
-def _on_waves(params: SnowParams, ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray,
+def _on_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray,
               along: np.ndarray) -> np.ndarray:
     """Local (along, across) points (N, 2) of flakes at base positions `along` on tracks `rows`."""
     local = np.zeros((len(rows), 2))
@@ -253,7 +250,7 @@ def _on_waves(params: SnowParams, ctx: FrameContext, tracks: SnowTracks, rows: n
         mine = np.flatnonzero(counts == count)
         if len(mine) == 0:
             continue
-        control = track_waves(params, ctx, tracks, rows[mine], count)
+        control = track_waves(ctx, tracks, rows[mine], count)
         beziers = catmull_rom_beziers(control)                       # (M, count + 1, 4, 2)
         knots = control[:, :, 0]
         u = along[mine]
@@ -293,19 +290,17 @@ def flake_positions(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
         carried = tracks.anchors[slots.track] + _carried(params, ctx, level.speed, slots.along / level.speed)
         # The wave moves a flake at most (1 + breathing) * sway off its carried point.
         reach = (1.0 + _BREATHE) * level.sway + 2.0 * _SIZE_SPREAD[1] * level.radius
-        near = ((carried[:, 0] > -reach) & (carried[:, 0] < ctx.width + reach)
-                & (carried[:, 1] > -reach) & (carried[:, 1] < ctx.height + reach))
+        near = on_screen(carried, ctx.width, ctx.height, reach)
         slots = Slots(slots.track[near], slots.ids[near], slots.along[near])
         carried = carried[near]
-        local = _on_waves(params, ctx, tracks, slots.track, slots.along)
+        local = _on_waves(ctx, tracks, slots.track, slots.along)
         centres = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * across_now
         flake_seeds = ctx.seeds.child("snow", level.name, "flakes")
         radii = level.radius * flake_seeds.uniform(slots.ids, 0, *_SIZE_SPREAD)
         fizzling = flake_seeds.uniform(slots.ids, 1) < params.fizzle * _FIZZLE_SHARE[level.name]
         ends = np.where(fizzling, ctx.height * flake_seeds.uniform(slots.ids, 2, *_FIZZLE_HEIGHTS), np.inf)
         radii = radii * np.clip((ends - carried[:, 1]) / (_FIZZLE_FADE * ctx.height), 0.0, 1.0)
-        inside = ((radii > 0) & (centres[:, 0] > -radii) & (centres[:, 0] < ctx.width + radii)
-                  & (centres[:, 1] > -radii) & (centres[:, 1] < ctx.height + radii))
+        inside = (radii > 0) & on_screen(centres, ctx.width, ctx.height, radii)
         result[level.name] = Flakes(level.name, tracks.ids[slots.track][inside], slots.ids[inside],
                                     centres[inside], radii[inside], fizzling[inside], ends[inside])
     return result
@@ -329,7 +324,7 @@ def _debug_group(params: SnowParams, ctx: FrameContext, flakes: dict[str, Flakes
     counts = _wave_counts(ctx, tracks, rows)
     for count in np.unique(counts):
         mine = rows[counts == count]
-        control = track_waves(params, ctx, tracks, mine, int(count)) @ rotation + tracks.anchors[mine][:, None]
+        control = track_waves(ctx, tracks, mine, int(count)) @ rotation + tracks.anchors[mine][:, None]
         vertices, codes = cubic_subpaths(catmull_rom_beziers(control))
         children.append(Path(f"tracks-{count}", vertices, codes, None, Stroke(Color(1, 0.4, 0.1, 0.5), 0.8)))
     return Group("debug", tuple(children))
@@ -393,7 +388,7 @@ def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
                   level.presence, _SLOT_JITTER, seeds.child("slots"))
     carried_2d = _carried(params, ctx, level.speed, slots.along / level.speed)
     carried = anchors[slots.track] + np.stack([carried_2d[:, 0], -carried_2d[:, 1], np.zeros(len(slots.ids))], -1)
-    local = _on_waves(params, ctx, tracks, slots.track, slots.along)
+    local = _on_waves(ctx, tracks, slots.track, slots.along)
     angle_now = float(wind_angles(params, ctx, np.zeros(1))[0])
     along_now = np.array([np.sin(angle_now), -np.cos(angle_now), 0.0])
     turn = np.pi * seeds.uniform(ids[slots.track], 5)

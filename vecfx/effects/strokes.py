@@ -35,7 +35,7 @@ from ..brush import colour
 from ..brush.keys import combine
 from ..brush.nodes import dots
 from ..brush.tables import Field, Item, describe, item_list
-from ..display import Color, Group, Path, Stroke, cubic_subpaths, join_subpaths
+from ..display import Color, Group, Path, Stroke, colour_keys, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers
 from .base import FrameContext, choice, integer, number, register, table
 from .base import color as colour_param
@@ -254,7 +254,7 @@ def _stroke_colors(run: list[_Stroke], seeds, ids, alpha: float) -> np.ndarray:
 
 def _ordered_outlines(run: list[_Stroke], beziers: np.ndarray, fills: np.ndarray) -> list[Path]:
     """Outline Paths in stroke order, consecutive strokes of one colour merged."""
-    keys = np.round(fills * 255).astype(np.int64) @ np.array([1 << 24, 1 << 16, 1 << 8, 1])
+    keys = colour_keys(fills)
     starts = np.r_[0, np.flatnonzero(np.diff(keys)) + 1, len(run)]
     paths = []
     for low, high in zip(starts[:-1], starts[1:]):

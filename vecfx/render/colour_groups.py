@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..display import Color, Dots
+from ..display import Color, Dots, colour_keys
 
 
 def dot_colour_groups(dots: Dots):
@@ -20,8 +20,8 @@ def dot_colour_groups(dots: Dots):
     if not isinstance(dots.fill, np.ndarray):
         yield dots.fill, slice(None)
         return
-    quantised = np.round(dots.fill * 255).astype(np.int64)
-    keys = ((quantised[:, 0] * 256 + quantised[:, 1]) * 256 + quantised[:, 2]) * 256 + quantised[:, 3]
+    keys = colour_keys(dots.fill)
+    quantised = np.round(np.clip(dots.fill, 0.0, 1.0) * 255).astype(np.int64)
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
     if len(first) == 1:
         yield Color(*(quantised[0] / 255.0)), slice(None)
