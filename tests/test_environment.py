@@ -12,7 +12,7 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class _ProbeParams:
     """Records what it was given (test-only effect)."""
-    lean: float = number(0.0, "lean", -1, 1)
+    lean: float = number(0.4, "lean", -1, 1)      # not the calm wind's 0.0: a rule misapplied shows
     where: tuple | None = point(None, "a position")
 
 
@@ -63,7 +63,7 @@ def test_without_an_environment_effect_defaults_stay():
     scene = vecfx.Scene(width=64, height=64)
     scene.add("test-probe")
     scene.frame(0)
-    assert _SEEN["params"].lean == 0.0
+    assert _SEEN["params"].lean == 0.4
 
 
 def test_world_space_points_are_three_dimensional():

@@ -13,7 +13,7 @@ from vecfx.display import Dots, Path, frame_to_json
 from vecfx.effects import ParamError
 from vecfx.render import to_bytes
 
-from helpers import assert_renderers_agree, check_golden, nodes
+from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
 
 SAMPLES = FilePath(__file__).parent.parent / "samples"
 EFFECTS = ("painterly", "pavement", "strokes")
@@ -75,12 +75,7 @@ def test_boil_as_a_toml_table():
 
 @pytest.mark.parametrize("effect", EFFECTS)
 def test_deterministic_random_access_and_seeded(effect):
-    a, b = scene(effect, seed=4), scene(effect, seed=4)
-    for fmt in ("png", "svg", "pdf", "json"):
-        assert to_bytes(a.frame(3), fmt) == to_bytes(b.frame(3), fmt)
-    b.frame(6)
-    assert json_of(b.frame(3)) == json_of(a.frame(3))
-    assert json_of(scene(effect, seed=5).frame(3)) != json_of(a.frame(3))
+    assert_deterministic(lambda **seed: scene(effect, **seed), 3, others=(6,), seeds=(4, 5))
 
 
 def test_stroke_modes_and_order():

@@ -12,7 +12,7 @@ from vecfx.effects import ParamError
 from vecfx.effects.props import build, cap_region, face_colors, front_faces, validate_solids
 from vecfx.render import to_bytes
 
-from helpers import assert_renderers_agree, check_golden, nodes
+from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
 
 BOX = {"shape": "box", "center": [0.0, 0.0, 0.0], "size": [2.0, 2.0, 2.0], "color": "#c09060"}
 STRAIGHT = {"position": [0.0, 0.0, -10.0], "look_at": [0.0, 0.0, 0.0], "fov": 90.0}
@@ -171,8 +171,7 @@ def test_any_solids_from_any_camera_render_finite(specs, camera_x, camera_y):
     group = props_group(scene([_solid(spec) for spec in specs], camera=camera, width=120, height=90).frame(0))
     drawn = [g for g in group.children]
     assert len({g.name for g in drawn}) == len(drawn)
-    if drawn:
-        assert np.isfinite(all_vertices(group)).all()
+    assert np.isfinite(all_vertices(group)).all()          # vacuously true only when nothing is in view
 
 
 def test_ellipsoid_regions_lie_on_the_sphere_inside_both_caps():
@@ -191,9 +190,7 @@ def test_ellipsoid_regions_lie_on_the_sphere_inside_both_caps():
 
 def test_seeds_differ_and_frames_are_random_access():
     solids = [BOX, {"shape": "cylinder", "base": [2, -1, 1], "radius": 0.5, "height": 2}]
-    a, b = scene(solids, seed=1), scene(solids, seed=2)
-    assert to_bytes(a.frame(0), "json") != to_bytes(b.frame(0), "json")
-    assert to_bytes(a.frame(3), "pdf") == to_bytes(scene(solids, seed=1).frame(3), "pdf")
+    assert_deterministic(lambda **seed: scene(solids, **seed), 3, others=(0,), seeds=(1, 2))
 
 
 def test_default_yard_renderers_agree_and_golden():

@@ -53,6 +53,7 @@ def puff_centre_radius(group):
 def test_crests_rise_with_time():
     column = smoke_skeleton((250, 380), 300, (0.02, 0.12), (1.0, 2.5), 3.0, 0.3, Seeds(1))
     u = np.linspace(0, 300, 6001)
+    checked = 0
     for t in (0, 17, 230):
         now, later = column.offset(u, t), column.offset(u, t + 1)
         crests_now = u[1:-1][(now[1:-1] > now[:-2]) & (now[1:-1] > now[2:])]
@@ -60,6 +61,8 @@ def test_crests_rise_with_time():
         for crest in crests_now[(crests_now > 20) & (crests_now < 260)]:
             moved = crests_later[np.argmin(np.abs(crests_later - crest))] - crest
             assert 0 < moved < 6
+            checked += 1
+    assert checked >= 3
 
 
 def test_amplitude_and_frequency_grow_with_height():

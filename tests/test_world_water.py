@@ -93,6 +93,7 @@ def test_embankment_ripples_are_parallel_lines_moving_away():
     def lines(t):
         return {d.name.split("-")[1]: d.centers for d in scene.frame(t).root.find("ripples/debug").children}
     now, later = lines(6), lines(7)
+    assert len(set(now) & set(later)) >= 3
     for key in set(now) & set(later):
         assert np.ptp(now[key][:, 1]) < 1e-6                      # parallel to the wall (screen horizontal)
         assert later[key][0, 1] > now[key][0, 1]                   # away from it, toward -z (screen down)

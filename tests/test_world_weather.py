@@ -157,9 +157,8 @@ def test_one_wind_change_moves_every_follower_toward_plus_x(effect):
 
 
 def test_without_an_environment_the_defaults_stay():
-    for effect in FOLLOWERS:
-        layer = screen_scene(effect).layers[0]
-        assert get(effect).instantiate(layer.params, 0, None) == get(effect).params()
+    for effect in FOLLOWERS:          # through the scene, which has no environment to give
+        assert layer_model(screen_scene(effect), 0)[0] == get(effect).params()
 
 
 def _world_snow_step(params, ctx):

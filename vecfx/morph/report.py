@@ -22,14 +22,13 @@ import cairocffi
 import numpy as np
 
 from ..display import Color, Dots, Group, Path, Stroke, polyline
-from ..render.cairo_backend import draw_node, pdf_surface
+from ..render.cairo_backend import draw_node, pdf_surface, text_line
 from . import walk as walk_model
 from .criteria import angle_deviation, timing
 from .study import METHOD_NOTES, Study, describe_segments
 
 PAGE = (842.0, 595.0)          # A4 landscape, points
 MARGIN = 30.0
-FONT = "DejaVu Sans"
 INK = (0.12, 0.15, 0.19)
 MUTED = (0.42, 0.46, 0.52)
 FAIL = Color.parse("#c62828")
@@ -44,17 +43,9 @@ BAND = Color.parse("#e4f2e4")
 
 
 def _text(context, x, y, text, size=8.0, bold=False, color=INK, align="left") -> float:
-    """Draw one line of text with its baseline at y; returns its advance width."""
-    context.select_font_face(FONT, cairocffi.FONT_SLANT_NORMAL,
-                             cairocffi.FONT_WEIGHT_BOLD if bold else cairocffi.FONT_WEIGHT_NORMAL)
-    context.set_font_size(size)
-    width = context.text_extents(text)[4]
-    offset = {"left": 0.0, "center": -0.5 * width, "right": -width}[align]
+    """Draw one line of text in `color` with its baseline at y; returns its advance width."""
     context.set_source_rgb(*color[:3])
-    context.move_to(x + offset, y)
-    context.show_text(text)
-    context.new_path()
-    return width
+    return text_line(context, x, y, text, size, bold, align)
 
 
 def _rgb(color: Color) -> tuple[float, float, float]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import cairocffi
 
-from ..render.cairo_backend import draw_frame, pdf_surface
+from ..render.cairo_backend import draw_frame, pdf_surface, text_line
 from ._command import add_scene_arguments, check_out, scene_and_frames, timecode
 from ..files import write_file
 
@@ -24,7 +24,6 @@ COMMAND = "sheet"
 HELP = "storyboard sheets: frames in a grid on PDF pages"
 
 PAPER_PT = {"a4": (595.2756, 841.8898), "letter": (612.0, 792.0)}
-FONT = "DejaVu Sans"
 MARGIN, GAP = 36.0, 12.0          # page margin and space between panels, points
 HEADER, FOOTER, CAPTION = 28.0, 20.0, 13.0
 INK, RULE = (0.12, 0.12, 0.12), (0.55, 0.55, 0.55)
@@ -56,29 +55,19 @@ class Layout:
         return x, y, scale
 
 
-def _text(context, x: float, y: float, text: str, size: float, align: str = "left", bold: bool = False) -> None:
-    context.select_font_face(FONT, cairocffi.FONT_SLANT_NORMAL,
-                             cairocffi.FONT_WEIGHT_BOLD if bold else cairocffi.FONT_WEIGHT_NORMAL)
-    context.set_font_size(size)
-    advance = context.text_extents(text)[4]
-    shift = {"left": 0.0, "center": advance / 2, "right": advance}[align]
-    context.move_to(x - shift, y)
-    context.show_text(text)
-
-
 def _header(context, layout: Layout, scene, frames: range, page: int, pages: int) -> None:
     width, height = layout.page
     context.set_source_rgb(*INK)
-    _text(context, MARGIN, MARGIN + 12, scene.name, 14, bold=True)
+    text_line(context, MARGIN, MARGIN + 12, scene.name, 14, bold=True)
     span = f"frames {frames.start}–{frames.stop - 1} ({len(frames)}) · {scene.width}×{scene.height} · {scene.fps:g} fps"
-    _text(context, width - MARGIN, MARGIN + 12, span, 9, align="right")
+    text_line(context, width - MARGIN, MARGIN + 12, span, 9, align="right")
     context.set_source_rgb(*RULE)
     context.set_line_width(0.5)
     context.move_to(MARGIN, MARGIN + 18)
     context.line_to(width - MARGIN, MARGIN + 18)
     context.stroke()
     context.set_source_rgb(*INK)
-    _text(context, width / 2, height - MARGIN + 4, f"page {page} of {pages}", 8, align="center")
+    text_line(context, width / 2, height - MARGIN + 4, f"page {page} of {pages}", 8, align="center")
 
 
 def _panel(context, layout: Layout, slot: int, scene, index: int) -> None:
@@ -96,8 +85,8 @@ def _panel(context, layout: Layout, slot: int, scene, index: int) -> None:
     context.rectangle(x, y, width, height)
     context.stroke()
     context.set_source_rgb(*INK)
-    _text(context, x, y + height + 10, f"frame {index}", 8)
-    _text(context, x + width, y + height + 10, timecode(index, scene.fps), 8, align="right")
+    text_line(context, x, y + height + 10, f"frame {index}", 8)
+    text_line(context, x + width, y + height + 10, timecode(index, scene.fps), 8, align="right")
 
 
 def sheet_bytes(scene, frames: range | None = None, cols: int = 3, rows: int = 4, paper: str = "a4",

@@ -314,6 +314,23 @@ def png_bytes(frame: Frame, scale: float = 1.0, compression: int = 6) -> bytes:
                          surface.get_stride(), compression)
 
 
+TEXT_FONT = "DejaVu Sans"
+
+
+def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: float, bold: bool = False,
+              align: str = "left") -> float:
+    """One line of label text (sheets, reports) in the current source, baseline at y,
+    anchored left, center or right at x; returns its advance width."""
+    context.select_font_face(TEXT_FONT, cairocffi.FONT_SLANT_NORMAL,
+                             cairocffi.FONT_WEIGHT_BOLD if bold else cairocffi.FONT_WEIGHT_NORMAL)
+    context.set_font_size(size)
+    width = context.text_extents(text)[4]
+    context.move_to(x - {"left": 0.0, "center": 0.5 * width, "right": width}[align], y)
+    context.show_text(text)
+    context.new_path()
+    return width
+
+
 def _pdf_date() -> str:
     epoch = int(os.environ.get("SOURCE_DATE_EPOCH", "0"))
     return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
