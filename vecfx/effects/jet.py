@@ -51,7 +51,7 @@ import numpy as np
 
 from ..control import Seeds
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
-from ..geometry import catmull_rom_beziers, spline_points, teardrop_beziers
+from ..geometry import catmull_rom_beziers, sample_rows, spline_points, teardrop_beziers
 from .base import FrameContext, check_travel, color, integer, number, point, register
 from .base import points as point_list
 
@@ -210,12 +210,6 @@ def skin(params: JetParams, ctx: FrameContext, skeleton: np.ndarray, scale: np.n
     return _Skin(skeleton, tangents, normals, widths, spacing, scale)
 
 
-def _at(values: np.ndarray, position: np.ndarray) -> np.ndarray:
-    """Values (JN, ...) at fractional sample positions (clamped to the skeleton)."""
-    index = np.clip(position, 0.0, len(values) - 1.000001)
-    low = np.floor(index).astype(np.int64)
-    weight = (index - low).reshape(index.shape + (1,) * (values.ndim - 1))
-    return values[low] * (1 - weight) + values[low + 1] * weight
 
 
 def _travelling(spacing: float, count: int, travel: float, margin: float = 1.0):
@@ -260,8 +254,8 @@ def _body_group(params, ctx, jet: _Skin, gaps: np.ndarray) -> Group:
     pieces = _pieces(len(jet.skeleton), gaps)
     u = np.linspace(0.0, 1.0, _PIECE_POINTS)
     positions = pieces[:, :1] + u[None, :] * (pieces[:, 1:] - pieces[:, :1])
-    centre, normal = _at(jet.skeleton, positions), _at(jet.normals, positions)
-    half = 0.5 * _at(jet.widths, positions)[..., None]
+    centre, normal = sample_rows(jet.skeleton, positions), sample_rows(jet.normals, positions)
+    half = 0.5 * sample_rows(jet.widths, positions)[..., None]
     left, right = centre + normal * half, centre - normal * half
     outline = np.concatenate([left, right[:, ::-1]], axis=1)
     fill_vertices, fill_codes = cubic_subpaths(catmull_rom_beziers(outline, closed=True), closed=True)
@@ -290,8 +284,8 @@ def _waves(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> _Wave
         entering, leaving = leaving, entering
     alpha = entering * leaving
     u = np.linspace(0.0, 1.0, _WAVE_POINTS)[None, :]
-    centre, normal, tangent = (_at(a, positions) for a in (jet.skeleton, jet.normals, jet.tangents))
-    half = 0.5 * _at(jet.widths, positions)
+    centre, normal, tangent = (sample_rows(a, positions) for a in (jet.skeleton, jet.normals, jet.tangents))
+    half = 0.5 * sample_rows(jet.widths, positions)
     amplitude = params.amplitude * params.wavelength * jet.spacing * seeds.uniform(ids, 3, 0.3, 1.0) * entering
     phase = seeds.uniform(ids, 4, 0, 2 * np.pi)
     bulge = amplitude[:, None] * np.sin(2 * np.pi * u + phase[:, None]) * np.sin(np.pi * u)
@@ -321,7 +315,7 @@ def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
     low = np.floor(along).astype(np.int64)
     weight = (along - low)[..., None]
     heads = waves.curves[rows, low] * (1 - weight) + waves.curves[rows, low + 1] * weight
-    tangent = _at(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape)) * np.sign(params.speed or 1)
+    tangent = sample_rows(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape)) * np.sign(params.speed or 1)
     length = (np.reshape(_drop_length(params, ctx, jet, waves.positions), (-1, 1))
               * seeds.uniform(identity, 7, 0.4, 0.8) * waves.alpha[:, None])
     drops = _drop_paths(params, ctx, jet, "wave-drops", heads[shown], length[shown],
@@ -332,7 +326,7 @@ def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
 def _drop_length(params: JetParams, ctx: FrameContext, jet: _Skin, positions: np.ndarray):
     """Mean drop length in px: a scalar, or per position in world space (px per metre there)."""
     if jet.scale is not None:
-        return (params.drop_length if params.drop_length is not None else _WORLD["drop_length"]) * _at(
+        return (params.drop_length if params.drop_length is not None else _WORLD["drop_length"]) * sample_rows(
             jet.scale, positions)
     return params.drop_length if params.drop_length is not None else 0.05 * ctx.size
 
@@ -364,8 +358,8 @@ def _speed_lines_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     time = ctx.index / 6.0
     length = (0.04 + 0.06 * (0.5 + 0.5 * seeds.noise(ids, time, 2))) * last
     position = np.stack([start, start + length], axis=-1)
-    centre, normal = _at(jet.skeleton, position), _at(jet.normals, position)
-    half = 0.5 * _at(jet.widths, position)
+    centre, normal = sample_rows(jet.skeleton, position), sample_rows(jet.normals, position)
+    half = 0.5 * sample_rows(jet.widths, position)
     offset = half * (1.3 + seeds.uniform(ids, 3, 0.0, 1.0)[:, None] * 0.9)
     # The far end fans out a little, and breathes: lines spread from the nozzle.
     offset = offset + np.array([0.0, 1.0]) * (0.25 + 0.15 * seeds.noise(ids, time, 4))[:, None] * half[:, :1]
@@ -391,8 +385,8 @@ def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     appear = np.clip((s ** 1.5 - seeds.uniform(ids, 2)) / 0.08, 0.0, 1.0)
     keep = (positions >= 0) & (positions <= last) & (appear > 0)
     ids, positions, s, appear = ids[keep], positions[keep], s[keep], appear[keep]
-    centre, normal, tangent = (_at(a, positions) for a in (jet.skeleton, jet.normals, jet.tangents))
-    half = 0.5 * _at(jet.widths, positions)
+    centre, normal, tangent = (sample_rows(a, positions) for a in (jet.skeleton, jet.normals, jet.tangents))
+    half = 0.5 * sample_rows(jet.widths, positions)
     inside = seeds.uniform(ids, 3) < params.inside
     side = np.where(seeds.uniform(ids, 4) < 0.5, -1.0, 1.0)
     inner = seeds.rnd(ids, 5) * 0.75

@@ -40,7 +40,7 @@ import numpy as np
 from ..control import NOISE_MAX_SLOPE, Seeds
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, Stroke,
                        cubic_subpaths)
-from ..geometry import catmull_rom_beziers, spline_points
+from ..geometry import catmull_rom_beziers, sample_rows, spline_points
 from .base import FrameContext, check_travel, choice, color, integer, interval, number, points, register
 
 _DEFAULT_WORLD_LEFT = ((-5.0, 50.0), (-1.5, 30.0), (-4.5, 16.0), (-2.5, 7.0), (-4.5, 0.0), (-5.5, -6.0))
@@ -222,10 +222,7 @@ def _screen_banks(left_points: np.ndarray, right_points: np.ndarray, samples: in
 
 def _at(bank: np.ndarray, margin: int, position: np.ndarray) -> np.ndarray:
     """Bank points at fractional sample positions (0 = first real sample)."""
-    index = np.clip(position + margin, 0, len(bank) - 1.000001)
-    low = np.floor(index).astype(np.int64)
-    weight = (index - low)[:, None]
-    return bank[low] * (1 - weight) + bank[low + 1] * weight
+    return sample_rows(bank, position + margin)
 
 
 @dataclass(frozen=True)
@@ -314,13 +311,19 @@ def _stroke_width(params: RiverParams, ctx: FrameContext, waves: _Waves, referen
     return base * np.clip(waves.widths[rows] / reference, 0.45, 1.6)
 
 
-def _water_path(banks: _Banks, fill) -> Path:
-    left = catmull_rom_beziers(banks.left_points)
-    right = catmull_rom_beziers(banks.right_points)[::-1, ::-1]
-    vertices = np.concatenate([left[:1, 0], left[:, 1:].reshape(-1, 2), right[:1, 0],
-                               right[:, 1:].reshape(-1, 2), left[:1, 0]])
-    codes = np.concatenate([[MOVE], np.full(3 * len(left), CUBIC), [LINE], np.full(3 * len(right), CUBIC),
+def _band(upper: np.ndarray, lower: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, codes) of the region between two chains of Béziers (K, 4, 2) running the
+    same way: along `upper`, across, back along `lower` reversed, closed."""
+    back = lower[::-1, ::-1]
+    vertices = np.concatenate([upper[:1, 0], upper[:, 1:].reshape(-1, 2), back[:1, 0],
+                               back[:, 1:].reshape(-1, 2), upper[:1, 0]])
+    codes = np.concatenate([[MOVE], np.full(3 * len(upper), CUBIC), [LINE], np.full(3 * len(back), CUBIC),
                             [CLOSE]]).astype(np.uint8)
+    return vertices, codes
+
+
+def _water_path(banks: _Banks, fill) -> Path:
+    vertices, codes = _band(catmull_rom_beziers(banks.left_points), catmull_rom_beziers(banks.right_points))
     return Path("water", vertices, codes, fill)
 
 
@@ -481,10 +484,7 @@ def _gradient_water(params: RiverParams, waves: _Waves, banks: _Banks) -> Group:
     for index in range(len(waves.ids) - 1):
         if waves.envelope[index] <= 0 and waves.envelope[index + 1] <= 0:
             continue
-        this, following = beziers[index], beziers[index + 1][::-1, ::-1]
-        vertices = np.concatenate([this[:1, 0], this[:, 1:].reshape(-1, 2), following[:1, 0],
-                                   following[:, 1:].reshape(-1, 2), this[:1, 0]])
-        codes = np.concatenate([[MOVE], np.full(9, CUBIC), [LINE], np.full(9, CUBIC), [CLOSE]]).astype(np.uint8)
+        vertices, codes = _band(beziers[index], beziers[index + 1])
         start = waves.samples[index].mean(axis=0)
         end = waves.samples[index + 1].mean(axis=0)
         strength = float(max(waves.envelope[index], 0.0))

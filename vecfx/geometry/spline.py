@@ -116,3 +116,12 @@ def offset_polyline(points, distances) -> np.ndarray:
     """Points moved along their left normals by `distances` (scalar or (..., N))."""
     points = np.asarray(points, dtype=np.float64)
     return points + left_normals(points) * np.asarray(distances, dtype=np.float64)[..., None]
+
+
+def sample_rows(values: np.ndarray, position) -> np.ndarray:
+    """Rows of `values` (N, ...) at fractional row positions (any shape), linear between
+    rows and clamped to the first and last."""
+    index = np.clip(position, 0.0, len(values) - 1.000001)
+    low = np.floor(index).astype(np.int64)
+    weight = (index - low).reshape(np.shape(index) + (1,) * (values.ndim - 1))
+    return values[low] * (1 - weight) + values[low + 1] * weight
