@@ -11,6 +11,7 @@ manifest lists them.
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import os
 import re
@@ -20,20 +21,20 @@ import time
 
 _STALE_SECONDS = 3600.0
 
-_TEMP_PREFIX, TEMP_SUFFIX = ".vecfx-", ".part"
+_TEMP_PREFIX, _TEMP_SUFFIX = ".vecfx-", ".part"
 # Temporary names carry their writer, PID@HOST~, so a dead local writer's leftover can be
 # told from a live writer's (shards on other machines share folders; their PIDs mean
 # nothing here).
 _HOST = re.sub(r"[^A-Za-z0-9.-]", "_", socket.gethostname()) or "host"
 
 
-def temporary_prefix() -> str:
+def _temporary_prefix() -> str:
     """The start of this process's temporary file names (the random part and
-    TEMP_SUFFIX follow)."""
+    _TEMP_SUFFIX follow)."""
     return f"{_TEMP_PREFIX}{os.getpid()}@{_HOST}~"
 
 
-def lock(handle: int, wait: bool) -> bool:
+def _lock(handle: int, wait: bool) -> bool:
     """An exclusive advisory lock on an open file; False if another process holds it.
     Filesystems without locks (old NFS) count as locked: only age then marks a file stale."""
     try:
@@ -43,22 +44,24 @@ def lock(handle: int, wait: bool) -> bool:
         return False
 
 
-def write_file(path: str, data: bytes, durable: bool = True) -> None:
-    """Write `data` so that `path` is absent, the old file, or complete; OSError names `path`.
+@contextlib.contextmanager
+def atomic_path(path: str, durable: bool = True):
+    """A temporary file beside `path`, (name, open binary stream), renamed over `path`
+    when the block ends without an error and deleted otherwise; OSError names `path`.
 
-    The temporary file is locked (flock) from before its first byte until it has been
-    renamed, so a later render can tell a dead writer's leftover (unlocked, not empty)
-    from a file being written now: the kernel drops a lock when its process dies.
-    `durable`: fsync before the rename. Frame files skip it (`sync_files` flushes them in
-    a batch before the manifest lists them): one fsync per file cost renders up to 40%.
+    The file is locked (flock) from before its first byte until it has been renamed, so
+    a later render can tell a dead writer's leftover (unlocked, not empty) from a file
+    being written now: the kernel drops a lock when its process dies. `durable`: fsync
+    before the rename. Frame files skip it (`sync_files` flushes them in a batch before
+    the manifest lists them): one fsync per file cost renders up to 40%.
     """
     folder = os.path.dirname(os.path.abspath(path))
     temporary = None
     try:
-        handle, temporary = tempfile.mkstemp(prefix=temporary_prefix(), suffix=TEMP_SUFFIX, dir=folder)
+        handle, temporary = tempfile.mkstemp(prefix=_temporary_prefix(), suffix=_TEMP_SUFFIX, dir=folder)
         with os.fdopen(handle, "wb") as stream:
-            lock(stream.fileno(), wait=True)
-            stream.write(data)
+            _lock(stream.fileno(), wait=True)
+            yield temporary, stream
             stream.flush()
             if durable:
                 os.fsync(stream.fileno())
@@ -71,6 +74,12 @@ def write_file(path: str, data: bytes, durable: bool = True) -> None:
     finally:
         if temporary is not None and os.path.exists(temporary):
             os.unlink(temporary)
+
+
+def write_file(path: str, data: bytes, durable: bool = True) -> None:
+    """Write `data` so that `path` is absent, the old file, or complete (see atomic_path)."""
+    with atomic_path(path, durable) as (_, stream):
+        stream.write(data)
 
 
 def sync_files(paths) -> None:
@@ -117,13 +126,13 @@ def clean_stale_parts(out: str) -> int:
     locking it leaves it empty), or it is older than an hour (a filesystem without locks)."""
     removed = 0
     for name in os.listdir(out):
-        if not (name.startswith(_TEMP_PREFIX) and name.endswith(TEMP_SUFFIX)):
+        if not (name.startswith(_TEMP_PREFIX) and name.endswith(_TEMP_SUFFIX)):
             continue
         path = os.path.join(out, name)
         try:
             with open(path, "rb") as stream:
                 info = os.fstat(stream.fileno())
-                unlocked = lock(stream.fileno(), wait=False)
+                unlocked = _lock(stream.fileno(), wait=False)
                 if ((unlocked and (info.st_size > 0 or not _writer_alive(name)))
                         or time.time() - info.st_mtime > _STALE_SECONDS):
                     os.unlink(path)

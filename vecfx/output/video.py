@@ -11,13 +11,12 @@ Either file is written under a temporary name and renamed when complete.
 from __future__ import annotations
 
 import os
-import tempfile
 
 import numpy as np
 
 from ..render.cairo_backend import raster
 from ._command import add_scene_arguments, check_out, scene_and_frames
-from ..files import TEMP_SUFFIX, lock, temporary_prefix
+from ..files import atomic_path
 from .frames import MissingExtra
 
 COMMAND = "video"
@@ -70,20 +69,11 @@ def write_video(scene, path: str, frames: range | None = None, crf: int = 18) ->
     kind = os.path.splitext(path)[1].lower()
     if kind not in (".mp4", ".gif"):
         raise ValueError(f"{path}: the video must be .mp4 or .gif")
-    handle, temporary = tempfile.mkstemp(prefix=temporary_prefix(), suffix=TEMP_SUFFIX,
-                                         dir=os.path.dirname(os.path.abspath(path)))
-    lock(handle, wait=True)       # held while the encoder writes: not a leftover
-    try:
+    with atomic_path(path) as (temporary, _):      # the encoder writes the locked file by name
         if kind == ".mp4":
             _write_mp4(scene, frames, temporary, crf)
         else:
             _write_gif(scene, frames, temporary)
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, path)
-    finally:
-        os.close(handle)
-        if os.path.exists(temporary):
-            os.unlink(temporary)
 
 
 def add_arguments(parser) -> None:
