@@ -76,6 +76,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..control import Seeds
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import teardrop_beziers
 from ..camera import clip_segments
@@ -263,19 +264,28 @@ class Splashes:
     scale: np.ndarray        # (S,) 0.5 at the band's far edge to 1 at its near edge
 
 
-def splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
-    """Sawtooth life controllers of the splash sites, evaluated at frame ctx.index."""
-    seeds = ctx.seeds.child("heavy-rain", "splashes")
+def _splash_lives(seeds: Seeds, sites: np.ndarray, index: int, cycle_bits: int):
+    """Sawtooth life controllers: each site repeats a cycle of random length (_SPLASH_CYCLE
+    frames, randomly shifted) holding one splash of _SPLASH_LIFE frames at a random moment.
+    (which sites are alive at frame `index`, their splash ids, their life 1.._SPLASH_LIFE);
+    a splash id is its site and cycle, the cycle in the low `cycle_bits` bits."""
     low, high = _SPLASH_CYCLE
-    sites = np.arange(int(round(params.splashes * ctx.width / ctx.height * (low + high) / 2 / _SPLASH_LIFE)))
     cycle_length = low + np.floor(seeds.uniform(sites, 0) * (high - low + 1)).astype(np.int64)
-    clock = ctx.index + np.floor(seeds.uniform(sites, 1) * cycle_length).astype(np.int64)
+    clock = index + np.floor(seeds.uniform(sites, 1) * cycle_length).astype(np.int64)
     cycle, moment = clock // cycle_length, clock % cycle_length
-    ids = sites * (1 << 32) + cycle
+    ids = sites * (1 << cycle_bits) + cycle % (1 << cycle_bits)
     start = np.floor(seeds.uniform(ids, 2) * (cycle_length - _SPLASH_LIFE + 1)).astype(np.int64)
     life = moment - start + 1
     alive = (life >= 1) & (life <= _SPLASH_LIFE)
-    ids, life = ids[alive], life[alive]
+    return alive, ids[alive], life[alive]
+
+
+def splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
+    """The splash sites alive at frame ctx.index, placed in the ground band."""
+    seeds = ctx.seeds.child("heavy-rain", "splashes")
+    low, high = _SPLASH_CYCLE
+    sites = np.arange(int(round(params.splashes * ctx.width / ctx.height * (low + high) / 2 / _SPLASH_LIFE)))
+    _, ids, life = _splash_lives(seeds, sites, ctx.index, 32)
     top, bottom = _band(params, ctx)
     depth = seeds.uniform(ids, 4)
     centres = np.stack([seeds.uniform(ids, 3) * ctx.width, top + depth * (bottom - top)], axis=-1)
@@ -508,14 +518,8 @@ def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> WorldSpla
     sites, corners = world_cells(world_area(params.area, ctx.camera), per_cell, seeds)
     present = seeds.uniform(sites, 5) < sites_per_cell / per_cell
     sites, corners = sites[present], np.floor(corners[present] / WORLD_CELL) * WORLD_CELL
-    cycle_length = low + np.floor(seeds.uniform(sites, 0) * (high - low + 1)).astype(np.int64)
-    clock = ctx.index + np.floor(seeds.uniform(sites, 1) * cycle_length).astype(np.int64)
-    cycle, moment = clock // cycle_length, clock % cycle_length
-    ids = sites * 4096 + cycle % 4096
-    start = np.floor(seeds.uniform(ids, 2) * (cycle_length - _SPLASH_LIFE + 1)).astype(np.int64)
-    life = moment - start + 1
-    alive = (life >= 1) & (life <= _SPLASH_LIFE)
-    ids, life, corners = ids[alive], life[alive], corners[alive]
+    alive, ids, life = _splash_lives(seeds, sites, ctx.index, 12)
+    corners = corners[alive]
     xz = corners + np.stack([seeds.uniform(ids, 3), seeds.uniform(ids, 4)], axis=-1) * WORLD_CELL
     centres = np.stack([xz[:, 0], np.full(len(ids), world_ground(ctx)), xz[:, 1]], axis=-1)
     screen, depth, _ = ctx.camera.project(centres, ctx.width, ctx.height)
