@@ -82,3 +82,15 @@ def test_camera_axes_stay_read_only_through_pickle():
     assert restored == camera
     for before, after in zip(axes, restored.basis()):
         assert not after.flags.writeable and np.array_equal(before, after)
+
+
+def test_a_rig_flying_through_its_target_is_refused_at_that_frame():
+    table = {"position": {"keys": [[0, [0, 0, -10]], [20, [0, 0, 10]]]}, "look_at": [0, 0, 0]}
+    rig = CameraRig.from_table(table)                 # frame 0 alone is fine
+    assert len(rig.tracks()) == 1
+    with pytest.raises(vecfx.effects.ParamError) as caught:
+        rig.check(range(20))
+    assert caught.value.key == "camera.look_at" and "at frame 10" in caught.value.reason
+    with pytest.raises(vecfx.effects.ParamError):
+        vecfx.Scene(width=64, height=64, frames=20, camera=table)
+    vecfx.Scene(width=64, height=64, frames=10, camera=table)       # the shot ends before the camera gets there

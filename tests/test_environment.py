@@ -95,3 +95,23 @@ def test_set_overrides_are_validated_like_the_file(tmp_path, capsys):
         assert main(["render", str(scene_file), "--set", setting, "--out", str(tmp_path / "x")]) == 2, setting
         assert needle in capsys.readouterr().err, setting
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("table, key", [
+    ({"wind": {"keys": [0.1, 0.2]}}, "environment.wind.keys[0]"),          # bare numbers, not [frame, value]
+    ({"wind": {"keys": [[0, [1, 0, 0]], [5, 0.2]]}}, "environment.wind.keys[1][1]"),  # a vector, then an angle
+    ({"wind": {"keys": "soon"}}, "environment.wind.keys"),
+    ({"light": {"keys": [[0, [1, 0, 0]], [10, [-1, 0, 0]]]}}, "environment.light"),   # through [0, 0, 0] at 5
+])
+def test_wind_and_light_tracks_of_the_wrong_shape(table, key):
+    with pytest.raises(ParamError) as caught:
+        vecfx.Scene(width=64, height=64, frames=20, environment=table)
+    assert caught.value.key == key
+
+
+def test_a_light_track_is_checked_at_every_frame_of_the_scene():
+    tracks = EnvironmentTracks.from_table({"light": {"keys": [[0, [1, 0, 0]], [10, [-1, 0, 0]]]}})
+    tracks.check([4, 6])                            # directions on both sides of the zero
+    with pytest.raises(ParamError) as caught:
+        tracks.check(range(10))
+    assert "at frame 5" in caught.value.reason

@@ -116,3 +116,39 @@ def test_layer_seeds_follow_names_not_order():
 def test_background_can_be_animated():
     scene = vecfx.Scene(width=64, height=64, background={"keys": [[0, "#000000"], [10, "#ffffff"]]})
     assert scene.frame(5).background.r == pytest.approx(0.5)
+
+
+def test_checked_frames_cover_every_frame_where_a_track_can_change():
+    from vecfx.scene import checked_frames
+
+    assert checked_frames(0, 48, None) == [0]
+    assert checked_frames(0, 48, (10.0, 14.0)) == [0, 10, 11, 12, 13, 14, 47]
+    assert checked_frames(0, 48, (2.5, 3.5)) == [0, 2, 3, 4, 47]
+    assert checked_frames(5, 8, (-100.0, 100.0)) == [5, 6, 7]
+    assert checked_frames(30, 20, (0.0, 10.0)) == [30]         # a layer starting after the scene ends
+
+
+def test_frame_pixel_budget():
+    vecfx.Scene(width=8192, height=8192)
+    vecfx.Scene(width=16384, height=4096)
+    for width, height, key in ((8193, 8192, "scene.width"), (4097, 16384, "scene.height")):
+        with pytest.raises(ParamError) as caught:
+            vecfx.Scene(width=width, height=height)
+        assert caught.value.key == key
+
+
+def test_layer_keys_in_params_are_parameters(tmp_path):
+    """`[layer.params] name = ...` is a parameter of the effect (unknown here), not the layer's name."""
+    path = write(tmp_path, "[[layer]]\neffect = 'river'\n[layer.params]\nname = 'x'\nstart = 3\n")
+    with pytest.raises(vecfx.SceneError) as caught:
+        vecfx.load(path)
+    assert {key for key, _ in caught.value.problems} == {"layer[0].params.name"}
+
+
+def test_add_layer_takes_parameters_as_a_mapping():
+    scene = vecfx.Scene(width=200, height=160)
+    scene.add_layer("river", "stream", params={"speed": 1.5})
+    assert scene.layers[0].params["speed"] == 1.5
+    with pytest.raises(ParamError) as caught:
+        scene.add_layer(["river"])
+    assert caught.value.key == "layer[1].effect"

@@ -128,8 +128,20 @@ class CameraRig:
             raise ParamError(f"{prefix}.{name}", "unknown key (known: fov, look_at, position, up)")
         rig = CameraRig(**{key: validate_value(spec, f"{prefix}.{key}", table[key])
                            for key, spec in _SPECS.items() if key in table})
-        rig.at(0).basis()
+        rig.check([0], prefix)
         return rig
+
+    def tracks(self) -> list[Track]:
+        return [value for value in (self.position, self.look_at, self.up, self.fov) if isinstance(value, Track)]
+
+    def check(self, frames, prefix: str = "camera") -> None:
+        """ParamError unless the camera has a view direction at each of `frames` (its
+        look_at keyframes may not pass through its position)."""
+        for frame in frames:
+            try:
+                self.at(frame).basis()
+            except ValueError as error:
+                raise ParamError(f"{prefix}.look_at", f"{str(error).partition(': ')[2]} (at frame {frame})") from None
 
     def at(self, frame: float) -> Camera:
         def value(v):

@@ -44,6 +44,15 @@ class Environment:
     water: float = 0.0
 
 
+def _wind_spec(value) -> ParamSpec:
+    """A wind vector's spec if the value (or its first key's value) is a list, else the angle's."""
+    if isinstance(value, dict):
+        keys = value.get("keys")
+        first = keys[0] if isinstance(keys, list) and keys else None
+        value = first[1] if isinstance(first, (list, tuple)) and len(first) == 2 else None
+    return _WIND_VECTOR if isinstance(value, (list, tuple)) else _WIND_ANGLE
+
+
 def _lean(vector) -> float:
     return float(np.clip(math.atan(float(vector[0]) / _WIND_AT_45_DEGREES), -WIND_LIMIT, WIND_LIMIT))
 
@@ -61,16 +70,23 @@ class EnvironmentTracks:
             raise ParamError(f"{prefix}.{sorted(unknown)[0]}", "unknown key (known: ground, light, water, wind)")
         values = []
         for key, value in table.items():
-            if key == "wind":
-                sample = value["keys"][0][1] if isinstance(value, dict) and value.get("keys") else value
-                spec = _WIND_VECTOR if isinstance(sample, (list, tuple)) else _WIND_ANGLE
-                values.append((key, validate_value(spec, f"{prefix}.wind", value)))
-            else:
-                values.append((key, validate_value(_SPECS[key], f"{prefix}.{key}", value)))
-        light = dict(values).get("light")
-        if isinstance(light, tuple) and not any(light):
-            raise ParamError(f"{prefix}.light", "must not be [0, 0, 0]")
-        return EnvironmentTracks(tuple(values))
+            spec = _wind_spec(value) if key == "wind" else _SPECS[key]
+            values.append((key, validate_value(spec, f"{prefix}.{key}", value)))
+        tracks = EnvironmentTracks(tuple(values))
+        tracks.check([0], prefix)
+        return tracks
+
+    def tracks(self) -> list[Track]:
+        return [value for _, value in self.values if isinstance(value, Track)]
+
+    def check(self, frames, prefix: str = "environment") -> None:
+        """ParamError unless the light has a direction at each of `frames` (neither a key
+        nor a frame between keys may be [0, 0, 0])."""
+        light = dict(self.values).get("light")
+        for frame in frames if light is not None else ():
+            current = light.value_at(frame) if isinstance(light, Track) else light
+            if float(np.linalg.norm(np.asarray(current, dtype=np.float64))) < 1e-9:
+                raise ParamError(f"{prefix}.light", f"must not be [0, 0, 0] (at frame {frame})")
 
     def at(self, frame: float) -> Environment:
         resolved = {}

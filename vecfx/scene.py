@@ -10,6 +10,7 @@ import dataclasses
 import math
 import os
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Iterator, Mapping
 
@@ -18,9 +19,12 @@ from .camera import Camera, CameraRig
 from .environment import Environment, EnvironmentTracks
 from .control import Seeds, Track
 from .display import Color, Frame, Group
-from .effects.base import FrameContext, ParamError, ParamSpec, validate_value
+from .effects.base import (ELEMENTS_PER_FRAME, MAX_PIXELS, MAX_SIDE, FrameContext, ParamError, ParamSpec, Reach,
+                           check_text, validate_value)
 
 _BACKGROUND = ParamSpec("color", "frame background colour")
+MAX_LAYERS = 64          # layers per scene (docs/limits.md)
+MAX_DEPTH = 32           # nesting of tables and lists in a scene document
 
 
 class SceneError(ValueError):
@@ -61,13 +65,38 @@ def _check_positive(key: str, value, high: float) -> float:
     return float(value)
 
 
-def _cross_field_error(prefix: str, message: str, known) -> ParamError:
-    """A parameter class's own check ("speed: must ...") as an error on that key path."""
+def _cross_field_error(prefix: str, message: str, known, frame: int) -> ParamError:
+    """A parameter class's own check ("speed: must ...") at `frame` as an error on that key path."""
     field_name, _, reason = message.partition(": ")
     first = field_name.split(",")[0].strip()
     if reason and first in known:
-        return ParamError(f"{prefix}.{first}", reason)
-    return ParamError(prefix, message)
+        return ParamError(f"{prefix}.{first}", f"{reason} (at frame {frame})")
+    return ParamError(prefix, f"{message} (at frame {frame})")
+
+
+def _check_size(width: int, height: int) -> None:
+    if width * height > MAX_PIXELS:
+        side = math.isqrt(MAX_PIXELS)
+        raise ParamError("scene.width" if width >= height else "scene.height",
+                         f"width x height must be at most {side} x {side} = {MAX_PIXELS:,} pixels (a PNG frame "
+                         f"needs about 10 MB per megapixel), got {width} x {height} = {width * height:,}")
+
+
+def _track_span(tracks) -> tuple[float, float] | None:
+    """(first, last) key frame over `tracks`, or None if there are none."""
+    ends = [frame for track in tracks for frame in (track.keys[0][0], track.keys[-1][0])]
+    return (min(ends), max(ends)) if ends else None
+
+
+def checked_frames(start: int, stop: int, span: tuple[float, float] | None) -> list[int]:
+    """The frames in [start, stop) at which values from tracks spanning `span` can differ:
+    every frame between the first and last key, and one before and after them (tracks
+    hold their first value before it and their last after it)."""
+    last = max(start, stop - 1)
+    if span is None:
+        return [start]
+    inside = range(max(start, math.floor(span[0])), min(last, math.ceil(span[1])) + 1)
+    return sorted({start, last, *inside})
 
 
 class Scene:
@@ -76,8 +105,9 @@ class Scene:
     def __init__(self, width: int = 500, height: int = 400, fps: float = 24, frames: int = 48,
                  seed: int = 0, background="#ffffff", name: str = "scene", camera: Mapping | None = None,
                  environment: Mapping | None = None):
-        self.width = _check_int("scene.width", width, 16, 16384)
-        self.height = _check_int("scene.height", height, 16, 16384)
+        self.width = _check_int("scene.width", width, 16, MAX_SIDE)
+        self.height = _check_int("scene.height", height, 16, MAX_SIDE)
+        _check_size(self.width, self.height)
         self.fps = _check_positive("scene.fps", fps, 240)
         self.frames = _check_int("scene.frames", frames, 1, 1_000_000)
         self.seed = _check_int("scene.seed", seed, 0, 2**63 - 1)
@@ -85,27 +115,49 @@ class Scene:
         if isinstance(self.background, Track):
             self.background = Track(tuple((f, tuple(v.rgba)) for f, v in self.background.keys),
                                     self.background.easing)
-        if not isinstance(name, str) or not name:
-            raise ParamError("scene.name", f"must be a non-empty string, got {name!r}")
-        self.name = name
+        self.name = check_text("scene.name", name)
         self.camera = dict(camera or {})
         self.camera_rig = CameraRig.from_table(self.camera) if self.camera else None
         self.environment = dict(environment or {})
         self.environment_tracks = EnvironmentTracks.from_table(self.environment) if self.environment else None
+        scene_frames = checked_frames(0, self.frames, _track_span(self._camera_tracks()
+                                                                   + self._environment_tracks()))
+        if self.camera_rig is not None:
+            self.camera_rig.check(scene_frames)
+        if self.environment_tracks is not None:
+            self.environment_tracks.check(scene_frames)
         self.layers: list[Layer] = []
+        self._elements: dict[str, float] = {}     # layer name → its estimated elements at its worst frame
+
+    def _camera_tracks(self) -> list[Track]:
+        return [] if self.camera_rig is None else self.camera_rig.tracks()
+
+    def _environment_tracks(self) -> list[Track]:
+        return [] if self.environment_tracks is None else self.environment_tracks.tracks()
 
     def add(self, effect: str, name: str | None = None, *, start: int = 0, end: int | None = None,
             debug: bool = False, space: str = "screen", **params) -> Layer:
         """Add a layer on top; parameters are validated now, so a bad one writes nothing later."""
+        return self.add_layer(effect, name, start=start, end=end, debug=debug, space=space, params=params)
+
+    def add_layer(self, effect: str, name: str | None = None, *, start: int = 0, end: int | None = None,
+                  debug: bool = False, space: str = "screen", params: Mapping[str, Any] | None = None) -> Layer:
+        """`add` with the parameters as one mapping (any names, as a scene file gives them).
+
+        Every cross-field limit and the frame's element budget are checked at every frame
+        the layer draws where a value can change (see `checked_frames`)."""
         index = len(self.layers)
         prefix = f"layer[{index}]"
+        if index >= MAX_LAYERS:
+            raise ParamError("layer", f"a scene holds at most {MAX_LAYERS} layers (each costs its own pass over "
+                                      f"every frame); this is layer {index + 1}")
+        if not isinstance(effect, str):
+            raise ParamError(f"{prefix}.effect", f"must be an effect name (a string), got {effect!r}")
         try:
             model = effect_registry.get(effect)
         except ParamError as error:
             raise ParamError(f"{prefix}.effect", error.reason) from None
-        name = effect if name is None else name
-        if not isinstance(name, str) or not name:
-            raise ParamError(f"{prefix}.name", f"must be a non-empty string, got {name!r}")
+        name = check_text(f"{prefix}.name", effect if name is None else name)
         if any(layer.name == name for layer in self.layers):
             raise ParamError(f"{prefix}.name", f"{name!r} is already the name of another layer")
         start = _check_int(f"{prefix}.start", start, 0)
@@ -113,18 +165,59 @@ class Scene:
             end = _check_int(f"{prefix}.end", end, start + 1)
         if not isinstance(debug, bool):
             raise ParamError(f"{prefix}.debug", f"must be true or false, got {debug!r}")
-        if space not in model.spaces:
+        if not isinstance(space, str) or space not in model.spaces:
             raise ParamError(f"{prefix}.space", f"must be one of {', '.join(map(repr, model.spaces))} for "
                                                 f"{effect}, got {space!r}")
-        validated = model.validate(params, prefix=f"{prefix}.params", space=space)
-        # Build one frame's parameters now so cross-field problems surface before rendering.
-        try:
-            model.instantiate(validated, start, self.environment_at(start))
-        except ValueError as error:
-            raise _cross_field_error(f"{prefix}.params", str(error), model.spec()) from None
+        validated = model.validate(dict(params or {}), prefix=f"{prefix}.params", space=space,
+                                   reach=Reach.of_frame(self.width, self.height, space))
         layer = Layer(effect, name, validated, start, end, debug, space)
+        elements = self._check_layer(model, layer, f"{prefix}.params")
         self.layers.append(layer)
+        self._elements[name] = elements
         return layer
+
+    def _feeding_tracks(self, model, layer: Layer) -> list[Track]:
+        """Keyframe tracks whose values reach the layer's parameters or its drawing."""
+        tracks = [value for value in layer.params.values() if isinstance(value, Track)]
+        if model.environment or layer.space == "world":
+            tracks += self._environment_tracks()
+        if layer.space == "world":
+            tracks += self._camera_tracks()
+        return tracks
+
+    def _check_layer(self, model, layer: Layer, prefix: str) -> float:
+        """Instantiate the layer at every frame where a value can change, so cross-field
+        limits hold on the whole keyframed range; return its largest element estimate,
+        refusing it if that frame would go past ELEMENTS_PER_FRAME with the layers below."""
+        stop = self.frames if layer.end is None else min(layer.end, self.frames)
+        frames = checked_frames(layer.start, stop, _track_span(self._feeding_tracks(model, layer)))
+        worst, worst_frame = 0.0, frames[0]
+        with warnings.catch_warnings():
+            for position, frame in enumerate(frames):
+                if position == 1:      # warn about the first frame only, as rendering would
+                    warnings.simplefilter("ignore")
+                try:
+                    params = model.instantiate(layer.params, frame, self.environment_at(frame))
+                except ValueError as error:
+                    raise _cross_field_error(prefix, str(error), model.spec(), frame) from None
+                if model.cost is not None:
+                    elements = float(model.cost(params, self.context(layer, frame)))
+                    if elements > worst:
+                        worst, worst_frame = elements, frame
+        below = sum(self._elements.values())
+        if below + worst > ELEMENTS_PER_FRAME:
+            raise self._budget_error(model, layer, prefix, worst, worst_frame, below)
+        return worst
+
+    def _budget_error(self, model, layer: Layer, prefix: str, elements: float, frame: int,
+                      below: float) -> ParamError:
+        # The key names the first driving parameter the layer sets (none: the layer's params).
+        given = [key for key in model.cost_drivers if key in layer.params]
+        key = f"{prefix}.{given[0]}" if given else prefix
+        others = f" on top of {below:,.0f} from the layers below" if below else ""
+        drivers = ", ".join(given or model.cost_drivers) or "its parameters"
+        return ParamError(key, f"frame {frame} would draw about {elements:,.0f} elements{others}, past the limit of "
+                               f"{ELEMENTS_PER_FRAME:,} a frame (docs/limits.md); lower {drivers} or the frame size")
 
     def background_at(self, index: int) -> Color:
         if isinstance(self.background, Track):
@@ -216,6 +309,21 @@ def _table(problems, key, value) -> dict:
     return value
 
 
+def _too_deep(data) -> str | None:
+    """The key path of the first value nested deeper than MAX_DEPTH, or None (walked
+    without recursion: the document may be nested thousands deep)."""
+    pending = [(data, "", 0)]
+    while pending:
+        value, path, depth = pending.pop()
+        if depth > MAX_DEPTH:
+            return path or "(top level)"
+        if isinstance(value, dict):
+            pending += [(item, f"{path}.{key}" if path else str(key), depth + 1) for key, item in value.items()]
+        elif isinstance(value, list):
+            pending += [(item, f"{path}[{index}]", depth + 1) for index, item in enumerate(value)]
+    return None
+
+
 def _unknown(problems, key, table: dict, known: set[str]) -> None:
     for name in sorted(set(table) - known):
         problems.append((f"{key}.{name}", f"unknown key (known: {', '.join(sorted(known))})"))
@@ -239,6 +347,9 @@ def apply_settings(data: dict, settings) -> tuple[dict, list[tuple[str, str]]]:
             rest = parts[1:]
         elif head.startswith("layer"):
             layers = data.setdefault("layer", [])
+            if not isinstance(layers, list) or not all(isinstance(layer, dict) for layer in layers):
+                problems.append((f"--set {path}", "the scene's layer must be an array of tables ([[layer]])"))
+                continue
             if head.startswith("layer[") and head.endswith("]") and head[6:-1].isdigit():
                 index, rest = int(head[6:-1]), parts[1:]
             elif head == "layer" and len(parts) >= 3:
@@ -257,6 +368,9 @@ def apply_settings(data: dict, settings) -> tuple[dict, list[tuple[str, str]]]:
         else:
             problems.append((f"--set {path}", "must start with scene., camera., environment. or layer."))
             continue
+        if not isinstance(target, dict):
+            problems.append((f"--set {path}", f"{head} is not a table"))
+            continue
         for key in rest[:-1]:
             target = target.setdefault(key, {})
             if not isinstance(target, dict):
@@ -273,6 +387,9 @@ def scene_from_dict(data: dict, source: str | None = None, overrides: Mapping[st
 
     `overrides` replace [scene] values; `settings` are `--set` (key path, value) pairs.
     """
+    deep = _too_deep(data)
+    if deep is not None:
+        raise SceneError([(deep, f"nested more than {MAX_DEPTH} tables or arrays deep")], source)
     data, problems = apply_settings(data, settings)
     _unknown(problems, "(top level)", data, {"scene", "camera", "layer", "environment"})
     settings = _table(problems, "scene", data.get("scene"))
@@ -316,8 +433,8 @@ def scene_from_dict(data: dict, source: str | None = None, overrides: Mapping[st
             continue
         params = _table(problems, f"{key}.params", layer.get("params"))
         try:
-            scene.add(layer["effect"], layer.get("name"), start=layer.get("start", 0), end=layer.get("end"),
-                      debug=layer.get("debug", False), space=layer.get("space", "screen"), **params)
+            scene.add_layer(layer["effect"], layer.get("name"), start=layer.get("start", 0), end=layer.get("end"),
+                            debug=layer.get("debug", False), space=layer.get("space", "screen"), params=params)
         except ParamError as error:
             problems.append((error.key, error.reason))
             # Keep later layers' indices aligned with the file; the scene is discarded anyway.
@@ -335,6 +452,14 @@ def load(path: str | os.PathLike, overrides: Mapping[str, Any] | None = None, se
             data = tomllib.load(stream)
     except FileNotFoundError:
         raise SceneError([("(file)", "no such file")], source) from None
+    except OSError as error:
+        raise SceneError([("(file)", error.strerror or str(error))], source) from None
+    except UnicodeDecodeError as error:
+        raise SceneError([("(file)", f"not UTF-8 text (byte {error.start}: {error.reason}); TOML files are UTF-8")],
+                         source) from None
     except tomllib.TOMLDecodeError as error:
         raise SceneError([("(syntax)", str(error))], source) from None
+    except RecursionError:
+        raise SceneError([("(syntax)", f"tables and arrays nested too deeply (at most {MAX_DEPTH} levels)")],
+                         source) from None
     return scene_from_dict(data, source, overrides, settings)

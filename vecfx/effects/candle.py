@@ -38,6 +38,7 @@ from ..control import Seeds, ease
 from ..display import Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers
 from ..morph import pcli
+from . import _cost
 from .base import FrameContext, color, number, point, register
 from .fire import HARD_WIND, bend, check_wind
 
@@ -80,7 +81,7 @@ class CandleParams:
     """Candle flame: three key shapes in slow in-betweens, flicker, a draught, a glow."""
 
     base: tuple | None = point(None, "bottom of the flame, on the wick (default: centre of the frame)")
-    size: float | None = number(None, "flame height (default: relative to the frame)", 0, low_open=True,
+    size: float | None = number(None, "flame height (default: relative to the frame)", 0, 1e6, low_open=True,
                                 units="px", optional=True)
     period: float = number(18.0, "frames of each in-between from one key shape to the next", 2, 10000,
                            units="frames")
@@ -182,8 +183,14 @@ def _debug(local: np.ndarray, base, size: float, wind: float, ctx: FrameContext)
                            Dots("anchor", points[[_SIDE]], 4 * width, Color(0.3, 0.9, 1.0, 1.0))))
 
 
+def cost(params: CandleParams, ctx: FrameContext) -> float:
+    """Elements of a frame: four fixed outlines and the glow, a circle 2.4 flame heights wide."""
+    _, size = _layout(params, ctx)
+    return 220 + _cost.painted(1, (4.8 * size) ** 2, ctx) + _cost.painted(3, 0.2 * size * size, ctx)
+
+
 @register("candle", CandleParams, parts=("glow", "flame"), background="#14121c",
-          environment={"wind": lambda env: 0.5 * env.wind})
+          environment={"wind": lambda env: 0.5 * env.wind}, cost=cost, cost_drivers=("size",))
 def draw(params: CandleParams, ctx: FrameContext) -> list[Group]:
     """Candle flame: three key shapes in slow in-betweens, flicker, a draught, a glow."""
     seeds = ctx.seeds.child("candle")

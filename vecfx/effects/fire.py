@@ -119,7 +119,8 @@ from ..control import Seeds
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths,
                        join_subpaths, polyline)
 from ..geometry import catmull_rom_beziers, ellipse_beziers
-from .base import FrameContext, choice, flag, integer, number, numbers, point, register, table
+from . import _cost
+from .base import MAX_ITEMS, FrameContext, choice, flag, integer, number, numbers, point, register, table
 
 LIGHT_WIND = 0.35
 HARD_WIND = 0.6
@@ -127,6 +128,8 @@ BODY_TYPES = (1, 2, 3)
 TOP_TYPES = (4, 5)
 CONNECTION_TYPES = (1, 2, 3, 4, 5, 9)
 MOUND = 0.17            # mound height of the position skeleton, share of H
+
+_MAX_FLAMES = 15
 
 PALETTES = {
     # core (hottest), yellow, orange, red, deep red (coolest edge), glow
@@ -147,21 +150,22 @@ def _flame_code(value, key: str) -> int:
     return code
 
 
-def _check_matrix(value):
-    """The authored parameter matrix: frames of rows (type, x, y, l, w, theta°, connect[, open])."""
-    if not isinstance(value, (list, tuple)) or not value:
-        raise ValueError("must be a non-empty list of frames, each a list of flame rows "
+def _check_matrix(value, reach):
+    """The authored parameter matrix: frames of rows (type, x, y, l, w, theta°, connect[, open]);
+    x, y, l and w within the layer's reach."""
+    if not isinstance(value, (list, tuple)) or not 1 <= len(value) <= MAX_ITEMS:
+        raise ValueError(f"must be a list of 1 to {MAX_ITEMS} frames, each a list of flame rows "
                          "[type, x, y, l, w, theta, connect] (x, y, l, w in px from the base centre, y up; "
                          "theta in degrees, 90 = up; optional 8th column open = 0 or 1)")
     frames = []
     for i, rows in enumerate(value):
-        if not isinstance(rows, (list, tuple)) or len(rows) < 2:
-            raise ValueError(f"frame {i}: must be a list of at least 2 flame rows")
+        if not isinstance(rows, (list, tuple)) or not 2 <= len(rows) <= _MAX_FLAMES:
+            raise ValueError(f"matrix[{i}]: must be a list of 2 to {_MAX_FLAMES} flame rows")
         if len(rows) != len(value[0]):
-            raise ValueError(f"frame {i}: has {len(rows)} flames, frame 0 has {len(value[0])}")
+            raise ValueError(f"matrix[{i}]: has {len(rows)} flames, frame 0 has {len(value[0])}")
         checked = []
         for j, row in enumerate(rows):
-            where = f"frame {i} flame {j}"
+            where = f"matrix[{i}][{j}]"
             if not isinstance(row, (list, tuple)) or len(row) not in (7, 8) or any(
                     isinstance(c, bool) or not isinstance(c, (int, float)) or not np.isfinite(c) for c in row):
                 raise ValueError(f"{where}: must be 7 or 8 numbers [type, x, y, l, w, theta, connect, open], "
@@ -171,6 +175,9 @@ def _check_matrix(value):
                 raise ValueError(f"{where}: y must be >= 0 and l, w > 0, got {row!r}")
             if not 0 < row[5] < 180:
                 raise ValueError(f"{where}: theta must lie in (0, 180) degrees, got {row[5]!r}")
+            bound, words = reach.bound("px")
+            if max(abs(c) for c in row[1:5]) > bound:
+                raise ValueError(f"{where}: x, y, l and w must be {words}, got {row!r}")
             connect = int(row[6])
             if connect != row[6] or (j > 0 and abs(connect) not in CONNECTION_TYPES):
                 raise ValueError(f"{where}: connect must be ±1..±5 or ±9 (flame 0's is unused), got {row[6]!r}")
@@ -200,11 +207,12 @@ class FireParams:
     """Bonfire or torch: flames on a fan skeleton, top flames rising, a glow; wind and sway."""
 
     base: tuple | None = point(None, "centre of the fire's base (default: bottom centre of the frame)")
-    width: float | None = number(None, "base width W (default: relative to the frame)", 0, low_open=True,
+    width: float | None = number(None, "base width W (default: relative to the frame)", 0, 1e6, low_open=True,
                                  units="px", optional=True)
-    height: float | None = number(None, "ymax H: top flames rise to it (default: relative to the frame)", 0,
+    height: float | None = number(None, "ymax H: top flames rise to it (default: relative to the frame)", 0, 1e6,
                                   low_open=True, units="px", optional=True)
-    flames: int = integer(7, "body flames (source FN); with a matrix, must equal its rows per frame", 3, 15)
+    flames: int = integer(7, "body flames (source FN); with a matrix, must equal its rows per frame", 3,
+                          _MAX_FLAMES)
     variation: float = number(0.35, "how much flames change drawing to drawing (scales the source's rnd "
                               "jitter)", 0, 1)
     positions: str = choice("fan", ("fan", "noise"), "fan: the source's jittered guide lines; noise: "
@@ -220,7 +228,7 @@ class FireParams:
     wind: float = number(0.0, "wind bend Δθ, radians; + bends toward +x (warns above 0.35)", -HARD_WIND,
                          HARD_WIND, units="rad")
     sway: tuple = numbers((0.0, 48.0), "sway [amplitude rad, period frames]: a sinusoid added to the wind",
-                          0, None, min_items=2)
+                          0, 1e6, min_items=2, max_items=2)
     palette: str = choice("classic", tuple(PALETTES), "flame colours, hot core to cool edge: classic "
                           "(yellow → red), gold, blue (gas), green")
     glow: float = number(0.7, "strength of the back-lit glow", 0, 1)
@@ -778,8 +786,16 @@ def frame_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> M
     return generated_matrix(params, lay, seeds.child("matrix"), index)
 
 
+def cost(params: FireParams, ctx: FrameContext) -> float:
+    """Elements of a frame: about 90 vertices per body flame with its connection and top
+    flames; the body, its flames and the glow painted over the fire's extent."""
+    lay = layout(params, ctx)
+    extent = lay.width * lay.height
+    return 100 + (90 + 3 * _cost.NODE) * params.flames + _cost.painted(4 * params.flames + 1, extent, ctx)
+
+
 @register("fire", FireParams, parts=("glow", "body", "top-flames"), background="#17131f",
-          environment={"wind": lambda env: env.wind})
+          environment={"wind": lambda env: env.wind}, cost=cost, cost_drivers=("width", "height", "flames"))
 def draw(params: FireParams, ctx: FrameContext) -> list[Group]:
     """Bonfire or torch: a body of flames on a fan skeleton, top flames, glow; wind and sway."""
     seeds = ctx.seeds.child("fire")

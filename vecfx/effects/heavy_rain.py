@@ -72,6 +72,7 @@ The source's figures, and the choices where it is silent:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,6 +83,7 @@ from ..geometry import teardrop_beziers
 from ..camera import clip_segments
 from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
                       world_cells, world_ground)
+from . import _cost
 from .base import FrameContext, check_ground_area, choice, number, numbers, register
 from .base import color as colour_param
 
@@ -123,20 +125,21 @@ class HeavyRainParams:
                                     animatable=False)
     density: tuple = numbers((230, 110, 36), "mean drops in view per level (back, middle, front), per "
                              "square of frame height (a 16:9 frame shows 1.78 times as many); capped where "
-                             "every slot is filled", 0, 5000, min_items=3)
+                             "every slot is filled", 0, 5000, min_items=3, max_items=3)
     length: float | None = number(None, "front drop length FrtLG (default 1.1 x frame height / 6); middle "
                                   "0.55, back 0.35 of it; world space: every drop's length in world units "
-                                  "(default 1.1 x its fall per frame)", 0, None, low_open=True, units="px", optional=True)
+                                  "(default 1.1 x its fall per frame)", 0, 1e6, low_open=True, units="px", optional=True)
     width: float | None = number(None, "front drop line width (default 0.3% of the frame height); middle "
                                  "0.65, back 0.42 of it; world space: drop width in world units (default "
-                                 "0.012)", 0, None, low_open=True, units="px", optional=True)
+                                 "0.012)", 0, 1e6, low_open=True, units="px", optional=True)
     splashes: float = number(18, "mean splashes alive at once, per frame height of frame width; world "
                              "space: per 40 square units of the area", 0, 1000)
     ground: tuple | None = numbers(None, "[top, bottom] y of the ground band splashes land on (default "
-                                   "80% to 98% of the frame height)", optional=True, min_items=2, units="px")
+                                   "80% to 98% of the frame height)", -1e6, 1e6, optional=True, min_items=2,
+                                   max_items=2, units="px")
     splash_size: float | None = number(None, "splash vector length L0 at the bottom (near edge) of the ground "
                                        "band, half at its top (default 3.5% of the frame height); world space: "
-                                       "world units (default 0.1)", 0, None,
+                                       "world units (default 0.1)", 0, 1e6,
                                        low_open=True, units="px", optional=True)
     perspective: float = number(0.3, "splash ellipse axis ratio, height / width (how flat the ground is seen; "
                                 "world space: the projection gives it)",
@@ -145,7 +148,7 @@ class HeavyRainParams:
     far_color: Color = colour_param("#8096b180", "back drops (middle drops are halfway to `color`)")
     area: tuple | None = numbers(None, "world space: [x_min, z_min, x_max, z_max] world rectangle the rain falls "
                                  "on (default: centred on the camera's look_at, reaching past the camera)",
-                                 optional=True, min_items=4, units="units")
+                                 -1e6, 1e6, optional=True, min_items=4, max_items=4, units="units")
     top: float | None = number(None, "world space: height (world y) of the plane the drops start from (default: "
                                "ground + 12)", -1e6, 1e6, units="units", optional=True)
     drops: float = number(3.0, "world space: mean drops in the air per square unit of the area", 0, 200)
@@ -604,8 +607,44 @@ def _draw_world(params: HeavyRainParams, ctx: FrameContext) -> list[Group]:
     return parts
 
 
+def cost(params: HeavyRainParams, ctx: FrameContext) -> float:
+    """Elements of a frame: the drops the track slots hold (a stroked segment each, a
+    tapered quad in world space) and the splashes alive (a tail and six teardrops)."""
+    low, high = _SPLASH_CYCLE
+    splash = 5 + _SPLASH_DROPS * 14
+    if ctx.space == "world":
+        x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
+        area = (x_max - x_min + 2 * WORLD_CELL) * (z_max - z_min + 2 * WORLD_CELL)
+        tracks = _WORLD_TRACKS * area / WORLD_CELL ** 2
+        fall = max(_world_top(params, ctx) - world_ground(ctx), 1e-6)
+        step, length = _world_step(params), _world_length(params)
+        shortest = max(_STROBE_FRAMES * step, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
+        slots = tracks * (fall / shortest + 2)
+        half_view = math.atan(math.tan(math.radians(ctx.camera.fov) / 2) * ctx.width / ctx.height)
+        seen = min(1.0, _WORLD_FADE ** 2 * math.tan(half_view) / area)
+        presence = min(1.0, params.drops / (_WORLD_TRACKS / WORLD_CELL ** 2) * shortest / fall)
+        drops = slots * presence * seen
+        # Splashes are kept while their vectors (3 splash sizes) reach into the frame.
+        splashes = params.splashes / 40.0 * area * min(1.0, seen * (1 + 3 * _world_splash(params)) ** 2)
+        width = (params.width if params.width is not None else _WORLD_WIDTH) * ctx.size
+        return (5 * drops + 0.1 * slots + 0.2 * tracks + splash * splashes
+                + _cost.painted(drops, width * ctx.size, ctx))
+    drops = slots = 0.0
+    for level in LEVELS:
+        tracks = rain_tracks(params, ctx, level)
+        count = float(((tracks.high - tracks.low) / tracks.period).sum())
+        slots += count
+        drops += count * tracks.presence
+    length = _front_length(params, ctx)
+    splashes = params.splashes * ctx.width / ctx.height
+    return (2 * drops + 0.1 * slots + splash * splashes
+            + _cost.painted(drops, length * _front_width(params, ctx), ctx)
+            + _cost.painted(splashes * _SPLASH_DROPS, _splash_length(params, ctx) ** 2, ctx))
+
+
 @register("heavy-rain", HeavyRainParams, parts=("back", "middle", "front", "splashes"), background="#1b2430",
-          environment={"angle": lambda env: env.wind}, spaces=("screen", "world"))
+          environment={"angle": lambda env: env.wind}, spaces=("screen", "world"), cost=cost,
+          cost_drivers=("density", "splashes", "length", "width", "area", "drops"))
 def draw(params: HeavyRainParams, ctx: FrameContext) -> list[Group]:
     """Heavy rain: three depth levels of straight drops on tracks, and splashes on the ground."""
     if ctx.space == "world":

@@ -52,6 +52,7 @@ import numpy as np
 from ..control import Seeds
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points, teardrop_beziers
+from . import _cost
 from .base import FrameContext, check_travel, color, integer, number, point, register
 from .base import points as point_list
 
@@ -409,8 +410,28 @@ def _debug_group(jet: _Skin) -> Group:
     ))
 
 
+def cost(params: JetParams, ctx: FrameContext) -> float:
+    """Elements of a frame: body pieces between the waves' gaps, waves with their drops,
+    speed lines and loose drops (teardrops of 4 Béziers)."""
+    waves = params.samples / params.wavelength + 3
+    per_wave = (3 * 2 * _PIECE_POINTS + 2) + (3 * (_WAVE_POINTS - 1) + 1) + _WAVE_DROPS * 14
+    if ctx.space == "world":
+        width = 0.5 * ctx.size      # widths follow the camera: taken as a share of the frame
+        length = float(np.hypot(ctx.width, ctx.height))
+    else:
+        width = max(params.nozzle_width if params.nozzle_width is not None else 0.035 * ctx.size,
+                    params.end_width if params.end_width is not None else 0.11 * ctx.size)
+        length = _cost.polyline_length(params.points) if params.points is not None else \
+            float(np.hypot(ctx.width, ctx.height))
+    drop = params.drop_length if params.drop_length is not None and ctx.space == "screen" else 0.05 * ctx.size
+    return (waves * per_wave + 10 * params.speed_lines + 14 * params.drops
+            + _cost.painted(waves, width * length / waves, ctx)
+            + _cost.painted(params.drops + _WAVE_DROPS * waves, params.drop_width * drop * drop, ctx))
+
+
 @register("jet", JetParams, parts=("body", "waves", "speed-lines", "drops"), background="#8fbfe0",
-          spaces=("screen", "world"))
+          spaces=("screen", "world"), cost=cost,
+          cost_drivers=("samples", "wavelength", "drops", "nozzle_width", "end_width", "drop_length"))
 def draw(params: JetParams, ctx: FrameContext) -> list[Group]:
     """A water jet on a parabolic or spline skeleton: body, travelling waves, speed lines, drops."""
     seeds = ctx.seeds.child("jet")

@@ -26,11 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface,
-                     still_until_boil, validate_boil)
+                     still_until_boil)
 from ..brush import colour
-from ..brush.tables import Field, Item, describe, item_list
+from ..brush.tables import Field, Item, boil_table, describe, item_list
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers, polygon_area
+from . import _cost
 from .base import FrameContext, check_direction, number, point, register, table
 from .base import color as colour_param
 
@@ -94,23 +95,52 @@ class PainterlyParams:
     step: float = number(5.0, "line resampling increment at the reference size (source: du)", 0.5, 100.0, units="px")
     breaks: float = number(0.25, "chance a line sub-segment breaks away", 0.0, 1.0)
     color_jitter: float = number(0.06, "line colour jitter per sub-segment (source: V(LineC))", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, validate_boil)
+    boil: object = table(None, BOIL_DOC, boil_table)
 
     def __post_init__(self):
         check_direction("light", self.light)
 
 
+def _items(params: PainterlyParams, ctx: FrameContext):
+    """(polygons, lines): the layer's, or the built-in landscape when it gives neither."""
+    if params.polygons is None and params.lines is None:
+        return _landscape(ctx.width, ctx.height)
+    return params.polygons, params.lines
+
+
+def _line_style(params: PainterlyParams) -> LineStyle:
+    return LineStyle(step=params.step, width=params.line_width, jitter=params.line_jitter, breaks=params.breaks,
+                     color_jitter=params.color_jitter)
+
+
+def _surface_style(params: PainterlyParams, line_style: LineStyle) -> SurfaceStyle:
+    return SurfaceStyle(piece=params.piece, particles=params.particles, particle_jitter=params.particle_jitter,
+                        bleed=params.bleed, boundary=line_style)
+
+
+def cost(params: PainterlyParams, ctx: FrameContext) -> float:
+    """Elements of a frame: the painterly surfaces of the polygons and the painterly lines."""
+    unit = ctx.size / REFERENCE_SIZE
+    polygons, lines = _items(params, ctx)
+    line_style = _line_style(params)
+    total = _cost.surface([item.points for item in polygons or ()], _surface_style(params, line_style), unit,
+                          [item.outline for item in polygons or ()], ctx)
+    for item in lines or ():
+        scale = (item.width or params.line_width) / params.line_width * unit
+        length = _cost.polyline_length(item.points + (item.points[:1] if item.closed else ()))
+        total += float(_cost.line_dabs(length, scale, line_style) + len(item.points)) * _cost.dab_vertices(line_style)
+    return total
+
+
 @register("painterly", PainterlyParams, parts=("wash", "particles", "boundaries", "lines"),
-          frame_key=still_until_boil,
+          frame_key=still_until_boil, cost=cost,
+          cost_drivers=("polygons", "lines", "particles", "piece", "step", "bleed"),
           background="#f3ede1")
 def draw(params: PainterlyParams, ctx: FrameContext) -> list[Group]:
     """Watercolour polygons and painterly lines given in the scene."""
     unit = ctx.size / REFERENCE_SIZE
-    polygons, lines = params.polygons, params.lines
-    if polygons is None and lines is None:
-        polygons, lines = _landscape(ctx.width, ctx.height)
-    line_style = LineStyle(step=params.step, width=params.line_width, jitter=params.line_jitter,
-                           breaks=params.breaks, color_jitter=params.color_jitter)
+    polygons, lines = _items(params, ctx)
+    line_style = _line_style(params)
     groups = _surfaces(polygons or (), params, ctx, unit, line_style)
     groups.append(Group("lines", tuple(_lines(lines or (), params, ctx, unit, line_style))))
     if ctx.debug:
@@ -138,10 +168,8 @@ def _surfaces(polygons, params: PainterlyParams, ctx: FrameContext, unit: float,
     if not polygons:
         return [Group("wash"), Group("particles"), Group("boundaries")]
     base = _lit(polygons, np.stack([colour.rgba(item.color) for item in polygons]), params)
-    style = SurfaceStyle(piece=params.piece, particles=params.particles, particle_jitter=params.particle_jitter,
-                         bleed=params.bleed, boundary=line_style)
     surface = painterly_surface([np.asarray(item.points) for item in polygons], base, ctx.seeds.child("polygons"),
-                                style=style, scale=unit, outline=[item.outline for item in polygons],
+                                style=_surface_style(params, line_style), scale=unit, outline=[item.outline for item in polygons],
                                 boil=params.boil, frame=ctx.index)
     return surface.groups()
 

@@ -25,15 +25,18 @@ Seeds are per block (by row and column), so the pavement is still unless `boil` 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, still_until_boil, validate_boil
+from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, still_until_boil
 from ..brush import colour
 from ..brush.keys import combine
+from ..brush.tables import boil_table
 from ..display import Color, Group, Path, Stroke, polyline
 from ..geometry import polygon_area
+from . import _cost
 from .base import FrameContext, check_direction, choice, integer, number, point, register, table
 from .base import color as colour_param
 
@@ -71,16 +74,15 @@ class PavementParams:
     line_jitter: float = number(0.7, "boundary line jitter at the reference size (source: V(LineP))", 0.0, 10.0,
                                 units="px")
     breaks: float = number(0.3, "chance a boundary sub-segment breaks away", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, validate_boil)
+    boil: object = table(None, BOIL_DOC, boil_table)
 
     def __post_init__(self):
         check_direction("light", self.light)
 
 
-@register("pavement", PavementParams, parts=("mortar", "wash", "particles", "boundaries"), background="#f3ede1",
-          frame_key=still_until_boil)
-def draw(params: PavementParams, ctx: FrameContext) -> list[Group]:
-    """A pavement of paving blocks in watercolour, lit, with darker joints."""
+def _visible_blocks(params: PavementParams, ctx: FrameContext):
+    """(ground quad, screen corners (n, 4, 2), centres, identities, brush scale) of the
+    blocks that reach the frame."""
     unit = ctx.size / REFERENCE_SIZE
     quad = _ground_quad(ctx.width, ctx.height, params.perspective, unit)
     rows = params.rows or _default_rows(quad, params.columns, params.perspective)
@@ -90,6 +92,21 @@ def draw(params: PavementParams, ctx: FrameContext) -> list[Group]:
     screen, centers, keys = screen[visible], centers[visible], keys[visible]
     area = np.abs(polygon_area(screen))
     scale = np.clip(np.sqrt(area / area.max()), 0.3, 1.0) * unit
+    return quad, screen, centers, keys, scale
+
+
+def cost(params: PavementParams, ctx: FrameContext) -> float:
+    """Elements of a frame: every visible block's painterly surface, and the mortar wash."""
+    _, screen, _, _, scale = _visible_blocks(params, ctx)
+    return _cost.surface(list(screen), _block_style(params), scale, None, ctx) + 100 + _cost.painted(1, math.inf, ctx)
+
+
+@register("pavement", PavementParams, parts=("mortar", "wash", "particles", "boundaries"), background="#f3ede1",
+          frame_key=still_until_boil, cost=cost, cost_drivers=("columns", "rows", "particles", "piece"))
+def draw(params: PavementParams, ctx: FrameContext) -> list[Group]:
+    """A pavement of paving blocks in watercolour, lit, with darker joints."""
+    unit = ctx.size / REFERENCE_SIZE
+    quad, screen, centers, keys, scale = _visible_blocks(params, ctx)
     seeds = ctx.seeds.child("blocks")
     base = _block_colors(params, seeds, keys, centers)
     surface = painterly_surface(list(screen), base, seeds, ids=keys, scale=scale, boil=params.boil,

@@ -64,6 +64,7 @@ in front of the default camera.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -71,17 +72,18 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_surface, piece_patches,
-                     still_until_boil, validate_boil)
+                     still_until_boil)
 from ..brush import colour
 from ..brush.boil import boil_seeds
 from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
 from ..brush.polygons import ranks, sample_triangles, triangle_areas
-from ..brush.tables import Field, Item, describe, item_list
+from ..brush.tables import Field, Item, boil_table, describe, item_list
 from ..camera import Camera
 from ..control import Seeds
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
+from . import _cost
 from .base import FrameContext, check_direction, number, point, register, table
 from .base import color as colour_param
 
@@ -93,6 +95,7 @@ LIT_LEVEL, HIGHLIGHT_LEVEL = 0.0, 0.55      # value bands of round solids (N·L 
 BALL_HIGHLIGHT_LEVEL = 0.75                 # a ball's highlight is a spot, not a band
 SHADOW_TONE, LIT_TONE, HIGHLIGHT_TONE = -0.15, 0.35, 0.8   # N·L each band is painted with
 NEAR = 0.1                 # metres: solids reaching closer to the camera plane are left out
+MIN_EXTENT = 1e-4          # metres: smaller sizes and radii make faces with no direction
 BRUSH_RANGE = (0.3, 2.5)
 PIN_STEP = 15.0            # brush px: world length of the pieces face edges are cut into
 MAX_EDGE_PIECES = 6
@@ -107,8 +110,8 @@ SOLID_FIELDS = {
     "center": Field("vector", "centre [x, y, z]", dimension=3),
     "base": Field("vector", "centre of the bottom [x, y, z]", dimension=3),
     "size": Field("vector", "extents [x, y, z] (box, roof, plane, ellipsoid)", dimension=3),
-    "radius": Field("number", low=0.0, low_open=True, high=1e5),
-    "height": Field("number", low=0.0, low_open=True, high=1e5),
+    "radius": Field("number", low=MIN_EXTENT, high=1e5, units="units"),
+    "height": Field("number", low=MIN_EXTENT, high=1e5, units="units"),
     "rotation": Field("number", "yaw, degrees", low=-36000.0, high=36000.0, default=0.0),
     "color": Field("color"),
     "outline": Field("flag", default=True),
@@ -139,9 +142,9 @@ def _check_solid(item: Item, where: str) -> None:
     if item.size is not None:
         flat_ok = shape == "plane"
         for axis, extent in zip("xyz", item.size):
-            if extent < 0 or (extent == 0 and not (flat_ok and axis == "y")):
-                raise ValueError(f"{where}.size: every extent must be > 0 (a plane's y may be 0), "
-                                 f"got {list(item.size)}")
+            if extent < MIN_EXTENT and not (flat_ok and axis == "y" and extent == 0):
+                raise ValueError(f"{where}.size: every extent must be at least {MIN_EXTENT:g} (a plane's y may "
+                                 f"be 0), got {list(item.size)}")
 
 
 validate_solids = item_list("solids", SOLID_FIELDS, _check_solid)
@@ -169,7 +172,7 @@ class PropsParams:
     bleed: float = number(2.0, "diffusion band width in brush pixels (source: DPrtlW)", 0.0, 40.0)
     line_width: float = number(1.6, "edge line width in brush pixels", 0.1, 40.0)
     line_jitter: float = number(0.8, "edge jitter in brush pixels (source: V(LineP))", 0.0, 20.0)
-    boil: object = table(None, BOIL_DOC, validate_boil)
+    boil: object = table(None, BOIL_DOC, boil_table)
 
     def __post_init__(self):
         check_direction("light", self.light)
@@ -369,8 +372,124 @@ class _Paint:
                             edge_step=step, edge_jitter=2.0 * EDGE_JITTER, boundary=line)
 
 
+_DAB_VERTICES = 3 * (2 * 3 + 4) + 2   # a boundary dab's outline: 2 run + 4 Béziers (run = 3)
+_SAMPLED_PIECES = 128                 # pieces projected per face the frame's edge cuts (cost estimate)
+_SOLID_NODES = 25                     # display nodes a drawn solid holds (its parts, one per colour)
+
+
+def cost(params: PropsParams, ctx: FrameContext) -> float:
+    """Elements of a frame, solid by solid as `draw` culls them: the pieces laid on its
+    front faces that reach the frame (a patch and its particles each), its faces' washes
+    and boundary dabs (one per densified edge), and the bleed dots along its outline."""
+    solids = params.solids if params.solids is not None else default_solids()
+    plan = _plan(solids, params.piece * params.brush, PIN_STEP * params.brush)
+    camera = ctx.camera if ctx.camera is not None else Camera()
+    width, height = ctx.width, ctx.height
+    margin = SCREEN_MARGIN * max(width, height)
+    low, high = np.array([-margin, -margin]), np.array([width + margin, height + margin])
+    screen, depth, _ = camera.project(plan.points, width, height)
+    ahead = depth > NEAR
+    starts = plan.point_starts
+    # Per solid, as _solid_group decides: drawn, its nearest depth, its outline on screen.
+    near = np.minimum.reduceat(np.where(ahead, depth, np.inf), starts)
+    lowest, farthest = np.minimum.reduceat(depth, starts), np.maximum.reduceat(depth, starts)
+    seen_low = np.minimum.reduceat(np.where(ahead[:, None], screen, np.inf), starts)
+    seen_high = np.maximum.reduceat(np.where(ahead[:, None], screen, -np.inf), starts)
+    touches = np.all(seen_high > 0, axis=1) & (seen_low[:, 0] < width) & (seen_low[:, 1] < height)
+    drawn = np.where(plan.flat, farthest >= NEAR, lowest >= NEAR) & touches
+    nearest = np.maximum(near, np.where(plan.flat, 1.0, NEAR))
+    scale = np.clip(camera.scale_at(nearest, height) * params.brush, *BRUSH_RANGE)
+    outline = 2.0 * np.sum(np.clip(seen_high, low, high) - np.clip(seen_low, low, high), axis=1)
+    # Per face: turned toward the camera, and how many of its pieces reach the frame.
+    eye = np.asarray(camera.position, dtype=np.float64)
+    front = plan.two_sided | (np.einsum("ij,ij->i", plan.normals, plan.centres - eye) < 0)
+    front &= drawn[plan.face_owner]
+    pieces = _pieces_in_frame(plan, front, camera, width, height, low, high)
+    faces = np.bincount(plan.face_owner, weights=front, minlength=len(solids))
+    dabs = np.bincount(plan.face_owner, weights=front * plan.dabs, minlength=len(solids))
+    dabs = np.where(plan.outlined_faces, dabs, 3 * MAX_EDGE_PIECES * drawn)
+    elements = (pieces * (20 + _cost.DOT * params.particles) + dabs * (_DAB_VERTICES + 3)
+                + drawn * (_cost.DOT * 0.4 * outline / scale + _SOLID_NODES * _cost.NODE))
+    covered = np.minimum((outline / 4) ** 2, width * height) * 3 * np.maximum(faces, 3) * drawn
+    return float(elements.sum() + covered.sum() / _cost.AREA_PER_ELEMENT)
+
+
+@dataclass(frozen=True, eq=False)
+class _Plan:
+    """What a list of solids paints, fixed on the solids (so computed once): every solid's
+    bounding points; every face's corners, centre, normal, world triangles (the pieces)
+    and boundary dabs. Which faces show, and where, depends on the camera."""
+
+    points: np.ndarray           # (P, 3), solid k's from point_starts[k]
+    point_starts: np.ndarray
+    flat: np.ndarray             # (S,) planar faces (else round: culled when any point is behind)
+    outlined_faces: np.ndarray   # (S,) outlined by its faces' edges (an ellipsoid: by its silhouette)
+    corners: np.ndarray          # (C, 3), face f's from corner_starts[f]
+    corner_starts: np.ndarray
+    face_owner: np.ndarray       # (F,) solid of each face
+    centres: np.ndarray          # (F, 3)
+    normals: np.ndarray          # (F, 3) outward
+    two_sided: np.ndarray        # (F,) a plane's face: always front
+    triangles: tuple             # (T_f, 3, 3) per face
+    dabs: np.ndarray             # (F,) densified edges
+
+
+@functools.lru_cache(maxsize=64)
+def _plan(solids: tuple[Item, ...], piece: float, pin: float) -> _Plan:
+    points, flat, outlined, faces, owners, normals, two_sided, net = [], [], [], [], [], [], [], []
+    for index, item in enumerate(solids):
+        solid = build(item)
+        points.append(_points(solid))
+        flat.append(isinstance(solid, _Flat))
+        outlined.append(not isinstance(solid, _Ball))
+        if isinstance(solid, _Ball):     # the fixed net, a face per triangle
+            world, net_normals = _ball_net_all(solid)
+            mine, mine_normals = list(world), list(net_normals)
+        elif isinstance(solid, _Flat):
+            mine, mine_normals = list(solid.faces), list(solid.normals)
+        else:
+            mine, mine_normals, _ = _chunk_faces(solid)
+            mine, mine_normals = mine + [rim for rim, _ in solid.caps], mine_normals + [n for _, n in solid.caps]
+        faces += mine
+        normals += mine_normals
+        owners += [index] * len(mine)
+        two_sided += [isinstance(solid, _Flat) and solid.two_sided] * len(mine)
+        net += [isinstance(solid, _Ball)] * len(mine)
+    triangles = tuple(face[None] if whole else _plane_triangles([face], np.asarray(normal)[None], [0], piece)[0]
+                      for face, normal, whole in zip(faces, normals, net))
+    return _Plan(np.concatenate(points), np.r_[0, np.cumsum([len(p) for p in points])[:-1]], np.array(flat),
+                 np.array(outlined), np.concatenate(faces), np.r_[0, np.cumsum([len(f) for f in faces])[:-1]],
+                 np.array(owners), np.array([face.mean(axis=0) for face in faces]), np.array(normals),
+                 np.array(two_sided), triangles, np.array([len(_densified(face, pin)) for face in faces]))
+
+
+def _pieces_in_frame(plan: _Plan, front: np.ndarray, camera: Camera, width: int, height: int, low, high) -> np.ndarray:
+    """Per solid, how many world triangles of its `front` faces `_world_pieces` keeps: in
+    front of the near plane, their screen bounds reaching the frame grown by the margin
+    (low, high). A face's corners answer for all its triangles when it lies wholly inside
+    that or wholly beyond one of its edges; of the others, up to _SAMPLED_PIECES evenly
+    spread triangles are projected and the share kept scaled to all of them."""
+    screen, depth, _ = camera.project(plan.corners, width, height)
+    starts = plan.corner_starts
+    ahead = np.minimum.reduceat(depth, starts) > NEAR
+    inside = np.logical_and.reduceat(np.all((screen > low) & (screen < high), axis=1), starts)
+    beyond = np.any(np.stack([np.logical_and.reduceat(screen[:, axis] <= low[axis], starts) for axis in (0, 1)]
+                             + [np.logical_and.reduceat(screen[:, axis] >= high[axis], starts) for axis in (0, 1)]),
+                    axis=0)
+    counts = np.array([len(t) for t in plan.triangles])
+    kept = np.where(front & ahead & inside, counts, 0)
+    for face in np.flatnonzero(front & ~(ahead & (inside | beyond))):
+        sample = plan.triangles[face][::-(-counts[face] // _SAMPLED_PIECES)]
+        points, near, _ = camera.project(sample, width, height)
+        bottom, top = points.min(axis=1), points.max(axis=1)
+        shown = np.count_nonzero((near.min(axis=1) > NEAR) & np.all(top > low, axis=1) & np.all(bottom < high, axis=1))
+        kept[face] = round(shown * counts[face] / len(sample))
+    return np.bincount(plan.face_owner, weights=kept, minlength=len(plan.point_starts))
+
+
 @register("props", PropsParams, parts=("props",), background="#dfe6ec", spaces=("world",),
-          environment={"light": lambda env: env.light}, frame_key=still_until_boil)
+          environment={"light": lambda env: env.light}, frame_key=still_until_boil, cost=cost,
+          cost_drivers=("solids", "particles", "piece", "brush"))
 def draw(params: PropsParams, ctx: FrameContext) -> list[Group]:
     """Painterly 3D props (boxes, roofs, planes, cylinders, cones, balls) lit by the scene light."""
     camera = ctx.camera if ctx.camera is not None else Camera()
@@ -641,6 +760,12 @@ def _level_tones(base, ndotl, distance: float, paint: _Paint, highlight: float =
 def _chunks(solid: _Round, base, distance: float, paint: _Paint):
     """The side cut into six planar chunks of neighbouring facets (rectangles on a
     cylinder, triangles on a cone), with their mean normals and band tones."""
+    faces, normals, means = _chunk_faces(solid)
+    return faces, normals, list(_level_tones(base, np.array(means) @ paint.light, distance, paint))
+
+
+def _chunk_faces(solid: _Round):
+    """(faces, plane normals, mean facet normals) of the side's six planar chunks."""
     count, step = len(solid.bottom), max(1, len(solid.bottom) // 6)
     faces, normals, means = [], [], []
     for start in range(0, count, step):
@@ -656,7 +781,7 @@ def _chunks(solid: _Round, base, distance: float, paint: _Paint):
         faces.append(face)
         normals.append(plane if plane @ mean > 0 else -plane)
         means.append(mean)
-    return faces, normals, list(_level_tones(base, np.array(means) @ paint.light, distance, paint))
+    return faces, normals, means
 
 
 def _bands(solid: _Round, base, distance: float, paint: _Paint):
@@ -784,6 +909,23 @@ def _ball_layers(ball: _Ball, item: Item, base, shadow, distance: float, paint: 
 def _ball_pieces(ball: _Ball, base, distance: float, paint: _Paint):
     """The visible triangles of a fixed latitude-longitude net on the ellipsoid, in the
     tones of their bands."""
+    world, normals = _ball_net(ball, np.asarray(paint.camera.position, dtype=np.float64))
+    faces = list(world)
+    plane = np.cross(world[:, 1] - world[:, 0], world[:, 2] - world[:, 0])
+    plane /= np.linalg.norm(plane, axis=1, keepdims=True)
+    tones = _level_tones(base, normals @ paint.light, distance, paint, BALL_HIGHLIGHT_LEVEL)
+    return _surface_pieces(faces, list(plane), list(tones), paint)
+
+
+def _ball_net(ball: _Ball, eye) -> tuple[np.ndarray, np.ndarray]:
+    """(world triangles (T, 3, 3), their normals (T, 3)) of the net facing `eye`."""
+    world, normals = _ball_net_all(ball)
+    visible = np.einsum("ij,ij->i", normals, world.mean(axis=1) - eye) < 0
+    return world[visible], normals[visible]
+
+
+def _ball_net_all(ball: _Ball) -> tuple[np.ndarray, np.ndarray]:
+    """(world triangles (T, 3, 3), their outward normals (T, 3)) of the whole net."""
     unit = _sphere_grid(10, 6).reshape(10, 6, 3)
     ring = np.roll(unit, -1, axis=0)
     quads = np.stack([unit[:, :-1], ring[:, :-1], ring[:, 1:], unit[:, 1:]], axis=2).reshape(-1, 4, 3)
@@ -793,14 +935,7 @@ def _ball_pieces(ball: _Ball, base, distance: float, paint: _Paint):
     middle = triangles.mean(axis=1)
     normals = (middle / ball.semi) @ ball.rotation.T
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    world = _ball_world(ball, triangles)
-    eye = np.asarray(paint.camera.position, dtype=np.float64)
-    visible = np.einsum("ij,ij->i", normals, world.mean(axis=1) - eye) < 0
-    faces = list(world[visible])
-    plane = np.cross(world[:, 1] - world[:, 0], world[:, 2] - world[:, 0])[visible]
-    plane /= np.linalg.norm(plane, axis=1, keepdims=True)
-    tones = _level_tones(base, normals[visible] @ paint.light, distance, paint, BALL_HIGHLIGHT_LEVEL)
-    return _surface_pieces(faces, list(plane), list(tones), paint)
+    return _ball_world(ball, triangles), normals
 
 
 # --- the built-in yard and the debug view ---------------------------------------------

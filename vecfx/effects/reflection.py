@@ -50,7 +50,8 @@ import numpy as np
 from ..control import Seeds
 from ..display import Color, ColorError, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
-from .base import FrameContext, choice, color, integer, interval, number, point, register, table
+from . import _cost
+from .base import MAX_ITEMS, FrameContext, choice, color, integer, interval, number, point, register, table
 from .river import water_height
 
 _GRADIENT_STOPS = 7
@@ -68,10 +69,13 @@ class Light:
     width: tuple | None = None
 
 
-def _point(item: int, key: str, value, dimension: int = 2) -> tuple:
+def _point(item: int, key: str, value, reach, dimension: int = 2) -> tuple:
+    bound, words = reach.bound("px" if dimension == 2 else "units")
     if not isinstance(value, (list, tuple)) or len(value) != dimension or not all(
             isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in value):
         raise ValueError(f"lights[{item}].{key}: must be a point [{', '.join('xyz'[:dimension])}], got {value!r}")
+    if max(abs(c) for c in value) > bound:
+        raise ValueError(f"lights[{item}].{key}: coordinates must be {words}, got {value!r}")
     return tuple(float(c) for c in value)
 
 
@@ -84,15 +88,20 @@ def _colour(item: int, key: str, value) -> Color | None:
         raise ValueError(f"lights[{item}].{key}: {error}") from None
 
 
-def validate_lights(value):
-    """The `lights` table: a non-empty list of {start, end, light?, water?, width?}."""
+def validate_lights(value, reach):
+    """The `lights` table: a list of {start, end, light?, water?, width?} on screen layers,
+    of {position, end?, light?, water?, width?} on world-space layers (reach.space)."""
     if value is None:
         return None
-    if not isinstance(value, (list, tuple)) or not value:
-        raise ValueError(f"must be {LIGHTS_DOC}, got {value!r}")
+    if not isinstance(value, (list, tuple)) or not 1 <= len(value) <= MAX_ITEMS:
+        raise ValueError(f"must be {LIGHTS_DOC} (1 to {MAX_ITEMS} lights), got {value!r}")
+    world = reach.space == "world"
     lights = []
     for item, entry in enumerate(value):
         if isinstance(entry, Light):
+            if len(entry.start) != (3 if world else 2):
+                raise ValueError(f"lights[{item}]: a {'world-space' if world else 'screen'} light needs "
+                                 f"{'a position [x, y, z]' if world else 'start and end [x, y]'}")
             lights.append(entry)
             continue
         if not isinstance(entry, dict):
@@ -101,22 +110,27 @@ def validate_lights(value):
         if unknown:
             raise ValueError(f"lights[{item}].{sorted(unknown)[0]}: unknown key (known: start, end, position, light, "
                              "water, width)")
-        world = "position" in entry
+        wrong = "start" if world else "position"
+        if wrong in entry:
+            raise ValueError(f"lights[{item}].{wrong}: " + ("world-space layers give each light a position "
+                             "[x, y, z] (and optionally an end)" if world else "screen layers give each light a "
+                             "start and an end [x, y]; position is for world-space layers"))
         for key in (("position",) if world else ("start", "end")):
             if key not in entry:
                 raise ValueError(f"lights[{item}].{key}: missing")
         width = entry.get("width")
         if width is not None:
+            bound, words = reach.bound("units" if world else "px")
             if not isinstance(width, (list, tuple)) or len(width) != 2 or not all(
-                    isinstance(w, (int, float)) and not isinstance(w, bool) and math.isfinite(w) and w >= 0
+                    isinstance(w, (int, float)) and not isinstance(w, bool) and math.isfinite(w) and 0 <= w <= bound
                     for w in width):
-                raise ValueError(f"lights[{item}].width: must be [start, end] widths >= 0 px, got {width!r}")
+                raise ValueError(f"lights[{item}].width: must be [start, end] widths >= 0, {words}, got {width!r}")
             width = (float(width[0]), float(width[1]))
         if world:
-            end = None if entry.get("end") is None else _point(item, "end", entry["end"], 3)
-            start = _point(item, "position", entry["position"], 3)
+            end = None if entry.get("end") is None else _point(item, "end", entry["end"], reach, 3)
+            start = _point(item, "position", entry["position"], reach, 3)
         else:
-            start, end = _point(item, "start", entry["start"]), _point(item, "end", entry["end"])
+            start, end = _point(item, "start", entry["start"], reach), _point(item, "end", entry["end"], reach)
         lights.append(Light(start, end,
                             _colour(item, "light", entry.get("light")), _colour(item, "water", entry.get("water")),
                             width))
@@ -172,9 +186,6 @@ _DEFAULT_LAMPS = ((-6.0, 3.2, 16.0), (0.5, 3.6, 18.0), (6.5, 3.0, 15.0))
 def _lights(params: ReflectionParams, ctx: FrameContext) -> list[Light]:
     if ctx.space == "world":
         if params.lights is not None:
-            for item, light in enumerate(params.lights):
-                if len(light.start) != 3:
-                    raise ValueError(f"lights[{item}]: world-space layers give each light a position [x, y, z]")
             return list(params.lights)
         if params.start_point is not None:
             return [Light(params.start_point, params.end_point)]
@@ -297,7 +308,15 @@ def _debug_group(ctx: FrameContext, bands: _Bands) -> Group:
                            Dots("free-ends", _screen(ctx, bands.centres).reshape(-1, 2), 1.5, Color(1, 0.5, 0, 1))))
 
 
-@register("reflection", ReflectionParams, parts=("reflection",), background="#14233b", spaces=("screen", "world"))
+def cost(params: ReflectionParams, ctx: FrameContext) -> float:
+    """Elements of a frame: one closed band outline through 2 (lines + 1) points per light."""
+    lights = len(params.lights) if params.lights is not None else len(_DEFAULT_LIGHTS)
+    band = float(np.hypot(ctx.width, ctx.height)) * max(params.width[1] * ctx.size, params.min_length or 0.0)
+    return lights * (6 * (params.lines + 1) + 2 + _cost.NODE) + _cost.painted(lights, band, ctx)
+
+
+@register("reflection", ReflectionParams, parts=("reflection",), background="#14233b", spaces=("screen", "world"),
+          cost=cost, cost_drivers=("lights", "lines"))
 def draw(params: ReflectionParams, ctx: FrameContext) -> list[Group]:
     """Lights reflected on nearly still water: a rippled band, widening and fading toward the viewer."""
     lights = _lights(params, ctx)

@@ -49,6 +49,7 @@ taken from the angle at which the camera sees the water there.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +58,7 @@ from ..brush import stroke_outline
 from ..control import Seeds
 from ..display import Color, Dots, Group, Path, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers, spline_points
+from . import _cost
 from .base import FrameContext, choice, color, flag, integer, number, point, register
 from .base import points as point_list
 from .river import water_height
@@ -429,7 +431,24 @@ def _debug_group(params: RipplesParams, ripples: _Ripples, skeletons: list) -> G
                                 for k, (row, points) in enumerate(skeletons)))
 
 
-@register("ripples", RipplesParams, parts=("object", "ripples"), background="#3f6f8e", spaces=("screen", "world"))
+def cost(params: RipplesParams, ctx: FrameContext) -> float:
+    """Elements of a frame: `count` ripples alive (and one being born), each a closed ring
+    outline or up to _CELLS pieces, and the object."""
+    ring = 2 * (3 * (_RING_GUIDES + 1) + 2)
+    pieces = _CELLS[1] * (3 * (2 * _PIECE_GUIDES + 2) + 2)
+    ripples = params.count + 2
+    outline = len(params.outline) if params.outline is not None else 0
+    if ctx.space == "world":     # sizes in metres: their screen size follows the camera
+        reach, width = ctx.size, 0.05 * ctx.size
+    else:
+        reach = params.max_radius if params.max_radius is not None else 0.55 * ctx.size
+        width = params.width if params.width is not None else 0.011 * ctx.size
+    return (ripples * (max(ring, pieces) + _cost.NODE) + 3 * outline + 200
+            + _cost.painted(ripples, 4 * math.pi * reach * width, ctx) + _cost.painted(3, reach * reach, ctx))
+
+
+@register("ripples", RipplesParams, parts=("object", "ripples"), background="#3f6f8e", spaces=("screen", "world"),
+          cost=cost, cost_drivers=("count", "max_radius", "width", "outline"))
 def draw(params: RipplesParams, ctx: FrameContext) -> list[Group]:
     """Concentric brush-stroke ripples around a pole, a rock or a boat."""
     layout = _layout(params, ctx)

@@ -33,6 +33,7 @@ budget uses each wave's own projected travel, so the guard holds under perspecti
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +42,7 @@ from ..control import NOISE_MAX_SLOPE, Seeds
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, Stroke,
                        cubic_subpaths)
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points
+from . import _cost
 from .base import FrameContext, check_travel, choice, color, integer, interval, number, points, register
 
 _DEFAULT_WORLD_LEFT = ((-5.0, 50.0), (-1.5, 30.0), (-4.5, 16.0), (-2.5, 7.0), (-4.5, 0.0), (-5.5, -6.0))
@@ -501,8 +503,29 @@ def _debug_group(banks: _Banks, waves: _Waves) -> Group:
     ))
 
 
+def cost(params: RiverParams, ctx: FrameContext) -> float:
+    """Elements of a frame: per wave its line, vertical waves, caps and their foam; the banks."""
+    waves = params.samples / params.wavelength + 4
+    banks = len(params.left_bank) if params.left_bank is not None else len(_DEFAULT_LEFT)
+    if ctx.space == "world":
+        banks = _WORLD_OUTLINE_POINTS
+    fine = _FINE * (params.wave_samples - 1) + 1
+    stretch_share = 0.15 + 0.3 * params.cap_size
+    stretch = int(round(stretch_share * (fine - 2))) + 1
+    caps = _CAP_CANDIDATES * min(1.0, params.cap_size / (_CAP_CANDIDATES * stretch_share))
+    per_wave = 10 + _cost.NODE + caps * (6 * stretch + 2 + _cost.NODE + _cost.DOT * params.foam)
+    if params.style == "plain":
+        per_wave += 7 * (params.wave_samples - 2) * params.vertical_density
+    else:
+        per_wave += 21
+    width = params.line_width if params.line_width is not None else 0.0062 * ctx.size
+    line_area = (ctx.width + ctx.height) * (width if ctx.space == "screen" else 2.5 * width * ctx.size)
+    return waves * per_wave + 12 * banks + _cost.painted(waves, line_area, ctx) + _cost.painted(1, math.inf, ctx)
+
+
 @register("river", RiverParams, parts=("banks", "water", "horizontal-waves", "vertical-waves", "caps", "foam"),
-          background="#6f9a48", spaces=("screen", "world"))
+          background="#6f9a48", spaces=("screen", "world"), cost=cost,
+          cost_drivers=("samples", "wavelength", "wave_samples", "foam", "cap_size", "left_bank"))
 def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
     """Flowing water between two banks: travelling waves, vertical waves, caps and foam."""
     seeds = ctx.seeds.child("river")

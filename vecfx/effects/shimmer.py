@@ -49,6 +49,7 @@ import numpy as np
 from ..brush import stroke_outline
 from ..control import Seeds
 from ..display import Color, Group, Path
+from . import _cost
 from ._tracks import on_screen
 from .base import FrameContext, choice, color, interval, number, numbers, register
 from .river import water_height
@@ -67,7 +68,7 @@ class ShimmerParams:
     kind: str = choice("stylish", ("stylish", "stylish-ripple", "realistic"), "mark type: sinusoid lines, "
                        "ripple-profile strokes, or realistic up/down-width strokes")
     area: tuple | None = numbers(None, "[x0, y0, x1, y1] where marks go (default: the lower 55% of the frame)",
-                                 optional=True, min_items=4, units="px")
+                                 -1e6, 1e6, optional=True, min_items=4, max_items=4, units="px")
     density: float = number(0.9, "marks per (0.1 × frame's shorter side)² at full size", 0, 100)
     length: float | None = number(None, "mean mark length at full size (default: relative to the frame)", 0, 1e4,
                                   low_open=True, units="px", optional=True)
@@ -146,13 +147,20 @@ def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
     return int(round(params.density * extent / unit))
 
 
-def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
-    """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks."""
+def _marks(params: ShimmerParams, ctx: FrameContext) -> tuple[np.ndarray, int]:
+    """(area, marks per cel): a screen rectangle, or in world space one on the water plane."""
     world = ctx.space == "world"
     area = np.array(params.area if params.area is not None else (-15.0, 2.0, 15.0, 40.0)) if world else _area(
         params, ctx)
     count = int(round(params.density * (area[2] - area[0]) * (area[3] - area[1]))) if world else _count(
         params, ctx, area)
+    return area, count
+
+
+def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
+    """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks."""
+    world = ctx.space == "world"
+    area, count = _marks(params, ctx)
     if count == 0:
         return None
     ids = np.int64(cel) * 1_000_003 + np.arange(count)
@@ -218,8 +226,20 @@ def _crest_heading(environment) -> float:
     return float((np.degrees(np.arctan2(z, x)) + 90.0 + 180.0) % 360.0 - 180.0)
 
 
+def cost(params: ShimmerParams, ctx: FrameContext) -> float:
+    """Elements of a frame: two cels of marks, each an outline of 2 (_GUIDES - 1) + 4 Béziers."""
+    _, count = _marks(params, ctx)
+    vertices = 3 * (2 * (_GUIDES - 1) + 4) + 2
+    if ctx.space == "world":
+        length, thickness = 0.05 * ctx.size, 0.01 * ctx.size      # metres on screen: follows the camera
+    else:
+        length = params.length if params.length is not None else 0.07 * ctx.size
+        thickness = params.thickness if params.thickness is not None else 0.009 * ctx.size
+    return _cost.outlines(2 * count, vertices, length * thickness, ctx)
+
+
 @register("shimmer", ShimmerParams, parts=("cel-a", "cel-b"), background="#2d6a93", spaces=("screen", "world"),
-          environment={"heading": _crest_heading})
+          environment={"heading": _crest_heading}, cost=cost, cost_drivers=("density", "area", "far_scale"))
 def draw(params: ShimmerParams, ctx: FrameContext) -> list[Group]:
     """Shimmering light on water: random cels of light marks, cross-dissolved."""
     seeds = ctx.seeds.child("shimmer")

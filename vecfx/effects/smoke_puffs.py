@@ -37,12 +37,14 @@ the first puff of the pre-roll: the chimney is already smoking at frame 0).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..control import Seeds
 from ..display import Color, Dots, Group, Path, Stroke, polyline
+from . import _cost
 from ._tracks import on_screen, world_ground
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
 from .base import FrameContext, choice, flag, integer, number, point, register
@@ -64,9 +66,9 @@ class SmokePuffsParams:
     source: tuple | None = point(None, "chimney top (default: low left of centre); world space: [x, y, z] "
                                  "(default: 1 unit above the ground at the camera's look_at)")
     height: float | None = number(None, "column height H (default: relative to the frame; world space: units, "
-                                  "default 5)", 0, low_open=True, units="px", optional=True)
+                                  "default 5)", 0, 1e6, low_open=True, units="px", optional=True)
     size: float | None = number(None, "largest puff radius (default: relative to H; world space: units)", 0,
-                                low_open=True, units="px", optional=True)
+                                1e6, low_open=True, units="px", optional=True)
     interval: float = number(12.0, "frames between puffs", 1, 1000, units="frames")
     life: float = number(90.0, "frames a puff takes to rise to the top", 4, 10000, units="frames")
     amplitude: tuple = interval_param((0.01, 0.06), "skeleton wave amplitude at the source and the top, share of H",
@@ -186,8 +188,28 @@ def world_puffs(params: SmokePuffsParams, ctx: FrameContext, seeds: Seeds, t: fl
     return Puffs(local.ids[seen], centres[seen], local.heights[seen], radii[seen]), world[seen], depth[seen]
 
 
+def cost(params: SmokePuffsParams, ctx: FrameContext) -> float:
+    """Elements of a frame: life / interval puffs alive, each a base circle and its arcs
+    (with the outline, each twice), painted over a few times the puff's disc."""
+    alive = params.life / params.interval + 3
+    arcs = min(params.arcs + 1, _MAX_ARCS)
+    if ctx.space == "world":
+        height = params.height if params.height is not None else _WORLD_HEIGHT
+        size = (params.size if params.size is not None else 0.08 * height) * _cost.depth_scale(
+            ctx, world_source(params, ctx))
+    else:
+        height = params.height if params.height is not None else 0.78 * ctx.height
+        size = params.size if params.size is not None else 0.08 * height
+    radius = 0.8 * size * (1 + 0.8 * params.merge)
+    circles = (arcs + 1) * (2 if params.outline else 1)
+    nodes = 3 if params.outline else 2
+    return (alive * (circles * _cost.DOT + nodes * _cost.NODE)
+            + _cost.painted(alive * circles, 0.5 * math.pi * radius * radius, ctx))
+
+
 @register("smoke-puffs", SmokePuffsParams, parts=("puffs",), background="#9cc3e0",
-          environment={"lean": lambda env: float(np.tan(env.wind))}, spaces=("screen", "world"))
+          environment={"lean": lambda env: float(np.tan(env.wind))}, spaces=("screen", "world"), cost=cost,
+          cost_drivers=("interval", "life", "size", "height"))
 def draw(params: SmokePuffsParams, ctx: FrameContext) -> list[Group]:
     """Chimney or steam-boat smoke: scalloped puffs rising along a wavy skeleton."""
     seeds = ctx.seeds.child("smoke-puffs")

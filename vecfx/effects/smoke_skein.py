@@ -33,6 +33,7 @@ import numpy as np
 
 from ..display import Color, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths, polyline
 from ..geometry import catmull_rom_beziers
+from . import _cost
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
 from .base import FrameContext, color, interval, number, point, register
 
@@ -44,16 +45,16 @@ class SmokeSkeinParams:
     """A cigarette's skein of smoke or steam from a cup: a wavy thread breaking into pieces."""
 
     source: tuple | None = point(None, "where the smoke leaves the cigarette or cup (default: low centre)")
-    height: float | None = number(None, "column height H (default: relative to the frame)", 0, low_open=True,
+    height: float | None = number(None, "column height H (default: relative to the frame)", 0, 1e6, low_open=True,
                                   units="px", optional=True)
     width: float | None = number(None, "skein width at the source, SmkW(0) (default: relative to H)", 0,
-                                 low_open=True, units="px", optional=True)
+                                 1e6, low_open=True, units="px", optional=True)
     amplitude: tuple = interval((0.012, 0.13), "wave amplitude SmkAM at the source and at the top, share "
                                 "of H (grows with height)", 0, 1)
     frequency: tuple = interval((1.0, 2.8), "waves per column height at the source and at the top (grows "
                                 "with height)", 0, 50)
     speed: float | None = number(None, "crest rise speed at the source (default: H / 90 per frame)", 0,
-                                 low_open=True, units="px/frame", optional=True)
+                                 1e6, low_open=True, units="px/frame", optional=True)
     break_height: float = number(0.3, "SmkRH: breaks only above this share of H", 0, 1)
     gap: float = number(1.4, "C_w: gap growth, GapS = C_w SmkAM(u) (u - SmkRH) / H", 0, 20)
     variation: float = number(0.3, "slow noise on the amplitude, so no wave period repeats", 0, 0.9)
@@ -147,8 +148,17 @@ def _debug(column: SmokeSkeleton, params: SmokeSkeinParams, t: float, size: floa
     ))
 
 
+def cost(params: SmokeSkeinParams, ctx: FrameContext) -> float:
+    """Elements of a frame: a piece per axis crossing above the break height, each a closed
+    outline of 2 _SAMPLES + 2 points."""
+    column = _column(params, ctx)
+    pieces = sum(params.frequency) + 3
+    width = params.width if params.width is not None else 0.08 * column.height
+    return pieces * (6 * _SAMPLES + 8 + _cost.NODE) + _cost.painted(1, width * column.height, ctx)
+
+
 @register("smoke-skein", SmokeSkeinParams, parts=("skein",), background="#1d2230",
-          environment={"wind": lambda env: env.wind})
+          environment={"wind": lambda env: env.wind}, cost=cost, cost_drivers=("frequency", "width", "height"))
 def draw(params: SmokeSkeinParams, ctx: FrameContext) -> list[Group]:
     """A cigarette's skein of smoke or steam from a cup: a wavy thread breaking into pieces."""
     column = _column(params, ctx)

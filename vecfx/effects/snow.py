@@ -56,6 +56,7 @@ The source's model, and the choices where it is silent:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +65,7 @@ from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
 from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
                       world_cells, world_ground)
+from . import _cost
 from .base import FrameContext, check_ground_area, number, numbers, register
 from .base import color as colour_param
 
@@ -101,29 +103,30 @@ class SnowParams:
     crossing: float = number(2.0, "seconds a front flake takes to travel one frame height along its track "
                              "(source: about two)", 0.2, 60, units="s", animatable=False)
     speeds: tuple = numbers((0.35, 0.6, 1.0), "speed of each level (back, middle, front), share of the front "
-                            "speed; must increase", 0.02, 1.0, min_items=3)
+                            "speed; must increase", 0.02, 1.0, min_items=3, max_items=3)
     density: tuple = numbers((260, 110, 30), "mean flakes in view per level (back, middle, front), per square "
-                             "of frame height (a 16:9 frame shows 1.78 times as many)", 0, 20000, min_items=3)
+                             "of frame height (a 16:9 frame shows 1.78 times as many)", 0, 20000, min_items=3,
+                             max_items=3)
     sizes: tuple | None = numbers(None, "mean flake radius per level (back, middle, front), px; must increase "
-                                  "(default 0.25%, 0.5%, 0.95% of the frame's shorter side)", 0, None,
-                                  optional=True, min_items=3, units="px")
+                                  "(default 0.25%, 0.5%, 0.95% of the frame's shorter side)", 0, 1e6,
+                                  optional=True, min_items=3, max_items=3, units="px")
     sway: float = number(0.045, "wave of the front tracks: perpendicular offset of their 3 to 5 points, share "
                          "of the track length (deeper levels sway less)", 0, 0.25)
     gust: tuple = numbers((0.0, 3.0), "gusts [amplitude, period]: the tracks turn by smooth noise of this "
                           "amplitude (rad), changing about once a period (s); e.g. [0.5, 1.5] for a blizzard",
-                          0, None, min_items=2)
+                          0, 1e6, min_items=2, max_items=2)
     fizzle: float = number(0.75, "share of back flakes that melt away at random heights inside the frame "
                            "(half that share in the middle level)", 0, 1)
     color: Color = colour_param("#ffffff", "front flakes")
     far_color: Color = colour_param("#b7c5dab3", "back flakes (middle flakes are halfway to `color`)")
     area: tuple | None = numbers(None, "world space: [x_min, z_min, x_max, z_max] world rectangle the snow falls "
                                  "on (default: centred on the camera's look_at, reaching past the camera)",
-                                 optional=True, min_items=4, units="units")
+                                 -1e6, 1e6, optional=True, min_items=4, max_items=4, units="units")
     top: float | None = number(None, "world space: height (world y) of the plane the flakes start from "
                                "(default: ground + 10)", -1e6, 1e6, units="units", optional=True)
     flakes: float = number(10.0, "world space: mean flakes in the air per square unit of the area", 0, 500)
     flake_size: float = number(0.03, "world space: mean flake radius, units (on screen it follows the depth)",
-                               0, None, low_open=True, units="units")
+                               0, 1e3, low_open=True, units="units")
 
     def __post_init__(self):
         _increasing("speeds", self.speeds)
@@ -420,8 +423,40 @@ def _draw_world(params: SnowParams, ctx: FrameContext) -> list[Group]:
     return parts
 
 
+def cost(params: SnowParams, ctx: FrameContext) -> float:
+    """Elements of a frame: the flakes in view (each three dots: two halos and the flake),
+    a tenth of an element for every track slot the model walks, and the gust
+    integration's steps over a flake's fall."""
+    if ctx.space == "world":
+        fall = max((params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP) - world_ground(ctx),
+                   1e-6)
+        level = _world_level(params, ctx, fall)
+        x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
+        area = (x_max - x_min + 2 * WORLD_CELL) * (z_max - z_min + 2 * WORLD_CELL)
+        slots = _WORLD_TRACKS * area / WORLD_CELL ** 2 * (level.length / mean_period(*_WORLD_PERIOD) + 2)
+        # Flakes are drawn between _WORLD_NEAR and _WORLD_FADE in front of the camera only.
+        half_view = math.atan(math.tan(math.radians(ctx.camera.fov) / 2) * ctx.width / ctx.height)
+        seen = min(1.0, _WORLD_FADE ** 2 * math.tan(half_view) / area)
+        levels = [(level, slots, slots * level.presence * seen, 2.0)]
+    else:
+        levels = []
+        for level in _levels(params, ctx):
+            drift = level.length * np.sin(min(abs(params.angle) + params.gust[0], _MAX_TILT))
+            tracks = (ctx.width + drift + 2 * level.sway + 6 * level.radius) / (_TRACK_SPACING * ctx.height) + 4
+            period = mean_period(*_PERIOD) * ctx.height
+            in_view = level.presence * ctx.width / (_TRACK_SPACING * ctx.height) * (ctx.height + 2 * level.radius) \
+                / (period * np.cos(params.angle))
+            levels.append((level, tracks * (level.length / period + 2), in_view, level.radius))
+    total = 0.0
+    for level, slots, in_view, radius in levels:
+        total += _cost.dots(3 * in_view, _HALOS[0][0] * radius, ctx) + 0.1 * slots
+        if params.gust[0] > 0:
+            total += 0.05 * level.length / level.speed
+    return total
+
+
 @register("snow", SnowParams, parts=LEVELS, background="#34425a", environment={"angle": lambda env: env.wind},
-          spaces=("screen", "world"))
+          spaces=("screen", "world"), cost=cost, cost_drivers=("density", "sizes", "area", "flakes", "top"))
 def draw(params: SnowParams, ctx: FrameContext) -> list[Group]:
     """Snow: three depth levels of flakes drifting down wavy tracks; gusts turn the tracks."""
     if ctx.space == "world":

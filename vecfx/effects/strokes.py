@@ -30,11 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..brush import (BOIL_DOC, FOOTPRINTS, MODES, PROFILES, SPRAYS, Brush, outline_beziers, sample_profile,
-                     skeletons, spray_dots, still_until_boil, validate_boil, wobble)
+                     skeletons, spray_dots, still_until_boil, wobble)
 from ..brush import colour
 from ..brush.keys import combine
 from ..brush.nodes import dots
-from ..brush.tables import Field, Item, describe, item_list
+from ..brush.tables import Field, Item, boil_table, describe, item_list
+from . import _cost
 from ..display import Color, Group, Path, Stroke, colour_keys, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers
 from .base import FrameContext, choice, integer, number, register, table
@@ -45,21 +46,21 @@ WET_DENSITY_SHARE = 0.5
 
 STROKE_FIELDS = {
     "points": Field("points", "the skeleton's control points [[x, y], ...]", required=True, min_items=2),
-    "width": Field("number", low=0.0, low_open=True),
+    "width": Field("number", low=0.0, low_open=True, high=1e6, units="px"),
     "profile": Field("profile"),
-    "width_left": Field("number", low=0.0),
-    "width_right": Field("number", low=0.0),
+    "width_left": Field("number", low=0.0, high=1e6, units="px"),
+    "width_right": Field("number", low=0.0, high=1e6, units="px"),
     "profile_left": Field("profile"),
     "profile_right": Field("profile"),
     "density": Field("number", low=0.0, high=10000.0),
     "density_profile": Field("profile"),
     "colors": Field("colors"),
-    "weights": Field("numbers", low=0.0),
+    "weights": Field("numbers", low=0.0, high=1e6),
     "variance": Field("number", low=0.0, high=1.0),
     "mode": Field("choice", choices=MODES),
     "footprint": Field("choice", choices=FOOTPRINTS),
     "spray": Field("choice", choices=SPRAYS),
-    "dot": Field("number", low=0.0, low_open=True, high=100.0),
+    "dot": Field("number", low=0.0, low_open=True, high=100.0, units="px"),
     "guides": Field("integer", low=4, high=512),
     "closed": Field("flag", default=False),
 }
@@ -89,7 +90,7 @@ class StrokesParams:
     mode: str = choice("auto", ("auto",) + MODES,
                        "mode of strokes that give none (auto: solid; the sheet cycles all three)")
     width: float | None = number(None, "full stroke width at the profile's peak (default: 3.5% of the frame)",
-                                 low=0.0, low_open=True, units="px", optional=True)
+                                 low=0.0, high=1e6, low_open=True, units="px", optional=True)
     profile: str = choice("leaf", PROFILES, "width profile of strokes that give none")
     density: float = number(14.0, "spray points per footprint (source: BD)", 0.0, 10000.0)
     color: Color = colour_param("#27426f", "main colour of strokes that give none")
@@ -98,10 +99,10 @@ class StrokesParams:
     footprint: str = choice("circle", FOOTPRINTS, "footprint of strokes that give none")
     spray: str = choice("uniform", SPRAYS, "spray distribution of strokes that give none")
     dot: float | None = number(None, "spray dot radius (default: 0.8 px at a 400 px frame side)",
-                               low=0.0, low_open=True, units="px", optional=True)
+                               low=0.0, high=100.0, low_open=True, units="px", optional=True)
     guides: int = integer(32, "guiding points per skeleton (source: GdN)", 4, 512)
     wet_alpha: float = number(0.85, "opacity of a wet stroke's outline", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, validate_boil)
+    boil: object = table(None, BOIL_DOC, boil_table)
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,8 +131,50 @@ class _Stroke:
         return (self.mode, self.footprint, self.spray, self.guides, self.closed)
 
 
+def _stroke_cost(mode: str, guides: int, width: float, length: float, density: float, dot: float,
+                 ctx: FrameContext) -> float:
+    """Elements of one stroke: its outline (solid, wet) and its spray dots (spray, wet), a
+    node each (consecutive strokes may share one: counted apart)."""
+    outline = _cost.NODE * (2 if mode == "wet" else 1)
+    if mode in ("solid", "wet"):
+        outline += _cost.outlines(1, 3 * (2 * guides + 2) + 2, width * (length + width), ctx)
+    share = {"solid": 0.0, "spray": 1.0, "wet": WET_DENSITY_SHARE}[mode]
+    return outline + _cost.dots(share * guides * density, dot, ctx)
+
+
+def cost(params: StrokesParams, ctx: FrameContext) -> float:
+    """Elements of the sheet or of the listed strokes, stroke by stroke."""
+    if params.strokes is None:
+        return _sheet_cost(params, ctx)
+    default_width = params.width if params.width is not None else 0.035 * ctx.size
+    default_mode = "solid" if params.mode == "auto" else params.mode
+    default_dot = params.dot if params.dot is not None else 0.8 * ctx.size / REFERENCE_SIZE
+    total = 0.0
+    for item in params.strokes:
+        width = item.get("width", default_width)
+        if item.width_left is not None or item.width_right is not None:
+            width = item.get("width_left", 0.5 * width) + item.get("width_right", 0.5 * width)
+        density = item.get("density", params.density)      # profiles peak at 1 at most
+        total += _stroke_cost(item.get("mode", default_mode), item.get("guides", params.guides), width,
+                              _cost.polyline_length(item.points), density, item.get("dot", default_dot), ctx)
+    return total
+
+
+def _sheet_cost(params: StrokesParams, ctx: FrameContext) -> float:
+    """The sample sheet's elements, from the layout `_sheet` makes (without making it)."""
+    count = params.count
+    columns = 3 if count <= 9 else int(np.ceil(np.sqrt(count * ctx.width / ctx.height)))
+    cell_w, cell_h = ctx.width / columns, ctx.height / int(np.ceil(count / columns))
+    width = params.width if params.width is not None else min(0.035 * ctx.size, 0.3 * cell_h)
+    guides = int(np.clip(round(0.8 * cell_w / (0.5 * width)), 6, params.guides))
+    dot = params.dot if params.dot is not None else min(0.8 * ctx.size / REFERENCE_SIZE, 0.12 * width)
+    modes = MODES if params.mode == "auto" else (params.mode,)
+    return sum(count / len(modes) * _stroke_cost(mode, guides, width, 0.76 * cell_w, params.density, dot, ctx)
+               for mode in modes)
+
+
 @register("strokes", StrokesParams, parts=("strokes",), background="#f2ead9",
-          frame_key=still_until_boil)
+          frame_key=still_until_boil, cost=cost, cost_drivers=("count", "density", "guides", "width", "strokes"))
 def draw(params: StrokesParams, ctx: FrameContext) -> list[Group]:
     """Brush strokes in solid, dry-spray or wet mode, drawn in list order."""
     unit = ctx.size / REFERENCE_SIZE
