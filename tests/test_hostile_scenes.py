@@ -276,11 +276,10 @@ def test_extreme_but_legal_renders_bounded(case, data):
     assert_bounded(scene_from_dict(data, "extreme.toml"))
 
 
-def test_the_table_counts(capsys):
-    """The table as the issue asked for it: every case tried, refused or bounded."""
-    assert len(REFUSED) + len(BOUNDED) == len({row[0] for row in REFUSED + BOUNDED})
-    with capsys.disabled():
-        print(f"\nhostile cases: {len(REFUSED) + len(BOUNDED)} ({len(REFUSED)} refused, {len(BOUNDED)} bounded)")
+def test_every_case_has_its_own_name():
+    """The table's ids: one per case (89 tried: REFUSED rows refused, BOUNDED rows rendered)."""
+    names = [row[0] for row in REFUSED + BOUNDED]
+    assert len(names) == len(set(names)) and REFUSED and BOUNDED
 
 
 # --- files ---------------------------------------------------------------------------
