@@ -95,3 +95,25 @@ def test_plugin_renders_from_the_cli_and_scene_files(plugins, tmp_path):
 def test_plugin_parameters_are_validated(plugins):
     result = vecfx(plugins, "render", "--effect", "beads", "--param", "count=99")
     assert result.returncode == 2 and "layer[0].params.count" in result.stderr
+
+
+def test_a_broken_built_in_module_is_a_bug_not_an_unknown_effect(tmp_path, monkeypatch, capsys):
+    """An error inside a built-in effect module must surface as vecfx's own bug (exit 1,
+    module and line named), never as "unknown effect" (exit 2) as if the user mistyped."""
+    import vecfx.effects as registry
+    from vecfx import cli
+
+    (tmp_path / "zz_broken.py").write_text("x = 1\ny = undefined_name\n")
+    monkeypatch.setattr(registry, "__path__", [*registry.__path__, str(tmp_path)])
+    monkeypatch.setattr(registry, "_loaded", False)
+    with pytest.raises(registry.EffectModuleError) as caught:
+        registry.names()
+    assert caught.value.module == "vecfx.effects.zz_broken"
+    assert "NameError" in str(caught.value) and "line 2" in str(caught.value)
+    assert cli.main(["render", "--effect", "river", "--out", str(tmp_path / "out")]) == 1
+    error = capsys.readouterr().err
+    assert "vecfx.effects.zz_broken" in error and "undefined_name" in error and "unknown effect" not in error
+    assert not (tmp_path / "out").exists()
+    monkeypatch.undo()
+    sys.modules.pop("vecfx.effects.zz_broken", None)
+    assert "river" in registry.names()          # the real registry is whole again
