@@ -7,10 +7,11 @@ import vecfx
 from vecfx.display import Dots, Path
 from vecfx.effects import get
 from vecfx.effects.candle import CandleParams
-from vecfx.effects.heavy_rain import world_drops, world_splash_states, world_tracks
+from vecfx.effects._tracks import LEVELS
+from vecfx.effects.heavy_rain import mood_values, world_drop_segments, world_drops, world_splash_states, world_tracks
 from vecfx.effects.light_rain import rain_strokes
 from vecfx.effects.smoke_puffs import world_puffs
-from vecfx.effects.snow import world_flakes
+from vecfx.effects.snow import world_flake_skeleton, world_flakes
 
 from helpers import layer_model, nodes
 
@@ -45,9 +46,14 @@ def test_world_rain_hits_lie_on_the_ground_and_drops_stay_above_it():
     params, ctx = layer_model(world_scene("heavy-rain", environment={"ground": 0.5}), 7)
     splashes = world_splash_states(params, ctx)
     assert len(splashes.ids) > 10 and np.all(splashes.centres[:, 1] == 0.5)
-    drops = world_drops(params, ctx)
+    drops = world_drop_segments(params, ctx)
     assert np.all(drops.heads[:, 1] >= 0.5 - 1e-9) and np.all(drops.tails[:, 1] >= 0.5 - 1e-9)
-    assert list(np.unique(drops.levels)) == [0, 1, 2] and np.all(np.diff(drops.depth) <= 1e-9)  # farthest first
+    depth = dict(zip(drops.ids, 0.5 * (ctx.camera.to_camera(drops.heads) + ctx.camera.to_camera(drops.tails))[:, 2]))
+    nearest = np.inf
+    for level, seen in world_drops(params, ctx).items():      # back to front, farthest first in each
+        depths = np.array([depth[i] for i in seen.ids])
+        assert len(depths) > 10 and np.all(np.diff(depths) <= 1e-9) and depths[0] <= nearest + 1e-9, level
+        nearest = depths[-1]
 
 
 def test_world_rain_culls_and_clips_behind_the_camera():
@@ -55,11 +61,86 @@ def test_world_rain_culls_and_clips_behind_the_camera():
     scene = world_scene("heavy-rain", camera={"position": [0, 1.5, 0], "look_at": [0, 1.5, 10]})
     params, ctx = layer_model(scene, 3)
     tracks = world_tracks(params, ctx)
-    assert np.sum(ctx.camera.to_camera(tracks.starts)[:, 2] < 0) > 100
-    drops = world_drops(params, ctx)
+    assert np.sum(ctx.camera.to_camera(tracks.anchors)[:, 2] < 0) > 100
+    drops = world_drop_segments(params, ctx)
     for points in (drops.heads, drops.tails):
         assert np.all(ctx.camera.to_camera(points)[:, 2] >= 0.4 - 1e-9)
-    assert np.all(np.isfinite(drops.screen_heads)) and np.all(np.isfinite(drops.screen_tails))
+    for seen in world_drops(params, ctx).values():
+        assert np.all(np.isfinite(seen.heads)) and np.all(np.isfinite(seen.tails))
+
+
+def test_world_rain_keeps_its_guards_in_world_units():
+    """Drops are `length` (1.1 x the fall per frame) long and fall 2.25 / crossing units a
+    frame; on a track, heads stay 2.2 frames of travel and 1.4 lengths apart."""
+    params, ctx = layer_model(world_scene("heavy-rain", drops=40.0), 9)
+    step = 2.25 / mood_values(params)[1]
+    later_ctx = vecfx.effects.FrameContext(**{**ctx.__dict__, "index": ctx.index + 1})
+    now, later = world_drop_segments(params, ctx), world_drop_segments(params, later_ctx)
+
+    def whole(drops):     # neither sunk into the ground, nor cut by the top plane or the near plane
+        depth = np.minimum(ctx.camera.to_camera(drops.heads)[:, 2], ctx.camera.to_camera(drops.tails)[:, 2])
+        return (drops.heads[:, 1] > 1e-6) & (drops.tails[:, 1] < 12.0 - 1e-6) & (depth > 0.4 + 1e-6)
+
+    keep = whole(now)
+    assert keep.sum() > 1000
+    assert np.allclose(np.linalg.norm(now.heads - now.tails, axis=1)[keep], 1.1 * step)
+    going = whole(later)
+    _, a, b = np.intersect1d(now.ids[keep], later.ids[going], return_indices=True)
+    assert len(a) > 500 and np.allclose(np.linalg.norm(later.heads[going][b] - now.heads[keep][a], axis=1), step)
+    tracks, heads = now.track_ids[keep], now.heads[keep]
+    order = np.lexsort((heads[:, 1], tracks))
+    same = np.diff(tracks[order]) == 0
+    gaps = np.linalg.norm(np.diff(heads[order], axis=0), axis=1)[same]
+    assert same.sum() > 100 and gaps.min() >= max(2.2 * step, 1.4 * 1.1 * step) - 1e-9
+
+
+def _streaks(path):
+    """(tails, heads, head widths) of drawn drops: round-capped lines of one width, or
+    tapered streaks (tail 0.35 of the head's width)."""
+    if path.stroke is not None:
+        pairs = path.vertices.reshape(-1, 2, 2)
+        return pairs[:, 0], pairs[:, 1], np.full(len(pairs), path.stroke.width)
+    quads = path.vertices.reshape(-1, 5, 2)
+    widths = np.linalg.norm(quads[:, 1] - quads[:, 2], axis=1)
+    assert np.allclose(np.linalg.norm(quads[:, 0] - quads[:, 3], axis=1), 0.35 * widths)
+    return (quads[:, 0] + quads[:, 3]) / 2, (quads[:, 1] + quads[:, 2]) / 2, widths
+
+
+@pytest.mark.parametrize("space", ["screen", "world"])
+def test_rain_skins_its_drops_the_same_way_in_both_spaces(space):
+    """Screen drops and projected world drops are the same model, drawn by one skin: a
+    streak from each tail to its head, of the level's width or the camera's at the head."""
+    from vecfx.effects.heavy_rain import drop_segments
+
+    scene = world_scene("heavy-rain") if space == "world" else screen_scene("heavy-rain")
+    params, ctx = layer_model(scene, 7)
+    model = world_drops(params, ctx) if space == "world" else drop_segments(params, ctx)
+    frame = scene.frame(7)
+    for level, share in zip(LEVELS, (0.42, 0.65, 1.0)):
+        drops = model[level]
+        tails, heads, widths = _streaks(frame.root.find(f"heavy-rain/{level}/drops"))
+        assert len(drops.ids) > 10
+        np.testing.assert_allclose(tails, drops.tails, atol=1e-9)
+        np.testing.assert_allclose(heads, drops.heads, atol=1e-9)
+        np.testing.assert_allclose(widths, np.maximum(drops.widths, 0.6) if space == "world" else 0.003 * H * share)
+
+
+@pytest.mark.parametrize("space", ["screen", "world"])
+def test_snow_skins_its_flakes_the_same_way_in_both_spaces(space):
+    """Screen flakes and projected world flakes go through one skin: a flake over two
+    faint halos of 1.65 and 1.3 times its radius at 10% and 22% of its opacity."""
+    scene = world_scene("snow") if space == "world" else screen_scene("snow")
+    params, ctx = layer_model(scene, 7)
+    model = world_flakes(params, ctx) if space == "world" else _snow_flakes(params, ctx)
+    frame = scene.frame(7)
+    for level in LEVELS:
+        flakes = model[level]
+        outer, inner, core = frame.root.find(f"snow/{level}").children
+        assert len(flakes.ids) > 10 and core.name == "flakes"
+        for dots, (size, alpha) in ((outer, (1.65, 0.10)), (inner, (1.3, 0.22)), (core, (1.0, 1.0))):
+            np.testing.assert_allclose(dots.centers, flakes.centres, atol=1e-9)
+            np.testing.assert_allclose(dots.radii, size * flakes.radii, rtol=1e-12)
+            assert dots.fill.a == pytest.approx(alpha * core.fill.a)
 
 
 @pytest.mark.parametrize("effect", ["heavy-rain", "snow", "smoke-puffs"])
@@ -77,11 +158,13 @@ def test_world_effects_render_with_a_moving_camera(effect):
 
 def test_world_sizes_follow_depth():
     params, ctx = layer_model(world_scene("snow"), 5)
-    flakes = world_flakes(params, ctx)
-    sized = (flakes.radii > 0.41) & (flakes.points[:, 1] > 0.05)    # not at the hairline floor, not settling
-    world_radius = flakes.radii[sized] / ctx.camera.scale_at(flakes.depth[sized], H)
-    assert sized.sum() > 20 and np.all((world_radius > 0.7 * 0.03 - 1e-9) & (world_radius < 1.3 * 0.03 + 1e-9))
-    assert {0, 1, 2} <= set(flakes.levels.tolist())
+    skeleton = world_flake_skeleton(params, ctx)
+    points = dict(zip(skeleton.ids, skeleton.centres))
+    for level, flakes in world_flakes(params, ctx).items():
+        where = np.array([points[i] for i in flakes.ids])
+        sized = (flakes.radii > 0.41) & (where[:, 1] > 0.05)    # not at the hairline floor, not settling
+        world_radius = flakes.radii[sized] / ctx.camera.scale_at(ctx.camera.to_camera(where[sized])[:, 2], H)
+        assert sized.sum() > 5 and np.all((world_radius > 0.7 * 0.03 - 1e-9) & (world_radius < 1.3 * 0.03 + 1e-9))
     params, ctx = layer_model(world_scene("smoke-puffs", source=[0, 1, 0]), 40)
     near_items, _, near_depth = world_puffs(params, ctx, ctx.seeds.child("smoke-puffs"), 40.0)
     params, ctx = layer_model(world_scene("smoke-puffs", source=[0, 1, 10]), 40)
@@ -163,14 +246,18 @@ def test_without_an_environment_the_defaults_stay():
 
 def _world_snow_step(params, ctx):
     """Mean world x step of the same flakes from frame ctx.index to the next."""
-    now = world_flakes(params, ctx)
-    later = world_flakes(params, vecfx.effects.FrameContext(**{**ctx.__dict__, "index": ctx.index + 1}))
+    now = world_flake_skeleton(params, ctx)
+    later = world_flake_skeleton(params, vecfx.effects.FrameContext(**{**ctx.__dict__, "index": ctx.index + 1}))
     _, a, b = np.intersect1d(now.ids, later.ids, return_indices=True)
-    return float(np.mean(later.points[b, 0] - now.points[a, 0]))
+    return float(np.mean(later.centres[b, 0] - now.centres[a, 0]))
 
 
 def test_world_rain_and_snow_follow_the_wind():
-    for effect, measure in (("heavy-rain", lambda p, c: np.mean((world_drops(p, c).heads - world_drops(p, c).tails)[:, 0])),
+    def rain_lean(params, ctx):
+        drops = world_drop_segments(params, ctx)
+        return np.mean((drops.heads - drops.tails)[:, 0])
+
+    for effect, measure in (("heavy-rain", rain_lean),
                             ("snow", _world_snow_step)):
         calm = measure(*layer_model(world_scene(effect, environment={"wind": 0.0}), 30))
         windy = measure(*layer_model(world_scene(effect, environment={"wind": 0.3}), 30))

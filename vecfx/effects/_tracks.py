@@ -19,8 +19,8 @@ jittered and randomly filled. The tests measure the result (row-band spectrum an
 frame-to-frame autocorrelation).
 
 Skeleton construction (this module and the effects' `*_tracks` functions) is kept apart
-from skinning (the effects' `_*_group` functions), so that a later 3D version can build
-tracks in world space, project them and skin the projection unchanged.
+from skinning (the effects' `_*_group` functions): world space builds the tracks in world
+units, projects the elements on them and skins the projection with the same functions.
 """
 
 from __future__ import annotations
@@ -137,6 +137,7 @@ def repeat_score(point_sets, width: float, height: float, speed: float, cell: fl
 # elements are sorted into the three levels by depth bands.
 
 WORLD_CELL = 1.0                 # world units per cell side
+WORLD_TRACKS = 2                 # tracks per cell
 _BAND_SHARES = (0.6, 1.5)        # front / middle / back borders, shares of the camera's look distance
 
 
@@ -165,11 +166,21 @@ def world_cells(area, per_cell: int, seeds: Seeds):
     return ids[inside], xz[inside]
 
 
-def depth_bands(depth: np.ndarray, camera) -> np.ndarray:
-    """Level index (0 back, 1 middle, 2 front) of elements at camera `depth`."""
+def world_presence(per_square_unit: float, effective_period, track_length: float) -> float:
+    """Share of slots holding an element so that `per_square_unit` elements are in the air
+    over each square unit: tracks per square unit * (track length / period) * presence."""
+    presence = per_square_unit / (WORLD_TRACKS / WORLD_CELL ** 2) * effective_period / track_length
+    return float(min(presence, 1.0))
+
+
+def depth_levels(seen: np.ndarray, depth: np.ndarray, camera) -> dict[str, np.ndarray]:
+    """Level → indices of the `seen` elements at camera `depth` in it, farthest first (the
+    depth bands: front nearer than 0.6, back beyond 1.5 times the camera's look distance)."""
+    pick = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
     distance = float(np.linalg.norm(np.subtract(camera.look_at, camera.position)))
     front, middle = (share * distance for share in _BAND_SHARES)
-    return np.where(depth < front, 2, np.where(depth < middle, 1, 0))
+    levels = np.where(depth[pick] < front, 2, np.where(depth[pick] < middle, 1, 0))
+    return {level: pick[levels == index] for index, level in enumerate(LEVELS)}
 
 
 def on_screen(points: np.ndarray, width: float, height: float, margin) -> np.ndarray:

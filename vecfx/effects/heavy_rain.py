@@ -80,8 +80,8 @@ from ..control import Seeds
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import teardrop_beziers
 from ..camera import clip_segments
-from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
-                      world_cells, world_ground)
+from ._tracks import (LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice, mean_period, on_screen,
+                      slide, world_area, world_cells, world_ground, world_presence)
 from .base import FrameContext, check_ground_area, choice, number, numbers, register
 from .base import color as colour_param
 
@@ -101,6 +101,16 @@ _SPLASH_CYCLE = (12, 24)         # whole frames, inclusive
 _SPLASH_DROPS = 6
 _LIFT = 0.6                      # upward part of a splash vector, share of its outward part
 _LEAN = 0.6                      # downwind part, times sin(angle)
+_TAPER = 0.35                    # world drop tail width, share of its head width
+_HAIRLINE = 0.6                  # px: thinner world drops keep this width
+# World space (EFFECTS.md §4.2 "3D"):
+_WORLD_SPEED = 2.25        # units per frame times `crossing`: 9 units/s at 24 fps for the source's 6 frames
+_WORLD_TOP = 12.0          # default start plane, units above the ground
+_WORLD_WIDTH = 0.012       # default drop width, units
+_WORLD_SPLASH = 0.1        # default splash vector length L0, units
+_WORLD_TILT_JITTER = 0.03  # per-track tilt jitter (x and z), radians: near-vertical, not parallel
+_WORLD_NEAR = 0.4          # near clipping plane, units in front of the camera
+_WORLD_FADE = 45.0         # drops farther than this (units) are left out: lost in the rain's haze
 
 
 def _optional_band(value):
@@ -164,21 +174,71 @@ def mood_values(params: HeavyRainParams) -> tuple[float, float]:
             crossing if params.crossing is None else params.crossing)
 
 
+def _stream(ctx: FrameContext, *names: str) -> Seeds:
+    return ctx.seeds.child("heavy-rain", *names)
+
+
+# --- sizes: screen px (relative to the frame by default), or world units ------------------
+
+def _drop_length(params: HeavyRainParams, ctx: FrameContext) -> float:
+    """Screen: the front drops' FrtLG; world: every drop's length (1.1 x its fall per frame)."""
+    if params.length is not None:
+        return params.length
+    return 1.1 * _world_step(params) if ctx.space == "world" else 1.1 * ctx.height / 6.0
+
+
+def _drop_width(params: HeavyRainParams, ctx: FrameContext) -> float:
+    """Screen: the front drops' line width; world: every drop's width at its head."""
+    if params.width is not None:
+        return params.width
+    return _WORLD_WIDTH if ctx.space == "world" else 0.003 * ctx.height
+
+
+def _splash_size(params: HeavyRainParams, ctx: FrameContext) -> float:
+    """L0: screen px at the near edge of the ground band; world units."""
+    if params.splash_size is not None:
+        return params.splash_size
+    return _WORLD_SPLASH if ctx.space == "world" else 0.035 * ctx.height
+
+
+def _band(params: HeavyRainParams, ctx: FrameContext) -> tuple[float, float]:
+    return tuple(params.ground) if params.ground is not None else (0.80 * ctx.height, 0.98 * ctx.height)
+
+
+def _world_top(params: HeavyRainParams, ctx: FrameContext) -> float:
+    return params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP
+
+
+def _world_step(params: HeavyRainParams) -> float:
+    """Fall per frame along a track, world units."""
+    return _WORLD_SPEED / mood_values(params)[1]
+
+
+def _rain_direction(params: HeavyRainParams, ctx: FrameContext) -> np.ndarray:
+    """Unit direction the rain falls in (screen +y is down, world +y up)."""
+    angle, _ = mood_values(params)
+    if ctx.space == "world":
+        return np.array([np.sin(angle), -np.cos(angle), 0.0])
+    return np.array([np.sin(angle), np.cos(angle)])
+
+
+# --- skeleton: straight tracks, across the frame or from the top plane to the ground ------
+
 @dataclass(frozen=True)
 class RainTracks:
-    """The straight tracks of one level (the skeleton; skinning happens elsewhere)."""
+    """Straight tracks: one level's across the frame (px), or all of world space's (units)."""
 
-    level: str
     ids: np.ndarray          # (T,) stable track identities
-    anchors: np.ndarray      # (T, 2) where each track crosses the line through the frame centre
-    directions: np.ndarray   # (T, 2) unit vectors, downward along the rain
-    low: np.ndarray          # (T,) head positions along the track in which a drop is in view
+    anchors: np.ndarray      # (T, D) where a track crosses the frame's centre line; world: its start on the top plane
+    directions: np.ndarray   # (T, D) unit vectors, downward along the rain
+    low: np.ndarray          # (T,) head positions along the track in which a drop is drawn
     high: np.ndarray
-    period: np.ndarray       # (T,) slot period of the positional controller, px
-    phase: np.ndarray        # (T,) its phase, px
-    length: float            # drop length, px
-    speed: float             # px per frame along the track
+    period: np.ndarray       # (T,) slot period of the positional controller, along the track
+    phase: np.ndarray        # (T,) its phase
+    length: float            # drop length along the track
+    speed: float             # travel per frame along the track
     presence: float          # share of slots holding a drop
+    ground: np.ndarray | None = None   # world space: (T,) distance to the ground, where drops sink in
 
 
 def _line_in_box(anchors: np.ndarray, directions: np.ndarray, width: float, height: float):
@@ -189,15 +249,20 @@ def _line_in_box(anchors: np.ndarray, directions: np.ndarray, width: float, heig
     return np.minimum(first, second).max(axis=-1), np.maximum(first, second).min(axis=-1)
 
 
-def _front_length(params: HeavyRainParams, ctx: FrameContext) -> float:
-    return params.length if params.length is not None else 1.1 * ctx.height / 6.0
+def _slot_period(speed: float, length: float, ids: np.ndarray, seeds: Seeds):
+    """(period (T,), phase (T,), mean period) of the tracks' positional controllers: the
+    strobing guard keeps heads 2.2 frames of travel and 1.4 drop lengths apart."""
+    shortest = max(_STROBE_FRAMES * speed, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
+    period = shortest * seeds.uniform(ids, 2, 1.0, _PERIOD_SPREAD)
+    # Mean of 1/period over the spread, so densities count drops, not slots.
+    return period, seeds.uniform(ids, 3) * period, mean_period(shortest, shortest * _PERIOD_SPREAD)
 
 
 def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainTracks:
     """The level's tracks: a jittered lattice of near-parallel lines across the frame."""
     angle, crossing = mood_values(params)
-    seeds = ctx.seeds.child("heavy-rain", level)
-    length = _front_length(params, ctx) * _LENGTH_SHARE[level]
+    seeds = _stream(ctx, level)
+    length = _drop_length(params, ctx) * _LENGTH_SHARE[level]
     speed = ctx.height / crossing * _SPEED_SHARE[level]
     across = np.array([np.cos(angle), -np.sin(angle)])
     center = np.array([ctx.width, ctx.height]) / 2.0
@@ -211,15 +276,35 @@ def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainT
     enter, leave = _line_in_box(anchors, directions, ctx.width, ctx.height)
     seen = enter < leave
     ids, anchors, directions, enter, leave = ids[seen], anchors[seen], directions[seen], enter[seen], leave[seen]
-    shortest = max(_STROBE_FRAMES * speed, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
-    period = shortest * seeds.uniform(ids, 2, 1.0, _PERIOD_SPREAD)
-    phase = seeds.uniform(ids, 3) * period
-    # Mean of 1/period over the spread, so `density` counts drops, not slots.
-    effective_period = mean_period(shortest, shortest * _PERIOD_SPREAD)
+    period, phase, effective_period = _slot_period(speed, length, ids, seeds)
     presence = params.density[LEVELS.index(level)] * spacing * effective_period / ctx.height ** 2
-    return RainTracks(level, ids, anchors, directions, enter, leave + length, period, phase, length, speed,
+    return RainTracks(ids, anchors, directions, enter, leave + length, period, phase, length, speed,
                       float(min(presence, 1.0)))
 
+
+def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> RainTracks:
+    """Near-vertical tracks over the area: tilted downwind by `angle` (+ toward world +x),
+    each perturbed by ±0.03 rad in x and z; starts keyed by ground cell (`_tracks`)."""
+    seeds = _stream(ctx, "world")
+    angle, _ = mood_values(params)
+    ids, xz = world_cells(world_area(params.area, ctx.camera), WORLD_TRACKS, seeds)
+    top, ground = _world_top(params, ctx), world_ground(ctx)
+    tilt_x = angle + _WORLD_TILT_JITTER * seeds.rnd(ids, 1)
+    tilt_z = _WORLD_TILT_JITTER * seeds.rnd(ids, 4)
+    directions = np.stack([np.tan(tilt_x), -np.ones(len(ids)), np.tan(tilt_z)], axis=-1)
+    directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
+    # Tracks end on the ground; they start upwind so that they land inside the area.
+    fall = max(top - ground, 1e-6)
+    reach = fall / -directions[:, 1]
+    starts = np.stack([xz[:, 0], np.full(len(ids), top), xz[:, 1]], axis=-1) - (reach[:, None] * directions
+                                                                                 * np.array([1.0, 0.0, 1.0]))
+    step, length = _world_step(params), _drop_length(params, ctx)
+    period, phase, effective_period = _slot_period(step, length, ids, seeds)
+    return RainTracks(ids, starts, directions, np.zeros(len(ids)), reach + length, period, phase, length, step,
+                      world_presence(params.drops, effective_period, fall), reach)
+
+
+# --- the drops of one frame: slots sliding down the tracks ---------------------------------
 
 @dataclass(frozen=True)
 class Drops:
@@ -228,8 +313,14 @@ class Drops:
     level: str
     track_ids: np.ndarray    # (N,)
     ids: np.ndarray          # (N,) drop identity (stable while the drop falls)
-    heads: np.ndarray        # (N, 2)
+    heads: np.ndarray        # (N, 2) px (world units, (N, 3), before projection)
     tails: np.ndarray        # (N, 2)
+    widths: np.ndarray | None = None   # world space: (N,) head width, px; None: the level's line width
+
+
+def _slots(ctx: FrameContext, tracks: RainTracks, seeds: Seeds) -> Slots:
+    return slide(tracks.ids, tracks.period, tracks.phase, tracks.speed * ctx.index, tracks.low, tracks.high,
+                 tracks.presence, _SLOT_JITTER, seeds)
 
 
 def drop_segments(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
@@ -237,31 +328,54 @@ def drop_segments(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops
     result = {}
     for level in LEVELS:
         tracks = rain_tracks(params, ctx, level)
-        slots: Slots = slide(tracks.ids, tracks.period, tracks.phase, tracks.speed * ctx.index, tracks.low,
-                             tracks.high, tracks.presence, _SLOT_JITTER,
-                             ctx.seeds.child("heavy-rain", level, "slots"))
+        slots = _slots(ctx, tracks, _stream(ctx, level, "slots"))
         directions = tracks.directions[slots.track]
         heads = tracks.anchors[slots.track] + slots.along[:, None] * directions
         result[level] = Drops(level, tracks.ids[slots.track], slots.ids, heads, heads - tracks.length * directions)
     return result
 
 
-def _band(params: HeavyRainParams, ctx: FrameContext) -> tuple[float, float]:
-    return tuple(params.ground) if params.ground is not None else (0.80 * ctx.height, 0.98 * ctx.height)
+def world_drop_segments(params: HeavyRainParams, ctx: FrameContext) -> Drops:
+    """The world drops of frame ctx.index in world units (level "world"): sunk into the
+    ground where they reach it, clipped to the camera's near plane."""
+    tracks = world_tracks(params, ctx)
+    slots = _slots(ctx, tracks, _stream(ctx, "world", "slots"))
+    ground = tracks.ground[slots.track]
+    directions, starts = tracks.directions[slots.track], tracks.anchors[slots.track]
+    heads = starts + np.minimum(slots.along, ground)[:, None] * directions
+    tails = starts + np.clip(slots.along - tracks.length, 0.0, ground)[:, None] * directions
+    tails, heads, keep = clip_segments(tails, heads, ctx.camera, _WORLD_NEAR)
+    keep &= np.linalg.norm(heads - tails, axis=-1) > 1e-9
+    return Drops("world", tracks.ids[slots.track][keep], slots.ids[keep], heads[keep], tails[keep])
 
 
-def _splash_length(params: HeavyRainParams, ctx: FrameContext) -> float:
-    return params.splash_size if params.splash_size is not None else 0.035 * ctx.height
+def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
+    """The world drops projected: screen segments with the camera's width at each head,
+    sorted into the levels by depth band, farthest first in each; drops lost in the haze
+    or off screen are left out."""
+    drops, camera = world_drop_segments(params, ctx), ctx.camera
+    screen_tails, depth_tails, _ = camera.project(drops.tails, ctx.width, ctx.height)
+    screen_heads, depth_heads, _ = camera.project(drops.heads, ctx.width, ctx.height)
+    depth = 0.5 * (depth_tails + depth_heads)
+    widths = _drop_width(params, ctx) * camera.scale_at(np.maximum(depth_heads, _WORLD_NEAR), ctx.height)
+    margin = widths + 1.0
+    seen = (on_screen(screen_tails, ctx.width, ctx.height, margin) | on_screen(screen_heads, ctx.width, ctx.height,
+                                                                                margin)) & (depth < _WORLD_FADE)
+    return {level: Drops(level, drops.track_ids[mine], drops.ids[mine], screen_heads[mine], screen_tails[mine],
+                         widths[mine]) for level, mine in depth_levels(seen, depth, camera).items()}
 
+
+# --- splashes: sawtooth life controllers at sites on the ground ---------------------------
 
 @dataclass(frozen=True)
 class Splashes:
     """Splashes alive in one frame."""
 
     ids: np.ndarray          # (S,) identity of (site, cycle): one splash
-    centres: np.ndarray      # (S, 2) impact points
+    centres: np.ndarray      # (S, 2) impact points, px (world: (S, 3) on the ground, farthest first)
     life: np.ndarray         # (S,) life controller value 1..6
-    scale: np.ndarray        # (S,) 0.5 at the band's far edge to 1 at its near edge
+    scale: np.ndarray        # (S,) of L0: 0.5 at the band's far edge to 1 at its near edge (world: 1, the
+    #                          projection makes far splashes small)
 
 
 def _splash_lives(seeds: Seeds, sites: np.ndarray, index: int, cycle_bits: int):
@@ -282,7 +396,7 @@ def _splash_lives(seeds: Seeds, sites: np.ndarray, index: int, cycle_bits: int):
 
 def splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     """The splash sites alive at frame ctx.index, placed in the ground band."""
-    seeds = ctx.seeds.child("heavy-rain", "splashes")
+    seeds = _stream(ctx, "splashes")
     low, high = _SPLASH_CYCLE
     sites = np.arange(int(round(params.splashes * ctx.width / ctx.height * (low + high) / 2 / _SPLASH_LIFE)))
     _, ids, life = _splash_lives(seeds, sites, ctx.index, 32)
@@ -292,186 +406,92 @@ def splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     return Splashes(ids, centres, life, 0.5 + 0.5 * depth)
 
 
+def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
+    """Splash sites spread over the ground cells, each cycle at a new random place in its
+    cell; those in view, farthest first."""
+    seeds = _stream(ctx, "world-splashes")
+    low, high = _SPLASH_CYCLE
+    # Alive share of a site: six frames of a mean cycle of (low + high) / 2.
+    sites_per_cell = params.splashes / 40.0 * WORLD_CELL ** 2 * (low + high) / 2 / _SPLASH_LIFE
+    per_cell = max(int(np.ceil(sites_per_cell)), 1)
+    sites, corners = world_cells(world_area(params.area, ctx.camera), per_cell, seeds)
+    present = seeds.uniform(sites, 5) < sites_per_cell / per_cell
+    sites, corners = sites[present], np.floor(corners[present] / WORLD_CELL) * WORLD_CELL
+    alive, ids, life = _splash_lives(seeds, sites, ctx.index, 12)
+    corners = corners[alive]
+    xz = corners + np.stack([seeds.uniform(ids, 3), seeds.uniform(ids, 4)], axis=-1) * WORLD_CELL
+    centres = np.stack([xz[:, 0], np.full(len(ids), world_ground(ctx)), xz[:, 1]], axis=-1)
+    screen, depth, _ = ctx.camera.project(centres, ctx.width, ctx.height)
+    size = _splash_size(params, ctx) * ctx.camera.scale_at(depth, ctx.height)
+    seen = (depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & on_screen(screen, ctx.width, ctx.height, 3 * size)
+    order = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
+    return Splashes(ids[order], centres[order], life[order], np.ones(len(order)))
+
+
+def _crown_ring(params: HeavyRainParams, ctx: FrameContext, theta: np.ndarray):
+    """(ring, outward) of splash drops at angles theta: where they sit around the impact
+    (screen: the perspective ellipse; world: a circle lying on the ground, whose projection
+    is the ellipse) and their unit outward direction, lifted 0.6 up and leaning downwind."""
+    angle, _ = mood_values(params)
+    if ctx.space == "world":
+        ring = np.stack([np.cos(theta), np.zeros_like(theta), np.sin(theta)], axis=-1)
+        return ring, ring + np.array([_LEAN * np.sin(angle), _LIFT, 0.0])
+    ring = np.stack([np.cos(theta), params.perspective * np.sin(theta)], axis=-1)
+    return ring, ring / np.linalg.norm(ring, axis=-1, keepdims=True) + np.array([_LEAN * np.sin(angle), -_LIFT])
+
+
 def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes):
-    """(bases (S, 6, 2), unit directions (S, 6, 2), lengths (S, 6)) of the six splash drops.
+    """(bases (S, 6, D), unit directions (S, 6, D), lengths (S, 6)) of the six splash drops.
 
     Length is L0 * sin(k pi / 6) times a factor fixed per drop, so each drop follows the
     sine law exactly over its life.
     """
-    size = _splash_length(params, ctx) * splashes.scale
+    size = _splash_size(params, ctx) * splashes.scale
     drops = np.arange(_SPLASH_DROPS)
     drop_ids = splashes.ids[:, None] * 8 + drops
-    seeds = ctx.seeds.child("heavy-rain", "splash-drops")
+    seeds = _stream(ctx, "world-splash-drops" if ctx.space == "world" else "splash-drops")
     theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, 1)
-    ground = np.stack([np.cos(theta), params.perspective * np.sin(theta)], axis=-1)
+    ring, outward = _crown_ring(params, ctx, theta)
     growth = 0.3 + 0.7 * (splashes.life - 1) / (_SPLASH_LIFE - 1)
-    bases = splashes.centres[:, None, :] + (0.9 * size * growth)[:, None, None] * ground
-    angle, _ = mood_values(params)
-    # Upward lift, and a lean downwind carrying the falling drop's sideways momentum.
-    outward = ground / np.linalg.norm(ground, axis=-1, keepdims=True) + np.array([_LEAN * np.sin(angle), -_LIFT])
+    bases = splashes.centres[:, None, :] + (0.9 * size * growth)[:, None, None] * ring
     directions = outward / np.linalg.norm(outward, axis=-1, keepdims=True)
     lengths = (size * np.sin(splashes.life * np.pi / _SPLASH_LIFE))[:, None] * seeds.uniform(drop_ids, 2, 0.7, 1.15)
     return bases, directions, lengths
 
 
-def _front_width(params: HeavyRainParams, ctx: FrameContext) -> float:
-    return params.width if params.width is not None else 0.003 * ctx.height
+def _splash_marks(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes):
+    """What the splash skin draws, in px: the hitting drops' (tails, impacts, tail width)
+    and the shown crown drops' (heads, lengths, angles). World space projects the model:
+    lengths and angles are the projected vectors', tail widths the camera's at each impact."""
+    size = _splash_size(params, ctx) * splashes.scale
+    hitting = splashes.life == 1
+    impacts = splashes.centres[hitting]
+    tails = impacts - (1.6 * size[hitting])[:, None] * _rain_direction(params, ctx)
+    bases, directions, lengths = splash_vectors(params, ctx, splashes)
+    if ctx.space != "world":
+        tail_width = _drop_width(params, ctx) * float(np.mean(splashes.scale)) if len(splashes.ids) else 1.0
+        shown = lengths > 0.02 * _splash_size(params, ctx)
+        heads = bases[shown] + lengths[shown][:, None] * directions[shown]
+        angles = np.arctan2(directions[shown][:, 1], directions[shown][:, 0])
+        return (tails, impacts, tail_width), (heads, lengths[shown], angles)
+    camera = ctx.camera
+    screen_tails, _, _ = camera.project(tails, ctx.width, ctx.height)
+    screen_impacts, depth, _ = camera.project(impacts, ctx.width, ctx.height)
+    tail_widths = _drop_width(params, ctx) * camera.scale_at(depth, ctx.height)
+    screen_bases, _, _ = camera.project(bases, ctx.width, ctx.height)
+    screen_heads, _, _ = camera.project(bases + lengths[..., None] * directions, ctx.width, ctx.height)
+    vectors = screen_heads - screen_bases
+    screen_lengths = np.linalg.norm(vectors, axis=-1)
+    shown = screen_lengths > 0.5
+    angles = np.arctan2(vectors[..., 1], vectors[..., 0])[shown]
+    return (screen_tails, screen_impacts, tail_widths), (screen_heads[shown], screen_lengths[shown], angles)
 
+
+# --- skinning (shared by screen and world space) ------------------------------------------
 
 def _segments(starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     vertices = np.stack([starts, ends], axis=1).reshape(-1, 2)
     return vertices, np.tile(np.array([MOVE, LINE], dtype=np.uint8), len(starts))
-
-
-def _level_group(params: HeavyRainParams, ctx: FrameContext, drops: Drops) -> Group:
-    level = drops.level
-    paint = params.far_color.mix(params.color, _FRONT_MIX[level])
-    stroke = Stroke(paint, _front_width(params, ctx) * _WIDTH_SHARE[level], cap="round")
-    vertices, codes = _segments(drops.tails, drops.heads)
-    return Group(level, (Path("drops", vertices, codes, None, stroke),))
-
-
-def _splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes) -> Group:
-    angle, _ = mood_values(params)
-    size = _splash_length(params, ctx) * splashes.scale
-    hitting = splashes.life == 1
-    rain = np.array([np.sin(angle), np.cos(angle)])
-    centres = splashes.centres[hitting]
-    tail_vertices, tail_codes = _segments(centres - (1.6 * size[hitting])[:, None] * rain, centres)
-    tail_width = _front_width(params, ctx) * float(np.mean(splashes.scale)) if len(splashes.ids) else 1.0
-    children = [Path("tails", tail_vertices, tail_codes, None, Stroke(params.color, tail_width, cap="round"))]
-    bases, directions, lengths = splash_vectors(params, ctx, splashes)
-    shown = lengths > 0.02 * _splash_length(params, ctx)
-    heads = bases[shown] + lengths[shown][:, None] * directions[shown]
-    angles = np.arctan2(directions[shown][:, 1], directions[shown][:, 0])
-    vertices, codes = cubic_subpaths(teardrop_beziers(heads, lengths[shown], angles, width_ratio=0.24), closed=True)
-    children.append(Path("drops", vertices, codes, params.color))
-    return Group("splashes", tuple(children))
-
-
-def _debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
-    children = []
-    for level in LEVELS:
-        tracks = rain_tracks(params, ctx, level)
-        starts = tracks.anchors + (tracks.low - tracks.length)[:, None] * tracks.directions
-        ends = tracks.anchors + (tracks.high - tracks.length)[:, None] * tracks.directions
-        vertices, codes = _segments(starts, ends)
-        children.append(Path(f"tracks-{level}", vertices, codes, None, Stroke(Color(1, 0.4, 0.1, 0.25), 0.5)))
-    top, bottom = _band(params, ctx)
-    band = np.array([[0, top], [ctx.width, top], [ctx.width, bottom], [0, bottom], [0, top]], dtype=np.float64)
-    codes = np.array([MOVE, LINE, LINE, LINE, CLOSE], dtype=np.uint8)
-    children.append(Path("ground", band, codes, None, Stroke(Color(1, 0.8, 0, 0.8), 1.0)))
-    return Group("debug", tuple(children))
-
-
-# --- world space (EFFECTS.md §4.2 "3D") -----------------------------------------------------
-
-_WORLD_SPEED = 2.25        # units per frame times `crossing`: 9 units/s at 24 fps for the source's 6 frames
-_WORLD_TOP = 12.0          # default start plane, units above the ground
-_WORLD_WIDTH = 0.012       # default drop width, units
-_WORLD_SPLASH = 0.1        # default splash vector length L0, units
-_WORLD_TRACKS = 2          # tracks per ground cell
-_WORLD_TILT_JITTER = 0.03  # per-track tilt jitter (x and z), radians: near-vertical, not parallel
-_WORLD_NEAR = 0.4          # near clipping plane, units in front of the camera
-_WORLD_FADE = 45.0         # drops farther than this (units) are left out: lost in the rain's haze
-_TAPER = 0.35              # drop tail width, share of its head width
-
-
-def _world_top(params: HeavyRainParams, ctx: FrameContext) -> float:
-    return params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP
-
-
-def _world_step(params: HeavyRainParams) -> float:
-    """Fall per frame along a track, world units."""
-    return _WORLD_SPEED / mood_values(params)[1]
-
-
-def _world_length(params: HeavyRainParams) -> float:
-    return params.length if params.length is not None else 1.1 * _world_step(params)
-
-
-@dataclass(frozen=True)
-class WorldTracks:
-    """Straight world tracks from the top plane down to the ground (the 3D skeleton)."""
-
-    ids: np.ndarray          # (T,)
-    starts: np.ndarray       # (T, 3) on the top plane
-    directions: np.ndarray   # (T, 3) unit, downward
-    reach: np.ndarray        # (T,) track length from the top plane to the ground
-    period: np.ndarray       # (T,) slot period, units along the track
-    phase: np.ndarray        # (T,)
-    length: float            # drop length, units
-    step: float              # units per frame
-    presence: float
-
-
-def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> WorldTracks:
-    """Near-vertical tracks over the area: tilted downwind by `angle` (+ toward world +x),
-    each perturbed by ±0.03 rad in x and z; starts keyed by ground cell (`_tracks`)."""
-    seeds = ctx.seeds.child("heavy-rain", "world")
-    angle, _ = mood_values(params)
-    ids, xz = world_cells(world_area(params.area, ctx.camera), _WORLD_TRACKS, seeds)
-    top, ground = _world_top(params, ctx), world_ground(ctx)
-    tilt_x = angle + _WORLD_TILT_JITTER * seeds.rnd(ids, 1)
-    tilt_z = _WORLD_TILT_JITTER * seeds.rnd(ids, 4)
-    directions = np.stack([np.tan(tilt_x), -np.ones(len(ids)), np.tan(tilt_z)], axis=-1)
-    directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
-    # Tracks end on the ground; they start upwind so that they land inside the area.
-    fall = max(top - ground, 1e-6)
-    reach = fall / -directions[:, 1]
-    starts = np.stack([xz[:, 0], np.full(len(ids), top), xz[:, 1]], axis=-1) - (reach[:, None] * directions
-                                                                                 * np.array([1.0, 0.0, 1.0]))
-    step, length = _world_step(params), _world_length(params)
-    shortest = max(_STROBE_FRAMES * step, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
-    period = shortest * seeds.uniform(ids, 2, 1.0, _PERIOD_SPREAD)
-    effective_period = mean_period(shortest, shortest * _PERIOD_SPREAD)
-    # drops per square unit = tracks per square unit * (fall / period) * presence
-    presence = params.drops / (_WORLD_TRACKS / WORLD_CELL ** 2) * effective_period / fall
-    return WorldTracks(ids, starts, directions, reach, period, seeds.uniform(ids, 3) * period, length, step,
-                       float(min(presence, 1.0)))
-
-
-@dataclass(frozen=True)
-class WorldDrops:
-    """Visible world drops of one frame, clipped to the near plane, farthest first."""
-
-    ids: np.ndarray          # (N,)
-    tails: np.ndarray        # (N, 3) world, after clipping to the ground and the near plane
-    heads: np.ndarray        # (N, 3)
-    screen_tails: np.ndarray # (N, 2)
-    screen_heads: np.ndarray # (N, 2)
-    depth: np.ndarray        # (N,) camera depth of the drop's middle
-    widths: np.ndarray       # (N,) head width, px
-    levels: np.ndarray       # (N,) 0 back, 1 middle, 2 front (depth bands)
-
-
-def world_drops(params: HeavyRainParams, ctx: FrameContext) -> WorldDrops:
-    """The drops in frame ctx.index: slots sliding down the world tracks, projected."""
-    tracks = world_tracks(params, ctx)
-    slots = slide(tracks.ids, tracks.period, tracks.phase, tracks.step * ctx.index, np.zeros(len(tracks.ids)),
-                  tracks.reach + tracks.length, tracks.presence, _SLOT_JITTER,
-                  ctx.seeds.child("heavy-rain", "world", "slots"))
-    reach = tracks.reach[slots.track]
-    directions, starts = tracks.directions[slots.track], tracks.starts[slots.track]
-    # A drop reaching the ground sinks into it: head and tail stop at the ground.
-    heads = starts + np.minimum(slots.along, reach)[:, None] * directions
-    tails = starts + np.clip(slots.along - tracks.length, 0.0, reach)[:, None] * directions
-    camera = ctx.camera
-    tails, heads, keep = clip_segments(tails, heads, camera, _WORLD_NEAR)
-    keep &= np.linalg.norm(heads - tails, axis=-1) > 1e-9
-    ids, tails, heads = slots.ids[keep], tails[keep], heads[keep]
-    screen_tails, depth_tails, _ = camera.project(tails, ctx.width, ctx.height)
-    screen_heads, depth_heads, _ = camera.project(heads, ctx.width, ctx.height)
-    depth = 0.5 * (depth_tails + depth_heads)
-    scale = camera.scale_at(np.maximum(depth_heads, _WORLD_NEAR), ctx.height)
-    widths = (params.width if params.width is not None else _WORLD_WIDTH) * scale
-    margin = widths + 1.0
-    seen = (on_screen(screen_tails, ctx.width, ctx.height, margin) | on_screen(screen_heads, ctx.width, ctx.height,
-                                                                                margin)) & (depth < _WORLD_FADE)
-    order = np.argsort(-depth[seen], kind="stable")
-    pick = np.flatnonzero(seen)[order]
-    return WorldDrops(ids[pick], tails[pick], heads[pick], screen_tails[pick], screen_heads[pick], depth[pick],
-                      widths[pick], depth_bands(depth[pick], camera))
 
 
 def _quads(tails: np.ndarray, heads: np.ndarray, widths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -485,134 +505,77 @@ def _quads(tails: np.ndarray, heads: np.ndarray, widths: np.ndarray) -> tuple[np
     return vertices, codes
 
 
-def _world_level_groups(params: HeavyRainParams, drops: WorldDrops) -> list[Group]:
-    groups = []
-    for index, level in enumerate(LEVELS):
-        mine = drops.levels == index
-        paint = params.far_color.mix(params.color, _FRONT_MIX[level])
-        # Sub-pixel drops keep a hairline and give up opacity instead (a thinner line reads fainter).
-        widths = np.maximum(drops.widths[mine], 0.6)
-        vertices, codes = _quads(drops.screen_tails[mine], drops.screen_heads[mine], widths)
-        groups.append(Group(level, (Path("drops", vertices, codes, paint),)))
-    return groups
+def _streaks(name: str, tails: np.ndarray, heads: np.ndarray, width, paint: Color) -> Path:
+    """Straight drops, tail to head, as one Path: round-capped lines of one `width`, or,
+    with a width per drop (world space: the camera's at each), tapered streaks; sub-pixel
+    ones keep a hairline (a thinner line reads fainter)."""
+    if np.ndim(width) == 0:
+        vertices, codes = _segments(tails, heads)
+        return Path(name, vertices, codes, None, Stroke(paint, width, cap="round"))
+    vertices, codes = _quads(tails, heads, np.maximum(width, _HAIRLINE))
+    return Path(name, vertices, codes, paint)
 
 
-@dataclass(frozen=True)
-class WorldSplashes:
-    """Splashes alive in one frame on the ground plane, farthest first."""
-
-    ids: np.ndarray          # (S,)
-    centres: np.ndarray      # (S, 3) world, y = ground
-    life: np.ndarray         # (S,) 1..6
-    depth: np.ndarray        # (S,)
+def _level_group(params: HeavyRainParams, ctx: FrameContext, drops: Drops) -> Group:
+    level = drops.level
+    paint = params.far_color.mix(params.color, _FRONT_MIX[level])
+    width = drops.widths if drops.widths is not None else _drop_width(params, ctx) * _WIDTH_SHARE[level]
+    return Group(level, (_streaks("drops", drops.tails, drops.heads, width, paint),))
 
 
-def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> WorldSplashes:
-    """Sawtooth life controllers of splash sites spread over the ground cells; each cycle
-    a new random place in its cell."""
-    seeds = ctx.seeds.child("heavy-rain", "world-splashes")
-    low, high = _SPLASH_CYCLE
-    # Alive share of a site: six frames of a mean cycle of (low + high) / 2.
-    sites_per_cell = params.splashes / 40.0 * WORLD_CELL ** 2 * (low + high) / 2 / _SPLASH_LIFE
-    per_cell = max(int(np.ceil(sites_per_cell)), 1)
-    sites, corners = world_cells(world_area(params.area, ctx.camera), per_cell, seeds)
-    present = seeds.uniform(sites, 5) < sites_per_cell / per_cell
-    sites, corners = sites[present], np.floor(corners[present] / WORLD_CELL) * WORLD_CELL
-    alive, ids, life = _splash_lives(seeds, sites, ctx.index, 12)
-    corners = corners[alive]
-    xz = corners + np.stack([seeds.uniform(ids, 3), seeds.uniform(ids, 4)], axis=-1) * WORLD_CELL
-    centres = np.stack([xz[:, 0], np.full(len(ids), world_ground(ctx)), xz[:, 1]], axis=-1)
-    screen, depth, _ = ctx.camera.project(centres, ctx.width, ctx.height)
-    size = _world_splash(params) * ctx.camera.scale_at(depth, ctx.height)
-    seen = (depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & on_screen(screen, ctx.width, ctx.height, 3 * size)
-    order = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
-    return WorldSplashes(ids[order], centres[order], life[order], depth[order])
+def _splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes) -> Group:
+    (tails, impacts, tail_width), (heads, lengths, angles) = _splash_marks(params, ctx, splashes)
+    vertices, codes = cubic_subpaths(teardrop_beziers(heads, lengths, angles, width_ratio=0.24), closed=True)
+    return Group("splashes", (_streaks("tails", tails, impacts, tail_width, params.color),
+                              Path("drops", vertices, codes, params.color)))
 
 
-def _world_splash(params: HeavyRainParams) -> float:
-    return params.splash_size if params.splash_size is not None else _WORLD_SPLASH
+_TRACK_PEN = Stroke(Color(1, 0.4, 0.1, 0.25), 0.5)
+_GROUND_PEN = Stroke(Color(1, 0.8, 0, 0.8), 1.0)
 
 
-def _world_rain_direction(params: HeavyRainParams) -> np.ndarray:
-    angle, _ = mood_values(params)
-    return np.array([np.sin(angle), -np.cos(angle), 0.0])
+def _debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
+    """The skeleton: each level's tracks and the ground band; in world space the area's
+    outline on the ground and on the top plane."""
+    if ctx.space == "world":
+        return Group("debug", tuple(_world_outline(params, ctx)))
+    children = []
+    for level in LEVELS:
+        tracks = rain_tracks(params, ctx, level)
+        starts = tracks.anchors + (tracks.low - tracks.length)[:, None] * tracks.directions
+        ends = tracks.anchors + (tracks.high - tracks.length)[:, None] * tracks.directions
+        vertices, codes = _segments(starts, ends)
+        children.append(Path(f"tracks-{level}", vertices, codes, None, _TRACK_PEN))
+    top, bottom = _band(params, ctx)
+    band = np.array([[0, top], [ctx.width, top], [ctx.width, bottom], [0, bottom], [0, top]], dtype=np.float64)
+    codes = np.array([MOVE, LINE, LINE, LINE, CLOSE], dtype=np.uint8)
+    children.append(Path("ground", band, codes, None, _GROUND_PEN))
+    return Group("debug", tuple(children))
 
 
-def world_splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: WorldSplashes):
-    """(bases (S, 6, 3), heads (S, 6, 3)) of the six splash drops in world space: bases on a
-    growing circle lying on the ground (its projection is the perspective ellipse), vectors
-    outward, lifted 0.6 and leaning downwind, of length L0 sin(k pi / 6)."""
-    size = _world_splash(params)
-    drops = np.arange(_SPLASH_DROPS)
-    drop_ids = splashes.ids[:, None] * 8 + drops
-    seeds = ctx.seeds.child("heavy-rain", "world-splash-drops")
-    theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, 1)
-    ring = np.stack([np.cos(theta), np.zeros_like(theta), np.sin(theta)], axis=-1)
-    growth = 0.3 + 0.7 * (splashes.life - 1) / (_SPLASH_LIFE - 1)
-    bases = splashes.centres[:, None, :] + (0.9 * size * growth)[:, None, None] * ring
-    angle, _ = mood_values(params)
-    outward = ring + np.array([_LEAN * np.sin(angle), _LIFT, 0.0])
-    directions = outward / np.linalg.norm(outward, axis=-1, keepdims=True)
-    lengths = (size * np.sin(splashes.life * np.pi / _SPLASH_LIFE))[:, None] * seeds.uniform(drop_ids, 2, 0.7, 1.15)
-    return bases, bases + lengths[..., None] * directions
-
-
-def _world_splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: WorldSplashes) -> Group:
-    camera, size = ctx.camera, _world_splash(params)
-    hitting = splashes.life == 1
-    centres = splashes.centres[hitting]
-    tails = centres - 1.6 * size * _world_rain_direction(params)
-    screen_tails, _, _ = camera.project(tails, ctx.width, ctx.height)
-    screen_centres, depth, _ = camera.project(centres, ctx.width, ctx.height)
-    width = params.width if params.width is not None else _WORLD_WIDTH
-    widths = np.maximum(width * camera.scale_at(depth, ctx.height), 0.6)
-    tail_vertices, tail_codes = _quads(screen_tails, screen_centres, widths)
-    children = [Path("tails", tail_vertices, tail_codes, params.color)]
-    bases, heads = world_splash_vectors(params, ctx, splashes)
-    screen_bases, _, _ = camera.project(bases, ctx.width, ctx.height)
-    screen_heads, _, _ = camera.project(heads, ctx.width, ctx.height)
-    vectors = screen_heads - screen_bases
-    lengths = np.linalg.norm(vectors, axis=-1)
-    shown = lengths > 0.5
-    angles = np.arctan2(vectors[..., 1], vectors[..., 0])[shown]
-    vertices, codes = cubic_subpaths(teardrop_beziers(screen_heads[shown], lengths[shown], angles, width_ratio=0.24),
-                                     closed=True)
-    children.append(Path("drops", vertices, codes, params.color))
-    return Group("splashes", tuple(children))
-
-
-def _world_debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
-    """The area's outline on the ground and on the top plane."""
+def _world_outline(params: HeavyRainParams, ctx: FrameContext) -> list[Path]:
     x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
     corners = np.array([[x_min, z_min], [x_max, z_min], [x_max, z_max], [x_min, z_max], [x_min, z_min]])
-    children = []
+    paths = []
     for name, height in (("ground", world_ground(ctx)), ("top", _world_top(params, ctx))):
         ring = np.stack([corners[:, 0], np.full(5, height), corners[:, 1]], axis=-1)
         a, b, keep = clip_segments(ring[:-1], ring[1:], ctx.camera, _WORLD_NEAR)
         screen_a, _, _ = ctx.camera.project(a[keep], ctx.width, ctx.height)
         screen_b, _, _ = ctx.camera.project(b[keep], ctx.width, ctx.height)
         vertices, codes = _segments(screen_a, screen_b)
-        children.append(Path(name, vertices, codes, None, Stroke(Color(1, 0.8, 0, 0.8), 1.0)))
-    return Group("debug", tuple(children))
-
-
-def _draw_world(params: HeavyRainParams, ctx: FrameContext) -> list[Group]:
-    parts = _world_level_groups(params, world_drops(params, ctx))
-    parts.append(_world_splash_group(params, ctx, world_splash_states(params, ctx)))
-    if ctx.debug:
-        parts.append(_world_debug_group(params, ctx))
-    return parts
+        paths.append(Path(name, vertices, codes, None, _GROUND_PEN))
+    return paths
 
 
 @register("heavy-rain", HeavyRainParams, parts=("back", "middle", "front", "splashes"), background="#1b2430",
           environment={"angle": lambda env: env.wind}, spaces=("screen", "world"))
 def draw(params: HeavyRainParams, ctx: FrameContext) -> list[Group]:
     """Heavy rain: three depth levels of straight drops on tracks, and splashes on the ground."""
-    if ctx.space == "world":
-        return _draw_world(params, ctx)
-    drops = drop_segments(params, ctx)
+    world = ctx.space == "world"
+    drops = world_drops(params, ctx) if world else drop_segments(params, ctx)
     parts = [_level_group(params, ctx, drops[level]) for level in LEVELS]
-    parts.append(_splash_group(params, ctx, splash_states(params, ctx)))
+    splashes = world_splash_states(params, ctx) if world else splash_states(params, ctx)
+    parts.append(_splash_group(params, ctx, splashes))
     if ctx.debug:
         parts.append(_debug_group(params, ctx))
     return parts

@@ -62,8 +62,8 @@ import numpy as np
 
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
-from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
-                      world_cells, world_ground)
+from ._tracks import (LEVELS, WORLD_TRACKS, Slots, depth_levels, lattice, mean_period, on_screen, slide,
+                      world_area, world_cells, world_ground, world_presence)
 from .base import FrameContext, check_ground_area, number, numbers, register
 from .base import color as colour_param
 
@@ -270,8 +270,8 @@ class Flakes:
     level: str
     track_ids: np.ndarray    # (N,)
     ids: np.ndarray          # (N,) flake identity (stable while it falls)
-    centres: np.ndarray      # (N, 2)
-    radii: np.ndarray        # (N,) after fizzling (a fizzled flake is not listed)
+    centres: np.ndarray      # (N, 2) px (world units, (N, 3), before projection)
+    radii: np.ndarray        # (N,) after fizzling (a fizzled flake is not listed), px (world units)
     fizzling: np.ndarray     # (N,) bool: this flake melts away at `ends`
     ends: np.ndarray         # (N,) y at which a fizzling flake is gone (inf for the others)
 
@@ -330,13 +330,11 @@ def _debug_group(params: SnowParams, ctx: FrameContext, flakes: dict[str, Flakes
     return Group("debug", tuple(children))
 
 
-# --- world space (EFFECTS.md §4.3, §0 "2D and 3D") -------------------------------------------
+# --- world space (EFFECTS.md §4.3, §0 "2D and 3D"): the skeleton in world units, projected --
 
 _WORLD_FALL = 2.2          # units per second times `crossing`: 1.1 units/s for the source's two seconds
 _WORLD_TOP = 10.0          # default start plane, units above the ground
-_WORLD_TRACKS = 2          # tracks per ground cell
 _WORLD_PERIOD = (1.0, 1.9) # track slot period range, units along the base line
-_WORLD_SIZE = 0.03         # default flake radius, units
 _WORLD_NEAR = 1.2          # flakes nearer the camera than this are left out (no lens-sized blobs)
 _WORLD_FADE = 40.0         # and those farther than this: lost in the snowfall
 _WORLD_SETTLE = 0.05       # a flake shrinks away over this height above the ground (settling)
@@ -348,26 +346,14 @@ def _world_level(params: SnowParams, ctx: FrameContext, fall: float) -> _Level:
     sway = params.sway * params.speeds[-1]
     length = fall / np.cos(tilt) * (1.0 + 2.0 * sway)
     low, high = _WORLD_PERIOD
-    effective_period = mean_period(low, high)
-    presence = params.flakes / (_WORLD_TRACKS / WORLD_CELL ** 2) * effective_period / (fall / np.cos(params.angle))
+    presence = world_presence(params.flakes, mean_period(low, high), fall / np.cos(params.angle))
     return _Level("world", _WORLD_FALL / params.crossing / ctx.fps, params.flake_size, sway * length, length, 0.0,
-                  float(min(presence, 1.0)))
+                  presence)
 
 
-@dataclass(frozen=True)
-class WorldFlakes:
-    """Visible world flakes of one frame, farthest first."""
-
-    ids: np.ndarray          # (N,)
-    points: np.ndarray       # (N, 3) world
-    centres: np.ndarray      # (N, 2) screen
-    depth: np.ndarray        # (N,)
-    radii: np.ndarray        # (N,) px (world radius times camera.scale_at(depth))
-    levels: np.ndarray       # (N,) 0 back, 1 middle, 2 front (depth bands)
-
-
-def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
-    """Flakes on wavy world tracks from the top plane down to the ground, projected.
+def world_flake_skeleton(params: SnowParams, ctx: FrameContext) -> Flakes:
+    """The flakes of frame ctx.index in world units (level "world"): centres (N, 3) on wavy
+    world tracks from the top plane down to the ground, radii in units.
 
     As on screen, a flake is carried by the wind (its track's base direction integrated
     over its past, + angle toward world +x) and swings off it on the wavy spline; the
@@ -376,10 +362,9 @@ def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
     """
     seeds = ctx.seeds.child("snow", "world")
     top = params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP
-    ground = world_ground(ctx)
-    fall = max(top - ground, 1e-6)
+    fall = max(top - world_ground(ctx), 1e-6)
     level = _world_level(params, ctx, fall)
-    ids, xz = world_cells(world_area(params.area, ctx.camera), _WORLD_TRACKS, seeds)
+    ids, xz = world_cells(world_area(params.area, ctx.camera), WORLD_TRACKS, seeds)
     # Start upwind, so that the mean track lands inside the area.
     anchors = np.stack([xz[:, 0] - fall * np.tan(params.angle), np.full(len(ids), top), xz[:, 1]], axis=-1)
     period = seeds.uniform(ids, 2, *_WORLD_PERIOD)
@@ -395,39 +380,34 @@ def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
     side = np.stack([np.cos(turn), np.zeros(len(turn)), np.sin(turn)], axis=-1)
     side -= (side @ along_now)[:, None] * along_now
     side /= np.maximum(np.linalg.norm(side, axis=-1, keepdims=True), 1e-12)
-    points = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * side
-    camera = ctx.camera
-    centres, depth, _ = camera.project(points, ctx.width, ctx.height)
-    flake_seeds = seeds.child("flakes")
-    settle = np.clip((points[:, 1] - ground) / _WORLD_SETTLE, 0.0, 1.0)
-    radii = level.radius * flake_seeds.uniform(slots.ids, 0, *_SIZE_SPREAD) * camera.scale_at(depth, ctx.height)
-    radii = np.maximum(radii, _SMALLEST) * settle
+    centres = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * side
+    radii = level.radius * seeds.child("flakes").uniform(slots.ids, 0, *_SIZE_SPREAD)
+    count = len(slots.ids)
+    return Flakes("world", ids[slots.track], slots.ids, centres, radii, np.zeros(count, bool), np.full(count, np.inf))
+
+
+def world_flakes(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
+    """The world flakes projected: radii are the camera's px per unit at each flake times its
+    radius (at least 0.4 px), shrinking away as it settles on the ground; sorted into the
+    levels by depth band, farthest first in each; too near, too far and off screen left out."""
+    flakes, camera = world_flake_skeleton(params, ctx), ctx.camera
+    centres, depth, _ = camera.project(flakes.centres, ctx.width, ctx.height)
+    settle = np.clip((flakes.centres[:, 1] - world_ground(ctx)) / _WORLD_SETTLE, 0.0, 1.0)
+    radii = np.maximum(flakes.radii * camera.scale_at(depth, ctx.height), _SMALLEST) * settle
     seen = ((depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & (radii > 0)
             & on_screen(centres, ctx.width, ctx.height, radii * _HALOS[0][0]))
-    pick = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
-    return WorldFlakes(slots.ids[pick], points[pick], centres[pick], depth[pick], radii[pick],
-                       depth_bands(depth[pick], camera))
-
-
-def _draw_world(params: SnowParams, ctx: FrameContext) -> list[Group]:
-    flakes = world_flakes(params, ctx)
-    parts = []
-    for index, level in enumerate(LEVELS):
-        mine = flakes.levels == index
-        parts.append(_level_group(params, Flakes(level, flakes.ids[mine], flakes.ids[mine], flakes.centres[mine],
-                                                 flakes.radii[mine], np.zeros(int(mine.sum()), bool),
-                                                 np.full(int(mine.sum()), np.inf))))
-    return parts
+    levels = depth_levels(seen, depth, camera)
+    return {level: Flakes(level, flakes.track_ids[mine], flakes.ids[mine], centres[mine], radii[mine],
+                          flakes.fizzling[mine], flakes.ends[mine]) for level, mine in levels.items()}
 
 
 @register("snow", SnowParams, parts=LEVELS, background="#34425a", environment={"angle": lambda env: env.wind},
           spaces=("screen", "world"))
 def draw(params: SnowParams, ctx: FrameContext) -> list[Group]:
     """Snow: three depth levels of flakes drifting down wavy tracks; gusts turn the tracks."""
-    if ctx.space == "world":
-        return _draw_world(params, ctx)
-    flakes = flake_positions(params, ctx)
+    flakes = world_flakes(params, ctx) if ctx.space == "world" else flake_positions(params, ctx)
     parts = [_level_group(params, flakes[level]) for level in LEVELS]
-    if ctx.debug:
+    # The track overlay is drawn in the frame's plane; world tracks turn in depth.
+    if ctx.debug and ctx.space != "world":
         parts.append(_debug_group(params, ctx, flakes))
     return parts
