@@ -167,3 +167,87 @@ def test_world_river_under_the_camera_stays_bounded():
             extent = cap.vertices.max(axis=0) - cap.vertices.min(axis=0)
             assert extent[1] < 0.5 * 360
     assert caps_seen > 0
+
+
+# --- one skin for both spaces: a projection that is an exact scale gives the screen drawing --
+
+def assert_same_drawing(world, screen, atol=1e-5):
+    """The two display trees hold the same nodes, paints and geometry (to 1e-5 px: float
+    rounding, and the screen jet's 1e-6 px nudge of its control points)."""
+    assert type(world) is type(screen) and world.name == screen.name
+    if isinstance(world, vecfx.display.Group):
+        assert [c.name for c in world.children] == [c.name for c in screen.children], world.name
+        assert world.opacity == pytest.approx(screen.opacity)
+        for a, b in zip(world.children, screen.children):
+            assert_same_drawing(a, b, atol)
+    elif isinstance(world, vecfx.display.Path):
+        assert np.array_equal(world.codes, screen.codes), world.name
+        np.testing.assert_allclose(world.vertices, screen.vertices, rtol=1e-9, atol=atol, err_msg=world.name)
+        assert world.fill == screen.fill and (world.stroke is None) == (screen.stroke is None), world.name
+        if world.stroke is not None:
+            assert world.stroke.paint == screen.stroke.paint
+            assert world.stroke.width == pytest.approx(screen.stroke.width, rel=1e-9), world.name
+    else:
+        np.testing.assert_allclose(world.centers, screen.centers, rtol=1e-9, atol=atol, err_msg=world.name)
+        np.testing.assert_allclose(world.radii, screen.radii, rtol=1e-9, atol=atol, err_msg=world.name)
+
+
+def screen_layer(effect, **params):
+    scene = vecfx.Scene(width=W, height=H, frames=24, seed=3)
+    scene.add(effect, **params)
+    return scene
+
+
+FACING = {"position": [0, 0, 0], "look_at": [0, 0, 1], "fov": 90}    # the plane z = 5 is seen at H / 2 / 5 px/m
+BELOW = {"position": [0, -20, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov": 60}   # water at 20 m: x, z → x, y
+
+
+def _scale(camera, distance):
+    return Camera(**{k: tuple(v) if isinstance(v, list) else v for k, v in camera.items()}).focal(H) / distance
+
+
+def test_jet_world_skin_is_the_screen_skin_of_its_projection():
+    k = _scale(FACING, 5.0)
+    points = [[-3.0, -1.0, 5.0], [-1.0, 2.0, 5.0], [2.0, 1.5, 5.0], [3.0, -1.5, 5.0]]
+    sizes = {"nozzle_width": 0.1, "end_width": 0.4, "drop_length": 0.15, "line_width": 0.02}
+    world = world_scene("jet", FACING, points=points, **sizes)
+    screen = screen_layer("jet", points=[[W / 2 + k * x, H / 2 - k * y] for x, y, _ in points],
+                          **{key: value * k for key, value in sizes.items()})
+    for t in (0, 9):
+        assert_same_drawing(world.frame(t).root.find("jet"), screen.frame(t).root.find("jet"))
+
+
+@pytest.mark.parametrize("shape", ["rings", "outline", "embankment"])
+def test_ripples_world_skin_is_the_screen_skin_of_its_projection(shape):
+    k = _scale(TOP, 20.0)           # TOP looks straight down: x, z → W / 2 + k x, H / 2 - k z
+    def on_screen(x, z):
+        return [W / 2 + k * x, H / 2 - k * z]
+    world_params = {"object_radius": 0.3, "max_radius": 4.0, "width": 0.08, "pole_height": 0.0, "count": 5}
+    screen_params = {key: value * k for key, value in world_params.items() if key != "count"}
+    screen_params.update(count=5, perspective=1.0)
+    if shape == "outline":
+        ring = [[-1.0, 0.0, -0.5], [1.2, 0.0, -0.4], [1.0, 0.0, 0.8], [-0.8, 0.0, 0.6]]
+        world_params["outline"], screen_params["outline"] = ring, [on_screen(x, z) for x, _, z in ring]
+    elif shape == "embankment":
+        wall = [[-4.0, 0.0, 3.0], [4.0, 0.0, 3.0]]
+        world_params.update(shape="embankment", embankment=wall)
+        screen_params.update(shape="embankment", embankment=[on_screen(x, z) for x, _, z in wall])
+    else:
+        world_params["center"], screen_params["center"] = [0.0, 0.0, 0.0], on_screen(0.0, 0.0)
+    world, screen = world_scene("ripples", TOP, **world_params), screen_layer("ripples", **screen_params)
+    for t in (3, 17):
+        assert_same_drawing(world.frame(t).root.find("ripples"), screen.frame(t).root.find("ripples"))
+
+
+@pytest.mark.parametrize("kind", ["stylish", "stylish-ripple", "realistic"])
+def test_shimmer_world_skin_is_the_screen_skin_of_its_projection(kind):
+    k = _scale(BELOW, 20.0)
+    area = [-10.0, -8.0, 10.0, 8.0]
+    density = 0.5                                    # marks per m²: 160 marks
+    unit = (0.1 * min(W, H)) ** 2                    # screen density counts marks per (0.1 x shorter side)²
+    world = world_scene("shimmer", BELOW, kind=kind, area=area, density=density, length=0.6, thickness=0.07)
+    screen = screen_layer("shimmer", kind=kind, vertical="uniform", density=density * unit / k ** 2,
+                          area=[W / 2 + k * area[0], H / 2 + k * area[1], W / 2 + k * area[2], H / 2 + k * area[3]],
+                          length=0.6 * k, thickness=0.07 * k)
+    for t in (0, 5):
+        assert_same_drawing(world.frame(t).root.find("shimmer"), screen.frame(t).root.find("shimmer"))

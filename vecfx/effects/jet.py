@@ -6,11 +6,13 @@ sinusoid carrying a few drops → short speed lines by the nozzle → loose drop
 outside the jet, more of them the farther from the nozzle.
 
 Skeleton construction and skinning are separate: `jet_skeleton` returns JN screen
-points, `world_skeleton` the projection of a world trajectory; `skin` takes either. The skeleton is either the spline through `points` (blended toward
-`skeleton_end` by `sweep`) or the parabola of a projectile: nozzle, `direction` (degrees
-above the +x axis, counter-clockwise on screen), `exit_speed` (px/s) and `gravity`
-(px/s², pulling toward +y), flown for `flight` seconds. Animate either way: keyframe the
-points, or the model's parameters (a sweeping `direction`).
+points (in world space the projection of a world trajectory, with the camera's px per
+metre at each), and `skin` builds the same skin on either. The skeleton is either the
+spline through `points` (blended toward `skeleton_end` by `sweep`) or the parabola of a
+projectile: nozzle, `direction` (degrees above the +x axis, counter-clockwise on
+screen), `exit_speed` (px/s) and `gravity` (px/s², pulling toward +y), flown for
+`flight` seconds. Animate either way: keyframe the points, or the model's parameters (a
+sweeping `direction`).
 
 Choices where the source is silent:
 - Everything that travels (waves, gaps, drops) sits at skeleton-sample positions
@@ -60,9 +62,6 @@ _WAVE_DROPS = 2           # drop candidates carried by each wave
 _PIECE_POINTS = 24        # boundary points per body piece (resampled, so pieces batch)
 _EPSILON = 1e-9
 _FACING_WARNING = 0.97    # |cos| of the angle to the view axis beyond which the jet collapses on screen
-# World-space defaults (metres, seconds): a garden-hose arc in front of the default camera.
-_WORLD = {"nozzle": (-4.0, 0.6, 3.0), "exit_speed": 9.0, "gravity": 9.81, "nozzle_width": 0.08,
-          "end_width": 0.5, "drop_length": 0.14, "line_width": 0.02}
 
 
 @dataclass(frozen=True)
@@ -134,47 +133,43 @@ def _control_points(params: JetParams, ctx: FrameContext) -> np.ndarray | None:
     return control
 
 
-def world_skeleton(params: JetParams, ctx: FrameContext) -> tuple[np.ndarray, np.ndarray]:
-    """(JN, 2) projected skeleton and (JN,) px per metre, from a world trajectory sampled
-    evenly by world arc length; warns when the jet points (almost) at the camera."""
+def jet_skeleton(params: JetParams, ctx: FrameContext) -> tuple[np.ndarray, np.ndarray | None]:
+    """(JN, 2) skeleton samples evenly spaced by arc length, nozzle first, and the px per
+    metre at each (None on screen). A world trajectory is sampled evenly by world arc
+    length, then projected; it warns when the jet points (almost) at the camera."""
     control = _control_points(params, ctx)
     if control is None:
-        control = _world_parabola(params)
+        control = _parabola(params, ctx)
+    if ctx.space != "world":
+        # Coincident control points (a zero-length jet) give a degenerate spline: nudge them apart.
+        control = control + np.arange(len(control))[:, None] * np.array([_EPSILON * 1e3, 0.0])
+        return spline_points(control, params.samples), None
     facing = ctx.camera.facing(control[1] - control[0])
     if facing > _FACING_WARNING:
         warnings.warn(f"jet: aimed almost straight at the camera (|cos| = {facing:.3f}); its projection collapses "
                       "toward a point", stacklevel=3)
-    world = spline_points(control, params.samples)
-    screen, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
+    screen, depth, _ = ctx.camera.project(spline_points(control, params.samples), ctx.width, ctx.height)
     return screen, ctx.camera.scale_at(depth, ctx.height)
 
 
-def _world_parabola(params: JetParams) -> np.ndarray:
-    nozzle = np.array(params.nozzle if params.nozzle is not None else _WORLD["nozzle"])
-    speed = params.exit_speed if params.exit_speed is not None else _WORLD["exit_speed"]
-    gravity = params.gravity if params.gravity is not None else _WORLD["gravity"]
-    pitch, yaw = np.radians(params.direction), np.radians(params.heading)
-    velocity = speed * np.array([np.cos(pitch) * np.cos(yaw), np.sin(pitch), np.cos(pitch) * np.sin(yaw)])
-    time = np.linspace(0.0, params.flight, 9)[:, None]
-    return nozzle + velocity * time - 0.5 * np.array([0.0, gravity, 0.0]) * time ** 2
-
-
-def jet_skeleton(params: JetParams, ctx: FrameContext) -> np.ndarray:
-    """(JN, 2) skeleton samples evenly spaced by arc length, nozzle first."""
-    control = _control_points(params, ctx)
-    if control is None:
-        control = _parabola(params, ctx)
-    # Coincident control points (a zero-length jet) give a degenerate spline: nudge them apart.
-    control = control + np.arange(len(control))[:, None] * np.array([_EPSILON * 1e3, 0.0])
-    return spline_points(control, params.samples)
-
-
 def _parabola(params: JetParams, ctx: FrameContext) -> np.ndarray:
-    nozzle = np.array(params.nozzle if params.nozzle is not None else (0.1 * ctx.width, 0.78 * ctx.height))
-    speed = params.exit_speed if params.exit_speed is not None else 1.5 * ctx.size
-    gravity = params.gravity if params.gravity is not None else 2.0 * ctx.size
-    angle = np.radians(params.direction)
+    """Nine points of the projectile's flight: on screen `direction` above +x, gravity
+    toward +y; in world space `direction` the elevation, `heading` the azimuth, gravity
+    toward -y. Defaults: relative to the frame; in world space a garden-hose arc in front
+    of the default camera (metres, seconds)."""
+    world = ctx.space == "world"
+    if params.nozzle is not None:
+        nozzle = np.array(params.nozzle)
+    else:
+        nozzle = np.array((-4.0, 0.6, 3.0) if world else (0.1 * ctx.width, 0.78 * ctx.height))
+    speed = params.exit_speed if params.exit_speed is not None else (9.0 if world else 1.5 * ctx.size)
+    gravity = params.gravity if params.gravity is not None else (9.81 if world else 2.0 * ctx.size)
     time = np.linspace(0.0, params.flight, 9)[:, None]
+    if world:
+        pitch, yaw = np.radians(params.direction), np.radians(params.heading)
+        velocity = speed * np.array([np.cos(pitch) * np.cos(yaw), np.sin(pitch), np.cos(pitch) * np.sin(yaw)])
+        return nozzle + velocity * time - 0.5 * np.array([0.0, gravity, 0.0]) * time ** 2
+    angle = np.radians(params.direction)
     velocity = speed * np.array([np.cos(angle), -np.sin(angle)])
     return nozzle + velocity * time + 0.5 * np.array([0.0, gravity]) * time ** 2
 
@@ -196,20 +191,18 @@ def skin(params: JetParams, ctx: FrameContext, skeleton: np.ndarray, scale: np.n
     length = np.linalg.norm(tangents, axis=-1, keepdims=True)
     tangents = np.where(length > _EPSILON, tangents / np.maximum(length, _EPSILON), np.array([1.0, 0.0]))
     normals = np.stack([tangents[:, 1], -tangents[:, 0]], axis=-1)
-    if scale is None:
-        near = params.nozzle_width if params.nozzle_width is not None else 0.035 * ctx.size
-        far = params.end_width if params.end_width is not None else 0.11 * ctx.size
-    else:
-        near = (params.nozzle_width if params.nozzle_width is not None else _WORLD["nozzle_width"]) * scale
-        far = (params.end_width if params.end_width is not None else _WORLD["end_width"]) * scale
+    # Sizes are in the skeleton's units: px, or metres where the skeleton brings px per metre.
+    metres = scale is not None
+    near = params.nozzle_width if params.nozzle_width is not None else (0.08 if metres else 0.035 * ctx.size)
+    far = params.end_width if params.end_width is not None else (0.5 if metres else 0.11 * ctx.size)
+    if metres:
+        near, far = near * scale, far * scale
     s = np.linspace(0.0, 1.0, len(skeleton))
     # The far end is rounded off over its last 4% so the jet does not end in a square cut.
     end_round = np.sqrt(np.clip((1.0 - s) / 0.04, 0.0, 1.0))
     widths = (near + (far - near) * s) * np.maximum(end_round, 0.15)
     spacing = float(np.linalg.norm(np.diff(skeleton, axis=0), axis=-1).mean())
     return _Skin(skeleton, tangents, normals, widths, spacing, scale)
-
-
 
 
 def _travelling(spacing: float, count: int, travel: float, margin: float = 1.0):
@@ -221,10 +214,10 @@ def _travelling(spacing: float, count: int, travel: float, margin: float = 1.0):
 
 
 def _line_width(params: JetParams, ctx: FrameContext, jet: _Skin) -> float:
-    if jet.scale is not None:
-        return (params.line_width if params.line_width is not None else _WORLD["line_width"]) * float(
-            np.median(jet.scale))
-    return params.line_width if params.line_width is not None else 0.005 * ctx.size
+    """Outline width in px; in world space metres times the median px per metre."""
+    metres = jet.scale is not None
+    width = params.line_width if params.line_width is not None else (0.02 if metres else 0.005 * ctx.size)
+    return width * float(np.median(jet.scale)) if metres else width
 
 
 def _gap_spans(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> np.ndarray:
@@ -324,11 +317,10 @@ def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
 
 
 def _drop_length(params: JetParams, ctx: FrameContext, jet: _Skin, positions: np.ndarray):
-    """Mean drop length in px: a scalar, or per position in world space (px per metre there)."""
-    if jet.scale is not None:
-        return (params.drop_length if params.drop_length is not None else _WORLD["drop_length"]) * sample_rows(
-            jet.scale, positions)
-    return params.drop_length if params.drop_length is not None else 0.05 * ctx.size
+    """Mean drop length in px: a scalar, or per position in world space (metres times px per metre there)."""
+    metres = jet.scale is not None
+    length = params.drop_length if params.drop_length is not None else (0.14 if metres else 0.05 * ctx.size)
+    return length * sample_rows(jet.scale, positions) if metres else length
 
 
 def _drop_paths(params, ctx, jet: _Skin, name: str, heads, lengths, angles, open_draws) -> tuple[Path, ...]:
@@ -414,8 +406,7 @@ def _debug_group(jet: _Skin) -> Group:
 def draw(params: JetParams, ctx: FrameContext) -> list[Group]:
     """A water jet on a parabolic or spline skeleton: body, travelling waves, speed lines, drops."""
     seeds = ctx.seeds.child("jet")
-    jet = skin(params, ctx, *world_skeleton(params, ctx)) if ctx.space == "world" else skin(
-        params, ctx, jet_skeleton(params, ctx))
+    jet = skin(params, ctx, *jet_skeleton(params, ctx))
     ids, positions = _travelling(params.wavelength, len(jet.skeleton), ctx.index * params.speed)
     wave_seeds = seeds.child("waves")
     gaps = _gap_spans(params, jet, ids, positions, wave_seeds)

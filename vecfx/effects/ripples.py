@@ -136,63 +136,56 @@ def _wall(params: RipplesParams, ctx: FrameContext, level: float | None) -> tupl
     return wall, away / max(float(np.linalg.norm(away)), 1e-9)
 
 
-def _world_layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
-    level = water_height(ctx, params.water_level)
+def _shift(params: RipplesParams, ctx: FrameContext, world: bool) -> np.ndarray:
+    """How far the object has moved by this frame (its skeletons travel with it); in world
+    space along the water plane."""
     velocity = np.array(params.velocity, dtype=np.float64)
-    shift = (np.array([velocity[0], 0.0, velocity[1]]) if velocity.size == 2 else velocity * [1, 0, 1]) * ctx.index
-    width = params.width if params.width is not None else 0.07
-    if params.shape == "embankment":
-        wall, away = _wall(params, ctx, level)
-        reach = params.max_radius if params.max_radius is not None else 5.0
-        return _Layout(wall.mean(axis=0), 0.0, reach, reach / params.count, None, width, wall + shift, away, True)
-    outline = None
-    if params.outline is not None:
-        control = np.array(params.outline, dtype=np.float64)
-        control[:, 1] = level
-        outline = world_closed_points(control) + shift
-        center = outline.mean(axis=0)
-        radius = params.object_radius if params.object_radius is not None else 0.0
-    else:
-        center = np.array(params.center if params.center is not None else (0.0, level, 6.0), dtype=np.float64)
-        center[1] = level
-        center = center + shift
-        radius = params.object_radius if params.object_radius is not None else 0.15
-    reach = params.max_radius if params.max_radius is not None else radius + 3.0
-    reach = max(reach, radius + 1e-6)
-    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width, world=True)
+    if world:
+        velocity = np.array([velocity[0], 0.0, velocity[1]]) if velocity.size == 2 else velocity * [1, 0, 1]
+    return velocity * ctx.index
 
 
-def world_closed_points(control: np.ndarray) -> np.ndarray:
-    """_RING_GUIDES points along the closed spline through world points on the water plane
-    (splined and spaced in the plane's x, z; y kept)."""
+def _waterline(params: RipplesParams, level: float | None) -> np.ndarray:
+    """_RING_GUIDES points along the closed spline through `outline`; in world space on the
+    water plane (splined and spaced in its x, z)."""
+    control = np.array(params.outline, dtype=np.float64)
+    if level is None:
+        return spline_points(control, _RING_GUIDES + 1, closed=True)[:-1]
     flat = spline_points(control[:, ::2], _RING_GUIDES + 1, closed=True)[:-1]
-    return np.stack([flat[:, 0], np.full(len(flat), control[0, 1]), flat[:, 1]], axis=-1)
+    return np.stack([flat[:, 0], np.full(len(flat), level), flat[:, 1]], axis=-1)
+
+
+def _center(params: RipplesParams, ctx: FrameContext, level: float | None) -> np.ndarray:
+    if level is None:
+        return np.array(params.center if params.center is not None else (0.5 * ctx.width, 0.5 * ctx.height))
+    center = np.array(params.center if params.center is not None else (0.0, level, 6.0), dtype=np.float64)
+    center[1] = level
+    return center
 
 
 def _layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
-    if ctx.space == "world":
-        return _world_layout(params, ctx)
+    """The skeletons' frame: px on screen (default sizes relative to the frame), metres on
+    the water plane in world space."""
+    world = ctx.space == "world"
+    level = water_height(ctx, params.water_level) if world else None
+    shift = _shift(params, ctx, world)
+    width = params.width if params.width is not None else (0.07 if world else 0.011 * ctx.size)
     if params.shape == "embankment":
-        wall, away = _wall(params, ctx, None)
-        shift = np.array(params.velocity) * ctx.index
-        reach = params.max_radius if params.max_radius is not None else 0.55 * ctx.size
-        width = params.width if params.width is not None else 0.011 * ctx.size
-        return _Layout(wall.mean(axis=0) + shift, 0.0, reach, reach / params.count, None, width, wall + shift, away)
-    shift = np.array(params.velocity) * ctx.index
+        wall, away = _wall(params, ctx, level)
+        reach = params.max_radius if params.max_radius is not None else (5.0 if world else 0.55 * ctx.size)
+        return _Layout(wall.mean(axis=0) + shift, 0.0, reach, reach / params.count, None, width, wall + shift, away,
+                       world)
     outline = None
     if params.outline is not None:
-        control = np.array(params.outline, dtype=np.float64)
-        outline = spline_points(control, _RING_GUIDES + 1, closed=True)[:-1] + shift
+        outline = _waterline(params, level) + shift
         center = outline.mean(axis=0)
         radius = params.object_radius if params.object_radius is not None else 0.0
     else:
-        center = np.array(params.center if params.center is not None else (0.5 * ctx.width, 0.5 * ctx.height))
-        center = center + shift
-        radius = params.object_radius if params.object_radius is not None else 0.035 * ctx.size
-    reach = params.max_radius if params.max_radius is not None else radius + 0.55 * ctx.size
+        center = _center(params, ctx, level) + shift
+        radius = params.object_radius if params.object_radius is not None else (0.15 if world else 0.035 * ctx.size)
+    reach = params.max_radius if params.max_radius is not None else radius + (3.0 if world else 0.55 * ctx.size)
     reach = max(reach, radius + 1e-6)
-    width = params.width if params.width is not None else 0.011 * ctx.size
-    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width)
+    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width, world=world)
 
 
 @dataclass(frozen=True)

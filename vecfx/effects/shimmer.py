@@ -121,14 +121,18 @@ def cel_at(seeds: Seeds, low: int, high: int, frame: float) -> tuple[int, float]
 # --- marks -------------------------------------------------------------------------------
 
 def _area(params: ShimmerParams, ctx: FrameContext) -> np.ndarray:
+    """Where marks go: [x0, y0, x1, y1] px, or in world space [x0, z0, x1, z1] metres of the water plane."""
     if params.area is not None:
         return np.array(params.area, dtype=np.float64)
+    if ctx.space == "world":
+        return np.array([-15.0, 2.0, 15.0, 40.0])
     return np.array([0.0, 0.45 * ctx.height, float(ctx.width), float(ctx.height)])
 
 
-def _rows(params: ShimmerParams, draws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(v in [0, 1] top to bottom, size scale k) by the inverse CDF of density ∝ 1 / k²."""
-    if params.vertical == "uniform":
+def _rows(params: ShimmerParams, draws: np.ndarray, world: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(v in [0, 1] top to bottom, size scale k) by the inverse CDF of density ∝ 1 / k²
+    (uniform in world space, where perspective comes from the camera)."""
+    if world or params.vertical == "uniform":
         return draws, np.ones_like(draws)
     a = params.far_scale
     if a >= 1.0:
@@ -138,6 +142,8 @@ def _rows(params: ShimmerParams, draws: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
+    if ctx.space == "world":   # marks per square metre
+        return int(round(params.density * (area[2] - area[0]) * (area[3] - area[1])))
     unit = (0.1 * ctx.size) ** 2
     extent = (area[2] - area[0]) * (area[3] - area[1])
     if params.vertical == "perspective" and params.far_scale < 1:
@@ -147,16 +153,15 @@ def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
 
 
 def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
-    """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks."""
+    """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks, in px (world
+    space: laid on the water plane in metres, then projected)."""
     world = ctx.space == "world"
-    area = np.array(params.area if params.area is not None else (-15.0, 2.0, 15.0, 40.0)) if world else _area(
-        params, ctx)
-    count = int(round(params.density * (area[2] - area[0]) * (area[3] - area[1]))) if world else _count(
-        params, ctx, area)
+    area = _area(params, ctx)
+    count = _count(params, ctx, area)
     if count == 0:
         return None
     ids = np.int64(cel) * 1_000_003 + np.arange(count)
-    v, k = _rows(params, seeds.uniform(ids, 1)) if not world else (seeds.uniform(ids, 1), np.ones(count))
+    v, k = _rows(params, seeds.uniform(ids, 1), world)
     x = area[0] + seeds.uniform(ids, 2) * (area[2] - area[0])
     y = area[1] + v * (area[3] - area[1])
     mean = params.length if params.length is not None else (0.6 if world else 0.07 * ctx.size)
@@ -180,8 +185,7 @@ def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
             down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, 20)
     if world:
         return _project_marks(params, ctx, x, y, along, lift, up, down)
-    skeleton = np.stack([x[:, None] + along, y[:, None] + lift], axis=-1)
-    return skeleton, up, down
+    return np.stack([x[:, None] + along, y[:, None] + lift], axis=-1), up, down
 
 
 def _project_marks(params: ShimmerParams, ctx: FrameContext, x, z, along, lift, up, down):
