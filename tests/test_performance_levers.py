@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import io
 import re
-import shutil
 import subprocess
 
 import numpy as np
@@ -144,8 +143,7 @@ def test_memory_stays_flat_over_a_long_render():
     assert late - middle < 15, result
 
 
-@pytest.mark.skipif(shutil.which("pdftoppm") is None, reason="poppler's pdftoppm not installed")
-def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path):
+def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path, pdftoppm):
     """PDF dots are zero-length round-capped strokes: poppler must paint them as Cairo's
     PNG circles (a zero radius paints nothing, not a hairline dot)."""
     rng = np.random.default_rng(2)
@@ -155,13 +153,13 @@ def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path):
     frame = Frame(200, 160, Group("root", (Dots("d", rng.random((400, 2)) * [200, 160], radii, colours),)),
                   Color(1, 1, 1, 1))
     (tmp_path / "f.pdf").write_bytes(to_bytes(frame, "pdf"))
-    subprocess.run(["pdftoppm", "-png", "-r", "96", "-singlefile", str(tmp_path / "f.pdf"), str(tmp_path / "f")],
+    subprocess.run([pdftoppm, "-png", "-r", "96", "-singlefile", str(tmp_path / "f.pdf"), str(tmp_path / "f")],
                    check=True)
     poppler = png_pixels((tmp_path / "f.png").read_bytes())
     assert np.abs(poppler - png_pixels(to_bytes(frame, "png"))).mean() < 1.5
     empty = Frame(40, 40, Group("root", (Dots("d", [[20, 20]], 0.0, Color(0, 0, 0, 1)),)), Color(1, 1, 1, 1))
     (tmp_path / "e.pdf").write_bytes(to_bytes(empty, "pdf"))
-    subprocess.run(["pdftoppm", "-png", "-r", "96", "-singlefile", str(tmp_path / "e.pdf"), str(tmp_path / "e")],
+    subprocess.run([pdftoppm, "-png", "-r", "96", "-singlefile", str(tmp_path / "e.pdf"), str(tmp_path / "e")],
                    check=True)
     assert png_pixels((tmp_path / "e.png").read_bytes()).min() == 255
 
