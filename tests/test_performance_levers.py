@@ -143,6 +143,16 @@ def test_memory_stays_flat_over_a_long_render():
     assert late - middle < 15, result
 
 
+def test_peak_memory_is_the_renders_not_the_callers():
+    """A caller holding 600 MB must not show in the render's peak (Linux carries
+    ru_maxrss over from the parent through fork and exec)."""
+    alone = peak_memory("candle", frames=2, size=(160, 128))["peak_rss_mb"][-1]
+    held = np.ones(600 * 2**20 // 8)        # written, so resident
+    beside = peak_memory("candle", frames=2, size=(160, 128))["peak_rss_mb"][-1]
+    del held
+    assert beside < 300 and abs(beside - alone) < 20, (alone, beside)
+
+
 def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path, pdftoppm):
     """PDF dots are zero-length round-capped strokes: poppler must paint them as Cairo's
     PNG circles (a zero radius paints nothing, not a hairline dot)."""
