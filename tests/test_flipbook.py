@@ -1,23 +1,150 @@
 """Flipbook: the page is self-contained and plays in a real headless Chromium.
 
-Chromium (Debian's `chromium`) loads the page from file://, runs it under a virtual time
-budget and dumps the DOM; the page writes what it shows onto <body> and every error
-(window errors, console.error, images that fail to load) into <pre id="errors">.
+The tests drive Chromium over the DevTools protocol on a pipe (`--remote-debugging-pipe`)
+and wait for states, never for a time: the page writes what it shows onto <body>
+(`data-frame`, `data-loaded`) and every error into <pre id="errors">, and a recorder
+installed before the page's own script notes each frame the page shows.
 """
 
-import html
+import fcntl
+import json
 import os
-import re
+import select
 import shutil
 import subprocess
+import time
 
 import pytest
 
 from vecfx.cli import main
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium)")
 FRAMES = 12
+TIMEOUT = 60.0      # seconds for any state to be reached: generous, as the machine may be busy
+# Notes, after each change of <body data-frame>, the frame shown and the time; and any
+# alert() a script injected into the page calls.
+RECORDER = """
+window.vecfxShown = [];
+window.vecfxAlerts = [];
+window.alert = (text) => window.vecfxAlerts.push(String(text));
+new MutationObserver((records) => {
+  for (const record of records) window.vecfxShown.push([record.target.dataset.frame, performance.now()]);
+}).observe(document, {subtree: true, attributes: true, attributeFilter: ["data-frame"]});
+"""
+STATE = """({frame: document.body.dataset.frame, loaded: document.body.dataset.loaded,
+  playing: document.body.dataset.playing, errors: document.getElementById("errors").textContent,
+  number: document.getElementById("number").textContent, source: document.getElementById("frame").src,
+  title: document.title, shown: window.vecfxShown, alerts: window.vecfxAlerts})"""
+
+
+class DevTools:
+    """A headless Chromium driven over the DevTools protocol: JSON messages ending in NUL,
+    commands on the browser's fd 3, replies and events on its fd 4."""
+
+    def __init__(self, chromium: str, profile):
+        commands_read, self._commands = os.pipe()
+        self._replies, replies_write = os.pipe()
+        # bash moves the browser's ends onto 3 and 4 from numbers above both, so
+        # neither move can overwrite the other end.
+        ends = [fcntl.fcntl(fd, fcntl.F_DUPFD, 10) for fd in (commands_read, replies_write)]
+        os.close(commands_read)
+        os.close(replies_write)
+        self._log = open(profile / "chromium.log", "wb")
+        self.process = subprocess.Popen(
+            ["bash", "-c", f'exec "$@" 3<&{ends[0]} 4>&{ends[1]} {ends[0]}<&- {ends[1]}>&-', "bash",
+             chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={profile}", "--remote-debugging-pipe", "about:blank"],
+            stdin=subprocess.DEVNULL, stdout=self._log, stderr=self._log, pass_fds=ends)
+        for fd in ends:
+            os.close(fd)
+        self._received = b""
+        self._last_id = 0
+        self.events = []
+
+    def send(self, method: str, session: str | None = None, **params) -> dict:
+        self._last_id += 1
+        message = {"id": self._last_id, "method": method, "params": params}
+        if session is not None:
+            message["sessionId"] = session
+        os.write(self._commands, json.dumps(message).encode() + b"\0")
+        while True:
+            reply = self._receive()
+            if reply.get("id") == self._last_id:
+                assert "error" not in reply, f"{method}: {reply['error']}"
+                return reply["result"]
+            self.events.append(reply)
+
+    def _receive(self) -> dict:
+        deadline = time.monotonic() + TIMEOUT + 30     # the page reports its own time-outs first
+        while b"\0" not in self._received:
+            ready, _, _ = select.select([self._replies], [], [], max(0.0, deadline - time.monotonic()))
+            assert ready, "Chromium stopped answering"
+            chunk = os.read(self._replies, 1 << 16)
+            assert chunk, "Chromium closed the DevTools pipe"
+            self._received += chunk
+        message, self._received = self._received.split(b"\0", 1)
+        return json.loads(message)
+
+    def wait_for_event(self, method: str, session: str) -> dict:
+        while True:
+            for event in self.events:
+                if event.get("method") == method and event.get("sessionId") == session:
+                    self.events.remove(event)
+                    return event
+            self.events.append(self._receive())
+
+    def close(self):
+        self.process.kill()
+        self.process.wait()
+        os.close(self._commands)
+        os.close(self._replies)
+        self._log.close()
+
+
+class Page:
+    """One tab: opened with the recorder in place, then asked for states."""
+
+    def __init__(self, browser: DevTools, url: str):
+        self.browser = browser
+        target = browser.send("Target.createTarget", url="about:blank")["targetId"]
+        self.session = browser.send("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
+        for domain in ("Page", "Runtime", "Log"):
+            browser.send(f"{domain}.enable", self.session)
+        browser.send("Page.addScriptToEvaluateOnNewDocument", self.session, source=RECORDER)
+        browser.send("Page.navigate", self.session, url=url)
+        browser.wait_for_event("Page.loadEventFired", self.session)
+
+    def wait_until(self, condition: str) -> dict:
+        """The page's STATE once the JavaScript `condition` on it (`state`) holds; fails
+        after TIMEOUT seconds, showing the state reached."""
+        expression = f"""new Promise((resolve) => {{
+          const started = performance.now();
+          const check = () => {{
+            const state = {STATE};
+            if ({condition}) resolve({{reached: true, state}});
+            else if (performance.now() - started > {TIMEOUT * 1000}) resolve({{reached: false, state}});
+            else setTimeout(check, 10);
+          }};
+          check();
+        }})"""
+        answer = self.browser.send("Runtime.evaluate", self.session, expression=expression, awaitPromise=True,
+                                   returnByValue=True)["result"]["value"]
+        assert answer["reached"], f"not reached in {TIMEOUT:.0f} s: {condition}; the page shows {answer['state']}"
+        return answer["state"]
+
+    def problems(self) -> list[str]:
+        """Exceptions, console messages and browser log errors the page caused."""
+        found = []
+        for event in self.browser.events:
+            if event.get("sessionId") != self.session:
+                continue
+            if event["method"] == "Runtime.exceptionThrown":
+                found.append(event["params"]["exceptionDetails"]["text"])
+            elif event["method"] == "Runtime.consoleAPICalled":
+                found.append(f"console.{event['params']['type']}")
+            elif event["method"] == "Log.entryAdded" and event["params"]["entry"]["level"] == "error":
+                found.append(event["params"]["entry"]["text"])
+        return found
 
 
 @pytest.fixture(scope="module")
@@ -28,24 +155,18 @@ def book(tmp_path_factory):
     return out
 
 
-def browse(folder, query="", budget_ms=2000, tmp_path=None):
-    """(body attributes, errors text, shown number text, chromium's stderr) after loading the page."""
-    profile = tmp_path / "profile"
-    profile.mkdir(exist_ok=True)
-    command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-               "--disable-background-networking", "--disable-component-update", "--disable-sync",
-               f"--user-data-dir={profile}", "--enable-logging=stderr", "--v=0",
-               f"--virtual-time-budget={budget_ms}", "--dump-dom",
-               f"file://{os.path.join(folder, 'index.html')}{query}"]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=60)
-    assert result.returncode == 0, result.stderr[-2000:]
-    dom = result.stdout
-    body = dict(re.findall(r'(data-[a-z]+)="([^"]*)"', re.search(r"<body[^>]*>", dom).group(0)))
-    errors = html.unescape(re.search(r'<pre id="errors">(.*?)</pre>', dom, re.S).group(1))
-    number = html.unescape(re.search(r'<output id="number">(.*?)</output>', dom, re.S).group(1))
-    source = re.search(r'<img id="frame"[^>]*src="([^"]*)"', dom).group(1)
-    page_errors = [line for line in result.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line]
-    return body, errors, number, source, page_errors
+@pytest.fixture(scope="module")
+def browser(chromium, tmp_path_factory):
+    devtools = DevTools(chromium, tmp_path_factory.mktemp("profile"))
+    yield devtools
+    devtools.close()
+
+
+def page_url(folder, query=""):
+    return f"file://{os.path.join(folder, 'index.html')}{query}"
+
+
+LOADED = f"state.loaded === '{FRAMES}' || state.errors !== ''"
 
 
 def test_page_is_self_contained(book):
@@ -55,34 +176,38 @@ def test_page_is_self_contained(book):
     assert "frame_0011.svg" in page
 
 
-@needs_chromium
-def test_opens_on_first_frame_with_every_frame_loaded(book, tmp_path):
-    body, errors, number, source, page_errors = browse(book, tmp_path=tmp_path)
-    assert errors == "" and page_errors == []
-    assert body["data-frame"] == "0" and source.endswith("frame_0000.svg") and number == f"frame 0 (1/{FRAMES})"
-    assert body["data-loaded"] == str(FRAMES)
+def test_opens_on_first_frame_with_every_frame_loaded(book, browser):
+    page = Page(browser, page_url(book))
+    state = page.wait_until(LOADED)
+    assert state["errors"] == "" and page.problems() == []
+    assert state["frame"] == "0" and state["source"].endswith("frame_0000.svg")
+    assert state["number"] == f"frame 0 (1/{FRAMES})" and state["loaded"] == str(FRAMES)
 
 
-@needs_chromium
-def test_stepping_changes_the_shown_frame(book, tmp_path):
-    body, errors, number, source, page_errors = browse(book, "?step=3", tmp_path=tmp_path)
-    assert errors == "" and page_errors == []
-    assert body["data-frame"] == "3" and source.endswith("frame_0003.svg") and number.startswith("frame 3 ")
-    body, errors, *_ = browse(book, "?frame=10&step=3", tmp_path=tmp_path)
-    assert errors == "" and body["data-frame"] == "1"      # loops past the end
+def test_stepping_changes_the_shown_frame(book, browser):
+    page = Page(browser, page_url(book, "?step=3"))
+    state = page.wait_until(LOADED)
+    assert state["errors"] == "" and page.problems() == []
+    assert state["frame"] == "3" and state["source"].endswith("frame_0003.svg")
+    assert state["number"].startswith("frame 3 ")
+    state = Page(browser, page_url(book, "?frame=10&step=3")).wait_until(LOADED)
+    assert state["errors"] == "" and state["frame"] == "1"       # loops past the end
 
 
-@needs_chromium
-def test_plays(book, tmp_path):
-    body, errors, _, _, page_errors = browse(book, "?play=1&fps=10", budget_ms=550, tmp_path=tmp_path)
-    assert errors == "" and page_errors == []
-    assert body["data-playing"] == "1" and 3 <= int(body["data-frame"]) <= 7
+def test_plays_every_frame_in_order_at_the_asked_rate_and_loops(book, browser):
+    page = Page(browser, page_url(book, "?play=1&fps=10"))
+    state = page.wait_until(f"state.shown.length >= {FRAMES + 4}")
+    assert state["errors"] == "" and page.problems() == [] and state["playing"] == "1"
+    shown = [frame for frame, _ in state["shown"]]
+    assert shown[:FRAMES + 4] == [str(k % FRAMES) for k in range(FRAMES + 4)]
+    # Each step waits at least 1/10 s; a busy machine only makes the steps longer.
+    times = [moment for _, moment in state["shown"][1:FRAMES + 4]]
+    assert times[-1] - times[0] >= 0.9 * 100 * (len(times) - 1)
 
 
-@needs_chromium
-def test_errors_are_caught(book, tmp_path):
+def test_errors_are_caught(book, browser, tmp_path):
     broken = tmp_path / "broken"
     shutil.copytree(book, broken)
     os.unlink(broken / "frame_0004.svg")
-    _, errors, *_ = browse(broken, tmp_path=tmp_path)
-    assert "could not load frame_0004.svg" in errors
+    state = Page(browser, page_url(broken)).wait_until("state.errors.includes('could not load')")
+    assert "could not load frame_0004.svg" in state["errors"]
