@@ -1,4 +1,5 @@
-"""Flipbook: the page is self-contained and plays in a real headless Chromium.
+"""Flipbook: the page is self-contained, escapes what it is given, and plays in a real
+headless Chromium.
 
 The tests drive Chromium over the DevTools protocol on a pipe (`--remote-debugging-pipe`)
 and wait for states, never for a time: the page writes what it shows onto <body>
@@ -13,13 +14,18 @@ import select
 import shutil
 import subprocess
 import time
+from html.parser import HTMLParser
 
 import pytest
 
+import vecfx
 from vecfx.cli import main
+from vecfx.output.flipbook import page_html, write_flipbook
 
 FRAMES = 12
 TIMEOUT = 60.0      # seconds for any state to be reached: generous, as the machine may be busy
+HOSTILE_NAMES = ["</script><script>alert(1)</script>", "@DATA@", "x@WIDTH@y@DATA@", "\"quoted\" 'name' & <b>",
+                 "<!--<script>", "line\u2028separator\u2029"]
 # Notes, after each change of <body data-frame>, the frame shown and the time; and any
 # alert() a script injected into the page calls.
 RECORDER = """
@@ -176,6 +182,54 @@ def test_page_is_self_contained(book):
     assert "frame_0011.svg" in page
 
 
+class Outline(HTMLParser):
+    """The parts of a page an injection would change: its elements, the text of <title>
+    and <h1>, and the content of each <script>."""
+
+    def __init__(self):
+        super().__init__()
+        self.tags, self.texts, self.scripts, self._open = [], {}, [], None
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        self._open = tag
+        if tag == "script":
+            self.scripts.append("")
+
+    def handle_endtag(self, tag):
+        self._open = None
+
+    def handle_data(self, data):
+        if self._open == "script":
+            self.scripts[-1] += data
+        elif self._open in ("title", "h1"):
+            self.texts[self._open] = self.texts.get(self._open, "") + data
+
+
+def outline(page: str) -> Outline:
+    parsed = Outline()
+    parsed.feed(page)
+    parsed.close()
+    return parsed
+
+
+@pytest.mark.parametrize("name", HOSTILE_NAMES)
+def test_user_text_stays_text(name):
+    """The scene name and the file names are shown as given and change nothing else: no
+    marker in them is substituted, no tag or script comes out of them."""
+    scene = vecfx.Scene(width=160, height=128, frames=4, name="river")
+    files = [f"frame_{index}.svg" for index in range(3)] + [name]
+    plain = outline(page_html(scene, range(4), files))
+    scene.name = name
+    hostile = outline(page_html(scene, range(4), files))
+    assert hostile.tags == plain.tags
+    assert hostile.texts["title"] == f"{name} — vecfx flipbook"
+    assert hostile.texts["h1"].startswith(f"{name} ")
+    assert len(hostile.scripts) == 2 and hostile.scripts[1] == plain.scripts[1]
+    assert json.loads(hostile.scripts[0])["files"] == files
+    assert "<" not in hostile.scripts[0] and "\u2028" not in hostile.scripts[0]
+
+
 def test_opens_on_first_frame_with_every_frame_loaded(book, browser):
     page = Page(browser, page_url(book))
     state = page.wait_until(LOADED)
@@ -211,3 +265,15 @@ def test_errors_are_caught(book, browser, tmp_path):
     os.unlink(broken / "frame_0004.svg")
     state = Page(browser, page_url(broken)).wait_until("state.errors.includes('could not load')")
     assert "could not load frame_0004.svg" in state["errors"]
+
+
+def test_hostile_scene_name_in_a_browser(browser, tmp_path):
+    name = HOSTILE_NAMES[0] + HOSTILE_NAMES[2]
+    scene = vecfx.Scene(width=96, height=64, frames=3, name=name)
+    scene.add("river")
+    for _ in write_flipbook(scene, str(tmp_path)):
+        pass
+    page = Page(browser, page_url(tmp_path))
+    state = page.wait_until("state.loaded === '3' || state.errors !== ''")
+    assert state["errors"] == "" and page.problems() == [] and state["alerts"] == []
+    assert state["title"] == f"{name} — vecfx flipbook"

@@ -17,6 +17,7 @@ from __future__ import annotations
 import html
 import json
 import os
+import re
 
 from ._command import add_scene_arguments, scene_and_frames, timecode
 from ..files import write_file
@@ -148,18 +149,26 @@ _PAGE = """<!DOCTYPE html>
 """
 
 
+_MARKER = re.compile(r"@(TITLE|WIDTH|HEIGHT|SIZE|DATA)@")
+# Inside <script> nothing is escaped by HTML: "</script>" or "<!--" in the text would end or
+# derail the element, so "<", ">" and "&" go as JSON escapes; U+2028/2029 too, which end a
+# line in older JavaScript.
+_SCRIPT_SAFE = str.maketrans({"<": "\\u003c", ">": "\\u003e", "&": "\\u0026",
+                              "\u2028": "\\u2028", "\u2029": "\\u2029"})
+
+
+def _script_json(value) -> str:
+    """`value` as JSON that can stand inside a <script> element and parses back the same."""
+    return json.dumps(value, separators=(",", ":"), ensure_ascii=False).translate(_SCRIPT_SAFE)
+
+
 def page_html(scene, frames: range, files: list[str]) -> str:
     data = {"fps": scene.fps, "frames": list(frames), "files": files,
             "timecodes": [timecode(index, scene.fps) for index in frames]}
-    # "</" cannot end the script element early once escaped.
-    text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
-    replacements = {"@TITLE@": html.escape(scene.name), "@WIDTH@": str(scene.width),
-                    "@HEIGHT@": str(scene.height), "@SIZE@": f"{scene.width}×{scene.height} · {scene.fps:g} fps",
-                    "@DATA@": text}
-    page = _PAGE
-    for key, value in replacements.items():
-        page = page.replace(key, value)
-    return page
+    values = {"TITLE": html.escape(scene.name), "WIDTH": str(scene.width), "HEIGHT": str(scene.height),
+              "SIZE": f"{scene.width}×{scene.height} · {scene.fps:g} fps", "DATA": _script_json(data)}
+    # One pass over the template: a marker inside a value (a scene named "@DATA@") stays text.
+    return _MARKER.sub(lambda marker: values[marker.group(1)], _PAGE)
 
 
 def write_flipbook(scene, out: str, frames: range | None = None, workers: int = 1, resume: bool = False):
