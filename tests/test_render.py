@@ -88,6 +88,23 @@ def test_write_atomic_leaves_no_temporary_files(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["f.png"]
 
 
+def test_render_imports_nothing_above_the_display_list():
+    """render depends on display (and geometry below it) only, and writes no files:
+    no module of it imports files, output, scene, effects or cli, even lazily."""
+    import ast
+    import pathlib
+
+    for source in pathlib.Path(render.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(source.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom):
+                module = (node.module or "") if node.level < 2 else f"vecfx.{node.module or ''}"
+                if node.level == 1 or not module.startswith("vecfx"):
+                    continue
+                assert module.split(".")[1] in ("display", "geometry"), (source.name, module)
+            elif isinstance(node, ast.Import):
+                assert not any(alias.name.startswith("vecfx") for alias in node.names), source.name
+
+
 def test_one_path_cel_opacity_matches_a_composited_group():
     """A group of one solid path takes its opacity as the colour's alpha (no pushed group):
     the pixels must equal the composited group's, overlapping subpaths included."""

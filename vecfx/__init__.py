@@ -9,7 +9,15 @@
 
 from . import render
 from .display import Color, Dots, Frame, Group, LinearGradient, Path, RadialGradient, Stroke
+from .output import still as _still
 from .scene import Layer, Scene, SceneError, load
+
+# `render` returns bytes and writes no files; the documented one-liners that write one
+# (vecfx.render.png(frame, "f.png"), svg, pdf, json) live above it, in output.still, and
+# are attached to it here, where both are importable.
+for _format in render.FORMATS:
+    setattr(render, _format, getattr(_still, _format))
+del _format
 
 __version__ = "0.1.0"
 

@@ -30,7 +30,8 @@ from typing import Callable
 import numpy as np
 
 from ..display import Color, Frame, Group, Path, Stroke, polyline
-from ..render import FORMATS, to_bytes, write_atomic
+from ..files import write_file
+from ..render import FORMATS, to_bytes
 from .interpolate import METHODS
 from .keys import KeyPair, KeysError, load_keys
 from .study import make_study, format_table
@@ -235,7 +236,7 @@ def _write(outputs: list[Output]) -> None:
     frames: dict[str, int] = {}
     for path, make, is_frame in outputs:
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-        write_atomic(path, make())
+        write_file(path, make())
         if is_frame:
             frames[os.path.dirname(path)] = frames.get(os.path.dirname(path), 0) + 1
         else:
