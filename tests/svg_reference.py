@@ -5,18 +5,18 @@ same bytes; both share the document shell, ids, paints and number formatting."""
 from __future__ import annotations
 
 from vecfx.display import Dots, Frame, Group, Path
-from vecfx.render.colour_groups import dot_colour_groups
-from vecfx.render.svg_backend import _Writer, circles_d, path_d
+from vecfx.render.base import dot_color_groups
+from vecfx.render.svg_backend import SvgRenderer, circles_d, path_d
 
 
-class ElementWriter(_Writer):
+class ElementWriter(SvgRenderer):
     def path_element(self, node: Path, parent_id: str):
         attributes = {name.replace("-", "_"): value for name, value in self.path_attributes(node, parent_id).items()}
         return self.drawing.path(d=path_d(node.vertices, node.codes), **attributes)
 
     def dot_elements(self, node: Dots, parent_id: str):
         elements = []
-        for paint, mask in dot_colour_groups(node):
+        for paint, mask in dot_color_groups(node):
             fill, opacity = self.paint(paint)
             attributes = {"id": self.unique_id(f"{parent_id}-{node.name}"),
                           "d": circles_d(node.centers[mask], node.radii[mask]), "fill": fill}

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from vecfx.display import (CLOSE, CUBIC, LINE, MOVE, Color, ColorError, Dots, Frame, Group, LinearGradient, Path,
-                           RadialGradient, Stroke, cubic_subpaths, frame_from_json, frame_to_json)
+                           RadialGradient, Stroke, cubic_subpaths, frame_from_json)
 from vecfx.geometry import ellipse_beziers
-from vecfx.render import json_bytes
+from vecfx.render import frame_to_json, json_bytes
 
 
 def sample_frame() -> Frame:

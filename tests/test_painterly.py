@@ -9,7 +9,8 @@ from hypothesis import given, settings, strategies as st
 
 import vecfx
 from vecfx.brush import Boil
-from vecfx.display import Dots, Path, frame_to_json
+from vecfx.display import Dots, Path
+from vecfx.render import frame_to_json
 from vecfx.effects import ParamError
 from vecfx.render import to_bytes
 

@@ -17,7 +17,7 @@ from vecfx.cli import main
 from vecfx.effects.base import ParamError
 from vecfx.display import CLOSE, CUBIC, Color, Dots, Frame, Group, cubic_subpaths, join_subpaths, polyline
 from vecfx.render import cairo_backend, png_encode, svg_backend, svg_bytes, to_bytes
-from vecfx.render.colour_groups import dot_colour_groups
+from vecfx.render.base import dot_color_groups
 
 from helpers import assert_renderers_agree, png_pixels
 from svg_validation import assert_valid_svg
@@ -64,12 +64,12 @@ def test_path_data_matches_the_segment_by_segment_layout(seed):
     assert cairo_backend.path_data(moved, codes).tobytes() == _reference_path_data(moved, codes).tobytes()
 
 
-def test_dot_colour_groups_first_appearance_order_and_partition():
+def test_dot_color_groups_first_appearance_order_and_partition():
     rng = np.random.default_rng(3)
     palette = rng.random((7, 4))
     choice = rng.integers(0, 7, 500)
     dots = Dots("d", rng.random((500, 2)) * 100, 1.0, palette[choice])
-    groups = list(dot_colour_groups(dots))
+    groups = list(dot_color_groups(dots))
     first_seen = list(dict.fromkeys(choice.tolist()))
     assert len(groups) == len(first_seen)
     covered = np.concatenate([members for _, members in groups])
@@ -78,7 +78,7 @@ def test_dot_colour_groups_first_appearance_order_and_partition():
         assert np.all(choice[members] == colour)
         assert np.all(np.diff(members) > 0)  # dot order kept inside a colour
         assert np.allclose(paint.rgba, np.round(palette[colour] * 255) / 255)
-    single = list(dot_colour_groups(Dots("s", [[1, 1], [2, 2]], 1.0, [[1, 0, 0, 1], [1, 0, 0, 1]])))
+    single = list(dot_color_groups(Dots("s", [[1, 1], [2, 2]], 1.0, [[1, 0, 0, 1], [1, 0, 0, 1]])))
     assert len(single) == 1
 
 

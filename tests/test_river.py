@@ -5,7 +5,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import vecfx
-from vecfx.display import CUBIC, MOVE, frame_to_json
+from vecfx.display import CUBIC, MOVE
+from vecfx.render import frame_to_json
 from vecfx.geometry import resample_polyline, sample_beziers
 
 from helpers import assert_deterministic, assert_renderers_agree, check_golden

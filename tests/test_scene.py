@@ -108,7 +108,7 @@ def test_layer_seeds_follow_names_not_order():
     second = vecfx.Scene(width=200, height=160, seed=5)
     second.add("river", name="b", foam=0, cap_size=0)
     second.add("river", name="a")
-    from vecfx.display import frame_to_json
+    from vecfx.render import frame_to_json
 
     assert frame_to_json(first.frame(3))["root"]["children"][0] == frame_to_json(second.frame(3))["root"]["children"][1]
 

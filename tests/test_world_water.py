@@ -8,7 +8,7 @@ import pytest
 
 import vecfx
 from vecfx.camera import Camera
-from vecfx.display import frame_to_json
+from vecfx.render import frame_to_json
 from vecfx.effects.reflection import ReflectionParams, world_base, _lights
 from vecfx.geometry import spline_points
 

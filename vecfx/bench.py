@@ -34,11 +34,10 @@ import numpy as np
 
 from . import effects as effect_registry
 from .display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, Stroke
-from .render import FORMATS, cairo_backend, to_bytes
-from .render.colour_groups import dot_colour_groups
+from .render import FORMATS, Renderer, cairo_backend, to_bytes
+from .render.base import dot_color_groups
 from .render.png_encode import encode_argb32
 from .effects.base import ParamError
-from .geometry.shapes import KAPPA
 from .scene import Scene, load
 
 DEFAULT_SIZES = ((500, 400), (1920, 1080))
@@ -65,19 +64,23 @@ def _median_ms(samples: list[float]) -> float:
 
 # --- the floor: call-by-call replay through cairocffi --------------------------------
 
-def floor_ops(frame: Frame) -> list:
-    """The frame as a flat list of (cairocffi.Context method, arguments): geometry and
-    styles precomputed, so replaying it costs only Cairo and one cairocffi call each."""
-    C = cairocffi.Context
-    ops = []
+class _FloorRecorder(Renderer):
+    """Records drawing as (cairocffi.Context method, arguments): one call per segment,
+    dots through the contract's default, four-Bézier circles as curve_to calls."""
 
-    def source(paint):
+    skips_invisible_groups = True
+
+    def __init__(self):
+        self.ops: list = []
+
+    def source(self, paint) -> None:
         if isinstance(paint, Color):
-            ops.append((C.set_source_rgba, paint.rgba))
+            self.ops.append((cairocffi.Context.set_source_rgba, paint.rgba))
         else:
-            ops.append((C.set_source, (cairo_backend._pattern(paint),)))
+            self.ops.append((cairocffi.Context.set_source, (cairo_backend.pattern(paint),)))
 
-    def outline(vertices, codes):
+    def outline(self, vertices: np.ndarray, codes: np.ndarray) -> None:
+        C, ops = cairocffi.Context, self.ops
         points = vertices.tolist()
         index, count = 0, len(codes)
         kinds = codes.tolist()
@@ -94,56 +97,52 @@ def floor_ops(frame: Frame) -> list:
                 ops.append((C.close_path, ()))
             index += 1
 
-    def visit(node):
-        if isinstance(node, Group):
-            if node.opacity <= 0:
-                return
-            ops.append((C.save, ()))
-            if node.transform is not None:
-                ops.append((C.transform, (cairocffi.Matrix(*node.transform),)))
-            if node.opacity < 1:
-                ops.append((C.push_group, ()))
-            for child in node.children:
-                visit(child)
-            if node.opacity < 1:
-                ops.append((C.pop_group_to_source, ()))
-                ops.append((C.paint_with_alpha, (node.opacity,)))
-            ops.append((C.restore, ()))
-        elif isinstance(node, Path):
-            if len(node.codes) == 0 or (node.fill is None and node.stroke is None):
-                return
-            ops.append((C.new_path, ()))
-            outline(node.vertices, node.codes)
-            if node.fill is not None:
-                source(node.fill)
-                ops.append((C.fill_preserve if node.stroke is not None else C.fill, ()))
-            if node.stroke is not None:
-                stroke: Stroke = node.stroke
-                source(stroke.paint)
-                ops.append((C.set_line_width, (stroke.width,)))
-                ops.append((C.set_line_cap, (cairo_backend._CAPS[stroke.cap],)))
-                ops.append((C.set_line_join, (cairo_backend._JOINS[stroke.join],)))
-                ops.append((C.set_dash, (list(stroke.dash) if stroke.dash else [],)))
-                ops.append((C.stroke, ()))
-        elif isinstance(node, Dots):
-            for paint, members in dot_colour_groups(node):
-                ops.append((C.new_path, ()))
-                for (x, y), r in zip(node.centers[members].tolist(), node.radii[members].tolist()):
-                    ops.append((C.move_to, (x + r, y)))
-                    k = r * KAPPA
-                    ops.append((C.curve_to, (x + r, y + k, x + k, y + r, x, y + r)))
-                    ops.append((C.curve_to, (x - k, y + r, x - r, y + k, x - r, y)))
-                    ops.append((C.curve_to, (x - r, y - k, x - k, y - r, x, y - r)))
-                    ops.append((C.curve_to, (x + k, y - r, x + r, y - k, x + r, y)))
-                    ops.append((C.close_path, ()))
-                source(paint)
-                ops.append((C.fill, ()))
+    def begin_group(self, group: Group, state=None) -> None:
+        C = cairocffi.Context
+        self.ops.append((C.save, ()))
+        if group.transform is not None:
+            self.ops.append((C.transform, (cairocffi.Matrix(*group.transform),)))
+        if group.opacity < 1:
+            self.ops.append((C.push_group, ()))
 
+    def end_group(self, group: Group, state=None) -> None:
+        C = cairocffi.Context
+        if group.opacity < 1:
+            self.ops.append((C.pop_group_to_source, ()))
+            self.ops.append((C.paint_with_alpha, (group.opacity,)))
+        self.ops.append((C.restore, ()))
+
+    def draw_path(self, path: Path, state=None) -> None:
+        C, ops = cairocffi.Context, self.ops
+        if len(path.codes) == 0 or (path.fill is None and path.stroke is None):
+            return
+        ops.append((C.new_path, ()))
+        self.outline(path.vertices, path.codes)
+        if path.fill is not None:
+            self.source(path.fill)
+            ops.append((C.fill_preserve if path.stroke is not None else C.fill, ()))
+        if path.stroke is not None:
+            stroke: Stroke = path.stroke
+            self.source(stroke.paint)
+            ops.append((C.set_line_width, (stroke.width,)))
+            ops.append((C.set_line_cap, (cairo_backend.LINE_CAPS[stroke.cap],)))
+            ops.append((C.set_line_join, (cairo_backend.LINE_JOINS[stroke.join],)))
+            ops.append((C.set_dash, (list(stroke.dash) if stroke.dash else [],)))
+            ops.append((C.stroke, ()))
+
+    def draw_dots(self, dots: Dots, state=None) -> None:
+        self.draw_dots_by_color(dots, state)
+
+
+def floor_ops(frame: Frame) -> list:
+    """The frame as a flat list of (cairocffi.Context method, arguments): geometry and
+    styles precomputed, so replaying it costs only Cairo and one cairocffi call each."""
+    recorder = _FloorRecorder()
     if frame.background is not None:
-        ops += [(C.set_source_rgba, frame.background.rgba), (C.rectangle, (0, 0, frame.width, frame.height)),
-                (C.fill, ())]
-    visit(frame.root)
-    return ops
+        recorder.ops += [(cairocffi.Context.set_source_rgba, frame.background.rgba),
+                         (cairocffi.Context.rectangle, (0, 0, frame.width, frame.height)), (cairocffi.Context.fill, ())]
+    recorder.draw(frame.root)
+    return recorder.ops
 
 
 def floor_png(frame: Frame, ops: list) -> bytes:
@@ -170,12 +169,9 @@ class _CountingLibrary:
 
 def cairo_calls(frame: Frame) -> int:
     """Cairo functions vecfx's renderer calls to draw `frame` (surface set-up excluded)."""
-    counter = _CountingLibrary(cairo_backend._LIB)
-    cairo_backend._LIB = counter
-    try:
-        cairo_backend.raster(frame)
-    finally:
-        cairo_backend._LIB = counter.library
+    surface = cairocffi.ImageSurface(cairocffi.FORMAT_ARGB32, frame.width, frame.height)
+    counter = _CountingLibrary(cairocffi.cairo)
+    cairo_backend.CairoRenderer(cairocffi.Context(surface), counter).draw(frame.root)
     return counter.calls + (3 if frame.background is not None else 0)
 
 
@@ -190,63 +186,72 @@ def peer_available() -> bool:
     return True
 
 
-def peer_drawing(frame: Frame):
+class _PeerBuilder(Renderer):
     """The frame built with drawsvg the way a user of it would: one path command per
-    segment, one Circle per dot, one Group per group."""
-    import drawsvg as dw
+    segment, one Circle per dot, one Group per group; the state is the drawsvg parent."""
 
-    drawing = dw.Drawing(frame.width, frame.height)
+    def __init__(self, dw):
+        self.dw = dw
 
-    def paint(value):
+    def paint(self, value):
         if isinstance(value, Color):
             return value.hex_rgb(), value.a
         if isinstance(value, LinearGradient):
-            gradient = dw.LinearGradient(*value.start, *value.end, gradientUnits="userSpaceOnUse")
+            gradient = self.dw.LinearGradient(*value.start, *value.end, gradientUnits="userSpaceOnUse")
         else:
-            gradient = dw.RadialGradient(*value.center, value.radius, gradientUnits="userSpaceOnUse")
+            gradient = self.dw.RadialGradient(*value.center, value.radius, gradientUnits="userSpaceOnUse")
         for offset, color in value.stops:
             gradient.add_stop(offset, color.hex_rgb(), color.a)
         return gradient, 1.0
 
-    def visit(node, parent):
-        if isinstance(node, Group):
-            extra = {} if node.transform is None else {"transform": "matrix(%s)" % " ".join(map(str, node.transform))}
-            group = dw.Group(id=node.name, opacity=node.opacity, **extra)
-            for child in node.children:
-                visit(child, group)
-            parent.append(group)
-        elif isinstance(node, Path):
-            style = {"fill": "none"}
-            if node.fill is not None:
-                style["fill"], style["fill_opacity"] = paint(node.fill)
-            if node.stroke is not None:
-                style["stroke"], style["stroke_opacity"] = paint(node.stroke.paint)
-                style.update(stroke_width=node.stroke.width, stroke_linecap=node.stroke.cap,
-                             stroke_linejoin=node.stroke.join)
-            path = dw.Path(**style)
-            points, kinds, index = node.vertices.tolist(), node.codes.tolist(), 0
-            while index < len(kinds):
-                kind = kinds[index]
-                if kind == MOVE:
-                    path.M(*points[index])
-                elif kind == LINE:
-                    path.L(*points[index])
-                elif kind == CUBIC:
-                    path.C(*points[index], *points[index + 1], *points[index + 2])
-                    index += 2
-                else:
-                    path.Z()
-                index += 1
-            parent.append(path)
-        elif isinstance(node, Dots):
-            for fill, members in dot_colour_groups(node):
-                colour, opacity = paint(fill)
-                for (x, y), r in zip(node.centers[members].tolist(), node.radii[members].tolist()):
-                    parent.append(dw.Circle(x, y, r, fill=colour, fill_opacity=opacity))
+    def begin_group(self, group: Group, parent):
+        extra = {} if group.transform is None else {"transform": "matrix(%s)" % " ".join(map(str, group.transform))}
+        element = self.dw.Group(id=group.name, opacity=group.opacity, **extra)
+        parent.append(element)
+        return element
 
+    def end_group(self, group: Group, element) -> None:
+        pass
+
+    def draw_path(self, node: Path, parent) -> None:
+        style = {"fill": "none"}
+        if node.fill is not None:
+            style["fill"], style["fill_opacity"] = self.paint(node.fill)
+        if node.stroke is not None:
+            style["stroke"], style["stroke_opacity"] = self.paint(node.stroke.paint)
+            style.update(stroke_width=node.stroke.width, stroke_linecap=node.stroke.cap,
+                         stroke_linejoin=node.stroke.join)
+        path = self.dw.Path(**style)
+        points, kinds, index = node.vertices.tolist(), node.codes.tolist(), 0
+        while index < len(kinds):
+            kind = kinds[index]
+            if kind == MOVE:
+                path.M(*points[index])
+            elif kind == LINE:
+                path.L(*points[index])
+            elif kind == CUBIC:
+                path.C(*points[index], *points[index + 1], *points[index + 2])
+                index += 2
+            else:
+                path.Z()
+            index += 1
+        parent.append(path)
+
+    def draw_dots(self, dots: Dots, parent) -> None:
+        for fill, members in dot_color_groups(dots):
+            color, opacity = self.paint(fill)
+            for (x, y), r in zip(dots.centers[members].tolist(), dots.radii[members].tolist()):
+                parent.append(self.dw.Circle(x, y, r, fill=color, fill_opacity=opacity))
+
+
+def peer_drawing(frame: Frame):
+    """The frame built with drawsvg (see _PeerBuilder)."""
+    import drawsvg as dw
+
+    drawing = dw.Drawing(frame.width, frame.height)
     if frame.background is not None:
         drawing.append(dw.Rectangle(0, 0, frame.width, frame.height, fill=frame.background.hex_rgb()))
-    visit(frame.root, drawing)
+    _PeerBuilder(dw).draw(frame.root, drawing)
     return drawing
 
 
@@ -359,15 +364,30 @@ def _case_rows(frames: int, floor: bool, peer: bool) -> list[dict]:
 
 # --- scaling ---------------------------------------------------------------------------
 
+class _ElementCounter(Renderer):
+    """Counts drawn elements: subpaths plus dots."""
+
+    def __init__(self):
+        self.count = 0
+
+    def begin_group(self, group: Group, state=None) -> None:
+        pass
+
+    def end_group(self, group: Group, state=None) -> None:
+        pass
+
+    def draw_path(self, path: Path, state=None) -> None:
+        self.count += int(np.count_nonzero(path.codes == MOVE))
+
+    def draw_dots(self, dots: Dots, state=None) -> None:
+        self.count += len(dots.centers)
+
+
 def _elements(frame: Frame) -> int:
     """Drawn elements: subpaths plus dots."""
-    count = 0
-    for node in frame.root.walk():
-        if isinstance(node, Path):
-            count += int(np.count_nonzero(node.codes == MOVE))
-        elif isinstance(node, Dots):
-            count += len(node.centers)
-    return count
+    counter = _ElementCounter()
+    counter.draw(frame.root)
+    return counter.count
 
 
 def scaling(frames: int = 3, size=(1920, 1080)) -> list[dict]:

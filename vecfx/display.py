@@ -127,8 +127,16 @@ def _frozen_array(values, dtype, shape_tail: tuple[int, ...], what: str) -> np.n
     return array
 
 
+class _Leaf:
+    """What Path and Dots share as display-list leaves."""
+
+    def walk(self) -> Iterator[Any]:
+        """This leaf alone (as Group.walk yields every node below a group)."""
+        yield self
+
+
 @dataclass(frozen=True, eq=False)
-class Path:
+class Path(_Leaf):
     """One or several subpaths; CUBIC codes come in threes (two controls and an end)."""
 
     name: str
@@ -148,7 +156,7 @@ class Path:
 
 
 @dataclass(frozen=True, eq=False)
-class Dots:
+class Dots(_Leaf):
     """Many filled circles as one node: `fill` is one Paint or an (N, 4) RGBA array."""
 
     name: str
@@ -195,10 +203,7 @@ class Group:
         """Every node below (depth first, drawing order), self included."""
         yield self
         for child in self.children:
-            if isinstance(child, Group):
-                yield from child.walk()
-            else:
-                yield child
+            yield from child.walk()
 
 
 Node = Union[Group, Path, Dots]
@@ -263,19 +268,7 @@ def join_subpaths(pieces) -> tuple[np.ndarray, np.ndarray]:
 
 
 # --- JSON form (DESIGN.md §3, versioned and public) ----------------------------------
-
-def _paint_to_json(paint):
-    if paint is None:
-        return None
-    if isinstance(paint, Color):
-        return paint.hex()
-    stops = [[float(offset), color.hex()] for offset, color in paint.stops]
-    if isinstance(paint, LinearGradient):
-        return {"type": "linear", "start": list(map(float, paint.start)),
-                "end": list(map(float, paint.end)), "stops": stops}
-    return {"type": "radial", "center": list(map(float, paint.center)),
-            "radius": float(paint.radius), "stops": stops}
-
+# Read here; written by the JSON backend (vecfx.render.json_backend.frame_to_json).
 
 def _paint_from_json(data):
     if data is None:
@@ -290,42 +283,10 @@ def _paint_from_json(data):
     raise ValueError(f"unknown paint type {data['type']!r}")
 
 
-def _stroke_to_json(stroke: Stroke | None):
-    if stroke is None:
-        return None
-    return {"paint": _paint_to_json(stroke.paint), "width": float(stroke.width),
-            "cap": stroke.cap, "join": stroke.join,
-            "dash": None if stroke.dash is None else [float(d) for d in stroke.dash]}
-
-
 def colour_keys(rgba) -> np.ndarray:
     """One integer per colour of an (N, 4) array, equal for colours that agree in 8-bit RGBA."""
     quantised = np.round(np.clip(np.asarray(rgba, dtype=np.float64), 0.0, 1.0) * 255).astype(np.int64)
     return ((quantised[:, 0] * 256 + quantised[:, 1]) * 256 + quantised[:, 2]) * 256 + quantised[:, 3]
-
-
-def _hex_colours(rgba: np.ndarray) -> list[str]:
-    """'#rrggbbaa' per row of an (N, 4) array, formatting each distinct colour once."""
-    quantised = np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.int64)
-    unique, inverse = np.unique(quantised, axis=0, return_inverse=True)
-    names = np.array(["#%02x%02x%02x%02x" % tuple(row) for row in unique.tolist()], dtype=object)
-    return names[inverse.reshape(-1)].tolist()
-
-
-def _node_to_json(node) -> dict:
-    if isinstance(node, Group):
-        return {"type": "group", "name": node.name, "opacity": float(node.opacity),
-                "transform": None if node.transform is None else [float(v) for v in node.transform],
-                "children": [_node_to_json(child) for child in node.children]}
-    if isinstance(node, Path):
-        return {"type": "path", "name": node.name, "vertices": node.vertices.tolist(),
-                "codes": node.codes.tolist(), "fill": _paint_to_json(node.fill),
-                "stroke": _stroke_to_json(node.stroke)}
-    if isinstance(node, Dots):
-        fill = _hex_colours(node.fill) if isinstance(node.fill, np.ndarray) else _paint_to_json(node.fill)
-        return {"type": "dots", "name": node.name, "centers": node.centers.tolist(),
-                "radii": node.radii.tolist(), "fill": fill}
-    raise TypeError(f"not a display-list node: {node!r}")
 
 
 def _node_from_json(data: dict):
@@ -351,13 +312,6 @@ def _node_from_json(data: dict):
         return Dots(data["name"], np.array(data["centers"], dtype=np.float64).reshape(-1, 2),
                     np.array(data["radii"], dtype=np.float64), fill)
     raise ValueError(f"unknown node type {kind!r}")
-
-
-def frame_to_json(frame: Frame) -> dict:
-    return {"vecfx": JSON_VERSION, "width": frame.width, "height": frame.height,
-            "frame": frame.index, "time": frame.time,
-            "background": None if frame.background is None else frame.background.hex(),
-            "root": _node_to_json(frame.root)}
 
 
 def frame_from_json(data: dict | str) -> Frame:

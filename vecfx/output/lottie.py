@@ -28,7 +28,7 @@ import numpy as np
 
 from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, segment_starts
 from ..geometry.shapes import UNIT_CIRCLE
-from ..render.colour_groups import dot_colour_groups
+from ..render.base import dot_color_groups
 from ._command import add_scene_arguments, check_out, scene_and_frames
 from ..files import write_file
 
@@ -188,7 +188,7 @@ def _dots_items(dots: Dots, matrix) -> list[dict]:
     a, b, c, d, _, _ = matrix
     similar = abs(b) < 1e-12 and abs(c) < 1e-12 and abs(a - d) < 1e-12
     groups = []
-    for paint, mask in dot_colour_groups(dots):
+    for paint, mask in dot_color_groups(dots):
         centers, radii = dots.centers[mask], np.broadcast_to(dots.radii, (len(dots.centers),))[mask]
         if similar:
             placed, sizes = _round(_apply(matrix, centers)), _round(2 * radii * abs(a))

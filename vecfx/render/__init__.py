@@ -1,4 +1,4 @@
-"""Backends: they walk a Frame and never know effects.
+"""Backends: they walk a Frame through one contract (base.py) and never know effects.
 
 `to_bytes(frame, fmt)` gives a file's bytes; render writes no files, the caller does.
 (`vecfx.render.png(frame, path)`, `svg`, `pdf` and `json`, the documented one-liners that
@@ -8,8 +8,9 @@ write a file, are vecfx.output.still's, attached to this package by vecfx/__init
 from __future__ import annotations
 
 from ..display import Frame
+from .base import Renderer
 from .cairo_backend import pdf_bytes, png_bytes
-from .json_backend import json_bytes
+from .json_backend import frame_to_json, json_bytes
 from .svg_backend import svg_bytes
 
 FORMATS = ("png", "svg", "pdf", "json")
@@ -29,4 +30,5 @@ def to_bytes(frame: Frame, fmt: str, png_compression: int = PNG_COMPRESSION) -> 
     return _ENCODERS[fmt](frame)
 
 
-__all__ = ["FORMATS", "PNG_COMPRESSION", "json_bytes", "pdf_bytes", "png_bytes", "svg_bytes", "to_bytes"]
+__all__ = ["FORMATS", "PNG_COMPRESSION", "Renderer", "frame_to_json", "json_bytes", "pdf_bytes", "png_bytes",
+           "svg_bytes", "to_bytes"]

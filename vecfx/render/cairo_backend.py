@@ -1,4 +1,6 @@
-"""One Cairo renderer for every Cairo surface: image (PNG) and PDF differ only in the surface.
+"""One Cairo renderer for every Cairo surface: image (PNG) and PDF differ only in the
+surface and in how dots are drawn (`PdfRenderer`). Both follow the backend contract
+(base.py) and use its two batch methods.
 
 Paths go to Cairo in one call each: the display list's vertices and codes are packed
 into a `cairo_path_data_t` buffer with numpy and handed over by `cairo_append_path`,
@@ -20,16 +22,16 @@ import numpy as np
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient,
                        Path, RadialGradient, Stroke, segment_starts)
 from ..geometry.shapes import UNIT_CIRCLE
-from .colour_groups import dot_colour_groups
+from .base import Renderer
 from .png_encode import encode_argb32
 
-_LIB = cairocffi.cairo
 _FFI = cairocffi.ffi
 
-_CAPS = {"butt": cairocffi.LINE_CAP_BUTT, "round": cairocffi.LINE_CAP_ROUND,
-         "square": cairocffi.LINE_CAP_SQUARE}
-_JOINS = {"miter": cairocffi.LINE_JOIN_MITER, "round": cairocffi.LINE_JOIN_ROUND,
-          "bevel": cairocffi.LINE_JOIN_BEVEL}
+# Cairo's line caps and joins by their display-list names.
+LINE_CAPS = {"butt": cairocffi.LINE_CAP_BUTT, "round": cairocffi.LINE_CAP_ROUND,
+             "square": cairocffi.LINE_CAP_SQUARE}
+LINE_JOINS = {"miter": cairocffi.LINE_JOIN_MITER, "round": cairocffi.LINE_JOIN_ROUND,
+              "bevel": cairocffi.LINE_JOIN_BEVEL}
 # PDF points per nominal pixel (CSS: 96 px per inch, 72 pt per inch).
 PT_PER_PX = 0.75
 
@@ -86,12 +88,6 @@ def path_data(vertices: np.ndarray, codes: np.ndarray) -> np.ndarray:
     return data
 
 
-def _append(pointer, data: np.ndarray) -> None:
-    buffer = _FFI.cast("cairo_path_data_t *", _FFI.from_buffer(data))
-    path = _FFI.new("cairo_path_t *", {"status": 0, "data": buffer, "num_data": len(data)})
-    _LIB.cairo_append_path(pointer, path)
-
-
 def circles_path_data(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
     """Path data for many circles, each a move and four Bézier quarter arcs, closed."""
     count = len(centers)
@@ -108,79 +104,17 @@ _CIRCLE_POINT_ROWS = np.array([1, 3, 4, 5, 7, 8, 9, 11, 12, 13, 15, 16, 17])
 _CIRCLE_POINTS = UNIT_CIRCLE
 
 
-def _pattern(paint) -> cairocffi.Pattern:
+def pattern(paint) -> cairocffi.Pattern:
+    """A Cairo pattern for a gradient paint."""
     if isinstance(paint, LinearGradient):
-        pattern = cairocffi.LinearGradient(*paint.start, *paint.end)
+        source = cairocffi.LinearGradient(*paint.start, *paint.end)
     elif isinstance(paint, RadialGradient):
-        pattern = cairocffi.RadialGradient(*paint.center, 0.0, *paint.center, paint.radius)
+        source = cairocffi.RadialGradient(*paint.center, 0.0, *paint.center, paint.radius)
     else:
         raise TypeError(f"not a paint: {paint!r}")
     for offset, color in paint.stops:
-        pattern.add_color_stop_rgba(offset, *color.rgba)
-    return pattern
-
-
-def _set_source(pointer, paint, alpha: float = 1.0) -> None:
-    """Solid colours in one call (no pattern object), their alpha times `alpha`; gradients
-    through a pattern (`alpha` is only ever below 1 for solid colours)."""
-    if isinstance(paint, Color):
-        _LIB.cairo_set_source_rgba(pointer, paint.r, paint.g, paint.b, paint.a * alpha)
-    else:
-        pattern = _pattern(paint)  # kept alive until Cairo holds its own reference
-        _LIB.cairo_set_source(pointer, pattern._pointer)
-
-
-def _apply_stroke(pointer, stroke: Stroke, alpha: float = 1.0) -> None:
-    _set_source(pointer, stroke.paint, alpha)
-    _LIB.cairo_set_line_width(pointer, stroke.width)
-    _LIB.cairo_set_line_cap(pointer, _CAPS[stroke.cap])
-    _LIB.cairo_set_line_join(pointer, _JOINS[stroke.join])
-    if stroke.dash:
-        _LIB.cairo_set_dash(pointer, _FFI.new("double[]", list(stroke.dash)), len(stroke.dash), 0.0)
-    else:
-        _LIB.cairo_set_dash(pointer, _FFI.NULL, 0, 0.0)
-
-
-# Cairo is called through the raw cffi library (`_LIB.cairo_*`), not cairocffi's wrapper
-# methods, which add a Python layer and a status query to every call; Cairo's error
-# status is sticky, so one check per drawn frame (`_check`) reports any failure.
-def _draw_path(pointer, path: Path, alpha: float = 1.0) -> None:
-    if len(path.codes) == 0 or (path.fill is None and path.stroke is None):
-        return
-    _LIB.cairo_new_path(pointer)
-    _append(pointer, path_data(path.vertices, path.codes))
-    if path.fill is not None:
-        _set_source(pointer, path.fill, alpha)
-        if path.stroke is not None:
-            _LIB.cairo_fill_preserve(pointer)
-        else:
-            _LIB.cairo_fill(pointer)
-    if path.stroke is not None:
-        _apply_stroke(pointer, path.stroke, alpha)
-        _LIB.cairo_stroke(pointer)
-
-
-def _single_paint(node) -> bool:
-    """Whether `node` is one Path painted once with a solid colour (a fill or a stroke, not
-    both): Cairo covers it in one operation, overlapping parts included, so drawing it at
-    alpha x matches drawing it into a group composited at opacity x (to 8-bit rounding:
-    pixels within 2/255)."""
-    if not isinstance(node, Path) or (node.fill is None) == (node.stroke is None):
-        return False
-    return isinstance(node.fill if node.fill is not None else node.stroke.paint, Color)
-
-
-def _draw_dots(pointer, dots: Dots) -> None:
-    if len(dots.centers) == 0:
-        return
-    if _LIB.cairo_surface_get_type(_LIB.cairo_get_target(pointer)) == cairocffi.SURFACE_TYPE_PDF:
-        _draw_dots_as_strokes(pointer, dots)
-        return
-    for paint, members in dot_colour_groups(dots):
-        _LIB.cairo_new_path(pointer)
-        _append(pointer, circles_path_data(dots.centers[members], dots.radii[members]))
-        _set_source(pointer, paint)
-        _LIB.cairo_fill(pointer)
+        source.add_color_stop_rgba(offset, *color.rgba)
+    return source
 
 
 # On PDF surfaces a dot is a zero-length segment stroked with round caps (PDF 1.7
@@ -212,25 +146,6 @@ def pdf_pen_width(pen_class: int) -> float:
     return _RELATIVE_FROM * PDF_DOT_WIDTH_RATIO ** (pen_class - _FIRST_RELATIVE)
 
 
-def _draw_dots_as_strokes(pointer, dots: Dots) -> None:
-    _LIB.cairo_save(pointer)
-    _LIB.cairo_set_line_cap(pointer, cairocffi.LINE_CAP_ROUND)
-    _LIB.cairo_set_dash(pointer, _FFI.NULL, 0, 0.0)
-    for paint, members in dot_colour_groups(dots):
-        centers = dots.centers[members]
-        classes = pdf_pen_classes(2.0 * dots.radii[members])
-        order = np.argsort(classes, kind="stable")
-        order = order[classes[order] > 0]  # a zero pen would be a hairline dot in PDF
-        bounds = np.flatnonzero(np.diff(classes[order])) + 1
-        _set_source(pointer, paint)
-        for chosen in np.split(order, bounds) if len(order) else ():
-            _LIB.cairo_new_path(pointer)
-            _append(pointer, _dot_segments(centers[chosen]))
-            _LIB.cairo_set_line_width(pointer, pdf_pen_width(int(classes[chosen[0]])))
-            _LIB.cairo_stroke(pointer)
-    _LIB.cairo_restore(pointer)
-
-
 def _dot_segments(centers: np.ndarray) -> np.ndarray:
     """Path data of a MOVE and a LINE to the same point, per centre."""
     count = len(centers)
@@ -243,58 +158,165 @@ def _dot_segments(centers: np.ndarray) -> np.ndarray:
     return data.reshape(-1, 2)
 
 
-def _draw(pointer, node) -> None:
-    if isinstance(node, Path):
-        _draw_path(pointer, node)
-    elif isinstance(node, Dots):
-        _draw_dots(pointer, node)
-    elif isinstance(node, Group):
-        _draw_group(pointer, node)
-    else:
-        raise TypeError(f"not a display-list node: {node!r}")
+def _single_paint(path: Path) -> bool:
+    """Whether `path` is painted once with a solid colour (a fill or a stroke, not both):
+    Cairo covers it in one operation, overlapping parts included, so drawing it at alpha
+    x matches drawing it into a group composited at opacity x (to 8-bit rounding: pixels
+    within 2/255)."""
+    if (path.fill is None) == (path.stroke is None):
+        return False
+    return isinstance(path.fill if path.fill is not None else path.stroke.paint, Color)
 
 
-def _draw_group(pointer, group: Group) -> None:
-    if group.opacity <= 0.0:
-        return
-    _LIB.cairo_save(pointer)
-    if group.transform is not None:
-        matrix = cairocffi.Matrix(*group.transform)  # alive during the call
-        _LIB.cairo_transform(pointer, matrix._pointer)
-    if group.opacity < 1.0 and len(group.children) == 1 and _single_paint(group.children[0]):
-        # A cross-dissolving cel of one path: its colour's alpha instead of a pushed group
-        # (a whole-frame intermediate surface: about half of such a frame's raster time).
-        _draw_path(pointer, group.children[0], group.opacity)
-    elif group.opacity < 1.0:
-        _LIB.cairo_push_group(pointer)
-        for child in group.children:
-            _draw(pointer, child)
-        _LIB.cairo_pop_group_to_source(pointer)
-        _LIB.cairo_paint_with_alpha(pointer, group.opacity)
-    else:
-        for child in group.children:
-            _draw(pointer, child)
-    _LIB.cairo_restore(pointer)
+class CairoRenderer(Renderer):
+    """Draws on a Cairo context, in its current user space (frame pixel units).
+
+    Cairo is called through the raw cffi library (`library.cairo_*`, by default
+    cairocffi's), not cairocffi's wrapper methods, which add a Python layer and a status
+    query to every call; Cairo's error status is sticky, so one check per drawn node tree
+    (`draw_frame`, `draw_node`) reports any failure. Groups need no state: Cairo keeps
+    the transform and the pushed group.
+    """
+
+    skips_invisible_groups = True
+
+    def __init__(self, context: cairocffi.Context, library=cairocffi.cairo):
+        self.context, self.pointer, self.library = context, context._pointer, library
+
+    def _append(self, data: np.ndarray) -> None:
+        buffer = _FFI.cast("cairo_path_data_t *", _FFI.from_buffer(data))
+        path = _FFI.new("cairo_path_t *", {"status": 0, "data": buffer, "num_data": len(data)})
+        self.library.cairo_append_path(self.pointer, path)
+
+    def _set_source(self, paint, alpha: float = 1.0) -> None:
+        """Solid colours in one call (no pattern object), their alpha times `alpha`;
+        gradients through a pattern (`alpha` is only ever below 1 for solid colours)."""
+        if isinstance(paint, Color):
+            self.library.cairo_set_source_rgba(self.pointer, paint.r, paint.g, paint.b, paint.a * alpha)
+        else:
+            source = pattern(paint)  # kept alive until Cairo holds its own reference
+            self.library.cairo_set_source(self.pointer, source._pointer)
+
+    def _apply_stroke(self, stroke: Stroke, alpha: float = 1.0) -> None:
+        library, pointer = self.library, self.pointer
+        self._set_source(stroke.paint, alpha)
+        library.cairo_set_line_width(pointer, stroke.width)
+        library.cairo_set_line_cap(pointer, LINE_CAPS[stroke.cap])
+        library.cairo_set_line_join(pointer, LINE_JOINS[stroke.join])
+        if stroke.dash:
+            library.cairo_set_dash(pointer, _FFI.new("double[]", list(stroke.dash)), len(stroke.dash), 0.0)
+        else:
+            library.cairo_set_dash(pointer, _FFI.NULL, 0, 0.0)
+
+    def _paint_path(self, path: Path, alpha: float) -> None:
+        if len(path.codes) == 0 or (path.fill is None and path.stroke is None):
+            return
+        library, pointer = self.library, self.pointer
+        library.cairo_new_path(pointer)
+        self._append(path_data(path.vertices, path.codes))
+        if path.fill is not None:
+            self._set_source(path.fill, alpha)
+            if path.stroke is not None:
+                library.cairo_fill_preserve(pointer)
+            else:
+                library.cairo_fill(pointer)
+        if path.stroke is not None:
+            self._apply_stroke(path.stroke, alpha)
+            library.cairo_stroke(pointer)
+
+    def _transform(self, group: Group) -> None:
+        if group.transform is not None:
+            matrix = cairocffi.Matrix(*group.transform)  # alive during the call
+            self.library.cairo_transform(self.pointer, matrix._pointer)
+
+    def begin_group(self, group: Group, state=None) -> None:
+        self.library.cairo_save(self.pointer)
+        self._transform(group)
+        if group.opacity < 1.0:
+            self.library.cairo_push_group(self.pointer)
+
+    def end_group(self, group: Group, state=None) -> None:
+        if group.opacity < 1.0:
+            self.library.cairo_pop_group_to_source(self.pointer)
+            self.library.cairo_paint_with_alpha(self.pointer, group.opacity)
+        self.library.cairo_restore(self.pointer)
+
+    def draw_path(self, path: Path, state=None) -> None:
+        self._paint_path(path, 1.0)
+
+    def draw_dots(self, dots: Dots, state=None) -> None:
+        self.draw_dots_by_color(dots, state)
+
+    def draw_faded_path(self, group: Group, path: Path, state=None) -> None:
+        """A cross-dissolving cel of one solid path: its colour's alpha instead of a pushed
+        group (a whole-frame intermediate surface: about half of such a frame's raster time)."""
+        if not _single_paint(path):
+            super().draw_faded_path(group, path, state)
+            return
+        self.library.cairo_save(self.pointer)
+        self._transform(group)
+        self._paint_path(path, group.opacity)
+        self.library.cairo_restore(self.pointer)
+
+    def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, state=None) -> None:
+        """The circles packed into Cairo's path data directly, one fill."""
+        self.library.cairo_new_path(self.pointer)
+        self._append(circles_path_data(centers, radii))
+        self._set_source(paint)
+        self.library.cairo_fill(self.pointer)
+
+    def draw_frame(self, frame: Frame) -> None:
+        """Background and the root group, in frame pixel units."""
+        if frame.background is not None:
+            context = self.context
+            context.save()
+            context.set_source_rgba(*frame.background.rgba)
+            context.rectangle(0, 0, frame.width, frame.height)
+            context.fill()
+            context.restore()
+        self.draw(frame.root)
+        self.context._check_status()
 
 
-def _check(context: cairocffi.Context) -> None:
-    context._check_status()
+class PdfRenderer(CairoRenderer):
+    """The Cairo renderer for PDF surfaces: dots as round-capped zero-length strokes, one
+    per colour and pen-width class (drawn the same way on any surface)."""
+
+    def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, state=None) -> None:
+        library, pointer = self.library, self.pointer
+        classes = pdf_pen_classes(2.0 * radii)
+        order = np.argsort(classes, kind="stable")
+        order = order[classes[order] > 0]  # a zero pen would be a hairline dot in PDF
+        bounds = np.flatnonzero(np.diff(classes[order])) + 1
+        library.cairo_save(pointer)
+        library.cairo_set_line_cap(pointer, cairocffi.LINE_CAP_ROUND)
+        library.cairo_set_dash(pointer, _FFI.NULL, 0, 0.0)
+        self._set_source(paint)
+        for chosen in np.split(order, bounds) if len(order) else ():
+            library.cairo_new_path(pointer)
+            self._append(_dot_segments(centers[chosen]))
+            library.cairo_set_line_width(pointer, pdf_pen_width(int(classes[chosen[0]])))
+            library.cairo_stroke(pointer)
+        library.cairo_restore(pointer)
+
+
+def renderer(context: cairocffi.Context) -> CairoRenderer:
+    """The Cairo renderer for `context`'s surface: PdfRenderer on PDF surfaces."""
+    library = cairocffi.cairo
+    if library.cairo_surface_get_type(library.cairo_get_target(context._pointer)) == cairocffi.SURFACE_TYPE_PDF:
+        return PdfRenderer(context)
+    return CairoRenderer(context)
 
 
 def draw_node(context: cairocffi.Context, node) -> None:
-    _draw(context._pointer, node)
-    _check(context)
+    """A display-list node on `context` (any surface), in its current user space."""
+    renderer(context).draw(node)
+    context._check_status()
 
 
 def draw_frame(context: cairocffi.Context, frame: Frame) -> None:
     """Background and the root group on any surface, in frame pixel units."""
-    if frame.background is not None:
-        context.save()
-        context.set_source_rgba(*frame.background.rgba)
-        context.rectangle(0, 0, frame.width, frame.height)
-        context.fill()
-        context.restore()
-    draw_node(context, frame.root)
+    renderer(context).draw_frame(frame)
 
 
 def raster(frame: Frame, scale: float = 1.0) -> cairocffi.ImageSurface:
@@ -303,7 +325,7 @@ def raster(frame: Frame, scale: float = 1.0) -> cairocffi.ImageSurface:
     surface = cairocffi.ImageSurface(cairocffi.FORMAT_ARGB32, width, height)
     context = cairocffi.Context(surface)
     context.scale(scale, scale)
-    draw_frame(context, frame)
+    CairoRenderer(context).draw_frame(frame)
     surface.flush()
     return surface
 
@@ -353,6 +375,6 @@ def pdf_bytes(frame: Frame, title: str | None = None) -> bytes:
                           title or f"vecfx frame {frame.index}")
     context = cairocffi.Context(surface)
     context.scale(PT_PER_PX, PT_PER_PX)
-    draw_frame(context, frame)
+    PdfRenderer(context).draw_frame(frame)
     surface.finish()
     return buffer.getvalue()

@@ -1,10 +1,80 @@
-"""The JSON display list (DESIGN.md §3): the public interchange for design pipelines."""
+"""The JSON display list (DESIGN.md §3): the public interchange for design pipelines.
+
+Written by a renderer on the backend contract whose state is the list a node's form is
+appended to; `vecfx.display.frame_from_json` reads it back.
+"""
 
 from __future__ import annotations
 
 import json
 
-from ..display import Frame, frame_to_json
+import numpy as np
+
+from ..display import JSON_VERSION, Color, Dots, Frame, Group, LinearGradient, Path, Stroke
+from .base import Renderer
+
+
+def _paint_to_json(paint):
+    if paint is None:
+        return None
+    if isinstance(paint, Color):
+        return paint.hex()
+    stops = [[float(offset), color.hex()] for offset, color in paint.stops]
+    if isinstance(paint, LinearGradient):
+        return {"type": "linear", "start": list(map(float, paint.start)),
+                "end": list(map(float, paint.end)), "stops": stops}
+    return {"type": "radial", "center": list(map(float, paint.center)),
+            "radius": float(paint.radius), "stops": stops}
+
+
+def _stroke_to_json(stroke: Stroke | None):
+    if stroke is None:
+        return None
+    return {"paint": _paint_to_json(stroke.paint), "width": float(stroke.width),
+            "cap": stroke.cap, "join": stroke.join,
+            "dash": None if stroke.dash is None else [float(d) for d in stroke.dash]}
+
+
+def _hex_colors(rgba: np.ndarray) -> list[str]:
+    """'#rrggbbaa' per row of an (N, 4) array, formatting each distinct colour once."""
+    quantised = np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.int64)
+    unique, inverse = np.unique(quantised, axis=0, return_inverse=True)
+    names = np.array(["#%02x%02x%02x%02x" % tuple(row) for row in unique.tolist()], dtype=object)
+    return names[inverse.reshape(-1)].tolist()
+
+
+class JsonRenderer(Renderer):
+    """Each node's JSON form appended to its parent's `children` list (the state)."""
+
+    def begin_group(self, group: Group, siblings: list) -> list:
+        children: list = []
+        siblings.append({"type": "group", "name": group.name, "opacity": float(group.opacity),
+                         "transform": None if group.transform is None else [float(v) for v in group.transform],
+                         "children": children})
+        return children
+
+    def end_group(self, group: Group, children: list) -> None:
+        pass
+
+    def draw_path(self, path: Path, siblings: list) -> None:
+        siblings.append({"type": "path", "name": path.name, "vertices": path.vertices.tolist(),
+                         "codes": path.codes.tolist(), "fill": _paint_to_json(path.fill),
+                         "stroke": _stroke_to_json(path.stroke)})
+
+    def draw_dots(self, dots: Dots, siblings: list) -> None:
+        fill = _hex_colors(dots.fill) if isinstance(dots.fill, np.ndarray) else _paint_to_json(dots.fill)
+        siblings.append({"type": "dots", "name": dots.name, "centers": dots.centers.tolist(),
+                         "radii": dots.radii.tolist(), "fill": fill})
+
+
+def frame_to_json(frame: Frame) -> dict:
+    """The frame's JSON form (plain lists and dicts, ready for json.dumps)."""
+    top: list = []
+    JsonRenderer().draw(frame.root, top)
+    return {"vecfx": JSON_VERSION, "width": frame.width, "height": frame.height,
+            "frame": frame.index, "time": frame.time,
+            "background": None if frame.background is None else frame.background.hex(),
+            "root": top[0]}
 
 
 def json_bytes(frame: Frame) -> bytes:

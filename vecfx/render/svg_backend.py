@@ -12,6 +12,7 @@ Colours are written as #rrggbb plus fill-opacity / stroke-opacity.
 
 from __future__ import annotations
 
+from typing import NamedTuple
 from xml.sax.saxutils import escape
 
 import numpy as np
@@ -19,7 +20,7 @@ import svgwrite
 
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, RadialGradient,
                        segment_starts)
-from .colour_groups import dot_colour_groups
+from .base import Renderer
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 # Path data is formatted for a whole frame at once as a numpy character matrix (one row
@@ -228,10 +229,20 @@ _PLACEHOLDER_ID = "vecfx-layers"
 _PATH_SLOT, _CIRCLES_SLOT = 0, 1
 
 
-class _Writer:
+class _Parent(NamedTuple):
+    """A group's state for its children: its element id, whether they are the top level
+    (groups there are layers, with ids of their own names) and where its opening tag is
+    (None for a root written without an element)."""
+
+    id: str
+    top_level: bool
+    opening: int | None
+
+
+class SvgRenderer(Renderer):
     """Writes the layer tree as text into `self.parts`, leaving a slot for each element's
-    path data; the slots are filled by one batched formatting pass per kind (paths, dot
-    circles) for the whole frame."""
+    path data; the slots are filled by one formatting pass per kind (`format_paths`,
+    `format_circles`) for the whole frame."""
 
     def __init__(self, frame: Frame):
         self.frame = frame
@@ -281,11 +292,6 @@ class _Writer:
         """One `<path>` with its data in `slot` (_PATH_SLOT or _CIRCLES_SLOT), `d` first."""
         self.parts.extend(('<path d="', slot, '"' + _attributes(attributes) + " />"))
 
-    def path(self, node: Path, parent_id: str) -> None:
-        attributes = self.path_attributes(node, parent_id)
-        self.paths.append((node.vertices, node.codes))
-        self.element(attributes, _PATH_SLOT)
-
     def path_attributes(self, node: Path, parent_id: str) -> dict[str, str]:
         """A path's attributes but its data: id, fill and stroke (gradients go to <defs>)."""
         attributes = {"id": self.unique_id(f"{parent_id}-{node.name}")}
@@ -307,20 +313,38 @@ class _Writer:
                 attributes["stroke-dasharray"] = " ".join(f"{d:.4g}" for d in stroke.dash)
         return attributes
 
-    def dots(self, node: Dots, parent_id: str) -> None:
-        for paint, mask in dot_colour_groups(node):
-            fill, opacity = self.paint(paint)
-            attributes = {"id": self.unique_id(f"{parent_id}-{node.name}"), "fill": fill}
-            if opacity < 1.0:
-                attributes["fill-opacity"] = f"{opacity:.4g}"
-            self.circles.append((node.centers[mask], node.radii[mask]))
-            self.element(attributes, _CIRCLES_SLOT)
+    def draw_path(self, path: Path, parent: _Parent) -> None:
+        if len(path.codes):
+            attributes = self.path_attributes(path, parent.id)
+            self.paths.append((path.vertices, path.codes))
+            self.element(attributes, _PATH_SLOT)
 
-    def group(self, node: Group, element_id: str, layer: bool) -> None:
-        opening = self._open(node, element_id, layer)
-        for child in node.children:
-            self.add(child, element_id)
-        self._close(opening)
+    def draw_dots(self, dots: Dots, parent: _Parent) -> None:
+        self.draw_dots_by_color(dots, parent)
+
+    def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, parent: _Parent) -> None:
+        """One `<path>` of two half-circle arcs per dot (SVG's own circles, shorter than
+        four Béziers)."""
+        fill, opacity = self.paint(paint)
+        attributes = {"id": self.unique_id(f"{parent.id}-{name}"), "fill": fill}
+        if opacity < 1.0:
+            attributes["fill-opacity"] = f"{opacity:.4g}"
+        self.circles.append((centers, radii))
+        self.element(attributes, _CIRCLES_SLOT)
+
+    def begin_group(self, group: Group, parent: _Parent | None) -> _Parent:
+        """A `<g>` with the group's opacity and transform; the root (no parent) only if
+        it has either, its children then being the top level."""
+        if parent is None:
+            wrapped = group.transform is not None or group.opacity < 1.0
+            opening = self._open(group, self.unique_id(group.name), layer=False) if wrapped else None
+            return _Parent(group.name, True, opening)
+        element_id = self.unique_id(group.name if parent.top_level else f"{parent.id}-{group.name}")
+        return _Parent(element_id, False, self._open(group, element_id, layer=parent.top_level))
+
+    def end_group(self, group: Group, state: _Parent) -> None:
+        if state.opening is not None:
+            self._close(state.opening)
 
     def _open(self, node: Group, element_id: str, layer: bool) -> int:
         self.parts.append(_opening_tag(node, element_id, layer))
@@ -332,29 +356,17 @@ class _Writer:
         else:
             self.parts.append("</g>")
 
-    def add(self, node, parent_id: str) -> None:
-        if isinstance(node, Group):
-            self.group(node, self.unique_id(f"{parent_id}-{node.name}"), layer=False)
-        elif isinstance(node, Path):
-            if len(node.codes):
-                self.path(node, parent_id)
-        elif isinstance(node, Dots):
-            self.dots(node, parent_id)
-        else:
-            raise TypeError(f"not a display-list node: {node!r}")
+    def format_paths(self, paths: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
+        """Path data of every path element, in one numpy pass for the whole frame."""
+        return batched_path_d(paths)
+
+    def format_circles(self, batches: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
+        """Path data of every dots element, in one numpy pass for the whole frame."""
+        return batched_circles_d(batches)
 
     def layers(self) -> str:
-        root = self.frame.root
-        wrapped = root.transform is not None or root.opacity < 1.0
-        opening = self._open(root, self.unique_id(root.name), layer=False) if wrapped else None
-        for child in root.children:
-            if isinstance(child, Group):
-                self.group(child, self.unique_id(child.name), layer=True)
-            else:
-                self.add(child, root.name)
-        if wrapped:
-            self._close(opening)
-        data = {_PATH_SLOT: iter(batched_path_d(self.paths)), _CIRCLES_SLOT: iter(batched_circles_d(self.circles))}
+        self.draw(self.frame.root)
+        data = {_PATH_SLOT: iter(self.format_paths(self.paths)), _CIRCLES_SLOT: iter(self.format_circles(self.circles))}
         return "".join(part if isinstance(part, str) else next(data[part]) for part in self.parts)
 
     def add_background(self) -> None:
@@ -375,7 +387,7 @@ class _Writer:
 
 
 def svg_text(frame: Frame) -> str:
-    return '<?xml version="1.0" encoding="utf-8" ?>\n' + _Writer(frame).document() + "\n"
+    return '<?xml version="1.0" encoding="utf-8" ?>\n' + SvgRenderer(frame).document() + "\n"
 
 
 def svg_bytes(frame: Frame) -> bytes:

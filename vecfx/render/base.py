@@ -1,0 +1,136 @@
+"""The backend contract: what a renderer implements, and the one walker that drives it.
+
+Modelled on matplotlib's `RendererBase`. A renderer *must* implement four methods:
+
+- `begin_group(group, state)` returns the state its children are drawn with; the group
+  carries its opacity and transform, which the renderer applies (or bakes in);
+- `end_group(group, state)` gets the state `begin_group` returned;
+- `draw_path(path, state)` and `draw_dots(dots, state)` draw one leaf.
+
+`state` is the renderer's own: what it needs to know about the parent while drawing a
+child (Cairo needs nothing, SVG the parent's element id, Lottie the transform so far and
+the list to append to). The walker (`Renderer.draw`) only hands it down.
+
+A renderer *may* implement the batch methods below for speed; each one's default draws
+through the required methods, so a new backend is complete with the four, and a test
+(tests/test_backend_contract.py) proves every override draws what its default draws:
+
+- `draw_faded_path(group, path, state)`: a group of one path at opacity below 1;
+- `draw_circles(name, centers, radii, paint, state)`: the dots of one colour, by default
+  one path of four-Bézier circles.
+
+`draw_dots_by_color` is a ready `draw_dots` for renderers that fill dots one colour at a
+time (all but the JSON writer, which keeps a Dots node whole).
+"""
+
+from __future__ import annotations
+
+import abc
+from typing import Any, Iterator
+
+import numpy as np
+
+from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Group, Path, colour_keys
+from ..geometry.shapes import UNIT_CIRCLE
+
+
+class Renderer(abc.ABC):
+    """One backend: the required drawing methods, optional batch methods, the walker."""
+
+    # A group at opacity 0 and everything in it is left out (a raster shows nothing of
+    # it) rather than written, as SVG and JSON do to keep the tree.
+    skips_invisible_groups = False
+
+    @abc.abstractmethod
+    def begin_group(self, group: Group, state: Any) -> Any:
+        """Open `group` (apply its transform and opacity); return its children's state."""
+
+    @abc.abstractmethod
+    def end_group(self, group: Group, state: Any) -> None:
+        """Close `group`; `state` is what `begin_group` returned for it."""
+
+    @abc.abstractmethod
+    def draw_path(self, path: Path, state: Any) -> None:
+        """Fill and/or stroke one path (which may have no codes, or neither paint)."""
+
+    @abc.abstractmethod
+    def draw_dots(self, dots: Dots, state: Any) -> None:
+        """Fill one Dots node's circles (which may be none)."""
+
+    def draw_faded_path(self, group: Group, path: Path, state: Any) -> None:
+        """A group holding only `path`, at opacity below 1 (a cross-dissolving cel).
+        Default: the group opened, the path drawn, the group closed."""
+        inner = self.begin_group(group, state)
+        self.draw_path(path, inner)
+        self.end_group(group, inner)
+
+    def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, state: Any) -> None:
+        """Filled circles of one paint (at least one). Default: one path of four-Bézier
+        circles named `name`, through `draw_path`."""
+        vertices, codes = circle_subpaths(centers, radii)
+        self.draw_path(Path(name, vertices, codes, fill=paint), state)
+
+    def draw_dots_by_color(self, dots: Dots, state: Any) -> None:
+        """`draw_dots` as one `draw_circles` per colour, in order of first appearance."""
+        for paint, members in dot_color_groups(dots):
+            self.draw_circles(dots.name, dots.centers[members], dots.radii[members], paint, state)
+
+    def draw(self, node, state: Any = None) -> None:
+        """Draw a display-list node and everything below it: the walker, and the one
+        place that tells node types apart."""
+        if isinstance(node, Path):
+            self.draw_path(node, state)
+        elif isinstance(node, Dots):
+            self.draw_dots(node, state)
+        elif isinstance(node, Group):
+            if node.opacity < 1.0:
+                if node.opacity <= 0.0 and self.skips_invisible_groups:
+                    return
+                if len(node.children) == 1 and isinstance(node.children[0], Path):
+                    self.draw_faded_path(node, node.children[0], state)
+                    return
+            inner = self.begin_group(node, state)
+            for child in node.children:
+                self.draw(child, inner)
+            self.end_group(node, inner)
+        else:
+            raise TypeError(f"not a display-list node: {node!r}")
+
+
+# One circle as path codes: MOVE to (r, 0), four cubic quarter arcs, CLOSE.
+_CIRCLE = np.vstack([UNIT_CIRCLE, UNIT_CIRCLE[:1]])
+_CIRCLE_CODES = np.array([MOVE] + [CUBIC] * 12 + [CLOSE], dtype=np.uint8)
+
+
+def circle_subpaths(centers: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and codes of many circles, one closed four-Bézier subpath each."""
+    vertices = centers[:, None, :] + radii[:, None, None] * _CIRCLE
+    return vertices.reshape(-1, 2), np.tile(_CIRCLE_CODES, len(centers))
+
+
+def dot_color_groups(dots: Dots) -> Iterator[tuple[Any, Any]]:
+    """(paint, members) pairs: one per distinct colour (8-bit quantised), in order of first
+    appearance; `members` indexes the dots (a slice, or an index array in dot order).
+    No dots, no pairs (so no backend writes an empty element).
+
+    One np.unique with return_inverse and one stable argsort, then a split: O(N log N)
+    whatever the number of colours (comparing every dot against every colour was O(N·K)).
+    """
+    if len(dots.centers) == 0:
+        return
+    if not isinstance(dots.fill, np.ndarray):
+        yield dots.fill, slice(None)
+        return
+    keys = colour_keys(dots.fill)
+    quantised = np.round(np.clip(dots.fill, 0.0, 1.0) * 255).astype(np.int64)
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    if len(first) == 1:
+        yield Color(*(quantised[0] / 255.0)), slice(None)
+        return
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+    group = rank[inverse.ravel()]
+    order = np.argsort(group, kind="stable")
+    bounds = np.flatnonzero(np.diff(group[order])) + 1
+    for members in np.split(order, bounds):
+        yield Color(*(quantised[members[0]] / 255.0)), members
