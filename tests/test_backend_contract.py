@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import collections
 import glob
+import json
 import os
 import re
+import tracemalloc
 from xml.etree import ElementTree
 
 import cairocffi
@@ -16,9 +18,11 @@ import numpy as np
 import pytest
 
 import vecfx
+from vecfx.cli import main
 from vecfx.display import Color, Dots, Frame, Group, Path, Stroke, polyline
 from vecfx.render import Renderer, cairo_backend, svg_backend
 from vecfx.render.base import dot_color_groups
+from vecfx.render.lottie import LottieRenderer, node_items
 
 from test_display import sample_frame
 
@@ -254,3 +258,80 @@ def dot_batches(frame: Frame):
     for node in frame.root.walk():
         if type(node) is Dots:
             yield from dot_color_groups(node)
+
+
+# --- Lottie: ellipses and batched circles --------------------------------------------------
+
+def lottie_geometry(items: list) -> list:
+    """Items with circles as (x, y, r): an ellipse's position and half size, a four-Bézier
+    circle's knots' mean and spread; shape names dropped (the default path names them)."""
+    result = []
+    for item in items:
+        kind = item["ty"]
+        if kind == "gr":
+            result.append(("gr", item["nm"], lottie_geometry(item["it"])))
+        elif kind == "el":
+            result.append(("circle", [*item["p"]["k"], item["s"]["k"][0] / 2]))
+        elif kind == "sh" and len(item["ks"]["k"]["v"]) == 4 and item["ks"]["k"]["c"]:
+            knots = np.array(item["ks"]["k"]["v"])
+            center = knots.mean(axis=0)
+            result.append(("circle", [*center, float(np.abs(knots - center).max())]))
+        else:
+            result.append({key: value for key, value in item.items() if key != "nm"})
+    return result
+
+
+def assert_lottie_close(ours, theirs, label):
+    assert type(ours) is type(theirs), label
+    if isinstance(ours, (list, tuple)):
+        assert len(ours) == len(theirs), label
+        if ours and all(isinstance(value, float) for value in ours):
+            np.testing.assert_allclose(ours, theirs, atol=2e-3, err_msg=label)
+            return
+        for mine, other in zip(ours, theirs):
+            assert_lottie_close(mine, other, label)
+    elif isinstance(ours, dict):
+        assert ours.keys() == theirs.keys(), label
+        for key in ours:
+            assert_lottie_close(ours[key], theirs[key], label)
+    else:
+        assert ours == theirs, label
+
+
+def plain_lottie_items(frame: Frame) -> list:
+    items: list = []
+    defaults_only(LottieRenderer)().draw(frame.root, ((1.0, 0.0, 0.0, 1.0, 0.0, 0.0), items))
+    return items[::-1]
+
+
+@pytest.mark.parametrize("label, frame", FRAMES, ids=FRAME_IDS)
+def test_lottie_circles_are_the_default_bezier_circles(label, frame):
+    ours, theirs = lottie_geometry(node_items(frame.root)), lottie_geometry(plain_lottie_items(frame))
+    assert_lottie_close(ours, theirs, label)
+
+
+def test_lottie_uses_ellipses_where_the_transform_keeps_circles_round():
+    text = json.dumps(node_items(transformed_frame().root))
+    assert '"ty": "el"' in text and text.count('"ty": "el"') == 3 + 3   # the root's and "scaled"'s dots
+
+
+# --- Lottie: one frame in memory at a time ------------------------------------------------
+
+def lottie_peak_bytes(tmp_path, frames: int) -> int:
+    out = tmp_path / f"river-{frames}.json"
+    arguments = ["lottie", "--effect", "river", "--size", "320x240", "--frames", f"0:{frames}", "--out", str(out),
+                 "--quiet"]
+    main(arguments[:6] + ["0:1"] + arguments[7:])      # warm caches (layouts, imports) outside the measure
+    tracemalloc.start()
+    try:
+        assert main(arguments) == 0
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_lottie_export_memory_does_not_grow_with_the_frame_count(tmp_path):
+    short, long = lottie_peak_bytes(tmp_path, 4), lottie_peak_bytes(tmp_path, 24)
+    assert long < 1.25 * short, (short, long)
+    document = json.loads((tmp_path / "river-24.json").read_text())
+    assert len(document["layers"]) == 24 and document["meta"]["first_frame"] == 0

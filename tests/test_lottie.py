@@ -15,7 +15,7 @@ import vecfx
 from vecfx.cli import main
 from vecfx.display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path,
                            RadialGradient, Stroke)
-from vecfx.output.lottie import bezier_shapes, frames_document
+from vecfx.render.lottie import bezier_shapes, frames_document
 from vecfx.render import png_bytes
 
 FRAMES = 6

@@ -1,247 +1,28 @@
-"""`vecfx lottie`: frames baked into a Lottie animation (JSON, bodymovin 5.x schema).
-
-Each frame becomes one shape layer shown for exactly that frame (`ip` = k, `op` = k + 1),
-so any player shows the render frame by frame. The display list maps directly:
-- a Path's subpaths become Lottie Bézier shapes (`sh`): a cubic segment's control points
-  become the out-tangent of its start and the in-tangent of its end (relative to the
-  vertex), straight segments have zero tangents, a CLOSE closes the shape; one fill
-  (`fl`, nonzero rule) and/or stroke (`st`, caps, joins, dashes) styles all of them;
-  gradients become `gf`/`gs`;
-- Dots become ellipses (`el`) with one fill per colour;
-- Groups become Lottie groups (`gr`) with their opacity. Transforms are baked into the
-  coordinates (an affine map takes Béziers to Béziers exactly; stroke widths and dot
-  radii scale by the square root of the determinant), as Lottie has no matrix transform;
-- the background is a rectangle at the bottom of each frame layer.
-Colours are RGBA floats; opacity is 0–100. Lottie lists shapes top first, so drawing order
-is reversed on the way out. Group opacity in Lottie multiplies into each child rather than
-compositing the group first: overlapping children of a translucent group look slightly
-different than in SVG or PDF.
-"""
+"""`vecfx lottie`: a scene's frames baked into a Lottie animation (vecfx.render.lottie),
+streamed to the file a frame at a time."""
 
 from __future__ import annotations
 
-import json
-import math
 import os
 
-import numpy as np
-
-from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, segment_starts
-from ..geometry.shapes import UNIT_CIRCLE
-from ..render.base import dot_color_groups
+from ..files import atomic_path
+from ..render.lottie import document_chunks
 from ._command import add_scene_arguments, check_out, scene_and_frames
-from ..files import write_file
 
 COMMAND = "lottie"
 HELP = "bake the frames into a Lottie animation (JSON)"
 
-IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
-_CAPS = {"butt": 1, "round": 2, "square": 3}
-_JOINS = {"miter": 1, "round": 2, "bevel": 3}
-_DIGITS = 3
 
-
-def _static(value):
-    return {"a": 0, "k": value}
-
-
-def _round(values) -> list:
-    return np.round(np.asarray(values, dtype=np.float64), _DIGITS).tolist()
-
-
-def _compose(outer, inner):
-    a, b, c, d, e, f = outer
-    a2, b2, c2, d2, e2, f2 = inner
-    return (a * a2 + c * b2, b * a2 + d * b2, a * c2 + c * d2, b * c2 + d * d2,
-            a * e2 + c * f2 + e, b * e2 + d * f2 + f)
-
-
-def _apply(matrix, points: np.ndarray) -> np.ndarray:
-    a, b, c, d, e, f = matrix
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    return np.stack([a * points[:, 0] + c * points[:, 1] + e, b * points[:, 0] + d * points[:, 1] + f], axis=-1)
-
-
-def _linear_scale(matrix) -> float:
-    a, b, c, d, _, _ = matrix
-    return math.sqrt(abs(a * d - b * c))
-
-
-def _group_transform(opacity: float = 1.0) -> dict:
-    return {"ty": "tr", "a": _static([0, 0]), "p": _static([0, 0]), "s": _static([100, 100]),
-            "r": _static(0), "o": _static(round(100 * opacity, _DIGITS)), "sk": _static(0), "sa": _static(0)}
-
-
-def _gradient(paint, matrix) -> dict:
-    stops = paint.stops
-    colours = [v for offset, colour in stops for v in (offset, *colour.rgba[:3])]
-    alphas = [v for offset, colour in stops for v in (offset, colour.rgba[3])]
-    if isinstance(paint, LinearGradient):
-        start, end = _apply(matrix, [paint.start, paint.end])
-        kind = 1
-    else:
-        center = np.asarray(paint.center, dtype=np.float64)
-        start, end = _apply(matrix, [center, center + (paint.radius, 0.0)])
-        kind = 2
-    return {"t": kind, "s": _static(_round(start)), "e": _static(_round(end)),
-            "g": {"p": len(stops), "k": _static(_round(colours + alphas))}}
-
-
-def _fill(paint, matrix) -> dict:
-    if isinstance(paint, Color):
-        return {"ty": "fl", "c": _static(_round([*paint.rgba[:3], 1.0])), "o": _static(round(100 * paint.rgba[3], 2)),
-                "r": 1}
-    return {"ty": "gf", **_gradient(paint, matrix), "o": _static(100), "r": 1}
-
-
-def _stroke(stroke, matrix) -> dict:
-    style = {"w": _static(round(stroke.width * _linear_scale(matrix), _DIGITS)), "lc": _CAPS[stroke.cap],
-             "lj": _JOINS[stroke.join], "ml": 4}
-    if stroke.dash:
-        scale = _linear_scale(matrix)
-        style["d"] = [{"n": "d" if k % 2 == 0 else "g", "nm": "dash" if k % 2 == 0 else "gap",
-                       "v": _static(round(length * scale, _DIGITS))} for k, length in enumerate(stroke.dash)]
-    if isinstance(stroke.paint, Color):
-        colour = stroke.paint.rgba
-        return {"ty": "st", "c": _static(_round([*colour[:3], 1.0])), "o": _static(round(100 * colour[3], 2)), **style}
-    return {"ty": "gs", **_gradient(stroke.paint, matrix), "o": _static(100), **style}
-
-
-def _same_point(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise numpy.allclose(a, b)."""
-    return np.all(np.abs(a - b) <= 1e-8 + 1e-5 * np.abs(b), axis=-1)
-
-
-def bezier_shapes(vertices: np.ndarray, codes: np.ndarray) -> list[dict]:
-    """Lottie shape data ({"c", "v", "i", "o"}) for each subpath of a display-list path
-    (which starts with MOVE): knots with in- and out-tangents relative to them.
-
-    Built for all subpaths at once: knots are the MOVE and LINE points, the end point of
-    each cubic segment and, on CLOSE, the start point if the path is not back there yet.
-    """
-    vertices = np.asarray(vertices, dtype=np.float64)
-    codes = np.asarray(codes)
-    if len(codes) == 0:
-        return []
-    subpath = np.cumsum(codes == MOVE) - 1
-    cubic_end = np.zeros(len(codes), dtype=bool)
-    cubic_end[np.flatnonzero(segment_starts(codes)) + 2] = True
-    plain = (codes == MOVE) | (codes == LINE) | cubic_end
-    # A CLOSE adds a knot where it does not end on the last knot before it (for a CLOSE
-    # right after another, that is where the first one ended).
-    last_knot = np.maximum.accumulate(np.where(plain, np.arange(len(codes)), 0))
-    closing = codes == CLOSE
-    after_close = np.flatnonzero(closing[1:] & closing[:-1]) + 1
-    last_knot[after_close] = after_close - 1
-    closing[closing] = ~_same_point(vertices[closing], vertices[last_knot[closing]])
-    rows = np.flatnonzero(plain | closing)
-    knots = vertices[rows]
-    ins = np.where(cubic_end[rows][:, None], vertices[rows - 1] - knots, 0.0)
-    outs = np.zeros_like(knots)
-    # The out-tangent of a knot followed by a cubic segment points to that segment's first control.
-    followed = np.flatnonzero(cubic_end[rows[1:]])
-    outs[followed] = vertices[rows[followed + 1] - 2] - knots[followed]
-    owner = subpath[rows]
-    closed = np.zeros(subpath[-1] + 1, dtype=bool)
-    closed[subpath[codes == CLOSE]] = True
-    starts = np.searchsorted(owner, np.arange(len(closed)))
-    ends = np.append(starts[1:], len(rows))
-    # A closed subpath whose last knot is its first: one knot, taking the last in-tangent.
-    merge = closed & (ends - starts > 1)
-    merge[merge] = _same_point(knots[ends[merge] - 1], knots[starts[merge]])
-    ins[starts[merge]] = ins[ends[merge] - 1]
-    keep = np.ones(len(rows), dtype=bool)
-    keep[ends[merge] - 1] = False
-    kept_before = np.concatenate([[0], np.cumsum(keep)])
-    starts, ends = kept_before[starts], kept_before[ends]
-    v, i, o = (_round(values[keep]) for values in (knots, ins, outs))
-    return [{"c": bool(closed[k]), "v": v[start:end], "i": i[start:end], "o": o[start:end]}
-            for k, (start, end) in enumerate(zip(starts.tolist(), ends.tolist())) if end > start]
-
-
-def _path_items(path: Path, matrix) -> list[dict]:
-    if len(path.codes) == 0 or (path.fill is None and path.stroke is None):
-        return []
-    vertices = _apply(matrix, path.vertices)
-    items = [{"ty": "sh", "nm": path.name, "ks": _static(shape)} for shape in bezier_shapes(vertices, path.codes)]
-    if path.stroke is not None:
-        items.append(_stroke(path.stroke, matrix))     # listed first: drawn above the fill
-    if path.fill is not None:
-        items.append(_fill(path.fill, matrix))
-    return [{"ty": "gr", "nm": path.name, "it": items + [_group_transform()]}]
-
-
-_CIRCLE = np.vstack([UNIT_CIRCLE, UNIT_CIRCLE[:1]])
-_CIRCLE_CODES = np.array([MOVE] + [CUBIC] * 12 + [CLOSE], dtype=np.uint8)
-
-
-def _circle_shapes(centers: np.ndarray, radii: np.ndarray, matrix) -> list[dict]:
-    """Four-Bézier circles through a general transform, as shape data, all in one pass."""
-    vertices = centers[:, None, :] + radii[:, None, None] * _CIRCLE
-    codes = np.tile(_CIRCLE_CODES, len(centers))
-    return [{"ty": "sh", "ks": _static(shape)} for shape in bezier_shapes(_apply(matrix, vertices), codes)]
-
-
-def _dots_items(dots: Dots, matrix) -> list[dict]:
-    if len(dots.centers) == 0:
-        return []
-    a, b, c, d, _, _ = matrix
-    similar = abs(b) < 1e-12 and abs(c) < 1e-12 and abs(a - d) < 1e-12
-    groups = []
-    for paint, mask in dot_color_groups(dots):
-        centers, radii = dots.centers[mask], np.broadcast_to(dots.radii, (len(dots.centers),))[mask]
-        if similar:
-            placed, sizes = _round(_apply(matrix, centers)), _round(2 * radii * abs(a))
-            shapes = [{"ty": "el", "p": _static(p), "s": _static([s, s])} for p, s in zip(placed, sizes)]
-        else:
-            shapes = _circle_shapes(centers, radii, matrix)
-        groups.append({"ty": "gr", "nm": dots.name, "it": shapes + [_fill(paint, matrix), _group_transform()]})
-    return groups[::-1]
-
-
-def node_items(node, matrix=IDENTITY) -> list[dict]:
-    """Lottie shape items for a display-list node (top first)."""
-    if isinstance(node, Path):
-        return _path_items(node, matrix)
-    if isinstance(node, Dots):
-        return _dots_items(node, matrix)
-    if isinstance(node, Group):
-        if node.opacity <= 0.0:
-            return []
-        inner = matrix if node.transform is None else _compose(matrix, tuple(node.transform))
-        items = [item for child in reversed(node.children) for item in node_items(child, inner)]
-        return [{"ty": "gr", "nm": node.name, "it": items + [_group_transform(node.opacity)]}]
-    raise TypeError(f"not a display-list node: {node!r}")
-
-
-def _frame_layer(frame, position: int) -> dict:
-    shapes = node_items(frame.root)
-    if frame.background is not None:
-        shapes.append({"ty": "gr", "nm": "background", "it": [
-            {"ty": "rc", "p": _static([frame.width / 2, frame.height / 2]), "s": _static([frame.width, frame.height]),
-             "r": _static(0)}, _fill(frame.background, IDENTITY), _group_transform()]})
-    return {"ddd": 0, "ind": position + 1, "ty": 4, "nm": f"frame {frame.index}", "sr": 1, "ao": 0, "bm": 0,
-            "ip": position, "op": position + 1, "st": 0,
-            "ks": {"a": _static([0, 0, 0]), "p": _static([0, 0, 0]), "s": _static([100, 100, 100]),
-                   "r": _static(0), "o": _static(100)},
-            "shapes": shapes}
-
-
-def frames_document(frames, fps: float, name: str = "vecfx") -> dict:
-    """A Lottie animation showing display-list `frames` (a non-empty list) one per frame."""
-    layers = [_frame_layer(frame, position) for position, frame in enumerate(frames)]
-    return {"v": "5.7.0", "nm": name, "fr": fps, "ip": 0, "op": len(layers), "w": frames[0].width,
-            "h": frames[0].height, "ddd": 0, "assets": [], "markers": [], "layers": layers[::-1],
-            "meta": {"g": "vecfx", "first_frame": frames[0].index}}
-
-
-def lottie_document(scene, frames: range | None = None) -> dict:
+def write_lottie(scene, path: str, frames: range | None = None) -> int:
+    """Write the Lottie animation of `frames` of `scene` (default all) to `path`
+    atomically; the number of bytes written."""
     frames = range(scene.frames) if frames is None else frames
-    return frames_document([scene.frame(index) for index in frames], scene.fps, scene.name)
-
-
-def lottie_bytes(scene, frames: range | None = None) -> bytes:
-    return json.dumps(lottie_document(scene, frames), separators=(",", ":"), allow_nan=False).encode("utf-8")
+    written = 0
+    with atomic_path(path) as (_, stream):
+        for chunk in document_chunks(lambda position: scene.frame(frames[position]), len(frames), scene.fps,
+                                     scene.name):
+            written += stream.write(chunk)
+    return written
 
 
 def add_arguments(parser) -> None:
@@ -253,8 +34,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     check_out(args.out, (".json",))
     scene, frames = scene_and_frames(args)
-    data = lottie_bytes(scene, frames)
-    write_file(args.out, data)
+    written = write_lottie(scene, args.out, frames)
     if not args.quiet:
-        print(f"wrote {len(frames)} frames ({len(data) / 1e6:.1f} MB) to {os.path.abspath(args.out)}")
+        print(f"wrote {len(frames)} frames ({written / 1e6:.1f} MB) to {os.path.abspath(args.out)}")
     return 0
