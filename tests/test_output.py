@@ -1,5 +1,6 @@
 """Frame sequences: manifest, resume, kill safety, interrupts, failures, workers, shards, Dask."""
 
+import contextlib
 import errno
 import json
 import os
@@ -27,9 +28,8 @@ def river(**overrides):
 
 
 def contents(folder):
-    """name -> bytes of every file in `folder` (the lock file aside)."""
-    return {name: open(os.path.join(folder, name), "rb").read()
-            for name in sorted(os.listdir(folder)) if name != ".vecfx-manifest.lock"}
+    """name -> bytes of every file in `folder`."""
+    return {name: open(os.path.join(folder, name), "rb").read() for name in sorted(os.listdir(folder))}
 
 
 def frame_files(folder):
@@ -229,7 +229,9 @@ def test_write_failure_is_a_clear_error_and_leaves_nothing_half_written(tmp_path
     monkeypatch.setattr(os, "fsync", failing_fsync)
     assert main(["render", *SMALL, "--frames", "0:24", "--out", str(tmp_path)]) == 1
     stderr = capsys.readouterr().err
-    assert message in stderr and "frame_0003" in stderr and "Traceback" not in stderr
+    # Seven fsyncs: frame 0's two files, the folder and the manifest (saved after the
+    # first frame), then frame 1's files and frame 2's PNG; its SVG fails.
+    assert message in stderr and "frame_0002.svg" in stderr and "Traceback" not in stderr
     left = contents(tmp_path)
     assert not [name for name in left if name.endswith(".part")]
     assert all(clean[name] == data for name, data in left.items() if name.startswith("frame_"))
@@ -292,14 +294,23 @@ def test_scheduler_without_dask_or_cluster_is_a_clear_error(tmp_path, capsys, mo
     assert "pip install 'vecfx[dask]'" in capsys.readouterr().err
 
 
-def test_a_full_disk_for_real(tmp_path, capsys, clean):
-    """On a 300 KiB tmpfs (needs the right to mount; skipped without it)."""
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=300k", "tmpfs", str(disk)], capture_output=True)
+@contextlib.contextmanager
+def tmpfs(folder, size: str):
+    """A tmpfs of `size` mounted on the new folder `folder` for the block (needs the right
+    to mount; the test is skipped without it)."""
+    folder.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(folder)], capture_output=True)
     if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.decode().strip()}")
+        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.decode().strip()}")
     try:
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)], check=True)
+
+
+def test_a_full_disk_for_real(tmp_path, capsys, clean):
+    """On a 300 KiB tmpfs."""
+    with tmpfs(tmp_path / "disk", "300k") as disk:
         out = disk / "out"
         assert main(["render", *SMALL, "--frames", "0:24", "--out", str(out)]) == 1
         assert "No space left on device" in capsys.readouterr().err
@@ -310,8 +321,6 @@ def test_a_full_disk_for_real(tmp_path, capsys, clean):
         assert all(clean[name] == data for name, data in left.items())
         listed = {entry["file"] for entries in manifest["frames"].values() for entry in entries.values()}
         assert listed <= set(left)
-    finally:
-        subprocess.run(["umount", str(disk)], check=True)
 
 
 @pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs /proc to name fsynced files")
@@ -327,10 +336,10 @@ def test_frames_are_flushed_in_a_batch_before_the_manifest_lists_them(tmp_path, 
     assert main(["render", *SMALL, "--frames", "0:3", "--out", str(tmp_path)]) == 0
     frames = sorted(name for name in os.listdir(tmp_path) if name.startswith("frame_"))
     # No frame is synced under its temporary name; each is synced once, by its own name,
-    # then the folder, then the manifest's temporary file.
-    assert synced[:len(frames)] == frames
-    assert synced[len(frames)] == tmp_path.name
-    assert synced[len(frames) + 1].endswith(".part") and len(synced) == len(frames) + 2
+    # in a batch before the folder and then the manifest's temporary file: the first frame
+    # alone (saved at once), then the other two (within a second).
+    assert synced == [*frames[:2], tmp_path.name, synced[3], *frames[2:], tmp_path.name, synced[-1]]
+    assert synced[3].endswith(".part") and synced[-1].endswith(".part")
     listed = json.loads((tmp_path / "manifest.json").read_text())["frames"]
     assert sorted(entry["file"] for entries in listed.values() for entry in entries.values()) == frames
 
@@ -374,3 +383,119 @@ def test_single_frame_writes_are_safe_from_a_render_cleaning_the_folder(tmp_path
     monkeypatch.setattr(files.os, "replace", replace_after_a_cleaning)
     render.png(sample_frame(), tmp_path / "still.png")
     assert sorted(os.listdir(tmp_path)) == ["still.png"]
+
+
+# --- the manifest: locks, when it is saved, what it trusts ------------------------------
+
+def test_shards_leave_no_lock_file_and_lock_the_manifest_itself(tmp_path):
+    """Shards lock manifest.json itself; a waiter that wakes holding the lock of a file
+    that has since been replaced must not share the critical section with a newcomer
+    that locked the new file."""
+    import threading
+
+    from vecfx.output.manifest import _locked
+
+    assert main(["render", *SMALL, "--frames", "0:4", "--shard", "1/2", "--out", str(tmp_path)]) == 0
+    assert sorted(os.listdir(tmp_path)) == ["frame_0000.png", "frame_0000.svg", "frame_0002.png",
+                                            "frame_0002.svg", "manifest.json"]
+    path = str(tmp_path / "manifest.json")
+    inside, spans, ready = threading.Event(), {}, threading.Event()
+
+    def hold(name, replace):
+        with _locked(path):
+            spans[name] = [time.monotonic()]
+            inside.set()
+            if replace:
+                ready.wait(5)
+                time.sleep(0.2)                         # the waiter is blocked on this file now
+                write_file(path, b"{}")                 # as a save does: a new file, renamed over it
+            else:
+                time.sleep(0.3)
+            spans[name].append(time.monotonic())
+
+    first = threading.Thread(target=hold, args=("first", True))
+    first.start()
+    inside.wait(5)
+    waiter = threading.Thread(target=hold, args=("waiter", False))
+    waiter.start()                                      # blocks on the file that is about to be replaced
+    ready.set()
+    first.join()
+    newcomer = threading.Thread(target=hold, args=("newcomer", False))
+    newcomer.start()                                    # opens the new file
+    waiter.join()
+    newcomer.join()
+    (a, b), (c, d) = spans["waiter"], spans["newcomer"]
+    assert b <= c or d <= a, spans                      # one after the other, never both inside
+    assert sorted(os.listdir(tmp_path))[-1] == "manifest.json" and len(os.listdir(tmp_path)) == 5
+
+
+def test_a_planted_link_is_never_followed(tmp_path, capsys):
+    """manifest.json replaced by a link between the start and a save of a shard."""
+    from vecfx.output.manifest import Manifest
+
+    precious = tmp_path / "precious"
+    precious.write_text("keep")
+    out = tmp_path / "out"
+    out.mkdir()
+    manifest = Manifest.open(str(out), river(), resume=False, shared=True)
+    (out / "manifest.json").symlink_to(precious)
+    results = list(render_frames(river(), str(tmp_path / "other"), frames=range(1)))
+    with pytest.raises(OSError, match="not a regular file"):
+        manifest.record(results[0])                    # the first frame is saved at once
+    assert precious.read_text() == "keep"
+
+
+def test_the_manifest_is_saved_after_the_first_frame(tmp_path, monkeypatch):
+    """A render stopped in its first second keeps its first frame."""
+    from vecfx.output import manifest as manifest_module
+
+    monkeypatch.setattr(manifest_module, "_SAVE_EVERY_SECONDS", 3600.0)
+    results = render_frames(river(), str(tmp_path), frames=range(3))
+    first = next(results)
+    listed = json.loads((tmp_path / "manifest.json").read_text())["frames"]
+    assert first.index == 0 and list(listed) == ["0"]
+    next(results)
+    assert list(json.loads((tmp_path / "manifest.json").read_text())["frames"]) == ["0"]   # once a second
+    results.close()                                    # stopped: the second frame is saved on the way out
+    assert list(json.loads((tmp_path / "manifest.json").read_text())["frames"]) == ["0", "1"]
+
+
+def test_resume_of_a_complete_render_writes_nothing(tmp_path, monkeypatch, capsys):
+    from vecfx.output import manifest as manifest_module
+
+    assert main(["render", *SMALL, "--frames", "0:4", "--shard", "1/1", "--out", str(tmp_path)]) == 0
+    before = contents(tmp_path)
+
+    def no_write(path, data, durable=True):
+        raise AssertionError(f"wrote {path}")
+
+    monkeypatch.setattr(manifest_module, "write_file", no_write)
+    for shard in ([], ["--shard", "1/1"]):
+        assert main(["render", *SMALL[:-1], "--frames", "0:4", "--resume", *shard, "--out", str(tmp_path)]) == 0
+        assert "wrote 0 frames (4 already complete)" in capsys.readouterr().out
+    assert contents(tmp_path) == before
+
+
+def test_resume_checks_a_read_only_folder(tmp_path, capsys, clean):
+    """For real, on a tmpfs remounted read-only."""
+    with tmpfs(tmp_path / "disk", "4m") as disk:
+        assert main(["render", *SMALL, "--frames", "0:24", "--out", str(disk)]) == 0
+        subprocess.run(["mount", "-o", "remount,ro", str(disk)], check=True)
+        capsys.readouterr()
+        assert main(["render", *SMALL[:-1], "--frames", "0:24", "--resume", "--out", str(disk)]) == 0
+        assert "wrote 0 frames (24 already complete)" in capsys.readouterr().out
+        assert contents(disk) == clean
+
+
+def test_resume_renders_again_only_the_entries_it_cannot_trust(tmp_path, capsys, clean):
+    out = str(tmp_path)
+    assert main(["render", *SMALL, "--frames", "0:24", "--out", out]) == 0
+    path = tmp_path / "manifest.json"
+    document = json.loads(path.read_text())
+    document["frames"]["3"] = []
+    document["frames"]["5"]["png"]["bytes"] = "51234"
+    document["frames"]["05"] = document["frames"].pop("7")
+    path.write_text(json.dumps(document))
+    assert main(["render", *SMALL[:-1], "--frames", "0:24", "--resume", "--out", out]) == 0
+    assert "wrote 3 frames (21 already complete)" in capsys.readouterr().out
+    assert contents(out) == clean

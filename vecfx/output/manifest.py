@@ -19,19 +19,27 @@ render. Without `--resume` the new render starts a new manifest.
 The manifest is written only by the process driving the render (never by pool or Dask
 workers), atomically (temporary file, fsync, rename) and merged with what is on disk,
 after the frame files it newly lists have been flushed to the disk (`sync_files`);
-a shard (`--shard I/N`) also takes an advisory lock (`DIR/.vecfx-manifest.lock`) around
+a shard (`--shard I/N`) also takes an advisory lock on the manifest file itself around
 that, so shards rendering into one shared folder at the same time keep each other's
-entries. Two renders without --shard into one folder at once are not supported.
+entries, and no lock file is left beside the frames. Two renders without --shard into
+one folder at once are not supported. It is saved after the first frame, then at most
+once a second, and not at all when nothing changed (`--resume` of a complete render
+writes nothing, so it can check a read-only folder). A manifest of the wrong shape
+counts as missing; entries of the wrong shape count as frames not rendered.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import enum
+import errno
 import fcntl
 import hashlib
 import json
 import os
+import re
+import stat
 import time
 from collections.abc import Mapping
 
@@ -41,7 +49,8 @@ from .. import __version__
 from ..files import sync_files, write_file
 
 MANIFEST_NAME = "manifest.json"
-_LOCK_NAME = ".vecfx-manifest.lock"
+# After the first frame the manifest is saved at most this often: each save syncs the
+# frame files written since the last one, which costs a render more when done per frame.
 _SAVE_EVERY_SECONDS = 1.0
 
 
@@ -105,15 +114,85 @@ def scene_hash(scene) -> str:
 
 
 def _read(path: str) -> dict | None:
+    """The manifest at `path` as far as it can be trusted: None when it is missing,
+    unreadable or its header has the wrong shape (a fresh render replaces it); frame
+    entries of the wrong shape are left out, so `--resume` renders those frames again."""
     try:
-        with open(path, "rb") as stream:
+        # Not through a link, and a planted pipe must not block the render.
+        with open(os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK), "rb") as stream:
+            if not stat.S_ISREG(os.fstat(stream.fileno()).st_mode):
+                return None
             data = json.load(stream)
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return None
-    if not isinstance(data, dict) or not isinstance(data.get("frames"), dict) \
-            or not isinstance(data.get("scene"), dict):
+    if not (isinstance(data, dict) and isinstance(data.get("vecfx"), str) and isinstance(data.get("scene"), dict)
+            and isinstance(data["scene"].get("hash"), str) and isinstance(data.get("frames"), dict)):
         return None
-    return data
+    frames = {}
+    for index, entries in data["frames"].items():
+        trusted = {fmt: entry for fmt, entry in entries.items() if _is_entry(entry)} \
+            if _FRAME_KEY.fullmatch(index) and isinstance(entries, dict) else {}
+        if trusted:
+            frames[index] = trusted
+    return {**data, "frames": frames}
+
+
+_FRAME_KEY = re.compile(r"0|[1-9][0-9]*")      # str(index), the only spelling looked up
+
+
+def _is_entry(entry) -> bool:
+    return isinstance(entry, dict) and isinstance(entry.get("file"), str) and \
+        isinstance(entry.get("sha256"), str) and type(entry.get("bytes")) is int and entry["bytes"] >= 0
+
+
+@contextlib.contextmanager
+def _locked(path: str):
+    """Hold an exclusive lock on the manifest file itself, for shards sharing a folder, so
+    no lock file is left beside the frames. Every save renames a new file over the
+    manifest, so a waiter can wake holding the lock of a file that is no longer the
+    manifest: it checks and tries again. A symbolic link is refused, not followed."""
+    while True:
+        try:
+            handle = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC, 0o644)
+        except OSError as error:
+            if error.errno == errno.ELOOP:
+                raise _not_regular(path) from None
+            raise
+        try:
+            if _lock_current(handle, path):
+                yield
+                return
+        finally:
+            os.close(handle)
+
+
+def _not_regular(path: str) -> OSError:
+    return OSError(errno.EEXIST, "not a regular file (a link, folder or pipe?): vecfx writes its manifest "
+                   "only as a regular file; remove it", path)
+
+
+def check_manifest_path(out: str) -> None:
+    """OSError unless `out/manifest.json` is absent or a regular file: vecfx follows no
+    planted link out of the folder."""
+    try:
+        mode = os.lstat(os.path.join(out, MANIFEST_NAME)).st_mode
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(mode):
+        raise _not_regular(os.path.join(out, MANIFEST_NAME))
+
+
+def _lock_current(handle: int, path: str) -> bool:
+    """Lock `handle`; whether it is still the file at `path` (a network filesystem may
+    report a replaced file as stale)."""
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        held, current = os.fstat(handle), os.stat(path, follow_symlinks=False)
+    except OSError as error:
+        if error.errno in (errno.ENOENT, errno.ESTALE):
+            return False
+        raise
+    return (held.st_dev, held.st_ino) == (current.st_dev, current.st_ino)
 
 
 class Manifest:
@@ -128,13 +207,15 @@ class Manifest:
         self.recorded: dict[str, dict] = {}
         self.unsynced: list[tuple[str, str, str]] = []   # (index, format, path) written since the last save
         self.dropped: set[tuple[str, str]] = set()        # entries whose file failed to reach the disk
-        self.saved_at = time.monotonic()
+        self.changed = False            # since the last save: nothing new, no write (a read-only folder)
+        self.saved_at: float | None = None
 
     @classmethod
     def open(cls, out: str, scene, resume: bool, shared: bool = False) -> "Manifest":
         header = {"vecfx_manifest": 1, "vecfx": __version__,
                   "scene": {"name": scene.name, "hash": scene_hash(scene), "width": scene.width,
                             "height": scene.height, "fps": scene.fps, "frames": scene.frames}}
+        check_manifest_path(out)
         existing = _read(os.path.join(out, MANIFEST_NAME))
         if existing is not None and cls._same(existing, header):
             return cls(out, header, existing["frames"], shared)
@@ -164,7 +245,9 @@ class Manifest:
         self.recorded.setdefault(str(result.index), {}).update(entries)
         self.unsynced += [(str(result.index), path.rsplit(".", 1)[1], path) for path in result.paths
                           if path.rsplit(".", 1)[1] in entries]
-        if time.monotonic() - self.saved_at >= _SAVE_EVERY_SECONDS:
+        self.changed = True
+        # The first frame is saved at once: a render stopped early keeps what it finished.
+        if self.saved_at is None or time.monotonic() - self.saved_at >= _SAVE_EVERY_SECONDS:
             self.save(strict=True)
 
     def _sync(self) -> None:
@@ -193,17 +276,20 @@ class Manifest:
         write_file(self.path, (text + "\n").encode("utf-8"))
 
     def save(self, strict: bool) -> None:
-        """Merge with the manifest on disk (other shards) and replace it atomically.
-        Not strict (on the way out of a failure): a failing write is left unreported, as
-        the old manifest stays intact and the original error matters more."""
+        """Merge with the manifest on disk (other shards) and replace it atomically, if
+        anything changed since the last save. Not strict (on the way out of a failure): a
+        failing write is left unreported, as the old manifest stays intact and the
+        original error matters more."""
+        if not self.changed:
+            return
         try:
             self._sync()                      # before the shards' lock: fsyncs take long
             if self.shared:
-                with open(os.path.join(self.out, _LOCK_NAME), "a") as lock:
-                    fcntl.flock(lock, fcntl.LOCK_EX)
+                with _locked(self.path):
                     self._merge_and_write()
             else:
                 self._merge_and_write()
+            self.changed = False
         except OSError:
             if strict:
                 raise
