@@ -499,3 +499,15 @@ def test_resume_renders_again_only_the_entries_it_cannot_trust(tmp_path, capsys,
     assert main(["render", *SMALL[:-1], "--frames", "0:24", "--resume", "--out", out]) == 0
     assert "wrote 3 frames (21 already complete)" in capsys.readouterr().out
     assert contents(out) == clean
+
+
+def test_pattern_is_checked_for_every_frame_of_the_range():
+    from vecfx.output.frames import STEM_BYTES, PatternError, check_pattern
+
+    long = "x" * (STEM_BYTES - 3) + "{frame}"
+    assert check_pattern(long, range(0, 1000)) == long             # frame 999: exactly STEM_BYTES
+    with pytest.raises(PatternError, match="frame 1000"):
+        check_pattern(long, range(0, 1001))
+    assert check_pattern("a{{b}}_{frame:+_}-{frame:*^7d}", range(3)) == "a{{b}}_{frame:+_}-{frame:*^7d}"
+    with pytest.raises(PatternError, match="'/'"):
+        list(render_frames(river(), "/nonexistent/never", frames=range(47, 48), pattern="x{frame:/>3}"))

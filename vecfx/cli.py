@@ -185,15 +185,16 @@ def parse_shard(text: str | None) -> tuple[int, int] | None:
 def _render(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
             pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None,
             png_compression: int = 6) -> int:
-    from .output.frames import MissingExtra, check_pattern, render_frames, shard_frames
+    from .output.frames import MissingExtra, PatternError, check_pattern, render_frames, shard_frames
     from .output.manifest import ManifestMismatch
 
-    try:
-        check_pattern(pattern)
-    except ValueError as error:
-        raise UsageError(str(error)) from None
     frames = frames if frames is not None else range(scene.frames)
-    progress = Progress(len(shard_frames(frames, shard)), quiet)
+    share = shard_frames(frames, shard)
+    try:
+        check_pattern(pattern, share)
+    except PatternError as error:
+        raise UsageError(str(error)) from None
+    progress = Progress(len(share), quiet)
     written = skipped = 0
     try:
         for result in render_frames(scene, out, formats=formats, frames=frames, workers=workers, resume=resume,

@@ -29,9 +29,12 @@ import ctypes
 import errno
 import multiprocessing
 import os
+import re
 import signal
+import string
 import threading
 import time
+import unicodedata
 from dataclasses import dataclass
 
 from ..files import clean_stale_parts, sync_files, write_file
@@ -55,14 +58,70 @@ class FrameResult:
     files: tuple[tuple[str, str, int], ...] = ()
 
 
-def check_pattern(pattern: str) -> str:
-    """The name pattern, or ValueError: it must name the frame and nothing else."""
+# A file name is at most 255 bytes on the filesystems vecfx writes to (NAME_MAX on Linux
+# and macOS, NTFS); the stem leaves room for the longest extension, ".json".
+STEM_BYTES = 255 - len(".json")
+# The format spec a {frame} field may have: fill and align, sign, zero padding, width,
+# grouping and the decimal type, nothing else. Decimal only: every field then writes at
+# least one digit, so no frame's stem can be empty, "..", or a name the folder already
+# uses (hexadecimal letters can spell "manifest").
+_FRAME_SPEC = re.compile(r"(?:(?P<fill>.)?[<>=^])?[-+ ]?0?(?P<width>[0-9]*)[,_]?d?", re.DOTALL)
+
+
+class PatternError(ValueError):
+    """A --name pattern that cannot name every frame's files inside the output folder."""
+
+
+def _refuse(pattern: str, reason: str) -> PatternError:
+    return PatternError(f"--name {pattern!r}: {reason}; use literal text and {{frame}} with an integer format, "
+                        f"e.g. shot010_{{frame:04d}}")
+
+
+def _check_name_text(pattern: str, text: str) -> None:
+    """Literal text and fill characters of a pattern: no folder separators, NUL or other
+    control characters, and encodable as a file name."""
+    for separator in {"/", os.sep, os.altsep} - {None}:
+        if separator in text:
+            raise _refuse(pattern, f"{separator!r} would put frames in another folder")
+    control = next((c for c in text if unicodedata.category(c) == "Cc"), None)
+    if control is not None:
+        raise _refuse(pattern, f"control character {control!r} in a file name")
     try:
-        first, second = pattern.format(frame=1), pattern.format(frame=2)
-    except (KeyError, IndexError, ValueError) as error:
-        raise ValueError(f"--name {pattern!r} must use only {{frame}} (e.g. shot010_{{frame:04d}}): {error}") from None
-    if first == second or "/" in first or first in ("", ".", ".."):
-        raise ValueError(f"--name {pattern!r} must contain {{frame}} and no '/'")
+        os.fsencode(text)
+    except UnicodeEncodeError:
+        raise _refuse(pattern, f"{text!r} cannot be written as a file name") from None
+
+
+def check_pattern(pattern: str, frames: range | None = None) -> str:
+    """The name pattern, or PatternError (a ValueError): literal text and at least one
+    {frame} field with an integer format, whose stem fits a file name for every frame of
+    `frames` (default frame 0 alone)."""
+    try:
+        pieces = list(string.Formatter().parse(pattern))
+    except ValueError as error:
+        raise _refuse(pattern, str(error)) from None
+    fields = 0
+    for literal, field, spec, conversion in pieces:
+        _check_name_text(pattern, literal)
+        if field is None:
+            continue
+        if field != "frame" or conversion is not None:
+            raise _refuse(pattern, f"{{{field}{'!' + conversion if conversion else ''}}} is not {{frame}}")
+        shape = _FRAME_SPEC.fullmatch(spec)
+        if shape is None:
+            raise _refuse(pattern, f"{{frame:{spec}}} is not an integer format (fill, align, sign, 0, width, d)")
+        _check_name_text(pattern, shape["fill"] or "")
+        if int(shape["width"] or 0) > STEM_BYTES:
+            raise _refuse(pattern, f"width {shape['width']} makes names longer than {STEM_BYTES} bytes")
+        fields += 1
+    if not fields:
+        raise _refuse(pattern, "it must contain {frame}, or every frame would get the same name")
+    frames = range(1) if frames is None else frames
+    # A decimal field only grows with the number's magnitude: the longest stem is at one
+    # end of the range.
+    for index in sorted({frames[0], frames[-1]}) if frames else ():
+        if len(os.fsencode(pattern.format(frame=index))) > STEM_BYTES:
+            raise _refuse(pattern, f"frame {index}'s name is longer than {STEM_BYTES} bytes")
     return pattern
 
 
@@ -205,8 +264,8 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     for fmt in formats:
         if fmt not in FORMATS:
             raise ValueError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
-    check_pattern(pattern)
     frames = shard_frames(range(scene.frames) if frames is None else frames, shard)
+    check_pattern(pattern, frames)
     out = os.path.abspath(os.fspath(out))
     try:
         os.makedirs(out, exist_ok=True)
@@ -243,5 +302,5 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
         manifest.save(strict=completed)
 
 
-__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "check_pattern", "clean_stale_parts",
-           "frame_paths", "render_frames", "shard_frames", "sync_files", "write_file"]
+__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "PatternError", "STEM_BYTES", "check_pattern",
+           "clean_stale_parts", "frame_paths", "render_frames", "shard_frames", "sync_files", "write_file"]
