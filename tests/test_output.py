@@ -4,6 +4,7 @@ import contextlib
 import errno
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -499,6 +500,28 @@ def test_resume_renders_again_only_the_entries_it_cannot_trust(tmp_path, capsys,
     assert main(["render", *SMALL[:-1], "--frames", "0:24", "--resume", "--out", out]) == 0
     assert "wrote 3 frames (21 already complete)" in capsys.readouterr().out
     assert contents(out) == clean
+
+
+def test_a_killed_worker_is_reported_and_resume_continues(tmp_path, monkeypatch, capsys, clean):
+    from vecfx.output import frames as frames_module
+
+    real_render_one = frames_module._render_one
+
+    def dying_render_one(scene, out, pattern, formats, index, *rest):
+        if index == 9:
+            os.kill(os.getpid(), signal.SIGKILL)        # as the kernel's OOM killer would
+        return real_render_one(scene, out, pattern, formats, index, *rest)
+
+    monkeypatch.setattr(frames_module, "_render_one", dying_render_one)
+    assert main(["render", *SMALL, "--frames", "0:24", "--workers", "2", "--out", str(tmp_path)]) == 1
+    stderr = capsys.readouterr().err
+    # Every frame in flight fails with the pool: the first of them is named.
+    died = re.search(r"a worker process died \(it was killed, or ran out of memory\) before frame (\d+)", stderr)
+    assert died and int(died.group(1)) <= 9 and "--resume continues" in stderr
+    assert "internal error" not in stderr and "BrokenProcessPool" not in stderr
+    monkeypatch.setattr(frames_module, "_render_one", real_render_one)
+    assert main(["render", *SMALL, "--frames", "0:24", "--resume", "--out", str(tmp_path)]) == 0
+    assert contents(tmp_path) == clean
 
 
 def test_pattern_is_checked_for_every_frame_of_the_range():

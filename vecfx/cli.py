@@ -19,6 +19,7 @@ from . import __version__
 from . import effects as effect_registry
 from .display import Color
 from .effects.base import ParamError, specs
+from .output.frames import WorkerDied
 from .render import FORMATS
 from .scene import Scene, SceneError, demo_scene, load, scene_from_dict
 
@@ -185,7 +186,8 @@ def parse_shard(text: str | None) -> tuple[int, int] | None:
 def _render(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
             pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None,
             png_compression: int = 6) -> int:
-    from .output.frames import MissingExtra, PatternError, check_pattern, render_frames, shard_frames
+    from .output.frames import (MissingExtra, PatternError, SchedulerAddressError, check_pattern, render_frames,
+                                shard_frames)
     from .output.manifest import ManifestMismatch
 
     frames = frames if frames is not None else range(scene.frames)
@@ -203,7 +205,7 @@ def _render(scene: Scene, out: str, formats, frames: range | None, workers: int,
             progress.step(result)
             skipped += result.skipped
             written += not result.skipped
-    except (ManifestMismatch, MissingExtra) as error:
+    except (ManifestMismatch, MissingExtra, SchedulerAddressError) as error:
         raise UsageError(str(error)) from None
     finally:
         progress.close()
@@ -215,9 +217,18 @@ def _render(scene: Scene, out: str, formats, frames: range | None, workers: int,
 
 # --- commands --------------------------------------------------------------------------
 
+MAX_WORKERS = 256
+
+
+def _check_workers(workers: int) -> int:
+    # Each worker is a process holding a scene and a frame: thousands would exhaust the machine.
+    if not 1 <= workers <= MAX_WORKERS:
+        raise UsageError(f"--workers must lie in [1, {MAX_WORKERS}], got {workers}")
+    return workers
+
+
 def cmd_render(args) -> int:
-    if args.workers < 1:
-        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    _check_workers(args.workers)
     if args.scheduler and args.workers > 1:
         raise UsageError("--scheduler sends frames to a Dask cluster; --workers is for local processes: give one")
     if not 0 <= args.png_compression <= 9:
@@ -230,6 +241,7 @@ def cmd_render(args) -> int:
 
 
 def cmd_demo(args) -> int:
+    _check_workers(args.workers)
     scene = demo_scene()
     if not args.quiet:
         print(f"rendering the demo river ({scene.frames} frames, {scene.width}x{scene.height}) ...")
@@ -405,6 +417,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("vecfx: interrupted; complete frames are kept (use --resume to continue)", file=sys.stderr)
         return 130
+    except WorkerDied as error:
+        print(f"vecfx: error: {error}", file=sys.stderr)
+        return EXIT_FAILURE
     except OSError as error:
         print(f"vecfx: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "), file=sys.stderr)
         return EXIT_FAILURE

@@ -35,6 +35,7 @@ import string
 import threading
 import time
 import unicodedata
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from ..files import clean_stale_parts, sync_files, write_file
@@ -46,6 +47,10 @@ DEFAULT_PATTERN = "frame_{frame:04d}"
 
 class MissingExtra(ImportError):
     """An optional extra (Dask, video) is not installed; the message says how to install it."""
+
+
+class SchedulerAddressError(ValueError):
+    """A Dask scheduler address that names no reachable kind of scheduler."""
 
 
 @dataclass(frozen=True)
@@ -196,22 +201,38 @@ def _worker_render(arguments) -> FrameResult:
     return _render_one(_WORKER_SCENE, *arguments)
 
 
+class WorkerDied(RuntimeError):
+    """A pool worker process ended without a result (killed, or out of memory)."""
+
+
 def _pool_results(scene, jobs, workers: int):
-    """Results of `jobs` in order, with a bounded number in flight; cancels the rest on exit."""
+    """Results of `jobs` in order, with a bounded number in flight; cancels the rest on exit.
+    WorkerDied if a worker process dies: the pool cannot go on without it."""
     context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=_worker_init,
-                                                  initargs=(scene, os.getpid()))
+    # A forking pool starts all its processes at once: no more than there are frames.
+    pool = concurrent.futures.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context,
+                                                  initializer=_worker_init, initargs=(scene, os.getpid()))
     pending = collections.deque()
     jobs = iter(jobs)
+
+    def submit(job) -> None:
+        pending.append((job[3], pool.submit(_worker_render, job)))
+
     try:
         for job in jobs:
-            pending.append(pool.submit(_worker_render, job))
+            submit(job)
             if len(pending) >= workers * 4:
                 break
         while pending:
-            result = pending.popleft().result()
+            index, future = pending.popleft()
+            try:
+                result = future.result()
+            except BrokenProcessPool:
+                raise WorkerDied(f"a worker process died (it was killed, or ran out of memory) before frame "
+                                 f"{index} was finished; the frames finished before it are kept: --resume "
+                                 f"continues") from None
             for job in jobs:
-                pending.append(pool.submit(_worker_render, job))
+                submit(job)
                 break
             yield result
     finally:
@@ -224,12 +245,24 @@ def _dask_render(scene, arguments) -> FrameResult:
     return _render_one(scene, *arguments, durable=True)
 
 
-def _dask_results(scene, jobs, scheduler: str):
-    """Results of `jobs` in order from the Dask cluster at `scheduler` (extra `dask`)."""
+def _check_scheduler(scheduler: str) -> None:
+    """MissingExtra without Dask distributed, SchedulerAddressError for an address that
+    names no scheduler (a Client would wait out its timeout on it)."""
     try:
-        from distributed import Client
+        from distributed import comm
     except ImportError:
         raise MissingExtra("--scheduler needs Dask distributed: pip install 'vecfx[dask]'") from None
+    try:
+        comm.get_address_host_port(scheduler)
+    except ValueError as error:
+        raise SchedulerAddressError(f"--scheduler {scheduler!r}: {error} (e.g. tcp://10.0.0.5:8786)") from None
+
+
+def _dask_results(scene, jobs, scheduler: str):
+    """Results of `jobs` in order from the Dask cluster at `scheduler` (extra `dask`;
+    checked by _check_scheduler)."""
+    from distributed import Client
+
     try:
         client = Client(scheduler, timeout="10s", set_as_default=False)
     except (OSError, TimeoutError) as error:
@@ -266,6 +299,8 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
             raise ValueError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
     frames = shard_frames(range(scene.frames) if frames is None else frames, shard)
     check_pattern(pattern, frames)
+    if scheduler:
+        _check_scheduler(scheduler)
     out = os.path.abspath(os.fspath(out))
     try:
         os.makedirs(out, exist_ok=True)
@@ -302,5 +337,6 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
         manifest.save(strict=completed)
 
 
-__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "PatternError", "STEM_BYTES", "check_pattern",
-           "clean_stale_parts", "frame_paths", "render_frames", "shard_frames", "sync_files", "write_file"]
+__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "PatternError", "STEM_BYTES", "SchedulerAddressError",
+           "WorkerDied", "check_pattern", "clean_stale_parts", "frame_paths", "render_frames", "shard_frames",
+           "sync_files", "write_file"]
