@@ -155,3 +155,12 @@ def test_svg_text_writer_gives_svgwrites_bytes():
     frames += [bench._effect_scene(name, 160, 128, 3).frame(2) for name in ("fire", "painterly", "snow", "candle")]
     for frame in frames:
         assert render.svg_bytes(frame) == reference_svg_bytes(frame)
+
+
+@pytest.mark.parametrize("value", ["abc", "-1", "253402300800", "1e9", " 12", "１２", ""])
+def test_source_date_epoch_must_be_whole_seconds(monkeypatch, value):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", value)
+    with pytest.raises(ValueError, match="SOURCE_DATE_EPOCH must be whole seconds since 1970"):
+        render.pdf_bytes(sample_frame())
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "253402300799")
+    assert b"(99991231235959Z)" in render.pdf_bytes(sample_frame())

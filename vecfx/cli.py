@@ -398,9 +398,21 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     sys.stderr.write(f"vecfx: warning: {message}\n")
 
 
+def _check_environment() -> None:
+    """Environment variables vecfx reads, checked before anything is imported or written
+    (a malformed SOURCE_DATE_EPOCH also breaks SciPy's import)."""
+    from .render.cairo_backend import source_date_epoch
+
+    try:
+        source_date_epoch()
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+
+
 def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     try:
+        _check_environment()
         parser = build_parser()
         args = parser.parse_args(argv)
         if not getattr(args, "run", None):

@@ -331,8 +331,24 @@ def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: f
     return width
 
 
+# The last second datetime (and a PDF date) can hold: 9999-12-31T23:59:59Z.
+LATEST_EPOCH = 253402300799
+
+
+def source_date_epoch() -> int:
+    """SOURCE_DATE_EPOCH (reproducible-builds.org): the PDF dates, in whole seconds since
+    1970 written in ASCII digits; 0 when unset. ValueError naming it otherwise."""
+    text = os.environ.get("SOURCE_DATE_EPOCH")
+    if text is None:
+        return 0
+    if not (text.isascii() and text.isdigit() and int(text) <= LATEST_EPOCH):
+        raise ValueError(f"SOURCE_DATE_EPOCH must be whole seconds since 1970 (ASCII digits, 0 to "
+                         f"{LATEST_EPOCH}), got {text!r}")
+    return int(text)
+
+
 def _pdf_date() -> str:
-    epoch = int(os.environ.get("SOURCE_DATE_EPOCH", "0"))
+    epoch = source_date_epoch()
     return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
