@@ -157,6 +157,54 @@ def test_svg_text_writer_gives_svgwrites_bytes():
         assert render.svg_bytes(frame) == reference_svg_bytes(frame)
 
 
+HOSTILE_NAMES = ["ctl\x01a", "vt\x0bb", "nonchar\ufffe", "nul\x00", 'quote"', "lt<gt>", "amp&amp;", "tab\tnl\n",
+                 "lone\ud800", "ok"]
+
+
+def hostile_frame():
+    """Layers, groups and paths named with characters XML 1.0 cannot hold, and ones it
+    must escape."""
+    from vecfx.display import Color, Frame, Group, Path, polyline
+
+    vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
+    layers = tuple(Group(name, (Path(name, vertices, codes, Color(1, 0, 0)), Group(name + "-inner", ())))
+                   for name in HOSTILE_NAMES)
+    return Frame(20, 20, Group("root\x02", layers), Color(1, 1, 1))
+
+
+def test_every_name_gives_svg_an_xml_parser_reads():
+    from lxml import etree
+
+    data = render.svg_bytes(hostile_frame())
+    strict = etree.fromstring(data, etree.XMLParser(recover=False))
+    assert ElementTree.fromstring(data) is not None
+    label = "{http://www.inkscape.org/namespaces/inkscape}label"
+    layers = [element for element in strict if element.get(label) is not None]
+    assert [layer.get(label) for layer in layers] == [
+        "ctl\ufffda", "vt\ufffdb", "nonchar\ufffd", "nul\ufffd", 'quote"', "lt<gt>", "amp&amp;", "tab\tnl\n",
+        "lone\ufffd", "ok"]
+    ids = [element.get("id") for element in strict.iter() if element.get("id")]
+    assert len(ids) == len(set(ids))
+
+
+def test_pdf_text_and_title_take_any_text():
+    """Cairo reads C strings: NUL would cut the text short and a lone surrogate has no
+    UTF-8; control characters have no glyph. All show as U+FFFD, PDF syntax is escaped."""
+    import cairocffi
+
+    from vecfx.render.cairo_backend import pdf_surface, text_line
+
+    title = "a (b) \\c é\x00d\ud800\x07"
+    buffer = io.BytesIO()
+    surface = pdf_surface(buffer, 200, 100, title=title)
+    context = cairocffi.Context(surface)
+    text_line(context, 10, 50, title, 10)
+    surface.finish()
+    reader = PdfReader(io.BytesIO(buffer.getvalue()))
+    assert reader.metadata.title == "a (b) \\c é\ufffdd\ufffd\ufffd"
+    assert "a (b) \\c é\ufffdd\ufffd\ufffd" in reader.pages[0].extract_text()
+
+
 @pytest.mark.parametrize("value", ["abc", "-1", "253402300800", "1e9", " 12", "１２", ""])
 def test_source_date_epoch_must_be_whole_seconds(monkeypatch, value):
     monkeypatch.setenv("SOURCE_DATE_EPOCH", value)

@@ -77,3 +77,31 @@ def test_bad_arguments_exit_2(tmp_path, capsys, extra, needle):
 def test_out_must_be_pdf(tmp_path, capsys):
     assert main(["sheet", *SMALL, "--out", str(tmp_path / "s.png")]) == 2
     assert ".pdf" in capsys.readouterr().err
+
+
+def test_scene_names_with_odd_characters_are_set_as_text(tmp_path):
+    """PDF string syntax, markup characters, other scripts and emoji: set as they are."""
+    name = "odd (name) \\\\ <&> é ✓ 🌊 שלום"
+    scene = tmp_path / "odd.toml"
+    scene.write_text(f'[scene]\nname = "{name}"\nwidth = 160\nheight = 128\nframes = 2\n\n'
+                     f'[[layer]]\neffect = "river"\n', encoding="utf-8")
+    out = tmp_path / "odd.pdf"
+    assert main(["sheet", str(scene), "--out", str(out), "--quiet"]) == 0
+    reader = PdfReader(out)
+    shown = name.replace("\\\\", "\\")
+    assert reader.metadata.title == f"{shown} storyboard"
+    assert reader.pages[0].extract_text().startswith("odd (name) \\ <&> é")
+
+
+def test_names_cairo_cannot_take_are_set_with_replacement_characters():
+    """NUL would end Cairo's C string and a lone surrogate has no UTF-8."""
+    import io
+
+    from vecfx import Scene
+    from vecfx.output.sheet import sheet_bytes
+
+    scene = Scene(width=160, height=128, frames=1, name="nul\x00 bell\x07 lone\ud800 end")
+    scene.add("river")
+    reader = PdfReader(io.BytesIO(sheet_bytes(scene)))
+    assert reader.metadata.title == "nul\ufffd bell\ufffd lone\ufffd end storyboard"
+    assert reader.pages[0].extract_text().startswith("nul\ufffd bell\ufffd lone\ufffd end")

@@ -411,6 +411,10 @@ def _check_environment() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
+    # Paths from the command line may hold bytes that are not UTF-8 (decoded as lone
+    # surrogates): print them as the bytes they were, as stderr already does in its way.
+    if hasattr(sys.stdout, "reconfigure"):
+        sys.stdout.reconfigure(errors="surrogateescape")
     try:
         _check_environment()
         parser = build_parser()

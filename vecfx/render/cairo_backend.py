@@ -13,6 +13,7 @@ from __future__ import annotations
 import datetime
 import io
 import os
+import re
 
 import cairocffi
 import numpy as np
@@ -315,6 +316,15 @@ def png_bytes(frame: Frame, scale: float = 1.0, compression: int = 6) -> bytes:
 
 
 TEXT_FONT = "DejaVu Sans"
+# What Cairo cannot take as text (it passes C strings: NUL ends one; a lone surrogate,
+# e.g. from an undecodable file name, has no UTF-8) or draws as no glyph (control
+# characters): shown as U+FFFD, the replacement character.
+_UNPRINTABLE = re.compile(r"[\x00-\x1f\x7f-\x9f\ud800-\udfff]")
+
+
+def printable(text: str) -> str:
+    """`text` with what Cairo cannot show replaced by U+FFFD."""
+    return _UNPRINTABLE.sub("\ufffd", text)
 
 
 def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: float, bold: bool = False,
@@ -324,6 +334,7 @@ def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: f
     context.select_font_face(TEXT_FONT, cairocffi.FONT_SLANT_NORMAL,
                              cairocffi.FONT_WEIGHT_BOLD if bold else cairocffi.FONT_WEIGHT_NORMAL)
     context.set_font_size(size)
+    text = printable(text)
     width = context.text_extents(text)[4]
     context.move_to(x - {"left": 0.0, "center": 0.5 * width, "right": width}[align], y)
     context.show_text(text)
@@ -359,7 +370,7 @@ def pdf_surface(target, width_pt: float, height_pt: float, title: str = "vecfx")
     surface.set_metadata(cairocffi.PDF_METADATA_CREATE_DATE, date)
     surface.set_metadata(cairocffi.PDF_METADATA_MOD_DATE, date)
     surface.set_metadata(cairocffi.PDF_METADATA_CREATOR, "vecfx")
-    surface.set_metadata(cairocffi.PDF_METADATA_TITLE, title)
+    surface.set_metadata(cairocffi.PDF_METADATA_TITLE, printable(title))
     return surface
 
 

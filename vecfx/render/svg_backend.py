@@ -12,6 +12,7 @@ Colours are written as #rrggbb plus fill-opacity / stroke-opacity.
 
 from __future__ import annotations
 
+import re
 from xml.sax.saxutils import escape
 
 import numpy as np
@@ -204,12 +205,24 @@ def _batched(items: list, numbers, rows, python) -> list[str]:
 
 # What ElementTree (svgwrite's writer) escapes in attribute values beyond &, < and >.
 _QUOTE = {'"': "&quot;", "\n": "&#10;", "\t": "&#09;", "\r": "&#13;"}
+# Characters XML 1.0 cannot hold at all, not even as a character reference (control
+# characters but tab, newline and return; U+FFFE, U+FFFF), and lone surrogates, which
+# UTF-8 cannot encode: a name holding one is written with U+FFFD in its place.
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def xml_text(text: str) -> str:
+    """`text` with the characters XML cannot hold replaced by U+FFFD (all of them are
+    unprintable, and the test for that is three times cheaper than the search)."""
+    return text if text.isprintable() else _NOT_XML.sub("\ufffd", text)
 
 
 def _attributes(attributes: dict[str, str]) -> str:
     """' name="value"' for each attribute, in name order and without empty values, as
-    svgwrite writes them."""
-    return "".join(f' {name}="{escape(value, _QUOTE)}"' for name, value in sorted(attributes.items()) if value)
+    svgwrite writes them (what XML cannot hold replaced once for the element: escaping
+    neither makes nor takes such characters)."""
+    return xml_text("".join(f' {name}="{escape(value, _QUOTE)}"' for name, value in sorted(attributes.items())
+                            if value))
 
 
 def _opening_tag(node: Group, element_id: str, layer: bool) -> str:
@@ -248,6 +261,7 @@ class _Writer:
     def unique_id(self, wanted: str) -> str:
         """`wanted`, or `wanted-2`, `wanted-3`, ... (the first unused), remembering where
         each name's search stopped: hundreds of same-named siblings stay linear."""
+        wanted = xml_text(wanted)       # ids that differ only in unwritable characters stay apart
         candidate, suffix = wanted, self.next_suffix.get(wanted, 2)
         if candidate in self.used_ids:
             candidate = f"{wanted}-{suffix}"
