@@ -354,10 +354,19 @@ def test_assess_several_methods_write_one_folder_each(tmp_path):
     (["--walk", "moonwalk"], "unknown 'moonwalk'"),
     (["--walk", "--steps", "5"], "--steps applies to assessing KEYS"),
     (["{samples}/arm.json", "--easing", "bounce"], "--easing"),
+    (["{tmp}/huge.json", "--out", "{tmp}/report.pdf"], "coordinates must lie within"),
+    (["{tmp}/scaled.svg", "--out", "{tmp}/report.pdf"], "coordinates must lie within"),
+    (["{tmp}/canvas.json", "--frames", "{tmp}/f"], "at most 16384 a side"),
+    (["{tmp}/deep.json", "--out", "{tmp}/report.pdf"], "deep.json: nested too deeply"),
 ])
 def test_assess_user_errors_exit_2_with_a_message_and_write_nothing(tmp_path, capsys, argv, message):
     (tmp_path / "bad.json").write_text(json.dumps({"a": SQUARE.tolist(), "b": TURNED[:3].tolist()}))
     (tmp_path / "curve.svg").write_text(SVG_KEYS.replace("M 0 150 h 50 v 20", "M 0 150 Q 10 10 50 170"))
+    (tmp_path / "huge.json").write_text(json.dumps({"a": SQUARE.tolist(), "b": (TURNED * 1e306).tolist()}))
+    (tmp_path / "scaled.svg").write_text(SVG_KEYS.replace('transform="scale(2)"', 'transform="scale(1e308)"'))
+    (tmp_path / "canvas.json").write_text(json.dumps({"a": SQUARE.tolist(), "b": TURNED.tolist(),
+                                                      "canvas": [1e9, 1e9]}))
+    (tmp_path / "deep.json").write_text('{"a": ' + "[" * 1000 + "]" * 1000 + ', "b": []}')
     before = sorted(os.listdir(tmp_path))
     argv = [a.format(samples=SAMPLES, tmp=tmp_path) for a in argv]
     assert run_assess(*argv) == 2
@@ -415,3 +424,21 @@ def test_written_frames_agree_across_renderers(tmp_path):
                       "--format", "json") == 0
     assert_renderers_agree(frame_from_json((tmp_path / "frame_0001.json").read_text()))
     assert_renderers_agree(walk.walk_frame(walk.WALK_TYPES["brisk"], 5))
+
+
+def test_assess_takes_any_text_in_titles_and_part_names(tmp_path):
+    """A title with NUL, a lone surrogate (JSON can spell one) and PDF syntax, and a part
+    named with a control character: the report is set and the frames parse as XML."""
+    from lxml import etree
+    from pypdf import PdfReader
+
+    keys = tmp_path / "odd.json"
+    keys.write_text(json.dumps({"title": "t\x00i\ud800tle (x) \\", "a": {"parts": {"arm\x01": SQUARE.tolist()}},
+                                "b": {"parts": {"arm\x01": TURNED.tolist()}}}))
+    report = tmp_path / "report.pdf"
+    assert run_assess(keys, "--method", "pcli", "--steps", "1", "--out", report, "--frames", tmp_path / "f",
+                      "--format", "svg") == 0
+    text = PdfReader(report).pages[0].extract_text()
+    assert "t\ufffdi\ufffdtle (x) \\" in text and "arm\ufffd" in text
+    for name in os.listdir(tmp_path / "f"):
+        etree.parse(str(tmp_path / "f" / name), etree.XMLParser(recover=False))

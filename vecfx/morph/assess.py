@@ -39,6 +39,7 @@ COMMAND = "assess"
 HELP = "in-between two key drawings and assess which method keeps each part's shape"
 STEPS, TOLERANCE, EASING = 7, 0.10, "linear"
 MAX_STEPS = 24
+MAX_FRAME_SIZE = 16384           # pixels a side, as `vecfx render --size`
 FRAME_MARGIN = 0.08
 
 
@@ -131,7 +132,7 @@ def _assess(args) -> list[Output]:
         raise UsageError(f"--easing must be linear or smooth, got {easing!r}")
     formats = _formats(args)
     _check_outputs(args)
-    keys = load_keys(args.keys)
+    keys = _load(args.keys)
     if args.method is not None:
         methods = _names(args.method, METHODS, "--method")
     else:
@@ -151,6 +152,18 @@ def _assess(args) -> list[Output]:
             folder = args.frames if len(methods) == 1 else os.path.join(args.frames, method)
             outputs += _inbetween_frames(keys, study.drawn[method], folder, formats)
     return outputs
+
+
+def _load(path: str) -> KeyPair:
+    """The key file, or UsageError naming it. Huge SVG transforms overflow to inf quietly:
+    the loader refuses coordinates past MAX_COORDINATE. Key shapes need a few levels of
+    nesting; a file nested far deeper would overflow the readers' recursion."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            return load_keys(path)
+    except RecursionError:
+        raise UsageError(f"{path}: nested too deeply to read: a key file needs a few levels of JSON arrays "
+                         f"and objects or of SVG groups, this one has hundreds") from None
 
 
 def _canvas(keys: KeyPair, shapes: list[np.ndarray]) -> tuple[float, float, float, float]:
@@ -175,6 +188,9 @@ def _inbetween_frames(keys: KeyPair, figure, folder: str, formats) -> list[Outpu
     parts = figure.parts
     x, y, width, height = _canvas(keys, [p.shapes for p in parts.values()])
     size = (max(16, math.ceil(width)), max(16, math.ceil(height)))
+    if max(size) > MAX_FRAME_SIZE:
+        raise UsageError(f"{keys.source}: --frames would be {size[0]}x{size[1]} pixels, at most {MAX_FRAME_SIZE} "
+                         f"a side: give the key file a smaller \"canvas\" (or smaller shapes)")
     line = max(1.0, 0.004 * max(size))
     outputs = []
     times = next(iter(parts.values())).t

@@ -23,7 +23,8 @@ JSON (`.json`)::
 `closed` is resolved part first, then shape, then file, then true; both keys must agree
 for each part. Parts are listed in key a's order (the drawing order); key b may list
 them in any order. A closed part whose last point repeats its first has the repeat
-dropped. Unknown keys are errors, never ignored.
+dropped. Unknown keys are errors, never ignored. Coordinates (after SVG transforms) must
+lie within ±1e6 user units.
 
 SVG (`.svg`, parsed with xml.etree): two elements whose `id` or `inkscape:label` is
 `a` and `b` (case-insensitive) — a `<g>` each, whose shape descendants are the parts,
@@ -56,6 +57,7 @@ from ..geometry import polygon_area, polyline_length
 from .interpolate import METHODS
 
 FORMAT_VERSION = 1
+MAX_COORDINATE = 1e6     # user units: far past any drawing, far below where areas overflow
 _SVG = "{http://www.w3.org/2000/svg}"
 _INKSCAPE_LABEL = "{http://www.inkscape.org/namespaces/inkscape}label"
 
@@ -214,6 +216,9 @@ def _pair(source: str, a: dict, b: dict, closed_a: dict, closed_b: dict, methods
         pa, pb = _drop_repeat(a[name], closed), _drop_repeat(b[name], closed)
         minimum = 3 if closed else 2
         for key, points in (("a", pa), ("b", pb)):
+            if not np.all(np.abs(points) <= MAX_COORDINATE):      # NaN and inf too (SVG transforms)
+                raise KeysError(f"{source}: {key}, part {name!r}: coordinates must lie within "
+                                f"±{MAX_COORDINATE:g} (areas of larger ones overflow)")
             if len(points) < minimum:
                 kind = "a closed part needs at least 3 vertices" if closed else "an open part needs at least 2"
                 raise KeysError(f"{source}: {key}, part {name!r}: {len(points)} vertices — {kind}")
