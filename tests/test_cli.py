@@ -116,3 +116,29 @@ def test_workers_give_identical_large_pngs(tmp_path):
                      "--format", "png", "--out", str(tmp_path / workers), "--quiet"]) == 0
     for name in ("frame_0000.png", "frame_0001.png"):
         assert (tmp_path / "1" / name).read_bytes() == (tmp_path / "2" / name).read_bytes()
+
+
+def test_progress_on_a_log_is_a_line_at_the_start_and_the_end(tmp_path, capsys):
+    """Not a terminal (capsys): whole lines, no carriage returns, at most one every
+    LOG_PROGRESS_SECONDS between the first and the last."""
+    assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:6", "--out", str(tmp_path)]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert "\r" not in "".join(lines) and len(lines) == 2, lines
+    assert "0/6" in lines[0] and "6/6" in lines[-1] and "frame/s" in lines[-1]
+
+
+def test_progress_on_a_terminal_is_redrawn_in_place(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:3", "--format", "json",
+                 "--out", str(tmp_path)]) == 0
+    shown = capsys.readouterr().err
+    assert shown.count("\r") >= 2 and "3/3" in shown.rsplit("\r", 1)[1]
+    assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:3", "--format", "json",
+                 "--resume", "--out", str(tmp_path)]) == 0
+    assert "3 already complete" in capsys.readouterr().err
+
+
+def test_quiet_says_nothing(tmp_path, capsys):
+    assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:3", "--quiet",
+                 "--out", str(tmp_path)]) == 0
+    assert capsys.readouterr() == ("", "")

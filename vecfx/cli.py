@@ -11,9 +11,10 @@ import argparse
 import importlib
 import os
 import sys
-import time
 import tomllib
 import warnings
+
+from tqdm import tqdm
 
 from . import __version__
 from . import effects as effect_registry
@@ -145,29 +146,36 @@ def parse_setting(text: str) -> tuple[str, object]:
 
 # --- progress --------------------------------------------------------------------------
 
-class Progress:
-    """A one-line progress bar on stderr; silent when quiet or stderr is not a terminal."""
+# Without a terminal (a log, CI) the progress line is written at most this often.
+LOG_PROGRESS_SECONDS = 10.0
 
-    def __init__(self, total: int, quiet: bool):
-        self.total = total
-        self.enabled = not quiet and sys.stderr.isatty()
-        self.began = time.perf_counter()
-        self.done = 0
 
-    def step(self, result) -> None:
-        self.done += 1
-        if not self.enabled:
-            return
-        width = 30
-        filled = int(width * self.done / max(1, self.total))
-        rate = self.done / max(time.perf_counter() - self.began, 1e-9)
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} frames "
-                         f"{rate:5.1f} fps{' (resumed)' if result.skipped else ''}")
-        sys.stderr.flush()
+class _LogLines:
+    """A stream that turns tqdm's redrawn status into one line per update, for stderr
+    that is not a terminal: carriage returns would pile up in a log as one endless line."""
 
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, text: str) -> None:
+        line = text.strip("\r\n").rstrip()
+        if line:
+            self.stream.write(line + "\n")
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+
+class _Bar(tqdm):
+    monitor_interval = 0        # no monitor thread: the render forks pool workers
+
+
+def progress_bar(total: int, quiet: bool) -> tqdm:
+    """Frames done on stderr: a bar redrawn in place on a terminal, a line every
+    LOG_PROGRESS_SECONDS otherwise (and one at the start and the end); nothing if quiet."""
+    terminal = sys.stderr.isatty()
+    return _Bar(total=total, unit="frame", disable=quiet, file=sys.stderr if terminal else _LogLines(sys.stderr),
+                mininterval=0.1 if terminal else LOG_PROGRESS_SECONDS, ascii=not terminal, dynamic_ncols=terminal)
 
 
 def parse_shard(text: str | None) -> tuple[int, int] | None:
@@ -196,19 +204,19 @@ def _render(scene: Scene, out: str, formats, frames: range | None, workers: int,
         check_pattern(pattern, share)
     except PatternError as error:
         raise UsageError(str(error)) from None
-    progress = Progress(len(share), quiet)
     written = skipped = 0
-    try:
-        for result in render_frames(scene, out, formats=formats, frames=frames, workers=workers, resume=resume,
-                                    pattern=pattern, shard=shard, scheduler=scheduler,
-                                    png_compression=png_compression):
-            progress.step(result)
-            skipped += result.skipped
-            written += not result.skipped
-    except (ManifestMismatch, MissingExtra, SchedulerAddressError) as error:
-        raise UsageError(str(error)) from None
-    finally:
-        progress.close()
+    with progress_bar(len(share), quiet) as progress:
+        try:
+            for result in render_frames(scene, out, formats=formats, frames=frames, workers=workers,
+                                        resume=resume, pattern=pattern, shard=shard, scheduler=scheduler,
+                                        png_compression=png_compression):
+                skipped += result.skipped
+                written += not result.skipped
+                if skipped:
+                    progress.set_postfix_str(f"{skipped} already complete", refresh=False)
+                progress.update()
+        except (ManifestMismatch, MissingExtra, SchedulerAddressError) as error:
+            raise UsageError(str(error)) from None
     if not quiet:
         note = f" ({skipped} already complete)" if skipped else ""
         print(f"wrote {written} frames{note} as {', '.join(formats)} to {os.path.abspath(out)}")
