@@ -15,6 +15,7 @@ from __future__ import annotations
 import datetime
 import io
 import os
+import re
 
 import cairocffi
 import numpy as np
@@ -337,6 +338,15 @@ def png_bytes(frame: Frame, scale: float = 1.0, compression: int = 6) -> bytes:
 
 
 TEXT_FONT = "DejaVu Sans"
+# What Cairo cannot take as text (it passes C strings: NUL ends one; a lone surrogate,
+# e.g. from an undecodable file name, has no UTF-8) or draws as no glyph (control
+# characters): shown as U+FFFD, the replacement character.
+_UNPRINTABLE = re.compile(r"[\x00-\x1f\x7f-\x9f\ud800-\udfff]")
+
+
+def printable(text: str) -> str:
+    """`text` with what Cairo cannot show replaced by U+FFFD."""
+    return _UNPRINTABLE.sub("\ufffd", text)
 
 
 def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: float, bold: bool = False,
@@ -346,6 +356,7 @@ def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: f
     context.select_font_face(TEXT_FONT, cairocffi.FONT_SLANT_NORMAL,
                              cairocffi.FONT_WEIGHT_BOLD if bold else cairocffi.FONT_WEIGHT_NORMAL)
     context.set_font_size(size)
+    text = printable(text)
     width = context.text_extents(text)[4]
     context.move_to(x - {"left": 0.0, "center": 0.5 * width, "right": width}[align], y)
     context.show_text(text)
@@ -353,8 +364,24 @@ def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: f
     return width
 
 
+# The last second datetime (and a PDF date) can hold: 9999-12-31T23:59:59Z.
+LATEST_EPOCH = 253402300799
+
+
+def source_date_epoch() -> int:
+    """SOURCE_DATE_EPOCH (reproducible-builds.org): the PDF dates, in whole seconds since
+    1970 written in ASCII digits; 0 when unset. ValueError naming it otherwise."""
+    text = os.environ.get("SOURCE_DATE_EPOCH")
+    if text is None:
+        return 0
+    if not (text.isascii() and text.isdigit() and int(text) <= LATEST_EPOCH):
+        raise ValueError(f"SOURCE_DATE_EPOCH must be whole seconds since 1970 (ASCII digits, 0 to "
+                         f"{LATEST_EPOCH}), got {text!r}")
+    return int(text)
+
+
 def _pdf_date() -> str:
-    epoch = int(os.environ.get("SOURCE_DATE_EPOCH", "0"))
+    epoch = source_date_epoch()
     return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
@@ -365,7 +392,7 @@ def pdf_surface(target, width_pt: float, height_pt: float, title: str = "vecfx")
     surface.set_metadata(cairocffi.PDF_METADATA_CREATE_DATE, date)
     surface.set_metadata(cairocffi.PDF_METADATA_MOD_DATE, date)
     surface.set_metadata(cairocffi.PDF_METADATA_CREATOR, "vecfx")
-    surface.set_metadata(cairocffi.PDF_METADATA_TITLE, title)
+    surface.set_metadata(cairocffi.PDF_METADATA_TITLE, printable(title))
     return surface
 
 
