@@ -1,18 +1,18 @@
-"""Shared test helpers: rendering in every format, cross-renderer comparison, goldens."""
+"""Shared test helpers: the one-layer scene factory, rendering in every format, cross-renderer
+comparison, finiteness, determinism, goldens."""
 
 from __future__ import annotations
 
 import io
-import os
 from pathlib import Path as FilePath
 
 import numpy as np
 
+import vecfx
 from vecfx import effects, render
-from vecfx.display import Dots, Group, Path
+from vecfx.display import Dots, Group, LinearGradient, Path, RadialGradient
 
 GOLDEN_DIR = FilePath(__file__).parent / "golden"
-REGENERATE = os.environ.get("VECFX_REGENERATE_GOLDEN") == "1"
 
 
 def png_pixels(data: bytes) -> np.ndarray:
@@ -59,25 +59,23 @@ def assert_renderers_agree(frame) -> dict:
     return scores
 
 
-def check_golden(name: str, frame, tolerance: float = 2.0) -> None:
-    """Compare the Cairo PNG of `frame` with tests/golden/NAME.png.
-
-    Regenerate after an intended visual change with VECFX_REGENERATE_GOLDEN=1 pytest.
-    """
+def check_golden(name: str, frame, *, regenerate: bool, tolerance: float = 2.0) -> None:
+    """Compare the Cairo PNG of `frame` with tests/golden/NAME.png, or rewrite it when
+    `regenerate` (the `golden` fixture passes `pytest --regenerate-golden`)."""
     GOLDEN_DIR.mkdir(exist_ok=True)
     target = GOLDEN_DIR / f"{name}.png"
     data = render.png_bytes(frame)
-    if REGENERATE or not target.exists():
+    if regenerate or not target.exists():
         target.write_bytes(data)
-        if not REGENERATE:
-            raise AssertionError(f"golden image {target} was missing and has been written; re-run")
+        if not regenerate:
+            raise AssertionError(f"golden image {target} was missing and has been written; look at it and re-run")
         return
     expected, actual = png_pixels(target.read_bytes()), png_pixels(data)
     assert expected.shape == actual.shape, f"{name}: size changed"
     difference = float(np.abs(expected - actual).mean())
     assert difference <= tolerance, (
         f"{name}: mean difference {difference:.2f} from the golden image; if the change is intended, "
-        f"regenerate with VECFX_REGENERATE_GOLDEN=1 pytest")
+        f"regenerate with pytest --regenerate-golden")
 
 
 def nodes(group, kind=None):
@@ -90,23 +88,69 @@ def node_count(group) -> int:
                (len(getattr(n, "codes", ())) or len(getattr(n, "centers", ()))))
 
 
-__all__ = ["Group", "agreement", "assert_renderers_agree", "check_golden", "node_count", "nodes",
-           "png_pixels", "resvg_pixels"]
+def effect_scene(effect: str, *, frame_size=(500, 400), fps: float = 24, frames: int = 48, seed: int = 7,
+                 background=None, camera=None, environment=None, space: str | None = None, **layer) -> vecfx.Scene:
+    """A scene of one layer of `effect`, framed as `vecfx render --effect` frames it: on the
+    effect's own background, in screen space when the effect has one. `layer` holds the
+    layer's parameters (and debug, name, start, end); the frame's size is `frame_size`
+    because `width` and `height` are parameters of several effects."""
+    model = effects.get(effect)
+    width, height = frame_size
+    scene = vecfx.Scene(width=width, height=height, fps=fps, frames=frames, seed=seed,
+                        background=model.background if background is None else background,
+                        camera=camera, environment=environment)
+    scene.add(effect, space=space or ("screen" if "screen" in model.spaces else model.spaces[0]), **layer)
+    return scene
+
+
+def assert_finite(group) -> None:
+    """Every number a backend reads under `group` is finite: coordinates, radii, widths,
+    opacities, transforms, gradient geometry and per-dot colours."""
+    for node in group.walk():
+        where = f"{type(node).__name__} {node.name!r}"
+        if isinstance(node, Group):
+            assert np.isfinite(node.opacity) and 0 <= node.opacity <= 1, where
+            assert node.transform is None or np.all(np.isfinite(node.transform)), where
+        elif isinstance(node, Path):
+            assert np.all(np.isfinite(node.vertices)), where
+            assert node.stroke is None or (np.isfinite(node.stroke.width) and node.stroke.width >= 0), where
+            for paint in (node.fill, None if node.stroke is None else node.stroke.paint):
+                _assert_finite_paint(paint, where)
+        elif isinstance(node, Dots):
+            assert np.all(np.isfinite(node.centers)) and np.all(np.isfinite(node.radii)), where
+            assert np.all(node.radii >= 0), where
+            if isinstance(node.fill, np.ndarray):
+                assert np.all(np.isfinite(node.fill)), where
+            else:
+                _assert_finite_paint(node.fill, where)
+
+
+def _assert_finite_paint(paint, where: str) -> None:
+    if isinstance(paint, LinearGradient):
+        assert np.all(np.isfinite([*paint.start, *paint.end])), where
+    elif isinstance(paint, RadialGradient):
+        assert np.all(np.isfinite([*paint.center, paint.radius])), where
+    if isinstance(paint, (LinearGradient, RadialGradient)):
+        assert np.all(np.isfinite([offset for offset, _ in paint.stops])), where
+
+
+__all__ = ["Group", "agreement", "assert_finite", "assert_renderers_agree", "check_golden", "effect_scene",
+           "node_count", "nodes", "png_pixels", "resvg_pixels"]
 
 
 def assert_deterministic(make_scene, frame: int, others=(0, 3, 11), seeds=(None, 8)) -> None:
     """Determinism, random access and seed sensitivity of `make_scene(**kw)` at `frame`:
-    two fresh scenes give the same bytes in every format; a scene that drew `others` first
-    gives the same frame as a fresh one; another seed gives a different frame."""
-    fresh = make_scene() if seeds[0] is None else make_scene(seed=seeds[0])
-    first = {fmt: render.to_bytes(fresh.frame(frame), fmt) for fmt in render.FORMATS}
-    again = make_scene() if seeds[0] is None else make_scene(seed=seeds[0])
-    assert all(render.to_bytes(again.frame(frame), fmt) == data for fmt, data in first.items())
-    busy = make_scene() if seeds[0] is None else make_scene(seed=seeds[0])
+    a fresh scene and another that drew `others` first give the same bytes in every
+    format; another seed gives a different frame."""
+    chosen = {} if seeds[0] is None else {"seed": seeds[0]}
+    fresh = make_scene(**chosen).frame(frame)
+    busy = make_scene(**chosen)
     for t in others:
         busy.frame(t)
-    assert render.to_bytes(busy.frame(frame), "json") == first["json"]
-    assert render.to_bytes(make_scene(seed=seeds[1]).frame(frame), "json") != first["json"]
+    after_others = busy.frame(frame)
+    for fmt in render.FORMATS:
+        assert render.to_bytes(after_others, fmt) == render.to_bytes(fresh, fmt), fmt
+    assert render.to_bytes(make_scene(seed=seeds[1]).frame(frame), "json") != render.to_bytes(fresh, "json")
 
 
 def layer_model(scene, index: int, layer: int = 0):

@@ -6,22 +6,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-import vecfx
 from vecfx.control import Seeds, ease
 from vecfx.display import Path
 from vecfx.effects import ParamError
 from vecfx.effects import candle
 from vecfx.morph import pcli
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden
-
-WIDTH, HEIGHT = 400, 400
-
-
-def candle_scene(seed=7, width=WIDTH, height=HEIGHT, debug=False, **params):
-    scene = vecfx.Scene(width=width, height=height, frames=5000, seed=seed, background="#14121c")
-    scene.add("candle", debug=debug, **params)
-    return scene
+HEIGHT = 400          # effect_scene's frame is 500x400; the candle scales with its shorter side
 
 
 def outer(frame):
@@ -32,11 +23,9 @@ def on_curve(path: Path) -> np.ndarray:
     return path.vertices[:-1:3]
 
 
-def test_group_names():
-    layer = candle_scene().frame(3).root.find("candle")
-    assert [g.name for g in layer.children] == ["glow", "flame"]
-    assert [p.name for p in layer.find("flame").children] == ["outer", "blue-base", "core", "wick"]
-    assert [g.name for g in candle_scene(debug=True).frame(0).root.find("candle").children][-1] == "debug"
+def test_flame_shapes_are_named_in_drawing_order(effect_scene):
+    flame = effect_scene("candle").frame(3).root.find("candle/flame")
+    assert [p.name for p in flame.children] == ["outer", "blue-base", "core", "wick"]
 
 
 def test_three_distinct_key_shapes():
@@ -70,8 +59,8 @@ def test_in_betweens_are_pcli_between_consecutive_different_keys():
     assert all(order[p:] != order[:-p] for p in range(1, 8))
 
 
-def test_slow_in_betweens_hold_the_keys():
-    scene = candle_scene(flicker=0.0, period=20)
+def test_slow_in_betweens_hold_the_keys(effect_scene):
+    scene = effect_scene("candle", flicker=0.0, period=20)
     points = np.array([on_curve(outer(scene.frame(t))) for t in range(60)])
     steps = np.abs(np.diff(points, axis=0)).max(axis=(1, 2))
     size = 0.3 * HEIGHT
@@ -79,14 +68,15 @@ def test_slow_in_betweens_hold_the_keys():
     assert steps[[19, 20, 39, 40]].max() < 0.35 * steps.max()          # eases in and out of each key
 
 
-def test_flicker_adds_quick_variation():
-    calm = np.array([on_curve(outer(candle_scene(flicker=0.0).frame(t))) for t in range(30)])
-    lively = np.array([on_curve(outer(candle_scene(flicker=1.0).frame(t))) for t in range(30)])
+def test_flicker_adds_quick_variation(effect_scene):
+    calm = np.array([on_curve(outer(effect_scene("candle", flicker=0.0).frame(t))) for t in range(30)])
+    lively = np.array([on_curve(outer(effect_scene("candle", flicker=1.0).frame(t))) for t in range(30)])
     assert np.abs(np.diff(lively, axis=0)).mean() > 1.5 * np.abs(np.diff(calm, axis=0)).mean()
 
 
-def test_draught_leans_the_flame_and_keeps_its_bottom():
-    still, leaning = outer(candle_scene(wind=0.0).frame(12)), outer(candle_scene(wind=0.3).frame(12))
+def test_draught_leans_the_flame_and_keeps_its_bottom(effect_scene):
+    still = outer(effect_scene("candle", wind=0.0).frame(12))
+    leaning = outer(effect_scene("candle", wind=0.3).frame(12))
     a, b = on_curve(still), on_curve(leaning)
     size = 0.3 * HEIGHT
     base_y = 0.5 * HEIGHT + 0.5 * size
@@ -95,44 +85,30 @@ def test_draught_leans_the_flame_and_keeps_its_bottom():
     assert b[:, 0] - a[:, 0] == pytest.approx(size * np.tan(0.3) * (1 - np.cos(fa * np.pi / 2)), abs=1e-9)
     assert b[0, 0] > a[0, 0] + 10                                       # the tip leans toward +x
     with pytest.warns(UserWarning, match="light-wind"):
-        candle_scene(wind=0.5)
+        effect_scene("candle", wind=0.5)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        candle_scene(wind=-0.3)
+        effect_scene("candle", wind=-0.3)
 
 
-def test_glow_flickers_with_the_flame():
-    scene = candle_scene(flicker=1.0)
+def test_glow_flickers_with_the_flame(effect_scene):
+    scene = effect_scene("candle", flicker=1.0)
     alphas = [scene.frame(t).root.find("candle/glow/halo").fill.stops[0][1].a for t in range(20)]
     assert np.ptp(alphas) > 0.02
-    assert candle_scene(glow=0.0).frame(0).root.find("candle/glow").children == ()
-
-
-def test_determinism_random_access_and_seeds():
-    assert_deterministic(candle_scene, 41, others=(7, 300, 40), seeds=(1, 2))
-
-
-def test_renderers_agree():
-    assert_renderers_agree(candle_scene(wind=0.1).frame(25))
-
-
-def test_golden():
-    check_golden("candle_small", candle_scene(width=160, height=128, seed=3).frame(14))
+    assert effect_scene("candle", glow=0.0).frame(0).root.find("candle/glow").children == ()
 
 
 @pytest.mark.parametrize("params", [
     {"wind": 0.7}, {"wind": "strong"}, {"flicker": -0.1}, {"flicker": 1.5}, {"period": 1}, {"size": 0},
     {"glow": 3}, {"flame": "flame"}, {"base": [1]}, {"unknown": 1},
 ])
-def test_bad_input_is_a_param_error(params):
+def test_bad_input_is_a_param_error(params, effect_scene):
     with pytest.raises(ParamError):
-        candle_scene(**params)
+        effect_scene("candle", **params)
 
 
 @settings(max_examples=12, deadline=None)
 @given(st.floats(0, 1), st.floats(-0.3, 0.3), st.floats(2, 60), st.integers(0, 5000))
-def test_any_valid_parameters_give_finite_geometry(flicker, wind, period, t):
-    frame = candle_scene(flicker=flicker, wind=wind, period=period).frame(t)
-    paths = [n for n in frame.root.walk() if isinstance(n, Path)]
-    assert len(paths) == 5          # halo, outer, blue base, core, wick
-    assert all(np.isfinite(p.vertices).all() for p in paths)
+def test_the_five_shapes_are_drawn_whatever_the_parameters(effect_scene, flicker, wind, period, t):
+    frame = effect_scene("candle", flicker=flicker, wind=wind, period=period).frame(t)
+    assert len([n for n in frame.root.walk() if isinstance(n, Path)]) == 5      # halo, outer, blue base, core, wick

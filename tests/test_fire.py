@@ -1,27 +1,21 @@
 """The fire's rules (EFFECTS.md §3.1) measured on the display list and the model's functions."""
 
 import warnings
+from functools import partial
 
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-import vecfx
 from vecfx.control import Seeds
 from vecfx.display import CUBIC, Path
 from vecfx.effects import ParamError
 from vecfx.effects import fire
 from vecfx.effects.base import FrameContext
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden
+from helpers import assert_deterministic
 
-WIDTH, HEIGHT = 500, 400
-
-
-def fire_scene(seed=7, width=WIDTH, height=HEIGHT, frames=2000, debug=False, **params):
-    scene = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#17131f")
-    scene.add("fire", debug=debug, **params)
-    return scene
+WIDTH, HEIGHT = 500, 400          # effect_scene's frame
 
 
 def body(frame):
@@ -42,21 +36,17 @@ def segment_ends(path):
     return np.concatenate([path.vertices[:1], path.vertices[cubic[2::3]]])
 
 
-def test_group_names_and_order():
-    frame = fire_scene().frame(5)
-    layer = frame.root.find("fire")
-    assert [g.name for g in layer.children] == ["glow", "body", "top-flames"]
+def test_flames_connections_and_top_flames_are_named(effect_scene):
+    frame = effect_scene("fire").frame(5)
     names = {child.name for child in body(frame).children}
     assert names == {f"flame-{j}" for j in range(7)} | {f"connection-{j}" for j in range(1, 7)}
-    top_flames = layer.find("top-flames").children
+    top_flames = frame.root.find("fire/top-flames").children
     assert top_flames and all(child.name.startswith("top-flame-") for child in top_flames)
-    debug = fire_scene(debug=True).frame(0).root.find("fire")
-    assert [g.name for g in debug.children][-1] == "debug"
 
 
 @pytest.mark.parametrize("params", [{}, {"positions": "noise"}, {"wind": 0.2, "sway": [0.1, 20]}])
-def test_base_end_points_fixed_across_frames(params):
-    scene = fire_scene(**params)
+def test_base_end_points_fixed_across_frames(params, effect_scene):
+    scene = effect_scene("fire", **params)
     base_x, base_y = WIDTH / 2, 0.9 * HEIGHT
     width = min(0.95 * 0.66 * HEIGHT, 0.8 * WIDTH)
     for t in range(0, 120, 7):
@@ -118,10 +108,10 @@ def test_wind_bend_matches_the_closed_form_and_is_zero_at_the_base():
         assert bent[:2, 0] == pytest.approx(points[:2, 0])
 
 
-def test_wind_moves_every_control_point_by_the_formula():
+def test_wind_moves_every_control_point_by_the_formula(effect_scene):
     matrix = [[[3, -90, 0, 80, 30, 100, 0], [1, 0, 30, 160, 35, 90, 2], [-2, 90, 0, 110, 30, 70, 4]]]
-    still = fire_scene(matrix=matrix, flames=3, top_flames=False).frame(0)
-    windy = fire_scene(matrix=matrix, flames=3, top_flames=False, wind=0.3).frame(0)
+    still = effect_scene("fire", matrix=matrix, flames=3, top_flames=False).frame(0)
+    windy = effect_scene("fire", matrix=matrix, flames=3, top_flames=False, wind=0.3).frame(0)
     height, base_y = 0.66 * HEIGHT, 0.9 * HEIGHT
     for j in range(3):
         a, b = segment_ends(flame_outline(still, j)), segment_ends(flame_outline(windy, j))
@@ -131,22 +121,22 @@ def test_wind_moves_every_control_point_by_the_formula():
     assert (segment_ends(flame_outline(windy, 1))[:, 0] >= segment_ends(flame_outline(still, 1))[:, 0]).all()
 
 
-def test_wind_limits():
+def test_wind_limits(effect_scene):
     with pytest.warns(UserWarning, match="light-wind"):
-        fire_scene(wind=0.45)
+        effect_scene("fire", wind=0.45)
     with pytest.warns(UserWarning, match="light-wind"):
-        fire_scene(wind=0.2, sway=[0.2, 30])
+        effect_scene("fire", wind=0.2, sway=[0.2, 30])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        fire_scene(wind=0.3)
+        effect_scene("fire", wind=0.3)
     for params in ({"wind": 0.7}, {"wind": -0.65}, {"wind": 0.4, "sway": [0.3, 30]}, {"sway": [0.1]},
                    {"sway": [0.1, 1]}):
         with pytest.raises(ParamError):
-            fire_scene(**params)
+            effect_scene("fire", **params)
 
 
-def test_wind_track_and_sway_animate_the_bend():
-    scene = fire_scene(wind={"keys": [[0, 0.0], [20, 0.25]], "easing": "smooth"}, sway=[0.05, 10])
+def test_wind_track_and_sway_animate_the_bend(effect_scene):
+    scene = effect_scene("fire", wind={"keys": [[0, 0.0], [20, 0.25]], "easing": "smooth"}, sway=[0.05, 10])
     layer = scene.layers[0]
     from vecfx.effects import get
     model = get("fire")
@@ -175,25 +165,25 @@ def test_noise_positions_never_repeat_and_keep_the_ends():
     assert np.min(np.linalg.norm(early[:, None] - late[None], axis=-1)) > 1e-6
 
 
-def test_fan_positions_change_per_drawing_and_hold():
-    scene = fire_scene(hold=2)
+def test_fan_positions_change_per_drawing_and_hold(effect_scene):
+    scene = effect_scene("fire", hold=2)
     a, b, c = (flame_outline(scene.frame(t), 3).vertices for t in (10, 11, 12))
     assert np.array_equal(a, b) and not np.array_equal(b, c)
 
 
-def test_authored_matrix_is_cycled():
+def test_authored_matrix_is_cycled(effect_scene):
     matrix = [[[1, -60, 0, 90, 25, 95, 0], [2, 0, 20, 120, 25, 90, 3], [-1, 60, 0, 90, 25, 85, 1]],
               [[3, -60, 0, 70, 25, 95, 0], [-1, 0, 20, 140, 25, 90, 2], [-2, 60, 0, 120, 25, 80, 9]]]
-    scene = fire_scene(matrix=matrix, flames=3)
+    scene = effect_scene("fire", matrix=matrix, flames=3)
     assert np.array_equal(flame_outline(scene.frame(0), 0).vertices, flame_outline(scene.frame(2), 0).vertices)
     assert not np.array_equal(flame_outline(scene.frame(0), 0).vertices, flame_outline(scene.frame(1), 0).vertices)
 
 
-def test_every_flame_and_connection_type_builds():
+def test_every_flame_and_connection_type_builds(effect_scene):
     rows = [[code, -300 + 100 * j, 10, 90, 30, 90, connect, opened]
             for j, (code, connect, opened) in enumerate([(1, 0, 0), (15, 1, 0), (2, 2, 0), (2, 3, 1), (-3, 4, 0),
                                                          (4, 5, 0), (-5, 9, 0)])]
-    frame = fire_scene(matrix=[rows], flames=7, width=800, height=300).frame(0)
+    frame = effect_scene("fire", matrix=[rows], flames=7, frame_size=(800, 300)).frame(0)
     for child in body(frame).children:
         paths = [child] if isinstance(child, Path) else list(child.children)
         for path in paths:
@@ -209,25 +199,19 @@ def test_every_flame_and_connection_type_builds():
     assert fire.decode(15) == (1, 0.5, 1) and fire.decode(-3) == (3, 1.0, -1)
 
 
-def test_colours_run_from_yellow_core_to_red_sides():
-    paint = flame_outline(fire_scene().frame(0), 3).fill
+def test_colours_run_from_yellow_core_to_red_sides(effect_scene):
+    paint = flame_outline(effect_scene("fire").frame(0), 3).fill
     first, last = paint.stops[0][1], paint.stops[-1][1]
     assert first.g > 0.7 and first.r > 0.9          # yellow at the hot centre
     assert last.g < 0.3 and last.r > 0.6            # red at the cool sides
-    glow = fire_scene().frame(0).root.find("fire/glow").children[0]
+    glow = effect_scene("fire").frame(0).root.find("fire/glow").children[0]
     assert glow.fill.stops[-1][1].a == 0
 
 
-def test_deterministic_with_random_access_and_seeds_differ():
-    assert_deterministic(lambda **seed: fire_scene(positions="noise", **seed), 37, others=(3, 80, 36), seeds=(1, 2))
-
-
-def test_renderers_agree():
-    assert_renderers_agree(fire_scene(wind=0.15).frame(13))
-
-
-def test_golden():
-    check_golden("fire_small", fire_scene(width=160, height=128, seed=5).frame(6))
+def test_noise_positions_are_random_access(effect_scene):
+    """The default fan positions are checked by test_contract; noise positions come from
+    a texture blended over time, which must not depend on the frames drawn before."""
+    assert_deterministic(partial(effect_scene, "fire", positions="noise"), 37, others=(3, 80, 36), seeds=(1, 2))
 
 
 @pytest.mark.parametrize("params", [
@@ -240,16 +224,14 @@ def test_golden():
     {"matrix": [[[1, 0, 0, 50, 20, 90, 0], [1, -20, 0, 50, 20, 90, 1], [1, 10, 0, 50, 20, 90, 1]]]},  # flames 7 ≠ 3
     {"matrix": "flames"},
 ])
-def test_bad_input_is_a_param_error(params):
+def test_bad_input_is_a_param_error(params, effect_scene):
     with pytest.raises(ParamError):
-        fire_scene(**params)
+        effect_scene("fire", **params)
 
 
 @settings(max_examples=12, deadline=None)
 @given(st.integers(3, 15), st.floats(0, 1), st.floats(-0.3, 0.3), st.sampled_from(["fan", "noise"]),
        st.integers(0, 500))
-def test_any_valid_parameters_give_finite_geometry(flames, variation, wind, positions, t):
-    frame = fire_scene(flames=flames, variation=variation, wind=wind, positions=positions).frame(t)
-    paths = [n for n in frame.root.walk() if isinstance(n, Path)]
-    assert len(paths) >= 2 * flames
-    assert all(np.isfinite(p.vertices).all() for p in paths)
+def test_every_flame_is_drawn_whatever_the_parameters(effect_scene, flames, variation, wind, positions, t):
+    frame = effect_scene("fire", flames=flames, variation=variation, wind=wind, positions=positions).frame(t)
+    assert len([n for n in frame.root.walk() if isinstance(n, Path)]) >= 2 * flames

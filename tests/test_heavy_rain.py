@@ -11,7 +11,7 @@ from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score, slide
 from vecfx.effects.heavy_rain import drop_segments, mood_values, splash_states, splash_vectors
 from vecfx.display import LINE, MOVE, Path
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden, layer_model, nodes
+from helpers import layer_model, nodes
 
 WIDTH, HEIGHT = 500, 400
 # Aliasing bounds (documented in _tracks): random placement scores ~1.5 and ~0; a shared
@@ -45,16 +45,10 @@ def segments_of(path: Path):
 
 def test_groups_in_drawing_order_and_batched():
     frame = rain_scene().frame(5)
-    parts = frame.root.find("heavy-rain").children
-    assert [g.name for g in parts] == ["back", "middle", "front", "splashes"]
     for level in LEVELS:
         paths = nodes(frame.root.find(f"heavy-rain/{level}"), Path)
         assert len(paths) == 1 and len(paths[0].codes) > 20     # one Path, many subpaths
     assert [p.name for p in nodes(frame.root.find("heavy-rain/splashes"), Path)] == ["tails", "drops"]
-    debug = rain_scene(frames=4)
-    debug.layers.clear()
-    debug.add("heavy-rain", debug=True)
-    assert debug.frame(0).root.find("heavy-rain").children[-1].name == "debug"
 
 
 def test_drop_lengths_follow_the_source_ratios():
@@ -203,24 +197,6 @@ def test_aliasing_measures_catch_a_shared_lattice():
     shifted = Seeds(1).uniform(ids) * period
     assert pattern_score([lattice_frame(t, shifted) for t in range(0, 280, 7)], WIDTH, HEIGHT) > PATTERN_BOUND
     assert repeat_score([lattice_frame(t, shifted) for t in range(96)], WIDTH, HEIGHT, 25.0) > 2 * REPEAT_BOUND
-
-
-def test_determinism_random_access_and_seeds():
-    assert_deterministic(rain_scene, 7, others=(0, 3, 11))
-
-
-def test_renderers_agree_and_golden():
-    assert_renderers_agree(rain_scene(width=320, height=240).frame(14))
-    check_golden("rain_heavy", rain_scene(width=160, height=128, seed=3).frame(10))
-
-
-def test_default_shot_at_any_size_has_every_part():
-    for width, height in ((500, 400), (1920, 1080), (3840, 2160)):
-        scene = rain_scene(width=width, height=height, seed=1)
-        parts = scene.frame(12).root.find("heavy-rain").children
-        assert all(len(p.children[-1].codes) > 0 for p in parts), (width, height)
-        for path in nodes(scene.frame(12).root, Path):
-            assert np.all(np.isfinite(path.vertices))
 
 
 @settings(max_examples=15)

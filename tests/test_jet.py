@@ -2,13 +2,12 @@
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
 
 import vecfx
 from vecfx.display import MOVE
 from vecfx.effects import ParamError
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden
+from helpers import assert_deterministic
 
 WIDTH, HEIGHT = 500, 400
 
@@ -50,12 +49,6 @@ def wave_ends(frame):
 
 def drop_heads(frame):
     return np.concatenate([p.vertices[p.codes == MOVE] for p in part(frame, "drops").children])
-
-
-def test_group_names_and_order():
-    frame = jet_scene(debug=False).frame(3)
-    assert [g.name for g in frame.root.find("jet").children] == ["body", "waves", "speed-lines", "drops"]
-    assert jet_scene().frame(3).root.find("jet").children[-1].name == "debug"
 
 
 def test_width_grows_from_nozzle_to_end():
@@ -118,22 +111,3 @@ def test_invalid_parameters_are_rejected(bad):
     with pytest.raises(ParamError):
         jet_scene(**bad)
 
-
-def test_svg_matches_cairo():
-    assert_renderers_agree(jet_scene(debug=False).frame(10))
-
-
-def test_golden():
-    check_golden("jet_default", jet_scene(width=160, height=128, debug=False).frame(10))
-
-
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(direction=st.floats(-180, 180), speed_share=st.floats(-1, 1), gaps=st.floats(0, 1),
-       drops=st.integers(0, 300), flight=st.floats(0.05, 3), exit_speed=st.floats(0.001, 3000), t=st.integers(0, 400))
-def test_any_parameters_give_a_finite_frame(direction, speed_share, gaps, drops, flight, exit_speed, t):
-    frame = jet_scene(direction=direction, speed=7 * speed_share, gaps=gaps, drops=drops, flight=flight,
-                      exit_speed=exit_speed, width=200, height=160, frames=500).frame(t)
-    geometry = [n for n in frame.root.walk() if hasattr(n, "vertices") or hasattr(n, "centers")]
-    assert geometry
-    for node in geometry:
-        assert np.all(np.isfinite(node.vertices if hasattr(node, "vertices") else node.centers))

@@ -1,11 +1,11 @@
 """The brush-based layers `painterly`, `pavement` and `strokes`: structure, temporal
-coherence (still frames, boil), determinism, renderers, goldens, samples, bad input."""
+coherence (still frames, boil), samples, bad input."""
 
+from functools import partial
 from pathlib import Path as FilePath
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 
 import vecfx
 from vecfx.brush import Boil
@@ -13,7 +13,7 @@ from vecfx.display import Dots, Path, frame_to_json
 from vecfx.effects import ParamError
 from vecfx.render import to_bytes
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
+from helpers import nodes
 
 SAMPLES = FilePath(__file__).parent.parent / "samples"
 EFFECTS = ("painterly", "pavement", "strokes")
@@ -29,31 +29,19 @@ POLYGONS = [
 ]
 
 
-def scene(effect, seed=3, width=200, height=160, frames=8, **params):
-    result = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#f3ede1")
-    result.add(effect, **params)
-    return result
+@pytest.fixture(scope="module")
+def brush_scene(effect_scene):
+    """Brush layers are dense: a small shot keeps these tests quick."""
+    return partial(effect_scene, frame_size=(200, 160), seed=3, frames=8)
 
 
 def json_of(frame):
     return frame_to_json(frame)["root"]
 
 
-@pytest.mark.parametrize("effect,parts", [("pavement", ["mortar", "wash", "particles", "boundaries"]),
-                                          ("painterly", ["wash", "particles", "boundaries", "lines"]),
-                                          ("strokes", ["strokes"])])
-def test_part_groups_in_order_and_debug(effect, parts):
-    frame = scene(effect).frame(0)
-    assert [g.name for g in frame.root.find(effect).children] == parts
-    assert len(nodes(frame.root, Path)) > 3
-    debug = vecfx.Scene(width=200, height=160, seed=1)
-    debug.add(effect, debug=True)
-    assert debug.frame(0).root.find(effect).children[-1].name == "debug"
-
-
 @pytest.mark.parametrize("effect", EFFECTS)
-def test_still_scene_gives_identical_frames(effect):
-    still = scene(effect)
+def test_still_scene_gives_identical_frames(effect, brush_scene):
+    still = brush_scene(effect)
     first = to_bytes(still.frame(0), "svg")
     assert all(to_bytes(still.frame(t), "svg") == first for t in (1, 5))
     assert to_bytes(still.frame(0), "png") == to_bytes(still.frame(7), "png")
@@ -61,25 +49,20 @@ def test_still_scene_gives_identical_frames(effect):
 
 @pytest.mark.parametrize("effect", EFFECTS)
 @pytest.mark.parametrize("boil", [2, Boil(on=2, amplitude=1.5)])
-def test_boil_redraws_every_on_frames(effect, boil):
-    boiling = scene(effect, boil=boil)
+def test_boil_redraws_every_on_frames(effect, boil, brush_scene):
+    boiling = brush_scene(effect, boil=boil)
     frames = [json_of(boiling.frame(t)) for t in range(4)]
     assert frames[0] == frames[1] and frames[2] == frames[3]
     assert frames[1] != frames[2]
 
 
-def test_boil_as_a_toml_table():
-    boiling = scene("pavement", boil={"on": 2, "amplitude": 1.0})
+def test_boil_as_a_toml_table(brush_scene):
+    boiling = brush_scene("pavement", boil={"on": 2, "amplitude": 1.0})
     assert json_of(boiling.frame(0)) == json_of(boiling.frame(1)) != json_of(boiling.frame(2))
 
 
-@pytest.mark.parametrize("effect", EFFECTS)
-def test_deterministic_random_access_and_seeded(effect):
-    assert_deterministic(lambda **seed: scene(effect, **seed), 3, others=(6,), seeds=(4, 5))
-
-
-def test_stroke_modes_and_order():
-    layer = scene("strokes", strokes=STROKES).frame(0).root.find("strokes/strokes")
+def test_stroke_modes_and_order(brush_scene):
+    layer = brush_scene("strokes", strokes=STROKES).frame(0).root.find("strokes/strokes")
     kinds = [(type(node).__name__, node.name.split("-")[0]) for node in layer.children]
     assert kinds == [("Path", "solid"), ("Dots", "spray"), ("Path", "wet"), ("Dots", "wet")]
     wet_outline, wet_dots = layer.children[2], layer.children[3]
@@ -88,9 +71,9 @@ def test_stroke_modes_and_order():
     assert set(np.unique(solid.codes)) == {0, 2, 3}          # Béziers only: resolution independent
 
 
-def test_closed_strokes_paint_rings():
+def test_closed_strokes_paint_rings(brush_scene):
     ring = [[100 + 50 * np.cos(a), 80 + 30 * np.sin(a)] for a in np.linspace(0, 2 * np.pi, 7)[:-1]]
-    layer = scene("strokes", strokes=[{"points": ring, "closed": True, "width": 8, "mode": "wet",
+    layer = brush_scene("strokes", strokes=[{"points": ring, "closed": True, "width": 8, "mode": "wet",
                                        "profile": "constant"}]).frame(0).root.find("strokes/strokes")
     outline, particles = layer.children
     assert (outline.codes == 0).sum() == 2 and len(particles.centers) > 50
@@ -98,29 +81,18 @@ def test_closed_strokes_paint_rings():
     assert np.all((radius > 0.8) & (radius < 1.2))
 
 
-@settings(max_examples=12, deadline=None)
-@given(perspective=st.floats(0.0, 0.9), columns=st.integers(1, 20), gap=st.floats(0.0, 0.45),
-       tilt=st.floats(0.0, 0.6), pattern=st.sampled_from(["running", "grid"]))
-def test_pavement_geometry_is_finite_over_its_ranges(perspective, columns, gap, tilt, pattern):
-    frame = scene("pavement", width=160, height=120, perspective=perspective, columns=columns, gap=gap, tilt=tilt,
-                  pattern=pattern).frame(0)
-    washes = frame.root.find("pavement/wash").children
-    assert washes and all(np.all(np.isfinite(p.vertices)) for p in nodes(frame.root, Path))
-    assert all(np.all(np.isfinite(d.centers)) for d in nodes(frame.root, Dots))
-
-
-def test_spray_sheet_is_one_batch():
-    sheet = scene("strokes", width=400, height=300, count=300, mode="spray")
+def test_spray_sheet_is_one_batch(brush_scene):
+    sheet = brush_scene("strokes", frame_size=(400, 300), count=300, mode="spray")
     batch = sheet.frame(0).root.find("strokes/strokes").children
     assert len(batch) == 1 and isinstance(batch[0], Dots) and len(batch[0].centers) > 300 * 20
 
 
-def test_pavement_blocks_are_lit_and_jittered_and_cover_the_frame():
-    frame = scene("pavement", width=320, height=240).frame(0)
+def test_pavement_blocks_are_lit_and_jittered_and_cover_the_frame(brush_scene):
+    frame = brush_scene("pavement", frame_size=(320, 240)).frame(0)
     washes = [p for p in frame.root.find("pavement/wash").children if p.name.startswith("wash")]
     colours = {p.fill.rgba for p in washes}
     assert len(colours) >= 6
-    flat = scene("pavement", width=320, height=240, lighting=0.0, color_jitter=0.0, tilt=0.0, depth=0.0).frame(0)
+    flat = brush_scene("pavement", frame_size=(320, 240), lighting=0.0, color_jitter=0.0, tilt=0.0, depth=0.0).frame(0)
     flat_colours = {p.fill.rgba for p in flat.root.find("pavement/wash").children if p.name.startswith("wash")}
     assert len(flat_colours) == 1
     boundaries = frame.root.find("pavement/boundaries").children
@@ -130,10 +102,10 @@ def test_pavement_blocks_are_lit_and_jittered_and_cover_the_frame():
     assert blocks[:, 0].min() < 0 and blocks[:, 0].max() > 320 and blocks[:, 1].min() < 0 and blocks[:, 1].max() > 240
 
 
-def test_painterly_polygons_and_lines():
+def test_painterly_polygons_and_lines(brush_scene):
     lines = [{"points": [[10, 140], [190, 150]], "width": 3}, {"points": [[40, 130], [100, 110], [160, 135]],
                                                                "curve": True, "color": "#203040"}]
-    frame = scene("painterly", polygons=POLYGONS, lines=lines).frame(0)
+    frame = brush_scene("painterly", polygons=POLYGONS, lines=lines).frame(0)
     group = frame.root.find("painterly")
     assert len(group.find("lines").children) >= 2
     boundary_points = np.concatenate([p.vertices for p in group.find("boundaries").children])
@@ -141,32 +113,14 @@ def test_painterly_polygons_and_lines():
     assert boundary_points[:, 0].max() < 130
 
 
-def test_representative_frame_agrees_across_renderers():
-    frame = scene("pavement", width=240, height=180).frame(0)
-    assert_renderers_agree(frame)
-    assert_renderers_agree(scene("strokes", width=240, height=180).frame(0))
-
-
-@pytest.mark.parametrize("name,effect,params", [
-    ("pavement_small", "pavement", {}),
-    ("brush_sheet_small", "strokes", {}),
-    ("painterly_small", "painterly", {}),
-])
-def test_golden(name, effect, params):
-    check_golden(name, scene(effect, width=160, height=128, **params).frame(0))
-
-
 @pytest.mark.parametrize("effect,size", [(effect, size) for effect in EFFECTS
                                          for size in ((500, 400), (3840, 2160))])
-def test_defaults_scale_with_the_frame(effect, size):
-    width, height = size
-    frame = scene(effect, width=width, height=height).frame(0)
+def test_defaults_fill_the_frame_at_any_size(effect, size, brush_scene):
+    """That the drawing stays on screen is test_contract's; that it spans the frame is the brushes'."""
+    width, _ = size
+    frame = brush_scene(effect, frame_size=size).frame(0)
     points = np.concatenate([n.vertices for n in nodes(frame.root, Path)]
                             + [n.centers for n in nodes(frame.root, Dots)])
-    margin = 0.1 * min(width, height)
-    near = (points[:, 0] > -margin) & (points[:, 0] < width + margin) & (points[:, 1] > -margin) & \
-        (points[:, 1] < height + margin)
-    assert near.mean() > 0.85          # the pavement's near blocks run past the frame edge by design
     assert points[:, 0].min() < 0.2 * width and points[:, 0].max() > 0.8 * width
 
 
@@ -212,26 +166,26 @@ def test_brushes_sample_uses_every_mode_profile_and_footprint():
     ("pavement", {"perspective": 0.95}, "perspective"),
     ("pavement", {"columns": 0}, "columns"),
 ])
-def test_invalid_parameters_name_the_item(effect, params, key):
+def test_invalid_parameters_name_the_item(effect, params, key, brush_scene):
     with pytest.raises(ParamError) as error:
-        scene(effect, **params)
+        brush_scene(effect, **params)
     assert key in str(error.value)
 
 
-def test_still_drawings_are_reused_and_equal_a_fresh_build():
-    still = scene("pavement", seed=4)
+def test_still_drawings_are_reused_and_equal_a_fresh_build(brush_scene):
+    still = brush_scene("pavement", seed=4)
     first = still.frame(0)
     again = still.frame(7)
     assert again.root.children[0] is first.root.children[0]           # reused, not rebuilt
-    assert json_of(scene("pavement", seed=4).frame(7)) == json_of(again)
-    boiling = scene("pavement", seed=4, boil=2)
+    assert json_of(brush_scene("pavement", seed=4).frame(7)) == json_of(again)
+    boiling = brush_scene("pavement", seed=4, boil=2)
     assert boiling.frame(2).root.children[0] is not boiling.frame(0).root.children[0]
-    assert json_of(boiling.frame(3)) == json_of(scene("pavement", seed=4, boil=2).frame(3))
+    assert json_of(boiling.frame(3)) == json_of(brush_scene("pavement", seed=4, boil=2).frame(3))
 
 
-def test_reused_drawings_are_not_sent_to_workers():
+def test_reused_drawings_are_not_sent_to_workers(brush_scene):
     import pickle
 
-    still = scene("strokes", seed=1)
+    still = brush_scene("strokes", seed=1)
     still.frame(0)
     assert "_drawing_cache" not in pickle.loads(pickle.dumps(still)).__dict__

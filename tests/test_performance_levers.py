@@ -1,5 +1,5 @@
-"""Issue 10's renderer levers keep their promises: same geometry and pixels, valid SVG,
-bounded memory."""
+"""Issue 10's renderer levers keep their promises: same geometry and pixels, bounded
+memory (every effect's SVG is checked for SVG 1.1 in test_contract)."""
 
 from __future__ import annotations
 
@@ -11,16 +11,13 @@ import subprocess
 import numpy as np
 import pytest
 
-from vecfx import effects as effect_registry
 from vecfx.bench import _effect_scene, peak_memory
 from vecfx.cli import main
-from vecfx.effects.base import ParamError
 from vecfx.display import CLOSE, CUBIC, Color, Dots, Frame, Group, cubic_subpaths, join_subpaths, polyline
-from vecfx.render import cairo_backend, png_encode, svg_backend, svg_bytes, to_bytes
+from vecfx.render import cairo_backend, png_encode, svg_backend, to_bytes
 from vecfx.render.colour_groups import dot_colour_groups
 
 from helpers import assert_renderers_agree, png_pixels
-from svg_validation import assert_valid_svg
 
 
 def _reference_path_data(vertices, codes):
@@ -122,18 +119,6 @@ def test_sprays_of_tiny_dots_agree_across_renderers():
     frame = Frame(320, 240, Group("root", (Dots("spray", centers, rng.uniform(0.3, 1.4, 3000),
                                                   Color(0.1, 0.1, 0.4, 0.8)),)), Color(1, 1, 1, 1))
     assert_renderers_agree(frame)
-
-
-def test_every_effects_svg_is_valid_svg_11():
-    checked = 0
-    for name in effect_registry.names():
-        try:
-            scene = _effect_scene(name, 200, 160, 3)
-        except ParamError:  # an effect that needs a world-space camera set-up
-            continue
-        assert_valid_svg(svg_bytes(scene.frame(2)))
-        checked += 1
-    assert checked >= 10
 
 
 def test_memory_stays_flat_over_a_long_render():

@@ -1,5 +1,7 @@
 """Painterly 3D props: projection, painter's order, back-face culling, lighting, still and
-moving cameras, ellipsoid value regions, determinism, renderers, golden, bad input."""
+moving cameras, ellipsoid value regions, bad input."""
+
+from functools import partial
 
 import numpy as np
 import pytest
@@ -12,19 +14,16 @@ from vecfx.effects import ParamError
 from vecfx.effects.props import build, cap_region, face_colors, front_faces, validate_solids
 from vecfx.render import to_bytes
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden, nodes
+from helpers import nodes
 
 BOX = {"shape": "box", "center": [0.0, 0.0, 0.0], "size": [2.0, 2.0, 2.0], "color": "#c09060"}
 STRAIGHT = {"position": [0.0, 0.0, -10.0], "look_at": [0.0, 0.0, 0.0], "fov": 90.0}
 
 
-def scene(solids=None, camera=None, seed=3, width=180, height=180, frames=8, **params):
-    result = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#dfe6ec",
-                         camera=camera or STRAIGHT)
-    if solids is not None:
-        params["solids"] = solids
-    result.add("props", space="world", **params)
-    return result
+@pytest.fixture(scope="module")
+def props_scene(effect_scene):
+    """Props seen straight on from 10 m, in a small square frame."""
+    return partial(effect_scene, "props", frame_size=(180, 180), seed=3, frames=8, camera=STRAIGHT)
 
 
 def props_group(frame):
@@ -36,7 +35,7 @@ def all_vertices(group):
     return np.concatenate(arrays)
 
 
-def test_box_corners_project_to_hand_computed_points():
+def test_box_corners_project_to_hand_computed_points(props_scene):
     # fov 90 at 180 px: focal 90 px; the front face z = -1 stands 9 m from the camera.
     camera = Camera(**{k: tuple(v) if isinstance(v, list) else v for k, v in STRAIGHT.items()})
     solid = build(validate_solids([BOX])[0])
@@ -46,7 +45,7 @@ def test_box_corners_project_to_hand_computed_points():
     assert np.allclose(np.sort(np.unique(np.round(screen[:, 0], 6))), [90 - 10, 90 + 10])
     assert np.allclose(np.sort(np.unique(np.round(screen[:, 1], 6))), [90 - 10, 90 + 10])
     # The painted face sits on those corners (wobble and bleed stay within a few px).
-    wash = props_group(scene([BOX]).frame(0)).children[0].children[0]
+    wash = props_group(props_scene(solids=[BOX]).frame(0)).children[0].children[0]
     vertices = np.concatenate([p.vertices for p in wash.children])
     assert np.allclose(vertices.min(axis=0), [80, 80], atol=3.0)
     assert np.allclose(vertices.max(axis=0), [100, 100], atol=3.0)
@@ -65,21 +64,21 @@ def test_back_faces_are_culled():
     assert front_faces(roof, (-10.0, 0.5, 0.0)) == [2]               # the gable end at eave height
 
 
-def test_near_solid_is_painted_after_far_one():
+def test_near_solid_is_painted_after_far_one(props_scene):
     near = dict(BOX, center=[1.0, 0.0, -2.0])
     far = dict(BOX, center=[-1.0, 0.0, 6.0], color="#6080a0")
-    names = [g.name for g in props_group(scene([near, far]).frame(0)).children]
+    names = [g.name for g in props_group(props_scene(solids=[near, far]).frame(0)).children]
     assert names == ["solid-1", "solid-0"]
-    names = [g.name for g in props_group(scene([far, near]).frame(0)).children]
+    names = [g.name for g in props_group(props_scene(solids=[far, near]).frame(0)).children]
     assert names == ["solid-0", "solid-1"]
 
 
-def test_plane_is_painted_first_and_solids_behind_the_camera_are_left_out():
+def test_plane_is_painted_first_and_solids_behind_the_camera_are_left_out(props_scene):
     ground = {"shape": "plane", "center": [0, -1, 0], "size": [40, 0, 40], "outline": False}
     behind = dict(BOX, center=[0.0, 0.0, -14.0])
-    names = [g.name for g in props_group(scene([BOX, ground, behind]).frame(0)).children]
+    names = [g.name for g in props_group(props_scene(solids=[BOX, ground, behind]).frame(0)).children]
     assert names == ["solid-1", "solid-0"]
-    assert np.isfinite(all_vertices(props_group(scene([BOX, ground]).frame(0)))).all()
+    assert np.isfinite(all_vertices(props_group(props_scene(solids=[BOX, ground]).frame(0)))).all()
 
 
 def test_lit_face_is_brighter_than_the_face_turned_away():
@@ -91,33 +90,33 @@ def test_lit_face_is_brighter_than_the_face_turned_away():
     assert lit[:3].sum() > away[:3].sum() + 0.3
 
 
-def test_scene_light_is_followed_unless_the_layer_sets_its_own():
+def test_scene_light_is_followed_unless_the_layer_sets_its_own(props_scene):
     def face_fills(environment=None, **params):
-        s = vecfx.Scene(width=160, height=128, frames=2, seed=1, camera=STRAIGHT, environment=environment)
-        s.add("props", space="world", solids=[dict(BOX, rotation=45.0)], **params)
+        s = props_scene(frame_size=(160, 128), seed=1, environment=environment, solids=[dict(BOX, rotation=45.0)],
+                        **params)
         return [p.fill.rgba for p in nodes(props_group(s.frame(0)).children[0].children[0], Path)][:2]
     from_right, from_left = face_fills({"light": [1, 0.2, 0]}), face_fills({"light": [-1, 0.2, 0]})
     assert from_right != from_left
     assert face_fills({"light": [1, 0.2, 0]}, light=(-1, 0.2, 0)) == from_left
 
 
-def test_still_camera_gives_identical_frames():
+def test_still_camera_gives_identical_frames(props_scene):
     solids = [BOX, {"shape": "cylinder", "base": [2, -1, 1], "radius": 0.5, "height": 2},
               {"shape": "ellipsoid", "center": [-2.5, 0, 0], "radius": 0.8}]
-    s = scene(solids, camera={"position": [1, 2, -9], "look_at": [0, 0, 0]})
+    s = props_scene(solids=solids, camera={"position": [1, 2, -9], "look_at": [0, 0, 0]})
     assert to_bytes(s.frame(0), "png") == to_bytes(s.frame(5), "png")
-    assert to_bytes(s.frame(2), "svg") == to_bytes(scene(solids, camera={"position": [1, 2, -9],
+    assert to_bytes(s.frame(2), "svg") == to_bytes(props_scene(solids=solids, camera={"position": [1, 2, -9],
                                                                          "look_at": [0, 0, 0]}).frame(2), "svg")
 
 
-def test_moving_camera_renders_without_nan_and_keeps_the_strokes():
+def test_moving_camera_renders_without_nan_and_keeps_the_strokes(props_scene):
     solids = [BOX, {"shape": "cone", "base": [2, -1, 1], "radius": 0.7, "height": 2.5},
               {"shape": "ellipsoid", "center": [-2.5, 0, 0], "size": [1.2, 1.6, 1.0]},
               {"shape": "plane", "center": [0, -1, 0], "size": [30, 0, 30], "outline": False},
               {"shape": "roof", "base": [0, 1, 0], "size": [2.4, 1, 2.4], "rotation": 30}]
     camera = {"position": {"keys": [[0, [-6, 3, -9]], [7, [6, 1, -4]]], "easing": "smooth"},
               "look_at": [0, 0, 0], "fov": {"keys": [[0, 50], [7, 30]]}}
-    s = scene(solids, camera=camera, width=200, height=150)
+    s = props_scene(solids=solids, camera=camera, frame_size=(200, 150))
     counts = []
     for t in range(0, 8, 2):
         group = props_group(s.frame(t))
@@ -126,12 +125,12 @@ def test_moving_camera_renders_without_nan_and_keeps_the_strokes():
     assert min(counts) >= 4
 
 
-def test_a_camera_move_reprojects_the_same_strokes():
+def test_a_camera_move_reprojects_the_same_strokes(props_scene):
     # Face edges are cut into pieces in world space and every resampling count is pinned
     # to them, so a pan changes where the strokes land, not how many there are.
     solids = [dict(BOX, rotation=30.0), {"shape": "roof", "base": [0, 1, 0], "size": [2.4, 1, 2.4], "rotation": 30}]
     camera = {"position": {"keys": [[0, [-1.5, 2.5, -9]], [7, [1.5, 2.0, -8]]]}, "look_at": [0, 0.5, 0]}
-    s = scene(solids, camera=camera, width=240, height=180)
+    s = props_scene(solids=solids, camera=camera, frame_size=(240, 180))
 
     def strokes(t):
         group = props_group(s.frame(t))
@@ -143,8 +142,9 @@ def test_a_camera_move_reprojects_the_same_strokes():
         assert {key: sum(value) for key, value in strokes(t).items()} == counts
 
 
-def test_boil_redraws_on_its_beat_only():
-    s = scene([BOX, {"shape": "ellipsoid", "center": [-2.5, 0, 0], "radius": 0.8}], boil={"on": 2, "amplitude": 1.0})
+def test_boil_redraws_on_its_beat_only(props_scene):
+    s = props_scene(solids=[BOX, {"shape": "ellipsoid", "center": [-2.5, 0, 0], "radius": 0.8}],
+                    boil={"on": 2, "amplitude": 1.0})
     assert to_bytes(s.frame(0), "svg") == to_bytes(s.frame(1), "svg")
     assert to_bytes(s.frame(1), "svg") != to_bytes(s.frame(2), "svg")
 
@@ -166,9 +166,10 @@ def _solid(spec):
 
 @settings(max_examples=15, deadline=None)
 @given(st.lists(SOLID, min_size=1, max_size=4), st.floats(-8, 8), st.floats(0.3, 6))
-def test_any_solids_from_any_camera_render_finite(specs, camera_x, camera_y):
+def test_any_solids_from_any_camera_render_finite(props_scene, specs, camera_x, camera_y):
     camera = {"position": [camera_x, camera_y, -9.0], "look_at": [0.0, 0.5, 0.0], "fov": 50.0}
-    group = props_group(scene([_solid(spec) for spec in specs], camera=camera, width=120, height=90).frame(0))
+    solids = [_solid(spec) for spec in specs]
+    group = props_group(props_scene(solids=solids, camera=camera, frame_size=(120, 90)).frame(0))
     drawn = [g for g in group.children]
     assert len({g.name for g in drawn}) == len(drawn)
     assert np.isfinite(all_vertices(group)).all()          # vacuously true only when nothing is in view
@@ -188,18 +189,8 @@ def test_ellipsoid_regions_lie_on_the_sphere_inside_both_caps():
     assert moved.shape == region.shape and np.abs(moved - region).max() < 0.05
 
 
-def test_seeds_differ_and_frames_are_random_access():
-    solids = [BOX, {"shape": "cylinder", "base": [2, -1, 1], "radius": 0.5, "height": 2}]
-    assert_deterministic(lambda **seed: scene(solids, **seed), 3, others=(0,), seeds=(1, 2))
-
-
-def test_default_yard_renderers_agree_and_golden():
-    s = vecfx.Scene(width=160, height=128, frames=2, seed=5, background="#dfe6ec")
-    s.add("props", space="world")
-    frame = s.frame(0)
-    assert len(props_group(frame).children) >= 10
-    assert_renderers_agree(frame)
-    check_golden("props_yard", frame)
+def test_the_default_yard_has_many_solids(effect_scene):
+    assert len(props_group(effect_scene("props", frame_size=(160, 128), seed=5).frame(0)).children) >= 10
 
 
 @pytest.mark.parametrize("solids, key", [
@@ -213,9 +204,9 @@ def test_default_yard_renderers_agree_and_golden():
     ([{"shape": "ellipsoid", "center": [0, 0, 0]}], "solids[0].size"),
     ([{"shape": "box", "center": [0, 0, 0], "size": [1, 1, 1], "colour": "red"}], "solids[0].colour"),
 ])
-def test_bad_solids_name_the_item(solids, key):
+def test_bad_solids_name_the_item(solids, key, props_scene):
     with pytest.raises(ParamError) as error:
-        scene(solids)
+        props_scene(solids=solids)
     assert key in str(error.value) and "params.solids" in error.value.key
 
 

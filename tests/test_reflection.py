@@ -2,24 +2,15 @@
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
 
-import vecfx
 from vecfx.control import NOISE_MAX_SLOPE
 from vecfx.display import Color
 from vecfx.effects import ParamError
 from vecfx.render import to_bytes
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden
+from helpers import assert_finite
 
-WIDTH, HEIGHT = 500, 400
 LAMP = dict(start_point=[250, 120], end_point=[250, 380])
-
-
-def scene_with(seed=7, width=WIDTH, height=HEIGHT, frames=48, **params):
-    scene = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#14233b")
-    scene.add("reflection", **params)
-    return scene
 
 
 def bands(frame):
@@ -33,74 +24,68 @@ def sides(path):
     return anchors[:count], anchors[count:][::-1]
 
 
-def test_group_names():
-    frame = scene_with().frame(0)
-    assert [g.name for g in frame.root.find("reflection").children] == ["reflection"]
-    assert [p.name for p in bands(frame)] == ["light-0", "light-1", "light-2"]
+def test_one_band_per_light(effect_scene):
+    assert [p.name for p in bands(effect_scene("reflection").frame(0))] == ["light-0", "light-1", "light-2"]
 
 
-def test_band_widens_from_start_to_end():
-    left, right = sides(bands(scene_with(**LAMP).frame(5))[0])
+def test_band_widens_from_start_to_end(effect_scene):
+    left, right = sides(bands(effect_scene("reflection", **LAMP).frame(5))[0])
     width = np.linalg.norm(left - right, axis=-1)
     assert np.all(np.diff(width) > 0)
     assert width[-1] > 4 * width[0]
 
 
-def side_changes(lines):
+def side_changes(effect_scene, lines):
     changes = []
     for t in (0, 9, 17):
-        left, right = sides(bands(scene_with(lines=lines, **LAMP).frame(t))[0])
+        left, right = sides(bands(effect_scene("reflection", lines=lines, **LAMP).frame(t))[0])
         offset = ((left + right) / 2)[:, 0] - 250.0
         changes.append(int(np.sum(np.diff(np.sign(offset)) != 0)))
     return np.mean(changes)
 
 
-def test_more_lines_give_more_side_changes():
-    few, many = side_changes(10), side_changes(60)
+def test_more_lines_give_more_side_changes(effect_scene):
+    few, many = side_changes(effect_scene, 10), side_changes(effect_scene, 60)
     assert many > 3 * few > 0
-    assert side_changes(60) > 0.6 * 60      # mostly alternating
+    assert many > 0.6 * 60      # mostly alternating
 
 
-def test_light_colour_at_the_start_by_default_and_source_formula_on_request():
+def test_light_colour_at_the_start_by_default_and_source_formula_on_request(effect_scene):
     light, water = Color.parse("#ffe7a3"), Color.parse("#14233b")
-    stops = bands(scene_with(**LAMP).frame(0))[0].fill.stops
+    stops = bands(effect_scene("reflection", **LAMP).frame(0))[0].fill.stops
     assert stops[0][1].hex() == light.hex() and stops[-1][1].hex() == water.hex()
-    stops = bands(scene_with(fade="start", **LAMP).frame(0))[0].fill.stops
+    stops = bands(effect_scene("reflection", fade="start", **LAMP).frame(0))[0].fill.stops
     assert stops[0][1].hex() == water.hex() and stops[-1][1].hex() == light.hex()
     # The cosine profile: at u = 1/3 the light share is cos(pi/6) for fade = "end".
-    u, colour = bands(scene_with(**LAMP).frame(0))[0].fill.stops[2]
+    u, colour = bands(effect_scene("reflection", **LAMP).frame(0))[0].fill.stops[2]
     assert colour.r == pytest.approx(water.r + np.cos(u * np.pi / 2) * (light.r - water.r))
 
 
-def test_moving_light_and_table_of_lights():
-    moving = scene_with(start_point={"keys": [[0, [100, 150]], [20, [400, 150]]]},
+def test_moving_light_and_table_of_lights(effect_scene):
+    moving = effect_scene("reflection", start_point={"keys": [[0, [100, 150]], [20, [400, 150]]]},
                         end_point={"keys": [[0, [100, 380]], [20, [400, 380]]]})
     x0 = sides(bands(moving.frame(0))[0])[0][:, 0].mean()
     x1 = sides(bands(moving.frame(20))[0])[0][:, 0].mean()
     assert x1 - x0 == pytest.approx(300, abs=10)
     lights = [{"start": [100, 100], "end": [100, 300], "light": "#ff0000ff"},
               {"start": [300, 100], "end": [320, 390], "width": [2, 40]}]
-    paths = bands(scene_with(lights=lights).frame(3))
+    paths = bands(effect_scene("reflection", lights=lights).frame(3))
     assert len(paths) == 2 and paths[0].fill.stops[0][1].hex() == "#ff0000ff"
 
 
-def test_still_water_with_period_zero_is_frozen():
-    scene = scene_with(period=0.0, **LAMP)
+def test_still_water_with_period_zero_is_frozen(effect_scene):
+    scene = effect_scene("reflection", period=0.0, **LAMP)
     assert to_bytes(scene.frame(0), "json").split(b'"root"')[1] == to_bytes(scene.frame(30), "json").split(b'"root"')[1]
 
 
-def test_motion_is_gentle():
+def test_motion_is_gentle(effect_scene):
     """Free ends move at most NOISE_MAX_SLOPE / period times their jitter per frame."""
     jitter, lines, period = 14.0, 26, 10.0
-    scene = scene_with(length_jitter=jitter, lines=lines, period=period, **LAMP)
+    scene = effect_scene("reflection", length_jitter=jitter, lines=lines, period=period, **LAMP)
     bound = NOISE_MAX_SLOPE / period * (jitter + 0.35 * 260 / lines) + 1e-6
     for t in range(0, 30):
         a, b = (np.concatenate(sides(bands(scene.frame(u))[0])) for u in (t, t + 1))
         assert np.linalg.norm(a - b, axis=-1).max() <= bound
-
-
-def test_deterministic_with_random_access_and_seeds_differ():
-    assert_deterministic(scene_with, 11, others=range(11), seeds=(4, 5))
 
 
 @pytest.mark.parametrize("bad, where", [
@@ -111,26 +96,14 @@ def test_deterministic_with_random_access_and_seeds_differ():
     (dict(lights=[]), "lights"), (dict(lines=1), "lines"), (dict(start_point=[1, 1]), "start_point"),
     (dict(lights=[{"start": [0, 0], "end": [1, 1]}], start_point=[1, 1], end_point=[2, 2]), "start_point"),
     (dict(fade="middle"), "fade")])
-def test_invalid_parameters_are_rejected_naming_the_item(bad, where):
+def test_invalid_parameters_are_rejected_naming_the_item(bad, where, effect_scene):
     with pytest.raises(ParamError) as error:
-        scene_with(**bad)
+        effect_scene("reflection", **bad)
     assert where in str(error.value)
 
 
-def test_svg_matches_cairo():
-    assert_renderers_agree(scene_with().frame(10))
-
-
-def test_golden():
-    check_golden("reflection_default", scene_with(width=160, height=128).frame(10))
-
-
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(lines=st.integers(2, 200), repeat=st.floats(0, 1), jitter=st.floats(0, 0.49), period=st.floats(0, 50),
-       length=st.floats(0, 500), t=st.integers(0, 300), same=st.booleans())
-def test_any_parameters_give_a_finite_frame(lines, repeat, jitter, period, length, t, same):
-    end = [250, 120] if same else [260, 390]
-    frame = scene_with(lines=lines, repeat=repeat, position_jitter=jitter, period=period, length_jitter=length,
-                       start_point=[250, 120], end_point=end, frames=400).frame(t)
-    for path in bands(frame):
-        assert np.all(np.isfinite(path.vertices))
+def test_a_light_whose_band_has_no_length_gives_a_finite_frame(effect_scene):
+    """test_contract draws any parameters but leaves points at their defaults."""
+    frame = effect_scene("reflection", start_point=[250, 120], end_point=[250, 120]).frame(7)
+    assert len(bands(frame)) == 1
+    assert_finite(frame.root)

@@ -2,21 +2,13 @@
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
 
-import vecfx
 from vecfx.display import CUBIC, MOVE, frame_to_json
 from vecfx.geometry import resample_polyline, sample_beziers
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden
+from helpers import assert_renderers_agree
 
-WIDTH, HEIGHT = 500, 400
-
-
-def river_scene(seed=7, width=WIDTH, height=HEIGHT, frames=60, **params):
-    scene = vecfx.Scene(width=width, height=height, frames=frames, seed=seed, background="#6f9a48")
-    scene.add("river", **params)
-    return scene
+WIDTH, HEIGHT = 500, 400          # effect_scene's frame
 
 
 def part(frame, name, layer="river"):
@@ -46,27 +38,17 @@ def bank_arc_position(point, bank_path_vertices):
     return lengths[nearest], lengths[-1]
 
 
-def test_group_names_and_order():
-    frame = river_scene().frame(3)
-    assert [g.name for g in frame.root.find("river").children] == [
-        "banks", "water", "horizontal-waves", "vertical-waves", "caps", "foam"]
-    assert river_scene(**{}).frame(0).root.find("river").children[0].name == "banks"
-    debug = vecfx.Scene(width=WIDTH, height=HEIGHT, seed=1)
-    debug.add("river", debug=True)
-    assert debug.frame(0).root.find("river").children[-1].name == "debug"
-
-
-def test_banks_are_identical_in_every_frame():
-    scene = river_scene()
+def test_banks_are_identical_in_every_frame(effect_scene):
+    scene = effect_scene("river")
     reference = frame_to_json(scene.frame(0))["root"]["children"][0]["children"][:2]
     for t in (1, 7, 33, 59):
         assert frame_to_json(scene.frame(t))["root"]["children"][0]["children"][:2] == reference
 
 
 @pytest.mark.parametrize("speed", [0.5, 0.8, 2.0])
-def test_waves_advance_speed_samples_per_frame(speed):
+def test_waves_advance_speed_samples_per_frame(speed, effect_scene):
     samples = 240
-    scene = river_scene(speed=speed, samples=samples)
+    scene = effect_scene("river", speed=speed, samples=samples)
     bank = part(scene.frame(0), "banks").children[0]
     left_vertices = bank.vertices[:np.flatnonzero(bank.codes == MOVE)[1]]
     measured = []
@@ -80,8 +62,8 @@ def test_waves_advance_speed_samples_per_frame(speed):
     assert np.all(np.array(measured) > 0)
 
 
-def test_waves_keep_their_shape_while_they_travel():
-    scene = river_scene(wobble=0.0)
+def test_waves_keep_their_shape_while_they_travel(effect_scene):
+    scene = effect_scene("river", wobble=0.0)
     now, later = waves(scene.frame(10)), waves(scene.frame(11))
     name = sorted(set(now) & set(later), key=lambda n: int(n.split("-")[1]))[5]
     def inner_offsets(path):
@@ -121,16 +103,16 @@ def cap_front_moves(scene, frames, layer="river", tolerance=0.0):
 
 @pytest.mark.parametrize("seed, speed, cap_front", [(7, 0.8, (0.25, 0.55)), (3, 0.3, (0.25, 0.55)),
                                                     (11, 2.5, (0.1, 0.9))])
-def test_cap_fronts_never_move_against_the_flow(seed, speed, cap_front):
-    scene = river_scene(seed=seed, speed=speed, cap_front=cap_front, frames=80)
+def test_cap_fronts_never_move_against_the_flow(seed, speed, cap_front, effect_scene):
+    scene = effect_scene("river", seed=seed, speed=speed, cap_front=cap_front, frames=80)
     against, total = cap_front_moves(scene, range(60))
     assert total > 500
     assert against / total == 0
 
 
-def test_vertical_wave_ends_lie_within_vertical_length_of_the_gap():
+def test_vertical_wave_ends_lie_within_vertical_length_of_the_gap(effect_scene):
     low, high = 0.75, 0.90
-    scene = river_scene(vertical_length=(low, high), wave_samples=10, vertical_density=1.0, wobble=0.0)
+    scene = effect_scene("river", vertical_length=(low, high), wave_samples=10, vertical_density=1.0, wobble=0.0)
     frame = scene.frame(12)
     lines = part(frame, "vertical-waves").children[0]
     starts_at = np.flatnonzero(lines.codes == MOVE)
@@ -154,11 +136,11 @@ def test_vertical_wave_ends_lie_within_vertical_length_of_the_gap():
     assert low - 0.01 <= min(ratios) and max(ratios) <= high + 0.01
 
 
-def test_waves_enter_and_leave_without_popping():
+def test_waves_enter_and_leave_without_popping(effect_scene):
     speed, wavelength = 0.8, 12
     river = dict(speed=speed, wavelength=wavelength, left_bank=[[100, 100], [200, 150], [300, 300]],
                  right_bank=[[200, 80], [300, 140], [420, 260]])
-    scene = river_scene(**river)
+    scene = effect_scene("river", **river)
     step = speed / wavelength + 1e-6
     alphas = lambda t: {name: path.stroke.paint.a for name, path in waves(scene.frame(t)).items()}
     previous = alphas(0)
@@ -171,60 +153,31 @@ def test_waves_enter_and_leave_without_popping():
         previous = current
 
 
-def test_sluice_closes_progressively():
-    scene = river_scene(flow={"keys": [[0, 1.0], [40, 0.0]]})
+def test_sluice_closes_progressively(effect_scene):
+    scene = effect_scene("river", flow={"keys": [[0, 1.0], [40, 0.0]]})
     counts = [len(part(scene.frame(t), "horizontal-waves").children) for t in (0, 20, 40)]
     assert counts[0] > counts[1] > counts[2] == 0
 
 
-def test_gradient_style_shades_bands_and_omits_vertical_waves():
-    frame = river_scene(style="gradient").frame(4)
+def test_gradient_style_shades_bands_and_omits_vertical_waves(effect_scene):
+    frame = effect_scene("river", style="gradient").frame(4)
     assert part(frame, "vertical-waves").children == ()
     bands = [p for p in part(frame, "water").children if p.name.startswith("band-")]
     assert len(bands) > 10 and all(type(b.fill).__name__ == "LinearGradient" for b in bands)
 
 
-def test_deterministic_with_random_access_and_seeds_differ():
-    assert_deterministic(river_scene, 14, others=range(14), seeds=(4, 5))
-
-
-def test_defaults_scale_with_the_frame():
-    small, large = river_scene().frame(10), river_scene(width=1920, height=1080).frame(10)
+def test_defaults_scale_with_the_frame(effect_scene):
+    small, large = effect_scene("river").frame(10), effect_scene("river", frame_size=(1920, 1080)).frame(10)
     assert len(waves(small)) == len(waves(large))
     small_width = part(small, "horizontal-waves").children[3].stroke.width
     large_width = part(large, "horizontal-waves").children[3].stroke.width
     assert large_width / small_width == pytest.approx(1080 / 400, rel=0.05)
 
 
-@pytest.mark.parametrize("style", ["plain", "gradient"])
-def test_svg_matches_cairo(style):
-    assert_renderers_agree(river_scene(style=style).frame(10))
-
-
-@pytest.mark.parametrize("style", ["plain", "gradient"])
-def test_golden(style):
-    check_golden(f"river_{style}", river_scene(width=160, height=128, style=style).frame(10))
-
-
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(speed_share=st.floats(-1, 1), wavelength=st.integers(4, 30), jitter=st.floats(0, 0.4),
-       cap_size=st.floats(0, 1), cap_low=st.floats(0, 1), cap_span=st.floats(0, 1), foam=st.integers(0, 40),
-       wave_samples=st.integers(4, 24), flow=st.floats(0, 1), style=st.sampled_from(["plain", "gradient"]),
-       t=st.integers(0, 500))
-def test_any_parameters_give_a_finite_nonempty_frame(speed_share, wavelength, jitter, cap_size, cap_low, cap_span, foam,
-                                                     wave_samples, flow, style, t):
-    cap_front = (cap_low, min(1.0, cap_low + cap_span))
-    speed = speed_share * wavelength / 2
-    scene = river_scene(speed=speed, wavelength=wavelength, jitter=jitter, cap_size=cap_size, cap_front=cap_front,
-                        foam=foam, wave_samples=wave_samples, flow=flow, style=style, frames=600, width=200,
-                        height=160)
-    frame = scene.frame(t)
-    geometry = [n for n in frame.root.walk() if hasattr(n, "vertices") or hasattr(n, "centers")]
-    assert geometry
-    for node in geometry:
-        values = node.vertices if hasattr(node, "vertices") else node.centers
-        assert np.all(np.isfinite(values))
-    assert len(part(frame, "water").children) >= 1
+def test_gradient_style_agrees_across_renderers_and_keeps_its_look(effect_scene, golden):
+    """The default (plain) style is checked by test_contract; the gradient bands are not."""
+    assert_renderers_agree(effect_scene("river", style="gradient").frame(10))
+    golden("river_gradient", effect_scene("river", frame_size=(160, 128), style="gradient").frame(10))
 
 
 def test_two_processes_with_different_hash_seeds_write_identical_files(tmp_path):

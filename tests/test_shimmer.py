@@ -10,8 +10,6 @@ from vecfx.display import MOVE
 from vecfx.effects import ParamError
 from vecfx.effects.shimmer import cel_at, mix_lengths
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden
-
 WIDTH, HEIGHT = 500, 400
 
 
@@ -23,10 +21,6 @@ def scene_with(seed=7, width=WIDTH, height=HEIGHT, frames=200, **params):
 
 def cels(frame):
     return frame.root.find("shimmer/cel-a"), frame.root.find("shimmer/cel-b")
-
-
-def test_group_names():
-    assert [g.name for g in scene_with().frame(0).root.find("shimmer").children] == ["cel-a", "cel-b"]
 
 
 def test_opacities_sum_to_one_and_dissolves_last_within_mix():
@@ -91,25 +85,12 @@ def test_every_kind_draws_marks_inside_the_area(kind):
         assert v[:, 1].min() > 150 and v[:, 1].max() < 400
 
 
-def test_deterministic_with_random_access_and_seeds_differ():
-    assert_deterministic(scene_with, 11, others=range(11), seeds=(4, 5))
-    assert_deterministic(scene_with, 150, others=range(12), seeds=(4, 5))
-
-
 @pytest.mark.parametrize("bad", [dict(kind="sparkle"), dict(area=[0, 0, 10]), dict(area=[10, 0, 0, 10]),
                                  dict(mix=(0, 4)), dict(mix=(2.2, 2.8)), dict(mix=(5, 3)), dict(vertical="log"),
                                  dict(far_scale=0.0)])
 def test_invalid_parameters_are_rejected(bad):
     with pytest.raises(ParamError):
         scene_with(**bad)
-
-
-def test_svg_matches_cairo():
-    assert_renderers_agree(scene_with().frame(10))
-
-
-def test_golden():
-    check_golden("shimmer_default", scene_with(width=160, height=128).frame(10))
 
 
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -2,25 +2,15 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 
-import vecfx
 from vecfx.control import Seeds
-from vecfx.display import Color, Dots, Path
+from vecfx.display import Color
 from vecfx.effects import ParamError
 from vecfx.effects import smoke_puffs, smoke_skein
 from vecfx.effects._smoke import smoke_skeleton
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden
-
-WIDTH, HEIGHT = 500, 400
+WIDTH, HEIGHT = 500, 400          # effect_scene's frame
 SAMPLES = smoke_skein._SAMPLES
-
-
-def scene(effect, seed=7, width=WIDTH, height=HEIGHT, background="#1d2230", debug=False, **params):
-    result = vecfx.Scene(width=width, height=height, frames=5000, seed=seed, background=background)
-    result.add(effect, debug=debug, **params)
-    return result
 
 
 def skein_pieces(frame):
@@ -90,20 +80,15 @@ def test_amplitude_never_cycles():
 
 # --- skein --------------------------------------------------------------------------------
 
-def test_skein_group_and_piece_names():
-    frame = scene("smoke-skein").frame(10)
-    layer = frame.root.find("smoke-skein")
-    assert [g.name for g in layer.children] == ["skein"]
-    names = [p.name for p in skein_pieces(frame)]
+def test_skein_pieces_have_their_own_names(effect_scene):
+    names = [p.name for p in skein_pieces(effect_scene("smoke-skein").frame(10))]
     assert len(names) >= 3 and all(name.startswith("piece-") for name in names)
     assert len(set(names)) == len(names)
-    assert [g.name for g in scene("smoke-skein", debug=True).frame(0).root.find("smoke-skein").children] == \
-        ["skein", "debug"]
 
 
-def test_breaks_only_above_break_height_and_gaps_widen_with_height():
+def test_breaks_only_above_break_height_and_gaps_widen_with_height(effect_scene):
     params = smoke_skein.SmokeSkeinParams()
-    result = scene("smoke-skein")
+    result = effect_scene("smoke-skein")
     height, source_y = 0.72 * HEIGHT, 0.86 * HEIGHT
     for t in (0, 40, 313):
         pieces = skein_pieces(result.frame(t))
@@ -120,8 +105,8 @@ def test_breaks_only_above_break_height_and_gaps_widen_with_height():
         assert (np.diff(gaps) > 0).all()
 
 
-def test_pieces_keep_their_identity_and_rise():
-    result = scene("smoke-skein")
+def test_pieces_keep_their_identity_and_rise(effect_scene):
+    result = effect_scene("smoke-skein")
     tops = {}
     for t in (20, 21, 22, 23):
         for piece in skein_pieces(result.frame(t)):
@@ -130,8 +115,8 @@ def test_pieces_keep_their_identity_and_rise():
     assert len(risen) >= 3 and all((d < 0).all() for d in risen)
 
 
-def test_skein_width_decreases_with_height_and_tapers_per_piece():
-    pieces = skein_pieces(scene("smoke-skein").frame(55))
+def test_skein_width_decreases_with_height_and_tapers_per_piece(effect_scene):
+    pieces = skein_pieces(effect_scene("smoke-skein").frame(55))
     maxima = []
     for piece in pieces:
         widths, centre = piece_widths(piece)
@@ -141,8 +126,8 @@ def test_skein_width_decreases_with_height_and_tapers_per_piece():
     assert (np.diff([w for _, w in maxima]) < 0).all()
 
 
-def test_skein_colour_runs_from_background_to_light_grey():
-    frame = scene("smoke-skein", background="#2a1f1a").frame(0)
+def test_skein_colour_runs_from_background_to_light_grey(effect_scene):
+    frame = effect_scene("smoke-skein", background="#2a1f1a").frame(0)
     paint = skein_pieces(frame)[0].fill
     assert paint.stops[0][1] == Color.parse("#2a1f1a")
     assert paint.stops[-1][1] == Color.parse("#d6d6d6")
@@ -151,17 +136,15 @@ def test_skein_colour_runs_from_background_to_light_grey():
 
 # --- puffs --------------------------------------------------------------------------------
 
-def test_puff_group_names():
-    frame = scene("smoke-puffs").frame(50)
-    assert [g.name for g in frame.root.find("smoke-puffs").children] == ["puffs"]
-    groups = puff_groups(frame)
+def test_puffs_are_named_groups_of_outline_arcs_and_base(effect_scene):
+    groups = puff_groups(effect_scene("smoke-puffs").frame(50))
     assert len(groups) >= 5 and all(g.name.startswith("puff-") for g in groups)
     assert {c.name for c in groups[0].children} == {"outline", "arcs", "base"}
 
 
-def test_puffs_denser_near_the_bottom():
+def test_puffs_denser_near_the_bottom(effect_scene):
     source_y, height = 0.88 * HEIGHT, 0.78 * HEIGHT
-    result = scene("smoke-puffs")
+    result = effect_scene("smoke-puffs")
     for t in (100, 173, 400):
         heights = np.sort([source_y - puff_centre_radius(g)[0][1] for g in puff_groups(result.frame(t))])
         lower = np.sum(heights < height / 2)
@@ -170,8 +153,8 @@ def test_puffs_denser_near_the_bottom():
         assert spacing[-1] > spacing[0]
 
 
-def test_puffs_rise_and_grow_then_shrink():
-    result = scene("smoke-puffs")
+def test_puffs_rise_and_grow_then_shrink(effect_scene):
+    result = effect_scene("smoke-puffs")
     track = [(c[1], r) for t in range(100, 240) for g in puff_groups(result.frame(t)) if g.name == "puff-20"
              for c, r in [puff_centre_radius(g)]]
     y, radius = np.array(track).T
@@ -181,8 +164,8 @@ def test_puffs_rise_and_grow_then_shrink():
     assert radius[peak] > 1.5 * radius[0] and radius[peak] > 2 * radius[-1]
 
 
-def test_scalloped_arcs_with_random_shades():
-    group = puff_groups(scene("smoke-puffs").frame(60))[3]
+def test_scalloped_arcs_with_random_shades(effect_scene):
+    group = puff_groups(effect_scene("smoke-puffs").frame(60))[3]
     arcs = group.find("arcs")
     centre, radius = puff_centre_radius(group)
     assert 3 <= len(arcs.centers) <= smoke_puffs._MAX_ARCS
@@ -191,33 +174,17 @@ def test_scalloped_arcs_with_random_shades():
     assert len({tuple(c) for c in arcs.fill}) == len(arcs.centers)
 
 
-def test_palettes_and_merge():
-    grey = puff_groups(scene("smoke-puffs", palette="grey").frame(60))[2].find("arcs").fill
-    brown = puff_groups(scene("smoke-puffs", palette="brown").frame(60))[2].find("arcs").fill
+def test_palettes_and_merge(effect_scene):
+    grey = puff_groups(effect_scene("smoke-puffs", palette="grey").frame(60))[2].find("arcs").fill
+    brown = puff_groups(effect_scene("smoke-puffs", palette="brown").frame(60))[2].find("arcs").fill
     assert np.allclose(grey[:, 0], grey[:, 2], atol=0.05)        # grey scale
     assert (brown[:, 0] > brown[:, 2] + 0.05).all()               # brown scale
-    apart = [puff_centre_radius(g)[1] for g in puff_groups(scene("smoke-puffs", merge=0).frame(60))]
-    merged = [puff_centre_radius(g)[1] for g in puff_groups(scene("smoke-puffs", merge=1).frame(60))]
+    apart = [puff_centre_radius(g)[1] for g in puff_groups(effect_scene("smoke-puffs", merge=0).frame(60))]
+    merged = [puff_centre_radius(g)[1] for g in puff_groups(effect_scene("smoke-puffs", merge=1).frame(60))]
     assert np.sum(merged) > 1.5 * np.sum(apart)
 
 
 # --- both ---------------------------------------------------------------------------------
-
-@pytest.mark.parametrize("effect", ["smoke-skein", "smoke-puffs"])
-def test_determinism_random_access_and_seeds(effect):
-    assert_deterministic(lambda **seed: scene(effect, **seed), 33, others=(5, 90, 32), seeds=(1, 2))
-
-
-@pytest.mark.parametrize("effect,background", [("smoke-skein", "#1d2230"), ("smoke-puffs", "#9cc3e0")])
-def test_renderers_agree(effect, background):
-    assert_renderers_agree(scene(effect, background=background).frame(48))
-
-
-def test_golden():
-    check_golden("smoke_skein_small", scene("smoke-skein", width=160, height=128, seed=3).frame(30))
-    check_golden("smoke_puffs_small", scene("smoke-puffs", width=160, height=128, seed=3,
-                                            background="#9cc3e0").frame(30))
-
 
 @pytest.mark.parametrize("effect,params", [
     ("smoke-skein", {"height": 0}), ("smoke-skein", {"amplitude": [0.2, 0.1]}), ("smoke-skein", {"gap": -1}),
@@ -227,18 +194,6 @@ def test_golden():
     ("smoke-puffs", {"life": 1}), ("smoke-puffs", {"arcs": 20}), ("smoke-puffs", {"outline": "yes"}),
     ("smoke-puffs", {"size": -3}),
 ])
-def test_bad_input_is_a_param_error(effect, params):
+def test_bad_input_is_a_param_error(effect, params, effect_scene):
     with pytest.raises(ParamError):
-        scene(effect, **params)
-
-
-@settings(max_examples=12, deadline=None)
-@given(st.floats(0, 1), st.floats(0, 5), st.floats(0.5, 4), st.integers(0, 3000), st.floats(0, 1))
-def test_any_valid_parameters_give_finite_geometry(break_height, gap, frequency, t, merge):
-    skein = scene("smoke-skein", break_height=break_height, gap=gap, frequency=[frequency, frequency * 1.5]).frame(t)
-    puffs = scene("smoke-puffs", merge=merge, frequency=[frequency / 2, frequency]).frame(t)
-    for frame in (skein, puffs):
-        nodes = [n for n in frame.root.walk() if isinstance(n, (Path, Dots))]
-        assert nodes
-        for node in nodes:
-            assert np.isfinite(node.vertices if isinstance(node, Path) else node.centers).all()
+        effect_scene(effect, **params)

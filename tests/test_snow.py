@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 
 import vecfx
 from vecfx.display import Dots
@@ -10,7 +9,7 @@ from vecfx.effects import ParamError
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score
 from vecfx.effects.snow import flake_positions, wind_angles
 
-from helpers import assert_deterministic, assert_renderers_agree, check_golden, layer_model, nodes
+from helpers import assert_deterministic, layer_model, nodes
 
 WIDTH, HEIGHT, FPS = 500, 400, 24
 # Documented in _tracks; random placement scores ~1.5 and ~0 (see test_heavy_rain's control).
@@ -44,14 +43,9 @@ def histories(scene, frames, level):
 def test_groups_are_levels_of_dots_batches():
     frame = snow_scene().frame(5)
     parts = frame.root.find("snow").children
-    assert [g.name for g in parts] == ["back", "middle", "front"]
     for group in parts:
         dots = nodes(group, Dots)
         assert [d.name for d in dots] == ["halo-0", "halo-1", "flakes"] and len(dots[-1].centers) > 10
-    debug = snow_scene(frames=2)
-    debug.layers.clear()
-    debug.add("snow", debug=True)
-    assert debug.frame(0).root.find("snow").children[-1].name == "debug"
 
 
 def test_front_flakes_are_larger_and_faster_than_middle_and_back():
@@ -150,28 +144,6 @@ def test_density_counts_flakes():
 
 def test_determinism_random_access_and_seeds():
     assert_deterministic(lambda **seed: snow_scene(gust=[0.3, 2.0], **seed), 9, others=(0, 4, 30))
-
-
-def test_renderers_agree_and_golden():
-    assert_renderers_agree(snow_scene(width=320, height=240).frame(14))
-    check_golden("snow_default", snow_scene(width=160, height=128, seed=3).frame(10))
-
-
-def test_default_shot_at_any_size():
-    for width, height in ((500, 400), (1920, 1080), (3840, 2160)):
-        frame = snow_scene(width=width, height=height, seed=1).frame(12)
-        for level in LEVELS:
-            dots = frame.root.find(f"snow/{level}/flakes")
-            assert len(dots.centers) > 20 and np.all(np.isfinite(dots.centers)), (width, height, level)
-
-
-@settings(max_examples=15)
-@given(angle=st.floats(-1.0, 1.0), crossing=st.floats(0.2, 60), sway=st.floats(0, 0.25),
-       gust=st.tuples(st.floats(0, 0.3), st.floats(0.1, 20)), frame=st.integers(0, 5000))
-def test_any_valid_parameters_give_finite_flakes(angle, crossing, sway, gust, frame):
-    scene = snow_scene(angle=angle, crossing=crossing, sway=sway, gust=list(gust), frames=1)
-    for flakes in flakes_at(scene, frame).values():
-        assert np.all(np.isfinite(flakes.centres)) and np.all(flakes.radii > 0)
 
 
 @pytest.mark.parametrize("params", [

@@ -62,19 +62,6 @@ def test_world_rain_culls_and_clips_behind_the_camera():
     assert np.all(np.isfinite(drops.screen_heads)) and np.all(np.isfinite(drops.screen_tails))
 
 
-@pytest.mark.parametrize("effect", ["heavy-rain", "snow", "smoke-puffs"])
-def test_world_effects_render_with_a_moving_camera(effect):
-    scene = world_scene(effect, camera=MOVING)
-    for index in (0, 10, 15, 23):
-        frame = scene.frame(index)
-        layer = frame.root.find(effect)
-        assert [g.name for g in layer.children] == list(get(effect).parts)
-        geometry = [n.vertices for n in nodes(layer, Path)] + [n.centers for n in nodes(layer, Dots)]
-        radii = [np.ravel(n.radii) for n in nodes(layer, Dots)]
-        assert sum(len(g) for g in geometry) > 20, (effect, index)
-        assert all(np.all(np.isfinite(g)) for g in geometry + radii), (effect, index)
-
-
 def test_world_sizes_follow_depth():
     params, ctx = layer_model(world_scene("snow"), 5)
     flakes = world_flakes(params, ctx)
