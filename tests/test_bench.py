@@ -64,6 +64,7 @@ def test_scaling_plot_png_and_svg(tmp_path):
     assert_valid_svg((tmp_path / "plot.svg").read_bytes())
 
 
+@pytest.mark.slow
 def test_throughput_times_warm_runs_of_each_worker_count(monkeypatch):
     from vecfx.output import throughput
 

@@ -11,6 +11,7 @@ def run(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "vecfx.cli", *args], capture_output=True, text=True, cwd=cwd)
 
 
+@pytest.mark.slow
 def test_demo_writes_png_svg_pdf(tmp_path):
     result = run("demo", "--out", str(tmp_path / "demo"), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -88,6 +89,7 @@ def test_validate(tmp_path, capsys):
     assert f"{bad}: layer[0].params.wavelength: must be an integer in [2, 1000]" in err
 
 
+@pytest.mark.slow
 def test_workers_give_identical_files(tmp_path):
     for workers in ("1", "2"):
         assert main(["render", "--effect", "river", "--frames", "0:4", "--workers", workers, "--format", "png,json",
@@ -109,6 +111,7 @@ def test_resume_skips_complete_frames(tmp_path, capsys):
 
 
 
+@pytest.mark.slow
 def test_workers_give_identical_large_pngs(tmp_path):
     """Large frames are deflated in bands; the bytes must not depend on the process."""
     for workers in ("1", "2"):

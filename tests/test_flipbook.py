@@ -56,6 +56,7 @@ def test_page_is_self_contained(book):
 
 
 @needs_chromium
+@pytest.mark.slow
 def test_opens_on_first_frame_with_every_frame_loaded(book, tmp_path):
     body, errors, number, source, page_errors = browse(book, tmp_path=tmp_path)
     assert errors == "" and page_errors == []
@@ -64,6 +65,7 @@ def test_opens_on_first_frame_with_every_frame_loaded(book, tmp_path):
 
 
 @needs_chromium
+@pytest.mark.slow
 def test_stepping_changes_the_shown_frame(book, tmp_path):
     body, errors, number, source, page_errors = browse(book, "?step=3", tmp_path=tmp_path)
     assert errors == "" and page_errors == []
@@ -73,6 +75,7 @@ def test_stepping_changes_the_shown_frame(book, tmp_path):
 
 
 @needs_chromium
+@pytest.mark.slow
 def test_plays(book, tmp_path):
     body, errors, _, _, page_errors = browse(book, "?play=1&fps=10", budget_ms=550, tmp_path=tmp_path)
     assert errors == "" and page_errors == []
@@ -80,6 +83,7 @@ def test_plays(book, tmp_path):
 
 
 @needs_chromium
+@pytest.mark.slow
 def test_errors_are_caught(book, tmp_path):
     broken = tmp_path / "broken"
     shutil.copytree(book, broken)

@@ -69,6 +69,7 @@ def test_manifest_records_version_scene_hash_and_file_hashes(clean):
             assert entry["sha256"] == hashlib.sha256(data).hexdigest() and entry["bytes"] == len(data)
 
 
+@pytest.mark.slow
 def test_workers_give_the_same_bytes_as_serial(tmp_path, clean):
     assert main(["render", *SMALL, "--frames", "0:24", "--workers", "2", "--out", str(tmp_path)]) == 0
     assert contents(tmp_path) == clean          # frame files and the manifest itself
@@ -123,6 +124,7 @@ def test_resume_refuses_another_scene(tmp_path, capsys):
         json.loads(before["manifest.json"])["scene"]["hash"]
 
 
+@pytest.mark.slow
 def test_scene_hash_is_stable_and_covers_the_definition():
     base = scene_hash(river())
     assert base == scene_hash(river()) == scene_hash(river(name="renamed"))
@@ -175,6 +177,7 @@ def _wait_for_frames(out, count, process, timeout=30.0):
 
 
 @pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.slow
 def test_sigkill_leaves_no_partial_frames_and_resume_completes(tmp_path, long_clean, workers):
     out = tmp_path / "killed"
     process = _start_render(out, LONG, "--workers", str(workers))
@@ -194,6 +197,7 @@ def test_sigkill_leaves_no_partial_frames_and_resume_completes(tmp_path, long_cl
     assert not stale.exists()
 
 
+@pytest.mark.slow
 def test_sigint_stops_cleanly(tmp_path, clean):
     out = tmp_path / "interrupted"
     process = _start_render(out, 24, "--workers", "2")
@@ -242,6 +246,7 @@ def test_unwritable_output_folder(tmp_path, capsys):
     assert str(blocker / "out") in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_clean_stale_parts_keeps_live_writers(tmp_path):
     import fcntl
 
@@ -276,6 +281,7 @@ def test_clean_stale_parts_keeps_live_writers(tmp_path):
     assert sorted(os.listdir(tmp_path)) == sorted([".vecfx-new.part", mine.name, foreign.name, "frame.txt"])
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_bytes(tmp_path, clean):
     distributed = pytest.importorskip("distributed", reason="Dask distributed not installed (extra vecfx[dask])")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -292,6 +298,7 @@ def test_scheduler_without_dask_or_cluster_is_a_clear_error(tmp_path, capsys, mo
     assert "pip install 'vecfx[dask]'" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_full_disk_for_real(tmp_path, capsys, clean):
     """On a 300 KiB tmpfs (needs the right to mount; skipped without it)."""
     disk = tmp_path / "disk"

@@ -121,6 +121,7 @@ def test_sprays_of_tiny_dots_agree_across_renderers():
     assert_renderers_agree(frame)
 
 
+@pytest.mark.slow
 def test_memory_stays_flat_over_a_long_render():
     """Cheap version of the 1,000-frame 1920x1080 check (`vecfx bench --memory`)."""
     result = peak_memory("river", frames=120, size=(500, 400))
@@ -130,6 +131,7 @@ def test_memory_stays_flat_over_a_long_render():
 
 
 @pytest.mark.skipif(shutil.which("pdftoppm") is None, reason="poppler's pdftoppm not installed")
+@pytest.mark.slow
 def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path):
     """PDF dots are zero-length round-capped strokes: poppler must paint them as Cairo's
     PNG circles (a zero radius paints nothing, not a hairline dot)."""

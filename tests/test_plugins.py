@@ -14,6 +14,8 @@ import textwrap
 
 import pytest
 
+pytestmark = pytest.mark.slow        # every test runs the CLI in a subprocess
+
 PLUGIN = '''
 """A tiny third-party effect: a row of dots."""
 from dataclasses import dataclass

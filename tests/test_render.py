@@ -65,6 +65,7 @@ def test_svg_keeps_layers_ids_and_opacity():
     assert "C" in curves.get("d") and root.get("viewBox") == "0,0,64,48"
 
 
+@pytest.mark.slow
 def test_bytes_do_not_depend_on_hash_seed(tmp_path):
     script = ("import sys, hashlib; sys.path.insert(0, 'tests'); from test_display import sample_frame; "
               "from vecfx import render; print(':'.join(hashlib.sha256(render.to_bytes(sample_frame(), f))"

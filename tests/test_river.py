@@ -180,6 +180,7 @@ def test_gradient_style_agrees_across_renderers_and_keeps_its_look(effect_scene,
     golden("river_gradient", effect_scene("river", frame_size=(160, 128), style="gradient").frame(10))
 
 
+@pytest.mark.slow
 def test_two_processes_with_different_hash_seeds_write_identical_files(tmp_path):
     import os
     import subprocess

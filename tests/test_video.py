@@ -13,6 +13,7 @@ from vecfx.output.video import rgb
 SMALL = ["--effect", "river", "--frames", "0:12", "--quiet"]
 
 
+@pytest.mark.slow
 def test_mp4_is_h264_yuv420p_with_the_scene_size_fps_and_frames(tmp_path):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="extra vecfx[video] not installed")
     out = tmp_path / "river.mp4"
@@ -30,6 +31,7 @@ def test_mp4_is_h264_yuv420p_with_the_scene_size_fps_and_frames(tmp_path):
     assert not [name for name in os.listdir(tmp_path) if name.endswith(".part")]
 
 
+@pytest.mark.slow
 def test_odd_sizes_are_padded_to_even(tmp_path):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="extra vecfx[video] not installed")
     out = tmp_path / "odd.mp4"
