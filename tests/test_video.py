@@ -16,6 +16,7 @@ from vecfx.output.video import rgb, write_video
 SMALL = ["--effect", "river", "--frames", "0:12", "--quiet"]
 
 
+@pytest.mark.slow
 def test_mp4_is_h264_yuv420p_with_the_scene_size_fps_and_frames(tmp_path):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="extra vecfx[video] not installed")
     out = tmp_path / "river.mp4"
@@ -33,6 +34,7 @@ def test_mp4_is_h264_yuv420p_with_the_scene_size_fps_and_frames(tmp_path):
     assert not [name for name in os.listdir(tmp_path) if name.endswith(".part")]
 
 
+@pytest.mark.slow
 def test_odd_sizes_are_padded_to_even(tmp_path):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="extra vecfx[video] not installed")
     out = tmp_path / "odd.mp4"
@@ -93,6 +95,7 @@ print(peak_rss_mb())
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="reads the peak memory from /proc")
 def test_gif_memory_does_not_grow_with_the_frame_count(tmp_path):
     def peak(frames):

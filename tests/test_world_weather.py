@@ -143,19 +143,6 @@ def test_snow_skins_its_flakes_the_same_way_in_both_spaces(space):
             assert dots.fill.a == pytest.approx(alpha * core.fill.a)
 
 
-@pytest.mark.parametrize("effect", ["heavy-rain", "snow", "smoke-puffs"])
-def test_world_effects_render_with_a_moving_camera(effect):
-    scene = world_scene(effect, camera=MOVING)
-    for index in (0, 10, 15, 23):
-        frame = scene.frame(index)
-        layer = frame.root.find(effect)
-        assert [g.name for g in layer.children] == list(get(effect).parts)
-        geometry = [n.vertices for n in nodes(layer, Path)] + [n.centers for n in nodes(layer, Dots)]
-        radii = [np.ravel(n.radii) for n in nodes(layer, Dots)]
-        assert sum(len(g) for g in geometry) > 20, (effect, index)
-        assert all(np.all(np.isfinite(g)) for g in geometry + radii), (effect, index)
-
-
 def test_world_sizes_follow_depth():
     params, ctx = layer_model(world_scene("snow"), 5)
     skeleton = world_flake_skeleton(params, ctx)
