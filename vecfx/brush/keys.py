@@ -2,23 +2,29 @@
 
 `Seeds.uniform(ids, stream)` hashes an int64 id per element; a dot, a dab or a piece is
 identified by a tuple (stroke, footprint, k) or (polygon, edge, point). Packing the tuple
-as a mixed-radix number (21 bits per trailing key, wrapping in 64 bits) keeps every
-element's draws independent of how many other elements exist, which is what makes a
-stroke keep its look when others are added, removed or re-ordered.
+as a mixed-radix number (`vecfx.control.combine_ids`, 21 bits per trailing key) keeps
+every element's draws independent of how many other elements exist, which is what makes
+a stroke keep its look when others are added, removed or re-ordered.
+
+Bounds: every trailing key lies in [0, 2**21) (checked). The leading key wraps, as the
+packing always has: the id keeps its low 64 - 21 (n - 1) bits, so with three keys leading
+keys equal modulo 2**22 share draws. Stroke, line and polygon indices stay far below that;
+pavement's block keys (row * 2**21 + column) do not, so its blocks two rows apart share
+their wash, piece and particle draws — changing that would change every pavement frame.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-_SHIFT = np.uint64(21)
+from ..control import combine_ids
+
+_KEY_RADIX = 1 << 21
 
 
 def combine(*keys) -> np.ndarray:
     """One int64 id per element from integer key arrays (broadcast together)."""
-    arrays = np.broadcast_arrays(*(np.asarray(k, dtype=np.int64) for k in keys))
-    with np.errstate(over="ignore"):
-        packed = arrays[0].astype(np.uint64)
-        for key in arrays[1:]:
-            packed = (packed << _SHIFT) ^ key.astype(np.uint64)
-    return packed.view(np.int64)
+    packed = np.asarray(keys[0], dtype=np.int64)
+    for key in keys[1:]:
+        packed = combine_ids(packed, key, _KEY_RADIX, wrap=True)
+    return packed

@@ -1,5 +1,6 @@
 """Control: the seed tree and addressable random draws, easing and keyframe tracks."""
 
+from .identity import combine_ids as combine_ids
 from .random import NOISE_MAX_SLOPE, Seeds
 from .timing import EASINGS, Track, ease
 

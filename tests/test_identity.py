@@ -1,0 +1,133 @@
+"""Element identities: `combine_ids` and `brush.keys.combine`."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from vecfx.brush import keys
+from vecfx.control import combine_ids
+
+INT64_MAX = 2 ** 63 - 1
+
+
+# --- bounds -----------------------------------------------------------------------------
+
+def test_an_inner_index_reaching_the_radix_is_refused():
+    combine_ids(np.arange(3), 255, 256)
+    with pytest.raises(ValueError, match=r"\[0, 256\).*radix 256"):
+        combine_ids(np.arange(3), 256, 256)
+    with pytest.raises(ValueError, match=r"\[0, 256\)"):
+        combine_ids(np.arange(3), -1, 256)
+
+
+def test_signed_inner_indices_lie_in_a_window_of_the_radix():
+    assert combine_ids(5, [-8, 7], 16, signed=True).tolist() == [72, 87]
+    for outside in (-9, 8):
+        with pytest.raises(ValueError, match=r"\[-8, 8\)"):
+            combine_ids(5, outside, 16, signed=True)
+
+
+def test_identities_beyond_int64_are_refused():
+    largest = INT64_MAX // 1024
+    assert int(combine_ids(largest, INT64_MAX - largest * 1024, 1024)) == INT64_MAX
+    with pytest.raises(ValueError, match="overflow int64"):
+        combine_ids(largest + 1, 0, 1024)
+    with pytest.raises(ValueError, match="overflow int64"):
+        combine_ids(-largest - 2, 0, 1024)
+
+
+def test_wrapping_is_numpy_int64_arithmetic():
+    outer = np.array([2 ** 44 + 5, -(2 ** 50), 3], dtype=np.int64)
+    inner = np.array([-7, 11, 0])
+    with np.errstate(over="ignore"):
+        expected = outer * np.int64(1 << 32) + inner
+    assert combine_ids(outer, inner, 1 << 32, signed=True, wrap=True).tolist() == expected.tolist()
+    with pytest.raises(ValueError, match="overflow"):
+        combine_ids(outer, inner, 1 << 32, signed=True)
+    with pytest.raises(ValueError, match="radix"):
+        combine_ids(outer, 1 << 32, 1 << 32, wrap=True)
+
+
+def test_the_radix_is_a_positive_integer():
+    with pytest.raises(ValueError, match="radix"):
+        combine_ids(1, 0, 0)
+    with pytest.raises(TypeError):
+        combine_ids(1, 0, 8.0)
+
+
+def test_empty_and_scalar_inputs():
+    assert combine_ids(np.zeros((0, 3), np.int64), np.arange(3), 8).shape == (0, 3)
+    assert combine_ids(np.arange(2)[:, None], np.arange(3)[None, :], 8).shape == (2, 3)
+    assert int(combine_ids(3, 1, 2)) == 7
+
+
+# --- no collisions within the bounds ------------------------------------------------------
+
+@given(st.integers(1, 2 ** 20), st.booleans(), st.integers(0, 2 ** 32 - 1))
+def test_distinct_pairs_within_the_bounds_never_share_an_identity(radix, signed, seed):
+    rng = np.random.default_rng(seed)
+    low = -(radix // 2) if signed else 0
+    reach = INT64_MAX // radix - 1
+    outer = rng.integers(-reach, reach, 400)
+    outer[:200] = rng.integers(-3, 3, 200)            # neighbours, where a too narrow radix collides
+    inner = rng.integers(low, low + radix, 400)
+    ids = combine_ids(outer, inner, radix, signed=signed)
+    pairs = set(zip(outer.tolist(), inner.tolist(), strict=True))
+    assert len(set(ids.tolist())) == len(pairs)
+    # Identities decode back to their pairs: the packing is one-to-one.
+    decoded_outer, decoded_inner = np.divmod(ids - low, radix)
+    assert decoded_outer.tolist() == outer.tolist()
+    assert (decoded_inner + low).tolist() == inner.tolist()
+
+
+# --- the formulas the effects used before -------------------------------------------------
+
+def test_equal_to_the_hand_packed_formulas():
+    rng = np.random.default_rng(15)
+    waves, inner = rng.integers(-3000, 3000, (50, 1)), rng.integers(0, 63, (1, 20))
+    assert np.array_equal(combine_ids(waves, inner, 1024), waves * 1024 + inner)
+    number, group, layer = rng.integers(0, 10 ** 6, 6), np.repeat(np.arange(3), 2), np.tile(np.arange(2), 3)
+    assert np.array_equal(combine_ids(combine_ids(number, group, 3), layer, 2), (number * 3 + group) * 2 + layer)
+    i, k = rng.integers(-(2 ** 20), 2 ** 20, (2, 300))
+    cells = ((i + (1 << 20)) << 21) + (k + (1 << 20))
+    assert np.array_equal(combine_ids(i + (1 << 20), k + (1 << 20), 1 << 21), cells)
+    places = np.arange(8)
+    assert np.array_equal(combine_ids(cells[:, None], places, 8), cells[:, None] * 8 + places)
+
+
+def test_world_slot_identities_wrap_as_they_always_have():
+    rng = np.random.default_rng(16)
+    tracks = rng.integers(2 ** 41, 2 ** 45, (40, 1))
+    slots = rng.integers(-(2 ** 20), 2 ** 20, (1, 30))
+    with np.errstate(over="ignore"):
+        before = tracks * (1 << 32) + slots
+    assert np.array_equal(combine_ids(tracks, slots, 1 << 32, signed=True, wrap=True), before)
+
+
+def _xor_packing(*keys):
+    """brush.keys.combine before it was built on combine_ids."""
+    arrays = np.broadcast_arrays(*(np.asarray(k, dtype=np.int64) for k in keys))
+    with np.errstate(over="ignore"):
+        packed = arrays[0].astype(np.uint64)
+        for key in arrays[1:]:
+            packed = (packed << np.uint64(21)) ^ key.astype(np.uint64)
+    return packed.view(np.int64)
+
+
+def test_brush_keys_equal_their_xor_packing_including_the_leading_key_wrap():
+    rng = np.random.default_rng(17)
+    strokes, guides, ranks = rng.integers(0, 20000, 500), rng.integers(0, 512, 500), rng.integers(0, 2 ** 21, 500)
+    assert np.array_equal(keys.combine(strokes, guides, ranks), _xor_packing(strokes, guides, ranks))
+    # Pavement's block keys, row * 2**21 + column, wrap in the three-key packing.
+    blocks = rng.integers(0, 120, 500) * 2 ** 21 + rng.integers(0, 62, 500)
+    assert np.array_equal(keys.combine(blocks, guides, ranks), _xor_packing(blocks, guides, ranks))
+    assert np.array_equal(keys.combine(blocks, ranks), _xor_packing(blocks, ranks))
+    assert np.array_equal(keys.combine(3, np.arange(4)), _xor_packing(3, np.arange(4)))
+
+
+def test_brush_keys_refuse_a_trailing_key_beyond_21_bits():
+    with pytest.raises(ValueError, match="radix 2097152"):
+        keys.combine(1, 2 ** 21)
