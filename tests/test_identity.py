@@ -8,7 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vecfx.brush import keys
-from vecfx.control import combine_ids
+from vecfx.control import Seeds, combine_ids
+from vecfx.effects import _tracks, shimmer
 
 INT64_MAX = 2 ** 63 - 1
 
@@ -131,3 +132,21 @@ def test_brush_keys_equal_their_xor_packing_including_the_leading_key_wrap():
 def test_brush_keys_refuse_a_trailing_key_beyond_21_bits():
     with pytest.raises(ValueError, match="radix 2097152"):
         keys.combine(1, 2 ** 21)
+
+
+def test_dense_world_places_widen_the_radix_instead_of_colliding():
+    """More than eight places a cell (world splashes above ~107) used to share ids with the
+    next cell's places; up to eight they keep their ids."""
+    area, seeds = (-3.0, -3.0, 3.0, 3.0), Seeds(1)
+    few, _ = _tracks.world_cells(area, 8, seeds)
+    assert len(set(few.tolist())) == len(few)
+    dense, _ = _tracks.world_cells(area, 20, seeds)
+    assert len(set(dense.tolist())) == len(dense)
+    two, _ = _tracks.world_cells(area, 2, seeds)
+    assert set(two.tolist()) <= set(few.tolist())
+
+
+def test_crowded_shimmer_cels_widen_the_radix_instead_of_sharing_marks():
+    assert np.array_equal(shimmer.mark_ids(7, 500), 7 * 1_000_003 + np.arange(500))
+    crowded = 1_000_010
+    assert not set(shimmer.mark_ids(7, crowded).tolist()) & set(shimmer.mark_ids(8, crowded).tolist())

@@ -29,12 +29,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 
 LEVELS = ("back", "middle", "front")
 
-# Slot k of a track holds identity track_id * _SLOT_BASE + k; |k| stays far below 2**31.
-_SLOT_BASE = 1 << 32
+# Slot k of a track holds identity track_id * 2**32 + k; |k| stays far below 2**31. World
+# track ids (cell identities, about 2**44) overflow that, and the packing wraps as it always
+# has: world tracks 256 cells apart along x share their slots' draws.
+_SLOT_RADIX = 1 << 32
 # Stream numbers of the per-slot draws.
 _PRESENCE, _JITTER = 1, 2
 
@@ -72,7 +74,7 @@ def slide(track_ids: np.ndarray, period: np.ndarray, phase: np.ndarray, travel: 
     count = np.ceil((high - low) / period + 2 * jitter).astype(np.int64) + 1
     width = int(count.max()) if len(count) else 0
     k = first[:, None] + np.arange(width)[None, :]
-    ids = track_ids[:, None] * _SLOT_BASE + k
+    ids = combine_ids(track_ids[:, None], k, _SLOT_RADIX, signed=True, wrap=True)
     along = (k + jitter * seeds.rnd(ids, _JITTER)) * period[:, None] + offset[:, None]
     presence = np.broadcast_to(np.asarray(presence, dtype=np.float64), track_ids.shape)[:, None]
     keep = (along >= low[:, None]) & (along <= high[:, None]) & (seeds.uniform(ids, _PRESENCE) < presence)
@@ -138,6 +140,11 @@ def repeat_score(point_sets, width: float, height: float, speed: float, cell: fl
 
 WORLD_CELL = 1.0                 # world units per cell side
 WORLD_TRACKS = 2                 # tracks per cell
+_CELL_OFFSET = 1 << 20           # cell (i, k) is numbered by i and k shifted by this
+# Place p of a cell has identity cell * 8 + p. Denser places (world splashes above about
+# 107 per 40 square units) widen the radix to their count instead of colliding with the
+# next cell's, which re-deals the places of those densities only.
+_PLACE_RADIX = 8
 _BAND_SHARES = (0.6, 1.5)        # front / middle / back borders, shares of the camera's look distance
 
 
@@ -158,8 +165,8 @@ def world_cells(area, per_cell: int, seeds: Seeds):
     rows = np.arange(int(np.floor(z_min / WORLD_CELL)), int(np.ceil(z_max / WORLD_CELL)), dtype=np.int64)
     i, k = (a.ravel() for a in np.meshgrid(columns, rows, indexing="ij"))
     # Cell (i, k) → a non-negative identity (|i|, |k| < 2**20), then one id per place.
-    cells = ((i + (1 << 20)) << 21) + (k + (1 << 20))
-    ids = (cells[:, None] * 8 + np.arange(per_cell)).ravel()
+    cells = combine_ids(i + _CELL_OFFSET, k + _CELL_OFFSET, 2 * _CELL_OFFSET)
+    ids = combine_ids(cells[:, None], np.arange(per_cell), max(_PLACE_RADIX, per_cell)).ravel()
     corner = np.repeat(np.stack([i, k], axis=-1) * WORLD_CELL, per_cell, axis=0).astype(np.float64)
     xz = corner + np.stack([seeds.uniform(ids, 10), seeds.uniform(ids, 11)], axis=-1) * WORLD_CELL
     inside = (xz[:, 0] >= x_min) & (xz[:, 0] <= x_max) & (xz[:, 1] >= z_min) & (xz[:, 1] <= z_max)

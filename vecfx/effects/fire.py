@@ -115,7 +115,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths,
                        join_subpaths, polyline)
 from ..geometry import catmull_rom_beziers, ellipse_beziers
@@ -127,6 +127,7 @@ BODY_TYPES = (1, 2, 3)
 TOP_TYPES = (4, 5)
 CONNECTION_TYPES = (1, 2, 3, 4, 5, 9)
 MOUND = 0.17            # mound height of the position skeleton, share of H
+_FLAME_RADIX = 4096     # flame j of drawing d has identity d * 4096 + j
 
 PALETTES = {
     # core (hottest), yellow, orange, red, deep red (coolest edge), glow
@@ -431,7 +432,7 @@ def position_skeleton(params: FireParams, lay: Layout, seeds: Seeds, frame: floa
         along, across = _noise_field(seeds.child("texture"), s, frame / params.texture_frames)
     else:
         drawing = np.floor(frame / params.hold)
-        ids = np.arange(count) + 4096 * drawing.astype(np.int64)
+        ids = combine_ids(drawing.astype(np.int64), np.arange(count), _FLAME_RADIX)
         along, across = seeds.rnd(ids, 1), seeds.rnd(ids, 2)
     amount = 0.35 + params.variation
     guide = np.arctan2(v, u)
@@ -451,8 +452,8 @@ def _noise_field(seeds: Seeds, s: np.ndarray, t: float) -> tuple[np.ndarray, np.
     for component in (0, 1):
         # Texture m: value noise over the fan position, 3 lattice cells across, drifting slowly.
         coordinate = 3.0 * s + 0.25 * t
-        here = seeds.noise(np.full_like(s, 2 * texture + component, dtype=np.int64), coordinate, 7)
-        after = seeds.noise(np.full_like(s, 2 * (texture + 1) + component, dtype=np.int64), coordinate, 7)
+        here = seeds.noise(np.full_like(s, combine_ids(texture, component, 2), dtype=np.int64), coordinate, 7)
+        after = seeds.noise(np.full_like(s, combine_ids(texture + 1, component, 2), dtype=np.int64), coordinate, 7)
         result.append(np.clip(((1 - weight) * here + weight * after) / norm, -1, 1))
     return result[0], result[1]
 
@@ -489,13 +490,13 @@ def generated_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) 
     j = np.arange(count)
     s = _spread(count)
     drawing = index // params.hold
-    ids = j + 4096 * drawing
+    ids = combine_ids(drawing, j, _FLAME_RADIX)
     outer = _outer(count)
     widths = half_widths(count, lay.width) * (1 + 0.25 * params.variation * seeds.rnd(ids, 20))
     points = position_skeleton(params, lay, seeds.child("positions"), index, widths)
     # Type, asymmetry, open flag and connection: outer flames from their identity, others every few drawings.
     epoch = np.floor((drawing + 3 * seeds.uniform(j, 30)) / 3).astype(np.int64)
-    shape_ids = np.where(outer, j, j + 4096 * (epoch + 1))
+    shape_ids = np.where(outer, j, combine_ids(epoch + 1, j, _FLAME_RADIX))
     # Interior: mostly full and hooked tongues, now and then a short lobe.
     pick = np.searchsorted(np.cumsum([0.45, 0.4, 0.15]), seeds.uniform(shape_ids, 31), side="right")
     kinds = np.where(j % (count - 1) == 0, 3, np.array(BODY_TYPES)[np.minimum(pick, 2)])
@@ -706,7 +707,7 @@ def top_flames(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Top
             lowest = members[np.argmin(tips[members, 1])]
             starts[k] = tips[lowest]
             reference_lengths[k] = np.linalg.norm(tips[lowest] - references[lowest])
-    identity = (number * 3 + group) * 2 + layer
+    identity = combine_ids(combine_ids(number, group, 3), layer, 2)
     kinds = np.array(TOP_TYPES)[(seeds.uniform(identity, 2) * 2).astype(np.int64)]
     # Shrinks linearly (with noise) as it rises; grows in over the first tenth so it never pops.
     shrink = np.minimum(1.0, phase / 0.1) * (1 - phase) * (1 + 0.15 * seeds.noise(identity, phase * 3, 3))

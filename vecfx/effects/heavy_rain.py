@@ -76,7 +76,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import teardrop_beziers
 from ..camera import clip_segments
@@ -387,7 +387,7 @@ def _splash_lives(seeds: Seeds, sites: np.ndarray, index: int, cycle_bits: int):
     cycle_length = low + np.floor(seeds.uniform(sites, 0) * (high - low + 1)).astype(np.int64)
     clock = index + np.floor(seeds.uniform(sites, 1) * cycle_length).astype(np.int64)
     cycle, moment = clock // cycle_length, clock % cycle_length
-    ids = sites * (1 << cycle_bits) + cycle % (1 << cycle_bits)
+    ids = combine_ids(sites, cycle % (1 << cycle_bits), 1 << cycle_bits)
     start = np.floor(seeds.uniform(ids, 2) * (cycle_length - _SPLASH_LIFE + 1)).astype(np.int64)
     life = moment - start + 1
     alive = (life >= 1) & (life <= _SPLASH_LIFE)
@@ -448,7 +448,7 @@ def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashe
     """
     size = _splash_size(params, ctx) * splashes.scale
     drops = np.arange(_SPLASH_DROPS)
-    drop_ids = splashes.ids[:, None] * 8 + drops
+    drop_ids = combine_ids(splashes.ids[:, None], drops, 8)
     seeds = _stream(ctx, "world-splash-drops" if ctx.space == "world" else "splash-drops")
     theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, 1)
     ring, outward = _crown_ring(params, ctx, theta)

@@ -51,7 +51,7 @@ import warnings
 
 import numpy as np
 
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points, teardrop_beziers
 from .base import FrameContext, check_travel, color, integer, number, point, register
@@ -301,7 +301,7 @@ def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
         children.append(Path(f"wave-lines-{int(level * 8)}", vertices, codes, None,
                              Stroke(params.line.with_alpha(params.line.a * float(level)), width)))
     # A few drops ride each wave, on its line, pointing downstream.
-    identity = waves.ids[:, None] * _WAVE_DROPS + np.arange(_WAVE_DROPS)
+    identity = combine_ids(waves.ids[:, None], np.arange(_WAVE_DROPS), _WAVE_DROPS)
     shown = seeds.uniform(identity, 5) < 0.6
     along = seeds.uniform(identity, 6, 0.15, 0.85) * (_WAVE_POINTS - 1)
     rows = np.broadcast_to(np.arange(len(waves.ids))[:, None], along.shape)

@@ -47,13 +47,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import Color, ColorError, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
 from .base import FrameContext, choice, color, integer, interval, number, point, register, table
 from .river import water_height
 
 _GRADIENT_STOPS = 7
+_LINE_RADIX = 4096      # short line k of light i has identity i * 4096 + k (`lines` stops at 400)
 _DEFAULT_LIGHTS = ((0.22, 0.30, 0.20, 0.92), (0.52, 0.27, 0.54, 0.95), (0.80, 0.31, 0.82, 0.90))
 LIGHTS_DOC = ("a list of lights, each {start = [x, y], end = [x, y]} with optional light (colour), "
               "water (colour) and width ([start, end] px); world space: {position = [x, y, z], end = [x, y, z]?}")
@@ -237,7 +238,7 @@ def _bands(params: ReflectionParams, ctx: FrameContext, lights: list[Light], see
         normals = np.stack([direction[:, 1], -direction[:, 0]], axis=-1)
     count = params.lines + 1
     u = np.arange(count) / params.lines
-    ids = np.arange(len(lights))[:, None] * 4096 + np.arange(count)[None, :]
+    ids = combine_ids(np.arange(len(lights))[:, None], np.arange(count)[None, :], _LINE_RADIX)
     time = ctx.index / params.period if params.period > 0 else 0.0
     draw = (lambda stream: seeds.noise(ids, time, stream)) if params.period > 0 else (lambda s: seeds.rnd(ids, s))
     along = u + params.position_jitter / params.lines * draw(1) * (u > 0) * (u < 1)

@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..brush import stroke_outline
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers, spline_points
 from .base import FrameContext, choice, color, flag, integer, number, point, register
@@ -252,7 +252,7 @@ def _outward_normals(outline: np.ndarray) -> np.ndarray:
 def sinusoid_units(seeds: Seeds, ids: np.ndarray, s: np.ndarray, stream: int) -> np.ndarray:
     """InW or OutW (R, S): concatenated sinusoid units of random length and amplitude."""
     units = _UNITS[1] - 1
-    identity = ids[:, None] * 64 + np.arange(units)
+    identity = combine_ids(ids[:, None], np.arange(units), 64)
     count = np.floor(seeds.uniform(ids, stream, *_UNITS)).astype(np.int64)
     lengths = seeds.uniform(identity, stream + 1, 0.5, 1.5) * (np.arange(units) < count[:, None])
     edges = np.concatenate([np.zeros((len(ids), 1)), np.cumsum(lengths, axis=1)], axis=1)
@@ -269,7 +269,7 @@ def _pieces(seeds: Seeds, ripples: _Ripples, rows: np.ndarray):
     """Split ripples' visible pieces: (row, s_start, s_end) per piece, and its W fade-in."""
     cells = _CELLS[1] - 1
     ids = ripples.ids[rows]
-    identity = ids[:, None] * 64 + np.arange(cells)
+    identity = combine_ids(ids[:, None], np.arange(cells), 64)
     count = np.floor(seeds.uniform(ids, 30, *_CELLS)).astype(np.int64)
     present = np.arange(cells) < count[:, None]
     lengths = seeds.uniform(identity, 31, 0.6, 1.4) * present

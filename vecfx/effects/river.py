@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control import NOISE_MAX_SLOPE, Seeds
+from ..control import NOISE_MAX_SLOPE, Seeds, combine_ids
 from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, Stroke,
                        cubic_subpaths)
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points
@@ -363,7 +363,7 @@ def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float, 
     gaps = _gaps(waves)[visible][:, inner]
     if waves.scale is not None:
         gaps = _limit_world_gaps(gaps, ctx.size)
-    grid_ids = waves.ids[visible][:, None] * 1024 + inner[None, :]
+    grid_ids = combine_ids(waves.ids[visible][:, None], inner[None, :], 1024)
     shown = seeds.uniform(grid_ids, 4) < params.vertical_density
     if not shown.any():
         return Group("vertical-waves")
@@ -411,7 +411,7 @@ def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds, frame
     stretch = int(round(stretch_share * interior)) + 1
     if params.cap_size == 0 or stretch < 3 or len(visible) == 0:
         return None
-    identity = waves.ids[visible][:, None] * 8 + np.arange(_CAP_CANDIDATES)[None, :]
+    identity = combine_ids(waves.ids[visible][:, None], np.arange(_CAP_CANDIDATES)[None, :], 8)
     present = seeds.uniform(identity, 39) < params.cap_size / (_CAP_CANDIDATES * stretch_share)
     if not present.any():
         return None
@@ -427,15 +427,15 @@ def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds, frame
     gap_length = np.linalg.norm(gap, axis=-1).max(axis=-1)
     low, high = params.cap_front
     entering, leaving = waves.entering[visible][:, None], waves.leaving[visible][:, None]
+    front_ids = combine_ids(identity[..., None], np.arange(stretch), 256)
     if params.speed:
         # Front drift slope ≤ NOISE_MAX_SLOPE·(high-low)/2·gap/period: keep it inside the budget.
         spacing = _spacing_at(banks, waves.positions[visible])
         budget = np.maximum(0.5 * _DRIFT_BUDGET * abs(params.speed) * np.asarray(spacing), 1e-9)
         period = np.maximum(12.0, NOISE_MAX_SLOPE * 0.5 * (high - low) * gap_length / np.reshape(budget, (-1, 1)))
-        cap_ids = identity[..., None] * 256 + np.arange(stretch)
-        drift = seeds.noise(cap_ids, waves.time / period[..., None], 41)
+        drift = seeds.noise(front_ids, waves.time / period[..., None], 41)
     else:
-        drift = seeds.rnd(identity[..., None] * 256 + np.arange(stretch), 41)
+        drift = seeds.rnd(front_ids, 41)
     fraction = low + (high - low) * (0.5 + 0.5 * drift)
     taper = np.sin(np.pi * (np.arange(stretch) + 0.5) / stretch)
     front = back + (fraction * taper * entering[..., None])[..., None] * gap
@@ -459,7 +459,7 @@ def _caps_group(params: RiverParams, caps: _Caps | None) -> Group:
 def _foam_group(params: RiverParams, ctx: FrameContext, caps: _Caps | None, seeds: Seeds) -> Group:
     if params.foam == 0 or caps is None:
         return Group("foam")
-    identity = caps.identities[:, None] * 256 + np.arange(params.foam)[None, :]
+    identity = combine_ids(caps.identities[:, None], np.arange(params.foam)[None, :], 256)
     outline = caps.outlines
     count = outline.shape[1]
     along = seeds.uniform(identity, 50) * count

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..brush import stroke_outline
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import Color, Group, Path
 from ._tracks import on_screen
 from .base import FrameContext, choice, color, interval, number, numbers, register
@@ -58,6 +58,7 @@ _GUIDES = 12
 _BLOCK = 4
 # Every order of a block's four lengths (a, a', b, b'); the block's hash picks one.
 _ORDERS = np.array(list(itertools.permutations(range(_BLOCK))))
+_MARK_RADIX = 1_000_003
 
 
 @dataclass(frozen=True)
@@ -100,7 +101,7 @@ class ShimmerParams:
 def mix_lengths(seeds: Seeds, low: int, high: int, cels: np.ndarray) -> np.ndarray:
     """m_c for cel indices c: blocks of four with a constant total 2 (low + high)."""
     block, slot = np.divmod(np.asarray(cels, dtype=np.int64), _BLOCK)
-    pair = seeds.uniform(block[..., None] * 2 + np.arange(2), 1)
+    pair = seeds.uniform(combine_ids(block[..., None], np.arange(2), 2), 1)
     drawn = low + np.floor(pair * (high - low + 1)).astype(np.int64)
     values = np.stack([drawn[..., 0], low + high - drawn[..., 0], drawn[..., 1], low + high - drawn[..., 1]], -1)
     order = _ORDERS[np.floor(seeds.uniform(block, 2) * len(_ORDERS)).astype(np.int64)]
@@ -152,6 +153,12 @@ def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
     return int(round(params.density * extent / unit))
 
 
+def mark_ids(cel: int, count: int) -> np.ndarray:
+    """Identities of cel `cel`'s marks: c * 1_000_003 + i. A cel of more marks widens the
+    radix to its count instead of sharing marks with the next cel (re-dealing those only)."""
+    return combine_ids(cel, np.arange(count), max(_MARK_RADIX, count))
+
+
 def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
     """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks, in px (world
     space: laid on the water plane in metres, then projected)."""
@@ -160,7 +167,7 @@ def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
     count = _count(params, ctx, area)
     if count == 0:
         return None
-    ids = np.int64(cel) * 1_000_003 + np.arange(count)
+    ids = mark_ids(cel, count)
     v, k = _rows(params, seeds.uniform(ids, 1), world)
     x = area[0] + seeds.uniform(ids, 2) * (area[2] - area[0])
     y = area[1] + v * (area[3] - area[1])

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, polyline
 from ._tracks import on_screen, world_ground
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
@@ -55,6 +55,7 @@ PALETTES = {
 }
 _TRAVEL = 1.35         # u = H (age / life)^_TRAVEL
 _MAX_ARCS = 9
+_ARC_RADIX = 16        # arc k of puff p has identity p * 16 + k (at most _MAX_ARCS arcs)
 
 
 @dataclass(frozen=True)
@@ -129,7 +130,7 @@ def _puff_group(params: SmokePuffsParams, seeds: Seeds, ident: int, centre, radi
     count = params.arcs + int(np.floor(seeds.uniform(ident, 10) * 3)) - 1
     count = int(np.clip(count, 3, _MAX_ARCS))
     k = np.arange(count)
-    arc_ids = ident * 16 + k
+    arc_ids = combine_ids(ident, k, _ARC_RADIX)
     angle = 2 * np.pi * (k + 0.35 * seeds.rnd(arc_ids, 11)) / count + age_turn
     arc_radii = radius * seeds.uniform(arc_ids, 12, 0.36, 0.62)
     distance = radius * seeds.uniform(arc_ids, 13, 0.72, 0.9)

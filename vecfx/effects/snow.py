@@ -60,6 +60,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..control import combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
 from ._tracks import (LEVELS, WORLD_TRACKS, Slots, depth_levels, lattice, mean_period, on_screen, slide,
@@ -224,7 +225,7 @@ def track_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: 
     seeds = ctx.seeds.child("snow", tracks.level.name, "waves")
     ids = tracks.ids[rows]
     points = np.arange(1, count + 1)
-    point_ids = ids[:, None] * 8 + points
+    point_ids = combine_ids(ids[:, None], points, 8)
     length = tracks.level.length
     along = length * (points + _POINT_JITTER * seeds.rnd(point_ids, 0)) / (count + 1)
     side = np.where(seeds.uniform(ids, 1) < 0.5, -1.0, 1.0)[:, None] * (-1.0) ** points
