@@ -1,15 +1,23 @@
-"""Element identities: `combine_ids` and `brush.keys.combine`."""
+"""Element identities (`combine_ids`, `brush.keys.combine`) and the named random streams."""
 
 from __future__ import annotations
+
+import ast
+import enum
+import importlib
+import pathlib
+import pkgutil
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from vecfx.brush import keys
+import vecfx.brush
+import vecfx.effects
+from vecfx.brush import keys, painterly
 from vecfx.control import Seeds, combine_ids
-from vecfx.effects import _tracks, shimmer
+from vecfx.effects import _tracks, heavy_rain, pavement, shimmer, snow
 
 INT64_MAX = 2 ** 63 - 1
 
@@ -150,3 +158,69 @@ def test_crowded_shimmer_cels_widen_the_radix_instead_of_sharing_marks():
     assert np.array_equal(shimmer.mark_ids(7, 500), 7 * 1_000_003 + np.arange(500))
     crowded = 1_000_010
     assert not set(shimmer.mark_ids(7, crowded).tolist()) & set(shimmer.mark_ids(8, crowded).tolist())
+
+
+# --- named streams --------------------------------------------------------------------------
+
+def _modules():
+    for package in (vecfx.effects, vecfx.brush):
+        for info in pkgutil.iter_modules(package.__path__):
+            yield importlib.import_module(f"{package.__name__}.{info.name}")
+
+
+# The stream argument's position in each drawing call (`Seeds` draws and the helpers that
+# draw on a stream they are given).
+_STREAM_ARGUMENT = {"uniform": 1, "rnd": 1, "bits": 1, "noise": 2, "sinusoid_units": 3, "vary_seeded": 4}
+
+
+def _draws(module):
+    """(call, stream expression or None) of every drawing call in the module's source."""
+    tree = ast.parse(pathlib.Path(module.__file__).read_text())
+    for call in ast.walk(tree):
+        if not isinstance(call, ast.Call):
+            continue
+        name = call.func.attr if isinstance(call.func, ast.Attribute) else getattr(call.func, "id", None)
+        if name in _STREAM_ARGUMENT and not ast.unparse(call.func).startswith("np."):
+            position = _STREAM_ARGUMENT[name]
+            keyword = [k.value for k in call.keywords if k.arg == "stream"]
+            yield call, (call.args[position] if len(call.args) > position else (keyword or [None])[0])
+
+
+def _namespaces_named(stream) -> set[str]:
+    return {node.value.id for node in ast.walk(stream) if isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Name) and node.value.id.endswith("Stream")}
+
+
+def _named(stream) -> bool:
+    """A member of a stream namespace (plus an index or offset), or a `stream` passed on."""
+    if stream is None or any(isinstance(node, ast.Constant) for node in ast.walk(stream)):
+        return False
+    return bool(_namespaces_named(stream)) or (isinstance(stream, ast.Name) and stream.id == "stream")
+
+
+def test_every_seeded_draw_names_its_stream():
+    unnamed = [f"{module.__name__}:{call.lineno}: {ast.unparse(call)}"
+               for module in _modules() for call, stream in _draws(module) if not _named(stream)]
+    assert not unnamed, "\n".join(unnamed)
+
+
+def test_the_streams_of_a_namespace_are_distinct():
+    """A namespace holds the streams of one seed node: two names of one number would be one draw."""
+    used = {getattr(module, name) for module in _modules() for _, stream in _draws(module) if stream is not None
+            for name in _namespaces_named(stream)}
+    assert used and all(issubclass(space, enum.IntEnum) for space in used)
+    for space in used:
+        aliases = sorted(set(space.__members__) - {member.name for member in space})
+        assert not aliases, f"{space.__module__}.{space.__qualname__}: {aliases} repeat a number"
+
+
+@pytest.mark.parametrize("mine, shared", [
+    (heavy_rain._TrackStream, _tracks.LatticeStream),     # screen tracks: lattice offsets on the tracks node
+    (heavy_rain._TrackStream, _tracks.CellStream),        # world tracks: their places in the cells
+    (snow._TrackStream, _tracks.LatticeStream),
+    (snow._TrackStream, _tracks.CellStream),
+    (heavy_rain._SplashStream, _tracks.CellStream),       # world splash sites' places
+    (pavement._BlockStream, painterly.SurfaceStream),     # the blocks' node is their painterly surface's
+])
+def test_namespaces_drawn_on_one_node_keep_apart(mine, shared):
+    assert not {int(member) for member in mine} & {int(member) for member in shared}

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -33,6 +34,13 @@ from ..control import Seeds
 BOIL_DOC = ("line boil: {on = N, amplitude = A} redraws every N >= 1 frames, moving points "
             "by up to A px (default 1) and re-scattering particles; or just N; absent = still")
 DEFAULT_AMPLITUDE = 1.0
+
+
+class _WobbleStream(IntEnum):
+    """Per-point draws on a redraw epoch's wobble node."""
+
+    X = 1
+    Y = 2
 
 
 @dataclass(frozen=True)
@@ -89,9 +97,9 @@ def wobble(points, seeds: Seeds, ids, boil: Boil | None, frame: int) -> np.ndarr
     epoch = boil_key(boil, frame)
     if epoch is None or boil.amplitude == 0.0:
         return points
-    stream = seeds.child("boil-wobble", epoch)
+    wobble_seeds = seeds.child("boil-wobble", epoch)
     ids = np.asarray(ids, dtype=np.int64)
-    offset = np.stack([stream.rnd(ids, 1), stream.rnd(ids, 2)], axis=-1)
+    offset = np.stack([wobble_seeds.rnd(ids, _WobbleStream.X), wobble_seeds.rnd(ids, _WobbleStream.Y)], axis=-1)
     return points + boil.amplitude * offset
 
 

@@ -9,6 +9,8 @@ per distinct dot colour, and paths sharing a colour merge into one node).
 
 from __future__ import annotations
 
+from enum import IntEnum
+
 import numpy as np
 
 from ..control import Seeds
@@ -17,6 +19,16 @@ from ..display import Color
 VALUE_LEVELS = 5
 WARMTH_LEVELS = 3
 WARMTH_SHARE = 0.5      # warm/cool shift as a share of the value variance
+
+
+class _VariationStream(IntEnum):
+    """`vary_seeded`'s draws: variation v draws on VALUE + 2 v and WARMTH + 2 v."""
+
+    VALUE = 101
+    WARMTH = 102
+
+
+_STREAMS_PER_VARIATION = len(_VariationStream)
 
 
 def rgba(color) -> np.ndarray:
@@ -51,10 +63,12 @@ def vary(colors, value_draws, warmth_draws, variance: float, value_levels: int =
 
 def vary_seeded(colors, seeds: Seeds, ids, variance: float, stream: int = 0, value_levels: int = VALUE_LEVELS,
                 warmth_levels: int = WARMTH_LEVELS) -> np.ndarray:
-    """`vary` with draws keyed by element ids (one colour per id)."""
+    """`vary` with draws keyed by element ids (one colour per id); `stream` numbers the
+    variation, so that one node can hold several (each takes two streams)."""
     ids = np.asarray(ids, dtype=np.int64)
-    return vary(colors, seeds.rnd(ids, 2 * stream + 101), seeds.rnd(ids, 2 * stream + 102), variance,
-                value_levels, warmth_levels)
+    offset = _STREAMS_PER_VARIATION * stream
+    value, warmth = seeds.rnd(ids, _VariationStream.VALUE + offset), seeds.rnd(ids, _VariationStream.WARMTH + offset)
+    return vary(colors, value, warmth, variance, value_levels, warmth_levels)
 
 
 def choose(palettes, weights, draws) -> np.ndarray:

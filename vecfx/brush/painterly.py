@@ -42,6 +42,7 @@ brushwork.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import IntEnum
 
 import numpy as np
 
@@ -56,6 +57,39 @@ from .polygons import flat_edges, ranks, sample_boundary_band, sample_triangles,
 from .spray import outline_beziers
 
 _EPSILON = 1e-9
+
+
+class LineStream(IntEnum):
+    """Painterly line draws on the line's node: per resampled point, then per sub-segment.
+    A *_VARIATION member is a `colour.vary_seeded` variation, not a stream."""
+
+    POINT = 1            # a point's jitter across the segment
+    HEAD = 2             # a segment's overshoot past its start corner
+    TAIL = 3             # and past its end corner
+    BREAK = 4            # whether a sub-segment breaks away
+    WIDTH = 5
+    DAB_VARIATION = 0    # a sub-segment's colour
+
+
+class SurfaceStream(IntEnum):
+    """Painterly surface draws on the surface's node (particles on its boil child while
+    boiling). A *_VARIATION member is a `colour.vary_seeded` variation, not a stream."""
+
+    OUTLINE = 11         # a wash outline point's wobble
+    RING_X = 21          # a piece's blob points' jitter
+    RING_Y = 22
+    PIECE_VALUE = 23     # a piece's glaze: value shift
+    PIECE_WARMTH = 24    # and warm/cool shift
+    PARTICLES = 31       # interior particles per piece (or polygon)
+    PARTICLE_TRIANGLE = 32
+    PARTICLE_U = 33      # where in its triangle
+    PARTICLE_V = 34
+    PARTICLE_SIZE = 35
+    BLEED_ALONG = 41     # where along the boundary
+    BLEED_ACROSS = 42    # how far in or out of it
+    BLEED_SIZE = 43
+    PARTICLE_VARIATION = 4
+    BLEED_VARIATION = 5
 
 
 def _check(condition: bool, message: str):
@@ -225,7 +259,7 @@ def _dabs(tracks: _Tracks, colors, seeds: Seeds, ids, style: LineStyle, boil, fr
     track_of_point = np.repeat(np.arange(len(tracks.first)), tracks.intervals + 1)
     q = np.arange(len(tracks.points)) - tracks.first[track_of_point]
     point_ids = combine(ids[tracks.line[track_of_point]], tracks.index[track_of_point], q)
-    offsets = seeds.rnd(point_ids, 1) * style.jitter * tracks.scale[track_of_point]
+    offsets = seeds.rnd(point_ids, LineStream.POINT) * style.jitter * tracks.scale[track_of_point]
     jittered = tracks.points + tracks.normals * offsets[:, None]
     jittered = wobble(jittered, seeds, point_ids, boil, frame)
 
@@ -242,20 +276,21 @@ def _dabs(tracks: _Tracks, colors, seeds: Seeds, ids, style: LineStyle, boil, fr
     reach = style.overshoot * scale
     out_start = points[:, 0] - points[:, 1]
     out_end = points[:, -1] - points[:, -2]
-    points[:, 0] += np.where(head, seeds.uniform(dab_ids, 2) * reach, 0.0)[:, None] * _unit(out_start)
-    points[:, -1] += np.where(tail, seeds.uniform(dab_ids, 3) * reach, 0.0)[:, None] * _unit(out_end)
+    points[:, 0] += np.where(head, seeds.uniform(dab_ids, LineStream.HEAD) * reach, 0.0)[:, None] * _unit(out_start)
+    points[:, -1] += np.where(tail, seeds.uniform(dab_ids, LineStream.TAIL) * reach, 0.0)[:, None] * _unit(out_end)
     # Breaks: the sub-segment starts a little further on, leaving a gap after the last one.
-    broken = (~head) & (seeds.uniform(dab_ids, 4) < style.breaks)
+    broken = (~head) & (seeds.uniform(dab_ids, LineStream.BREAK) < style.breaks)
     points[:, 0] += np.where(broken, style.gap, 0.0)[:, None] * (points[:, 1] - points[:, 0])
 
     s = np.linspace(0.0, 1.0, run + 1)
     taper = 1.0 - style.taper * (1.0 - np.sin(np.pi * s))
-    half = 0.5 * style.width * scale * (1.0 + style.width_jitter * seeds.rnd(dab_ids, 5))
+    half = 0.5 * style.width * scale * (1.0 + style.width_jitter * seeds.rnd(dab_ids, LineStream.WIDTH))
     widths = half[:, None] * taper[None, :]
     beziers = outline_beziers(points, widths, widths, cap="round")
     base = colour.rgba(colors)
     base = base[tracks.line[dab_track]] if base.ndim == 2 else np.broadcast_to(base, (len(dab_ids), 4))
-    dab_colors = colour.snap(colour.vary_seeded(base, seeds, dab_ids, style.color_jitter), 1.0 / 16.0)
+    dab_colors = colour.snap(colour.vary_seeded(base, seeds, dab_ids, style.color_jitter,
+                                                stream=LineStream.DAB_VARIATION), 1.0 / 16.0)
     return beziers, dab_colors
 
 
@@ -309,7 +344,7 @@ def _wash_outlines(polygons, seeds: Seeds, ids, style: SurfaceStyle, scale, boil
     point_ids = combine(ids[owner], edges["index"][edge_of], q)
     # Damp the wobble where short edges pack points closer than edge_step.
     amount = style.edge_jitter * scale[owner] * np.minimum(1.0, (length / counts)[edge_of] / step[edge_of])
-    points = points + normal * (seeds.rnd(point_ids, 11) * amount)[:, None]
+    points = points + normal * (seeds.rnd(point_ids, SurfaceStream.OUTLINE) * amount)[:, None]
     points = wobble(points, seeds, point_ids, boil, frame)
     sizes = np.bincount(owner, minlength=len(polygons))
     first = np.cumsum(sizes) - sizes
@@ -336,7 +371,8 @@ def piece_patches(triangles, seeds: Seeds, piece_ids, style: SurfaceStyle, piece
     ring = np.stack([corners[:, 0], middles[:, 0], corners[:, 1], middles[:, 1], corners[:, 2], middles[:, 2]], axis=1)
     ring_ids = combine(piece_ids[:, None], np.arange(6)[None, :])
     amount = style.vertex_jitter * piece_size[:, None, None]
-    ring = ring + np.stack([seeds.rnd(ring_ids, 21), seeds.rnd(ring_ids, 22)], axis=-1) * amount
+    ring = ring + np.stack([seeds.rnd(ring_ids, SurfaceStream.RING_X), seeds.rnd(ring_ids, SurfaceStream.RING_Y)],
+                           axis=-1) * amount
     ring = centre + (ring - centre) * style.spread
     ring = wobble(ring, seeds, ring_ids, boil, frame)
     return catmull_rom_beziers(ring, closed=True)[:, None]
@@ -379,8 +415,9 @@ def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: Surfac
             piece_ids = combine(ids[owner], ranks(owner))
             patch = piece_patches(triangles, seeds, piece_ids, style, piece_size[owner], boil, frame)
             # Transparent glazes only darken: value shifts in [-variance, 0], warm/cool either way.
-            patch_colors = colour.vary(base[owner], -seeds.uniform(piece_ids, 23), seeds.rnd(piece_ids, 24),
-                                       style.piece_variance, value_levels=3)
+            patch_colors = colour.vary(base[owner], -seeds.uniform(piece_ids, SurfaceStream.PIECE_VALUE),
+                                       seeds.rnd(piece_ids, SurfaceStream.PIECE_WARMTH), style.piece_variance,
+                                       value_levels=3)
             patch_colors[:, 3] = style.piece_alpha * base[owner, 3]
             wash = wash + paths_by_color("piece", patch, colour.snap(patch_colors, 1.0 / 16.0))
             groups, group_owner = np.arange(len(owner)), owner
@@ -415,7 +452,7 @@ def _interior_particles(triangles, groups, group_owner, seeds: Seeds, ids, base,
     subdivision), each in a triangle of its group chosen by area."""
     group_count = int(groups.max(initial=-1)) + 1
     group_ids = combine(ids[group_owner], ranks(group_owner))
-    wanted = style.particles + seeds.rnd(group_ids, 31) * style.particle_jitter
+    wanted = style.particles + seeds.rnd(group_ids, SurfaceStream.PARTICLES) * style.particle_jitter
     counts = np.maximum(0, np.round(wanted)).astype(np.int64)
     member = np.repeat(np.arange(group_count), counts)
     particle_ids = combine(group_ids[member], ranks(member))
@@ -425,13 +462,15 @@ def _interior_particles(triangles, groups, group_owner, seeds: Seeds, ids, base,
     group_end = np.searchsorted(groups, np.arange(group_count), side="right")
     low = np.where(group_start > 0, cumulative[np.maximum(group_start - 1, 0)], 0.0)
     high = cumulative[np.maximum(group_end - 1, 0)]
-    target = low[member] + seeds.uniform(particle_ids, 32) * (high - low)[member]
+    target = low[member] + seeds.uniform(particle_ids, SurfaceStream.PARTICLE_TRIANGLE) * (high - low)[member]
     triangle = np.clip(np.searchsorted(cumulative, target, side="right"), group_start[member], group_end[member] - 1)
-    centers = sample_triangles(triangles[triangle], seeds.uniform(particle_ids, 33), seeds.uniform(particle_ids, 34))
+    centers = sample_triangles(triangles[triangle], seeds.uniform(particle_ids, SurfaceStream.PARTICLE_U),
+                               seeds.uniform(particle_ids, SurfaceStream.PARTICLE_V))
     polygon = group_owner[member]
-    colors = colour.vary_seeded(base[polygon], seeds, particle_ids, style.particle_variance, stream=4)
+    colors = colour.vary_seeded(base[polygon], seeds, particle_ids, style.particle_variance,
+                                stream=SurfaceStream.PARTICLE_VARIATION)
     colors[:, 3] = style.particle_alpha * base[polygon, 3]
-    radii = style.particle_size * scale[polygon] * (1.0 + 0.4 * seeds.rnd(particle_ids, 35))
+    radii = style.particle_size * scale[polygon] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE))
     return dots("particles", centers, radii, colour.snap(colors, 1.0 / 12.0))
 
 
@@ -444,10 +483,12 @@ def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, sca
         else np.zeros(len(polygons), dtype=np.int64)
     member = np.repeat(np.arange(len(polygons)), counts)
     particle_ids = combine(ids[member], ranks(member))
-    centers, owner, _ = sample_boundary_band(polygons, counts, seeds.uniform(particle_ids, 41),
-                                             seeds.uniform(particle_ids, 42), style.bleed * scale, 0.33)
-    colors = colour.vary_seeded(base[owner], seeds, particle_ids, style.particle_variance, stream=5)
+    along = seeds.uniform(particle_ids, SurfaceStream.BLEED_ALONG)
+    across = seeds.uniform(particle_ids, SurfaceStream.BLEED_ACROSS)
+    centers, owner, _ = sample_boundary_band(polygons, counts, along, across, style.bleed * scale, 0.33)
+    colors = colour.vary_seeded(base[owner], seeds, particle_ids, style.particle_variance,
+                                stream=SurfaceStream.BLEED_VARIATION)
     colors[:, 3] = 0.8 * style.particle_alpha * base[owner, 3]
-    radii = 0.85 * style.particle_size * scale[owner] * (1.0 + 0.4 * seeds.rnd(particle_ids, 43))
+    radii = 0.85 * style.particle_size * scale[owner] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.BLEED_SIZE))
     return dots("bleed", centers, radii, colour.snap(colors, 1.0 / 12.0))
 

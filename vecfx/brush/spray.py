@@ -32,6 +32,7 @@ leaves open, made here:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -46,6 +47,18 @@ FOOTPRINTS = ("circle", "rect")
 SPRAYS = ("uniform", "gradient")
 MODES = ("solid", "spray", "wet")
 _EPSILON = 1e-9
+
+
+class _DotStream(IntEnum):
+    """Spray draws on the spray node: per footprint (stroke, guide), then per dot. A
+    *_VARIATION member is a `colour.vary_seeded` variation, not a stream."""
+
+    COUNT = 1            # stochastic rounding of the footprint's dot count
+    ALONG = 2            # where in the footprint
+    ACROSS = 3
+    SIZE = 4
+    PICK = 5             # which palette colour
+    COLOR_VARIATION = 0
 
 
 @dataclass(frozen=True)
@@ -170,7 +183,7 @@ def stroke_outline(skeleton, widths_left, widths_right, cap: str = "round",
 def _counts(density, seeds: Seeds, ids) -> np.ndarray:
     """Dots per footprint: BD(s_i) with stochastic rounding keyed by (stroke, guide)."""
     guides = np.arange(density.shape[1])
-    draws = seeds.uniform(combine(ids[:, None], guides[None, :]), stream=1)
+    draws = seeds.uniform(combine(ids[:, None], guides[None, :]), stream=_DotStream.COUNT)
     return np.floor(np.maximum(density, 0.0) + draws).astype(np.int64)
 
 
@@ -224,7 +237,8 @@ def spray_dots(skeleton, widths_left, widths_right, density, seeds: Seeds, *, co
     rank = np.arange(len(stroke)) - np.repeat(first, per_footprint.ravel())
     dot_ids = combine(ids[stroke], guide, rank)
 
-    along, across = _footprint_offsets(brush, seeds.uniform(dot_ids, 2), seeds.uniform(dot_ids, 3))
+    along, across = _footprint_offsets(brush, seeds.uniform(dot_ids, _DotStream.ALONG),
+                                       seeds.uniform(dot_ids, _DotStream.ACROSS))
     spacing = np.linalg.norm(np.diff(skeleton, axis=1), axis=-1).mean(axis=1) if guides > 1 else np.ones(count)
     spacing = np.maximum(spacing, _EPSILON)
     half = 0.5 * (left + right)
@@ -243,12 +257,12 @@ def spray_dots(skeleton, widths_left, widths_right, density, seeds: Seeds, *, co
     normal = normal / np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), _EPSILON)
     centers = point + normal * (0.5 * (wl - wr) + across * 0.5 * (wl + wr))[:, None]
     dot = np.broadcast_to(np.asarray(brush.dot if dot is None else dot, dtype=np.float64), (count,))
-    radii = dot[stroke] * (1.0 + brush.dot_jitter * seeds.rnd(dot_ids, 4))
+    radii = dot[stroke] * (1.0 + brush.dot_jitter * seeds.rnd(dot_ids, _DotStream.SIZE))
     palettes, palette_weights = _palettes(colors, weights, count)
-    chosen = colour.choose(palettes[stroke], palette_weights[stroke], seeds.uniform(dot_ids, 5))
+    chosen = colour.choose(palettes[stroke], palette_weights[stroke], seeds.uniform(dot_ids, _DotStream.PICK))
     variance = np.broadcast_to(np.asarray(brush.variance if variance is None else variance, dtype=np.float64),
                                (count,))
-    chosen = colour.vary_seeded(chosen, seeds, dot_ids, variance[stroke])
+    chosen = colour.vary_seeded(chosen, seeds, dot_ids, variance[stroke], stream=_DotStream.COLOR_VARIATION)
     s = np.clip(position / max(guides - 1, 1), 0.0, 1.0) if not closed else (position / guides) % 1.0
     return Spray(centers, radii, chosen, stroke, s)
 

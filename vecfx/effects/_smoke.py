@@ -20,11 +20,18 @@ x(u, t) = x0 + SmkAM(u, t) sin(phase(u, t)), u = height above the source (px, up
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
 from ..control import Seeds
 from .fire import bend_offset
+
+
+class _SkeletonStream(IntEnum):
+    """The skeleton node's one draw."""
+
+    AMPLITUDE = 1    # slow noise on the wave's amplitude, carried up with the crests
 
 
 @dataclass(frozen=True)
@@ -60,7 +67,8 @@ class SmokeSkeleton:
         u = np.asarray(u, dtype=np.float64)
         base = self.amplitude[0] + (self.amplitude[1] - self.amplitude[0]) * u / self.height
         carried = (self.omega * t - self.k0 * u) / (2 * np.pi)
-        return base * (1 + self.variation * self.seeds.noise(np.zeros_like(u, dtype=np.int64), 0.6 * carried, 1))
+        noise = self.seeds.noise(np.zeros_like(u, dtype=np.int64), 0.6 * carried, _SkeletonStream.AMPLITUDE)
+        return base * (1 + self.variation * noise)
 
     def offset(self, u, t) -> np.ndarray:
         """x(u, t) - x0."""

@@ -26,6 +26,7 @@ units, projects the elements on them and skins the projection with the same func
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -37,8 +38,26 @@ LEVELS = ("back", "middle", "front")
 # track ids (cell identities, about 2**44) overflow that, and the packing wraps as it always
 # has: world tracks 256 cells apart along x share their slots' draws.
 _SLOT_RADIX = 1 << 32
-# Stream numbers of the per-slot draws.
-_PRESENCE, _JITTER = 1, 2
+
+
+class LatticeStream(IntEnum):
+    """`lattice`'s draw, on the caller's node: the caller's own streams there keep clear."""
+
+    OFFSET = 0       # a track's jitter about its lattice place
+
+
+class CellStream(IntEnum):
+    """`world_cells`' draws, on the caller's node: the caller's own streams there keep clear."""
+
+    X = 10           # where in its cell a place lies, along x
+    Z = 11           # and along z
+
+
+class _SlotStream(IntEnum):
+    """Per-slot draws of `slide`, on the slots node."""
+
+    PRESENCE = 1
+    JITTER = 2
 
 
 def lattice(low: float, high: float, spacing: float, seeds: Seeds, jitter: float = 0.4):
@@ -50,7 +69,7 @@ def lattice(low: float, high: float, spacing: float, seeds: Seeds, jitter: float
     first = int(np.floor(low / spacing)) - 1
     last = int(np.ceil(high / spacing)) + 1
     ids = np.arange(first, last + 1, dtype=np.int64)
-    return ids, (ids + jitter * seeds.rnd(ids, 0)) * spacing
+    return ids, (ids + jitter * seeds.rnd(ids, LatticeStream.OFFSET)) * spacing
 
 
 @dataclass(frozen=True)
@@ -75,9 +94,9 @@ def slide(track_ids: np.ndarray, period: np.ndarray, phase: np.ndarray, travel: 
     width = int(count.max()) if len(count) else 0
     k = first[:, None] + np.arange(width)[None, :]
     ids = combine_ids(track_ids[:, None], k, _SLOT_RADIX, signed=True, wrap=True)
-    along = (k + jitter * seeds.rnd(ids, _JITTER)) * period[:, None] + offset[:, None]
+    along = (k + jitter * seeds.rnd(ids, _SlotStream.JITTER)) * period[:, None] + offset[:, None]
     presence = np.broadcast_to(np.asarray(presence, dtype=np.float64), track_ids.shape)[:, None]
-    keep = (along >= low[:, None]) & (along <= high[:, None]) & (seeds.uniform(ids, _PRESENCE) < presence)
+    keep = (along >= low[:, None]) & (along <= high[:, None]) & (seeds.uniform(ids, _SlotStream.PRESENCE) < presence)
     rows = np.broadcast_to(np.arange(len(track_ids))[:, None], k.shape)
     return Slots(rows[keep], ids[keep], along[keep])
 
@@ -168,7 +187,7 @@ def world_cells(area, per_cell: int, seeds: Seeds):
     cells = combine_ids(i + _CELL_OFFSET, k + _CELL_OFFSET, 2 * _CELL_OFFSET)
     ids = combine_ids(cells[:, None], np.arange(per_cell), max(_PLACE_RADIX, per_cell)).ravel()
     corner = np.repeat(np.stack([i, k], axis=-1) * WORLD_CELL, per_cell, axis=0).astype(np.float64)
-    xz = corner + np.stack([seeds.uniform(ids, 10), seeds.uniform(ids, 11)], axis=-1) * WORLD_CELL
+    xz = corner + np.stack([seeds.uniform(ids, CellStream.X), seeds.uniform(ids, CellStream.Z)], axis=-1) * WORLD_CELL
     inside = (xz[:, 0] >= x_min) & (xz[:, 0] <= x_max) & (xz[:, 1] >= z_min) & (xz[:, 1] <= z_max)
     return ids[inside], xz[inside]
 

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -49,6 +50,25 @@ KEYS = {
     "stretch": (1.12, 0.22, 0.18, 0.1),
 }
 _KEY_NAMES = tuple(KEYS)
+
+
+class _KeyStream(IntEnum):
+    """Per segment draws on the keys node."""
+
+    STEP = 1         # the next key: one or two keys on
+
+
+class _FlameStream(IntEnum):
+    """The flame's flicker, on the candle node (slow noise)."""
+
+    STRETCH = 2
+    FLICK = 3        # sideways flick of the tip
+
+
+class _GlowStream(IntEnum):
+    """The glow node's one draw."""
+
+    FLICKER = 2
 
 
 def key_outline(height: float, belly: float, half_width: float, lean: float) -> np.ndarray:
@@ -98,7 +118,7 @@ class CandleParams:
 
 def key_sequence(seeds: Seeds, segment: int) -> tuple[int, int]:
     """(key from, key to) of in-between segment `segment` (never the same key twice running)."""
-    steps = 1 + (seeds.uniform(np.arange(segment + 2), 1) < 0.5)
+    steps = 1 + (seeds.uniform(np.arange(segment + 2), _KeyStream.STEP) < 0.5)
     keys = np.cumsum(steps) % len(_KEY_NAMES)
     return int(keys[segment]), int(keys[segment + 1])
 
@@ -111,8 +131,8 @@ def outline_at(params: CandleParams, seeds: Seeds, index: float) -> np.ndarray:
     first, second = key_sequence(seeds.child("keys"), segment)
     shape = pcli(keys[first], keys[second], progress, anchor=_SIDE)
     shape[-1] = shape[0]
-    stretch = 1 + 0.14 * params.flicker * seeds.noise(0, index / 2.5, 2)
-    flick = 0.07 * params.flicker * seeds.noise(0, index / 2.5, 3)
+    stretch = 1 + 0.14 * params.flicker * seeds.noise(0, index / 2.5, _FlameStream.STRETCH)
+    flick = 0.07 * params.flicker * seeds.noise(0, index / 2.5, _FlameStream.FLICK)
     shape = shape * np.array([1.0, stretch])
     rise = np.clip(shape[:, 1] / max(shape[:, 1].max(), 1e-9), 0, 1)
     shape[:, 0] += flick * rise ** 2
@@ -162,7 +182,8 @@ def _flame_group(params: CandleParams, local: np.ndarray, base, size: float) -> 
 def _glow_group(params: CandleParams, seeds: Seeds, base, size: float, index: float) -> Group:
     if params.glow <= 0:
         return Group("glow")
-    strength = float(np.clip(params.glow * (1 + 0.25 * params.flicker * seeds.noise(0, index / 2.5, 2)), 0, 1))
+    noise = seeds.noise(0, index / 2.5, _GlowStream.FLICKER)
+    strength = float(np.clip(params.glow * (1 + 0.25 * params.flicker * noise), 0, 1))
     centre = _place(np.array([[0.0, 0.45]]), base, size, 0.5 * params.wind)[0]
     colour = params.glow_color
     # One gradient circle: a bright aura near the flame fading into a wide warm halo

@@ -112,6 +112,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -128,6 +129,58 @@ TOP_TYPES = (4, 5)
 CONNECTION_TYPES = (1, 2, 3, 4, 5, 9)
 MOUND = 0.17            # mound height of the position skeleton, share of H
 _FLAME_RADIX = 4096     # flame j of drawing d has identity d * 4096 + j
+
+
+class _MatrixStream(IntEnum):
+    """Per-flame draws of the generated matrix, on the matrix node: per drawing (flame
+    identity), per shape epoch, or for ever (flame index)."""
+
+    WIDTH = 20
+    EPOCH = 30            # when the flame's shape epochs turn (per flame index)
+    KIND = 31             # full tongue, hook or lobe
+    ASYMMETRIC = 32       # whether the type gets an asymmetry digit
+    ASYMMETRY = 33        # the digit
+    SIDE = 34             # the centre flame's side
+    CONNECTION = 35
+    OUTER_CONNECTION = 36  # an outer flame's connection (per flame index)
+    OPEN = 37             # a hook's open prong
+    STRETCH_NOISE = 40    # length: slow noise (per flame index) ...
+    STRETCH = 41          # ... and per drawing
+    LEAN_NOISE = 42       # theta: slow noise ...
+    LEAN = 43             # ... and per drawing
+    CURL = 44             # slow noise
+
+
+class _PositionStream(IntEnum):
+    """`fan` position draws per flame and drawing, on the positions node."""
+
+    ALONG = 1             # along the flame's guide line
+    ACROSS = 2            # across it
+
+
+class _TextureStream(IntEnum):
+    """`noise` positions: the noise textures, on the texture node."""
+
+    FIELD = 7
+
+
+class _TopStream(IntEnum):
+    """Top flame draws, on the top node: per group, then per flame (group, layer, rise)."""
+
+    CLOCK = 1             # the group's shift in the rise cycle
+    KIND = 2              # teardrop or wisp
+    SHRINK = 3            # noise on the shrinking
+    LENGTH = 4
+    SWAY = 5              # sideways drift ...
+    SWAY_NOISE = 6        # ... and its noise
+    LEAN = 7
+    SIDE = 8              # which way it is mirrored
+
+
+class _GlowStream(IntEnum):
+    """The glow node's one draw."""
+
+    FLICKER = 1
 
 PALETTES = {
     # core (hottest), yellow, orange, red, deep red (coolest edge), glow
@@ -433,7 +486,7 @@ def position_skeleton(params: FireParams, lay: Layout, seeds: Seeds, frame: floa
     else:
         drawing = np.floor(frame / params.hold)
         ids = combine_ids(drawing.astype(np.int64), np.arange(count), _FLAME_RADIX)
-        along, across = seeds.rnd(ids, 1), seeds.rnd(ids, 2)
+        along, across = seeds.rnd(ids, _PositionStream.ALONG), seeds.rnd(ids, _PositionStream.ACROSS)
     amount = 0.35 + params.variation
     guide = np.arctan2(v, u)
     radial = envelope * along * amount * 0.45 * MOUND * lay.height
@@ -452,8 +505,10 @@ def _noise_field(seeds: Seeds, s: np.ndarray, t: float) -> tuple[np.ndarray, np.
     for component in (0, 1):
         # Texture m: value noise over the fan position, 3 lattice cells across, drifting slowly.
         coordinate = 3.0 * s + 0.25 * t
-        here = seeds.noise(np.full_like(s, combine_ids(texture, component, 2), dtype=np.int64), coordinate, 7)
-        after = seeds.noise(np.full_like(s, combine_ids(texture + 1, component, 2), dtype=np.int64), coordinate, 7)
+        here = seeds.noise(np.full_like(s, combine_ids(texture, component, 2), dtype=np.int64), coordinate,
+                           _TextureStream.FIELD)
+        after = seeds.noise(np.full_like(s, combine_ids(texture + 1, component, 2), dtype=np.int64), coordinate,
+                            _TextureStream.FIELD)
         result.append(np.clip(((1 - weight) * here + weight * after) / norm, -1, 1))
     return result[0], result[1]
 
@@ -492,34 +547,39 @@ def generated_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) 
     drawing = index // params.hold
     ids = combine_ids(drawing, j, _FLAME_RADIX)
     outer = _outer(count)
-    widths = half_widths(count, lay.width) * (1 + 0.25 * params.variation * seeds.rnd(ids, 20))
+    widths = half_widths(count, lay.width) * (1 + 0.25 * params.variation * seeds.rnd(ids, _MatrixStream.WIDTH))
     points = position_skeleton(params, lay, seeds.child("positions"), index, widths)
     # Type, asymmetry, open flag and connection: outer flames from their identity, others every few drawings.
-    epoch = np.floor((drawing + 3 * seeds.uniform(j, 30)) / 3).astype(np.int64)
+    epoch = np.floor((drawing + 3 * seeds.uniform(j, _MatrixStream.EPOCH)) / 3).astype(np.int64)
     shape_ids = np.where(outer, j, combine_ids(epoch + 1, j, _FLAME_RADIX))
     # Interior: mostly full and hooked tongues, now and then a short lobe.
-    pick = np.searchsorted(np.cumsum([0.45, 0.4, 0.15]), seeds.uniform(shape_ids, 31), side="right")
+    pick = np.searchsorted(np.cumsum([0.45, 0.4, 0.15]), seeds.uniform(shape_ids, _MatrixStream.KIND), side="right")
     kinds = np.where(j % (count - 1) == 0, 3, np.array(BODY_TYPES)[np.minimum(pick, 2)])
     kinds = np.where((kinds == 3) & (np.abs(2 * s - 1) < 0.4), 1, kinds)      # lobes stay on the flanks
     kinds = np.where(outer & (j % (count - 1) != 0) & (kinds == 3), 2, kinds)
-    digits = np.where(seeds.uniform(shape_ids, 32) < 0.45, (5 + 5 * seeds.uniform(shape_ids, 33)).astype(int), 0)
+    digits = np.where(seeds.uniform(shape_ids, _MatrixStream.ASYMMETRIC) < 0.45,
+                      (5 + 5 * seeds.uniform(shape_ids, _MatrixStream.ASYMMETRY)).astype(int), 0)
     centre = np.abs(2 * s - 1) < 1e-9
-    side = np.where(points[:, 0] < 0, 1, np.where(centre & (seeds.uniform(shape_ids, 34) < 0.5), 1, -1))
+    side = np.where(points[:, 0] < 0, 1, np.where(centre & (seeds.uniform(shape_ids, _MatrixStream.SIDE) < 0.5), 1, -1))
     codes = side * np.where(digits > 0, 10 * kinds + digits, kinds)
-    connect_kind = np.array(CONNECTION_TYPES)[(seeds.uniform(shape_ids, 35) * len(CONNECTION_TYPES)).astype(int)]
-    connect_kind = np.where(outer, np.array([1, 5, 2, 3])[(seeds.uniform(j, 36) * 4).astype(int)], connect_kind)
+    connect_draws = seeds.uniform(shape_ids, _MatrixStream.CONNECTION)
+    connect_kind = np.array(CONNECTION_TYPES)[(connect_draws * len(CONNECTION_TYPES)).astype(int)]
+    outer_kind = np.array([1, 5, 2, 3])[(seeds.uniform(j, _MatrixStream.OUTER_CONNECTION) * 4).astype(int)]
+    connect_kind = np.where(outer, outer_kind, connect_kind)
     connect = connect_kind * np.where(points[:, 0] - widths < 0, 1, -1)
-    opened = (kinds == 2) & (seeds.uniform(shape_ids, 37) < 0.5)
+    opened = (kinds == 2) & (seeds.uniform(shape_ids, _MatrixStream.OPEN) < 0.5)
     # Sizes: l + rnd(l) per drawing plus slow noise; the middle flames are the tallest.
     drawing_time = drawing / 3.0
     middle = np.sin(np.pi * s)
     amount = params.variation
-    stretch = 0.65 * seeds.noise(j, drawing_time, 40) + 0.35 * seeds.rnd(ids, 41)
+    stretch = (0.65 * seeds.noise(j, drawing_time, _MatrixStream.STRETCH_NOISE)
+               + 0.35 * seeds.rnd(ids, _MatrixStream.STRETCH))
     length = _nominal_lengths(count, lay) * (1 + 0.55 * amount * stretch)
     length = np.where(kinds == 3, length * 1.1, length)
-    theta = _lean(points) + amount * (0.30 * seeds.noise(j, drawing_time, 42) + 0.12 * seeds.rnd(ids, 43))
+    theta = _lean(points) + amount * (0.30 * seeds.noise(j, drawing_time, _MatrixStream.LEAN_NOISE)
+                                      + 0.12 * seeds.rnd(ids, _MatrixStream.LEAN))
     # Curl: tongues bend like licks of flame, more on the flanks, changing slowly over drawings.
-    curl = (0.25 + 0.35 * (1 - middle)) + amount * 1.3 * seeds.noise(j, drawing_time, 44)
+    curl = (0.25 + 0.35 * (1 - middle)) + amount * 1.3 * seeds.noise(j, drawing_time, _MatrixStream.CURL)
     return Matrix(codes.astype(np.int64), points[:, 0], points[:, 1], length, widths, theta,
                   connect.astype(np.int64), opened, curl)
 
@@ -693,7 +753,7 @@ def top_flames(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Top
     # The six flames (group, layer) drawn at once: each draw is keyed by identity, so the
     # batch draws exactly what one call per flame would.
     group, layer = np.repeat(np.arange(3), 2), np.tile(np.arange(2), 3)
-    offset = 0.5 * layer + seeds.uniform(group, 1)
+    offset = 0.5 * layer + seeds.uniform(group, _TopStream.CLOCK)
     clock = drawing_time / params.rise + offset
     number = np.floor(clock).astype(np.int64)
     phase = clock - number
@@ -708,17 +768,19 @@ def top_flames(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Top
             starts[k] = tips[lowest]
             reference_lengths[k] = np.linalg.norm(tips[lowest] - references[lowest])
     identity = combine_ids(combine_ids(number, group, 3), layer, 2)
-    kinds = np.array(TOP_TYPES)[(seeds.uniform(identity, 2) * 2).astype(np.int64)]
+    kinds = np.array(TOP_TYPES)[(seeds.uniform(identity, _TopStream.KIND) * 2).astype(np.int64)]
     # Shrinks linearly (with noise) as it rises; grows in over the first tenth so it never pops.
-    shrink = np.minimum(1.0, phase / 0.1) * (1 - phase) * (1 + 0.15 * seeds.noise(identity, phase * 3, 3))
-    length = shrink * reference_lengths * seeds.uniform(identity, 4, 0.35, 0.55)
+    shrink = (np.minimum(1.0, phase / 0.1) * (1 - phase)
+              * (1 + 0.15 * seeds.noise(identity, phase * 3, _TopStream.SHRINK)))
+    length = shrink * reference_lengths * seeds.uniform(identity, _TopStream.LENGTH, 0.35, 0.55)
     half = length * np.where(kinds == 4, 0.42, 0.5)
-    sway = lay.width * 0.08 * (seeds.rnd(identity, 5) + 0.5 * seeds.noise(identity, phase * 2, 6))
+    sway = lay.width * 0.08 * (seeds.rnd(identity, _TopStream.SWAY)
+                               + 0.5 * seeds.noise(identity, phase * 2, _TopStream.SWAY_NOISE))
     centres = np.stack([starts[:, 0] + sway * phase, starts[:, 1] + (lay.height - starts[:, 1]) * phase], axis=-1)
-    lean = np.pi / 2 + 0.35 * seeds.rnd(identity, 7)
+    lean = np.pi / 2 + 0.35 * seeds.rnd(identity, _TopStream.LEAN)
     oblique = np.stack([_type_points(int(kind), 1.0, False)[0] for kind in kinds])
     axis = length[:, None] * np.stack([np.cos(lean), np.sin(lean)], axis=-1)
-    side = np.where(seeds.uniform(identity, 8) < 0.5, 1.0, -1.0)
+    side = np.where(seeds.uniform(identity, _TopStream.SIDE) < 0.5, 1.0, -1.0)
     points = (centres[:, None, :] + oblique[..., :1] * axis[:, None, :]
               + (oblique[..., 1:] * half[:, None, None] * side[:, None, None]) * np.array([1.0, 0.0]))
     return TopFlames(identity, points, kinds, phase, centres)
@@ -743,7 +805,7 @@ def _glow_group(params: FireParams, lay: Layout, seeds: Seeds, delta: float, ind
     if params.glow <= 0:
         return Group("glow")
     colour = Color.parse(PALETTES[params.palette][5])
-    flicker = 1 + 0.12 * seeds.noise(0, index / 5.0, 1)
+    flicker = 1 + 0.12 * seeds.noise(0, index / 5.0, _GlowStream.FLICKER)
     strength = float(np.clip(params.glow * flicker, 0, 1))
     centre = _to_screen(bend([[0.0, 0.32 * lay.height]], delta, lay.height), lay)[0]
     radius = 0.85 * max(lay.height, lay.width)

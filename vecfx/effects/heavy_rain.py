@@ -73,6 +73,7 @@ The source's figures, and the choices where it is silent:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -111,6 +112,35 @@ _WORLD_SPLASH = 0.1        # default splash vector length L0, units
 _WORLD_TILT_JITTER = 0.03  # per-track tilt jitter (x and z), radians: near-vertical, not parallel
 _WORLD_NEAR = 0.4          # near clipping plane, units in front of the camera
 _WORLD_FADE = 45.0         # drops farther than this (units) are left out: lost in the rain's haze
+
+
+class _TrackStream(IntEnum):
+    """Per-track draws on a level's (or world space's) tracks node, beside the lattice
+    offsets or cell places `_tracks` draws there."""
+
+    TILT = 1         # screen: the track's tilt; world: its tilt in x
+    PERIOD = 2       # slot period
+    PHASE = 3        # slot phase
+    TILT_Z = 4       # world: tilt in z
+
+
+class _SplashStream(IntEnum):
+    """Splash draws on the splashes node: per site, then per splash (site and cycle);
+    world space draws the sites' cell places there too (`_tracks.CellStream`)."""
+
+    CYCLE = 0        # a site's cycle length
+    CLOCK = 1        # its shift in the cycle
+    START = 2        # the splash's moment in its cycle
+    X = 3            # where it lands: screen x across the frame, world x in its cell
+    DEPTH = 4        # screen: depth in the ground band; world: z in its cell
+    PRESENCE = 5     # world: whether a site exists
+
+
+class _SplashDropStream(IntEnum):
+    """Per splash drop draws, on the splash drops node."""
+
+    ANGLE = 1
+    LENGTH = 2
 
 
 def _optional_band(value):
@@ -253,9 +283,10 @@ def _slot_period(speed: float, length: float, ids: np.ndarray, seeds: Seeds):
     """(period (T,), phase (T,), mean period) of the tracks' positional controllers: the
     strobing guard keeps heads 2.2 frames of travel and 1.4 drop lengths apart."""
     shortest = max(_STROBE_FRAMES * speed, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
-    period = shortest * seeds.uniform(ids, 2, 1.0, _PERIOD_SPREAD)
+    period = shortest * seeds.uniform(ids, _TrackStream.PERIOD, 1.0, _PERIOD_SPREAD)
     # Mean of 1/period over the spread, so densities count drops, not slots.
-    return period, seeds.uniform(ids, 3) * period, mean_period(shortest, shortest * _PERIOD_SPREAD)
+    return (period, seeds.uniform(ids, _TrackStream.PHASE) * period,
+            mean_period(shortest, shortest * _PERIOD_SPREAD))
 
 
 def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainTracks:
@@ -270,7 +301,7 @@ def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainT
         + 0.05 * np.hypot(ctx.width, ctx.height)
     spacing = _TRACK_SPACING * ctx.height
     ids, offsets = lattice(-reach, reach, spacing, seeds)
-    tilt = angle + _ANGLE_JITTER * seeds.rnd(ids, 1)
+    tilt = angle + _ANGLE_JITTER * seeds.rnd(ids, _TrackStream.TILT)
     directions = np.stack([np.sin(tilt), np.cos(tilt)], axis=-1)
     anchors = center + offsets[:, None] * across
     enter, leave = _line_in_box(anchors, directions, ctx.width, ctx.height)
@@ -289,8 +320,8 @@ def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> RainTracks:
     angle, _ = mood_values(params)
     ids, xz = world_cells(world_area(params.area, ctx.camera), WORLD_TRACKS, seeds)
     top, ground = _world_top(params, ctx), world_ground(ctx)
-    tilt_x = angle + _WORLD_TILT_JITTER * seeds.rnd(ids, 1)
-    tilt_z = _WORLD_TILT_JITTER * seeds.rnd(ids, 4)
+    tilt_x = angle + _WORLD_TILT_JITTER * seeds.rnd(ids, _TrackStream.TILT)
+    tilt_z = _WORLD_TILT_JITTER * seeds.rnd(ids, _TrackStream.TILT_Z)
     directions = np.stack([np.tan(tilt_x), -np.ones(len(ids)), np.tan(tilt_z)], axis=-1)
     directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
     # Tracks end on the ground; they start upwind so that they land inside the area.
@@ -384,11 +415,11 @@ def _splash_lives(seeds: Seeds, sites: np.ndarray, index: int, cycle_bits: int):
     (which sites are alive at frame `index`, their splash ids, their life 1.._SPLASH_LIFE);
     a splash id is its site and cycle, the cycle in the low `cycle_bits` bits."""
     low, high = _SPLASH_CYCLE
-    cycle_length = low + np.floor(seeds.uniform(sites, 0) * (high - low + 1)).astype(np.int64)
-    clock = index + np.floor(seeds.uniform(sites, 1) * cycle_length).astype(np.int64)
+    cycle_length = low + np.floor(seeds.uniform(sites, _SplashStream.CYCLE) * (high - low + 1)).astype(np.int64)
+    clock = index + np.floor(seeds.uniform(sites, _SplashStream.CLOCK) * cycle_length).astype(np.int64)
     cycle, moment = clock // cycle_length, clock % cycle_length
     ids = combine_ids(sites, cycle % (1 << cycle_bits), 1 << cycle_bits)
-    start = np.floor(seeds.uniform(ids, 2) * (cycle_length - _SPLASH_LIFE + 1)).astype(np.int64)
+    start = np.floor(seeds.uniform(ids, _SplashStream.START) * (cycle_length - _SPLASH_LIFE + 1)).astype(np.int64)
     life = moment - start + 1
     alive = (life >= 1) & (life <= _SPLASH_LIFE)
     return alive, ids[alive], life[alive]
@@ -401,8 +432,8 @@ def splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     sites = np.arange(int(round(params.splashes * ctx.width / ctx.height * (low + high) / 2 / _SPLASH_LIFE)))
     _, ids, life = _splash_lives(seeds, sites, ctx.index, 32)
     top, bottom = _band(params, ctx)
-    depth = seeds.uniform(ids, 4)
-    centres = np.stack([seeds.uniform(ids, 3) * ctx.width, top + depth * (bottom - top)], axis=-1)
+    depth = seeds.uniform(ids, _SplashStream.DEPTH)
+    centres = np.stack([seeds.uniform(ids, _SplashStream.X) * ctx.width, top + depth * (bottom - top)], axis=-1)
     return Splashes(ids, centres, life, 0.5 + 0.5 * depth)
 
 
@@ -415,11 +446,12 @@ def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     sites_per_cell = params.splashes / 40.0 * WORLD_CELL ** 2 * (low + high) / 2 / _SPLASH_LIFE
     per_cell = max(int(np.ceil(sites_per_cell)), 1)
     sites, corners = world_cells(world_area(params.area, ctx.camera), per_cell, seeds)
-    present = seeds.uniform(sites, 5) < sites_per_cell / per_cell
+    present = seeds.uniform(sites, _SplashStream.PRESENCE) < sites_per_cell / per_cell
     sites, corners = sites[present], np.floor(corners[present] / WORLD_CELL) * WORLD_CELL
     alive, ids, life = _splash_lives(seeds, sites, ctx.index, 12)
     corners = corners[alive]
-    xz = corners + np.stack([seeds.uniform(ids, 3), seeds.uniform(ids, 4)], axis=-1) * WORLD_CELL
+    xz = corners + np.stack([seeds.uniform(ids, _SplashStream.X), seeds.uniform(ids, _SplashStream.DEPTH)],
+                            axis=-1) * WORLD_CELL
     centres = np.stack([xz[:, 0], np.full(len(ids), world_ground(ctx)), xz[:, 1]], axis=-1)
     screen, depth, _ = ctx.camera.project(centres, ctx.width, ctx.height)
     size = _splash_size(params, ctx) * ctx.camera.scale_at(depth, ctx.height)
@@ -450,12 +482,13 @@ def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashe
     drops = np.arange(_SPLASH_DROPS)
     drop_ids = combine_ids(splashes.ids[:, None], drops, 8)
     seeds = _stream(ctx, "world-splash-drops" if ctx.space == "world" else "splash-drops")
-    theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, 1)
+    theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, _SplashDropStream.ANGLE)
     ring, outward = _crown_ring(params, ctx, theta)
     growth = 0.3 + 0.7 * (splashes.life - 1) / (_SPLASH_LIFE - 1)
     bases = splashes.centres[:, None, :] + (0.9 * size * growth)[:, None, None] * ring
     directions = outward / np.linalg.norm(outward, axis=-1, keepdims=True)
-    lengths = (size * np.sin(splashes.life * np.pi / _SPLASH_LIFE))[:, None] * seeds.uniform(drop_ids, 2, 0.7, 1.15)
+    lengths = ((size * np.sin(splashes.life * np.pi / _SPLASH_LIFE))[:, None]
+               * seeds.uniform(drop_ids, _SplashDropStream.LENGTH, 0.7, 1.15))
     return bases, directions, lengths
 
 

@@ -48,6 +48,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import warnings
+from enum import IntEnum
 
 import numpy as np
 
@@ -62,6 +63,42 @@ _WAVE_DROPS = 2           # drop candidates carried by each wave
 _PIECE_POINTS = 24        # boundary points per body piece (resampled, so pieces batch)
 _EPSILON = 1e-9
 _FACING_WARNING = 0.97    # |cos| of the angle to the view axis beyond which the jet collapses on screen
+
+
+class _WaveStream(IntEnum):
+    """Draws on the waves node: per wave, then per drop a wave carries."""
+
+    GAP = 1           # whether the body has a gap behind the wave
+    GAP_LENGTH = 2
+    AMPLITUDE = 3     # the wave's bulge
+    PHASE = 4         # and its phase
+    DROP_SHOWN = 5    # whether a carried drop is drawn
+    DROP_ALONG = 6    # where along the wave it rides
+    DROP_LENGTH = 7
+    DROP_OPEN = 8     # open or closed teardrop
+
+
+class _SpeedLineStream(IntEnum):
+    """Per speed line draws, on the speed lines node."""
+
+    START = 1
+    LENGTH = 2        # slow noise
+    OFFSET = 3        # distance from the body
+    FAN = 4           # the far end's spread, slow noise
+
+
+class _DropStream(IntEnum):
+    """Per drop slot draws, on the drops node."""
+
+    SHIFT = 1         # the slot's jitter along the jet
+    APPEAR = 2        # where along the jet it appears
+    INSIDE = 3        # inside the body or out beside it
+    SIDE = 4          # which side, outside
+    INNER = 5         # where across, inside
+    OUTER = 6         # how far out, outside
+    LENGTH = 7
+    ANGLE = 8
+    OPEN = 9          # open or closed teardrop
 
 
 @dataclass(frozen=True)
@@ -223,10 +260,10 @@ def _line_width(params: JetParams, ctx: FrameContext, jet: _Skin) -> float:
 def _gap_spans(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> np.ndarray:
     """(G, 2) sample ranges cut out of the body, behind the waves that carry a gap."""
     last = len(jet.skeleton) - 1
-    has_gap = seeds.uniform(ids, 1) < params.gaps
+    has_gap = seeds.uniform(ids, _WaveStream.GAP) < params.gaps
     s = positions / last
     opening = np.clip((s - 0.3) / 0.4, 0.0, 1.0)
-    length = params.gap_size * params.wavelength * opening * seeds.uniform(ids, 2, 0.5, 1.0)
+    length = params.gap_size * params.wavelength * opening * seeds.uniform(ids, _WaveStream.GAP_LENGTH, 0.5, 1.0)
     centre = positions - np.sign(params.speed or 1.0) * 0.5 * params.wavelength
     keep = has_gap & (length > 0.05)
     return np.stack([centre - 0.5 * length, centre + 0.5 * length], axis=-1)[keep]
@@ -279,8 +316,9 @@ def _waves(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> _Wave
     u = np.linspace(0.0, 1.0, _WAVE_POINTS)[None, :]
     centre, normal, tangent = (sample_rows(a, positions) for a in (jet.skeleton, jet.normals, jet.tangents))
     half = 0.5 * sample_rows(jet.widths, positions)
-    amplitude = params.amplitude * params.wavelength * jet.spacing * seeds.uniform(ids, 3, 0.3, 1.0) * entering
-    phase = seeds.uniform(ids, 4, 0, 2 * np.pi)
+    amplitude = (params.amplitude * params.wavelength * jet.spacing
+                 * seeds.uniform(ids, _WaveStream.AMPLITUDE, 0.3, 1.0) * entering)
+    phase = seeds.uniform(ids, _WaveStream.PHASE, 0, 2 * np.pi)
     bulge = amplitude[:, None] * np.sin(2 * np.pi * u + phase[:, None]) * np.sin(np.pi * u)
     across = (1 - 2 * u) * half[:, None]
     curves = centre[:, None] + normal[:, None] * across[..., None] + tangent[:, None] * bulge[..., None]
@@ -302,17 +340,18 @@ def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
                              Stroke(params.line.with_alpha(params.line.a * float(level)), width)))
     # A few drops ride each wave, on its line, pointing downstream.
     identity = combine_ids(waves.ids[:, None], np.arange(_WAVE_DROPS), _WAVE_DROPS)
-    shown = seeds.uniform(identity, 5) < 0.6
-    along = seeds.uniform(identity, 6, 0.15, 0.85) * (_WAVE_POINTS - 1)
+    shown = seeds.uniform(identity, _WaveStream.DROP_SHOWN) < 0.6
+    along = seeds.uniform(identity, _WaveStream.DROP_ALONG, 0.15, 0.85) * (_WAVE_POINTS - 1)
     rows = np.broadcast_to(np.arange(len(waves.ids))[:, None], along.shape)
     low = np.floor(along).astype(np.int64)
     weight = (along - low)[..., None]
     heads = waves.curves[rows, low] * (1 - weight) + waves.curves[rows, low + 1] * weight
     tangent = sample_rows(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape)) * np.sign(params.speed or 1)
     length = (np.reshape(_drop_length(params, ctx, jet, waves.positions), (-1, 1))
-              * seeds.uniform(identity, 7, 0.4, 0.8) * waves.alpha[:, None])
+              * seeds.uniform(identity, _WaveStream.DROP_LENGTH, 0.4, 0.8) * waves.alpha[:, None])
     drops = _drop_paths(params, ctx, jet, "wave-drops", heads[shown], length[shown],
-                        np.arctan2(tangent[..., 1], tangent[..., 0])[shown], seeds.uniform(identity, 8)[shown])
+                        np.arctan2(tangent[..., 1], tangent[..., 0])[shown],
+                        seeds.uniform(identity, _WaveStream.DROP_OPEN)[shown])
     return Group("waves", tuple(children) + drops)
 
 
@@ -346,15 +385,16 @@ def _speed_lines_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     ids = np.arange(params.speed_lines)
     last = len(jet.skeleton) - 1
     side = np.where(ids % 2 == 0, 1.0, -1.0)
-    start = seeds.uniform(ids, 1, 0.01, 0.1) * last
+    start = seeds.uniform(ids, _SpeedLineStream.START, 0.01, 0.1) * last
     time = ctx.index / 6.0
-    length = (0.04 + 0.06 * (0.5 + 0.5 * seeds.noise(ids, time, 2))) * last
+    length = (0.04 + 0.06 * (0.5 + 0.5 * seeds.noise(ids, time, _SpeedLineStream.LENGTH))) * last
     position = np.stack([start, start + length], axis=-1)
     centre, normal = sample_rows(jet.skeleton, position), sample_rows(jet.normals, position)
     half = 0.5 * sample_rows(jet.widths, position)
-    offset = half * (1.3 + seeds.uniform(ids, 3, 0.0, 1.0)[:, None] * 0.9)
+    offset = half * (1.3 + seeds.uniform(ids, _SpeedLineStream.OFFSET, 0.0, 1.0)[:, None] * 0.9)
     # The far end fans out a little, and breathes: lines spread from the nozzle.
-    offset = offset + np.array([0.0, 1.0]) * (0.25 + 0.15 * seeds.noise(ids, time, 4))[:, None] * half[:, :1]
+    fan = 0.25 + 0.15 * seeds.noise(ids, time, _SpeedLineStream.FAN)
+    offset = offset + np.array([0.0, 1.0]) * fan[:, None] * half[:, :1]
     lines = centre + normal * (side[:, None] * offset)[..., None]
     vertices, codes = cubic_subpaths(catmull_rom_beziers(lines))
     return Group("speed-lines", (Path("speed-line-strokes", vertices, codes, None,
@@ -369,28 +409,29 @@ def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     # so the expected count is `drops` and the far half holds ~82% of them.
     step = last / (2.5 * params.drops)
     ids, positions = _travelling(step, len(jet.skeleton), ctx.index * params.speed, margin=2)
-    positions = positions + step * seeds.uniform(ids, 1, -0.45, 0.45)
+    positions = positions + step * seeds.uniform(ids, _DropStream.SHIFT, -0.45, 0.45)
     s = np.clip(positions / last, 0.0, 1.0)
     if params.speed < 0:
         s = 1.0 - s
     # A drop appears where s^1.5 passes its draw and grows in over the next stretch, so none pops.
-    appear = np.clip((s ** 1.5 - seeds.uniform(ids, 2)) / 0.08, 0.0, 1.0)
+    appear = np.clip((s ** 1.5 - seeds.uniform(ids, _DropStream.APPEAR)) / 0.08, 0.0, 1.0)
     keep = (positions >= 0) & (positions <= last) & (appear > 0)
     ids, positions, s, appear = ids[keep], positions[keep], s[keep], appear[keep]
     centre, normal, tangent = (sample_rows(a, positions) for a in (jet.skeleton, jet.normals, jet.tangents))
     half = 0.5 * sample_rows(jet.widths, positions)
-    inside = seeds.uniform(ids, 3) < params.inside
-    side = np.where(seeds.uniform(ids, 4) < 0.5, -1.0, 1.0)
-    inner = seeds.rnd(ids, 5) * 0.75
-    outer = side * (1.0 + 0.15 + params.spread * seeds.uniform(ids, 6) * (0.3 + 0.7 * s))
+    inside = seeds.uniform(ids, _DropStream.INSIDE) < params.inside
+    side = np.where(seeds.uniform(ids, _DropStream.SIDE) < 0.5, -1.0, 1.0)
+    inner = seeds.rnd(ids, _DropStream.INNER) * 0.75
+    outer = side * (1.0 + 0.15 + params.spread * seeds.uniform(ids, _DropStream.OUTER) * (0.3 + 0.7 * s))
     across = np.where(inside, inner, outer) * half
     heads = centre + normal * across[:, None]
     grow = appear * np.clip((1.0 - s) / 0.05, 0.0, 1.0)
-    lengths = _drop_length(params, ctx, jet, positions) * seeds.uniform(ids, 7, 0.5, 1.3) * grow
+    lengths = _drop_length(params, ctx, jet, positions) * seeds.uniform(ids, _DropStream.LENGTH, 0.5, 1.3) * grow
     direction = tangent * np.sign(params.speed or 1.0)
-    angles = np.arctan2(direction[:, 1], direction[:, 0]) + 0.15 * seeds.rnd(ids, 8) + 0.1 * across / np.maximum(
-        half, _EPSILON) * s
-    return Group("drops", _drop_paths(params, ctx, jet, "drop-shapes", heads, lengths, angles, seeds.uniform(ids, 9)))
+    angles = (np.arctan2(direction[:, 1], direction[:, 0]) + 0.15 * seeds.rnd(ids, _DropStream.ANGLE)
+              + 0.1 * across / np.maximum(half, _EPSILON) * s)
+    return Group("drops", _drop_paths(params, ctx, jet, "drop-shapes", heads, lengths, angles,
+                                        seeds.uniform(ids, _DropStream.OPEN)))
 
 
 def _debug_group(jet: _Skin) -> Group:

@@ -28,6 +28,7 @@ The source's model, and the choices where it is silent:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -38,6 +39,17 @@ from .base import color as colour_param
 
 _GUIDES = 20
 _TINTS = 3
+
+
+class _StrokeStream(IntEnum):
+    """Per-stroke draws on a cel's node."""
+
+    X = 0            # where its centre lies
+    Y = 1
+    ANGLE = 2
+    LENGTH = 3
+    BEND = 4
+    TINT = 5
 
 
 @dataclass(frozen=True)
@@ -88,19 +100,20 @@ def rain_strokes(params: LightRainParams, ctx: FrameContext) -> Strokes:
     grown = np.array([ctx.width, ctx.height]) + mean_length
     mean_count = params.density * ctx.width / ctx.height * (grown[0] * grown[1]) / (ctx.width * ctx.height)
     ids = np.arange(seeds.rng().poisson(mean_count))
-    centres = np.stack([seeds.uniform(ids, 0), seeds.uniform(ids, 1)], axis=-1) * grown - mean_length / 2
-    angles = params.angle + params.angle_jitter * seeds.rnd(ids, 2)
-    lengths = mean_length * (1.0 + params.length_jitter * seeds.rnd(ids, 3))
+    centres = (np.stack([seeds.uniform(ids, _StrokeStream.X), seeds.uniform(ids, _StrokeStream.Y)], axis=-1) * grown
+               - mean_length / 2)
+    angles = params.angle + params.angle_jitter * seeds.rnd(ids, _StrokeStream.ANGLE)
+    lengths = mean_length * (1.0 + params.length_jitter * seeds.rnd(ids, _StrokeStream.LENGTH))
     down = np.stack([np.sin(angles), np.cos(angles)], axis=-1)
     across = np.stack([down[:, 1], -down[:, 0]], axis=-1)
     half = (0.5 * lengths)[:, None] * down
-    middle = centres + (params.bend * lengths * seeds.rnd(ids, 4))[:, None] * across
+    middle = centres + (params.bend * lengths * seeds.rnd(ids, _StrokeStream.BEND))[:, None] * across
     control = np.stack([centres - half, middle, centres + half], axis=1)
     # An empty cel is valid (density 0, or a Poisson zero); the spline code needs strokes.
     skeleton = skeletons(control, _GUIDES) if len(ids) else np.zeros((0, _GUIDES, 2))
     profile = leaf(np.linspace(0.0, 1.0, _GUIDES))[None, :]
     width = params.width if params.width is not None else 0.01 * ctx.height
-    tint = np.floor(seeds.uniform(ids, 5) * _TINTS) / (_TINTS - 1)
+    tint = np.floor(seeds.uniform(ids, _StrokeStream.TINT) * _TINTS) / (_TINTS - 1)
     far, near = np.array(params.far_color.rgba), np.array(params.color.rgba)
     tints = far + (near - far) * tint[:, None]
     return Strokes(skeleton, np.broadcast_to(0.5 * width * profile, skeleton.shape[:2]),

@@ -26,6 +26,7 @@ Seeds are per block (by row and column), so the pavement is still unless `boil` 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -38,6 +39,15 @@ from .base import FrameContext, check_direction, choice, integer, number, point,
 from .base import color as colour_param
 
 REFERENCE_SIZE = 400.0
+
+
+class _BlockStream(IntEnum):
+    """Per-block draws on the blocks node, which is also the blocks' painterly surface
+    node (`SurfaceStream`). COLOR_VARIATION is a `colour.vary_seeded` variation."""
+
+    TILT_X = 71          # the block's normal
+    TILT_Y = 72
+    COLOR_VARIATION = 7
 
 
 @dataclass(frozen=True)
@@ -194,8 +204,9 @@ def _block_colors(params: PavementParams, seeds, keys, centers) -> np.ndarray:
     """Base jittered per block, then lit by its tilted normal and hazed with depth."""
     count = len(keys)
     base = colour.vary_seeded(np.broadcast_to(colour.rgba(params.color), (count, 4)), seeds, keys,
-                              params.color_jitter, stream=7)
-    normals = np.stack([params.tilt * seeds.rnd(keys, 71), params.tilt * seeds.rnd(keys, 72), np.ones(count)], -1)
+                              params.color_jitter, stream=_BlockStream.COLOR_VARIATION)
+    tilt_x, tilt_y = seeds.rnd(keys, _BlockStream.TILT_X), seeds.rnd(keys, _BlockStream.TILT_Y)
+    normals = np.stack([params.tilt * tilt_x, params.tilt * tilt_y, np.ones(count)], -1)
     normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
     light = np.asarray(params.light, dtype=np.float64) / np.linalg.norm(params.light)
     return colour.light(base, normals @ light, pivot=float(light[2]), contrast=params.lighting,

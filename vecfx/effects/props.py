@@ -76,6 +76,7 @@ from ..brush import colour
 from ..brush.boil import boil_seeds
 from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
+from ..brush.painterly import SurfaceStream
 from ..brush.polygons import ranks, sample_triangles, triangle_areas
 from ..brush.tables import Field, Item, describe, item_list
 from ..camera import Camera
@@ -459,16 +460,20 @@ def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: f
     triangles, screen, ids, tone = triangles[keep], screen[keep], ids[keep], tones[owner[keep]]
     size = np.sqrt(2.0 * np.maximum(triangle_areas(screen), 1e-6))
     patches = piece_patches(screen, seeds, ids, style, size, p.boil, frame)
-    patch_colors = colour.vary(tone, -seeds.uniform(ids, 23), seeds.rnd(ids, 24), style.piece_variance, value_levels=3)
+    patch_colors = colour.vary(tone, -seeds.uniform(ids, SurfaceStream.PIECE_VALUE),
+                               seeds.rnd(ids, SurfaceStream.PIECE_WARMTH), style.piece_variance, value_levels=3)
     patch_colors[:, 3] = style.piece_alpha * tone[:, 3]
     speckle = boil_seeds(seeds, p.boil, frame)
-    counts = np.maximum(0, np.round(p.particles + speckle.rnd(ids, 31) * 0.4 * p.particles)).astype(np.int64)
+    wanted = p.particles + speckle.rnd(ids, SurfaceStream.PARTICLES) * 0.4 * p.particles
+    counts = np.maximum(0, np.round(wanted)).astype(np.int64)
     member = np.repeat(np.arange(len(ids)), counts)
     particle_ids = combine(ids[member], ranks(member))
-    where = sample_triangles(triangles[member], speckle.uniform(particle_ids, 33), speckle.uniform(particle_ids, 34))
-    colors = colour.vary_seeded(tone[member], speckle, particle_ids, style.particle_variance, stream=4)
+    where = sample_triangles(triangles[member], speckle.uniform(particle_ids, SurfaceStream.PARTICLE_U),
+                             speckle.uniform(particle_ids, SurfaceStream.PARTICLE_V))
+    colors = colour.vary_seeded(tone[member], speckle, particle_ids, style.particle_variance,
+                                stream=SurfaceStream.PARTICLE_VARIATION)
     colors[:, 3] = style.particle_alpha * tone[member, 3]
-    radii = style.particle_size * scale * (1.0 + 0.4 * speckle.rnd(particle_ids, 35))
+    radii = style.particle_size * scale * (1.0 + 0.4 * speckle.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE))
     return (paths_by_color("piece", patches, colour.snap(patch_colors, 1.0 / 16.0)),
             dots("particles", paint.project(where), radii, colour.snap(colors, 1.0 / 12.0)))
 

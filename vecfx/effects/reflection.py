@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -55,6 +56,15 @@ from .river import water_height
 
 _GRADIENT_STOPS = 7
 _LINE_RADIX = 4096      # short line k of light i has identity i * 4096 + k (`lines` stops at 400)
+
+
+class _LineStream(IntEnum):
+    """Per short line draws on the reflection node (slow noise while `period` > 0)."""
+
+    POSITION = 1     # jitter along the base line
+    LENGTH = 2
+    FLIP = 3         # whether its side repeats the last one's
+    FIRST_SIDE = 4   # the side of a light's first line
 _DEFAULT_LIGHTS = ((0.22, 0.30, 0.20, 0.92), (0.52, 0.27, 0.54, 0.95), (0.80, 0.31, 0.82, 0.90))
 LIGHTS_DOC = ("a list of lights, each {start = [x, y], end = [x, y]} with optional light (colour), "
               "water (colour) and width ([start, end] px); world space: {position = [x, y, z], end = [x, y, z]?}")
@@ -240,11 +250,12 @@ def _bands(params: ReflectionParams, ctx: FrameContext, lights: list[Light], see
     u = np.arange(count) / params.lines
     ids = combine_ids(np.arange(len(lights))[:, None], np.arange(count)[None, :], _LINE_RADIX)
     time = ctx.index / params.period if params.period > 0 else 0.0
-    draw = (lambda stream: seeds.noise(ids, time, stream)) if params.period > 0 else (lambda s: seeds.rnd(ids, s))
-    along = u + params.position_jitter / params.lines * draw(1) * (u > 0) * (u < 1)
+    draw = ((lambda stream: seeds.noise(ids, time, stream)) if params.period > 0
+            else (lambda stream: seeds.rnd(ids, stream)))
+    along = u + params.position_jitter / params.lines * draw(_LineStream.POSITION) * (u > 0) * (u < 1)
     minimum = params.min_length if params.min_length is not None else (0.06 if world else 0.012 * ctx.size)
     jitter = params.length_jitter if params.length_jitter is not None else (0.22 if world else 0.035 * ctx.size)
-    lengths = minimum + u * np.abs(draw(2)) * jitter
+    lengths = minimum + u * np.abs(draw(_LineStream.LENGTH)) * jitter
     sides = _sides(ids, params.repeat, seeds)
     centres = (starts[:, None] + along[..., None] * base[:, None]
                + normals[:, None] * (sides * lengths)[..., None])
@@ -256,10 +267,10 @@ def _bands(params: ReflectionParams, ctx: FrameContext, lights: list[Light], see
 
 def _sides(ids: np.ndarray, repeat: float, seeds: Seeds) -> np.ndarray:
     """StOrt: ±1 per short line, alternating except where a draw says repeat."""
-    flips = (seeds.uniform(ids, 3) >= repeat).astype(np.int64)
+    flips = (seeds.uniform(ids, _LineStream.FLIP) >= repeat).astype(np.int64)
     flips[:, 0] = 0
     return np.where(np.cumsum(flips, axis=1) % 2 == 0, 1.0, -1.0) * np.where(
-        seeds.uniform(ids[:, :1], 4) < 0.5, 1.0, -1.0)
+        seeds.uniform(ids[:, :1], _LineStream.FIRST_SIDE) < 0.5, 1.0, -1.0)
 
 
 def _paint(params: ReflectionParams, light: Light, start, end) -> LinearGradient:

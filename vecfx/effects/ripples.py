@@ -50,6 +50,7 @@ taken from the angle at which the camera sees the water there.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -68,6 +69,26 @@ _CELLS = (5, 10)         # split cells per ripple: [low, high)
 _FRAMES_PER_SPACING = 5  # RplD = RD / 5
 _SHAPE_FADE = 0.3        # W(s) fades in over this share of the split range
 _LINE_TAPER = 0.08       # embankment lines taper over this share of their length at each end
+
+
+class _UnitStream(IntEnum):
+    """`sinusoid_units`' draws, on the stream it is given plus these: three in a row."""
+
+    COUNT = 0        # how many units (per row)
+    LENGTH = 1       # a unit's length
+    AMPLITUDE = 2    # its height
+
+
+class _RippleStream(IntEnum):
+    """Per-ripple draws on the ripples node."""
+
+    PHASE = 1         # where on the outline its skeleton starts
+    INNER_WIDTH = 10  # inner side's sinusoid units (three streams: `_UnitStream`)
+    OUTER_WIDTH = 20  # outer side's
+    CELLS = 30        # a split ripple's count of cells
+    CELL_LENGTH = 31
+    PIECE_LENGTH = 32  # share of its cell a piece covers
+    PIECE_SHIFT = 33   # where in its cell the piece sits
 
 
 @dataclass(frozen=True)
@@ -253,11 +274,11 @@ def sinusoid_units(seeds: Seeds, ids: np.ndarray, s: np.ndarray, stream: int) ->
     """InW or OutW (R, S): concatenated sinusoid units of random length and amplitude."""
     units = _UNITS[1] - 1
     identity = combine_ids(ids[:, None], np.arange(units), 64)
-    count = np.floor(seeds.uniform(ids, stream, *_UNITS)).astype(np.int64)
-    lengths = seeds.uniform(identity, stream + 1, 0.5, 1.5) * (np.arange(units) < count[:, None])
+    count = np.floor(seeds.uniform(ids, stream + _UnitStream.COUNT, *_UNITS)).astype(np.int64)
+    lengths = seeds.uniform(identity, stream + _UnitStream.LENGTH, 0.5, 1.5) * (np.arange(units) < count[:, None])
     edges = np.concatenate([np.zeros((len(ids), 1)), np.cumsum(lengths, axis=1)], axis=1)
     edges /= edges[:, -1:]
-    amplitude = seeds.uniform(identity, stream + 2, 0.35, 1.0)
+    amplitude = seeds.uniform(identity, stream + _UnitStream.AMPLITUDE, 0.35, 1.0)
     unit = np.clip((edges[:, None, 1:] <= s[..., None]).sum(axis=-1), 0, units - 1)
     rows = np.arange(len(ids))[:, None]
     start, end = edges[rows, unit], edges[rows, unit + 1]
@@ -270,23 +291,23 @@ def _pieces(seeds: Seeds, ripples: _Ripples, rows: np.ndarray):
     cells = _CELLS[1] - 1
     ids = ripples.ids[rows]
     identity = combine_ids(ids[:, None], np.arange(cells), 64)
-    count = np.floor(seeds.uniform(ids, 30, *_CELLS)).astype(np.int64)
+    count = np.floor(seeds.uniform(ids, _RippleStream.CELLS, *_CELLS)).astype(np.int64)
     present = np.arange(cells) < count[:, None]
-    lengths = seeds.uniform(identity, 31, 0.6, 1.4) * present
+    lengths = seeds.uniform(identity, _RippleStream.CELL_LENGTH, 0.6, 1.4) * present
     edges = np.concatenate([np.zeros((len(ids), 1)), np.cumsum(lengths, axis=1)], axis=1)
     edges /= edges[:, -1:]
     split = ripples.split[rows][:, None]
-    on = np.clip(1.0 - split * seeds.uniform(identity, 32, 0.45, 1.0), 0.1, 1.0)
+    on = np.clip(1.0 - split * seeds.uniform(identity, _RippleStream.PIECE_LENGTH, 0.45, 1.0), 0.1, 1.0)
     cell = edges[:, 1:] - edges[:, :-1]
-    centre = edges[:, :-1] + cell * (0.5 + 0.5 * (1 - on) * seeds.rnd(identity, 33))
+    centre = edges[:, :-1] + cell * (0.5 + 0.5 * (1 - on) * seeds.rnd(identity, _RippleStream.PIECE_SHIFT))
     starts, ends = centre - 0.5 * on * cell, centre + 0.5 * on * cell
     which = np.nonzero(present)
     return rows[which[0]], starts[which], ends[which]
 
 
 def _stroke_widths(layout, ripples, seeds, rows, s, mask):
-    inner = sinusoid_units(seeds, ripples.ids[rows], s, 10)
-    outer = sinusoid_units(seeds, ripples.ids[rows], s, 20)
+    inner = sinusoid_units(seeds, ripples.ids[rows], s, _RippleStream.INNER_WIDTH)
+    outer = sinusoid_units(seeds, ripples.ids[rows], s, _RippleStream.OUTER_WIDTH)
     scale = (layout.width * ripples.scale[rows])[:, None] * mask
     return inner * scale, outer * scale
 
@@ -344,7 +365,7 @@ def _add(outlines: dict, rows, vertices, codes):
 
 
 def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds) -> tuple[Group, list]:
-    phases = seeds.uniform(ripples.ids, 1)
+    phases = seeds.uniform(ripples.ids, _RippleStream.PHASE)
     pole = _pole_height(params, layout)
     outlines: dict[int, list] = {}
     skeletons = []

@@ -34,6 +34,7 @@ budget uses each wave's own projected travel, so the guard holds under perspecti
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -60,6 +61,43 @@ _JITTER_OF_GAP = 0.45
 _WORLD_NEAR = 0.3          # metres: no river drawn nearer to the camera than this...
 _WORLD_NEAR_SHARE = 0.02   # ...or than this share of the banks' median depth
 _WORLD_CAP_GAP = 0.12      # world space: caps measure at most this share of the frame's size
+
+
+class _WaveStream(IntEnum):
+    """Per-wave draws on the waves node; inner control point m draws on the stream plus m."""
+
+    ALONG = 10       # the point's jitter along the flow
+    BREATHE = 20     # its slow wobble along the flow
+    SLIDE = 30       # its jitter across the river
+
+
+class _VerticalStream(IntEnum):
+    """Vertical wave draws on the vertical node: per wave sample, or per wave."""
+
+    LENGTH = 1       # share of the gap to the next wave
+    BEND = 2         # how far the arc bows
+    BEND_SIDE = 3    # which way a wave's arcs bow (per wave)
+    SHOWN = 4        # whether a sample has one
+
+
+class _CapStream(IntEnum):
+    """Per-cap draws on the caps node: per candidate cap, then per front point."""
+
+    PRESENT = 39     # whether the candidate cap is drawn
+    START = 40       # where on its wave the cap starts
+    FRONT = 41       # a front point's reach toward the next wave
+
+
+class _FoamStream(IntEnum):
+    """Per foam circle draws, on the foam node."""
+
+    ALONG = 50       # where on its cap's outline
+    OUTWARD = 51     # how far out from the cap's centre
+    JITTER_X = 52
+    JITTER_Y = 53
+    WANDER_X = 54    # slow drift
+    WANDER_Y = 55
+    SIZE = 56
 
 
 @dataclass(frozen=True)
@@ -264,9 +302,9 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
     period = np.maximum(24.0, NOISE_MAX_SLOPE * amplitude / np.maximum(0.5 * _DRIFT_BUDGET * speed_px, 1e-9))
     inner = []
     for m, fraction in enumerate(_INNER_FRACTIONS):
-        along = reach * seeds.rnd(ids, 10 + m)
-        breathe = amplitude * seeds.noise(ids, ctx.index / period, 20 + m) if params.speed else 0.0
-        slide = 0.5 * params.jitter * widths * seeds.rnd(ids, 30 + m)
+        along = reach * seeds.rnd(ids, _WaveStream.ALONG + m)
+        breathe = amplitude * seeds.noise(ids, ctx.index / period, _WaveStream.BREATHE + m) if params.speed else 0.0
+        slide = 0.5 * params.jitter * widths * seeds.rnd(ids, _WaveStream.SLIDE + m)
         inner.append(left + fraction * chord + downstream * (along + breathe)[:, None] + across * slide[:, None])
     control = np.stack([left, inner[0], inner[1], right], axis=1)
     samples = spline_points(control, params.wave_samples)
@@ -364,12 +402,13 @@ def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float, 
     if waves.scale is not None:
         gaps = _limit_world_gaps(gaps, ctx.size)
     grid_ids = combine_ids(waves.ids[visible][:, None], inner[None, :], 1024)
-    shown = seeds.uniform(grid_ids, 4) < params.vertical_density
+    shown = seeds.uniform(grid_ids, _VerticalStream.SHOWN) < params.vertical_density
     if not shown.any():
         return Group("vertical-waves")
     low, high = params.vertical_length
-    fraction = seeds.uniform(grid_ids, 1, low, high) * waves.entering[visible][:, None]
-    bend = seeds.uniform(grid_ids, 2, *params.arc) * np.where(seeds.uniform(waves.ids[visible], 3) < 0.5, -1, 1)[:, None]
+    fraction = seeds.uniform(grid_ids, _VerticalStream.LENGTH, low, high) * waves.entering[visible][:, None]
+    side = np.where(seeds.uniform(waves.ids[visible], _VerticalStream.BEND_SIDE) < 0.5, -1, 1)
+    bend = seeds.uniform(grid_ids, _VerticalStream.BEND, *params.arc) * side[:, None]
     lengths = np.linalg.norm(gaps, axis=-1, keepdims=True)
     sideways = np.stack([-gaps[..., 1], gaps[..., 0]], axis=-1) / np.maximum(lengths, 1e-9)
     ends = starts + fraction[..., None] * gaps
@@ -412,12 +451,12 @@ def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds, frame
     if params.cap_size == 0 or stretch < 3 or len(visible) == 0:
         return None
     identity = combine_ids(waves.ids[visible][:, None], np.arange(_CAP_CANDIDATES)[None, :], 8)
-    present = seeds.uniform(identity, 39) < params.cap_size / (_CAP_CANDIDATES * stretch_share)
+    present = seeds.uniform(identity, _CapStream.PRESENT) < params.cap_size / (_CAP_CANDIDATES * stretch_share)
     if not present.any():
         return None
     fine = spline_points(waves.control[np.r_[visible, visible + 1]], fine_count)
     back_waves, next_waves = fine[:len(visible)], fine[len(visible):]
-    first = 1 + np.floor(seeds.uniform(identity, 40) * (interior - stretch + 1)).astype(np.int64)
+    first = 1 + np.floor(seeds.uniform(identity, _CapStream.START) * (interior - stretch + 1)).astype(np.int64)
     columns = np.clip(first[..., None] + np.arange(stretch), 1, fine_count - 2)
     rows = np.arange(len(visible))[:, None, None]
     back = back_waves[rows, columns]
@@ -433,9 +472,9 @@ def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds, frame
         spacing = _spacing_at(banks, waves.positions[visible])
         budget = np.maximum(0.5 * _DRIFT_BUDGET * abs(params.speed) * np.asarray(spacing), 1e-9)
         period = np.maximum(12.0, NOISE_MAX_SLOPE * 0.5 * (high - low) * gap_length / np.reshape(budget, (-1, 1)))
-        drift = seeds.noise(front_ids, waves.time / period[..., None], 41)
+        drift = seeds.noise(front_ids, waves.time / period[..., None], _CapStream.FRONT)
     else:
-        drift = seeds.rnd(front_ids, 41)
+        drift = seeds.rnd(front_ids, _CapStream.FRONT)
     fraction = low + (high - low) * (0.5 + 0.5 * drift)
     taper = np.sin(np.pi * (np.arange(stretch) + 0.5) / stretch)
     front = back + (fraction * taper * entering[..., None])[..., None] * gap
@@ -462,18 +501,19 @@ def _foam_group(params: RiverParams, ctx: FrameContext, caps: _Caps | None, seed
     identity = combine_ids(caps.identities[:, None], np.arange(params.foam)[None, :], 256)
     outline = caps.outlines
     count = outline.shape[1]
-    along = seeds.uniform(identity, 50) * count
+    along = seeds.uniform(identity, _FoamStream.ALONG) * count
     low = np.floor(along).astype(np.int64) % count
     weight = (along - np.floor(along))[..., None]
     rows = np.arange(len(outline))[:, None]
     base = outline[rows, low] * (1 - weight) + outline[rows, (low + 1) % count] * weight
     centroid = outline.mean(axis=1, keepdims=True)
     scatter = (0.12 * caps.sizes)[:, None, None]
-    outward = (base - centroid) * seeds.uniform(identity, 51, 0.05, 0.35)[..., None]
-    jitter = np.stack([seeds.rnd(identity, 52), seeds.rnd(identity, 53)], axis=-1)
-    wander = np.stack([seeds.noise(identity, ctx.index / 9.0, 54), seeds.noise(identity, ctx.index / 9.0, 55)], -1)
+    outward = (base - centroid) * seeds.uniform(identity, _FoamStream.OUTWARD, 0.05, 0.35)[..., None]
+    jitter = np.stack([seeds.rnd(identity, _FoamStream.JITTER_X), seeds.rnd(identity, _FoamStream.JITTER_Y)], -1)
+    wander = np.stack([seeds.noise(identity, ctx.index / 9.0, _FoamStream.WANDER_X),
+                       seeds.noise(identity, ctx.index / 9.0, _FoamStream.WANDER_Y)], -1)
     centers = base + outward + (jitter + 0.3 * wander) * scatter
-    radii = caps.sizes[:, None] * seeds.uniform(identity, 56, 0.02, 0.065)
+    radii = caps.sizes[:, None] * seeds.uniform(identity, _FoamStream.SIZE, 0.02, 0.065)
     return Group("foam", (Dots("foam-circles", centers.reshape(-1, 2), radii.reshape(-1), params.foam_color),))
 
 

@@ -43,6 +43,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -59,6 +60,25 @@ _BLOCK = 4
 # Every order of a block's four lengths (a, a', b, b'); the block's hash picks one.
 _ORDERS = np.array(list(itertools.permutations(range(_BLOCK))))
 _MARK_RADIX = 1_000_003
+
+
+class _TimingStream(IntEnum):
+    """Per-block draws on the timing node."""
+
+    LENGTHS = 1      # the block's two drawn cel lengths
+    ORDER = 2        # the order of its four lengths
+
+
+class _MarkStream(IntEnum):
+    """Per-mark draws on the marks node."""
+
+    ROW = 1          # where down the area
+    X = 2            # where across it
+    LENGTH = 3
+    CYCLES = 4       # stylish: waves along the mark
+    PHASE = 5        # stylish: their phase
+    UP_WIDTH = 10    # the sinusoid units of the upper side (three streams: `ripples.sinusoid_units`)
+    DOWN_WIDTH = 20  # and of the lower side
 
 
 @dataclass(frozen=True)
@@ -101,10 +121,10 @@ class ShimmerParams:
 def mix_lengths(seeds: Seeds, low: int, high: int, cels: np.ndarray) -> np.ndarray:
     """m_c for cel indices c: blocks of four with a constant total 2 (low + high)."""
     block, slot = np.divmod(np.asarray(cels, dtype=np.int64), _BLOCK)
-    pair = seeds.uniform(combine_ids(block[..., None], np.arange(2), 2), 1)
+    pair = seeds.uniform(combine_ids(block[..., None], np.arange(2), 2), _TimingStream.LENGTHS)
     drawn = low + np.floor(pair * (high - low + 1)).astype(np.int64)
     values = np.stack([drawn[..., 0], low + high - drawn[..., 0], drawn[..., 1], low + high - drawn[..., 1]], -1)
-    order = _ORDERS[np.floor(seeds.uniform(block, 2) * len(_ORDERS)).astype(np.int64)]
+    order = _ORDERS[np.floor(seeds.uniform(block, _TimingStream.ORDER) * len(_ORDERS)).astype(np.int64)]
     return np.take_along_axis(values, np.take_along_axis(order, slot[..., None], -1), -1)[..., 0]
 
 
@@ -168,28 +188,28 @@ def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
     if count == 0:
         return None
     ids = mark_ids(cel, count)
-    v, k = _rows(params, seeds.uniform(ids, 1), world)
-    x = area[0] + seeds.uniform(ids, 2) * (area[2] - area[0])
+    v, k = _rows(params, seeds.uniform(ids, _MarkStream.ROW), world)
+    x = area[0] + seeds.uniform(ids, _MarkStream.X) * (area[2] - area[0])
     y = area[1] + v * (area[3] - area[1])
     mean = params.length if params.length is not None else (0.6 if world else 0.07 * ctx.size)
-    length = mean * k * (1.0 + params.length_jitter * seeds.rnd(ids, 3))
+    length = mean * k * (1.0 + params.length_jitter * seeds.rnd(ids, _MarkStream.LENGTH))
     thick = (params.thickness if params.thickness is not None else (0.07 if world else 0.009 * ctx.size)) * k
     s = np.linspace(0.0, 1.0, _GUIDES)
     along = (s[None, :] - 0.5) * length[:, None]
     leaf = np.sin(np.pi * s)[None, :]
     lift = np.zeros_like(along)
     if params.kind == "stylish":
-        cycles = 1 + np.floor(seeds.uniform(ids, 4) * 2)
-        phase = seeds.uniform(ids, 5, 0, 2 * np.pi)
+        cycles = 1 + np.floor(seeds.uniform(ids, _MarkStream.CYCLES) * 2)
+        phase = seeds.uniform(ids, _MarkStream.PHASE, 0, 2 * np.pi)
         lift = 0.06 * length[:, None] * np.sin(2 * np.pi * cycles[:, None] * s + phase[:, None])
         up = down = 0.5 * thick[:, None] * leaf
     else:
         grid = np.broadcast_to(s, (count, _GUIDES))
-        up = thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, 10)
+        up = thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, _MarkStream.UP_WIDTH)
         if params.kind == "stylish-ripple":
             down = 0.15 * thick[:, None] * leaf
         else:
-            down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, 20)
+            down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, _MarkStream.DOWN_WIDTH)
     if world:
         return _project_marks(params, ctx, x, y, along, lift, up, down)
     return np.stack([x[:, None] + along, y[:, None] + lift], axis=-1), up, down

@@ -38,6 +38,7 @@ the first puff of the pre-roll: the chimney is already smoking at frame 0).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -56,6 +57,24 @@ PALETTES = {
 _TRAVEL = 1.35         # u = H (age / life)^_TRAVEL
 _MAX_ARCS = 9
 _ARC_RADIX = 16        # arc k of puff p has identity p * 16 + k (at most _MAX_ARCS arcs)
+
+
+class _TravelStream(IntEnum):
+    """Per-puff draws on the travel node."""
+
+    EMISSION = 1     # jitter of its emission time
+    SIZE = 2         # slow noise on its radius
+
+
+class _ShapeStream(IntEnum):
+    """Per-puff, then per-arc draws on the shape node."""
+
+    ARCS = 10        # how many arcs
+    ANGLE = 11       # an arc's angle jitter
+    RADIUS = 12
+    DISTANCE = 13    # from the puff's centre
+    SHADE = 14
+    BASE_SHADE = 15  # the base circle's shade
 
 
 @dataclass(frozen=True)
@@ -106,7 +125,7 @@ def puffs(params: SmokePuffsParams, column: SmokeSkeleton, seeds: Seeds, t: floa
     newest = int(np.floor(t / params.interval)) + 1
     oldest = int(np.floor((t - params.life) / params.interval)) - 1
     ids = np.arange(newest, oldest - 1, -1)[::-1]
-    emitted = (ids + 0.3 * seeds.rnd(ids, 1)) * params.interval
+    emitted = (ids + 0.3 * seeds.rnd(ids, _TravelStream.EMISSION)) * params.interval
     age = t - emitted
     alive = (age >= 0) & (age < params.life)
     ids, age = ids[alive], age[alive]
@@ -115,7 +134,7 @@ def puffs(params: SmokePuffsParams, column: SmokeSkeleton, seeds: Seeds, t: floa
     centres = column.points(heights, t)
     centres[:, 0] += params.lean * heights
     trend = np.sin(np.pi * (0.06 + 0.94 * fraction)) ** 0.75
-    radii = size * trend * (1 + 0.15 * params.variation / 0.3 * seeds.noise(ids, age / 20.0, 2))
+    radii = size * trend * (1 + 0.15 * params.variation / 0.3 * seeds.noise(ids, age / 20.0, _TravelStream.SIZE))
     radii *= np.clip(age / 4.0, 0.15, 1.0) * (1 + 0.8 * params.merge)
     return Puffs(ids, centres, heights, np.maximum(radii, 0.0))
 
@@ -127,19 +146,19 @@ def _shades(palette: str, amount: np.ndarray) -> np.ndarray:
 
 def _puff_group(params: SmokePuffsParams, seeds: Seeds, ident: int, centre, radius: float, age_turn: float,
                 line: float, preroll: int) -> Group:
-    count = params.arcs + int(np.floor(seeds.uniform(ident, 10) * 3)) - 1
+    count = params.arcs + int(np.floor(seeds.uniform(ident, _ShapeStream.ARCS) * 3)) - 1
     count = int(np.clip(count, 3, _MAX_ARCS))
     k = np.arange(count)
     arc_ids = combine_ids(ident, k, _ARC_RADIX)
-    angle = 2 * np.pi * (k + 0.35 * seeds.rnd(arc_ids, 11)) / count + age_turn
-    arc_radii = radius * seeds.uniform(arc_ids, 12, 0.36, 0.62)
-    distance = radius * seeds.uniform(arc_ids, 13, 0.72, 0.9)
+    angle = 2 * np.pi * (k + 0.35 * seeds.rnd(arc_ids, _ShapeStream.ANGLE)) / count + age_turn
+    arc_radii = radius * seeds.uniform(arc_ids, _ShapeStream.RADIUS, 0.36, 0.62)
+    distance = radius * seeds.uniform(arc_ids, _ShapeStream.DISTANCE, 0.72, 0.9)
     centres = np.asarray(centre) + np.stack([np.cos(angle), np.sin(angle)], -1) * distance[:, None]
     # Random shade per arc, lighter on top (screen y up is -sin).
-    shade = 0.25 + 0.5 * seeds.uniform(arc_ids, 14) + 0.3 * (-np.sin(angle))
+    shade = 0.25 + 0.5 * seeds.uniform(arc_ids, _ShapeStream.SHADE) + 0.3 * (-np.sin(angle))
     colours = _shades(params.palette, shade)
     colours[:, 3] = 1.0
-    base = _shades(params.palette, np.array([0.55 + 0.1 * seeds.rnd(ident, 15)]))
+    base = _shades(params.palette, np.array([0.55 + 0.1 * seeds.rnd(ident, _ShapeStream.BASE_SHADE)]))
     children = []
     if params.outline:
         outline = Color.parse(PALETTES[params.palette][2])

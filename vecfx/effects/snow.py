@@ -57,6 +57,7 @@ The source's model, and the choices where it is silent:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -83,6 +84,39 @@ _FIZZLE_HEIGHTS = (0.15, 0.9)              # share of the frame height
 _FIZZLE_FADE = 0.05                        # shrink distance, share of the frame height
 _HALOS = ((1.65, 0.10), (1.3, 0.22))      # (radius, opacity) shares: a soft edge
 _MAX_TILT = 1.3                            # |angle| + gust amplitude: tracks must still fall
+
+
+class _GustStream(IntEnum):
+    """The gust node's one draw."""
+
+    ANGLE = 0        # the wind angle's slow noise
+
+
+class _TrackStream(IntEnum):
+    """Per-track draws on a level's (or world space's) tracks node, beside the lattice
+    offsets or cell places `_tracks` draws there."""
+
+    PERIOD = 2       # slot period
+    PHASE = 3        # slot phase
+    TURN = 5         # world: the wave plane's turn about the vertical
+
+
+class _WaveStream(IntEnum):
+    """Draws of a track's wave, on the waves node: per wave point, or per track."""
+
+    ALONG = 0        # a point's jitter along the base line
+    SIDE = 1         # which side the first point swings to (per track)
+    BREATHE = 2      # a point's offset breathing
+    ACROSS = 3       # a point's offset from the base line
+    POINTS = 4       # how many points the wave has (per track)
+
+
+class _FlakeStream(IntEnum):
+    """Per-flake draws, on the flakes node."""
+
+    SIZE = 0
+    FIZZLE = 1       # whether it fizzles
+    FIZZLE_HEIGHT = 2
 
 
 def _increasing(name: str, values: tuple) -> None:
@@ -181,7 +215,7 @@ def wind_angles(params: SnowParams, ctx: FrameContext, ages: np.ndarray) -> np.n
         return np.full(np.shape(ages), params.angle)
     times = (ctx.index - np.asarray(ages, dtype=np.float64)) / (period * ctx.fps)
     return params.angle + amplitude * ctx.seeds.child("snow", "gust").noise(np.zeros(np.shape(ages), np.int64),
-                                                                            times)
+                                                                            times, _GustStream.ANGLE)
 
 
 def _carried(params: SnowParams, ctx: FrameContext, speed: float, ages: np.ndarray) -> np.ndarray:
@@ -215,8 +249,8 @@ def snow_tracks(params: SnowParams, ctx: FrameContext, level: _Level) -> SnowTra
     right = ctx.width - level.length * min(np.sin(extreme[0]), 0.0) + level.sway + level.radius * 3
     ids, offsets = lattice(left, right, _TRACK_SPACING * ctx.height, seeds)
     anchors = np.stack([offsets, np.full(len(ids), level.start)], axis=-1)
-    period = seeds.uniform(ids, 2, *_PERIOD) * ctx.height
-    return SnowTracks(level, ids, anchors, period, seeds.uniform(ids, 3) * period)
+    period = seeds.uniform(ids, _TrackStream.PERIOD, *_PERIOD) * ctx.height
+    return SnowTracks(level, ids, anchors, period, seeds.uniform(ids, _TrackStream.PHASE) * period)
 
 
 def track_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: int):
@@ -227,10 +261,10 @@ def track_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: 
     points = np.arange(1, count + 1)
     point_ids = combine_ids(ids[:, None], points, 8)
     length = tracks.level.length
-    along = length * (points + _POINT_JITTER * seeds.rnd(point_ids, 0)) / (count + 1)
-    side = np.where(seeds.uniform(ids, 1) < 0.5, -1.0, 1.0)[:, None] * (-1.0) ** points
-    breathe = 1.0 + _BREATHE * seeds.noise(point_ids, ctx.time / _BREATHE_PERIOD, 2)
-    across = side * tracks.level.sway * seeds.uniform(point_ids, 3, 0.5, 1.0) * breathe
+    along = length * (points + _POINT_JITTER * seeds.rnd(point_ids, _WaveStream.ALONG)) / (count + 1)
+    side = np.where(seeds.uniform(ids, _WaveStream.SIDE) < 0.5, -1.0, 1.0)[:, None] * (-1.0) ** points
+    breathe = 1.0 + _BREATHE * seeds.noise(point_ids, ctx.time / _BREATHE_PERIOD, _WaveStream.BREATHE)
+    across = side * tracks.level.sway * seeds.uniform(point_ids, _WaveStream.ACROSS, 0.5, 1.0) * breathe
     ends = np.zeros((len(ids), 1))
     return np.stack([np.concatenate([ends, along, ends + length], axis=1),
                      np.concatenate([ends, across, ends], axis=1)], axis=-1)
@@ -238,7 +272,7 @@ def track_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: 
 
 def _wave_counts(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray) -> np.ndarray:
     low, high = _WAVE_POINTS
-    draw = ctx.seeds.child("snow", tracks.level.name, "waves").uniform(tracks.ids[rows], 4)
+    draw = ctx.seeds.child("snow", tracks.level.name, "waves").uniform(tracks.ids[rows], _WaveStream.POINTS)
     return low + np.floor(draw * (high - low + 1)).astype(np.int64)
 
 
@@ -297,9 +331,10 @@ def flake_positions(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
         local = _on_waves(ctx, tracks, slots.track, slots.along)
         centres = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * across_now
         flake_seeds = ctx.seeds.child("snow", level.name, "flakes")
-        radii = level.radius * flake_seeds.uniform(slots.ids, 0, *_SIZE_SPREAD)
-        fizzling = flake_seeds.uniform(slots.ids, 1) < params.fizzle * _FIZZLE_SHARE[level.name]
-        ends = np.where(fizzling, ctx.height * flake_seeds.uniform(slots.ids, 2, *_FIZZLE_HEIGHTS), np.inf)
+        radii = level.radius * flake_seeds.uniform(slots.ids, _FlakeStream.SIZE, *_SIZE_SPREAD)
+        fizzling = flake_seeds.uniform(slots.ids, _FlakeStream.FIZZLE) < params.fizzle * _FIZZLE_SHARE[level.name]
+        ends = np.where(fizzling, ctx.height * flake_seeds.uniform(slots.ids, _FlakeStream.FIZZLE_HEIGHT,
+                                                                   *_FIZZLE_HEIGHTS), np.inf)
         radii = radii * np.clip((ends - carried[:, 1]) / (_FIZZLE_FADE * ctx.height), 0.0, 1.0)
         inside = (radii > 0) & on_screen(centres, ctx.width, ctx.height, radii)
         result[level.name] = Flakes(level.name, tracks.ids[slots.track][inside], slots.ids[inside],
@@ -368,8 +403,8 @@ def world_flake_skeleton(params: SnowParams, ctx: FrameContext) -> Flakes:
     ids, xz = world_cells(world_area(params.area, ctx.camera), WORLD_TRACKS, seeds)
     # Start upwind, so that the mean track lands inside the area.
     anchors = np.stack([xz[:, 0] - fall * np.tan(params.angle), np.full(len(ids), top), xz[:, 1]], axis=-1)
-    period = seeds.uniform(ids, 2, *_WORLD_PERIOD)
-    tracks = SnowTracks(level, ids, anchors, period, seeds.uniform(ids, 3) * period)
+    period = seeds.uniform(ids, _TrackStream.PERIOD, *_WORLD_PERIOD)
+    tracks = SnowTracks(level, ids, anchors, period, seeds.uniform(ids, _TrackStream.PHASE) * period)
     slots = slide(ids, period, tracks.phase, level.speed * ctx.index, np.zeros(len(ids)), np.full(len(ids), level.length),
                   level.presence, _SLOT_JITTER, seeds.child("slots"))
     carried_2d = _carried(params, ctx, level.speed, slots.along / level.speed)
@@ -377,12 +412,12 @@ def world_flake_skeleton(params: SnowParams, ctx: FrameContext) -> Flakes:
     local = _on_waves(ctx, tracks, slots.track, slots.along)
     angle_now = float(wind_angles(params, ctx, np.zeros(1))[0])
     along_now = np.array([np.sin(angle_now), -np.cos(angle_now), 0.0])
-    turn = np.pi * seeds.uniform(ids[slots.track], 5)
+    turn = np.pi * seeds.uniform(ids[slots.track], _TrackStream.TURN)
     side = np.stack([np.cos(turn), np.zeros(len(turn)), np.sin(turn)], axis=-1)
     side -= (side @ along_now)[:, None] * along_now
     side /= np.maximum(np.linalg.norm(side, axis=-1, keepdims=True), 1e-12)
     centres = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * side
-    radii = level.radius * seeds.child("flakes").uniform(slots.ids, 0, *_SIZE_SPREAD)
+    radii = level.radius * seeds.child("flakes").uniform(slots.ids, _FlakeStream.SIZE, *_SIZE_SPREAD)
     count = len(slots.ids)
     return Flakes("world", ids[slots.track], slots.ids, centres, radii, np.zeros(count, bool), np.full(count, np.inf))
 

@@ -26,6 +26,7 @@ boil.on frames.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -243,11 +244,18 @@ def _spray(run, skeleton, left, right, density, seeds, ids, params: StrokesParam
     return type(spray)(spray.centers, spray.radii, colour.snap(spray.colors, 1.0 / 32.0), spray.stroke, spray.s)
 
 
+class _StrokeStream(IntEnum):
+    """Per-stroke draws on the strokes node (the spray and the boil wobble draw on its
+    children). FILL_VARIATION is a `colour.vary_seeded` variation."""
+
+    FILL_VARIATION = 6
+
+
 def _stroke_colors(run: list[_Stroke], seeds, ids, alpha: float) -> np.ndarray:
     """One fill per stroke: its heaviest colour (the body), jittered by its variance."""
     colors = np.stack([stroke.palette[int(np.argmax(stroke.weights))] for stroke in run])
     variance = np.array([stroke.variance for stroke in run])
-    colors = colour.vary_seeded(colors, seeds, ids, variance, stream=6)
+    colors = colour.vary_seeded(colors, seeds, ids, variance, stream=_StrokeStream.FILL_VARIATION)
     colors[:, 3] *= alpha
     return colour.snap(colors, 1.0 / 64.0)
 
@@ -264,6 +272,14 @@ def _ordered_outlines(run: list[_Stroke], beziers: np.ndarray, fills: np.ndarray
     return paths
 
 
+class _SheetStream(IntEnum):
+    """Per sample stroke draws on the sheet node."""
+
+    BEND = 1             # how far the stroke bows
+    BEND_SIDE = 2        # which way
+    TILT = 3
+
+
 def _sheet(params: StrokesParams, ctx: FrameContext) -> list:
     """`count` sample strokes in a grid: profiles across, modes down (auto mode)."""
     count = params.count
@@ -272,9 +288,10 @@ def _sheet(params: StrokesParams, ctx: FrameContext) -> list:
     cell_w, cell_h = ctx.width / columns, ctx.height / rows
     index = np.arange(count)
     column, row = index % columns, index // columns
-    rng = ctx.seeds.child("sheet")
-    bend = rng.uniform(index, 1, 0.15, 0.35) * cell_h * np.where(rng.uniform(index, 2) < 0.5, -1.0, 1.0)
-    tilt = rng.rnd(index, 3) * 0.12 * cell_h
+    seeds = ctx.seeds.child("sheet")
+    side = np.where(seeds.uniform(index, _SheetStream.BEND_SIDE) < 0.5, -1.0, 1.0)
+    bend = seeds.uniform(index, _SheetStream.BEND, 0.15, 0.35) * cell_h * side
+    tilt = seeds.rnd(index, _SheetStream.TILT) * 0.12 * cell_h
     x = column[:, None] * cell_w + cell_w * np.array([0.12, 0.38, 0.62, 0.88])[None, :]
     wave = (np.array([0.0, 1.0, -1.0, 0.0])[None, :] * bend[:, None]
             + np.array([-1.0, -0.3, 0.3, 1.0])[None, :] * tilt[:, None])
