@@ -32,7 +32,7 @@ def props_group(frame):
 
 def all_vertices(group):
     arrays = [node.vertices for node in nodes(group, Path)] + [node.centers for node in nodes(group, Dots)]
-    return np.concatenate(arrays)
+    return np.concatenate(arrays) if arrays else np.empty((0, 2))     # nothing in view draws nothing
 
 
 def test_box_corners_project_to_hand_computed_points(props_scene):
