@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from helpers import assert_finite
 from vecfx.control import Seeds, ease
 from vecfx.display import Path
 from vecfx.effects import ParamError
@@ -110,5 +111,6 @@ def test_bad_input_is_a_param_error(params, effect_scene):
 @settings(max_examples=12, deadline=None)
 @given(st.floats(0, 1), st.floats(-0.3, 0.3), st.floats(2, 60), st.integers(0, 5000))
 def test_the_five_shapes_are_drawn_whatever_the_parameters(effect_scene, flicker, wind, period, t):
-    frame = effect_scene("candle", flicker=flicker, wind=wind, period=period).frame(t)
+    frame = effect_scene("candle", frames=5001, flicker=flicker, wind=wind, period=period).frame(t)
     assert len([n for n in frame.root.walk() if isinstance(n, Path)]) == 5      # halo, outer, blue base, core, wick
+    assert_finite(frame.root)

@@ -28,7 +28,8 @@ class _VariationStream(IntEnum):
     WARMTH = 102
 
 
-_STREAMS_PER_VARIATION = len(_VariationStream)
+# Frozen at 2, not len(_VariationStream): a new member must not move every variation's streams.
+_STREAMS_PER_VARIATION = 2
 
 
 def rgba(color) -> np.ndarray:

@@ -6,7 +6,7 @@ as a mixed-radix number (`vecfx.control.combine_ids`, 21 bits per trailing key) 
 every element's draws independent of how many other elements exist, which is what makes
 a stroke keep its look when others are added, removed or re-ordered.
 
-Bounds: every trailing key lies in [0, 2**21) (checked). The leading key wraps, as the
+Bounds: every trailing key lies in [0, 2**21) (checked: a negative or larger one raises). The leading key wraps, as the
 packing always has: the id keeps its low 64 - 21 (n - 1) bits, so with three keys leading
 keys equal modulo 2**22 share draws. Stroke, line and polygon indices stay far below that;
 pavement's block keys (row * 2**21 + column) do not, so its blocks two rows apart share
