@@ -11,6 +11,7 @@ def run(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "vecfx.cli", *args], capture_output=True, text=True, cwd=cwd)
 
 
+@pytest.mark.slow
 def test_demo_writes_png_svg_pdf(tmp_path):
     result = run("demo", "--out", str(tmp_path / "demo"), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -88,6 +89,7 @@ def test_validate(tmp_path, capsys):
     assert f"{bad}: layer[0].params.wavelength: must be an integer in [2, 1000]" in err
 
 
+@pytest.mark.slow
 def test_workers_give_identical_files(tmp_path):
     for workers in ("1", "2"):
         assert main(["render", "--effect", "river", "--frames", "0:4", "--workers", workers, "--format", "png,json",
@@ -109,6 +111,7 @@ def test_resume_skips_complete_frames(tmp_path, capsys):
 
 
 
+@pytest.mark.slow
 def test_workers_give_identical_large_pngs(tmp_path):
     """Large frames are deflated in bands; the bytes must not depend on the process."""
     for workers in ("1", "2"):
@@ -116,3 +119,31 @@ def test_workers_give_identical_large_pngs(tmp_path):
                      "--format", "png", "--out", str(tmp_path / workers), "--quiet"]) == 0
     for name in ("frame_0000.png", "frame_0001.png"):
         assert (tmp_path / "1" / name).read_bytes() == (tmp_path / "2" / name).read_bytes()
+
+
+def test_progress_on_a_log_is_a_line_at_the_start_and_the_end(tmp_path, capsys, monkeypatch):
+    """Not a terminal (capsys): whole lines, no carriage returns, at most one every
+    LOG_PROGRESS_SECONDS between the first and the last (made long, so a slow machine
+    cannot add a line in between)."""
+    monkeypatch.setattr("vecfx.cli.LOG_PROGRESS_SECONDS", 3600)
+    assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:6", "--out", str(tmp_path)]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert "\r" not in "".join(lines) and len(lines) == 2, lines
+    assert "0/6" in lines[0] and "6/6" in lines[-1] and "frame/s" in lines[-1]
+
+
+def test_progress_on_a_terminal_is_redrawn_in_place(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:3", "--format", "json",
+                 "--out", str(tmp_path)]) == 0
+    shown = capsys.readouterr().err
+    assert shown.count("\r") >= 2 and "3/3" in shown.rsplit("\r", 1)[1]
+    assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:3", "--format", "json",
+                 "--resume", "--out", str(tmp_path)]) == 0
+    assert "3 already complete" in capsys.readouterr().err
+
+
+def test_quiet_says_nothing(tmp_path, capsys):
+    assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:3", "--quiet",
+                 "--out", str(tmp_path)]) == 0
+    assert capsys.readouterr() == ("", "")

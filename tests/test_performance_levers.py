@@ -1,26 +1,22 @@
-"""Issue 10's renderer levers keep their promises: same geometry and pixels, valid SVG,
-bounded memory."""
+"""Issue 10's renderer levers keep their promises: same geometry and pixels, bounded
+memory (every effect's SVG is checked for SVG 1.1 in test_contract)."""
 
 from __future__ import annotations
 
 import io
 import re
-import shutil
 import subprocess
 
 import numpy as np
 import pytest
 
-from vecfx import effects as effect_registry
 from vecfx.bench import _effect_scene, peak_memory
 from vecfx.cli import main
-from vecfx.effects.base import ParamError
 from vecfx.display import CLOSE, CUBIC, Color, Dots, Frame, Group, cubic_subpaths, join_subpaths, polyline
-from vecfx.render import cairo_backend, png_encode, svg_backend, svg_bytes, to_bytes
-from vecfx.render.colour_groups import dot_colour_groups
+from vecfx.render import cairo_backend, png_encode, svg_backend, to_bytes
+from vecfx.render.base import dot_color_groups
 
 from helpers import assert_renderers_agree, png_pixels
-from svg_validation import assert_valid_svg
 
 
 def _reference_path_data(vertices, codes):
@@ -64,12 +60,12 @@ def test_path_data_matches_the_segment_by_segment_layout(seed):
     assert cairo_backend.path_data(moved, codes).tobytes() == _reference_path_data(moved, codes).tobytes()
 
 
-def test_dot_colour_groups_first_appearance_order_and_partition():
+def test_dot_color_groups_first_appearance_order_and_partition():
     rng = np.random.default_rng(3)
     palette = rng.random((7, 4))
     choice = rng.integers(0, 7, 500)
     dots = Dots("d", rng.random((500, 2)) * 100, 1.0, palette[choice])
-    groups = list(dot_colour_groups(dots))
+    groups = list(dot_color_groups(dots))
     first_seen = list(dict.fromkeys(choice.tolist()))
     assert len(groups) == len(first_seen)
     covered = np.concatenate([members for _, members in groups])
@@ -78,7 +74,7 @@ def test_dot_colour_groups_first_appearance_order_and_partition():
         assert np.all(choice[members] == colour)
         assert np.all(np.diff(members) > 0)  # dot order kept inside a colour
         assert np.allclose(paint.rgba, np.round(palette[colour] * 255) / 255)
-    single = list(dot_colour_groups(Dots("s", [[1, 1], [2, 2]], 1.0, [[1, 0, 0, 1], [1, 0, 0, 1]])))
+    single = list(dot_color_groups(Dots("s", [[1, 1], [2, 2]], 1.0, [[1, 0, 0, 1], [1, 0, 0, 1]])))
     assert len(single) == 1
 
 
@@ -124,18 +120,7 @@ def test_sprays_of_tiny_dots_agree_across_renderers():
     assert_renderers_agree(frame)
 
 
-def test_every_effects_svg_is_valid_svg_11():
-    checked = 0
-    for name in effect_registry.names():
-        try:
-            scene = _effect_scene(name, 200, 160, 3)
-        except ParamError:  # an effect that needs a world-space camera set-up
-            continue
-        assert_valid_svg(svg_bytes(scene.frame(2)))
-        checked += 1
-    assert checked >= 10
-
-
+@pytest.mark.slow
 def test_memory_stays_flat_over_a_long_render():
     """Cheap version of the 1,000-frame 1920x1080 check (`vecfx bench --memory`)."""
     result = peak_memory("river", frames=120, size=(500, 400))
@@ -144,8 +129,18 @@ def test_memory_stays_flat_over_a_long_render():
     assert late - middle < 15, result
 
 
-@pytest.mark.skipif(shutil.which("pdftoppm") is None, reason="poppler's pdftoppm not installed")
-def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path):
+@pytest.mark.slow
+def test_peak_memory_is_the_renders_not_the_callers():
+    """A caller holding 600 MB must not show in the render's peak (Linux carries
+    ru_maxrss over from the parent through fork and exec)."""
+    alone = peak_memory("candle", frames=2, size=(160, 128))["peak_rss_mb"][-1]
+    held = np.ones(600 * 2**20 // 8)        # written, so resident
+    beside = peak_memory("candle", frames=2, size=(160, 128))["peak_rss_mb"][-1]
+    del held
+    assert beside < 300 and abs(beside - alone) < 20, (alone, beside)
+
+
+def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path, pdftoppm):
     """PDF dots are zero-length round-capped strokes: poppler must paint them as Cairo's
     PNG circles (a zero radius paints nothing, not a hairline dot)."""
     rng = np.random.default_rng(2)
@@ -155,13 +150,13 @@ def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path):
     frame = Frame(200, 160, Group("root", (Dots("d", rng.random((400, 2)) * [200, 160], radii, colours),)),
                   Color(1, 1, 1, 1))
     (tmp_path / "f.pdf").write_bytes(to_bytes(frame, "pdf"))
-    subprocess.run(["pdftoppm", "-png", "-r", "96", "-singlefile", str(tmp_path / "f.pdf"), str(tmp_path / "f")],
+    subprocess.run([pdftoppm, "-png", "-r", "96", "-singlefile", str(tmp_path / "f.pdf"), str(tmp_path / "f")],
                    check=True)
     poppler = png_pixels((tmp_path / "f.png").read_bytes())
     assert np.abs(poppler - png_pixels(to_bytes(frame, "png"))).mean() < 1.5
     empty = Frame(40, 40, Group("root", (Dots("d", [[20, 20]], 0.0, Color(0, 0, 0, 1)),)), Color(1, 1, 1, 1))
     (tmp_path / "e.pdf").write_bytes(to_bytes(empty, "pdf"))
-    subprocess.run(["pdftoppm", "-png", "-r", "96", "-singlefile", str(tmp_path / "e.pdf"), str(tmp_path / "e")],
+    subprocess.run([pdftoppm, "-png", "-r", "96", "-singlefile", str(tmp_path / "e.pdf"), str(tmp_path / "e")],
                    check=True)
     assert png_pixels((tmp_path / "e.png").read_bytes()).min() == 255
 

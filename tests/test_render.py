@@ -65,6 +65,7 @@ def test_svg_keeps_layers_ids_and_opacity():
     assert "C" in curves.get("d") and root.get("viewBox") == "0,0,64,48"
 
 
+@pytest.mark.slow
 def test_bytes_do_not_depend_on_hash_seed(tmp_path):
     script = ("import sys, hashlib; sys.path.insert(0, 'tests'); from test_display import sample_frame; "
               "from vecfx import render; print(':'.join(hashlib.sha256(render.to_bytes(sample_frame(), f))"
@@ -86,6 +87,23 @@ def test_write_atomic_leaves_no_temporary_files(tmp_path):
     render.png(sample_frame(), target)
     assert target.read_bytes()[:4] == b"\x89PNG"
     assert [p.name for p in tmp_path.iterdir()] == ["f.png"]
+
+
+def test_render_imports_nothing_above_the_display_list():
+    """render depends on display (and geometry below it) only, and writes no files:
+    no module of it imports files, output, scene, effects or cli, even lazily."""
+    import ast
+    import pathlib
+
+    for source in pathlib.Path(render.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(source.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom):
+                module = (node.module or "") if node.level < 2 else f"vecfx.{node.module or ''}"
+                if node.level == 1 or not module.startswith("vecfx"):
+                    continue
+                assert module.split(".")[1] in ("display", "geometry"), (source.name, module)
+            elif isinstance(node, ast.Import):
+                assert not any(alias.name.startswith("vecfx") for alias in node.names), source.name
 
 
 def test_one_path_cel_opacity_matches_a_composited_group():
@@ -155,3 +173,60 @@ def test_svg_text_writer_gives_svgwrites_bytes():
     frames += [bench._effect_scene(name, 160, 128, 3).frame(2) for name in ("fire", "painterly", "snow", "candle")]
     for frame in frames:
         assert render.svg_bytes(frame) == reference_svg_bytes(frame)
+
+
+HOSTILE_NAMES = ["ctl\x01a", "vt\x0bb", "nonchar\ufffe", "nul\x00", 'quote"', "lt<gt>", "amp&amp;", "tab\tnl\n",
+                 "lone\ud800", "ok"]
+
+
+def hostile_frame():
+    """Layers, groups and paths named with characters XML 1.0 cannot hold, and ones it
+    must escape."""
+    from vecfx.display import Color, Frame, Group, Path, polyline
+
+    vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
+    layers = tuple(Group(name, (Path(name, vertices, codes, Color(1, 0, 0)), Group(name + "-inner", ())))
+                   for name in HOSTILE_NAMES)
+    return Frame(20, 20, Group("root\x02", layers), Color(1, 1, 1))
+
+
+def test_every_name_gives_svg_an_xml_parser_reads():
+    from lxml import etree
+
+    data = render.svg_bytes(hostile_frame())
+    strict = etree.fromstring(data, etree.XMLParser(recover=False))
+    assert ElementTree.fromstring(data) is not None
+    label = "{http://www.inkscape.org/namespaces/inkscape}label"
+    layers = [element for element in strict if element.get(label) is not None]
+    assert [layer.get(label) for layer in layers] == [
+        "ctl\ufffda", "vt\ufffdb", "nonchar\ufffd", "nul\ufffd", 'quote"', "lt<gt>", "amp&amp;", "tab\tnl\n",
+        "lone\ufffd", "ok"]
+    ids = [element.get("id") for element in strict.iter() if element.get("id")]
+    assert len(ids) == len(set(ids))
+
+
+def test_pdf_text_and_title_take_any_text():
+    """Cairo reads C strings: NUL would cut the text short and a lone surrogate has no
+    UTF-8; control characters have no glyph. All show as U+FFFD, PDF syntax is escaped."""
+    import cairocffi
+
+    from vecfx.render.cairo_backend import pdf_surface, text_line
+
+    title = "a (b) \\c é\x00d\ud800\x07"
+    buffer = io.BytesIO()
+    surface = pdf_surface(buffer, 200, 100, title=title)
+    context = cairocffi.Context(surface)
+    text_line(context, 10, 50, title, 10)
+    surface.finish()
+    reader = PdfReader(io.BytesIO(buffer.getvalue()))
+    assert reader.metadata.title == "a (b) \\c é\ufffdd\ufffd\ufffd"
+    assert "a (b) \\c é\ufffdd\ufffd\ufffd" in reader.pages[0].extract_text()
+
+
+@pytest.mark.parametrize("value", ["abc", "-1", "253402300800", "1e9", " 12", "１２", ""])
+def test_source_date_epoch_must_be_whole_seconds(monkeypatch, value):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", value)
+    with pytest.raises(ValueError, match="SOURCE_DATE_EPOCH must be whole seconds since 1970"):
+        render.pdf_bytes(sample_frame())
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "253402300799")
+    assert b"(99991231235959Z)" in render.pdf_bytes(sample_frame())

@@ -108,7 +108,7 @@ def test_layer_seeds_follow_names_not_order():
     second = vecfx.Scene(width=200, height=160, seed=5)
     second.add("river", name="b", foam=0, cap_size=0)
     second.add("river", name="a")
-    from vecfx.display import frame_to_json
+    from vecfx.render import frame_to_json
 
     assert frame_to_json(first.frame(3))["root"]["children"][0] == frame_to_json(second.frame(3))["root"]["children"][1]
 
@@ -152,3 +152,18 @@ def test_add_layer_takes_parameters_as_a_mapping():
     with pytest.raises(ParamError) as caught:
         scene.add_layer(["river"])
     assert caught.value.key == "layer[1].effect"
+
+
+def test_table_validators_of_one_argument_still_work():
+    """Plugins' validators written before the layer's reach was passed take the value only."""
+    from vecfx.effects.base import Reach, table, validate_value
+
+    def double(value):
+        if not isinstance(value, list):
+            raise ValueError("must be a list")
+        return tuple(2 * v for v in value)
+
+    spec = table(None, "a plugin's table", double).metadata["vecfx"]
+    assert validate_value(spec, "params.doubled", [1, 2], Reach()) == (2, 4)
+    with pytest.raises(ParamError, match="params.doubled"):
+        validate_value(spec, "params.doubled", "x", Reach())

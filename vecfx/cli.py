@@ -11,14 +11,16 @@ import argparse
 import importlib
 import os
 import sys
-import time
 import tomllib
 import warnings
+
+from tqdm import tqdm
 
 from . import __version__
 from . import effects as effect_registry
 from .display import Color
 from .effects.base import ParamError, specs
+from .output.frames import WorkerDied
 from .render import FORMATS
 from .scene import Scene, SceneError, demo_scene, load, scene_from_dict
 
@@ -144,29 +146,36 @@ def parse_setting(text: str) -> tuple[str, object]:
 
 # --- progress --------------------------------------------------------------------------
 
-class Progress:
-    """A one-line progress bar on stderr; silent when quiet or stderr is not a terminal."""
+# Without a terminal (a log, CI) the progress line is written at most this often.
+LOG_PROGRESS_SECONDS = 10.0
 
-    def __init__(self, total: int, quiet: bool):
-        self.total = total
-        self.enabled = not quiet and sys.stderr.isatty()
-        self.began = time.perf_counter()
-        self.done = 0
 
-    def step(self, result) -> None:
-        self.done += 1
-        if not self.enabled:
-            return
-        width = 30
-        filled = int(width * self.done / max(1, self.total))
-        rate = self.done / max(time.perf_counter() - self.began, 1e-9)
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} frames "
-                         f"{rate:5.1f} fps{' (resumed)' if result.skipped else ''}")
-        sys.stderr.flush()
+class _LogLines:
+    """A stream that turns tqdm's redrawn status into one line per update, for stderr
+    that is not a terminal: carriage returns would pile up in a log as one endless line."""
 
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, text: str) -> None:
+        line = text.strip("\r\n").rstrip()
+        if line:
+            self.stream.write(line + "\n")
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+
+class _Bar(tqdm):
+    monitor_interval = 0        # no monitor thread: the render forks pool workers
+
+
+def progress_bar(total: int, quiet: bool) -> tqdm:
+    """Frames done on stderr: a bar redrawn in place on a terminal, a line every
+    LOG_PROGRESS_SECONDS otherwise (and one at the start and the end); nothing if quiet."""
+    terminal = sys.stderr.isatty()
+    return _Bar(total=total, unit="frame", disable=quiet, file=sys.stderr if terminal else _LogLines(sys.stderr),
+                mininterval=0.1 if terminal else LOG_PROGRESS_SECONDS, ascii=not terminal, dynamic_ncols=terminal)
 
 
 def parse_shard(text: str | None) -> tuple[int, int] | None:
@@ -185,27 +194,29 @@ def parse_shard(text: str | None) -> tuple[int, int] | None:
 def _render(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
             pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None,
             png_compression: int = 6) -> int:
-    from .output.frames import MissingExtra, check_pattern, render_frames, shard_frames
+    from .output.frames import (MissingExtra, PatternError, SchedulerAddressError, check_pattern, render_frames,
+                                shard_frames)
     from .output.manifest import ManifestMismatch
 
-    try:
-        check_pattern(pattern)
-    except ValueError as error:
-        raise UsageError(str(error)) from None
     frames = frames if frames is not None else range(scene.frames)
-    progress = Progress(len(shard_frames(frames, shard)), quiet)
-    written = skipped = 0
+    share = shard_frames(frames, shard)
     try:
-        for result in render_frames(scene, out, formats=formats, frames=frames, workers=workers, resume=resume,
-                                    pattern=pattern, shard=shard, scheduler=scheduler,
-                                    png_compression=png_compression):
-            progress.step(result)
-            skipped += result.skipped
-            written += not result.skipped
-    except (ManifestMismatch, MissingExtra) as error:
+        check_pattern(pattern, share)
+    except PatternError as error:
         raise UsageError(str(error)) from None
-    finally:
-        progress.close()
+    written = skipped = 0
+    with progress_bar(len(share), quiet) as progress:
+        try:
+            for result in render_frames(scene, out, formats=formats, frames=frames, workers=workers,
+                                        resume=resume, pattern=pattern, shard=shard, scheduler=scheduler,
+                                        png_compression=png_compression):
+                skipped += result.skipped
+                written += not result.skipped
+                if skipped:
+                    progress.set_postfix_str(f"{skipped} already complete", refresh=False)
+                progress.update()
+        except (ManifestMismatch, MissingExtra, SchedulerAddressError) as error:
+            raise UsageError(str(error)) from None
     if not quiet:
         note = f" ({skipped} already complete)" if skipped else ""
         print(f"wrote {written} frames{note} as {', '.join(formats)} to {os.path.abspath(out)}")
@@ -214,9 +225,18 @@ def _render(scene: Scene, out: str, formats, frames: range | None, workers: int,
 
 # --- commands --------------------------------------------------------------------------
 
+MAX_WORKERS = 256
+
+
+def _check_workers(workers: int) -> int:
+    # Each worker is a process holding a scene and a frame: thousands would exhaust the machine.
+    if not 1 <= workers <= MAX_WORKERS:
+        raise UsageError(f"--workers must lie in [1, {MAX_WORKERS}], got {workers}")
+    return workers
+
+
 def cmd_render(args) -> int:
-    if args.workers < 1:
-        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    _check_workers(args.workers)
     if args.scheduler and args.workers > 1:
         raise UsageError("--scheduler sends frames to a Dask cluster; --workers is for local processes: give one")
     if not 0 <= args.png_compression <= 9:
@@ -229,6 +249,7 @@ def cmd_render(args) -> int:
 
 
 def cmd_demo(args) -> int:
+    _check_workers(args.workers)
     scene = demo_scene()
     if not args.quiet:
         print(f"rendering the demo river ({scene.frames} frames, {scene.width}x{scene.height}) ...")
@@ -385,9 +406,25 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     sys.stderr.write(f"vecfx: warning: {message}\n")
 
 
+def _check_environment() -> None:
+    """Environment variables vecfx reads, checked before anything is imported or written
+    (a malformed SOURCE_DATE_EPOCH also breaks SciPy's import)."""
+    from .render.cairo_backend import source_date_epoch
+
+    try:
+        source_date_epoch()
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+
+
 def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
+    # Paths from the command line may hold bytes that are not UTF-8 (decoded as lone
+    # surrogates): print them as the bytes they were, as stderr already does in its way.
+    if hasattr(sys.stdout, "reconfigure"):
+        sys.stdout.reconfigure(errors="surrogateescape")
     try:
+        _check_environment()
         parser = build_parser()
         args = parser.parse_args(argv)
         if not getattr(args, "run", None):
@@ -404,6 +441,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("vecfx: interrupted; complete frames are kept (use --resume to continue)", file=sys.stderr)
         return 130
+    except WorkerDied as error:
+        print(f"vecfx: error: {error}", file=sys.stderr)
+        return EXIT_FAILURE
     except OSError as error:
         print(f"vecfx: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "), file=sys.stderr)
         return EXIT_FAILURE

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import math
 import unicodedata
 from dataclasses import dataclass, field
@@ -192,12 +193,25 @@ def text(default: str, doc):
     return _param(default, ParamSpec("text", doc, animatable=False))
 
 
-def table(default, doc, validator: Callable[[Any, Reach], Any], *, optional=True):
+def table(default, doc, validator: Callable[[Any, Reach], Any] | Callable[[Any], Any], *, optional=True):
     """A structured value (a matrix, a list of lights...) checked by `validator(value,
     reach)`, which returns the normalised value or raises ValueError with the reason
-    (coordinates and lengths in it must stay within `reach`, see Reach)."""
+    (coordinates and lengths in it must stay within `reach`, see Reach). A validator that
+    takes the value only is called without the reach."""
     return _param(default, ParamSpec("table", doc, optional=optional, animatable=False,
-                                     validator=validator))
+                                     validator=_with_reach(validator)))
+
+
+def _with_reach(validator: Callable) -> Callable[[Any, Reach], Any]:
+    """Plugins written before validators took the layer's reach pass one-argument ones;
+    those keep working (their own bounds are then all that limits the value)."""
+    try:
+        inspect.signature(validator).bind(None, None)
+    except TypeError:
+        return lambda value, reach: validator(value)
+    except ValueError:   # a built-in without a signature: assume the current protocol
+        pass
+    return validator
 
 
 @functools.cache

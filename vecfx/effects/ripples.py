@@ -51,11 +51,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
 from ..brush import stroke_outline
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers, spline_points
 from . import _cost
@@ -70,6 +71,26 @@ _CELLS = (5, 10)         # split cells per ripple: [low, high)
 _FRAMES_PER_SPACING = 5  # RplD = RD / 5
 _SHAPE_FADE = 0.3        # W(s) fades in over this share of the split range
 _LINE_TAPER = 0.08       # embankment lines taper over this share of their length at each end
+
+
+class _UnitStream(IntEnum):
+    """`sinusoid_units`' draws, on the stream it is given plus these: three in a row."""
+
+    COUNT = 0        # how many units (per row)
+    LENGTH = 1       # a unit's length
+    AMPLITUDE = 2    # its height
+
+
+class _RippleStream(IntEnum):
+    """Per-ripple draws on the ripples node."""
+
+    PHASE = 1         # where on the outline its skeleton starts
+    INNER_WIDTH = 10  # inner side's sinusoid units (three streams: `_UnitStream`)
+    OUTER_WIDTH = 20  # outer side's
+    CELLS = 30        # a split ripple's count of cells
+    CELL_LENGTH = 31
+    PIECE_LENGTH = 32  # share of its cell a piece covers
+    PIECE_SHIFT = 33   # where in its cell the piece sits
 
 
 @dataclass(frozen=True)
@@ -138,63 +159,56 @@ def _wall(params: RipplesParams, ctx: FrameContext, level: float | None) -> tupl
     return wall, away / max(float(np.linalg.norm(away)), 1e-9)
 
 
-def _world_layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
-    level = water_height(ctx, params.water_level)
+def _shift(params: RipplesParams, ctx: FrameContext, world: bool) -> np.ndarray:
+    """How far the object has moved by this frame (its skeletons travel with it); in world
+    space along the water plane."""
     velocity = np.array(params.velocity, dtype=np.float64)
-    shift = (np.array([velocity[0], 0.0, velocity[1]]) if velocity.size == 2 else velocity * [1, 0, 1]) * ctx.index
-    width = params.width if params.width is not None else 0.07
-    if params.shape == "embankment":
-        wall, away = _wall(params, ctx, level)
-        reach = params.max_radius if params.max_radius is not None else 5.0
-        return _Layout(wall.mean(axis=0), 0.0, reach, reach / params.count, None, width, wall + shift, away, True)
-    outline = None
-    if params.outline is not None:
-        control = np.array(params.outline, dtype=np.float64)
-        control[:, 1] = level
-        outline = world_closed_points(control) + shift
-        center = outline.mean(axis=0)
-        radius = params.object_radius if params.object_radius is not None else 0.0
-    else:
-        center = np.array(params.center if params.center is not None else (0.0, level, 6.0), dtype=np.float64)
-        center[1] = level
-        center = center + shift
-        radius = params.object_radius if params.object_radius is not None else 0.15
-    reach = params.max_radius if params.max_radius is not None else radius + 3.0
-    reach = max(reach, radius + 1e-6)
-    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width, world=True)
+    if world:
+        velocity = np.array([velocity[0], 0.0, velocity[1]]) if velocity.size == 2 else velocity * [1, 0, 1]
+    return velocity * ctx.index
 
 
-def world_closed_points(control: np.ndarray) -> np.ndarray:
-    """_RING_GUIDES points along the closed spline through world points on the water plane
-    (splined and spaced in the plane's x, z; y kept)."""
+def _waterline(params: RipplesParams, level: float | None) -> np.ndarray:
+    """_RING_GUIDES points along the closed spline through `outline`; in world space on the
+    water plane (splined and spaced in its x, z)."""
+    control = np.array(params.outline, dtype=np.float64)
+    if level is None:
+        return spline_points(control, _RING_GUIDES + 1, closed=True)[:-1]
     flat = spline_points(control[:, ::2], _RING_GUIDES + 1, closed=True)[:-1]
-    return np.stack([flat[:, 0], np.full(len(flat), control[0, 1]), flat[:, 1]], axis=-1)
+    return np.stack([flat[:, 0], np.full(len(flat), level), flat[:, 1]], axis=-1)
+
+
+def _center(params: RipplesParams, ctx: FrameContext, level: float | None) -> np.ndarray:
+    if level is None:
+        return np.array(params.center if params.center is not None else (0.5 * ctx.width, 0.5 * ctx.height))
+    center = np.array(params.center if params.center is not None else (0.0, level, 6.0), dtype=np.float64)
+    center[1] = level
+    return center
 
 
 def _layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
-    if ctx.space == "world":
-        return _world_layout(params, ctx)
+    """The skeletons' frame: px on screen (default sizes relative to the frame), metres on
+    the water plane in world space."""
+    world = ctx.space == "world"
+    level = water_height(ctx, params.water_level) if world else None
+    shift = _shift(params, ctx, world)
+    width = params.width if params.width is not None else (0.07 if world else 0.011 * ctx.size)
     if params.shape == "embankment":
-        wall, away = _wall(params, ctx, None)
-        shift = np.array(params.velocity) * ctx.index
-        reach = params.max_radius if params.max_radius is not None else 0.55 * ctx.size
-        width = params.width if params.width is not None else 0.011 * ctx.size
-        return _Layout(wall.mean(axis=0) + shift, 0.0, reach, reach / params.count, None, width, wall + shift, away)
-    shift = np.array(params.velocity) * ctx.index
+        wall, away = _wall(params, ctx, level)
+        reach = params.max_radius if params.max_radius is not None else (5.0 if world else 0.55 * ctx.size)
+        return _Layout(wall.mean(axis=0) + shift, 0.0, reach, reach / params.count, None, width, wall + shift, away,
+                       world)
     outline = None
     if params.outline is not None:
-        control = np.array(params.outline, dtype=np.float64)
-        outline = spline_points(control, _RING_GUIDES + 1, closed=True)[:-1] + shift
+        outline = _waterline(params, level) + shift
         center = outline.mean(axis=0)
         radius = params.object_radius if params.object_radius is not None else 0.0
     else:
-        center = np.array(params.center if params.center is not None else (0.5 * ctx.width, 0.5 * ctx.height))
-        center = center + shift
-        radius = params.object_radius if params.object_radius is not None else 0.035 * ctx.size
-    reach = params.max_radius if params.max_radius is not None else radius + 0.55 * ctx.size
+        center = _center(params, ctx, level) + shift
+        radius = params.object_radius if params.object_radius is not None else (0.15 if world else 0.035 * ctx.size)
+    reach = params.max_radius if params.max_radius is not None else radius + (3.0 if world else 0.55 * ctx.size)
     reach = max(reach, radius + 1e-6)
-    width = params.width if params.width is not None else 0.011 * ctx.size
-    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width)
+    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width, world=world)
 
 
 @dataclass(frozen=True)
@@ -261,12 +275,12 @@ def _outward_normals(outline: np.ndarray) -> np.ndarray:
 def sinusoid_units(seeds: Seeds, ids: np.ndarray, s: np.ndarray, stream: int) -> np.ndarray:
     """InW or OutW (R, S): concatenated sinusoid units of random length and amplitude."""
     units = _UNITS[1] - 1
-    identity = ids[:, None] * 64 + np.arange(units)
-    count = np.floor(seeds.uniform(ids, stream, *_UNITS)).astype(np.int64)
-    lengths = seeds.uniform(identity, stream + 1, 0.5, 1.5) * (np.arange(units) < count[:, None])
+    identity = combine_ids(ids[:, None], np.arange(units), 64)
+    count = np.floor(seeds.uniform(ids, stream + _UnitStream.COUNT, *_UNITS)).astype(np.int64)
+    lengths = seeds.uniform(identity, stream + _UnitStream.LENGTH, 0.5, 1.5) * (np.arange(units) < count[:, None])
     edges = np.concatenate([np.zeros((len(ids), 1)), np.cumsum(lengths, axis=1)], axis=1)
     edges /= edges[:, -1:]
-    amplitude = seeds.uniform(identity, stream + 2, 0.35, 1.0)
+    amplitude = seeds.uniform(identity, stream + _UnitStream.AMPLITUDE, 0.35, 1.0)
     unit = np.clip((edges[:, None, 1:] <= s[..., None]).sum(axis=-1), 0, units - 1)
     rows = np.arange(len(ids))[:, None]
     start, end = edges[rows, unit], edges[rows, unit + 1]
@@ -278,24 +292,24 @@ def _pieces(seeds: Seeds, ripples: _Ripples, rows: np.ndarray):
     """Split ripples' visible pieces: (row, s_start, s_end) per piece, and its W fade-in."""
     cells = _CELLS[1] - 1
     ids = ripples.ids[rows]
-    identity = ids[:, None] * 64 + np.arange(cells)
-    count = np.floor(seeds.uniform(ids, 30, *_CELLS)).astype(np.int64)
+    identity = combine_ids(ids[:, None], np.arange(cells), 64)
+    count = np.floor(seeds.uniform(ids, _RippleStream.CELLS, *_CELLS)).astype(np.int64)
     present = np.arange(cells) < count[:, None]
-    lengths = seeds.uniform(identity, 31, 0.6, 1.4) * present
+    lengths = seeds.uniform(identity, _RippleStream.CELL_LENGTH, 0.6, 1.4) * present
     edges = np.concatenate([np.zeros((len(ids), 1)), np.cumsum(lengths, axis=1)], axis=1)
     edges /= edges[:, -1:]
     split = ripples.split[rows][:, None]
-    on = np.clip(1.0 - split * seeds.uniform(identity, 32, 0.45, 1.0), 0.1, 1.0)
+    on = np.clip(1.0 - split * seeds.uniform(identity, _RippleStream.PIECE_LENGTH, 0.45, 1.0), 0.1, 1.0)
     cell = edges[:, 1:] - edges[:, :-1]
-    centre = edges[:, :-1] + cell * (0.5 + 0.5 * (1 - on) * seeds.rnd(identity, 33))
+    centre = edges[:, :-1] + cell * (0.5 + 0.5 * (1 - on) * seeds.rnd(identity, _RippleStream.PIECE_SHIFT))
     starts, ends = centre - 0.5 * on * cell, centre + 0.5 * on * cell
     which = np.nonzero(present)
     return rows[which[0]], starts[which], ends[which]
 
 
 def _stroke_widths(layout, ripples, seeds, rows, s, mask):
-    inner = sinusoid_units(seeds, ripples.ids[rows], s, 10)
-    outer = sinusoid_units(seeds, ripples.ids[rows], s, 20)
+    inner = sinusoid_units(seeds, ripples.ids[rows], s, _RippleStream.INNER_WIDTH)
+    outer = sinusoid_units(seeds, ripples.ids[rows], s, _RippleStream.OUTER_WIDTH)
     scale = (layout.width * ripples.scale[rows])[:, None] * mask
     return inner * scale, outer * scale
 
@@ -353,7 +367,7 @@ def _add(outlines: dict, rows, vertices, codes):
 
 
 def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds) -> tuple[Group, list]:
-    phases = seeds.uniform(ripples.ids, 1)
+    phases = seeds.uniform(ripples.ids, _RippleStream.PHASE)
     pole = _pole_height(params, layout)
     outlines: dict[int, list] = {}
     skeletons = []

@@ -43,11 +43,12 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
 from ..brush import stroke_outline
-from ..control import Seeds
+from ..control import Seeds, combine_ids
 from ..display import Color, Group, Path
 from . import _cost
 from ._tracks import on_screen
@@ -59,6 +60,26 @@ _GUIDES = 12
 _BLOCK = 4
 # Every order of a block's four lengths (a, a', b, b'); the block's hash picks one.
 _ORDERS = np.array(list(itertools.permutations(range(_BLOCK))))
+_MARK_RADIX = 1_000_003
+
+
+class _TimingStream(IntEnum):
+    """Per-block draws on the timing node."""
+
+    LENGTHS = 1      # the block's two drawn cel lengths
+    ORDER = 2        # the order of its four lengths
+
+
+class _MarkStream(IntEnum):
+    """Per-mark draws on the marks node."""
+
+    ROW = 1          # where down the area
+    X = 2            # where across it
+    LENGTH = 3
+    CYCLES = 4       # stylish: waves along the mark
+    PHASE = 5        # stylish: their phase
+    UP_WIDTH = 10    # the sinusoid units of the upper side (three streams: `ripples.sinusoid_units`)
+    DOWN_WIDTH = 20  # and of the lower side
 
 
 @dataclass(frozen=True)
@@ -101,10 +122,10 @@ class ShimmerParams:
 def mix_lengths(seeds: Seeds, low: int, high: int, cels: np.ndarray) -> np.ndarray:
     """m_c for cel indices c: blocks of four with a constant total 2 (low + high)."""
     block, slot = np.divmod(np.asarray(cels, dtype=np.int64), _BLOCK)
-    pair = seeds.uniform(block[..., None] * 2 + np.arange(2), 1)
+    pair = seeds.uniform(combine_ids(block[..., None], np.arange(2), 2), _TimingStream.LENGTHS)
     drawn = low + np.floor(pair * (high - low + 1)).astype(np.int64)
     values = np.stack([drawn[..., 0], low + high - drawn[..., 0], drawn[..., 1], low + high - drawn[..., 1]], -1)
-    order = _ORDERS[np.floor(seeds.uniform(block, 2) * len(_ORDERS)).astype(np.int64)]
+    order = _ORDERS[np.floor(seeds.uniform(block, _TimingStream.ORDER) * len(_ORDERS)).astype(np.int64)]
     return np.take_along_axis(values, np.take_along_axis(order, slot[..., None], -1), -1)[..., 0]
 
 
@@ -122,14 +143,18 @@ def cel_at(seeds: Seeds, low: int, high: int, frame: float) -> tuple[int, float]
 # --- marks -------------------------------------------------------------------------------
 
 def _area(params: ShimmerParams, ctx: FrameContext) -> np.ndarray:
+    """Where marks go: [x0, y0, x1, y1] px, or in world space [x0, z0, x1, z1] metres of the water plane."""
     if params.area is not None:
         return np.array(params.area, dtype=np.float64)
+    if ctx.space == "world":
+        return np.array([-15.0, 2.0, 15.0, 40.0])
     return np.array([0.0, 0.45 * ctx.height, float(ctx.width), float(ctx.height)])
 
 
-def _rows(params: ShimmerParams, draws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(v in [0, 1] top to bottom, size scale k) by the inverse CDF of density ∝ 1 / k²."""
-    if params.vertical == "uniform":
+def _rows(params: ShimmerParams, draws: np.ndarray, world: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(v in [0, 1] top to bottom, size scale k) by the inverse CDF of density ∝ 1 / k²
+    (uniform in world space, where perspective comes from the camera)."""
+    if world or params.vertical == "uniform":
         return draws, np.ones_like(draws)
     a = params.far_scale
     if a >= 1.0:
@@ -139,6 +164,8 @@ def _rows(params: ShimmerParams, draws: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
+    if ctx.space == "world":   # marks per square metre
+        return int(round(params.density * (area[2] - area[0]) * (area[3] - area[1])))
     unit = (0.1 * ctx.size) ** 2
     extent = (area[2] - area[0]) * (area[3] - area[1])
     if params.vertical == "perspective" and params.far_scale < 1:
@@ -147,49 +174,46 @@ def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
     return int(round(params.density * extent / unit))
 
 
-def _marks(params: ShimmerParams, ctx: FrameContext) -> tuple[np.ndarray, int]:
-    """(area, marks per cel): a screen rectangle, or in world space one on the water plane."""
-    world = ctx.space == "world"
-    area = np.array(params.area if params.area is not None else (-15.0, 2.0, 15.0, 40.0)) if world else _area(
-        params, ctx)
-    count = int(round(params.density * (area[2] - area[0]) * (area[3] - area[1]))) if world else _count(
-        params, ctx, area)
-    return area, count
+def mark_ids(cel: int, count: int) -> np.ndarray:
+    """Identities of cel `cel`'s marks: c * 1_000_003 + i. A cel of more marks widens the
+    radix to its count instead of sharing marks with the next cel (re-dealing those only)."""
+    return combine_ids(cel, np.arange(count), max(_MARK_RADIX, count))
 
 
 def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
-    """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks."""
+    """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks, in px (world
+    space: laid on the water plane in metres, then projected)."""
     world = ctx.space == "world"
-    area, count = _marks(params, ctx)
+    area = _area(params, ctx)
+    count = _count(params, ctx, area)
     if count == 0:
         return None
-    ids = np.int64(cel) * 1_000_003 + np.arange(count)
-    v, k = _rows(params, seeds.uniform(ids, 1)) if not world else (seeds.uniform(ids, 1), np.ones(count))
-    x = area[0] + seeds.uniform(ids, 2) * (area[2] - area[0])
+    ids = mark_ids(cel, count)
+    v, k = _rows(params, seeds.uniform(ids, _MarkStream.ROW), world)
+    x = area[0] + seeds.uniform(ids, _MarkStream.X) * (area[2] - area[0])
     y = area[1] + v * (area[3] - area[1])
     mean = params.length if params.length is not None else (0.6 if world else 0.07 * ctx.size)
-    length = mean * k * (1.0 + params.length_jitter * seeds.rnd(ids, 3))
+    length = mean * k * (1.0 + params.length_jitter * seeds.rnd(ids, _MarkStream.LENGTH))
     thick = (params.thickness if params.thickness is not None else (0.07 if world else 0.009 * ctx.size)) * k
     s = np.linspace(0.0, 1.0, _GUIDES)
     along = (s[None, :] - 0.5) * length[:, None]
     leaf = np.sin(np.pi * s)[None, :]
     lift = np.zeros_like(along)
     if params.kind == "stylish":
-        cycles = 1 + np.floor(seeds.uniform(ids, 4) * 2)
-        phase = seeds.uniform(ids, 5, 0, 2 * np.pi)
+        cycles = 1 + np.floor(seeds.uniform(ids, _MarkStream.CYCLES) * 2)
+        phase = seeds.uniform(ids, _MarkStream.PHASE, 0, 2 * np.pi)
         lift = 0.06 * length[:, None] * np.sin(2 * np.pi * cycles[:, None] * s + phase[:, None])
         up = down = 0.5 * thick[:, None] * leaf
     else:
         grid = np.broadcast_to(s, (count, _GUIDES))
-        up = thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, 10)
+        up = thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, _MarkStream.UP_WIDTH)
         if params.kind == "stylish-ripple":
             down = 0.15 * thick[:, None] * leaf
         else:
-            down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, 20)
+            down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, _MarkStream.DOWN_WIDTH)
     if world:
         return _project_marks(params, ctx, x, y, along, lift, up, down)
-    skeleton = np.stack([x[:, None] + along, y[:, None] + lift], axis=-1)
-    return skeleton, up, down
+    return np.stack([x[:, None] + along, y[:, None] + lift], axis=-1), up, down
 
 
 def _project_marks(params: ShimmerParams, ctx: FrameContext, x, z, along, lift, up, down):
@@ -228,7 +252,7 @@ def _crest_heading(environment) -> float:
 
 def cost(params: ShimmerParams, ctx: FrameContext) -> float:
     """Elements of a frame: two cels of marks, each an outline of 2 (_GUIDES - 1) + 4 Béziers."""
-    _, count = _marks(params, ctx)
+    count = _count(params, ctx, _area(params, ctx))
     vertices = 3 * (2 * (_GUIDES - 1) + 4) + 2
     if ctx.space == "world":
         length, thickness = 0.05 * ctx.size, 0.01 * ctx.size      # metres on screen: follows the camera

@@ -58,13 +58,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
+from ..control import combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
-from ._tracks import (LEVELS, WORLD_CELL, Slots, depth_bands, lattice, mean_period, on_screen, slide, world_area,
-                      world_cells, world_ground)
+from ._tracks import (LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice, mean_period, on_screen,
+                      slide, world_area, world_cells, world_ground, world_presence)
 from . import _cost
 from .base import FrameContext, check_ground_area, number, numbers, register
 from .base import color as colour_param
@@ -84,6 +86,39 @@ _FIZZLE_HEIGHTS = (0.15, 0.9)              # share of the frame height
 _FIZZLE_FADE = 0.05                        # shrink distance, share of the frame height
 _HALOS = ((1.65, 0.10), (1.3, 0.22))      # (radius, opacity) shares: a soft edge
 _MAX_TILT = 1.3                            # |angle| + gust amplitude: tracks must still fall
+
+
+class _GustStream(IntEnum):
+    """The gust node's one draw."""
+
+    ANGLE = 0        # the wind angle's slow noise
+
+
+class _TrackStream(IntEnum):
+    """Per-track draws on a level's (or world space's) tracks node, beside the lattice
+    offsets or cell places `_tracks` draws there."""
+
+    PERIOD = 2       # slot period
+    PHASE = 3        # slot phase
+    TURN = 5         # world: the wave plane's turn about the vertical
+
+
+class _WaveStream(IntEnum):
+    """Draws of a track's wave, on the waves node: per wave point, or per track."""
+
+    ALONG = 0        # a point's jitter along the base line
+    SIDE = 1         # which side the first point swings to (per track)
+    BREATHE = 2      # a point's offset breathing
+    ACROSS = 3       # a point's offset from the base line
+    POINTS = 4       # how many points the wave has (per track)
+
+
+class _FlakeStream(IntEnum):
+    """Per-flake draws, on the flakes node."""
+
+    SIZE = 0
+    FIZZLE = 1       # whether it fizzles
+    FIZZLE_HEIGHT = 2
 
 
 def _increasing(name: str, values: tuple) -> None:
@@ -183,7 +218,7 @@ def wind_angles(params: SnowParams, ctx: FrameContext, ages: np.ndarray) -> np.n
         return np.full(np.shape(ages), params.angle)
     times = (ctx.index - np.asarray(ages, dtype=np.float64)) / (period * ctx.fps)
     return params.angle + amplitude * ctx.seeds.child("snow", "gust").noise(np.zeros(np.shape(ages), np.int64),
-                                                                            times)
+                                                                            times, _GustStream.ANGLE)
 
 
 def _carried(params: SnowParams, ctx: FrameContext, speed: float, ages: np.ndarray) -> np.ndarray:
@@ -217,8 +252,8 @@ def snow_tracks(params: SnowParams, ctx: FrameContext, level: _Level) -> SnowTra
     right = ctx.width - level.length * min(np.sin(extreme[0]), 0.0) + level.sway + level.radius * 3
     ids, offsets = lattice(left, right, _TRACK_SPACING * ctx.height, seeds)
     anchors = np.stack([offsets, np.full(len(ids), level.start)], axis=-1)
-    period = seeds.uniform(ids, 2, *_PERIOD) * ctx.height
-    return SnowTracks(level, ids, anchors, period, seeds.uniform(ids, 3) * period)
+    period = seeds.uniform(ids, _TrackStream.PERIOD, *_PERIOD) * ctx.height
+    return SnowTracks(level, ids, anchors, period, seeds.uniform(ids, _TrackStream.PHASE) * period)
 
 
 def track_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: int):
@@ -227,12 +262,12 @@ def track_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: 
     seeds = ctx.seeds.child("snow", tracks.level.name, "waves")
     ids = tracks.ids[rows]
     points = np.arange(1, count + 1)
-    point_ids = ids[:, None] * 8 + points
+    point_ids = combine_ids(ids[:, None], points, 8)
     length = tracks.level.length
-    along = length * (points + _POINT_JITTER * seeds.rnd(point_ids, 0)) / (count + 1)
-    side = np.where(seeds.uniform(ids, 1) < 0.5, -1.0, 1.0)[:, None] * (-1.0) ** points
-    breathe = 1.0 + _BREATHE * seeds.noise(point_ids, ctx.time / _BREATHE_PERIOD, 2)
-    across = side * tracks.level.sway * seeds.uniform(point_ids, 3, 0.5, 1.0) * breathe
+    along = length * (points + _POINT_JITTER * seeds.rnd(point_ids, _WaveStream.ALONG)) / (count + 1)
+    side = np.where(seeds.uniform(ids, _WaveStream.SIDE) < 0.5, -1.0, 1.0)[:, None] * (-1.0) ** points
+    breathe = 1.0 + _BREATHE * seeds.noise(point_ids, ctx.time / _BREATHE_PERIOD, _WaveStream.BREATHE)
+    across = side * tracks.level.sway * seeds.uniform(point_ids, _WaveStream.ACROSS, 0.5, 1.0) * breathe
     ends = np.zeros((len(ids), 1))
     return np.stack([np.concatenate([ends, along, ends + length], axis=1),
                      np.concatenate([ends, across, ends], axis=1)], axis=-1)
@@ -240,7 +275,7 @@ def track_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray, count: 
 
 def _wave_counts(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray) -> np.ndarray:
     low, high = _WAVE_POINTS
-    draw = ctx.seeds.child("snow", tracks.level.name, "waves").uniform(tracks.ids[rows], 4)
+    draw = ctx.seeds.child("snow", tracks.level.name, "waves").uniform(tracks.ids[rows], _WaveStream.POINTS)
     return low + np.floor(draw * (high - low + 1)).astype(np.int64)
 
 
@@ -273,8 +308,8 @@ class Flakes:
     level: str
     track_ids: np.ndarray    # (N,)
     ids: np.ndarray          # (N,) flake identity (stable while it falls)
-    centres: np.ndarray      # (N, 2)
-    radii: np.ndarray        # (N,) after fizzling (a fizzled flake is not listed)
+    centres: np.ndarray      # (N, 2) px (world units, (N, 3), before projection)
+    radii: np.ndarray        # (N,) after fizzling (a fizzled flake is not listed), px (world units)
     fizzling: np.ndarray     # (N,) bool: this flake melts away at `ends`
     ends: np.ndarray         # (N,) y at which a fizzling flake is gone (inf for the others)
 
@@ -299,9 +334,10 @@ def flake_positions(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
         local = _on_waves(ctx, tracks, slots.track, slots.along)
         centres = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * across_now
         flake_seeds = ctx.seeds.child("snow", level.name, "flakes")
-        radii = level.radius * flake_seeds.uniform(slots.ids, 0, *_SIZE_SPREAD)
-        fizzling = flake_seeds.uniform(slots.ids, 1) < params.fizzle * _FIZZLE_SHARE[level.name]
-        ends = np.where(fizzling, ctx.height * flake_seeds.uniform(slots.ids, 2, *_FIZZLE_HEIGHTS), np.inf)
+        radii = level.radius * flake_seeds.uniform(slots.ids, _FlakeStream.SIZE, *_SIZE_SPREAD)
+        fizzling = flake_seeds.uniform(slots.ids, _FlakeStream.FIZZLE) < params.fizzle * _FIZZLE_SHARE[level.name]
+        ends = np.where(fizzling, ctx.height * flake_seeds.uniform(slots.ids, _FlakeStream.FIZZLE_HEIGHT,
+                                                                   *_FIZZLE_HEIGHTS), np.inf)
         radii = radii * np.clip((ends - carried[:, 1]) / (_FIZZLE_FADE * ctx.height), 0.0, 1.0)
         inside = (radii > 0) & on_screen(centres, ctx.width, ctx.height, radii)
         result[level.name] = Flakes(level.name, tracks.ids[slots.track][inside], slots.ids[inside],
@@ -333,13 +369,11 @@ def _debug_group(params: SnowParams, ctx: FrameContext, flakes: dict[str, Flakes
     return Group("debug", tuple(children))
 
 
-# --- world space (EFFECTS.md §4.3, §0 "2D and 3D") -------------------------------------------
+# --- world space (EFFECTS.md §4.3, §0 "2D and 3D"): the skeleton in world units, projected --
 
 _WORLD_FALL = 2.2          # units per second times `crossing`: 1.1 units/s for the source's two seconds
 _WORLD_TOP = 10.0          # default start plane, units above the ground
-_WORLD_TRACKS = 2          # tracks per ground cell
 _WORLD_PERIOD = (1.0, 1.9) # track slot period range, units along the base line
-_WORLD_SIZE = 0.03         # default flake radius, units
 _WORLD_NEAR = 1.2          # flakes nearer the camera than this are left out (no lens-sized blobs)
 _WORLD_FADE = 40.0         # and those farther than this: lost in the snowfall
 _WORLD_SETTLE = 0.05       # a flake shrinks away over this height above the ground (settling)
@@ -351,26 +385,14 @@ def _world_level(params: SnowParams, ctx: FrameContext, fall: float) -> _Level:
     sway = params.sway * params.speeds[-1]
     length = fall / np.cos(tilt) * (1.0 + 2.0 * sway)
     low, high = _WORLD_PERIOD
-    effective_period = mean_period(low, high)
-    presence = params.flakes / (_WORLD_TRACKS / WORLD_CELL ** 2) * effective_period / (fall / np.cos(params.angle))
+    presence = world_presence(params.flakes, mean_period(low, high), fall / np.cos(params.angle))
     return _Level("world", _WORLD_FALL / params.crossing / ctx.fps, params.flake_size, sway * length, length, 0.0,
-                  float(min(presence, 1.0)))
+                  presence)
 
 
-@dataclass(frozen=True)
-class WorldFlakes:
-    """Visible world flakes of one frame, farthest first."""
-
-    ids: np.ndarray          # (N,)
-    points: np.ndarray       # (N, 3) world
-    centres: np.ndarray      # (N, 2) screen
-    depth: np.ndarray        # (N,)
-    radii: np.ndarray        # (N,) px (world radius times camera.scale_at(depth))
-    levels: np.ndarray       # (N,) 0 back, 1 middle, 2 front (depth bands)
-
-
-def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
-    """Flakes on wavy world tracks from the top plane down to the ground, projected.
+def world_flake_skeleton(params: SnowParams, ctx: FrameContext) -> Flakes:
+    """The flakes of frame ctx.index in world units (level "world"): centres (N, 3) on wavy
+    world tracks from the top plane down to the ground, radii in units.
 
     As on screen, a flake is carried by the wind (its track's base direction integrated
     over its past, + angle toward world +x) and swings off it on the wavy spline; the
@@ -379,14 +401,13 @@ def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
     """
     seeds = ctx.seeds.child("snow", "world")
     top = params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP
-    ground = world_ground(ctx)
-    fall = max(top - ground, 1e-6)
+    fall = max(top - world_ground(ctx), 1e-6)
     level = _world_level(params, ctx, fall)
-    ids, xz = world_cells(world_area(params.area, ctx.camera), _WORLD_TRACKS, seeds)
+    ids, xz = world_cells(world_area(params.area, ctx.camera), WORLD_TRACKS, seeds)
     # Start upwind, so that the mean track lands inside the area.
     anchors = np.stack([xz[:, 0] - fall * np.tan(params.angle), np.full(len(ids), top), xz[:, 1]], axis=-1)
-    period = seeds.uniform(ids, 2, *_WORLD_PERIOD)
-    tracks = SnowTracks(level, ids, anchors, period, seeds.uniform(ids, 3) * period)
+    period = seeds.uniform(ids, _TrackStream.PERIOD, *_WORLD_PERIOD)
+    tracks = SnowTracks(level, ids, anchors, period, seeds.uniform(ids, _TrackStream.PHASE) * period)
     slots = slide(ids, period, tracks.phase, level.speed * ctx.index, np.zeros(len(ids)), np.full(len(ids), level.length),
                   level.presence, _SLOT_JITTER, seeds.child("slots"))
     carried_2d = _carried(params, ctx, level.speed, slots.along / level.speed)
@@ -394,33 +415,29 @@ def world_flakes(params: SnowParams, ctx: FrameContext) -> WorldFlakes:
     local = _on_waves(ctx, tracks, slots.track, slots.along)
     angle_now = float(wind_angles(params, ctx, np.zeros(1))[0])
     along_now = np.array([np.sin(angle_now), -np.cos(angle_now), 0.0])
-    turn = np.pi * seeds.uniform(ids[slots.track], 5)
+    turn = np.pi * seeds.uniform(ids[slots.track], _TrackStream.TURN)
     side = np.stack([np.cos(turn), np.zeros(len(turn)), np.sin(turn)], axis=-1)
     side -= (side @ along_now)[:, None] * along_now
     side /= np.maximum(np.linalg.norm(side, axis=-1, keepdims=True), 1e-12)
-    points = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * side
-    camera = ctx.camera
-    centres, depth, _ = camera.project(points, ctx.width, ctx.height)
-    flake_seeds = seeds.child("flakes")
-    settle = np.clip((points[:, 1] - ground) / _WORLD_SETTLE, 0.0, 1.0)
-    radii = level.radius * flake_seeds.uniform(slots.ids, 0, *_SIZE_SPREAD) * camera.scale_at(depth, ctx.height)
-    radii = np.maximum(radii, _SMALLEST) * settle
+    centres = carried + (local[:, :1] - slots.along[:, None]) * along_now + local[:, 1:] * side
+    radii = level.radius * seeds.child("flakes").uniform(slots.ids, _FlakeStream.SIZE, *_SIZE_SPREAD)
+    count = len(slots.ids)
+    return Flakes("world", ids[slots.track], slots.ids, centres, radii, np.zeros(count, bool), np.full(count, np.inf))
+
+
+def world_flakes(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
+    """The world flakes projected: radii are the camera's px per unit at each flake times its
+    radius (at least 0.4 px), shrinking away as it settles on the ground; sorted into the
+    levels by depth band, farthest first in each; too near, too far and off screen left out."""
+    flakes, camera = world_flake_skeleton(params, ctx), ctx.camera
+    centres, depth, _ = camera.project(flakes.centres, ctx.width, ctx.height)
+    settle = np.clip((flakes.centres[:, 1] - world_ground(ctx)) / _WORLD_SETTLE, 0.0, 1.0)
+    radii = np.maximum(flakes.radii * camera.scale_at(depth, ctx.height), _SMALLEST) * settle
     seen = ((depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & (radii > 0)
             & on_screen(centres, ctx.width, ctx.height, radii * _HALOS[0][0]))
-    pick = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
-    return WorldFlakes(slots.ids[pick], points[pick], centres[pick], depth[pick], radii[pick],
-                       depth_bands(depth[pick], camera))
-
-
-def _draw_world(params: SnowParams, ctx: FrameContext) -> list[Group]:
-    flakes = world_flakes(params, ctx)
-    parts = []
-    for index, level in enumerate(LEVELS):
-        mine = flakes.levels == index
-        parts.append(_level_group(params, Flakes(level, flakes.ids[mine], flakes.ids[mine], flakes.centres[mine],
-                                                 flakes.radii[mine], np.zeros(int(mine.sum()), bool),
-                                                 np.full(int(mine.sum()), np.inf))))
-    return parts
+    levels = depth_levels(seen, depth, camera)
+    return {level: Flakes(level, flakes.track_ids[mine], flakes.ids[mine], centres[mine], radii[mine],
+                          flakes.fizzling[mine], flakes.ends[mine]) for level, mine in levels.items()}
 
 
 def cost(params: SnowParams, ctx: FrameContext) -> float:
@@ -433,7 +450,7 @@ def cost(params: SnowParams, ctx: FrameContext) -> float:
         level = _world_level(params, ctx, fall)
         x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
         area = (x_max - x_min + 2 * WORLD_CELL) * (z_max - z_min + 2 * WORLD_CELL)
-        slots = _WORLD_TRACKS * area / WORLD_CELL ** 2 * (level.length / mean_period(*_WORLD_PERIOD) + 2)
+        slots = WORLD_TRACKS * area / WORLD_CELL ** 2 * (level.length / mean_period(*_WORLD_PERIOD) + 2)
         # Flakes are drawn between _WORLD_NEAR and _WORLD_FADE in front of the camera only.
         half_view = math.atan(math.tan(math.radians(ctx.camera.fov) / 2) * ctx.width / ctx.height)
         seen = min(1.0, _WORLD_FADE ** 2 * math.tan(half_view) / area)
@@ -459,10 +476,9 @@ def cost(params: SnowParams, ctx: FrameContext) -> float:
           spaces=("screen", "world"), cost=cost, cost_drivers=("density", "sizes", "area", "flakes", "top"))
 def draw(params: SnowParams, ctx: FrameContext) -> list[Group]:
     """Snow: three depth levels of flakes drifting down wavy tracks; gusts turn the tracks."""
-    if ctx.space == "world":
-        return _draw_world(params, ctx)
-    flakes = flake_positions(params, ctx)
+    flakes = world_flakes(params, ctx) if ctx.space == "world" else flake_positions(params, ctx)
     parts = [_level_group(params, flakes[level]) for level in LEVELS]
-    if ctx.debug:
+    # The track overlay is drawn in the frame's plane; world tracks turn in depth.
+    if ctx.debug and ctx.space != "world":
         parts.append(_debug_group(params, ctx, flakes))
     return parts

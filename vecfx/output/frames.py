@@ -29,9 +29,13 @@ import ctypes
 import errno
 import multiprocessing
 import os
+import re
 import signal
+import string
 import threading
 import time
+import unicodedata
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from ..files import clean_stale_parts, sync_files, write_file
@@ -45,6 +49,10 @@ class MissingExtra(ImportError):
     """An optional extra (Dask, video) is not installed; the message says how to install it."""
 
 
+class SchedulerAddressError(ValueError):
+    """A Dask scheduler address that names no reachable kind of scheduler."""
+
+
 @dataclass(frozen=True)
 class FrameResult:
     index: int
@@ -55,14 +63,70 @@ class FrameResult:
     files: tuple[tuple[str, str, int], ...] = ()
 
 
-def check_pattern(pattern: str) -> str:
-    """The name pattern, or ValueError: it must name the frame and nothing else."""
+# A file name is at most 255 bytes on the filesystems vecfx writes to (NAME_MAX on Linux
+# and macOS, NTFS); the stem leaves room for the longest extension, ".json".
+STEM_BYTES = 255 - len(".json")
+# The format spec a {frame} field may have: fill and align, sign, zero padding, width,
+# grouping and the decimal type, nothing else. Decimal only: every field then writes at
+# least one digit, so no frame's stem can be empty, "..", or a name the folder already
+# uses (hexadecimal letters can spell "manifest").
+_FRAME_SPEC = re.compile(r"(?:(?P<fill>.)?[<>=^])?[-+ ]?0?(?P<width>[0-9]*)[,_]?d?", re.DOTALL)
+
+
+class PatternError(ValueError):
+    """A --name pattern that cannot name every frame's files inside the output folder."""
+
+
+def _refuse(pattern: str, reason: str) -> PatternError:
+    return PatternError(f"--name {pattern!r}: {reason}; use literal text and {{frame}} with an integer format, "
+                        f"e.g. shot010_{{frame:04d}}")
+
+
+def _check_name_text(pattern: str, text: str) -> None:
+    """Literal text and fill characters of a pattern: no folder separators, NUL or other
+    control characters, and encodable as a file name."""
+    for separator in {"/", os.sep, os.altsep} - {None}:
+        if separator in text:
+            raise _refuse(pattern, f"{separator!r} would put frames in another folder")
+    control = next((c for c in text if unicodedata.category(c) == "Cc"), None)
+    if control is not None:
+        raise _refuse(pattern, f"control character {control!r} in a file name")
     try:
-        first, second = pattern.format(frame=1), pattern.format(frame=2)
-    except (KeyError, IndexError, ValueError) as error:
-        raise ValueError(f"--name {pattern!r} must use only {{frame}} (e.g. shot010_{{frame:04d}}): {error}") from None
-    if first == second or "/" in first or first in ("", ".", ".."):
-        raise ValueError(f"--name {pattern!r} must contain {{frame}} and no '/'")
+        os.fsencode(text)
+    except UnicodeEncodeError:
+        raise _refuse(pattern, f"{text!r} cannot be written as a file name") from None
+
+
+def check_pattern(pattern: str, frames: range | None = None) -> str:
+    """The name pattern, or PatternError (a ValueError): literal text and at least one
+    {frame} field with an integer format, whose stem fits a file name for every frame of
+    `frames` (default frame 0 alone)."""
+    try:
+        pieces = list(string.Formatter().parse(pattern))
+    except ValueError as error:
+        raise _refuse(pattern, str(error)) from None
+    fields = 0
+    for literal, field, spec, conversion in pieces:
+        _check_name_text(pattern, literal)
+        if field is None:
+            continue
+        if field != "frame" or conversion is not None:
+            raise _refuse(pattern, f"{{{field}{'!' + conversion if conversion else ''}}} is not {{frame}}")
+        shape = _FRAME_SPEC.fullmatch(spec)
+        if shape is None:
+            raise _refuse(pattern, f"{{frame:{spec}}} is not an integer format (fill, align, sign, 0, width, d)")
+        _check_name_text(pattern, shape["fill"] or "")
+        if int(shape["width"] or 0) > STEM_BYTES:
+            raise _refuse(pattern, f"width {shape['width']} makes names longer than {STEM_BYTES} bytes")
+        fields += 1
+    if not fields:
+        raise _refuse(pattern, "it must contain {frame}, or every frame would get the same name")
+    frames = range(1) if frames is None else frames
+    # A decimal field only grows with the number's magnitude: the longest stem is at one
+    # end of the range.
+    for index in sorted({frames[0], frames[-1]}) if frames else ():
+        if len(os.fsencode(pattern.format(frame=index))) > STEM_BYTES:
+            raise _refuse(pattern, f"frame {index}'s name is longer than {STEM_BYTES} bytes")
     return pattern
 
 
@@ -137,22 +201,38 @@ def _worker_render(arguments) -> FrameResult:
     return _render_one(_WORKER_SCENE, *arguments)
 
 
+class WorkerDied(RuntimeError):
+    """A pool worker process ended without a result (killed, or out of memory)."""
+
+
 def _pool_results(scene, jobs, workers: int):
-    """Results of `jobs` in order, with a bounded number in flight; cancels the rest on exit."""
+    """Results of `jobs` in order, with a bounded number in flight; cancels the rest on exit.
+    WorkerDied if a worker process dies: the pool cannot go on without it."""
     context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=_worker_init,
-                                                  initargs=(scene, os.getpid()))
+    # A forking pool starts all its processes at once: no more than there are frames.
+    pool = concurrent.futures.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context,
+                                                  initializer=_worker_init, initargs=(scene, os.getpid()))
     pending = collections.deque()
     jobs = iter(jobs)
+
+    def submit(job) -> None:
+        pending.append((job[3], pool.submit(_worker_render, job)))
+
     try:
         for job in jobs:
-            pending.append(pool.submit(_worker_render, job))
+            submit(job)
             if len(pending) >= workers * 4:
                 break
         while pending:
-            result = pending.popleft().result()
+            index, future = pending.popleft()
+            try:
+                result = future.result()
+            except BrokenProcessPool:
+                raise WorkerDied(f"a worker process died (it was killed, or ran out of memory) before frame "
+                                 f"{index} was finished; the frames finished before it are kept: --resume "
+                                 f"continues") from None
             for job in jobs:
-                pending.append(pool.submit(_worker_render, job))
+                submit(job)
                 break
             yield result
     finally:
@@ -165,12 +245,24 @@ def _dask_render(scene, arguments) -> FrameResult:
     return _render_one(scene, *arguments, durable=True)
 
 
-def _dask_results(scene, jobs, scheduler: str):
-    """Results of `jobs` in order from the Dask cluster at `scheduler` (extra `dask`)."""
+def _check_scheduler(scheduler: str) -> None:
+    """MissingExtra without Dask distributed, SchedulerAddressError for an address that
+    names no scheduler (a Client would wait out its timeout on it)."""
     try:
-        from distributed import Client
+        from distributed import comm
     except ImportError:
         raise MissingExtra("--scheduler needs Dask distributed: pip install 'vecfx[dask]'") from None
+    try:
+        comm.get_address_host_port(scheduler)
+    except ValueError as error:
+        raise SchedulerAddressError(f"--scheduler {scheduler!r}: {error} (e.g. tcp://10.0.0.5:8786)") from None
+
+
+def _dask_results(scene, jobs, scheduler: str):
+    """Results of `jobs` in order from the Dask cluster at `scheduler` (extra `dask`;
+    checked by _check_scheduler)."""
+    from distributed import Client
+
     try:
         client = Client(scheduler, timeout="10s", set_as_default=False)
     except (OSError, TimeoutError) as error:
@@ -205,8 +297,10 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     for fmt in formats:
         if fmt not in FORMATS:
             raise ValueError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
-    check_pattern(pattern)
     frames = shard_frames(range(scene.frames) if frames is None else frames, shard)
+    check_pattern(pattern, frames)
+    if scheduler:
+        _check_scheduler(scheduler)
     out = os.path.abspath(os.fspath(out))
     try:
         os.makedirs(out, exist_ok=True)
@@ -243,5 +337,6 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
         manifest.save(strict=completed)
 
 
-__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "check_pattern", "clean_stale_parts",
-           "frame_paths", "render_frames", "shard_frames", "sync_files", "write_file"]
+__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "PatternError", "STEM_BYTES", "SchedulerAddressError",
+           "WorkerDied", "check_pattern", "clean_stale_parts", "frame_paths", "render_frames", "shard_frames",
+           "sync_files", "write_file"]
