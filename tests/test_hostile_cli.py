@@ -195,9 +195,10 @@ CASES = {
                                            "b": {"parts": {"p\x01": [[0, 0], [1, 0], [1, 1]]}}})),
                                       check=lambda work: all_svg_parse(work / "out")),
     # User text that lands in files: names XML cannot hold, file names that are not UTF-8.
+    # Names are refused at load (a control character in a name is a typo, not a wish).
     "scene-names-xml-cannot-hold": Case(["render", "odd.toml", "--format", "svg,pdf,json", "--frames", "0:1",
-                                         "--quiet"], (0, 2), "layer", prepare=plant("odd.toml", ODD_SCENE),
-                                        check=lambda work: all_svg_parse(work / "out")),
+                                         "--quiet"], 2, "scene.name: must not contain control characters",
+                                        prepare=plant("odd.toml", ODD_SCENE)),
     "name-not-utf8": Case([*RIVER, "--frames", "0:1", "--name", os.fsdecode(b"\xff{frame}")], 0,
                           check=lambda work: set(os.listdir(os.fsencode(work / "out"))) == {
                               b"\xff0.png", b"\xff0.svg", b"manifest.json"}),

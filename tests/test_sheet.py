@@ -93,15 +93,16 @@ def test_scene_names_with_odd_characters_are_set_as_text(tmp_path):
     assert reader.pages[0].extract_text().startswith("odd (name) \\ <&> é")
 
 
-def test_names_cairo_cannot_take_are_set_with_replacement_characters():
-    """NUL would end Cairo's C string and a lone surrogate has no UTF-8."""
+def test_scene_names_with_pdf_syntax_are_set_as_text():
+    """Parentheses and backslashes are PDF string syntax; the sheet sets them as text.
+    (Names with control characters are refused when the scene is made.)"""
     import io
 
     from vecfx import Scene
     from vecfx.output.sheet import sheet_bytes
 
-    scene = Scene(width=160, height=128, frames=1, name="nul\x00 bell\x07 lone\ud800 end")
+    scene = Scene(width=160, height=128, frames=1, name="a (b) \\c é <&>")
     scene.add("river")
     reader = PdfReader(io.BytesIO(sheet_bytes(scene)))
-    assert reader.metadata.title == "nul\ufffd bell\ufffd lone\ufffd end storyboard"
-    assert reader.pages[0].extract_text().startswith("nul\ufffd bell\ufffd lone\ufffd end")
+    assert reader.metadata.title == "a (b) \\c é <&> storyboard"
+    assert reader.pages[0].extract_text().startswith("a (b) \\c é <&>")
