@@ -53,6 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry import polygon_area, polyline_length
 from .interpolate import METHODS
 
@@ -62,7 +63,7 @@ _SVG = "{http://www.w3.org/2000/svg}"
 _INKSCAPE_LABEL = "{http://www.inkscape.org/namespaces/inkscape}label"
 
 
-class KeysError(ValueError):
+class KeysError(InputError):
     """A key file that cannot be used; the message names the file, the place and the fix."""
 
 

@@ -38,6 +38,7 @@ import unicodedata
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
+from ..errors import InputError, MissingExtra
 from ..files import clean_stale_parts, sync_files, write_file
 from ..render import FORMATS, PNG_COMPRESSION, to_bytes
 from .manifest import Manifest, digest
@@ -45,11 +46,7 @@ from .manifest import Manifest, digest
 DEFAULT_PATTERN = "frame_{frame:04d}"
 
 
-class MissingExtra(ImportError):
-    """An optional extra (Dask, video) is not installed; the message says how to install it."""
-
-
-class SchedulerAddressError(ValueError):
+class SchedulerAddressError(InputError):
     """A Dask scheduler address that names no reachable kind of scheduler."""
 
 
@@ -73,7 +70,7 @@ STEM_BYTES = 255 - len(".json")
 _FRAME_SPEC = re.compile(r"(?:(?P<fill>.)?[<>=^])?[-+ ]?0?(?P<width>[0-9]*)[,_]?d?", re.DOTALL)
 
 
-class PatternError(ValueError):
+class PatternError(InputError):
     """A --name pattern that cannot name every frame's files inside the output folder."""
 
 
@@ -142,7 +139,7 @@ def shard_frames(frames: range, shard: tuple[int, int] | None) -> range:
         return frames
     number, count = shard
     if not (isinstance(count, int) and isinstance(number, int) and 1 <= number <= count):
-        raise ValueError(f"shard must be I/N with 1 <= I <= N, got {number}/{count}")
+        raise InputError(f"shard must be I/N with 1 <= I <= N, got {number}/{count}")
     return frames[number - 1::count]
 
 
@@ -281,6 +278,33 @@ def _dask_results(scene, jobs, scheduler: str):
 
 # --- the render loop -------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class FramePlan:
+    """A checked render: the frames to write (the shard's share, in order), their formats,
+    the file name pattern, the shard and the Dask scheduler address."""
+    frames: range
+    formats: tuple[str, ...]
+    pattern: str = DEFAULT_PATTERN
+    shard: tuple[int, int] | None = None
+    scheduler: str | None = None
+
+
+def plan_frames(scene, formats=("png", "svg"), frames: range | None = None, pattern: str = DEFAULT_PATTERN,
+                shard: tuple[int, int] | None = None, scheduler: str | None = None) -> FramePlan:
+    """The FramePlan of rendering `frames` (default all; with `shard` only its share) of
+    `scene`. Raises an InputError (PatternError, SchedulerAddressError, MissingExtra, ...)
+    before anything is written."""
+    formats = tuple(formats)
+    for fmt in formats:
+        if fmt not in FORMATS:
+            raise InputError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
+    frames = shard_frames(range(scene.frames) if frames is None else frames, shard)
+    check_pattern(pattern, frames)
+    if scheduler:
+        _check_scheduler(scheduler)
+    return FramePlan(frames, formats, pattern, shard, scheduler)
+
+
 def render_frames(scene, out, formats=("png", "svg"), frames: range | None = None, workers: int = 1,
                   resume: bool = False, pattern: str = DEFAULT_PATTERN, shard: tuple[int, int] | None = None,
                   scheduler: str | None = None, png_compression: int = PNG_COMPRESSION):
@@ -293,14 +317,14 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     address; the folder must be on a filesystem the Dask workers share.
     `png_compression`: zlib level 0-9 for PNG files.
     """
-    formats = tuple(formats)
-    for fmt in formats:
-        if fmt not in FORMATS:
-            raise ValueError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
-    frames = shard_frames(range(scene.frames) if frames is None else frames, shard)
-    check_pattern(pattern, frames)
-    if scheduler:
-        _check_scheduler(scheduler)
+    plan = plan_frames(scene, formats, frames, pattern, shard, scheduler)
+    yield from write_frames(scene, out, plan, workers, resume, png_compression)
+
+
+def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = False,
+                 png_compression: int = PNG_COMPRESSION):
+    """Render the frames of `plan` (from plan_frames) into folder `out`, as render_frames."""
+    formats, pattern, shard, scheduler = plan.formats, plan.pattern, plan.shard, plan.scheduler
     out = os.path.abspath(os.fspath(out))
     try:
         os.makedirs(out, exist_ok=True)
@@ -309,7 +333,7 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     clean_stale_parts(out)
     manifest = Manifest.open(out, scene, resume, shared=shard is not None)
     todo = []
-    for index in frames:
+    for index in plan.frames:
         paths = frame_paths(out, pattern, index, formats)
         write = formats
         if resume:
@@ -337,6 +361,6 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
         manifest.save(strict=completed)
 
 
-__all__ = ["DEFAULT_PATTERN", "FrameResult", "MissingExtra", "PatternError", "STEM_BYTES", "SchedulerAddressError",
-           "WorkerDied", "check_pattern", "clean_stale_parts", "frame_paths", "render_frames", "shard_frames",
-           "sync_files", "write_file"]
+__all__ = ["DEFAULT_PATTERN", "FramePlan", "FrameResult", "MissingExtra", "PatternError", "STEM_BYTES",
+           "SchedulerAddressError", "WorkerDied", "check_pattern", "clean_stale_parts", "frame_paths", "plan_frames",
+           "render_frames", "shard_frames", "sync_files", "write_file", "write_frames"]

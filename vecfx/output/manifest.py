@@ -46,6 +46,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .. import __version__
+from ..errors import InputError
 from ..files import sync_files, write_file
 
 MANIFEST_NAME = "manifest.json"
@@ -54,7 +55,7 @@ MANIFEST_NAME = "manifest.json"
 _SAVE_EVERY_SECONDS = 1.0
 
 
-class ManifestMismatch(ValueError):
+class ManifestMismatch(InputError):
     """The folder holds a render of a different scene or vecfx version."""
 
 
