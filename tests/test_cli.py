@@ -125,7 +125,7 @@ def test_progress_on_a_log_is_a_line_at_the_start_and_the_end(tmp_path, capsys, 
     """Not a terminal (capsys): whole lines, no carriage returns, at most one every
     LOG_PROGRESS_SECONDS between the first and the last (made long, so a slow machine
     cannot add a line in between)."""
-    monkeypatch.setattr("vecfx.cli.LOG_PROGRESS_SECONDS", 3600)
+    monkeypatch.setattr("vecfx.cli.common.LOG_PROGRESS_SECONDS", 3600)
     assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:6", "--out", str(tmp_path)]) == 0
     lines = capsys.readouterr().err.splitlines()
     assert "\r" not in "".join(lines) and len(lines) == 2, lines

@@ -14,10 +14,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from vecfx.cli import assess
 from vecfx.morph import (acceptable, area, area_error, assess_figure, ccli, chain, eased, inbetween, intrinsic,
                          keyed, keyshape_cycle, length, overlap, pcli, segments, spacing, spring, timing,
                          turn_conflicts, turning_angles, wrap_angle)
-from vecfx.morph import assess, walk
+from vecfx.morph import walk
 from vecfx.morph.keys import KeysError, keys_from_json, keys_from_svg
 
 SAMPLES = FilePath(__file__).resolve().parent.parent / "samples" / "assess"

@@ -4,7 +4,7 @@ import pytest
 from pypdf import PdfReader
 
 from vecfx.cli import main
-from vecfx.output._command import timecode
+from vecfx.output.timecode import timecode
 
 SMALL = ["--effect", "river", "--size", "160x128", "--quiet"]
 

@@ -1,4 +1,5 @@
-"""One assessment of a key pair: every method's in-betweens and errors, and its table.
+"""One assessment of a key pair: every method's in-betweens and errors, its table, and
+the drawn in-betweens as frames.
 
 `make_study` in-betweens each part of the figure by each method twice: at the drawn
 in-betweens (t = k / (steps + 1), through an easing if asked) and on a dense grid
@@ -8,15 +9,18 @@ luck between the drawn in-betweens. Keys are included in the drawn set (t = 0, 1
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..control import ease
+from ..display import Color, Frame, Group, Path, Stroke, polyline
 from .criteria import FigureResult, assess_figure, timing, turn_conflicts
 from .keys import KeyPair
 
 DENSE = 201
+FRAME_MARGIN = 0.08              # around the shapes, as a share of their extent, without a canvas
 WHOLE = "whole figure"
 METHOD_NOTES = {
     "ccli": "corresponding points, straight lines",
@@ -145,3 +149,41 @@ def describe_segments(segments) -> str:
     if numbers == list(range(numbers[0], numbers[-1] + 1)):
         return f"segments {numbers[0]}-{numbers[-1]}"
     return "segments " + ", ".join(map(str, numbers))
+
+
+def _canvas(keys: KeyPair, shapes: list[np.ndarray]) -> tuple[float, float, float, float]:
+    if keys.canvas is not None:
+        return keys.canvas
+    points = np.concatenate([s.reshape(-1, 2) for s in shapes])
+    low, high = points.min(axis=0), points.max(axis=0)
+    pad = FRAME_MARGIN * float(max(high - low)) + 1.0
+    return (float(low[0] - pad), float(low[1] - pad), float(high[0] - low[0] + 2 * pad),
+            float(high[1] - low[1] + 2 * pad))
+
+
+_FILL = Color.parse("#dfe7f1")
+_INK = Color.parse("#2b3a4a")
+
+
+def inbetween_frames(keys: KeyPair, figure: FigureResult) -> list[Frame]:
+    """Frames 0..steps+1 of a method's drawn in-betweens (`Study.drawn[method]`): key a,
+    the in-betweens, key b; one group per part, on the key file's canvas (else the shapes'
+    bounds with a margin), at least 16 pixels a side.
+
+    `Frame.time` carries the in-between parameter t of the frame.
+    """
+    parts = figure.parts
+    x, y, width, height = _canvas(keys, [p.shapes for p in parts.values()])
+    size = (max(16, math.ceil(width)), max(16, math.ceil(height)))
+    line = max(1.0, 0.004 * max(size))
+    frames = []
+    times = next(iter(parts.values())).t
+    for index, t in enumerate(times):
+        children = []
+        for name, part in parts.items():
+            vertices, codes = polyline(part.shapes[index], closed=part.closed)
+            path = Path(name, vertices, codes, _FILL if part.closed else None, Stroke(_INK, line, "round", "round"))
+            children.append(Group(name, (path,)))
+        root = Group("inbetween", (Group(figure.method, tuple(children), (1.0, 0.0, 0.0, 1.0, -x, -y)),))
+        frames.append(Frame(size[0], size[1], root, Color.parse("#ffffff"), index, float(t)))
+    return frames

@@ -1,4 +1,4 @@
-"""`vecfx flipbook`: the SVG frames plus a self-contained `index.html` that plays them.
+"""Flipbooks (`vecfx flipbook`): the SVG frames plus a self-contained `index.html` that plays them.
 
 The page needs nothing but the files beside it (no network, no libraries): play/pause,
 step back and forward, loop, frames per second, a scrub slider, and the frame number and
@@ -19,12 +19,9 @@ import json
 import os
 import re
 
-from ._command import add_scene_arguments, scene_and_frames, timecode
 from ..files import write_file
 from .frames import DEFAULT_PATTERN, frame_paths, render_frames
-
-COMMAND = "flipbook"
-HELP = "SVG frames and an index.html that plays them"
+from .timecode import timecode
 
 _PAGE = """<!DOCTYPE html>
 <html lang="en">
@@ -177,28 +174,3 @@ def write_flipbook(scene, out: str, frames: range | None = None, workers: int = 
     yield from render_frames(scene, out, ("svg",), frames, workers=workers, resume=resume)
     files = [os.path.basename(frame_paths(out, DEFAULT_PATTERN, index, ("svg",))[0]) for index in frames]
     write_file(os.path.join(out, "index.html"), page_html(scene, frames, files).encode("utf-8"))
-
-
-def add_arguments(parser) -> None:
-    add_scene_arguments(parser)
-    parser.add_argument("--out", required=True, help="folder for the SVG frames and index.html")
-    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    parser.add_argument("--resume", action="store_true", help="keep frames already complete")
-    parser.add_argument("--quiet", action="store_true")
-
-
-def run(args) -> int:
-    from ..cli import UsageError
-    from .manifest import ManifestMismatch
-
-    if args.workers < 1:
-        raise UsageError(f"--workers must be at least 1, got {args.workers}")
-    scene, frames = scene_and_frames(args)
-    try:
-        for _ in write_flipbook(scene, args.out, frames, args.workers, args.resume):
-            pass
-    except ManifestMismatch as error:
-        raise UsageError(str(error)) from None
-    if not args.quiet:
-        print(f"wrote {len(frames)} frames and {os.path.join(os.path.abspath(args.out), 'index.html')}")
-    return 0

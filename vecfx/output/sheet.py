@@ -1,4 +1,4 @@
-"""`vecfx sheet`: storyboard sheets — a vector PDF with frames in a grid, as many pages as needed.
+"""Storyboard sheets (`vecfx sheet`): a vector PDF with frames in a grid, as many pages as needed.
 
 Each panel is a frame drawn by the Cairo backend straight onto the PDF surface, scaled to
 fit its cell (aspect kept), clipped to the frame and outlined, with the frame number and
@@ -16,12 +16,9 @@ from dataclasses import dataclass
 
 import cairocffi
 
+from ..errors import InputError
 from ..render.cairo_backend import draw_frame, pdf_surface, text_line
-from ._command import add_scene_arguments, check_out, scene_and_frames, timecode
-from ..files import write_file
-
-COMMAND = "sheet"
-HELP = "storyboard sheets: frames in a grid on PDF pages"
+from .timecode import timecode
 
 PAPER_PT = {"a4": (595.2756, 841.8898), "letter": (612.0, 792.0)}
 MARGIN, GAP = 36.0, 12.0          # page margin and space between panels, points
@@ -96,7 +93,7 @@ def sheet_bytes(scene, frames: range | None = None, cols: int = 3, rows: int = 4
     width, height = PAPER_PT[paper]
     layout = Layout((height, width) if landscape else (width, height), cols, rows)
     if min(layout.cell()) - CAPTION <= 4:
-        raise ValueError(f"{cols}x{rows} panels do not fit on {paper} paper")
+        raise InputError(f"{cols}x{rows} panels do not fit on {paper} paper")
     pages = math.ceil(len(frames) / layout.per_page)
     buffer = io.BytesIO()
     surface = pdf_surface(buffer, *layout.page, title=f"{scene.name} storyboard")
@@ -109,34 +106,3 @@ def sheet_bytes(scene, frames: range | None = None, cols: int = 3, rows: int = 4
         context.show_page()
     surface.finish()
     return buffer.getvalue()
-
-
-def add_arguments(parser) -> None:
-    add_scene_arguments(parser)
-    parser.add_argument("--out", required=True, help="the PDF to write")
-    parser.add_argument("--cols", type=int, help="panels across (default 3, landscape 4)")
-    parser.add_argument("--rows", type=int, help="panels down (default 4, landscape 3)")
-    parser.add_argument("--paper", default="a4", choices=sorted(PAPER_PT), help="paper size (default a4)")
-    parser.add_argument("--landscape", action="store_true", help="turn the paper sideways")
-    parser.add_argument("--quiet", action="store_true")
-
-
-def run(args) -> int:
-    from ..cli import UsageError
-
-    check_out(args.out, (".pdf",))
-    cols = (4 if args.landscape else 3) if args.cols is None else args.cols
-    rows = (3 if args.landscape else 4) if args.rows is None else args.rows
-    for flag, value in (("--cols", cols), ("--rows", rows)):
-        if not 1 <= value <= 12:
-            raise UsageError(f"{flag} must lie in [1, 12], got {value}")
-    scene, frames = scene_and_frames(args)
-    try:
-        data = sheet_bytes(scene, frames, cols, rows, args.paper, args.landscape)
-    except ValueError as error:
-        raise UsageError(str(error)) from None
-    write_file(args.out, data)
-    if not args.quiet:
-        pages = math.ceil(len(frames) / (cols * rows))
-        print(f"wrote {len(frames)} frames on {pages} page{'s' * (pages != 1)} to {args.out}")
-    return 0

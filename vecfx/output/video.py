@@ -1,4 +1,4 @@
-"""`vecfx video`: the frames as an MP4 (H.264, yuv420p) or an animated GIF.
+"""The frames as an MP4 (H.264, yuv420p) or an animated GIF.
 
 Frames are rasterised by the Cairo backend at the scene's size. MP4 goes through the
 ffmpeg that the `imageio-ffmpeg` wheel carries (extra `video`); yuv420p needs even
@@ -17,16 +17,13 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from ..render.cairo_backend import raster
-from ._command import add_scene_arguments, check_out, scene_and_frames
+from ..errors import InputError, MissingExtra
 from ..files import atomic_path
-from .frames import MissingExtra
+from ..render.cairo_backend import raster
 
 if TYPE_CHECKING:
     import PIL.Image
 
-COMMAND = "video"
-HELP = "the frames as an MP4 (H.264) or an animated GIF"
 INSTALL_HINT = "pip install 'vecfx[video]'"
 
 
@@ -134,34 +131,11 @@ def write_video(scene, path: str, frames: range | None = None, crf: int = 18) ->
     frames = range(scene.frames) if frames is None else frames
     kind = os.path.splitext(path)[1].lower()
     if kind not in (".mp4", ".gif"):
-        raise ValueError(f"{path}: the video must be .mp4 or .gif")
+        raise InputError(f"{path}: the video must be .mp4 or .gif")
     if not frames:
-        raise ValueError(f"{path}: no frames to write")
+        raise InputError(f"{path}: no frames to write")
     with atomic_path(path) as (temporary, _):      # the encoder writes the locked file by name
         if kind == ".mp4":
             _write_mp4(scene, frames, temporary, crf)
         else:
             _write_gif(scene, frames, temporary)
-
-
-def add_arguments(parser) -> None:
-    add_scene_arguments(parser)
-    parser.add_argument("--out", required=True, help="FILE.mp4 or FILE.gif")
-    parser.add_argument("--crf", type=int, default=18, help="MP4 quality, 0 (lossless) to 51 (default 18)")
-    parser.add_argument("--quiet", action="store_true")
-
-
-def run(args) -> int:
-    from ..cli import UsageError
-
-    check_out(args.out, (".mp4", ".gif"))
-    if not 0 <= args.crf <= 51:
-        raise UsageError(f"--crf must lie in [0, 51], got {args.crf}")
-    scene, frames = scene_and_frames(args)
-    try:
-        write_video(scene, args.out, frames, args.crf)
-    except MissingExtra as error:           # as `render --scheduler` without Dask: exit 2
-        raise UsageError(str(error)) from None
-    if not args.quiet:
-        print(f"wrote {len(frames)} frames to {args.out}")
-    return 0

@@ -25,27 +25,24 @@ import argparse
 import math
 import os
 import sys
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
-from ..display import Color, Frame, Group, Path, Stroke, polyline
+from ..display import Frame
+from ..errors import InputError
 from ..files import write_file
+from ..morph.interpolate import METHODS
+from ..morph.keys import KeyPair, load_keys
+from ..morph.study import format_table, inbetween_frames, make_study
 from ..render import FORMATS, to_bytes
-from .interpolate import METHODS
-from .keys import KeyPair, KeysError, load_keys
-from .study import make_study, format_table
+from .common import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UsageError
 
 COMMAND = "assess"
 HELP = "in-between two key drawings and assess which method keeps each part's shape"
 STEPS, TOLERANCE, EASING = 7, 0.10, "linear"
 MAX_STEPS = 24
 MAX_FRAME_SIZE = 16384           # pixels a side, as `vecfx render --size`
-FRAME_MARGIN = 0.08
-
-
-class UsageError(ValueError):
-    """A bad option or input: reported on stderr, exit 2."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -79,15 +76,15 @@ Output = tuple[str, Callable[[], bytes], bool]     # a file, how to make its byt
 def run(args: argparse.Namespace) -> int:
     try:
         outputs = _walk(args) if args.walk is not None else _assess(args)
-    except (UsageError, KeysError) as error:
+    except (UsageError, InputError) as error:       # a key file's KeysError among them
         print(f"vecfx assess: {error}", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
     try:
         _write(outputs)
     except OSError as error:
         print(f"vecfx assess: cannot write {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
-        return 1
-    return 0
+        return EXIT_FAILURE
+    return EXIT_OK
 
 
 # --- option checks (before anything is computed or written) -------------------------------
@@ -145,7 +142,7 @@ def _assess(args) -> list[Output]:
     print(format_table(study))
     outputs = []
     if args.out is not None:
-        from .report import assessment_pdf
+        from ..morph.report import assessment_pdf
 
         outputs.append((args.out, lambda: assessment_pdf(study), False))
     if args.frames is not None:
@@ -167,42 +164,15 @@ def _load(path: str) -> KeyPair:
                          f"and objects or of SVG groups, this one has hundreds") from None
 
 
-def _canvas(keys: KeyPair, shapes: list[np.ndarray]) -> tuple[float, float, float, float]:
-    if keys.canvas is not None:
-        return keys.canvas
-    points = np.concatenate([s.reshape(-1, 2) for s in shapes])
-    low, high = points.min(axis=0), points.max(axis=0)
-    pad = FRAME_MARGIN * float(max(high - low)) + 1.0
-    return (float(low[0] - pad), float(low[1] - pad), float(high[0] - low[0] + 2 * pad),
-            float(high[1] - low[1] + 2 * pad))
-
-
-_FILL = Color.parse("#dfe7f1")
-_INK = Color.parse("#2b3a4a")
-
-
 def _inbetween_frames(keys: KeyPair, figure, folder: str, formats) -> list[Output]:
-    """Frames 0..steps+1: key a, the in-betweens, key b; one group per part.
-
-    `Frame.time` carries the in-between parameter t of the frame.
-    """
-    parts = figure.parts
-    x, y, width, height = _canvas(keys, [p.shapes for p in parts.values()])
-    size = (max(16, math.ceil(width)), max(16, math.ceil(height)))
-    if max(size) > MAX_FRAME_SIZE:
-        raise UsageError(f"{keys.source}: --frames would be {size[0]}x{size[1]} pixels, at most {MAX_FRAME_SIZE} "
+    """The frame files of one method's in-betweens: key a, the in-betweens, key b."""
+    frames = inbetween_frames(keys, figure)
+    width, height = frames[0].width, frames[0].height
+    if max(width, height) > MAX_FRAME_SIZE:
+        raise UsageError(f"{keys.source}: --frames would be {width}x{height} pixels, at most {MAX_FRAME_SIZE} "
                          f"a side: give the key file a smaller \"canvas\" (or smaller shapes)")
-    line = max(1.0, 0.004 * max(size))
     outputs = []
-    times = next(iter(parts.values())).t
-    for index, t in enumerate(times):
-        children = []
-        for name, part in parts.items():
-            vertices, codes = polyline(part.shapes[index], closed=part.closed)
-            path = Path(name, vertices, codes, _FILL if part.closed else None, Stroke(_INK, line, "round", "round"))
-            children.append(Group(name, (path,)))
-        root = Group("inbetween", (Group(figure.method, tuple(children), (1.0, 0.0, 0.0, 1.0, -x, -y)),))
-        frame = Frame(size[0], size[1], root, Color.parse("#ffffff"), index, float(t))
+    for index, frame in enumerate(frames):
         outputs += _frame_files(folder, index, formats, lambda frame=frame: frame)
     return outputs
 
@@ -223,7 +193,7 @@ def _frame_files(folder: str, index: int, formats, make_frame: Callable[[], Fram
 # --- the walk model ------------------------------------------------------------------------
 
 def _walk(args) -> list[Output]:
-    from .walk import WALK_TYPES, walk_frame
+    from ..morph.walk import WALK_TYPES, walk_frame
 
     if args.keys is not None:
         raise UsageError("--walk draws the walk model: give either a KEYS file or --walk, not both")
@@ -234,7 +204,7 @@ def _walk(args) -> list[Output]:
     formats = _formats(args)
     _check_outputs(args)
     walks = [WALK_TYPES[name] for name in names]
-    from .report import walk_pdf, walk_summary
+    from ..morph.report import walk_pdf, walk_summary
 
     print(walk_summary(walks))
     outputs = []

@@ -1,0 +1,30 @@
+"""`vecfx flipbook`: SVG frames and the index.html that plays them (vecfx.output.flipbook)."""
+
+from __future__ import annotations
+
+import os
+
+from ..output.flipbook import write_flipbook
+from .common import EXIT_OK, UsageError, add_scene_source, scene_and_frames
+
+COMMAND = "flipbook"
+HELP = "SVG frames and an index.html that plays them"
+
+
+def add_arguments(parser) -> None:
+    add_scene_source(parser)
+    parser.add_argument("--out", required=True, help="folder for the SVG frames and index.html")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    parser.add_argument("--resume", action="store_true", help="keep frames already complete")
+    parser.add_argument("--quiet", action="store_true")
+
+
+def run(args) -> int:
+    if args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    scene, frames = scene_and_frames(args)
+    for _ in write_flipbook(scene, args.out, frames, args.workers, args.resume):
+        pass
+    if not args.quiet:
+        print(f"wrote {len(frames)} frames and {os.path.join(os.path.abspath(args.out), 'index.html')}")
+    return EXIT_OK

@@ -1,0 +1,62 @@
+"""`vecfx render`: a scene file or one effect as frame files, with a progress bar."""
+
+from __future__ import annotations
+
+import os
+
+from ..output.frames import plan_frames, write_frames
+from ..render import FORMATS
+from ..scene import Scene
+from .common import (EXIT_OK, UsageError, add_scene_source, check_workers, parse_formats, parse_frames, parse_shard,
+                     progress_bar, scene_from_args)
+
+COMMAND = "render"
+HELP = "render a scene file or one effect"
+
+
+def add_arguments(parser) -> None:
+    add_scene_source(parser)
+    parser.add_argument("--out", default="vecfx-out", help="output folder (default ./vecfx-out)")
+    parser.add_argument("--format", default="png,svg", help=f"comma list of {', '.join(FORMATS)}")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    parser.add_argument("--scheduler", help="Dask distributed scheduler address (extra: vecfx[dask])")
+    parser.add_argument("--shard", metavar="I/N", help="render only shard I of N (1-based; every N-th frame)")
+    parser.add_argument("--resume", action="store_true", help="skip frames already complete")
+    parser.add_argument("--name", default="frame_{frame:04d}", help="file stem pattern, e.g. shot010_{frame:04d}")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    parser.add_argument("--png-compression", type=int, default=6, metavar="0-9",
+                        help="zlib level for PNG (default 6; with the RLE strategy 1-9 give the same "
+                        "files at the same speed, 0 stores uncompressed: larger, barely faster)")
+
+
+def run(args) -> int:
+    check_workers(args.workers)
+    if args.scheduler and args.workers > 1:
+        raise UsageError("--scheduler sends frames to a Dask cluster; --workers is for local processes: give one")
+    if not 0 <= args.png_compression <= 9:
+        raise UsageError(f"--png-compression must be 0-9, got {args.png_compression}")
+    shard = parse_shard(args.shard)
+    scene = scene_from_args(args)
+    frames = parse_frames(args.frames, scene.frames)
+    return render_sequence(scene, args.out, parse_formats(args.format), frames, args.workers, args.resume,
+                           args.name, args.quiet, shard, args.scheduler, args.png_compression)
+
+
+def render_sequence(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
+                    pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None,
+                    png_compression: int = 6) -> int:
+    """Render the frames with a progress bar and a summary line (unless quiet). The plan is
+    checked before the bar starts, so a refused name or scheduler prints only its error."""
+    plan = plan_frames(scene, formats, frames, pattern, shard, scheduler)
+    written = skipped = 0
+    with progress_bar(len(plan.frames), quiet) as progress:
+        for result in write_frames(scene, out, plan, workers, resume, png_compression):
+            skipped += result.skipped
+            written += not result.skipped
+            if skipped:
+                progress.set_postfix_str(f"{skipped} already complete", refresh=False)
+            progress.update()
+    if not quiet:
+        note = f" ({skipped} already complete)" if skipped else ""
+        print(f"wrote {written} frames{note} as {', '.join(formats)} to {os.path.abspath(out)}")
+    return EXIT_OK
