@@ -11,6 +11,7 @@ import numpy as np
 import vecfx
 from vecfx import effects, render
 from vecfx.display import Dots, Group, LinearGradient, Path, RadialGradient
+from vecfx.params import resolve_defaults
 
 GOLDEN_DIR = FilePath(__file__).parent / "golden"
 
@@ -154,8 +155,9 @@ def assert_deterministic(make_scene, frame: int, others=(0, 3, 11), seeds=(None,
 
 
 def layer_model(scene, index: int, layer: int = 0):
-    """(params, ctx) that layer `layer`'s effect draws frame `index` from, for tests of a
-    model below its drawing."""
+    """(params, ctx) that layer `layer`'s effect draws frame `index` from, every default
+    resolved as the registry resolves it, for tests of a model below its drawing."""
     chosen = scene.layers[layer]
     params = effects.get(chosen.effect).instantiate(chosen.params, index, scene.environment_at(index))
-    return params, scene.context(chosen, index)
+    context = scene.context(chosen, index)
+    return resolve_defaults(params, context), context

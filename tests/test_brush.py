@@ -15,7 +15,7 @@ from vecfx.brush import colour
 from vecfx.brush.polygons import subdivide, triangle_areas, triangulate
 from vecfx.brush.profiles import check_profile
 from vecfx.brush.spray import frames
-from vecfx.brush.tables import Field, item_list
+from vecfx.params import item_list, record_field
 from vecfx.control import Seeds
 from vecfx.display import CUBIC, LINE, MOVE
 from vecfx.geometry import sample_beziers
@@ -219,8 +219,8 @@ def test_surface_particles_stay_inside_except_the_diffusion_band():
 
 
 def test_item_list_errors_name_the_item():
-    validate = item_list("strokes", {"points": Field("points", required=True), "width": Field("number", low=0.0,
-                                                                                              low_open=True)})
+    validate = item_list("strokes", {"points": record_field("points", required=True),
+                                     "width": record_field("number", low=0.0, low_open=True)})
     good = validate([{"points": [[0, 0], [1, 1]], "width": 2}])
     assert good[0].width == 2.0 and good[0].points == ((0.0, 0.0), (1.0, 1.0))
     cases = [([{"points": [[0, 0], [1, 1]]}, {"points": [[0, 0], [1, 1]], "width": -1}], r"strokes\[1\]\.width"),

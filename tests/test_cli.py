@@ -60,7 +60,7 @@ def test_user_errors_exit_2_and_write_nothing(tmp_path, capsys, args, needle):
 
 def test_every_river_parameter_rejects_bad_values(capsys):
     from vecfx import effects
-    from vecfx.effects.base import specs
+    from vecfx.params import specs
 
     bad_values = {"number": "'x'", "integer": "1.5", "choice": "'nope'", "color": "'#1'", "points": "[[0, 0]]",
                   "interval": "[0.9, 0.1]", "flag": "3"}

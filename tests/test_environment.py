@@ -3,7 +3,8 @@ import pytest
 
 import vecfx
 from vecfx.cli import main
-from vecfx.effects.base import FrameContext, ParamError, number, point, register
+from vecfx.effects.base import FrameContext, register
+from vecfx.params import ParamError, number, point
 from vecfx.environment import EnvironmentTracks
 from vecfx.display import Group
 from dataclasses import dataclass

@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, event, given, settings, strategies as st
 import vecfx
 from vecfx import render
 from vecfx.display import Dots, Path
-from vecfx.effects.base import ELEMENTS_PER_FRAME, ParamError
+from vecfx.params import ELEMENTS_PER_FRAME, ParamError
 from vecfx.scene import MAX_LAYERS, SceneError, scene_from_dict
 
 SAMPLES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "samples")

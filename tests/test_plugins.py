@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vecfx.display import Color, Dots, Group
-from vecfx.effects.base import color, integer, register
+from vecfx.effects.base import register
+from vecfx.params import color, integer
 
 
 @dataclass(frozen=True)

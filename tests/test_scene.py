@@ -4,7 +4,7 @@ import pytest
 
 import vecfx
 from vecfx.control import Track
-from vecfx.effects.base import ParamError
+from vecfx.params import ParamError
 from vecfx.render import json_bytes
 
 
@@ -156,7 +156,7 @@ def test_add_layer_takes_parameters_as_a_mapping():
 
 def test_table_validators_of_one_argument_still_work():
     """Plugins' validators written before the layer's reach was passed take the value only."""
-    from vecfx.effects.base import Reach, table, validate_value
+    from vecfx.params import Reach, table, validate_value
 
     def double(value):
         if not isinstance(value, list):

@@ -11,7 +11,7 @@ import pytest
 
 from vecfx import bench
 from vecfx import effects as effect_registry
-from vecfx.effects.base import ParamError
+from vecfx.params import ParamError
 from vecfx.render import svg_bytes
 
 import svg_validation

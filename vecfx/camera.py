@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .control import Track
-from .effects.base import ParamError, ParamSpec, validate_value
+from .params import ParamError, ParamSpec, validate_value
 
 NEAR = 1e-3
 

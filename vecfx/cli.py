@@ -18,7 +18,6 @@ from tqdm import tqdm
 
 from . import __version__
 from . import effects as effect_registry
-from .display import Color
 from .effects.base import ParamError, specs
 from .output.frames import WorkerDied
 from .render import FORMATS
@@ -257,21 +256,6 @@ def cmd_demo(args) -> int:
                    "frame_{frame:04d}", args.quiet)
 
 
-def _default_text(value) -> str:
-    if value is None:
-        return "(automatic: see above)"
-    if isinstance(value, Color):
-        return value.hex()
-    if isinstance(value, tuple):
-        return "[" + ", ".join(_default_text(v) if isinstance(v, tuple) else f"{v:g}"
-                               if isinstance(v, float) else str(v) for v in value) + "]"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:g}"
-    return repr(value) if isinstance(value, str) else str(value)
-
-
 def cmd_effects(args) -> int:
     if args.name:
         model = effect_registry.get(args.name)
@@ -281,7 +265,7 @@ def cmd_effects(args) -> int:
         print()
         instance = model.params()
         for key, spec in specs(model.params).items():
-            default = _default_text(getattr(instance, key))
+            default = spec.default_text(getattr(instance, key))
             units = f" [{spec.units}]" if spec.units else ""
             animated = " (animatable)" if spec.animatable else ""
             print(f"  {key}{units}: {spec.doc}")

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .control import Track
-from .effects.base import ParamError, ParamSpec, validate_value
+from .params import ParamError, ParamSpec, validate_value
 
 WIND_LIMIT = 0.6          # radians: the light-wind model's hard limit (fire's formula)
 _WIND_AT_45_DEGREES = 15.0

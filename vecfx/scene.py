@@ -19,8 +19,8 @@ from .camera import Camera, CameraRig
 from .environment import Environment, EnvironmentTracks
 from .control import Seeds, Track
 from .display import Color, Frame, Group
-from .effects.base import (ELEMENTS_PER_FRAME, MAX_PIXELS, MAX_SIDE, FrameContext, ParamError, ParamSpec, Reach,
-                           check_text, validate_value)
+from .params import (ELEMENTS_PER_FRAME, MAX_PIXELS, MAX_SIDE, ParamError, ParamSpec, Reach, check_text,
+                     validate_value)
 
 _BACKGROUND = ParamSpec("color", "frame background colour")
 MAX_LAYERS = 64          # layers per scene (docs/limits.md)
@@ -230,8 +230,8 @@ class Scene:
     def camera_at(self, index: int) -> Camera:
         return Camera() if self.camera_rig is None else self.camera_rig.at(index)
 
-    def context(self, layer: Layer, index: int) -> FrameContext:
-        return FrameContext(index=index, fps=self.fps, width=self.width, height=self.height,
+    def context(self, layer: Layer, index: int) -> effect_registry.FrameContext:
+        return effect_registry.FrameContext(index=index, fps=self.fps, width=self.width, height=self.height,
                             seeds=Seeds(self.seed).child("layer", layer.name), frames=self.frames,
                             debug=layer.debug, camera=self.camera_at(index),
                             environment=self.environment_at(index) or Environment(),

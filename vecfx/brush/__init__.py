@@ -7,9 +7,8 @@
   sampled curves).
 - `painterly`: `painterly_lines`, `painterly_curves` (§1.2) and `painterly_surface` (§1.3).
 - `colour`: palettes with weights, quantised colour variance, painterly N·L lighting.
-- `boil`: the shared `boil` parameter kind (`validate_boil`, `BOIL_DOC`) and `boil_key`.
-- `tables`: validators for structured scene inputs (lists of strokes, polygons, lines)
-  whose errors name the item (`strokes[2].width: ...`).
+- `boil`: the shared `boil` parameter kind (`validate_boil`, `boil_table`, `BOIL_DOC`) and
+  `boil_key`.
 - `nodes`: display nodes, one Path per distinct colour.
 - `polygons`: batched ear-clipping triangulation, longest-edge subdivision, sampling.
 - `keys`: element identities (stroke, footprint, k) packed into one id for the seeds.

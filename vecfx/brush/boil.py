@@ -106,3 +106,12 @@ def wobble(points, seeds: Seeds, ids, boil: Boil | None, frame: int) -> np.ndarr
 def still_until_boil(params, ctx) -> int | None:
     """Frame key for effects whose drawing changes only with the boil epoch (Effect.frame_key)."""
     return boil_key(params.boil, ctx.index)
+
+
+def boil_table(value, reach):
+    """The `boil` parameter's validator: `validate_boil`, its amplitude within the reach's pixels."""
+    boil = validate_boil(value)
+    bound, words = reach.bound("px")
+    if boil is not None and boil.amplitude > bound:
+        raise ValueError(f"boil.amplitude: must be {words}, got {boil.amplitude!r}")
+    return boil

@@ -19,6 +19,8 @@ from typing import Callable, Union
 
 import numpy as np
 
+from ..params import MAX_ITEMS
+
 PROFILES = ("constant", "leaf", "bamboo")
 BAMBOO_PEAK = 0.15
 
@@ -76,3 +78,15 @@ def sample_profile(spec: Profile, s) -> np.ndarray:
     samples = np.asarray(check_profile(spec), dtype=np.float64)
     return np.interp(s, np.linspace(0.0, 1.0, len(samples)), samples)
 
+
+
+def checked_profile(value, reach=None) -> Profile:
+    """A record key's profile validator: a name, or samples in [0, 1] (the stroke's width
+    or density scales the shape). Errors inside the samples start with their index."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        if not 2 <= len(value) <= MAX_ITEMS:
+            raise ValueError(f"must be a list of 2 to {MAX_ITEMS} profile samples, got {len(value)}")
+        for index, sample in enumerate(value):
+            if isinstance(sample, (int, float)) and not isinstance(sample, bool) and sample > 1:
+                raise ValueError(f"[{index}]: a profile sample must lie in [0, 1], got {sample!r}")
+    return check_profile(value)

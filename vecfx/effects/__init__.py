@@ -7,7 +7,8 @@ import pkgutil
 import traceback
 from importlib import metadata
 
-from .base import Effect, FrameContext, ParamError, register, registry
+from .base import Effect, FrameContext, register, registry
+from ..params import ParamError
 
 _BUILTIN_SKIP = {"base"}
 _PLUGIN_ERRORS: dict[str, str] = {}

@@ -40,7 +40,8 @@ from ..display import Color, Dots, Group, Path, RadialGradient, Stroke, cubic_su
 from ..geometry import catmull_rom_beziers, ellipse_beziers
 from ..morph import pcli
 from . import _cost
-from .base import FrameContext, color, number, point, register
+from .base import FrameContext, register
+from ..params import color, number, point
 from .fire import HARD_WIND, bend, check_wind
 
 _SIDE = 10                                   # points per side between tip and bottom

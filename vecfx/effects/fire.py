@@ -121,7 +121,8 @@ from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, Path, Radia
                        join_subpaths, polyline)
 from ..geometry import catmull_rom_beziers, ellipse_beziers
 from . import _cost
-from .base import MAX_ITEMS, FrameContext, choice, flag, integer, number, numbers, point, register, table
+from .base import FrameContext, register
+from ..params import MAX_ITEMS, choice, flag, integer, number, numbers, point, table
 
 LIGHT_WIND = 0.35
 HARD_WIND = 0.6

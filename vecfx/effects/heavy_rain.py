@@ -85,8 +85,9 @@ from ..camera import clip_segments
 from ._tracks import (LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice, mean_period, on_screen,
                       slide, world_area, world_cells, world_ground, world_presence)
 from . import _cost
-from .base import FrameContext, check_ground_area, choice, number, numbers, register
-from .base import color as colour_param
+from .base import FrameContext, check_ground_area, register
+from ..params import choice, number, numbers
+from ..params import color as color_param
 
 _MOODS = {"miserable": (0.04, 12.0), "normal": (0.18, 6.0), "violent": (0.55, 4.0)}
 _LENGTH_SHARE = {"back": 0.35, "middle": 0.55, "front": 1.0}   # of FrtLG (source)
@@ -184,8 +185,8 @@ class HeavyRainParams:
     perspective: float = number(0.3, "splash ellipse axis ratio, height / width (how flat the ground is seen; "
                                 "world space: the projection gives it)",
                                 0.05, 1.0)
-    color: Color = colour_param("#d6e6f7e6", "front drops and splashes")
-    far_color: Color = colour_param("#8096b180", "back drops (middle drops are halfway to `color`)")
+    color: Color = color_param("#d6e6f7e6", "front drops and splashes")
+    far_color: Color = color_param("#8096b180", "back drops (middle drops are halfway to `color`)")
     area: tuple | None = numbers(None, "world space: [x_min, z_min, x_max, z_max] world rectangle the rain falls "
                                  "on (default: centred on the camera's look_at, reaching past the camera)",
                                  -1e6, 1e6, optional=True, min_items=4, max_items=4, units="units")

@@ -56,8 +56,9 @@ from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points, teardrop_beziers
 from . import _cost
-from .base import FrameContext, check_travel, color, integer, number, point, register
-from .base import points as point_list
+from .base import FrameContext, check_travel, register
+from ..params import color, integer, number, point
+from ..params import points as point_list
 
 _WAVE_POINTS = 7          # control points across the jet per wave
 _WAVE_DROPS = 2           # drop candidates carried by each wave

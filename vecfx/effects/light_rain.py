@@ -35,8 +35,9 @@ import numpy as np
 from ..brush import Brush, Spray, leaf, skeletons, spray_dots
 from ..display import LINE, MOVE, Color, Dots, Group, Path, Stroke
 from . import _cost
-from .base import FrameContext, number, register
-from .base import color as colour_param
+from .base import FrameContext, register
+from ..params import frame, number
+from ..params import color as color_param
 
 _GUIDES = 20
 _TINTS = 3
@@ -60,20 +61,18 @@ class LightRainParams:
     angle: float = number(0.15, "mean tilt of the strokes from vertical, radians; + falls toward +x", -1.2, 1.2,
                           units="rad")
     angle_jitter: float = number(0.06, "tilt jitter: angle + rnd() * this", 0, 0.6, units="rad")
-    length: float | None = number(None, "mean stroke length (default 11% of the frame height)", 0, 1e6,
-                                  low_open=True, units="px", optional=True)
+    length: float = number(frame(0.11, "height"), "mean stroke length", 0, 1e6, low_open=True, units="px")
     length_jitter: float = number(0.35, "length jitter, share of the length: length * (1 + rnd() * this)", 0, 0.9)
     density: float = number(40, "mean strokes per frame, per square of frame height (a 16:9 frame shows 1.78 "
                             "times as many); the count is drawn anew every frame", 0, 5000)
-    width: float | None = number(None, "stroke width where widest (leaf profile; default 1% of the frame "
-                                 "height)", 0, 1e6, low_open=True, units="px", optional=True)
+    width: float = number(frame(0.01, "height"), "stroke width where widest (leaf profile)", 0, 1e6, low_open=True,
+                          units="px")
     bend: float = number(0.05, "sideways bow of the skeleton's middle, share of the length", 0, 0.4)
     dots: float = number(9, "spray dots per footprint where the stroke is widest (density follows the width)",
                          0.5, 60)
-    dot_size: float | None = number(None, "spray dot radius (default 0.17% of the frame height)", 0, 1e6,
-                                    low_open=True, units="px", optional=True)
-    color: Color = colour_param("#d3e0eee6", "nearest strokes")
-    far_color: Color = colour_param("#8da0b78c", "farthest strokes (each stroke takes one of three tints between)")
+    dot_size: float = number(frame(0.0017, "height"), "spray dot radius", 0, 1e6, low_open=True, units="px")
+    color: Color = color_param("#d3e0eee6", "nearest strokes")
+    far_color: Color = color_param("#8da0b78c", "farthest strokes (each stroke takes one of three tints between)")
     variance: float = number(0.0, "colour variance of each spray dot (a value and warm/cool shift; each "
                              "distinct colour is one more batch to draw, up to 45)", 0, 0.5)
 
@@ -90,24 +89,16 @@ class Strokes:
     lengths: np.ndarray      # (B,)
 
 
-def _length(params: LightRainParams, ctx: FrameContext) -> float:
-    return params.length if params.length is not None else 0.11 * ctx.height
-
-
 def _mean_count(params: LightRainParams, ctx: FrameContext) -> float:
     """Mean strokes per cel: `density` per square of frame height over the grown frame."""
-    grown = np.array([ctx.width, ctx.height]) + _length(params, ctx)
+    grown = np.array([ctx.width, ctx.height]) + params.length
     return params.density * ctx.width / ctx.height * (grown[0] * grown[1]) / (ctx.width * ctx.height)
-
-
-def _dot_size(params: LightRainParams, ctx: FrameContext) -> float:
-    return params.dot_size if params.dot_size is not None else 0.0017 * ctx.height
 
 
 def rain_strokes(params: LightRainParams, ctx: FrameContext) -> Strokes:
     """The strokes of cel ctx.index (independent of every other frame)."""
     seeds = ctx.seeds.child("light-rain", "cel", ctx.index)
-    mean_length = _length(params, ctx)
+    mean_length = params.length
     grown = np.array([ctx.width, ctx.height]) + mean_length
     ids = np.arange(seeds.rng().poisson(_mean_count(params, ctx)))
     centres = (np.stack([seeds.uniform(ids, _StrokeStream.X), seeds.uniform(ids, _StrokeStream.Y)], axis=-1) * grown
@@ -122,7 +113,7 @@ def rain_strokes(params: LightRainParams, ctx: FrameContext) -> Strokes:
     # An empty cel is valid (density 0, or a Poisson zero); the spline code needs strokes.
     skeleton = skeletons(control, _GUIDES) if len(ids) else np.zeros((0, _GUIDES, 2))
     profile = leaf(np.linspace(0.0, 1.0, _GUIDES))[None, :]
-    width = params.width if params.width is not None else 0.01 * ctx.height
+    width = params.width
     tint = np.floor(seeds.uniform(ids, _StrokeStream.TINT) * _TINTS) / (_TINTS - 1)
     far, near = np.array(params.far_color.rgba), np.array(params.color.rgba)
     tints = far + (near - far) * tint[:, None]
@@ -132,7 +123,7 @@ def rain_strokes(params: LightRainParams, ctx: FrameContext) -> Strokes:
 
 def rain_spray(params: LightRainParams, ctx: FrameContext, strokes: Strokes) -> Spray:
     """The strokes skinned with the dry spray brush: every dot of the cel in one batch."""
-    dot = _dot_size(params, ctx)
+    dot = params.dot_size
     brush = Brush(footprint="circle", spray="gradient", dot=dot, dot_jitter=0.35, variance=params.variance)
     return spray_dots(strokes.skeletons, strokes.widths, strokes.widths, strokes.density,
                       ctx.seeds.child("light-rain", "spray", ctx.index), colors=strokes.tints[:, None, :],
@@ -149,7 +140,7 @@ def _debug_group(strokes: Strokes) -> Group:
 def cost(params: LightRainParams, ctx: FrameContext) -> float:
     """Elements of a cel: each stroke's spray dots follow `dots` along the leaf profile."""
     per_stroke = params.dots * float(leaf(np.linspace(0.0, 1.0, _GUIDES)).sum())
-    return _cost.dots(_mean_count(params, ctx) * per_stroke, _dot_size(params, ctx), ctx)
+    return _cost.dots(_mean_count(params, ctx) * per_stroke, params.dot_size, ctx)
 
 
 @register("light-rain", LightRainParams, parts=("strokes",), background="#27313f",

@@ -28,30 +28,31 @@ import numpy as np
 from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface,
                      still_until_boil)
 from ..brush import colour
-from ..brush.tables import Field, Item, boil_table, describe, item_list
+from ..brush.boil import boil_table
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers, polygon_area
 from . import _cost
-from .base import FrameContext, check_direction, number, point, register, table
-from .base import color as colour_param
+from .base import FrameContext, check_direction, register
+from ..params import Item, describe, item_list, number, point, record_field, table
+from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
 
 POLYGON_FIELDS = {
-    "points": Field("points", "corners [[x, y], ...]", required=True, min_items=3),
-    "color": Field("color", "the base colour", required=True),
-    "normal": Field("vector", dimension=3),
-    "depth": Field("number", low=0.0, high=1.0, default=0.0),
-    "outline": Field("flag", default=True),
+    "points": record_field("points", "corners [[x, y], ...]", required=True, min_items=3),
+    "color": record_field("color", "the base colour", required=True),
+    "normal": record_field("point", dimension=3),
+    "depth": record_field("number", low=0.0, high=1.0, default=0.0),
+    "outline": record_field("flag", default=True),
 }
 LINE_FIELDS = {
-    "points": Field("points", "points [[x, y], ...]", required=True, min_items=2),
-    "color": Field("color"),
-    "width": Field("number", low=0.0, low_open=True, high=100.0),
-    "closed": Field("flag", default=False),
-    "curve": Field("flag", default=False),
-    "normal": Field("vector", dimension=3),
-    "depth": Field("number", low=0.0, high=1.0, default=0.0),
+    "points": record_field("points", "points [[x, y], ...]", required=True, min_items=2),
+    "color": record_field("color"),
+    "width": record_field("number", low=0.0, low_open=True, high=100.0),
+    "closed": record_field("flag", default=False),
+    "curve": record_field("flag", default=False),
+    "normal": record_field("point", dimension=3),
+    "depth": record_field("number", low=0.0, high=1.0, default=0.0),
 }
 
 
@@ -80,16 +81,16 @@ class PainterlyParams:
     light: tuple = point((-0.5, 0.6, 0.62), "direction toward the light (screen x right, y up, z to the viewer)",
                          optional=False, dimension=3, units="")
     lighting: float = number(1.2, "exaggeration of N·L into value and hue shifts", 0.0, 12.0)
-    light_color: Color = colour_param("#fff3d6", "colour lit faces move toward")
-    shadow_color: Color = colour_param("#3d4166", "colour shaded faces move toward")
-    depth_color: Color = colour_param("#cfd8e3", "aerial-perspective colour (polygons' depth 1)")
+    light_color: Color = color_param("#fff3d6", "colour lit faces move toward")
+    shadow_color: Color = color_param("#3d4166", "colour shaded faces move toward")
+    depth_color: Color = color_param("#cfd8e3", "aerial-perspective colour (polygons' depth 1)")
     depth_amount: float = number(0.5, "mix toward depth_color at depth 1", 0.0, 1.0)
     piece: float = number(26.0, "subdivision piece size at the reference size (shorter side 400 px)", 4.0, 400.0,
                           units="px")
     particles: float = number(7.0, "interior particles per piece (source: PrtlN0)", 0.0, 200.0)
     particle_jitter: float = number(3.0, "particle count variance per piece (source: V)", 0.0, 100.0)
     bleed: float = number(3.0, "diffusion band width at the reference size (source: DPrtlW)", 0.0, 40.0, units="px")
-    line_color: Color = colour_param("#3a2f2a", "colour of lines that give none")
+    line_color: Color = color_param("#3a2f2a", "colour of lines that give none")
     line_width: float = number(1.6, "line width at the reference size", 0.1, 40.0, units="px")
     line_jitter: float = number(0.8, "line jitter at the reference size (source: V(LineP))", 0.0, 20.0, units="px")
     step: float = number(5.0, "line resampling increment at the reference size (source: du)", 0.5, 100.0, units="px")

@@ -34,12 +34,13 @@ import numpy as np
 from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, still_until_boil
 from ..brush import colour
 from ..brush.keys import combine
-from ..brush.tables import boil_table
+from ..brush.boil import boil_table
 from ..display import Color, Group, Path, Stroke, polyline
 from ..geometry import polygon_area
 from . import _cost
-from .base import FrameContext, check_direction, choice, integer, number, point, register, table
-from .base import color as colour_param
+from .base import FrameContext, check_direction, register
+from ..params import choice, integer, number, point, table
+from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
 
@@ -64,16 +65,16 @@ class PavementParams:
     perspective: float = number(0.45, "the far edge is this share narrower than the near edge (0 = from above)",
                                 0.0, 0.9)
     gap: float = number(0.08, "joint width, as a share of a block's smaller side", 0.0, 0.45)
-    color: Color = colour_param("#b89c7c", "base block colour")
+    color: Color = color_param("#b89c7c", "base block colour")
     color_jitter: float = number(0.06, "block colour variance (value and warm/cool shifts)", 0.0, 0.4)
-    mortar: Color = colour_param("#857a6c", "joint (ground) colour")
+    mortar: Color = color_param("#857a6c", "joint (ground) colour")
     tilt: float = number(0.12, "random tilt of each block's normal", 0.0, 0.6, units="rad")
     light: tuple = point((-0.5, 0.35, 0.8), "direction toward the light (ground x right, y away, z up)",
                          optional=False, dimension=3, units="")
     lighting: float = number(2.6, "exaggeration of N·L into value and hue shifts (0 = flat)", 0.0, 12.0)
-    light_color: Color = colour_param("#fff0cc", "colour lit blocks move toward")
-    shadow_color: Color = colour_param("#4c5070", "colour shaded blocks move toward")
-    depth_color: Color = colour_param("#d5dbe2", "aerial-perspective colour at the far edge")
+    light_color: Color = color_param("#fff0cc", "colour lit blocks move toward")
+    shadow_color: Color = color_param("#4c5070", "colour shaded blocks move toward")
+    depth_color: Color = color_param("#d5dbe2", "aerial-perspective colour at the far edge")
     depth: float = number(0.35, "mix toward depth_color at the far edge", 0.0, 1.0)
     piece: float = number(70.0, "subdivision piece size at the reference size (shorter side 400 px)", 4.0, 400.0,
                           units="px")

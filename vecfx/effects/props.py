@@ -79,14 +79,15 @@ from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
 from ..brush.painterly import SurfaceStream
 from ..brush.polygons import ranks, sample_triangles, triangle_areas
-from ..brush.tables import Field, Item, boil_table, describe, item_list
+from ..brush.boil import boil_table
 from ..camera import Camera
 from ..control import Seeds
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
 from . import _cost
-from .base import FrameContext, check_direction, number, point, register, table
-from .base import color as colour_param
+from .base import FrameContext, check_direction, register
+from ..params import Item, describe, item_list, number, point, record_field, table
+from ..params import color as color_param
 
 SHAPES = ("box", "roof", "plane", "cylinder", "cone", "ellipsoid")
 ROUND_FACETS = 18          # side facets of cylinders and cones
@@ -107,15 +108,15 @@ _DEFAULT_COLORS = {"box": "#d9c3a0", "roof": "#a8503c", "plane": "#b9b49a", "cyl
                    "cone": "#4f7a4a", "ellipsoid": "#eef0f4"}
 
 SOLID_FIELDS = {
-    "shape": Field("choice", "box, roof, plane, cylinder, cone or ellipsoid", required=True, choices=SHAPES),
-    "center": Field("vector", "centre [x, y, z]", dimension=3),
-    "base": Field("vector", "centre of the bottom [x, y, z]", dimension=3),
-    "size": Field("vector", "extents [x, y, z] (box, roof, plane, ellipsoid)", dimension=3),
-    "radius": Field("number", low=MIN_EXTENT, high=1e5, units="units"),
-    "height": Field("number", low=MIN_EXTENT, high=1e5, units="units"),
-    "rotation": Field("number", "yaw, degrees", low=-36000.0, high=36000.0, default=0.0),
-    "color": Field("color"),
-    "outline": Field("flag", default=True),
+    "shape": record_field("choice", "box, roof, plane, cylinder, cone or ellipsoid", required=True, choices=SHAPES),
+    "center": record_field("point", "centre [x, y, z]", dimension=3),
+    "base": record_field("point", "centre of the bottom [x, y, z]", dimension=3),
+    "size": record_field("point", "extents [x, y, z] (box, roof, plane, ellipsoid)", dimension=3),
+    "radius": record_field("number", low=MIN_EXTENT, high=1e5, units="units"),
+    "height": record_field("number", low=MIN_EXTENT, high=1e5, units="units"),
+    "rotation": record_field("number", "yaw, degrees", low=-36000.0, high=36000.0, default=0.0),
+    "color": record_field("color"),
+    "outline": record_field("flag", default=True),
 }
 
 
@@ -157,11 +158,11 @@ class PropsParams:
 
     solids: tuple | None = table(None, describe("solid", SOLID_FIELDS), validate_solids)
     light: tuple = point((-0.45, 0.8, -0.4), "direction toward the light, world (default: the scene's)",
-                         optional=False, dimension=3, units="", world=False)
+                         optional=False, dimension=3, units="", follows_space=False)
     lighting: float = number(1.3, "exaggeration of N·L into value and hue shifts", 0.0, 12.0)
-    light_color: Color = colour_param("#fff1d0", "colour lit faces move toward")
-    shadow_color: Color = colour_param("#3a4068", "colour shaded faces move toward")
-    depth_color: Color = colour_param("#c9d3df", "aerial-perspective colour")
+    light_color: Color = color_param("#fff1d0", "colour lit faces move toward")
+    shadow_color: Color = color_param("#3a4068", "colour shaded faces move toward")
+    depth_color: Color = color_param("#c9d3df", "aerial-perspective colour")
     haze: float = number(80.0, "distance at which depth_amount of depth_color is mixed in", 1.0, 1e5,
                          low_open=False, units="m")
     depth_amount: float = number(0.45, "mix toward depth_color at the haze distance", 0.0, 1.0)

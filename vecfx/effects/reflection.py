@@ -52,7 +52,8 @@ from ..control import Seeds, combine_ids
 from ..display import Color, ColorError, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
 from . import _cost
-from .base import MAX_ITEMS, FrameContext, choice, color, integer, interval, number, point, register, table
+from .base import FrameContext, register
+from ..params import MAX_ITEMS, choice, color, integer, interval, number, point, table
 from .river import water_height
 
 _GRADIENT_STOPS = 7

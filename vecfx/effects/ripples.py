@@ -60,8 +60,9 @@ from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers, spline_points
 from . import _cost
-from .base import FrameContext, choice, color, flag, integer, number, point, register
-from .base import points as point_list
+from .base import FrameContext, register
+from ..params import choice, color, flag, integer, number, point
+from ..params import points as point_list
 from .river import water_height
 
 _RING_GUIDES = 120       # guiding points of a closed ripple

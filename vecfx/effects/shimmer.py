@@ -52,7 +52,8 @@ from ..control import Seeds, combine_ids
 from ..display import Color, Group, Path
 from . import _cost
 from ._tracks import on_screen
-from .base import FrameContext, choice, color, interval, number, numbers, register
+from .base import FrameContext, register
+from ..params import choice, color, interval, number, numbers
 from .river import water_height
 from .ripples import sinusoid_units
 

@@ -48,8 +48,9 @@ from ..display import Color, Dots, Group, Path, Stroke, polyline
 from . import _cost
 from ._tracks import on_screen, world_ground
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
-from .base import FrameContext, choice, flag, integer, number, point, register
-from .base import interval as interval_param
+from .base import FrameContext, register
+from ..params import choice, flag, integer, number, point
+from ..params import interval as interval_param
 
 PALETTES = {
     # darkest and lightest shade of the arcs, outline

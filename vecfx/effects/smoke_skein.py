@@ -35,7 +35,8 @@ from ..display import Color, Dots, Group, LinearGradient, Path, Stroke, cubic_su
 from ..geometry import catmull_rom_beziers
 from . import _cost
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
-from .base import FrameContext, color, interval, number, point, register
+from .base import FrameContext, register
+from ..params import color, interval, number, point
 
 _SAMPLES = 12          # outline samples per side of a piece
 

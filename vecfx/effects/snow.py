@@ -68,8 +68,9 @@ from ..geometry import catmull_rom_beziers
 from ._tracks import (LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice, mean_period, on_screen,
                       slide, world_area, world_cells, world_ground, world_presence)
 from . import _cost
-from .base import FrameContext, check_ground_area, number, numbers, register
-from .base import color as colour_param
+from .base import FrameContext, check_ground_area, register
+from ..params import number, numbers
+from ..params import color as color_param
 
 _FRONT_MIX = {"back": 0.0, "middle": 0.5, "front": 1.0}    # far_color → color
 _FIZZLE_SHARE = {"back": 1.0, "middle": 0.5, "front": 0.0}  # of `fizzle`
@@ -152,8 +153,8 @@ class SnowParams:
                           0, 1e6, min_items=2, max_items=2)
     fizzle: float = number(0.75, "share of back flakes that melt away at random heights inside the frame "
                            "(half that share in the middle level)", 0, 1)
-    color: Color = colour_param("#ffffff", "front flakes")
-    far_color: Color = colour_param("#b7c5dab3", "back flakes (middle flakes are halfway to `color`)")
+    color: Color = color_param("#ffffff", "front flakes")
+    far_color: Color = color_param("#b7c5dab3", "back flakes (middle flakes are halfway to `color`)")
     area: tuple | None = numbers(None, "world space: [x_min, z_min, x_max, z_max] world rectangle the snow falls "
                                  "on (default: centred on the camera's look_at, reaching past the camera)",
                                  -1e6, 1e6, optional=True, min_items=4, max_items=4, units="units")

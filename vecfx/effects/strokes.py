@@ -35,35 +35,37 @@ from ..brush import (BOIL_DOC, FOOTPRINTS, MODES, PROFILES, SPRAYS, Brush, outli
 from ..brush import colour
 from ..brush.keys import combine
 from ..brush.nodes import dots
-from ..brush.tables import Field, Item, boil_table, describe, item_list
+from ..brush.boil import boil_table
+from ..brush.profiles import checked_profile
 from . import _cost
 from ..display import Color, Group, Path, Stroke, colour_keys, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers
-from .base import FrameContext, choice, integer, number, register, table
-from .base import color as colour_param
+from .base import FrameContext, register
+from ..params import Item, choice, describe, integer, item_list, number, record_field, table
+from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
 WET_DENSITY_SHARE = 0.5
 
 STROKE_FIELDS = {
-    "points": Field("points", "the skeleton's control points [[x, y], ...]", required=True, min_items=2),
-    "width": Field("number", low=0.0, low_open=True, high=1e6, units="px"),
-    "profile": Field("profile"),
-    "width_left": Field("number", low=0.0, high=1e6, units="px"),
-    "width_right": Field("number", low=0.0, high=1e6, units="px"),
-    "profile_left": Field("profile"),
-    "profile_right": Field("profile"),
-    "density": Field("number", low=0.0, high=10000.0),
-    "density_profile": Field("profile"),
-    "colors": Field("colors"),
-    "weights": Field("numbers", low=0.0, high=1e6),
-    "variance": Field("number", low=0.0, high=1.0),
-    "mode": Field("choice", choices=MODES),
-    "footprint": Field("choice", choices=FOOTPRINTS),
-    "spray": Field("choice", choices=SPRAYS),
-    "dot": Field("number", low=0.0, low_open=True, high=100.0, units="px"),
-    "guides": Field("integer", low=4, high=512),
-    "closed": Field("flag", default=False),
+    "points": record_field("points", "the skeleton's control points [[x, y], ...]", required=True, min_items=2),
+    "width": record_field("number", low=0.0, low_open=True, high=1e6, units="px"),
+    "profile": record_field("table", validator=checked_profile),
+    "width_left": record_field("number", low=0.0, high=1e6, units="px"),
+    "width_right": record_field("number", low=0.0, high=1e6, units="px"),
+    "profile_left": record_field("table", validator=checked_profile),
+    "profile_right": record_field("table", validator=checked_profile),
+    "density": record_field("number", low=0.0, high=10000.0),
+    "density_profile": record_field("table", validator=checked_profile),
+    "colors": record_field("colors"),
+    "weights": record_field("numbers", low=0.0, high=1e6),
+    "variance": record_field("number", low=0.0, high=1.0),
+    "mode": record_field("choice", choices=MODES),
+    "footprint": record_field("choice", choices=FOOTPRINTS),
+    "spray": record_field("choice", choices=SPRAYS),
+    "dot": record_field("number", low=0.0, low_open=True, high=100.0, units="px"),
+    "guides": record_field("integer", low=4, high=512),
+    "closed": record_field("flag", default=False),
 }
 
 
@@ -94,8 +96,8 @@ class StrokesParams:
                                  low=0.0, high=1e6, low_open=True, units="px", optional=True)
     profile: str = choice("leaf", PROFILES, "width profile of strokes that give none")
     density: float = number(14.0, "spray points per footprint (source: BD)", 0.0, 10000.0)
-    color: Color = colour_param("#27426f", "main colour of strokes that give none")
-    second_color: Color = colour_param("#5a82bd", "second colour of strokes that give none (weight 1:3)")
+    color: Color = color_param("#27426f", "main colour of strokes that give none")
+    second_color: Color = color_param("#5a82bd", "second colour of strokes that give none (weight 1:3)")
     variance: float = number(0.06, "colour variance of strokes that give none", 0.0, 1.0)
     footprint: str = choice("circle", FOOTPRINTS, "footprint of strokes that give none")
     spray: str = choice("uniform", SPRAYS, "spray distribution of strokes that give none")
