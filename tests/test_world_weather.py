@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import vecfx
+from vecfx.params import resolve_defaults
 from vecfx.display import Dots, Path
 from vecfx.effects import get
 from vecfx.effects.candle import CandleParams
@@ -228,7 +229,8 @@ def test_one_wind_change_moves_every_follower_toward_plus_x(effect):
 
 def test_without_an_environment_the_defaults_stay():
     for effect in FOLLOWERS:          # through the scene, which has no environment to give
-        assert layer_model(screen_scene(effect), 0)[0] == get(effect).params()
+        params, ctx = layer_model(screen_scene(effect), 0)
+        assert params == resolve_defaults(get(effect).params(), ctx)
 
 
 def _world_snow_step(params, ctx):

@@ -578,8 +578,9 @@ def record_field(kind: str, doc: str = "", *, required: bool = False, default=No
                  low_open: bool = False, choices: Sequence[str] = (), min_items: int = 1, dimension: int = 2,
                  units: str = "", validator: Callable[[Any, Reach], Any] | None = None) -> ParamSpec:
     """One key of a record: a parameter kind ("point" of `dimension` coordinates, "colors"
-    for a colour or a list of them, "table" checked by `validator`), required or with a
-    constant default."""
+    for a colour or a list of them, "table" checked by `validator`), required, or with a
+    default: a constant, or `derived(lambda item, _: ..., words)` from the keys declared
+    before it. A key that falls back to a layer parameter reads `item.get(key, value)`."""
     return ParamSpec(kind, doc, low, high, low_open, tuple(choices), units, optional=not required,
                      animatable=False, min_items=min_items, dimension=dimension, follows_space=False,
                      validator=validator, default=default, required=required)
@@ -639,6 +640,8 @@ def _record(label: str, index: int, entry, fields: Mapping[str, ParamSpec], reac
             values[name] = validate_constant(spec, f"{where}.{name}", entry[name], reach)
         elif spec.required:
             raise ValueError(f"{where}.{name}: missing{f' ({spec.doc})' if spec.doc else ''}")
+        elif isinstance(spec.default, Derived):    # from the keys before it: compute(item so far, None)
+            values[name] = spec.default.compute(Item(values), None)
         else:
             values[name] = spec.default
     return Item(values)

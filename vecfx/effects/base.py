@@ -16,7 +16,9 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from ..camera import Camera
 from ..control import Seeds, Track
+from ..environment import Environment
 from ..display import Color
 from ..params import (ParamError, ParamSpec, Reach, resolve, resolve_defaults, specs,
                       track_values_for_interpolation, validate_value)
@@ -58,8 +60,8 @@ class FrameContext:
     seeds: Seeds
     frames: int | None = None
     debug: bool = False
-    camera: Any = None              # vecfx.camera.Camera at this frame (space = "world" layers)
-    environment: Any = None         # vecfx.environment.Environment at this frame, if the scene has one
+    camera: Camera = dataclasses.field(default_factory=Camera)                # at this frame (world layers use it)
+    environment: Environment = dataclasses.field(default_factory=Environment)  # at this frame
     background: Color | None = None
     space: str = "screen"           # "world": point parameters are world [x, y, z], project with camera
 
