@@ -16,7 +16,7 @@ import sys
 import warnings
 
 from .. import __version__
-from ..effects.base import ParamError
+from ..params import ParamError
 from ..errors import InputError
 from ..output.frames import WorkerDied
 from ..scene import SceneError

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 from .. import effects as effect_registry
-from ..display import Color
-from ..effects.base import specs
+from ..params import specs
 from .common import EXIT_OK
 
 COMMAND = "effects"
@@ -13,21 +12,6 @@ HELP = "list effects, or one effect's parameters"
 
 def add_arguments(parser) -> None:
     parser.add_argument("name", nargs="?")
-
-
-def _default_text(value) -> str:
-    if value is None:
-        return "(automatic: see above)"
-    if isinstance(value, Color):
-        return value.hex()
-    if isinstance(value, tuple):
-        return "[" + ", ".join(_default_text(v) if isinstance(v, tuple) else f"{v:g}"
-                               if isinstance(v, float) else str(v) for v in value) + "]"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:g}"
-    return repr(value) if isinstance(value, str) else str(value)
 
 
 def run(args) -> int:
@@ -39,7 +23,7 @@ def run(args) -> int:
         print()
         instance = model.params()
         for key, spec in specs(model.params).items():
-            default = _default_text(getattr(instance, key))
+            default = spec.default_text(getattr(instance, key))
             units = f" [{spec.units}]" if spec.units else ""
             animated = " (animatable)" if spec.animatable else ""
             print(f"  {key}{units}: {spec.doc}")
