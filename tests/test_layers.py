@@ -1,5 +1,6 @@
-"""The command line's place in the layers: nothing below it imports it, and the library
-packages under it parse no arguments."""
+"""The layers hold: each package imports only the packages below it (geometry, control,
+params <- display <- brush <- effects <- scene <- output <- cli; render on display only),
+nothing below the command line imports it, and the library packages parse no arguments."""
 
 import ast
 import importlib.util
@@ -60,6 +61,50 @@ def test_every_module_is_found():
 def test_nothing_outside_the_cli_imports_it(name):
     importing = sorted(module for module in imported_modules(name, *MODULES[name]) if _within(module, "vecfx.cli"))
     assert not importing, f"{name} imports {', '.join(importing)}"
+
+
+# What each layer may import from vecfx (besides itself and vecfx.errors, which imports nothing).
+ALLOWED = {
+    "vecfx.geometry": (),
+    "vecfx.control": ("vecfx.geometry",),
+    "vecfx.params": ("vecfx.control", "vecfx.display"),
+    "vecfx.display": ("vecfx.geometry", "vecfx.control"),
+    "vecfx.camera": ("vecfx.control", "vecfx.params", "vecfx.geometry"),
+    "vecfx.environment": ("vecfx.control", "vecfx.params", "vecfx.geometry"),
+    "vecfx.render": ("vecfx.display", "vecfx.geometry"),
+    "vecfx.brush": ("vecfx.geometry", "vecfx.control", "vecfx.params", "vecfx.display"),
+}
+FORBIDDEN = {   # packages that may use much, but never these
+    "vecfx.effects": ("vecfx.render", "vecfx.output", "vecfx.scene", "vecfx.cli", "vecfx.bench"),
+    # Scene.render is the documented shortcut to the frame writer (imported when called).
+    "vecfx.scene": ("vecfx.render", "vecfx.cli", "vecfx.bench"),
+}
+
+
+def _vecfx_imports(name: str) -> set[str]:
+    """The vecfx modules `name` imports, as top-level layer names (vecfx.effects, vecfx.scene ...)."""
+    return {".".join(module.split(".")[:2]) for module in imported_modules(name, *MODULES[name])
+            if module.startswith("vecfx.") and len(module.split(".")) > 1}
+
+
+def _layer(name: str) -> str:
+    return ".".join(name.split(".")[:2])
+
+
+@pytest.mark.parametrize("name", [name for name in MODULES if _layer(name) in ALLOWED])
+def test_lower_layers_import_only_what_is_below_them(name):
+    layer = _layer(name)
+    allowed = {layer, "vecfx.errors", *ALLOWED[layer]}
+    # `from vecfx.display import Color` names vecfx.display.Color: the layer is vecfx.display.
+    extra = sorted(module for module in _vecfx_imports(name) if module not in allowed and module in
+                   {_layer(known) for known in MODULES})
+    assert not extra, f"{name} imports {', '.join(extra)}"
+
+
+@pytest.mark.parametrize("name", [name for name in MODULES if _layer(name) in FORBIDDEN])
+def test_effects_and_scene_stay_below_the_writers(name):
+    wrong = sorted(_vecfx_imports(name) & set(FORBIDDEN[_layer(name)]))
+    assert not wrong, f"{name} imports {', '.join(wrong)}"
 
 
 @pytest.mark.parametrize("name", [name for name in MODULES
