@@ -1,4 +1,4 @@
-"""Shape in-betweening and its assessment (EFFECTS.md §5): methods, criteria, key files,
+"""Shape in-betweening and its assessment (docs/models.md, "In-betweening"): methods, criteria, key files,
 the `vecfx assess` command (called through its own parser), the candle's key cycle and
 the walk model."""
 

@@ -1,7 +1,7 @@
-"""A pinhole camera for 3D skeletons (EFFECTS.md §0, "2D and 3D").
+"""A pinhole camera for 3D skeletons (docs/models.md, "Camera and world space").
 
 World space has +x right, +y up and +z away from the default camera (which stands at
-z = -10 looking toward +z), as DESIGN.md's scene example; the screen has +y down. Effects build their
+z = -10 looking toward +z), as the scene files' examples; the screen has +y down. Effects build their
 skeletons (banks, tracks, centres) in world space, project them here, and skin the
 projection in 2D — the source's "hybrid" approach, with no hidden-surface work.
 

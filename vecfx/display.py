@@ -2,7 +2,7 @@
 
 Geometry is numpy arrays (read-only once inside a node); y points down; units are the
 frame's nominal pixels. Path codes follow matplotlib's idea, limited to what SVG, PDF
-and Cairo all draw natively (DESIGN.md §3).
+and Cairo all draw natively (docs/architecture.md, "The display list").
 """
 
 from __future__ import annotations
@@ -267,7 +267,7 @@ def join_subpaths(pieces) -> tuple[np.ndarray, np.ndarray]:
             np.concatenate([p[1] for p in pieces]).astype(np.uint8))
 
 
-# --- JSON form (DESIGN.md §3, versioned and public) ----------------------------------
+# --- JSON form (versioned and public: docs/architecture.md, "Public contracts") ----
 # Read here; written by the JSON backend (vecfx.render.json_backend.frame_to_json).
 
 def _paint_from_json(data):

@@ -1,4 +1,5 @@
-"""Brush and painterly rendering (EFFECTS.md §1), the library brush-based effects call.
+"""Brush and painterly rendering, the library brush-based effects call (docs/models.md,
+"Shared machinery").
 
 - `spray`: the skeletal spray brush — `skeletons` (control points → guiding points),
   `stroke_outline` / `outline_beziers` (solid look: filled outlines, Béziers), and

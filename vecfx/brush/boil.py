@@ -2,7 +2,7 @@
 
 Hand-painted frames are static where nothing moves: every random draw of the brush is
 keyed by the identity of its stroke, segment or polygon, never by the frame, so a still
-painterly scene gives byte-identical frames (EFFECTS.md §1.2, no "shower door"). Some
+painterly scene gives byte-identical frames (docs/models.md, "The painterly line"). Some
 shots want the opposite, the lively "boil" of a drawing traced anew every few frames.
 
 The `boil` parameter kind is a table `{on = N, amplitude = A}` (or the integer N alone,

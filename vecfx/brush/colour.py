@@ -94,7 +94,8 @@ def darker(colors, amount: float) -> np.ndarray:
 
 def light(colors, ndotl, *, pivot: float, contrast: float, light_color, shadow_color,
           depth=0.0, depth_color=None, depth_amount: float = 0.0, levels: int | None = None) -> np.ndarray:
-    """Painterly lighting (EFFECTS.md §1.2, §1.3): colour from N·L with exaggerated shifts.
+    """Painterly lighting (docs/models.md, "Painterly colour and lighting"): colour from N·L
+    with exaggerated shifts.
 
     The source's colour = k_cb (N·L) + jitter + depth colour is painterly, not physical.
     shift = contrast * (N·L - pivot), clipped to [-1, 1], where `pivot` is the N·L at

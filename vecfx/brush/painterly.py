@@ -1,4 +1,5 @@
-"""Painterly lines (EFFECTS.md §1.2) and painterly surfaces (§1.3), batched.
+"""Painterly lines and painterly surfaces, batched (docs/models.md, "The painterly line",
+"The painterly surface").
 
 Painterly line. Each segment P1→P2 of a polyline is resampled with increment du
 (`step`, adjusted per segment so it divides into whole sub-segments) and every point is

@@ -1,4 +1,5 @@
-"""Attributes along a stroke's driving parameter s in [0, 1] (EFFECTS.md §1.1).
+"""Attributes along a stroke's driving parameter s in [0, 1] (docs/models.md, "The skeletal
+spray brush").
 
 A profile is a name (`constant`, `leaf`, `bamboo`), any callable f(s) -> values, or a
 sampled curve (values at evenly spaced s, linearly interpolated). Profiles are shapes

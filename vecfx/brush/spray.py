@@ -1,4 +1,4 @@
-"""Skeletal spray brush (EFFECTS.md §1.1), batched over many strokes.
+"""Skeletal spray brush (docs/models.md, "The skeletal spray brush"), batched over many strokes.
 
 A stroke is a skeleton — the interpolating spline through a few control points, sampled
 at GdN guiding points evenly spaced by arc length, so the driving parameter s of guide i

@@ -1,4 +1,5 @@
-"""The seed tree (DESIGN.md §7) and addressable, vectorised random draws.
+"""The seed tree and addressable, vectorised random draws (docs/models.md, "The seed tree
+and per-element randomness").
 
 A `Seeds` node is a path in one `numpy.random.SeedSequence` tree: scene seed → layer →
 part → element identity (→ frame where a model wants per-frame change). Keys may be

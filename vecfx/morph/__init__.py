@@ -1,4 +1,4 @@
-"""Shape in-betweening and its assessment (EFFECTS.md §5).
+"""Shape in-betweening and its assessment (docs/models.md, "In-betweening").
 
     from vecfx.morph import ccli, pcli, intrinsic, area_error, acceptable
     shapes = pcli(key_a, key_b, np.linspace(0, 1, 9))      # (9, N, 2), one call

@@ -1,4 +1,4 @@
-"""Non-linear controls for skeleton chains (EFFECTS.md §5.1).
+"""Non-linear controls for skeleton chains (docs/models.md, "In-betweening").
 
 A skeleton chain is a root point and K bones, each a length and an angle. Linear
 in-betweening (PCLI) moves every angle and length at constant speed; these controls

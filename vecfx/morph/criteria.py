@@ -1,4 +1,4 @@
-"""Assessment of in-betweens (EFFECTS.md §5.2): area/length error, local validity, timing.
+"""Assessment of in-betweens (docs/models.md, "Assessment"): area/length error, local validity, timing.
 
 - **Area error.** The ideal in-between area S_t varies linearly from the first key's
   area S_a to the second's S_b; `Error(t) = (S_achieved - S_t) / S_t`; an in-between

@@ -1,4 +1,4 @@
-"""Shape in-betweening (EFFECTS.md §5.1): CCLI, PCLI and the intrinsic polar variant.
+"""Shape in-betweening (docs/models.md, "In-betweening"): CCLI, PCLI and the intrinsic polar variant.
 
 Shapes are numpy arrays (N, 2) of corresponding vertices: vertex i of key `a` becomes
 vertex i of key `b`. A closed polygon lists each vertex once (no repeated first point).
@@ -29,7 +29,7 @@ Anchoring: PCLI and intrinsic rebuild the shape from one point that travels line
 `anchor` is a vertex index (default 0, the source's "first point") or "centroid" (the
 vertex mean travels linearly): anchor a flame at its base vertex, a limb at its root.
 
-Non-linear controls (EFFECTS.md §5.1, "rotation driven by any function or spline of t"):
+Non-linear controls (docs/models.md, "In-betweening"):
 `pcli(..., rotation=f, scaling=g)` replaces the linear progress of the angles by f(t)
 and multiplies the lengths by g(t) (see vecfx.morph.controls for springs and splines).
 """

@@ -1,4 +1,4 @@
-"""Walk model (EFFECTS.md §5.1, "beyond"): leg angles from a table of constraints.
+"""Walk model (docs/models.md, "In-betweening"): leg angles from a table of constraints.
 
 One walk cycle is two steps. `CONSTRAINTS` holds one leg's angles at the animator's key
 poses of the cycle (contact, down, passing, up for its stance step, then the same poses
