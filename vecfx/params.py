@@ -27,6 +27,7 @@ import numpy as np
 
 from .control import EASINGS, Track
 from .display import Color, ColorError
+from .errors import InputError
 
 KINDS = ("number", "integer", "flag", "choice", "color", "colors", "point", "points", "interval",
          "numbers", "text", "table")
@@ -46,7 +47,7 @@ PIXEL_UNITS = ("px", "px/frame")  # lengths (and speeds) in frame pixels: bounde
 WORLD_UNITS = ("units", "m")      # lengths in world units
 
 
-class ParamError(ValueError):
+class ParamError(InputError):
     """An invalid parameter value; `key` is its key path (e.g. layer[0].params.wind)."""
 
     def __init__(self, key: str, message: str):

@@ -17,6 +17,7 @@ from typing import Any, Iterator, Mapping
 from . import effects as effect_registry
 from .camera import Camera, CameraRig
 from .environment import Environment, EnvironmentTracks
+from .errors import InputError
 from .control import Seeds, Track
 from .display import Color, Frame, Group
 from .params import (ELEMENTS_PER_FRAME, MAX_PIXELS, MAX_SIDE, ParamError, ParamSpec, Reach, check_text,
@@ -27,7 +28,7 @@ MAX_LAYERS = 64          # layers per scene (docs/limits.md)
 MAX_DEPTH = 32           # nesting of tables and lists in a scene document
 
 
-class SceneError(ValueError):
+class SceneError(InputError):
     """One or more problems in a scene; each names the file, key path and reason."""
 
     def __init__(self, problems: list[tuple[str, str]], source: str | None = None):

@@ -16,7 +16,6 @@ import sys
 import warnings
 
 from .. import __version__
-from ..params import ParamError
 from ..errors import InputError
 from ..output.frames import WorkerDied
 from ..scene import SceneError
@@ -73,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
         for line in str(error).splitlines():
             print(f"vecfx: error: {line}", file=sys.stderr)
         return EXIT_USAGE
-    except (UsageError, ParamError, InputError) as error:
+    except (UsageError, InputError) as error:     # a ParamError is an InputError
         print(f"vecfx: error: {error}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

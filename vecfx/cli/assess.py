@@ -35,6 +35,7 @@ from ..files import write_file
 from ..morph.interpolate import METHODS
 from ..morph.keys import KeyPair, load_keys
 from ..morph.study import format_table, inbetween_frames, make_study
+from ..params import MAX_SIDE
 from ..render import FORMATS, to_bytes
 from .common import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UsageError
 
@@ -42,7 +43,6 @@ COMMAND = "assess"
 HELP = "in-between two key drawings and assess which method keeps each part's shape"
 STEPS, TOLERANCE, EASING = 7, 0.10, "linear"
 MAX_STEPS = 24
-MAX_FRAME_SIZE = 16384           # pixels a side, as `vecfx render --size`
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -168,8 +168,8 @@ def _inbetween_frames(keys: KeyPair, figure, folder: str, formats) -> list[Outpu
     """The frame files of one method's in-betweens: key a, the in-betweens, key b."""
     frames = inbetween_frames(keys, figure)
     width, height = frames[0].width, frames[0].height
-    if max(width, height) > MAX_FRAME_SIZE:
-        raise UsageError(f"{keys.source}: --frames would be {width}x{height} pixels, at most {MAX_FRAME_SIZE} "
+    if max(width, height) > MAX_SIDE:
+        raise UsageError(f"{keys.source}: --frames would be {width}x{height} pixels, at most {MAX_SIDE} "
                          f"a side: give the key file a smaller \"canvas\" (or smaller shapes)")
     outputs = []
     for index, frame in enumerate(frames):

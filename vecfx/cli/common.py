@@ -11,6 +11,7 @@ import tomllib
 from tqdm import tqdm
 
 from .. import effects as effect_registry
+from ..params import MAX_SIDE
 from ..render import FORMATS
 from ..scene import Scene, load, scene_from_dict
 
@@ -34,8 +35,8 @@ def parse_size(text: str) -> tuple[int, int]:
         width, height = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise UsageError(f"--size must be WIDTHxHEIGHT (e.g. 1920x1080), got {text!r}") from None
-    if not (16 <= width <= 16384 and 16 <= height <= 16384):
-        raise UsageError(f"--size: width and height must lie in [16, 16384], got {text!r}")
+    if not (16 <= width <= MAX_SIDE and 16 <= height <= MAX_SIDE):
+        raise UsageError(f"--size: width and height must lie in [16, {MAX_SIDE}], got {text!r}")
     return width, height
 
 
