@@ -1,0 +1,37 @@
+"""The architecture page's worked example is real code: it registers, draws and checks."""
+
+import re
+import sys
+import types
+from pathlib import Path
+
+import numpy as np
+
+import vecfx
+from vecfx import effects
+
+ARCHITECTURE = Path(__file__).parent.parent / "docs" / "architecture.md"
+
+
+def _example_source() -> str:
+    blocks = re.findall(r"```python\n(.*?)```", ARCHITECTURE.read_text(encoding="utf-8"), re.S)
+    return next(block for block in blocks if '@register("bubbles"' in block)
+
+
+def test_the_worked_example_effect_draws(monkeypatch):
+    # The example is written as vecfx/effects/bubbles.py (relative imports): load it there.
+    module = types.ModuleType("vecfx.effects.bubbles")
+    module.__package__ = "vecfx.effects"
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    registry = effects.base.registry()
+    monkeypatch.setitem(registry, "bubbles", None)      # removed again when the test ends
+    exec(compile(_example_source(), "docs/architecture.md", "exec"), module.__dict__)
+    scene = vecfx.Scene(width=320, height=240, frames=60)
+    scene.add("bubbles")
+    frame = scene.frame(40)
+    (group,) = frame.root.children[0].children
+    assert group.name == "bubbles"
+    dots = group.children[0]
+    assert len(dots.centers) > 5 and np.isfinite(dots.centers).all()
+    # The defaults the page declares are what the effect drew with.
+    assert np.all(dots.centers[:, 1] <= 0.9 * 240 + 1e-9)
