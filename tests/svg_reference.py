@@ -30,7 +30,7 @@ class ElementWriter(SvgRenderer):
         if node.opacity < 1.0:
             attributes["opacity"] = f"{node.opacity:.4g}"
         if node.transform is not None:
-            attributes["transform"] = "matrix(%s)" % " ".join(f"{v:.6g}" for v in node.transform)
+            attributes["transform"] = f"matrix({' '.join(f'{v:.6g}' for v in node.transform)})"
         element = self.drawing.g(**attributes)
         element.attribs["inkscape:label"] = node.name
         if layer:
@@ -65,4 +65,5 @@ class ElementWriter(SvgRenderer):
 
 
 def svg_bytes(frame: Frame) -> bytes:
-    return ('<?xml version="1.0" encoding="utf-8" ?>\n' + ElementWriter(frame).element_document() + "\n").encode("utf-8")
+    document = ElementWriter(frame).element_document()
+    return ('<?xml version="1.0" encoding="utf-8" ?>\n' + document + "\n").encode("utf-8")

@@ -243,7 +243,9 @@ def test_svg_arc_circles_are_the_default_bezier_circles(label, frame):
     attributes, the same circles to the written precision."""
     fast = svg_elements(svg_text(svg_backend.SvgRenderer, frame))
     plain = svg_elements(svg_text(defaults_only(svg_backend.SvgRenderer), frame))
-    assert [(tag, attributes.keys()) for tag, attributes in fast] == [(tag, attributes.keys()) for tag, attributes in plain]
+    def tags_and_keys(elements):
+        return [(tag, attributes.keys()) for tag, attributes in elements]
+    assert tags_and_keys(fast) == tags_and_keys(plain)
     circles = 0
     for (_, ours), (_, theirs) in zip(fast, plain):
         if "A" in ours.get("d", ""):

@@ -87,7 +87,10 @@ def test_rect_footprint_has_flat_ends_and_closed_skeleton_makes_a_ring():
     ring = skeletons(np.stack([200 + 80 * np.cos(angles), 150 + 50 * np.sin(angles)], -1)[None], 48, closed=True)
     rings = outline_beziers(ring, np.full((1, 48), 4.0), np.full((1, 48), 4.0), closed=True)[0]
     outer, inner = (sample_beziers(r, 8) for r in rings)
-    area = lambda p: 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
+
+    def area(p):
+        return 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
+
     assert np.sign(area(outer)) == -np.sign(area(inner)) and abs(area(outer)) > abs(area(inner))
 
 
@@ -170,7 +173,10 @@ def test_painterly_lines_keep_their_wobble_per_segment():
     style = LineStyle(step=4.0, jitter=1.5)
     both = painterly_lines(lines, "#334455", Seeds(2), ids=[0, 1], style=style)
     alone = painterly_lines(lines[1:], "#334455", Seeds(2), ids=[1], style=style)
-    vertices = lambda paths: np.concatenate([p.vertices for p in paths])
+
+    def vertices(paths):
+        return np.concatenate([p.vertices for p in paths])
+
     again = painterly_lines(lines, "#334455", Seeds(2), ids=[0, 1], style=style)
     assert np.array_equal(vertices(both), vertices(again))
     second = vertices(alone)
@@ -238,7 +244,10 @@ def test_lighting_shifts_value_and_hue():
     lit = colour.light(base, 0.9, pivot=0.5, contrast=2.0, light_color="#fff0c0", shadow_color="#303060")
     shaded = colour.light(base, 0.1, pivot=0.5, contrast=2.0, light_color="#fff0c0", shadow_color="#303060")
     assert lit[:3].sum() > base[:3].sum() > shaded[:3].sum()
-    hue = lambda c: colorsys.rgb_to_hsv(*c[:3])[0]
+
+    def hue(c):
+        return colorsys.rgb_to_hsv(*c[:3])[0]
+
     assert hue(base) < hue(lit) < hue(colour.rgba("#fff0c0"))           # toward the light's (yellower) hue
     assert shaded[2] / shaded[:3].sum() > base[2] / base[:3].sum()      # cooler shadow
     assert np.array_equal(colour.light(base, 0.5, pivot=0.5, contrast=2.0, light_color="#fff", shadow_color="#000"),

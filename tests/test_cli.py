@@ -65,7 +65,8 @@ def test_every_river_parameter_rejects_bad_values(capsys):
     bad_values = {"number": "'x'", "integer": "1.5", "choice": "'nope'", "color": "'#1'", "points": "[[0, 0]]",
                   "interval": "[0.9, 0.1]", "flag": "3"}
     for key, spec in specs(effects.get("river").params).items():
-        code = main(["render", "--effect", "river", "--param", f"{key}={bad_values[spec.kind]}", "--out", "/nonexistent/x"])
+        code = main(["render", "--effect", "river", "--param", f"{key}={bad_values[spec.kind]}",
+                     "--out", "/nonexistent/x"])
         assert code == 2, key
         assert f"params.{key}" in capsys.readouterr().err, key
 

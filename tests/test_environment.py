@@ -82,7 +82,8 @@ def test_world_space_points_are_three_dimensional():
 
 def test_set_overrides_are_validated_like_the_file(tmp_path, capsys):
     scene_file = tmp_path / "s.toml"
-    scene_file.write_text("[scene]\nwidth = 100\nheight = 80\nframes = 4\n[[layer]]\neffect = 'river'\nname = 'stream'\n")
+    scene_file.write_text("[scene]\nwidth = 100\nheight = 80\nframes = 4\n"
+                          "[[layer]]\neffect = 'river'\nname = 'stream'\n")
     out = tmp_path / "out"
     assert main(["render", str(scene_file), "--set", "layer.stream.params.speed=1.5", "--set", "scene.frames=2",
                  "--set", "environment.wind=0.2", "--format", "json", "--out", str(out), "--quiet"]) == 0

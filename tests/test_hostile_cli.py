@@ -98,7 +98,8 @@ def full_render(frames: int = 2) -> Callable:
     """A fresh, complete, true manifest listing every frame of the river."""
     def check(work):
         names = sorted(os.listdir(work / "out"))
-        assert names == sorted(["manifest.json"] + [f"frame_{i:04d}.{e}" for i in range(frames) for e in ("png", "svg")])
+        frame_files = [f"frame_{i:04d}.{e}" for i in range(frames) for e in ("png", "svg")]
+        assert names == sorted(["manifest.json"] + frame_files)
         listed = json.loads((work / "out" / "manifest.json").read_text())["frames"]
         assert sorted(listed, key=int) == [str(i) for i in range(frames)]
         for entries in listed.values():

@@ -74,7 +74,8 @@ def test_leaf_width_profile_and_density_proportional_to_width(effect_scene):
     position = spray.s * guides
     low = np.minimum(np.floor(position).astype(int), guides - 1)
     weight = (position - low)[:, None]
-    on_skeleton = strokes.skeletons[spray.stroke, low] * (1 - weight) + strokes.skeletons[spray.stroke, low + 1] * weight
+    before, after = strokes.skeletons[spray.stroke, low], strokes.skeletons[spray.stroke, low + 1]
+    on_skeleton = before * (1 - weight) + after * weight
     spread = np.linalg.norm(spray.centers - on_skeleton, axis=1)
     middle, ends = spread[np.abs(spray.s - 0.5) < 0.1], spread[np.abs(spray.s - 0.5) > 0.4]
     assert np.mean(middle) > 2 * np.mean(ends)

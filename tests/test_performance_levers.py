@@ -50,7 +50,8 @@ def test_path_data_matches_the_segment_by_segment_layout(seed):
     pieces = []
     for _ in range(rng.integers(1, 5)):
         if rng.random() < 0.5:
-            pieces.append(cubic_subpaths(rng.random((rng.integers(1, 4), rng.integers(1, 5), 4, 2)), rng.random() < 0.5))
+            controls = rng.random((rng.integers(1, 4), rng.integers(1, 5), 4, 2))
+            pieces.append(cubic_subpaths(controls, rng.random() < 0.5))
         else:
             pieces.append(polyline(rng.random((rng.integers(2, 6), 2)), rng.random() < 0.5))
     vertices, codes = join_subpaths(pieces)

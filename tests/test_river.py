@@ -33,7 +33,8 @@ def waves(frame, layer="river"):
 
 
 def bank_arc_position(point, bank_path_vertices):
-    dense = sample_beziers(np.stack([bank_path_vertices[3 * k:3 * k + 4] for k in range(len(bank_path_vertices) // 3)]), 200)
+    segments = [bank_path_vertices[3 * k:3 * k + 4] for k in range(len(bank_path_vertices) // 3)]
+    dense = sample_beziers(np.stack(segments), 200)
     lengths = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
     nearest = np.argmin(np.linalg.norm(dense - point, axis=1))
     return lengths[nearest], lengths[-1]
@@ -143,7 +144,10 @@ def test_waves_enter_and_leave_without_popping(effect_scene):
                  right_bank=[[200, 80], [300, 140], [420, 260]])
     scene = effect_scene("river", **river)
     step = speed / wavelength + 1e-6
-    alphas = lambda t: {name: path.stroke.paint.a for name, path in waves(scene.frame(t)).items()}
+
+    def alphas(t):
+        return {name: path.stroke.paint.a for name, path in waves(scene.frame(t)).items()}
+
     previous = alphas(0)
     for t in range(1, 40):
         current = alphas(t)

@@ -80,7 +80,7 @@ def test_front_flakes_cross_the_frame_in_crossing_seconds(crossing):
 def test_tracks_are_wavy_flakes_sway_from_side_to_side():
     scene = snow_scene(angle=0.0)
     swings = []
-    for frames, centres, _, fizzling in histories(scene, range(0, 60), "front").values():
+    for frames, centres, _, _fizzling in histories(scene, range(0, 60), "front").values():
         if len(frames) > 40:
             sideways = np.diff(centres[:, 0])
             swings.append(np.count_nonzero(np.diff(np.sign(sideways[np.abs(sideways) > 1e-6])) != 0))

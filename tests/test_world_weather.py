@@ -147,7 +147,7 @@ def test_world_sizes_follow_depth():
     params, ctx = layer_model(world_scene("snow"), 5)
     skeleton = world_flake_skeleton(params, ctx)
     points = dict(zip(skeleton.ids, skeleton.centres))
-    for level, flakes in world_flakes(params, ctx).items():
+    for flakes in world_flakes(params, ctx).values():
         where = np.array([points[i] for i in flakes.ids])
         sized = (flakes.radii > 0.41) & (where[:, 1] > 0.05)    # not at the hairline floor, not settling
         world_radius = flakes.radii[sized] / ctx.camera.scale_at(ctx.camera.to_camera(where[sized])[:, 2], H)
