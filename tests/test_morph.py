@@ -206,6 +206,14 @@ def test_per_part_assessment_flags_a_limb_the_whole_figure_misses():
     assert assess_figure(a, b, np.linspace(0.0, 1.0, 21), "pcli").passed
 
 
+def test_the_whole_figure_row_holds_every_measured_part_in_between():
+    body = np.array([[0.0, 0.0], [100.0, 0.0], [100.0, 200.0], [0.0, 200.0]])
+    a, b = {"body": body, "arm": _arm(90.0)}, {"body": body, "arm": _arm(-60.0)}
+    result = assess_figure(a, b, np.linspace(0.0, 1.0, 5), "ccli")
+    parts = result.parts
+    assert np.array_equal(result.whole.shapes, np.concatenate([parts["body"].shapes, parts["arm"].shapes], axis=1))
+
+
 @pytest.mark.parametrize("progress, kind", [
     (lambda u: u, "uniform"),
     (lambda u: 1 - (1 - u) ** 2, "ease-in"),          # slows into the last key (cannonball at the top)

@@ -28,6 +28,7 @@ import json
 import os
 import statistics
 import time
+from typing import Any
 
 import cairocffi
 import numpy as np
@@ -42,13 +43,13 @@ from .scene import Scene, load
 
 DEFAULT_SIZES = ((500, 400), (1920, 1080))
 # Named workloads the issues set targets for: (label, effect, size, parameters).
-CASES = (
+CASES: tuple[tuple[str, str, tuple[int, int], dict[str, Any]], ...] = (
     ("pavement 1280x720", "pavement", (1280, 720), {}),
     ("spray sheet 2000", "strokes", (1280, 720), {"count": 2000, "mode": "spray"}),
     ("heavy rain 1500 drops", "heavy-rain", (1920, 1080), {}),
 )
 # Model cost against element count: (effect, parameter, values giving ~10 to ~100k elements).
-SCALING = (
+SCALING: tuple[tuple[str, str, list[Any]], ...] = (
     ("heavy-rain", "density", [[v, v, v] for v in (3, 30, 300, 1500, 5000)]),
     ("snow", "density", [[v, v, v] for v in (3, 30, 300, 3000, 20000)]),
     ("light-rain", "density", [2, 20, 200, 2000, 5000]),
@@ -205,7 +206,7 @@ class _PeerBuilder(Renderer):
         return gradient, 1.0
 
     def begin_group(self, group: Group, parent):
-        extra = {} if group.transform is None else {"transform": "matrix(%s)" % " ".join(map(str, group.transform))}
+        extra = {} if group.transform is None else {"transform": f"matrix({' '.join(map(str, group.transform))})"}
         element = self.dw.Group(id=group.name, opacity=group.opacity, **extra)
         parent.append(element)
         return element
@@ -214,7 +215,7 @@ class _PeerBuilder(Renderer):
         pass
 
     def draw_path(self, node: Path, parent) -> None:
-        style = {"fill": "none"}
+        style: dict[str, Any] = {"fill": "none"}
         if node.fill is not None:
             style["fill"], style["fill_opacity"] = self.paint(node.fill)
         if node.stroke is not None:
@@ -240,7 +241,7 @@ class _PeerBuilder(Renderer):
     def draw_dots(self, dots: Dots, parent) -> None:
         for fill, members in dot_color_groups(dots):
             color, opacity = self.paint(fill)
-            for (x, y), r in zip(dots.centers[members].tolist(), dots.radii[members].tolist()):
+            for (x, y), r in zip(dots.centers[members].tolist(), np.asarray(dots.radii)[members].tolist()):
                 parent.append(self.dw.Circle(x, y, r, fill=color, fill_opacity=opacity))
 
 
@@ -280,8 +281,8 @@ def bench_scene(scene: Scene, frames: int, floor: bool = True, peer: bool = Fals
     warm = scene.frame(0)
     for fmt in FORMATS:
         to_bytes(warm, fmt)
-    samples = {name: [] for name in COLUMNS + ("peer_svg", "peer_png")}
-    sizes = {fmt: [] for fmt in FORMATS}
+    samples: dict[str, list[float]] = {name: [] for name in COLUMNS + ("peer_svg", "peer_png")}
+    sizes: dict[str, list[int]] = {fmt: [] for fmt in FORMATS}
     sizes["floor_png"], sizes["peer_svg"] = [], []
     calls = floor_calls = 0
     for position, index in enumerate(indices):
@@ -390,7 +391,7 @@ def _elements(frame: Frame) -> int:
     return counter.count
 
 
-def scaling(frames: int = 3, size=(1920, 1080)) -> list[dict]:
+def scaling(frames: int = 3, size: tuple[int, int] = (1920, 1080)) -> list[dict]:
     """Model ms/frame against element count for the SCALING workloads."""
     rows = []
     for name, parameter, values in SCALING:
@@ -408,7 +409,7 @@ def scaling(frames: int = 3, size=(1920, 1080)) -> list[dict]:
                 seconds, frame = _timed(scene.frame, index)
                 times.append(seconds)
                 count = _elements(frame)
-            row = {"effect": name, "parameter": parameter, "value": value, "elements": count,
+            row: dict[str, Any] = {"effect": name, "parameter": parameter, "value": value, "elements": count,
                    "model_ms": _median_ms(times)}
             row["us_per_element"] = 1000.0 * row["model_ms"] / max(1, count)
             print(f"  {name:12s} {parameter}={value!s:22s} elements {count:7d} model {row['model_ms']:8.2f} ms "
@@ -452,7 +453,8 @@ def scaling_plot(rows: list[dict], path: str) -> None:
         if len(chosen) > 1:
             children.append(line(name, xs[chosen], ys[chosen], colour, 2.5))
         children.append(Dots(f"{name}-points", place(xs[chosen], ys[chosen]), 4.0, Color.parse(colour)))
-        children.append(Dots(f"{name}-key", [[margin + 14, margin + 14 + 18 * number]], 6.0, Color.parse(colour)))
+        key = np.array([[margin + 14, margin + 14 + 18 * number]])
+        children.append(Dots(f"{name}-key", key, 6.0, Color.parse(colour)))
     frame = Frame(width, height, Group("scaling", tuple(children)), Color.parse("#ffffff"))
     if path.lower().endswith(".svg"):
         surface = cairocffi.SVGSurface(path, width, height)
@@ -568,7 +570,7 @@ def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=No
                   **bench_scene(scene, min(frames, scene.frames), floor, peer)}
         rows.append(result)
         _print_row(os.path.basename(path), scene.width, scene.height, result, peer)
-    report = {"frames": frames, "results": rows, "summary": _summary(rows)}
+    report: dict[str, Any] = {"frames": frames, "results": rows, "summary": _summary(rows)}
     _print_summary(report["summary"])
     if scale or plot:
         print("model cost against element count (1920x1080):")

@@ -101,7 +101,8 @@ def clip_segments(a, b, camera: Camera, near: float = 0.05):
     span = np.where(np.abs(depth_b - depth_a) < 1e-12, 1e-12, depth_b - depth_a)
     t = np.clip((near - depth_a) / span, 0.0, 1.0)[..., None]
     crossing = a + t * (b - a)
-    return np.where((depth_a <= near)[..., None], crossing, a), np.where((depth_b <= near)[..., None], crossing, b), keep
+    return (np.where((depth_a <= near)[..., None], crossing, a), np.where((depth_b <= near)[..., None], crossing, b),
+            keep)
 
 
 # --- camera keyframes from a scene's [camera] table --------------------------------------
@@ -134,8 +135,10 @@ class CameraRig:
     def at(self, frame: float) -> Camera:
         def value(v):
             return v.value_at(frame) if isinstance(v, Track) else v
-        return Camera(tuple(map(float, np.ravel(value(self.position)))), tuple(map(float, np.ravel(value(self.look_at)))),
-                      tuple(map(float, np.ravel(value(self.up)))), float(value(self.fov)))
+        def point(v) -> tuple[float, float, float]:
+            x, y, z = map(float, np.ravel(value(v)))
+            return x, y, z
+        return Camera(point(self.position), point(self.look_at), point(self.up), float(value(self.fov)))
 
 
 def orbit(center, radius: float, height: float, start_degrees: float, end_degrees: float,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Union
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -104,7 +104,7 @@ class RadialGradient:
     stops: tuple[tuple[float, Color], ...]
 
 
-Paint = Union[Color, LinearGradient, RadialGradient]
+Paint = Color | LinearGradient | RadialGradient
 
 
 @dataclass(frozen=True)
@@ -206,7 +206,7 @@ class Group:
             yield from child.walk()
 
 
-Node = Union[Group, Path, Dots]
+Node = Group | Path | Dots
 
 
 @dataclass(frozen=True, eq=False)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -52,7 +53,7 @@ def _lean(vector) -> float:
 class EnvironmentTracks:
     """Validated `[environment]` values, constants or keyframe tracks."""
 
-    values: tuple[tuple[str, object], ...] = ()
+    values: tuple[tuple[str, Any], ...] = ()
 
     @staticmethod
     def from_table(table: dict, prefix: str = "environment") -> "EnvironmentTracks":
@@ -73,7 +74,7 @@ class EnvironmentTracks:
         return EnvironmentTracks(tuple(values))
 
     def at(self, frame: float) -> Environment:
-        resolved = {}
+        resolved: dict[str, Any] = {}
         for key, value in self.values:
             current = value.value_at(frame) if isinstance(value, Track) else value
             if key == "wind" and np.ndim(current) == 1:
@@ -83,7 +84,7 @@ class EnvironmentTracks:
                 resolved["wind"] = float(current)
             elif key == "light":
                 direction = np.asarray(current, dtype=np.float64)
-                resolved["light"] = tuple(float(c) for c in direction / max(np.linalg.norm(direction), 1e-12))
+                resolved["light"] = tuple(float(c) for c in direction / max(float(np.linalg.norm(direction)), 1e-12))
             else:
                 resolved[key] = float(current)
         return Environment(**resolved)

@@ -244,7 +244,8 @@ def apply_settings(data: dict, settings) -> tuple[dict, list[tuple[str, str]]]:
             elif head == "layer" and len(parts) >= 3:
                 names = [layer.get("name", layer.get("effect")) for layer in layers]
                 if parts[1] not in names:
-                    problems.append((f"--set {path}", f"no layer named {parts[1]!r} (layers: {', '.join(map(str, names))})"))
+                    known = ", ".join(map(str, names))
+                    problems.append((f"--set {path}", f"no layer named {parts[1]!r} (layers: {known})"))
                     continue
                 index, rest = names.index(parts[1]), parts[2:]
             else:
@@ -322,7 +323,7 @@ def scene_from_dict(data: dict, source: str | None = None, overrides: Mapping[st
             problems.append((error.key, error.reason))
             # Keep later layers' indices aligned with the file; the scene is discarded anyway.
             scene.layers.append(Layer(str(layer["effect"]), f"\0invalid-{index}"))
-    if problems:
+    if problems or scene is None:     # no scene without a problem that says why
         raise SceneError(problems, source)
     return scene
 

@@ -94,9 +94,9 @@ def wobble(points, seeds: Seeds, ids, boil: Boil | None, frame: int) -> np.ndarr
     wanders independently and returns to the same place only by chance.
     """
     points = np.asarray(points, dtype=np.float64)
-    epoch = boil_key(boil, frame)
-    if epoch is None or boil.amplitude == 0.0:
+    if boil is None or boil.amplitude == 0.0:
         return points
+    epoch = boil_key(boil, frame)
     wobble_seeds = seeds.child("boil-wobble", epoch)
     ids = np.asarray(ids, dtype=np.int64)
     offset = np.stack([wobble_seeds.rnd(ids, _WobbleStream.X), wobble_seeds.rnd(ids, _WobbleStream.Y)], axis=-1)

@@ -48,7 +48,7 @@ def quantise(draws, levels: int) -> np.ndarray:
     return np.round(np.asarray(draws) * half) / half
 
 
-def vary(colors, value_draws, warmth_draws, variance: float, value_levels: int = VALUE_LEVELS,
+def vary(colors, value_draws, warmth_draws, variance: float | np.ndarray, value_levels: int = VALUE_LEVELS,
          warmth_levels: int = WARMTH_LEVELS) -> np.ndarray:
     """Colours jittered by `variance`: value + warm/cool shifts from draws in [-1, 1]
     (warmth_levels = 1: no warm/cool shift)."""
@@ -62,8 +62,8 @@ def vary(colors, value_draws, warmth_draws, variance: float, value_levels: int =
     return colors
 
 
-def vary_seeded(colors, seeds: Seeds, ids, variance: float, stream: int = 0, value_levels: int = VALUE_LEVELS,
-                warmth_levels: int = WARMTH_LEVELS) -> np.ndarray:
+def vary_seeded(colors, seeds: Seeds, ids, variance: float | np.ndarray, stream: int = 0,
+                value_levels: int = VALUE_LEVELS, warmth_levels: int = WARMTH_LEVELS) -> np.ndarray:
     """`vary` with draws keyed by element ids (one colour per id); `stream` numbers the
     variation, so that one node can hold several (each takes two streams)."""
     ids = np.asarray(ids, dtype=np.int64)

@@ -115,7 +115,8 @@ class LineStyle:
     def __post_init__(self):
         _check(self.step > 0, f"step: must be > 0 px, got {self.step!r}")
         _check(self.jitter >= 0, f"jitter: must be >= 0 px, got {self.jitter!r}")
-        _check(isinstance(self.run, int) and 1 <= self.run <= 16, f"run: must be an integer in [1, 16], got {self.run!r}")
+        _check(isinstance(self.run, int) and 1 <= self.run <= 16,
+               f"run: must be an integer in [1, 16], got {self.run!r}")
         _check(0 <= self.breaks <= 1, f"breaks: must be in [0, 1], got {self.breaks!r}")
         _check(0 <= self.gap < 1, f"gap: must be in [0, 1), got {self.gap!r}")
         _check(self.overshoot >= 0, f"overshoot: must be >= 0 px, got {self.overshoot!r}")
@@ -442,7 +443,7 @@ def _boundaries(polygons, base, seeds: Seeds, ids, style: SurfaceStyle, scale, o
 
 
 def _with_rim(path: Path, style: SurfaceStyle, scale: float) -> Path:
-    rim = colour.to_color(colour.darker(np.array(path.fill.rgba), 0.5) * np.array([1, 1, 1, style.rim_alpha]))
+    rim = colour.to_color(colour.darker(path.fill, 0.5) * np.array([1, 1, 1, style.rim_alpha]))
     return Path(path.name, path.vertices, path.codes, fill=path.fill,
                 stroke=Stroke(rim, style.rim * scale, cap="round", join="round"))
 

@@ -15,14 +15,14 @@ in [0, 1]; the stroke's width or density scales them.
 from __future__ import annotations
 
 import math
-from typing import Callable, Union
+from typing import Callable
 
 import numpy as np
 
 PROFILES = ("constant", "leaf", "bamboo")
 BAMBOO_PEAK = 0.15
 
-Profile = Union[str, Callable, tuple, list, np.ndarray]
+Profile = str | Callable | tuple | list | np.ndarray
 
 
 def constant(s):
@@ -67,7 +67,8 @@ def sample_profile(spec: Profile, s) -> np.ndarray:
     """The profile's values at `s` (any shape), as floats >= 0."""
     s = np.asarray(s, dtype=np.float64)
     if isinstance(spec, str):
-        return _NAMED[check_profile(spec)](s)
+        check_profile(spec)
+        return _NAMED[spec](s)
     if callable(spec):
         values = np.broadcast_to(np.asarray(spec(s), dtype=np.float64), s.shape)
         if not np.all(np.isfinite(values)) or np.any(values < 0):

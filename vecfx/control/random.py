@@ -80,7 +80,7 @@ class Seeds:
     def __init__(self, entropy: int, path: tuple[int, ...] = ()):
         self.entropy = int(entropy)
         self.path = tuple(path)
-        self._key = None
+        self._key: np.uint64 | None = None
 
     def child(self, *keys) -> "Seeds":
         return Seeds(self.entropy, self.path + tuple(_key_int(k) for k in keys))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +29,7 @@ class Track:
     Before the first key the first value holds; after the last, the last holds.
     """
 
-    keys: tuple[tuple[float, object], ...]
+    keys: tuple[tuple[float, Any], ...]     # a number, a point or a Color: what the parameter holds
     easing: str = "linear"
 
     def value_at(self, frame: float):

@@ -70,4 +70,5 @@ def plugin_errors() -> dict[str, str]:
     return dict(_PLUGIN_ERRORS)
 
 
-__all__ = ["Effect", "EffectModuleError", "FrameContext", "ParamError", "get", "names", "plugin_errors", "register", "registry"]
+__all__ = ["Effect", "EffectModuleError", "FrameContext", "ParamError", "get", "names", "plugin_errors", "register",
+           "registry"]

@@ -167,7 +167,7 @@ _PLACE_RADIX = 8
 _BAND_SHARES = (0.6, 1.5)        # front / middle / back borders, shares of the camera's look distance
 
 
-def world_area(area, camera) -> tuple[float, float, float, float]:
+def world_area(area, camera) -> tuple[float, ...]:
     """The rectangle [x_min, z_min, x_max, z_max]; default: centred on the camera's look_at,
     reaching well past the camera on every side (so rain falls around and behind it)."""
     if area is not None:

@@ -72,13 +72,13 @@ class ParamSpec:
         return f"{what}{' in ' + bounds if bounds else ''}"
 
     def bounds_text(self) -> str:
-        if self.low is None and self.high is None:
-            return ""
-        if self.high is None:
+        if self.low is not None and self.high is not None:
+            return f"{'(' if self.low_open else '['}{_fmt(self.low)}, {_fmt(self.high)}]"
+        if self.low is not None:
             return f"{'>' if self.low_open else '>='} {_fmt(self.low)}"
-        if self.low is None:
+        if self.high is not None:
             return f"<= {_fmt(self.high)}"
-        return f"{'(' if self.low_open else '['}{_fmt(self.low)}, {_fmt(self.high)}]"
+        return ""
 
 
 def _fmt(value: float) -> str:
@@ -263,6 +263,7 @@ def validate_constant(spec: ParamSpec, key: str, value):
             result.append(number_value)
         return tuple(result)
     if kind == "table":
+        assert spec.validator is not None, "table() always sets the validator"
         try:
             return spec.validator(value)
         except (ValueError, TypeError) as error:
@@ -394,7 +395,7 @@ class Effect:
             result[key] = checked
         return result
 
-    def instantiate(self, validated: dict, frame: float, environment=None):
+    def instantiate(self, validated: Mapping, frame: float, environment=None):
         """The parameter dataclass at `frame`, tracks resolved; parameters the layer left
         unset that follow the environment take its value (clipped to their range)."""
         known = specs(self.params)
@@ -427,7 +428,8 @@ def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "
     """
 
     def decorate(draw):
-        if not dataclasses.is_dataclass(params) or not params.__dataclass_params__.frozen:
+        # typeshed's DataclassInstance declares no __dataclass_params__, which every dataclass has.
+        if not dataclasses.is_dataclass(params) or not params.__dataclass_params__.frozen:  # type: ignore[attr-defined]
             raise TypeError(f"{name}: parameters must be a frozen dataclass")
         for f in dataclasses.fields(params):
             if "vecfx" not in f.metadata:

@@ -529,6 +529,7 @@ class Matrix:
 
 
 def authored_matrix(params: FireParams, index: int) -> Matrix:
+    assert params.matrix is not None, "only for an authored matrix"
     rows = np.array(params.matrix[index % len(params.matrix)], dtype=np.float64)
     return Matrix(rows[:, 0].astype(np.int64), rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 4],
                   np.radians(rows[:, 5]), rows[:, 6].astype(np.int64), rows[:, 7].astype(bool), np.zeros(len(rows)))
@@ -725,9 +726,9 @@ def _body_group(params: FireParams, matrix: Matrix, shapes: FlameShapes, delta: 
                             lay) if params.core > 0 else None)
     flames = []
     for j in _drawing_order(len(outlines)):
-        children = [Path("outline", *outlines[j], body_paint)]
+        children = [Path("outline", *outlines[int(j)], body_paint)]
         if cores is not None and shapes.body[j]:
-            children.append(Path("core", *cores[j], inner_paint))
+            children.append(Path("core", *cores[int(j)], inner_paint))
         flames.append(Group(f"flame-{j}", tuple(children)))
     return Group("body", tuple(connections) + tuple(flames))
 
@@ -826,7 +827,8 @@ def _debug_group(shapes: FlameShapes, matrix: Matrix, delta: float, lay: Layout,
     width = max(0.7, 0.0025 * size)
     controls = _to_screen(bend(shapes.points, delta, lay.height), lay).reshape(-1, 2)
     return Group("debug", (
-        Path("guide-lines", *join_subpaths(guides), None, Stroke(Color(0.3, 0.9, 1.0, 0.9), width, dash=(4 * width, 3 * width))),
+        Path("guide-lines", *join_subpaths(guides), None,
+             Stroke(Color(0.3, 0.9, 1.0, 0.9), width, dash=(4 * width, 3 * width))),
         Path("flame-skeletons", *join_subpaths(triangles), None, Stroke(Color(1, 1, 1, 0.9), width)),
         Dots("reference-points", refs, 3 * width, Color(0.3, 0.9, 1.0, 1.0)),
         Dots("control-points", controls, 1.8 * width, Color(1.0, 1.0, 1.0, 1.0)),

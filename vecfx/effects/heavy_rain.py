@@ -166,7 +166,8 @@ class HeavyRainParams:
                              "every slot is filled", 0, 5000, min_items=3)
     length: float | None = number(None, "front drop length FrtLG (default 1.1 x frame height / 6); middle "
                                   "0.55, back 0.35 of it; world space: every drop's length in world units "
-                                  "(default 1.1 x its fall per frame)", 0, None, low_open=True, units="px", optional=True)
+                                  "(default 1.1 x its fall per frame)", 0, None, low_open=True, units="px",
+                                  optional=True)
     width: float | None = number(None, "front drop line width (default 0.3% of the frame height); middle "
                                  "0.65, back 0.42 of it; world space: drop width in world units (default "
                                  "0.012)", 0, None, low_open=True, units="px", optional=True)
@@ -370,6 +371,7 @@ def world_drop_segments(params: HeavyRainParams, ctx: FrameContext) -> Drops:
     """The world drops of frame ctx.index in world units (level "world"): sunk into the
     ground where they reach it, clipped to the camera's near plane."""
     tracks = world_tracks(params, ctx)
+    assert tracks.ground is not None, "world tracks know their ground"
     slots = _slots(ctx, tracks, _stream(ctx, "world", "slots"))
     ground = tracks.ground[slots.track]
     directions, starts = tracks.directions[slots.track], tracks.anchors[slots.track]
@@ -532,8 +534,8 @@ def _quads(tails: np.ndarray, heads: np.ndarray, widths: np.ndarray) -> tuple[np
     along = heads - tails
     size = np.maximum(np.linalg.norm(along, axis=-1, keepdims=True), 1e-9)
     side = np.stack([-along[:, 1], along[:, 0]], axis=-1) / size * (0.5 * widths)[:, None]
-    vertices = np.stack([tails + _TAPER * side, heads + side, heads - side, tails - _TAPER * side, tails + _TAPER * side],
-                        axis=1).reshape(-1, 2)
+    vertices = np.stack([tails + _TAPER * side, heads + side, heads - side, tails - _TAPER * side,
+                         tails + _TAPER * side], axis=1).reshape(-1, 2)
     codes = np.tile(np.array([MOVE, LINE, LINE, LINE, CLOSE], dtype=np.uint8), len(tails))
     return vertices, codes
 

@@ -150,7 +150,7 @@ class JetParams:
         check_travel(self.speed, self.wavelength, self.samples)
         if self.skeleton_end is not None and self.points is None:
             raise ValueError("skeleton_end: needs `points` to blend from")
-        if self.skeleton_end is not None and len(self.skeleton_end) != len(self.points):
+        if self.skeleton_end is not None and self.points is not None and len(self.skeleton_end) != len(self.points):
             raise ValueError(f"skeleton_end: must have as many points as `points` ({len(self.points)}), "
                              f"got {len(self.skeleton_end)}")
 
@@ -232,7 +232,7 @@ def skin(params: JetParams, ctx: FrameContext, skeleton: np.ndarray, scale: np.n
     metres = scale is not None
     near = params.nozzle_width if params.nozzle_width is not None else (0.08 if metres else 0.035 * ctx.size)
     far = params.end_width if params.end_width is not None else (0.5 if metres else 0.11 * ctx.size)
-    if metres:
+    if scale is not None:
         near, far = near * scale, far * scale
     s = np.linspace(0.0, 1.0, len(skeleton))
     # The far end is rounded off over its last 4% so the jet does not end in a square cut.
@@ -254,7 +254,7 @@ def _line_width(params: JetParams, ctx: FrameContext, jet: _Skin) -> float:
     """Outline width in px; in world space metres times the median px per metre."""
     metres = jet.scale is not None
     width = params.line_width if params.line_width is not None else (0.02 if metres else 0.005 * ctx.size)
-    return width * float(np.median(jet.scale)) if metres else width
+    return width * float(np.median(jet.scale)) if jet.scale is not None else width
 
 
 def _gap_spans(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> np.ndarray:
@@ -346,7 +346,8 @@ def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
     low = np.floor(along).astype(np.int64)
     weight = (along - low)[..., None]
     heads = waves.curves[rows, low] * (1 - weight) + waves.curves[rows, low + 1] * weight
-    tangent = sample_rows(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape)) * np.sign(params.speed or 1)
+    tangent = (sample_rows(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape))
+               * np.sign(params.speed or 1))
     length = (np.reshape(_drop_length(params, ctx, jet, waves.positions), (-1, 1))
               * seeds.uniform(identity, _WaveStream.DROP_LENGTH, 0.4, 0.8) * waves.alpha[:, None])
     drops = _drop_paths(params, ctx, jet, "wave-drops", heads[shown], length[shown],
@@ -359,7 +360,7 @@ def _drop_length(params: JetParams, ctx: FrameContext, jet: _Skin, positions: np
     """Mean drop length in px: a scalar, or per position in world space (metres times px per metre there)."""
     metres = jet.scale is not None
     length = params.drop_length if params.drop_length is not None else (0.14 if metres else 0.05 * ctx.size)
-    return length * sample_rows(jet.scale, positions) if metres else length
+    return length * sample_rows(jet.scale, positions) if jet.scale is not None else length
 
 
 def _drop_paths(params, ctx, jet: _Skin, name: str, heads, lengths, angles, open_draws) -> tuple[Path, ...]:

@@ -28,6 +28,7 @@ import numpy as np
 from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface,
                      still_until_boil, validate_boil)
 from ..brush import colour
+from ..brush.boil import Boil
 from ..brush.tables import Field, Item, describe, item_list
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers, polygon_area
@@ -94,7 +95,7 @@ class PainterlyParams:
     step: float = number(5.0, "line resampling increment at the reference size (source: du)", 0.5, 100.0, units="px")
     breaks: float = number(0.25, "chance a line sub-segment breaks away", 0.0, 1.0)
     color_jitter: float = number(0.06, "line colour jitter per sub-segment (source: V(LineC))", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, validate_boil)
+    boil: Boil | None = table(None, BOIL_DOC, validate_boil)
 
     def __post_init__(self):
         check_direction("light", self.light)

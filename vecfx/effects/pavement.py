@@ -32,6 +32,7 @@ import numpy as np
 
 from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, still_until_boil, validate_boil
 from ..brush import colour
+from ..brush.boil import Boil
 from ..brush.keys import combine
 from ..display import Color, Group, Path, Stroke, polyline
 from ..geometry import polygon_area
@@ -81,7 +82,7 @@ class PavementParams:
     line_jitter: float = number(0.7, "boundary line jitter at the reference size (source: V(LineP))", 0.0, 10.0,
                                 units="px")
     breaks: float = number(0.3, "chance a boundary sub-segment breaks away", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, validate_boil)
+    boil: Boil | None = table(None, BOIL_DOC, validate_boil)
 
     def __post_init__(self):
         check_direction("light", self.light)

@@ -73,7 +73,7 @@ from scipy.spatial import ConvexHull
 from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_surface, piece_patches,
                      still_until_boil, validate_boil)
 from ..brush import colour
-from ..brush.boil import boil_seeds
+from ..brush.boil import Boil, boil_seeds
 from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
 from ..brush.painterly import SurfaceStream
@@ -170,7 +170,7 @@ class PropsParams:
     bleed: float = number(2.0, "diffusion band width in brush pixels (source: DPrtlW)", 0.0, 40.0)
     line_width: float = number(1.6, "edge line width in brush pixels", 0.1, 40.0)
     line_jitter: float = number(0.8, "edge jitter in brush pixels (source: V(LineP))", 0.0, 20.0)
-    boil: object = table(None, BOIL_DOC, validate_boil)
+    boil: Boil | None = table(None, BOIL_DOC, validate_boil)
 
     def __post_init__(self):
         check_direction("light", self.light)
@@ -418,7 +418,7 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
                                     scale=scale, outline=[flag is True for flag in outline],
                                     boil=paint.params.boil, frame=ctx.index)
         curves = [n for n, flag in enumerate(outline) if flag == "curve"]
-        if curves:     # a ball's outline is the spline through its silhouette, not a polygon
+        if curves and style.boundary is not None:   # a ball's outline: the spline through its silhouette
             beziers = [catmull_rom_beziers(polygons[n], closed=True) for n in curves]
             line_colors = colour.darker(np.array([colors[n] for n in curves]), style.boundary_darken)
             boundaries += painterly_curves(beziers, line_colors, seeds.child("layer", layer_index, "curve"),
@@ -432,7 +432,8 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
         boundaries += surface.boundaries
     if not parts:
         return None
-    patches, particles = _world_pieces(*pieces, paint, seeds.child("pieces"), scale, ctx.index)
+    triangles, owner, tones = pieces
+    patches, particles = _world_pieces(triangles, owner, tones, paint, seeds.child("pieces"), scale, ctx.index)
     if parts[-1].name != "wash":
         parts.append(Group("wash"))
     parts[-1] = Group("wash", parts[-1].children + tuple(patches))
@@ -768,7 +769,7 @@ def cap_region(axis, level: float, eye, view: float, samples: int = SPHERE_SAMPL
 def _ball_layers(ball: _Ball, item: Item, base, shadow, distance: float, paint: _Paint):
     eye = np.asarray(paint.camera.position, dtype=np.float64)
     local_eye = (ball.rotation.T @ (eye - ball.center)) / ball.semi
-    reach = np.linalg.norm(local_eye)
+    reach = float(np.linalg.norm(local_eye))
     if reach <= 1.0 + 1e-6:
         return [], _surface_pieces([], [], [], paint)
     eye_axis, view = local_eye / reach, 1.0 / reach

@@ -30,8 +30,8 @@ on a far embankment). Its image is the lamp mirrored in the water plane y = `wat
 (default: the environment's `water`): M = (x, 2 water - y, z). The base skeleton runs on
 the water from the lamp's foot F = (x, water, z) toward the viewer, through the point S
 where the camera sees M (the ray camera → M crossing the plane, so the band passes
-through the mirrored lamp on screen), to E = F + `reach` (S - F), at most 85% of the way to the camera's foot (or `end_point` /
-item `end`, put on the plane). Short lines lie along `shore` (a world direction, the
+through the mirrored lamp on screen), to E = F + `reach` (S - F), at most 85% of the way to
+the camera's foot (or `end_point` / item `end`, put on the plane). Short lines lie along `shore` (a world direction, the
 embankment face meets the water along it; default: horizontal, perpendicular to the
 base line), i.e. parallel to the embankment face and the water surface. Lengths
 (`min_length`, `length_jitter`, defaults 0.06 and 0.22 m) and band widths
@@ -195,7 +195,7 @@ def _lights(params: ReflectionParams, ctx: FrameContext) -> list[Light]:
     if params.start_point is not None:
         return [Light(params.start_point, params.end_point)]
     size = np.array([ctx.width, ctx.height])
-    return [Light(tuple(np.array(l[:2]) * size), tuple(np.array(l[2:]) * size)) for l in _DEFAULT_LIGHTS]
+    return [Light(tuple(np.array(light[:2]) * size), tuple(np.array(light[2:]) * size)) for light in _DEFAULT_LIGHTS]
 
 
 @dataclass(frozen=True)
@@ -210,21 +210,22 @@ class _Bands:
 def world_base(params: ReflectionParams, ctx: FrameContext, lights: list[Light]):
     """Per lamp: (feet (L, 3), ends (L, 3), mirror images (L, 3)) on/below the water plane."""
     level = water_height(ctx, params.water_level)
-    lamps = np.array([l.start for l in lights], dtype=np.float64)
+    lamps = np.array([light.start for light in lights], dtype=np.float64)
     feet = lamps * [1, 0, 1] + [0, level, 0]
     mirrors = lamps * [1, -1, 1] + [0, 2 * level, 0]
     camera = np.asarray(ctx.camera.position, dtype=np.float64)
     drop = camera[1] - mirrors[:, 1]
     sees = (camera[1] > level + 1e-6) & (drop > 1e-6)
     t = np.where(sees, (camera[1] - level) / np.where(sees, drop, 1.0), 0.0)[:, None]
-    specular = np.where(sees[:, None], camera + t * (mirrors - camera), feet + (camera * [1, 0, 1] + [0, level, 0] - feet) / 3)
+    specular = np.where(sees[:, None], camera + t * (mirrors - camera),
+                        feet + (camera * [1, 0, 1] + [0, level, 0] - feet) / 3)
     # Never past 85% of the way to the camera's foot (the band would swamp the lens).
     ground = camera * [1, 0, 1] + [0, level, 0]
     limit = 0.85 * np.linalg.norm(ground - feet, axis=-1) / np.maximum(np.linalg.norm(specular - feet, axis=-1), 1e-9)
     ends = feet + np.minimum(params.reach, limit)[:, None] * (specular - feet)
-    given = np.array([l.end is not None for l in lights])
+    given = np.array([light.end is not None for light in lights])
     if given.any():
-        ends[given] = np.array([l.end for l in lights if l.end is not None]) * [1, 0, 1] + [0, level, 0]
+        ends[given] = np.array([light.end for light in lights if light.end is not None]) * [1, 0, 1] + [0, level, 0]
     return feet, ends, mirrors
 
 
@@ -233,8 +234,8 @@ def _bands(params: ReflectionParams, ctx: FrameContext, lights: list[Light], see
     if world:
         starts, ends, _ = world_base(params, ctx, lights)
     else:
-        starts = np.array([l.start for l in lights], dtype=np.float64)
-        ends = np.array([l.end for l in lights], dtype=np.float64)
+        starts = np.array([light.start for light in lights], dtype=np.float64)
+        ends = np.array([light.end for light in lights], dtype=np.float64)
     base = ends - starts
     length = np.maximum(np.linalg.norm(base, axis=-1, keepdims=True), 1e-9)
     direction = base / length
@@ -260,7 +261,7 @@ def _bands(params: ReflectionParams, ctx: FrameContext, lights: list[Light], see
     centres = (starts[:, None] + along[..., None] * base[:, None]
                + normals[:, None] * (sides * lengths)[..., None])
     default = params.world_width if world else tuple(np.array(params.width) * ctx.size)
-    widths = np.array([l.width if l.width is not None else default for l in lights], dtype=np.float64)
+    widths = np.array([light.width if light.width is not None else default for light in lights], dtype=np.float64)
     half = 0.5 * (widths[:, :1] + (widths[:, 1:] - widths[:, :1]) * u[None, :])
     return _Bands(starts, ends, centres, normals, half)
 
@@ -280,7 +281,7 @@ def _paint(params: ReflectionParams, light: Light, start, end) -> LinearGradient
     # Share of light colour: source cos(u pi/2) weights water at u=0; "end" mirrors it.
     weight = np.cos(u * np.pi / 2) if params.fade == "end" else 1.0 - np.cos(u * np.pi / 2)
     stops = tuple((float(s), water.mix(lit, float(w))) for s, w in zip(u, weight))
-    return LinearGradient(tuple(map(float, start)), tuple(map(float, end)), stops)
+    return LinearGradient((float(start[0]), float(start[1])), (float(end[0]), float(end[1])), stops)
 
 
 def _screen(ctx: FrameContext, points: np.ndarray) -> np.ndarray:

@@ -226,7 +226,8 @@ def _ripples(params: RipplesParams, ctx: FrameContext, layout: _Layout) -> _Ripp
     keep = (radii > layout.radius) & (radii < layout.reach)
     ids, radii = ids[keep], radii[keep]
     distance = (radii - layout.radius) / (layout.reach - layout.radius)
-    ramps = np.clip((radii - layout.radius) / layout.spacing, 0, 1) * np.clip((layout.reach - radii) / layout.spacing, 0, 1)
+    ramps = (np.clip((radii - layout.radius) / layout.spacing, 0, 1)
+             * np.clip((layout.reach - radii) / layout.spacing, 0, 1))
     scale = (1.0 - 0.75 * distance) * ramps
     threshold = params.split_threshold * layout.reach
     split = np.clip((radii - threshold) / max(layout.reach - threshold, 1e-9), 0.0, 1.0) * (radii > threshold)
@@ -368,7 +369,7 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
     phases = seeds.uniform(ripples.ids, _RippleStream.PHASE)
     pole = _pole_height(params, layout)
     outlines: dict[int, list] = {}
-    skeletons = []
+    skeletons: list[tuple[int, np.ndarray]] = []
     lines = layout.wall is not None
     closed = np.flatnonzero(ripples.split <= 0)
     if len(closed):
@@ -403,7 +404,8 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
     for row in sorted(outlines):
         vertices = np.concatenate([v for v, _ in outlines[row]])
         codes = np.concatenate([c for _, c in outlines[row]])
-        children.append(Group(f"ripple-{ripples.ids[row] + params.count}", (Path("stroke", vertices, codes, params.ripple),)))
+        children.append(Group(f"ripple-{ripples.ids[row] + params.count}",
+                              (Path("stroke", vertices, codes, params.ripple),)))
     return Group("ripples", tuple(children)), skeletons
 
 
@@ -439,7 +441,8 @@ def _straight(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _debug_group(params: RipplesParams, ripples: _Ripples, skeletons: list) -> Group:
-    return Group("debug", tuple(Dots(f"skeleton-{ripples.ids[row] + params.count}-{k}", points, 1.0, Color(1, 0, 0, 0.8))
+    return Group("debug", tuple(Dots(f"skeleton-{ripples.ids[row] + params.count}-{k}", points, 1.0,
+                                     Color(1, 0, 0, 0.8))
                                 for k, (row, points) in enumerate(skeletons)))
 
 

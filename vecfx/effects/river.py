@@ -143,7 +143,7 @@ class RiverParams:
         check_travel(self.speed, self.wavelength, self.samples)
         if (self.left_bank is None) != (self.right_bank is None):
             raise ValueError("left_bank, right_bank: give both banks or neither")
-        if self.left_bank is not None and len(self.left_bank) != len(self.right_bank):
+        if self.left_bank is not None and self.right_bank is not None and len(self.left_bank) != len(self.right_bank):
             raise ValueError("right_bank: must have as many control points as left_bank "
                              f"({len(self.left_bank)}), got {len(self.right_bank)}")
 
@@ -321,6 +321,7 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
 def _near_fade(banks: _Banks, positions, entering, leaving):
     """Waves fade out over the depth range [near, 2 near]: shrinking from behind where the
     flow runs toward the camera, growing forward where it runs away (no backward motion)."""
+    assert banks.depth is not None, "world space only"
     depth = _at(banks.depth, banks.margin, positions)[:, 0]
     fade = np.clip((depth - banks.near) / banks.near, 0.0, 1.0)
     toward = _at(banks.depth, banks.margin, positions + 1)[:, 0] < depth
@@ -341,7 +342,7 @@ def _envelopes(params: RiverParams, positions: np.ndarray) -> tuple[np.ndarray, 
 
 def _stroke_width(params: RiverParams, ctx: FrameContext, waves: _Waves, reference: float, banks: _Banks,
                   rows=slice(None)) -> np.ndarray:
-    if waves.scale is not None:   # world space: metres times the camera's px per metre at each wave
+    if waves.scale is not None and banks.scale is not None:   # world space: metres times px per metre at each wave
         base = params.line_width if params.line_width is not None else banks.line_width
         median = float(np.median(banks.scale))
         return base * np.clip(waves.scale[rows], _WORLD_LINE_RANGE[0] * median, _WORLD_LINE_RANGE[1] * median)
@@ -369,7 +370,7 @@ def _banks_group(params: RiverParams, ctx: FrameContext, banks: _Banks) -> Group
     beziers = catmull_rom_beziers(np.stack([banks.left_points, banks.right_points]))
     vertices, codes = cubic_subpaths(beziers)
     width = 0.009 * ctx.size
-    if banks.scale is not None:
+    if banks.scale is not None and banks.line_width is not None:     # world space
         width = 1.5 * (params.line_width or banks.line_width) * float(np.median(banks.scale))
     stroke = Stroke(params.bank, width)
     return Group("banks", (Path("bank-lines", vertices, codes, None, stroke),))

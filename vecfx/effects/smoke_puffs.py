@@ -162,7 +162,8 @@ def _puff_group(params: SmokePuffsParams, seeds: Seeds, ident: int, centre, radi
     children = []
     if params.outline:
         outline = Color.parse(PALETTES[params.palette][2])
-        children.append(Dots("outline", np.vstack([centres, [centre]]), np.r_[arc_radii, 0.84 * radius] + line, outline))
+        children.append(Dots("outline", np.vstack([centres, [centre]]), np.r_[arc_radii, 0.84 * radius] + line,
+                             outline))
     children.append(Dots("arcs", centres, arc_radii, colours))
     children.append(Dots("base", np.asarray(centre)[None], 0.84 * radius, Color(*map(float, base[0]))))
     return Group(f"puff-{ident + preroll}", tuple(children))

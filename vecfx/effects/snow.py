@@ -405,8 +405,8 @@ def world_flake_skeleton(params: SnowParams, ctx: FrameContext) -> Flakes:
     anchors = np.stack([xz[:, 0] - fall * np.tan(params.angle), np.full(len(ids), top), xz[:, 1]], axis=-1)
     period = seeds.uniform(ids, _TrackStream.PERIOD, *_WORLD_PERIOD)
     tracks = SnowTracks(level, ids, anchors, period, seeds.uniform(ids, _TrackStream.PHASE) * period)
-    slots = slide(ids, period, tracks.phase, level.speed * ctx.index, np.zeros(len(ids)), np.full(len(ids), level.length),
-                  level.presence, _SLOT_JITTER, seeds.child("slots"))
+    slots = slide(ids, period, tracks.phase, level.speed * ctx.index, np.zeros(len(ids)),
+                  np.full(len(ids), level.length), level.presence, _SLOT_JITTER, seeds.child("slots"))
     carried_2d = _carried(params, ctx, level.speed, slots.along / level.speed)
     carried = anchors[slots.track] + np.stack([carried_2d[:, 0], -carried_2d[:, 1], np.zeros(len(slots.ids))], -1)
     local = _on_waves(ctx, tracks, slots.track, slots.along)

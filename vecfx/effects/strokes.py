@@ -33,6 +33,7 @@ import numpy as np
 from ..brush import (BOIL_DOC, FOOTPRINTS, MODES, PROFILES, SPRAYS, Brush, outline_beziers, sample_profile,
                      skeletons, spray_dots, still_until_boil, validate_boil, wobble)
 from ..brush import colour
+from ..brush.boil import Boil
 from ..brush.keys import combine
 from ..brush.nodes import dots
 from ..brush.tables import Field, Item, describe, item_list
@@ -102,7 +103,7 @@ class StrokesParams:
                                low=0.0, low_open=True, units="px", optional=True)
     guides: int = integer(32, "guiding points per skeleton (source: GdN)", 4, 512)
     wet_alpha: float = number(0.85, "opacity of a wet stroke's outline", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, validate_boil)
+    boil: Boil | None = table(None, BOIL_DOC, validate_boil)
 
 
 @dataclass(frozen=True, eq=False)

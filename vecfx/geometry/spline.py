@@ -96,7 +96,8 @@ def resample_polyline(points, count: int) -> np.ndarray:
     rows = np.arange(len(flat_lengths))[:, None]
     left, right = flat_lengths[rows, index - 1], flat_lengths[rows, index]
     weight = np.where(right - left > _EPSILON, (targets - left) / np.maximum(right - left, _EPSILON), 0.0)
-    result = flat_points[rows, index - 1] + weight[..., None] * (flat_points[rows, index] - flat_points[rows, index - 1])
+    before = flat_points[rows, index - 1]
+    result = before + weight[..., None] * (flat_points[rows, index] - before)
     return result.reshape(points.shape[:-2] + (count, dimension))
 
 

@@ -22,6 +22,7 @@ written). The assessment verdict does not change the exit code.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import sys
@@ -202,8 +203,8 @@ def _inbetween_frames(keys: KeyPair, figure, folder: str, formats) -> list[Outpu
             path = Path(name, vertices, codes, _FILL if part.closed else None, Stroke(_INK, line, "round", "round"))
             children.append(Group(name, (path,)))
         root = Group("inbetween", (Group(figure.method, tuple(children), (1.0, 0.0, 0.0, 1.0, -x, -y)),))
-        frame = Frame(size[0], size[1], root, Color.parse("#ffffff"), index, float(t))
-        outputs += _frame_files(folder, index, formats, lambda frame=frame: frame)
+        make_frame = functools.partial(Frame, size[0], size[1], root, Color.parse("#ffffff"), index, float(t))
+        outputs += _frame_files(folder, index, formats, make_frame)
     return outputs
 
 
@@ -211,12 +212,12 @@ def _frame_files(folder: str, index: int, formats, make_frame: Callable[[], Fram
     """One output per format; the frame is built once, on the first format's write."""
     cache: list[Frame] = []
 
-    def frame() -> Frame:
+    def frame_bytes(fmt: str) -> bytes:
         if not cache:
             cache.append(make_frame())
-        return cache[0]
+        return to_bytes(cache[0], fmt)
 
-    return [(os.path.join(folder, f"frame_{index:04d}.{fmt}"), lambda fmt=fmt: to_bytes(frame(), fmt), True)
+    return [(os.path.join(folder, f"frame_{index:04d}.{fmt}"), functools.partial(frame_bytes, fmt), True)
             for fmt in formats]
 
 
@@ -244,7 +245,7 @@ def _walk(args) -> list[Output]:
         for walk in walks:
             folder = args.frames if len(walks) == 1 else os.path.join(args.frames, walk.name)
             for index in range(4 * walk.frames_per_step):      # two cycles
-                outputs += _frame_files(folder, index, formats, lambda walk=walk, index=index: walk_frame(walk, index))
+                outputs += _frame_files(folder, index, formats, functools.partial(walk_frame, walk, index))
     return outputs
 
 

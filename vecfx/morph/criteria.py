@@ -77,7 +77,8 @@ def _winding(a, b, closed: bool) -> float:
     return 1.0 if signed_a + signed_b >= 0 else -1.0
 
 
-def _relative_error(achieved, measure_a: float, measure_b: float, t, closed: bool) -> np.ndarray:
+def _relative_error(achieved, measure_a: float | np.ndarray, measure_b: float | np.ndarray, t,
+                    closed: bool) -> np.ndarray:
     scale = max(measure_a, measure_b)
     if scale <= 0:
         raise ValueError(f"both keys have zero {'area' if closed else 'length'}: nothing to compare with")
@@ -110,7 +111,7 @@ class PartResult:
     closed: bool
     t: np.ndarray
     error: np.ndarray
-    shapes: np.ndarray | None = None      # (T, N, 2); None for the whole-figure row
+    shapes: np.ndarray      # (T, N, 2); the whole-figure row: its measured parts' vertices side by side
     tolerance: float = TOLERANCE
 
     @property
@@ -179,7 +180,8 @@ def _whole(a, b, parts, flags, t, method, tolerance) -> PartResult | None:
     total_b = sum(float(_measure(b[n], use_closed, windings[n])) for n in names)
     achieved = sum(_measure(parts[n].shapes, use_closed, windings[n]) for n in names)
     error = _relative_error(achieved, total_a, total_b, t, use_closed)
-    return PartResult("figure", method, use_closed, t, error, None, tolerance)
+    shapes = np.concatenate([parts[n].shapes for n in names], axis=1)
+    return PartResult("figure", method, use_closed, t, error, shapes, tolerance)
 
 
 def turn_conflicts(a, b) -> np.ndarray:

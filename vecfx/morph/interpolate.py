@@ -139,7 +139,7 @@ def _place(chain: np.ndarray, a: np.ndarray, b: np.ndarray, t: np.ndarray, ancho
     else:
         if isinstance(anchor, bool) or not isinstance(anchor, (int, np.integer)) or not -len(a) <= anchor < len(a):
             raise ValueError(f"anchor must be a vertex index in [0, {len(a) - 1}] or 'centroid', got {anchor!r}")
-        target = _lerp(a[[anchor]], b[[anchor]], t)[..., 0, :]
+        target = _lerp(a[[int(anchor)]], b[[int(anchor)]], t)[..., 0, :]
         current = chain[..., anchor, :]
     return chain + (target - current)[..., None, :]
 

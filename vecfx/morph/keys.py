@@ -323,7 +323,7 @@ _SHAPES = ("polygon", "polyline", "line", "rect", "path")
 
 
 def _svg_parts(source: str, key: str, element, transform) -> list[tuple[str, np.ndarray, bool]]:
-    parts = []
+    parts: list[tuple[str, np.ndarray, bool]] = []
 
     def visit(node, outer):
         matrix = outer @ _transform(source, node.get("transform"))
@@ -402,7 +402,8 @@ def _path_points(source: str, where: str, d: str) -> tuple[np.ndarray, bool]:
             tokens.append(command)
         elif number:
             tokens.append(float(number))
-    points, closed, current, command, index = [], False, np.zeros(2), None, 0
+    points: list[np.ndarray] = []
+    closed, current, command, index = False, np.zeros(2), None, 0
     while index < len(tokens):
         token = tokens[index]
         if isinstance(token, str):

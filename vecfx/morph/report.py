@@ -21,7 +21,7 @@ import textwrap
 import cairocffi
 import numpy as np
 
-from ..display import Color, Dots, Group, Path, Stroke, polyline
+from ..display import Color, Dots, Group, Node, Path, Stroke, polyline
 from ..render.cairo_backend import draw_node, pdf_surface, text_line
 from . import walk as walk_model
 from .criteria import angle_deviation, timing
@@ -173,7 +173,7 @@ def _strip_label(context, study: Study, method: str, y: float, cell_height: floa
 
 def _cell_figure(study: Study, method: str, column: int, is_key: bool, scale: float, offset) -> Group:
     figure = study.drawn[method]
-    children = []
+    children: list[Node] = []
     for name, part in figure.parts.items():
         bad = bool(part.failing()[column]) and not is_key
         vertices, codes = polyline(part.shapes[column], closed=part.closed)

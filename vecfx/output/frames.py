@@ -85,7 +85,7 @@ def _refuse(pattern: str, reason: str) -> PatternError:
 def _check_name_text(pattern: str, text: str) -> None:
     """Literal text and fill characters of a pattern: no folder separators, NUL or other
     control characters, and encodable as a file name."""
-    for separator in {"/", os.sep, os.altsep} - {None}:
+    for separator in {"/", os.sep, os.altsep or "/"}:
         if separator in text:
             raise _refuse(pattern, f"{separator!r} would put frames in another folder")
     control = next((c for c in text if unicodedata.category(c) == "Cc"), None)
@@ -112,7 +112,7 @@ def check_pattern(pattern: str, frames: range | None = None) -> str:
             continue
         if field != "frame" or conversion is not None:
             raise _refuse(pattern, f"{{{field}{'!' + conversion if conversion else ''}}} is not {{frame}}")
-        shape = _FRAME_SPEC.fullmatch(spec)
+        shape = _FRAME_SPEC.fullmatch(spec or "")
         if shape is None:
             raise _refuse(pattern, f"{{frame:{spec}}} is not an integer format (fill, align, sign, 0, width, d)")
         _check_name_text(pattern, shape["fill"] or "")
@@ -212,7 +212,7 @@ def _pool_results(scene, jobs, workers: int):
     # A forking pool starts all its processes at once: no more than there are frames.
     pool = concurrent.futures.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context,
                                                   initializer=_worker_init, initargs=(scene, os.getpid()))
-    pending = collections.deque()
+    pending: collections.deque[tuple[int, concurrent.futures.Future]] = collections.deque()
     jobs = iter(jobs)
 
     def submit(job) -> None:
@@ -239,7 +239,11 @@ def _pool_results(scene, jobs, workers: int):
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _dask_render(scene, arguments) -> FrameResult:
+# (out, pattern, formats, index, write, png_compression): `_render_one`'s arguments after the scene
+_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int]
+
+
+def _dask_render(scene, arguments: _Job) -> FrameResult:
     # A worker on another machine must make its own files durable: the driver's fsync of a
     # shared filesystem's file does not flush another client's writes.
     return _render_one(scene, *arguments, durable=True)

@@ -42,6 +42,7 @@ import re
 import stat
 import time
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -212,7 +213,7 @@ class Manifest:
 
     @classmethod
     def open(cls, out: str, scene, resume: bool, shared: bool = False) -> "Manifest":
-        header = {"vecfx_manifest": 1, "vecfx": __version__,
+        header: dict[str, Any] = {"vecfx_manifest": 1, "vecfx": __version__,
                   "scene": {"name": scene.name, "hash": scene_hash(scene), "width": scene.width,
                             "height": scene.height, "fps": scene.fps, "frames": scene.frames}}
         check_manifest_path(out)

@@ -112,7 +112,7 @@ def _runs(pictures, delay: int):
 
     pending = previous = None
     for picture in pictures:
-        if previous is None:
+        if previous is None or pending is None:     # the first picture (they are set together)
             pending = _Run(picture, None, delay)
         else:
             before, after = previous, picture

@@ -73,7 +73,7 @@ class Renderer(abc.ABC):
     def draw_dots_by_color(self, dots: Dots, state: Any) -> None:
         """`draw_dots` as one `draw_circles` per colour, in order of first appearance."""
         for paint, members in dot_color_groups(dots):
-            self.draw_circles(dots.name, dots.centers[members], dots.radii[members], paint, state)
+            self.draw_circles(dots.name, dots.centers[members], np.asarray(dots.radii)[members], paint, state)
 
     def draw(self, node, state: Any = None) -> None:
         """Draw a display-list node and everything below it: the walker, and the one

@@ -166,7 +166,7 @@ def _single_paint(path: Path) -> bool:
     within 2/255)."""
     if (path.fill is None) == (path.stroke is None):
         return False
-    return isinstance(path.fill if path.fill is not None else path.stroke.paint, Color)
+    return isinstance(path.stroke.paint if path.stroke is not None else path.fill, Color)
 
 
 class CairoRenderer(Renderer):

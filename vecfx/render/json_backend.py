@@ -39,7 +39,7 @@ def _hex_colors(rgba: np.ndarray) -> list[str]:
     """'#rrggbbaa' per row of an (N, 4) array, formatting each distinct colour once."""
     quantised = np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.int64)
     unique, inverse = np.unique(quantised, axis=0, return_inverse=True)
-    names = np.array(["#%02x%02x%02x%02x" % tuple(row) for row in unique.tolist()], dtype=object)
+    names = np.array([f"#{r:02x}{g:02x}{b:02x}{a:02x}" for r, g, b, a in unique.tolist()], dtype=object)
     return names[inverse.reshape(-1)].tolist()
 
 
@@ -64,7 +64,7 @@ class JsonRenderer(Renderer):
     def draw_dots(self, dots: Dots, siblings: list) -> None:
         fill = _hex_colors(dots.fill) if isinstance(dots.fill, np.ndarray) else _paint_to_json(dots.fill)
         siblings.append({"type": "dots", "name": dots.name, "centers": dots.centers.tolist(),
-                         "radii": dots.radii.tolist(), "fill": fill})
+                         "radii": np.asarray(dots.radii).tolist(), "fill": fill})
 
 
 def frame_to_json(frame: Frame) -> dict:

@@ -28,6 +28,7 @@ import math
 from typing import Callable, Iterator
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..display import CLOSE, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, segment_starts
 from .base import Renderer, circle_subpaths
@@ -53,7 +54,7 @@ def _compose(outer, inner):
             a * e2 + c * f2 + e, b * e2 + d * f2 + f)
 
 
-def _apply(matrix, points: np.ndarray) -> np.ndarray:
+def _apply(matrix, points: ArrayLike) -> np.ndarray:
     a, b, c, d, e, f = matrix
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     return np.stack([a * points[:, 0] + c * points[:, 1] + e, b * points[:, 0] + d * points[:, 1] + f], axis=-1)

@@ -76,7 +76,7 @@ def _zlib_stream(filtered: np.ndarray, compression: int) -> bytes:
     """A zlib stream of `filtered` (rows × bytes), deflated in bands in parallel if large."""
     if filtered.nbytes < PARALLEL_BYTES or compression == 0 or len(filtered) < _BANDS:
         compressor = zlib.compressobj(compression, zlib.DEFLATED, 15, 9, zlib.Z_RLE)
-        return compressor.compress(filtered) + compressor.flush()
+        return compressor.compress(filtered.data) + compressor.flush()
     bands = np.array_split(filtered, _BANDS)
     results = [b""] * _BANDS
 
@@ -95,7 +95,7 @@ def _zlib_stream(filtered: np.ndarray, compression: int) -> bytes:
     level = 0 if compression < 2 else 1 if compression < 6 else 2 if compression == 6 else 3
     header = bytes([0x78, level << 6])
     header = header[:1] + bytes([header[1] + (31 - (0x7800 + header[1]) % 31) % 31])
-    return header + b"".join(results) + struct.pack(">I", zlib.adler32(filtered))
+    return header + b"".join(results) + struct.pack(">I", zlib.adler32(filtered.data))
 
 
 def encode_rgba(channels: np.ndarray, compression: int = 6) -> bytes:

@@ -233,7 +233,7 @@ def _opening_tag(node: Group, element_id: str, layer: bool) -> str:
     if node.opacity < 1.0:
         attributes["opacity"] = f"{node.opacity:.4g}"
     if node.transform is not None:
-        attributes["transform"] = "matrix(%s)" % " ".join(f"{v:.6g}" for v in node.transform)
+        attributes["transform"] = f"matrix({' '.join(f'{v:.6g}' for v in node.transform)})"
     return "<g" + _attributes(attributes) + ">"
 
 
