@@ -1,13 +1,14 @@
-"""Smoke skeleton, skein and puffs (EFFECTS.md §3.2-3.4) measured on the display list."""
+"""Smoke skeleton, skein and puffs (docs/models.md, smoke-skein and smoke-puffs) measured on the display list."""
 
 import numpy as np
 import pytest
 
 from vecfx.control import Seeds
 from vecfx.display import Color
-from vecfx.effects import ParamError
+from vecfx.effects import FrameContext, ParamError
 from vecfx.effects import smoke_puffs, smoke_skein
 from vecfx.effects._smoke import smoke_skeleton
+from vecfx.params import resolve_defaults
 
 WIDTH, HEIGHT = 500, 400          # effect_scene's frame
 SAMPLES = smoke_skein._SAMPLES
@@ -126,7 +127,7 @@ def test_skein_width_decreases_with_height_and_tapers_per_piece(effect_scene):
     assert (np.diff([w for _, w in maxima]) < 0).all()
 
 
-def test_skein_colour_runs_from_background_to_light_grey(effect_scene):
+def test_skein_color_runs_from_background_to_light_grey(effect_scene):
     frame = effect_scene("smoke-skein", background="#2a1f1a").frame(0)
     paint = skein_pieces(frame)[0].fill
     assert paint.stops[0][1] == Color.parse("#2a1f1a")
@@ -197,3 +198,15 @@ def test_palettes_and_merge(effect_scene):
 def test_bad_input_is_a_param_error(effect, params, effect_scene):
     with pytest.raises(ParamError):
         effect_scene(effect, **params)
+
+
+def test_frame_defaults_and_sizes_that_follow_the_column_height():
+    ctx = FrameContext(index=0, fps=24, width=WIDTH, height=HEIGHT, seeds=Seeds(1))
+    skein = resolve_defaults(smoke_skein.SmokeSkeinParams(), ctx)
+    assert (skein.source, skein.height) == ((0.5 * WIDTH, 0.86 * HEIGHT), 0.72 * HEIGHT)
+    assert (skein.width, skein.speed) == (0.08 * 0.72 * HEIGHT, 0.72 * HEIGHT / 90)
+    tall = resolve_defaults(smoke_skein.SmokeSkeinParams(height=180.0, speed=3.0), ctx)
+    assert (tall.width, tall.speed) == (0.08 * 180.0, 3.0)
+    puffs = resolve_defaults(smoke_puffs.SmokePuffsParams(), ctx)
+    assert (puffs.source, puffs.height, puffs.size) == ((0.4 * WIDTH, 0.88 * HEIGHT), 0.78 * HEIGHT, 0.08 * 0.78 * HEIGHT)
+    assert resolve_defaults(smoke_puffs.SmokePuffsParams(height=180.0), ctx).size == 0.08 * 180.0

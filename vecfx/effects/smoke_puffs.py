@@ -1,38 +1,12 @@
-"""Smoke puffs: chimney, steam boat (EFFECTS.md §3.2, §3.4).
+"""Smoke puffs: chimney or steam-boat smoke, scalloped puffs rising along a wavy skeleton.
 
-Drawing steps: the smoke skeleton (vecfx.effects._smoke) → puffs placed along it,
-crowded near the source and spread out higher up → each puff a base circle ringed by
-arcs (a scalloped "plum blossom"), each arc shaded from the palette → puffs rise, grow,
-then shrink away at the top.
-
-- Emission and travel: puff n leaves the source at frame n * interval + jitter (from
-  its identity) and reaches the top after `life` frames; its height follows
-  u = H (age / life)^1.6, so it accelerates: puffs are dense near the bottom and
-  sparse near the top (the spacing between neighbours grows with height, tested).
-  Its x follows the skeleton x(u, t) plus `lean` u (the wind blowing the column over).
-- Size: size sin(pi (0.12 + 0.88 f))^0.7 with f = u / H (rises, peaks at 0.4 H,
-  falls to nothing at the top) times 1 + 0.15 noise, and grown in over its first
-  frames so no puff pops.
-- A puff: a base circle of radius 0.84 r and 6-9 arcs (circles of radius 0.36-0.62 r
-  centred 0.72-0.9 r out, at jittered angles, sizes from the puff's identity); the arcs peep out
-  around the base circle as scallops. Each arc is filled with a random shade from the
-  palette range (`grey` or `brown`), lighter toward the top of the puff so it reads
-  as lit from above; the base circle takes a middle shade. The puff turns slowly as it
-  rises. With `outline`, a dark rim (every circle enlarged by the line width, drawn
-  first) gives the cartoon contour of the whole silhouette.
-- `merge` scales the puffs up against their spacing: 0 keeps them separate, 1 makes
-  them overlap into one billowing column.
-- Drawing order: the highest (oldest) puff first, so newer puffs overlap older ones.
-- Environment: `lean` follows the scene's wind as tan(env.wind) (+ toward +x) unless the
-  layer sets it; without an [environment] the default 0.25 stays.
-- World space (`space = "world"`, §3.4 "3D"): `source` is the chimney top [x, y, z]
-  (default 1 unit above env.ground at the camera's look_at); the skeleton rises along
-  world +y for `height` units (default 5), its wave and lean across world x; `size` is
-  in world units (default 0.08 H); each puff's screen radius is its world radius times
-  camera.scale_at(depth) and its outline 5% of that (at least 0.8 px); puffs behind the
-  camera (depth < 0.3) or off screen are left out; drawing order stays oldest first.
-Group `puffs`, children `puff-K` (K = the puff's emission number, its identity, counted from
-the first puff of the pre-roll: the chimney is already smoking at frame 0).
+Drawing steps: the smoke skeleton (vecfx.effects._smoke) → puffs placed along it, crowded
+near the source and spread out higher up → each puff a base circle ringed by arcs (a
+scalloped "plum blossom"), each arc shaded from the palette → puffs rise, grow, then
+shrink away at the top. In world space the skeleton rises from a chimney top in world
+units and each puff is sized by the camera at its depth. Group `puffs`, children `puff-K`
+(K the puff's emission number, counted from the first puff of the pre-roll). The model,
+its rules and the source's names: docs/models.md, section "smoke-puffs".
 """
 
 from __future__ import annotations
@@ -49,7 +23,7 @@ from . import _cost
 from ._tracks import on_screen, world_ground
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
 from .base import FrameContext, register
-from ..params import choice, flag, integer, number, point
+from ..params import choice, derived, flag, frame, integer, number, point
 from ..params import interval as interval_param
 
 PALETTES = {
@@ -84,12 +58,14 @@ class _ShapeStream(IntEnum):
 class SmokePuffsParams:
     """Chimney or steam-boat smoke: scalloped puffs rising along a wavy skeleton."""
 
-    source: tuple | None = point(None, "chimney top (default: low left of centre); world space: [x, y, z] "
-                                 "(default: 1 unit above the ground at the camera's look_at)")
-    height: float | None = number(None, "column height H (default: relative to the frame; world space: units, "
-                                  "default 5)", 0, 1e6, low_open=True, units="px", optional=True)
-    size: float | None = number(None, "largest puff radius (default: relative to H; world space: units)", 0,
-                                1e6, low_open=True, units="px", optional=True)
+    source: tuple = point((frame(0.4, "width"), frame(0.88, "height")), "chimney top; world space: [x, y, z]",
+                          world=derived(lambda _, ctx: (ctx.camera.look_at[0], world_ground(ctx) + 1.0,
+                                                        ctx.camera.look_at[2]),
+                                        "1 unit above the ground at the camera's look_at"))
+    height: float = number(frame(0.78, "height"), "column height H; world space: units", 0, 1e6, low_open=True,
+                           units="px", world=5.0)
+    size: float = number(derived(lambda params, _: 0.08 * params.height, "0.08 x height"),
+                         "largest puff radius; world space: units", 0, 1e6, low_open=True, units="px")
     interval: float = number(12.0, "frames between puffs", 1, 1000, units="frames")
     life: float = number(90.0, "frames a puff takes to rise to the top", 4, 10000, units="frames")
     amplitude: tuple = interval_param((0.01, 0.06), "skeleton wave amplitude at the source and the top, share of H",
@@ -109,10 +85,8 @@ class SmokePuffsParams:
 
 
 def _column(params: SmokePuffsParams, ctx: FrameContext, seeds: Seeds) -> SmokeSkeleton:
-    height = params.height if params.height is not None else 0.78 * ctx.height
-    source = params.source if params.source is not None else (0.4 * ctx.width, 0.88 * ctx.height)
-    return smoke_skeleton(source, height, params.amplitude, params.frequency, height / params.life,
-                          params.variation, seeds)
+    return smoke_skeleton(params.source, params.height, params.amplitude, params.frequency,
+                          params.height / params.life, params.variation, seeds)
 
 
 @dataclass(frozen=True)
@@ -159,14 +133,14 @@ def _puff_group(params: SmokePuffsParams, seeds: Seeds, ident: int, centre, radi
     centres = np.asarray(centre) + np.stack([np.cos(angle), np.sin(angle)], -1) * distance[:, None]
     # Random shade per arc, lighter on top (screen y up is -sin).
     shade = 0.25 + 0.5 * seeds.uniform(arc_ids, _ShapeStream.SHADE) + 0.3 * (-np.sin(angle))
-    colours = _shades(params.palette, shade)
-    colours[:, 3] = 1.0
+    colors = _shades(params.palette, shade)
+    colors[:, 3] = 1.0
     base = _shades(params.palette, np.array([0.55 + 0.1 * seeds.rnd(ident, _ShapeStream.BASE_SHADE)]))
     children = []
     if params.outline:
         outline = Color.parse(PALETTES[params.palette][2])
         children.append(Dots("outline", np.vstack([centres, [centre]]), np.r_[arc_radii, 0.84 * radius] + line, outline))
-    children.append(Dots("arcs", centres, arc_radii, colours))
+    children.append(Dots("arcs", centres, arc_radii, colors))
     children.append(Dots("base", np.asarray(centre)[None], 0.84 * radius, Color(*map(float, base[0]))))
     return Group(f"puff-{ident + preroll}", tuple(children))
 
@@ -182,27 +156,17 @@ def _debug(column: SmokeSkeleton, params: SmokePuffsParams, items: Puffs, t: flo
     ))
 
 
-_WORLD_HEIGHT = 5.0       # default column height in world space, units
 _WORLD_NEAR = 0.3
-
-
-def world_source(params: SmokePuffsParams, ctx: FrameContext) -> np.ndarray:
-    """The chimney top in world space (default: 1 unit above the ground below the camera's look_at)."""
-    if params.source is not None:
-        return np.asarray(params.source, dtype=np.float64)
-    return np.array([ctx.camera.look_at[0], world_ground(ctx) + 1.0, ctx.camera.look_at[2]])
 
 
 def world_puffs(params: SmokePuffsParams, ctx: FrameContext, seeds: Seeds, t: float):
     """(Puffs on screen, world centres (P, 3), depth (P,)): the skeleton rises along world +y
     from the chimney top, its wave and the wind's lean (`lean` per unit of height, +
     toward world +x) across world x; puffs are sized by camera.scale_at(depth)."""
-    height = params.height if params.height is not None else _WORLD_HEIGHT
-    column = smoke_skeleton((0.0, 0.0), height, params.amplitude, params.frequency, height / params.life,
-                            params.variation, seeds.child("skeleton"))
-    size = params.size if params.size is not None else 0.08 * column.height
-    local = puffs(params, column, seeds.child("travel"), t, size)
-    world = world_source(params, ctx) + np.stack([local.centres[:, 0], local.heights, np.zeros(len(local.ids))], -1)
+    column = smoke_skeleton((0.0, 0.0), params.height, params.amplitude, params.frequency,
+                            params.height / params.life, params.variation, seeds.child("skeleton"))
+    local = puffs(params, column, seeds.child("travel"), t, params.size)
+    world = np.asarray(params.source, dtype=np.float64) + np.stack([local.centres[:, 0], local.heights, np.zeros(len(local.ids))], -1)
     centres, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
     radii = local.radii * ctx.camera.scale_at(depth, ctx.height)
     seen = (depth > _WORLD_NEAR) & on_screen(centres, ctx.width, ctx.height, 1.2 * radii)
@@ -214,13 +178,9 @@ def cost(params: SmokePuffsParams, ctx: FrameContext) -> float:
     (with the outline, each twice), painted over a few times the puff's disc."""
     alive = params.life / params.interval + 3
     arcs = min(params.arcs + 1, _MAX_ARCS)
-    if ctx.space == "world":
-        height = params.height if params.height is not None else _WORLD_HEIGHT
-        size = (params.size if params.size is not None else 0.08 * height) * _cost.depth_scale(
-            ctx, world_source(params, ctx))
-    else:
-        height = params.height if params.height is not None else 0.78 * ctx.height
-        size = params.size if params.size is not None else 0.08 * height
+    size = params.size
+    if ctx.space == "world":        # units → px at the chimney's depth
+        size *= _cost.depth_scale(ctx, params.source)
     radius = 0.8 * size * (1 + 0.8 * params.merge)
     circles = (arcs + 1) * (2 if params.outline else 1)
     nodes = 3 if params.outline else 2
@@ -241,9 +201,8 @@ def draw(params: SmokePuffsParams, ctx: FrameContext) -> list[Group]:
         lines = np.maximum(0.8, 0.05 * items.radii)
     else:
         column = _column(params, ctx, seeds.child("skeleton"))
-        size = params.size if params.size is not None else 0.08 * column.height
-        items = puffs(params, column, seeds.child("travel"), t, size)
-        lines = np.full(len(items.ids), max(0.8, 0.05 * size))
+        items = puffs(params, column, seeds.child("travel"), t, params.size)
+        lines = np.full(len(items.ids), max(0.8, 0.05 * params.size))
     shapes = seeds.child("shape")
     children = []
     # Names count puffs from the first one of the pre-roll (puffs already in the air at frame 0).

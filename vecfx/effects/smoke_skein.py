@@ -1,28 +1,11 @@
-"""Smoke skein: a cigarette's thread of smoke, steam from a cup (EFFECTS.md §3.2, §3.3).
+"""Smoke skein: a cigarette's thread of smoke, steam from a cup.
 
-Drawing steps: a wavy skeleton rising from the source (see vecfx.effects._smoke) →
-break the line where it crosses its own vertical axis above `break_height` (SmkRH) →
-open a gap at each break, wider the higher it is → give each piece a width that tapers
-up the column and swells in the middle of the piece → shade from the background colour
-at the source to light grey at the top.
-
-- Break points: the skeleton's crossings of the axis x = x0 (phase = n pi) above SmkRH.
-  They ride up with the wave, so each piece keeps its identity K (from the crossing below
-  it; K counts up from the top piece of frame 0, newer pieces higher) as it rises: group
-  `skein`, children `piece-K`.
-- Gap at break i: GapS_i = C_w SmkAM(u_i) (u_i - SmkRH) / H, centred on the break and
-  measured along the height. The source's product of two lengths is divided by the
-  column height H so that `gap` (C_w) is a plain number whatever the frame size.
-- Width: SmkW(u) = width (1 - u / H), linear and decreasing over the whole column (0
-  at the top, so the skein thins out instead of being cut), times a bump
-  sin(pi s)^0.6 on each piece (s = 0..1 along the piece): the pieces taper at both
-  ends, dispersing. The lowest piece tapers into the source, as a cigarette's thread.
-- Colour: one vertical gradient over the column from ctx.background (the scene's
-  background: the hot smoke at the source looks transparent) to `color` at the top.
-- Wind (`wind`, Δθ): the column bends downwind with height (vecfx.effects._smoke); it
-  follows the scene environment's wind unless the layer sets it.
-- Each piece is one closed outline: the skeleton's offsets left and right, joined at
-  the two tips, as one closed spline (Béziers); all pieces are built in one batch.
+Drawing steps: a wavy skeleton rising from the source (vecfx.effects._smoke) → break the
+line where it crosses its own vertical axis above `break_height` (SmkRH) → open a gap at
+each break, wider the higher it is → give each piece a width that tapers up the column
+and swells in the middle of the piece → shade from the background colour at the source
+to light grey at the top. Group `skein`, children `piece-K`, each one closed outline. The
+model, its rules and the source's names: docs/models.md, section "smoke-skein".
 """
 
 from __future__ import annotations
@@ -36,7 +19,7 @@ from ..geometry import catmull_rom_beziers
 from . import _cost
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
 from .base import FrameContext, register
-from ..params import color, interval, number, point
+from ..params import color, derived, frame, interval, number, point
 
 _SAMPLES = 12          # outline samples per side of a piece
 
@@ -45,17 +28,16 @@ _SAMPLES = 12          # outline samples per side of a piece
 class SmokeSkeinParams:
     """A cigarette's skein of smoke or steam from a cup: a wavy thread breaking into pieces."""
 
-    source: tuple | None = point(None, "where the smoke leaves the cigarette or cup (default: low centre)")
-    height: float | None = number(None, "column height H (default: relative to the frame)", 0, 1e6, low_open=True,
-                                  units="px", optional=True)
-    width: float | None = number(None, "skein width at the source, SmkW(0) (default: relative to H)", 0,
-                                 1e6, low_open=True, units="px", optional=True)
+    source: tuple = point((frame(0.5, "width"), frame(0.86, "height")), "where the smoke leaves the cigarette or cup")
+    height: float = number(frame(0.72, "height"), "column height H", 0, 1e6, low_open=True, units="px")
+    width: float = number(derived(lambda params, _: 0.08 * params.height, "0.08 x height"),
+                          "skein width at the source, SmkW(0)", 0, 1e6, low_open=True, units="px")
     amplitude: tuple = interval((0.012, 0.13), "wave amplitude SmkAM at the source and at the top, share "
                                 "of H (grows with height)", 0, 1)
     frequency: tuple = interval((1.0, 2.8), "waves per column height at the source and at the top (grows "
                                 "with height)", 0, 50)
-    speed: float | None = number(None, "crest rise speed at the source (default: H / 90 per frame)", 0,
-                                 1e6, low_open=True, units="px/frame", optional=True)
+    speed: float = number(derived(lambda params, _: params.height / 90.0, "height / 90"),
+                          "crest rise speed at the source, per frame", 0, 1e6, low_open=True, units="px/frame")
     break_height: float = number(0.3, "SmkRH: breaks only above this share of H", 0, 1)
     gap: float = number(1.4, "C_w: gap growth, GapS = C_w SmkAM(u) (u - SmkRH) / H", 0, 20)
     variation: float = number(0.3, "slow noise on the amplitude, so no wave period repeats", 0, 0.9)
@@ -75,11 +57,8 @@ class Piece:
 
 
 def _column(params: SmokeSkeinParams, ctx: FrameContext) -> SmokeSkeleton:
-    height = params.height if params.height is not None else 0.72 * ctx.height
-    source = params.source if params.source is not None else (0.5 * ctx.width, 0.86 * ctx.height)
-    speed = params.speed if params.speed is not None else height / 90.0
-    return smoke_skeleton(source, height, params.amplitude, params.frequency, speed, params.variation,
-                          ctx.seeds.child("smoke-skein", "skeleton"), params.wind)
+    return smoke_skeleton(params.source, params.height, params.amplitude, params.frequency, params.speed,
+                          params.variation, ctx.seeds.child("smoke-skein", "skeleton"), params.wind)
 
 
 def gap_lengths(params: SmokeSkeinParams, column: SmokeSkeleton, u: np.ndarray, t: float) -> np.ndarray:
@@ -104,8 +83,7 @@ def pieces(params: SmokeSkeinParams, column: SmokeSkeleton, t: float) -> list[Pi
 
 def skein_width(params: SmokeSkeinParams, column: SmokeSkeleton, u) -> np.ndarray:
     """SmkW(u): linear, decreasing to 0 at the top."""
-    base = params.width if params.width is not None else 0.08 * column.height
-    return base * np.clip(1 - np.asarray(u) / column.height, 0, 1)
+    return params.width * np.clip(1 - np.asarray(u) / column.height, 0, 1)
 
 
 def piece_outlines(params: SmokeSkeinParams, column: SmokeSkeleton, parts: list[Piece], t: float):
@@ -128,7 +106,8 @@ def piece_outlines(params: SmokeSkeinParams, column: SmokeSkeleton, parts: list[
 
 
 def _gradient(params: SmokeSkeinParams, column: SmokeSkeleton, background: Color | None) -> LinearGradient:
-    bottom = background if background is not None else params.color.with_alpha(0.0)
+    # Without a scene background the smoke fades in from transparent.
+    bottom = params.color.with_alpha(0.0) if background is None else background
     return LinearGradient((column.x0, column.y0), (column.x0, column.y0 - column.height),
                           ((0.0, bottom), (0.45, bottom.mix(params.color, 0.7)), (1.0, params.color)))
 
@@ -152,10 +131,8 @@ def _debug(column: SmokeSkeleton, params: SmokeSkeinParams, t: float, size: floa
 def cost(params: SmokeSkeinParams, ctx: FrameContext) -> float:
     """Elements of a frame: a piece per axis crossing above the break height, each a closed
     outline of 2 _SAMPLES + 2 points."""
-    column = _column(params, ctx)
     pieces = sum(params.frequency) + 3
-    width = params.width if params.width is not None else 0.08 * column.height
-    return pieces * (6 * _SAMPLES + 8 + _cost.NODE) + _cost.painted(1, width * column.height, ctx)
+    return pieces * (6 * _SAMPLES + 8 + _cost.NODE) + _cost.painted(1, params.width * params.height, ctx)
 
 
 @register("smoke-skein", SmokeSkeinParams, parts=("skein",), background="#1d2230",
