@@ -1,4 +1,4 @@
-"""Heavy rain's rules (EFFECTS.md §4.2) measured on the model and the display list."""
+"""Heavy rain's rules (docs/models.md, heavy-rain) measured on the model and the display list."""
 
 import numpy as np
 import pytest
@@ -6,10 +6,11 @@ from hypothesis import given, settings, strategies as st
 
 import vecfx
 from vecfx.control import Seeds
-from vecfx.effects import ParamError
+from vecfx.effects import FrameContext, ParamError
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score, slide
-from vecfx.effects.heavy_rain import drop_segments, mood_values, splash_states, splash_vectors
+from vecfx.effects.heavy_rain import HeavyRainParams, drop_segments, splash_states, splash_vectors
 from vecfx.display import LINE, MOVE, Path
+from vecfx.params import resolve_defaults
 
 from helpers import layer_model, nodes
 
@@ -91,7 +92,7 @@ def test_strobing_guard_drops_on_a_track_are_far_apart():
     """The nearest drawing in the next frame is the same drop moved on, never the one behind."""
     scene = rain_scene(density=[3000, 3000, 3000])
     params, ctx = layer_model(scene, 30)
-    _, crossing = mood_values(params)
+    crossing = params.crossing
     for level, share, length_share in zip(LEVELS, (0.25, 0.5, 1.0), (0.35, 0.55, 1.0)):
         drops = drop_segments(params, ctx)[level]
         order = np.lexsort((drops.heads[:, 1], drops.track_ids))
@@ -174,7 +175,7 @@ def test_aliasing_measures_stay_below_their_bounds():
         scene = rain_scene(**params)
         far = [drops_at(scene, t) for t in range(0, 40 * 997, 997)]
         near = [drops_at(scene, t) for t in range(96)]
-        _, crossing = mood_values(layer_model(scene, 0)[0])
+        crossing = layer_model(scene, 0)[0].crossing
         for level, share in zip(LEVELS, (0.25, 0.5, 1.0)):
             centres = [(d[level].heads + d[level].tails) / 2 for d in far]
             assert pattern_score(centres, WIDTH, HEIGHT) < PATTERN_BOUND, (params, level)
@@ -224,3 +225,16 @@ def test_bad_parameters_raise_param_error(params):
     with pytest.raises(ParamError) as error:
         rain_scene().add("heavy-rain", name="other", **params)
     assert error.value.key.startswith("layer[1].params")
+
+
+def test_the_mood_and_the_frame_give_the_declared_defaults_and_given_values_win():
+    ctx = FrameContext(index=0, fps=24, width=WIDTH, height=HEIGHT, seeds=Seeds(1))
+    for mood, expected in {"miserable": (0.04, 12.0), "normal": (0.18, 6.0), "violent": (0.55, 4.0)}.items():
+        resolved = resolve_defaults(HeavyRainParams(mood=mood), ctx)
+        assert (resolved.angle, resolved.crossing) == expected
+    resolved = resolve_defaults(HeavyRainParams(mood="violent", crossing=8.0, ground=(100.0, 300.0)), ctx)
+    assert (resolved.angle, resolved.crossing, resolved.ground) == (0.55, 8.0, (100.0, 300.0))
+    assert (resolved.length, resolved.width, resolved.splash_size) == (1.1 * HEIGHT / 6, 0.003 * HEIGHT,
+                                                                       0.035 * HEIGHT)
+    assert resolved.area is None and resolved.top is None        # world space only
+    assert resolve_defaults(HeavyRainParams(), ctx).ground == (0.8 * HEIGHT, 0.98 * HEIGHT)

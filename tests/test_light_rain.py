@@ -1,4 +1,4 @@
-"""Light rain's rules (EFFECTS.md §4.1) measured on the model and the display list."""
+"""Light rain's rules (docs/models.md, light-rain) measured on the model and the display list."""
 
 import numpy as np
 import pytest

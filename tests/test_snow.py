@@ -1,13 +1,15 @@
-"""Snow's rules (EFFECTS.md §4.3) measured on the model and the display list."""
+"""Snow's rules (docs/models.md, snow) measured on the model and the display list."""
 
 import numpy as np
 import pytest
 
 import vecfx
 from vecfx.display import Dots
-from vecfx.effects import ParamError
+from vecfx.control import Seeds
+from vecfx.effects import FrameContext, ParamError
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score
-from vecfx.effects.snow import flake_positions, wind_angles
+from vecfx.effects.snow import SnowParams, flake_positions, wind_angles
+from vecfx.params import resolve_defaults
 
 from helpers import assert_deterministic, layer_model, nodes
 
@@ -156,3 +158,11 @@ def test_bad_parameters_raise_param_error(params):
     with pytest.raises(ParamError) as error:
         snow_scene().add("snow", name="other", **params)
     assert error.value.key.startswith("layer[1].params")
+
+
+def test_flake_sizes_default_to_shares_of_the_shorter_side():
+    for width, height in ((WIDTH, HEIGHT), (300, 640)):
+        ctx = FrameContext(index=0, fps=FPS, width=width, height=height, seeds=Seeds(1))
+        size = min(width, height)
+        assert resolve_defaults(SnowParams(), ctx).sizes == (0.0025 * size, 0.005 * size, 0.0095 * size)
+        assert resolve_defaults(SnowParams(sizes=(1.0, 2.0, 3.0)), ctx).sizes == (1.0, 2.0, 3.0)

@@ -1,4 +1,5 @@
-"""World-space weather (EFFECTS.md §0 "2D and 3D", §3.4, §4.2, §4.3) and the environment's wind."""
+"""World-space weather (docs/models.md: camera and world space, smoke-puffs, heavy-rain, snow) and the
+environment's wind."""
 
 import numpy as np
 import pytest
@@ -9,7 +10,7 @@ from vecfx.display import Dots, Path
 from vecfx.effects import get
 from vecfx.effects.candle import CandleParams
 from vecfx.effects._tracks import LEVELS
-from vecfx.effects.heavy_rain import mood_values, world_drop_segments, world_drops, world_splash_states, world_tracks
+from vecfx.effects.heavy_rain import world_drop_segments, world_drops, world_splash_states, world_tracks
 from vecfx.effects.light_rain import rain_strokes
 from vecfx.effects.smoke_puffs import world_puffs
 from vecfx.effects.snow import world_flake_skeleton, world_flakes
@@ -74,7 +75,7 @@ def test_world_rain_keeps_its_guards_in_world_units():
     """Drops are `length` (1.1 x the fall per frame) long and fall 2.25 / crossing units a
     frame; on a track, heads stay 2.2 frames of travel and 1.4 lengths apart."""
     params, ctx = layer_model(world_scene("heavy-rain", drops=40.0), 9)
-    step = 2.25 / mood_values(params)[1]
+    step = 2.25 / params.crossing
     later_ctx = vecfx.effects.FrameContext(**{**ctx.__dict__, "index": ctx.index + 1})
     now, later = world_drop_segments(params, ctx), world_drop_segments(params, later_ctx)
 
@@ -256,3 +257,21 @@ def test_world_rain_and_snow_follow_the_wind():
 def test_candle_follows_half_the_wind():
     assert CandleParams().wind == 0.0
     assert get("candle").environment["wind"](vecfx.environment.Environment(wind=0.3)) == pytest.approx(0.15)
+
+
+def test_world_defaults_follow_the_camera_and_the_ground():
+    """Unset, the area is centred on the camera's look_at at every frame of a moving camera,
+    the start planes stand on the environment's ground, the chimney below the look_at."""
+    camera = {**MOVING, "look_at": [1, 1, 4]}
+    for index in (0, 14):
+        rain, ctx = layer_model(world_scene("heavy-rain", camera=camera, environment={"ground": 0.5}), index)
+        snow, _ = layer_model(world_scene("snow", camera=camera, environment={"ground": 0.5}), index)
+        x, _, z = np.subtract(ctx.camera.position, ctx.camera.look_at)
+        reach = 1.3 * np.hypot(x, z) + 8
+        assert rain.area == snow.area == pytest.approx((1 - reach, 4 - reach, 1 + reach, 4 + reach), abs=1e-12)
+        assert (rain.top, snow.top) == (12.5, 10.5)
+        assert (rain.length, rain.width, rain.splash_size) == (1.1 * 2.25 / 6, 0.012, 0.1)
+    puffs, _ = layer_model(world_scene("smoke-puffs", camera=camera, environment={"ground": 0.5}), 0)
+    assert (puffs.source, puffs.height, puffs.size) == ((1.0, 1.5, 4.0), 5.0, 0.08 * 5.0)
+    given, _ = layer_model(world_scene("heavy-rain", area=[-2, -1, 3, 5], top=4, crossing=9), 0)
+    assert (given.area, given.top, given.length) == ((-2.0, -1.0, 3.0, 5.0), 4.0, 1.1 * 2.25 / 9)

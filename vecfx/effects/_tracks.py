@@ -1,26 +1,11 @@
-"""Tracks and positional controllers shared by heavy rain and snow (EFFECTS.md §4.2, §4.3).
+"""Tracks and positional controllers shared by heavy rain and snow.
 
-A *track* is a skeleton path (a straight line for rain, a wavy spline for snow); a
-*positional controller* is a boolean function of time sliding down it: an element
-(drop, flake) exists where the controller is 1. Here the controller is a lattice of
-*slots* moving along the track with the level's speed:
-
-    slot k of track i has its head at  k * period_i + phase_i + travel + jitter_ik * period_i
-
-and holds an element when a draw keyed by the slot's identity (track i, slot k) falls
-below the presence probability. This keeps every frame computable alone (slot k is
-found by arithmetic, never by summing the gaps before it) and lets density be animated
-without moving anything: raising the presence only adds elements.
-
-The aliasing guard (EFFECTS.md §0): regular spacing bunches up into moiré bands and
-beats in time. So no two tracks share a lattice: track offsets across the level are a
-jittered lattice, each track has its own random period and phase, and each slot is
-jittered and randomly filled. The tests measure the result (row-band spectrum and
-frame-to-frame autocorrelation).
-
-Skeleton construction (this module and the effects' `*_tracks` functions) is kept apart
-from skinning (the effects' `_*_group` functions): world space builds the tracks in world
-units, projects the elements on them and skins the projection with the same functions.
+A track is a skeleton path (a straight line for rain, a wavy spline for snow); a
+positional controller slides a lattice of slots down it, slot k of track i holding its
+head at k * period_i + phase_i + travel + jitter_ik * period_i, filled when a draw keyed
+by (track, slot) falls below the presence; here too the aliasing measures the tests use
+and the world-space cells tracks start from. The model, its rules and the source's
+names: docs/models.md, section "Rain and snow".
 """
 
 from __future__ import annotations
@@ -31,6 +16,7 @@ from enum import IntEnum
 import numpy as np
 
 from ..control import Seeds, combine_ids
+from ..params import derived
 
 LEVELS = ("back", "middle", "front")
 
@@ -101,7 +87,7 @@ def slide(track_ids: np.ndarray, period: np.ndarray, phase: np.ndarray, travel: 
     return Slots(rows[keep], ids[keep], along[keep])
 
 
-# --- the aliasing measures (EFFECTS.md §0: tests measure the guard on the geometry) ---------
+# --- the aliasing measures (the tests measure the guard on the geometry) ---------------------
 
 def pattern_score(point_sets, width: float, height: float, cells: int = 32) -> float:
     """Regular spatial patterns (rows, diagonal bands, moiré) in a level's elements.
@@ -148,7 +134,7 @@ def repeat_score(point_sets, width: float, height: float, speed: float, cell: fl
     return float(max(np.mean(np.sum(grids[:-lag] * grids[lag:], axis=1)) for lag in lags))
 
 
-# --- world space (EFFECTS.md §0 "2D and 3D", §4.2 and §4.3 "3D") --------------------------
+# --- world space -------------------------------------------------------------------------
 #
 # In world space the tracks start on a plane above the ground inside a world rectangle
 # `area` = [x_min, z_min, x_max, z_max]. Track starts are keyed by 1 x 1 unit ground cells
@@ -167,14 +153,18 @@ _PLACE_RADIX = 8
 _BAND_SHARES = (0.6, 1.5)        # front / middle / back borders, shares of the camera's look distance
 
 
-def world_area(area, camera) -> tuple[float, float, float, float]:
-    """The rectangle [x_min, z_min, x_max, z_max]; default: centred on the camera's look_at,
-    reaching well past the camera on every side (so rain falls around and behind it)."""
-    if area is not None:
-        return tuple(float(a) for a in area)
+def area_around(camera) -> tuple[float, float, float, float]:
+    """The default world rectangle [x_min, z_min, x_max, z_max]: centred on the camera's
+    look_at, reaching well past the camera on every side (so rain falls around and behind it)."""
     look = np.asarray(camera.look_at, dtype=np.float64)
     reach = 1.3 * float(np.hypot(*(np.subtract(camera.position, camera.look_at)[::2]))) + 8.0
     return (look[0] - reach, look[2] - reach, look[0] + reach, look[2] + reach)
+
+
+# The world layers' default `area`, for the frame's camera.
+AREA_AROUND_CAMERA = derived(lambda params, ctx: area_around(ctx.camera),
+                             "centred on the camera's look_at, reaching 1.3 x the camera's horizontal distance "
+                             "to it + 8 units on every side")
 
 
 def world_cells(area, per_cell: int, seeds: Seeds):
@@ -217,8 +207,8 @@ def on_screen(points: np.ndarray, width: float, height: float, margin) -> np.nda
 
 
 def world_ground(ctx) -> float:
-    """The ground plane's world height: the scene environment's, else 0."""
-    return float(ctx.environment.ground) if ctx.environment is not None else 0.0
+    """The ground plane's world height: the scene environment's (0 without one)."""
+    return float(ctx.environment.ground)
 
 
 def mean_period(low, high):

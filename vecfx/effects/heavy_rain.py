@@ -1,73 +1,13 @@
-"""Heavy rain (EFFECTS.md §4.2): three depth levels of straight drops on tracks, splashes.
+"""Heavy rain: three depth levels of straight drops on tracks, and splashes on the ground.
 
 Drawing steps, as an animator draws them: the back level of short, faint, slow drops →
-the middle level → the long, bright, fast front drops → the splashes on the ground.
-Static structure: per level a set of parallel straight tracks across the frame; dynamic
-structure: a positional controller slides down each track (`_tracks.slide`) and a drop is
-drawn where it is 1 and inside the frame. Splashes are independent of the drops.
-
-The source's figures, and the choices where it is silent:
-- Lengths FrtLG = 1.1 * ScrH / 6, MidLG = 0.55 FrtLG, BckLG = 0.35 FrtLG, and speeds
-  FrtSPD = 2 MidSPD = 4 BckSPD, with the front crossing one frame height in `crossing`
-  frames (source: six, so consecutive drawings of a front drop overlap by 1 - 1/1.1 ≈ 9%).
-  Lengths and speeds are measured along the track; `crossing` does not change lengths,
-  only timing, as the source's moods do.
-- Strobing guard: on one track, consecutive drop heads are at least 2.2 frames of travel
-  apart, so the nearest drawing in the next frame is always the same drop moved forward,
-  never the drop behind it (which would read as backward motion), and at least 1.4 drop
-  lengths apart, so drops never merge.
-- Aliasing guard (no moiré bands, no beating): track offsets are a jittered lattice, each
-  track has its own period (1 to 1.7 times the minimum) and phase, each slot is jittered
-  and filled at random (see `_tracks`). `density` only changes the fill probability, so
-  "rain getting heavier" can be keyframed without any drop jumping.
-- Tracks are tilted by `angle` with a small per-track jitter (±0.02 rad), the hand-drawn
-  look of lines that are almost, not exactly, parallel; the track lattice is laid across
-  the frame through its centre, so an animated angle turns the rain about the centre.
-- `crossing` cannot be keyframed: a frame only knows today's parameters, and a drop's
-  position is speed times time, so a changing speed would make every drop jump. Density
-  and angle animate smoothly.
-- Moods set `angle` and `crossing` (miserable 0.04 rad / 12 frames, normal 0.18 / 6,
-  violent 0.55 / 4); explicit values override the mood.
-- A drop partly inside the frame is kept whole (the frame edge clips it); drops wholly
-  outside are left out.
-- Splashes: sites spread over the ground band; each site repeats a life cycle of a
-  random whole number of frames (12 to 24): alive for six frames at a random moment of
-  the cycle (a sawtooth life controller 1..6, 0 when dead), at a new random place each
-  cycle. Dead times between splashes of a site are therefore random (0 to 36 frames).
-  Life 1 is the hitting drop: a tail along the rain down into the impact point. At life
-  k = 1..6 six drops sit on an ellipse growing from 0.3 to 1 of its size (axis ratio
-  `perspective`), at nearly equal angles (±0.2 rad) from its horizontal axis, so the
-  crown fans out symmetrically and no drop hides another by pointing at the viewer. Each
-  is a teardrop (§2.2), head outward, on a vector of length L0 sin(k pi / 6) (life 6:
-  length 0, gone) times a factor fixed per drop (0.7 to 1.15). A vector points outward
-  (the unit screen direction from the centre) plus 0.6 of that upward, so the drops read
-  as a crown thrown up, not as a star lying flat, leaning downwind by 0.6 sin(angle)
-  (the falling drop's sideways momentum). Splashes at the top (far edge) of the
-  band are half the size of those at its bottom.
-- Environment: `angle` follows the scene's wind (tilt = env.wind, + toward +x) unless the
-  layer sets it; with an [environment] the wind, not the mood, sets the tilt (the mood
-  still sets `crossing`). Without an [environment] nothing changes.
-- World space (`space = "world"`, §4.2 "3D"), one parameter set: tracks start on the
-  plane y = `top` (default ground + 12; ground = env.ground) over the world rectangle
-  `area` [x_min, z_min, x_max, z_max] (default: centred on the camera's look_at,
-  reaching past the camera so rain falls around and behind it), two per 1 x 1 ground
-  cell, keyed by the cell (they keep their places when the area changes), and end on
-  the ground, upwind starts so they land inside the area. Near-vertical: tilted by
-  `angle` toward world +x, each perturbed ±0.03 rad in x and z. Drops fall 2.25 /
-  `crossing` units per frame (9 units/s at 24 fps for the source's 6), are `length`
-  (default 1.1 x the fall per frame: the source's 10% overlap) long and `width` (0.012)
-  wide in world units; `drops` per square unit are in the air; the strobing guards hold
-  on every track in world units. Projection gives lengths, speeds and widths (front /
-  middle / back feel); levels are depth bands (below 0.6, 0.6 to 1.5, beyond 1.5 times
-  the camera's look distance), farthest first in each. A drop is a tapered streak (tail
-  0.35 of the head's width, at least 0.6 px); it sinks into the ground; segments
-  crossing the near plane (0.4 units) are clipped (camera.clip_segments), drops wholly
-  behind it culled, and drops beyond 45 units dropped (lost in the haze). Splashes:
-  sites keyed by ground cell (`splashes` alive per 40 square units), the same sawtooth
-  life; the six drops sit on a growing circle lying on the ground (its projection is
-  the perspective ellipse; `perspective` is screen-only), vectors outward, lifted 0.6,
-  leaning downwind, of length `splash_size` (default 0.1 units) times sin(k pi / 6).
-  `density` and `ground` are screen-only.
+the middle level → the long, bright, fast front drops → the splashes. Each level is a set
+of near-parallel straight tracks, a positional controller sliding down each
+(`_tracks.slide`); splashes are sawtooth life controllers at sites on the ground. In world
+space the tracks run from a plane above the ground down to it, and the projected drops are
+skinned by the same functions. Groups `back`, `middle`, `front` (`drops`), `splashes`
+(`tails`, `drops`). The model, its rules and the source's names: docs/models.md, section
+"heavy-rain".
 """
 
 from __future__ import annotations
@@ -82,11 +22,11 @@ from ..control import Seeds, combine_ids
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import teardrop_beziers
 from ..camera import clip_segments
-from ._tracks import (LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice, mean_period, on_screen,
-                      slide, world_area, world_cells, world_ground, world_presence)
+from ._tracks import (AREA_AROUND_CAMERA, LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice,
+                      mean_period, on_screen, slide, world_cells, world_ground, world_presence)
 from . import _cost
 from .base import FrameContext, check_ground_area, register
-from ..params import choice, number, numbers
+from ..params import choice, derived, frame, number, numbers
 from ..params import color as color_param
 
 _MOODS = {"miserable": (0.04, 12.0), "normal": (0.18, 6.0), "violent": (0.55, 4.0)}
@@ -107,11 +47,8 @@ _LIFT = 0.6                      # upward part of a splash vector, share of its 
 _LEAN = 0.6                      # downwind part, times sin(angle)
 _TAPER = 0.35                    # world drop tail width, share of its head width
 _HAIRLINE = 0.6                  # px: thinner world drops keep this width
-# World space (EFFECTS.md §4.2 "3D"):
+# World space:
 _WORLD_SPEED = 2.25        # units per frame times `crossing`: 9 units/s at 24 fps for the source's 6 frames
-_WORLD_TOP = 12.0          # default start plane, units above the ground
-_WORLD_WIDTH = 0.012       # default drop width, units
-_WORLD_SPLASH = 0.1        # default splash vector length L0, units
 _WORLD_TILT_JITTER = 0.03  # per-track tilt jitter (x and z), radians: near-vertical, not parallel
 _WORLD_NEAR = 0.4          # near clipping plane, units in front of the camera
 _WORLD_FADE = 45.0         # drops farther than this (units) are left out: lost in the rain's haze
@@ -157,41 +94,41 @@ class HeavyRainParams:
 
     mood: str = choice("normal", tuple(_MOODS), "sets angle and crossing: miserable = near vertical and slow "
                        "(12 frames to cross), normal = slight tilt (6), violent = strong tilt, fast (4)")
-    angle: float | None = number(None, "tilt of the tracks from vertical, radians; + falls toward +x "
-                                 "(default from mood: 0.04 / 0.18 / 0.55)", -1.2, 1.2, units="rad",
-                                 optional=True)
-    crossing: float | None = number(None, "frames a front drop takes to travel one frame height along its "
-                                    "track (source: 6); middle drops are 2x, back 4x slower (default from "
-                                    "mood: 12 / 6 / 4)", 2, 96, units="frames", optional=True,
-                                    animatable=False)
+    angle: float = number(derived(lambda params, _: _MOODS[params.mood][0],
+                                  "the mood's: miserable 0.04, normal 0.18, violent 0.55"),
+                          "tilt of the tracks from vertical, radians; + falls toward +x", -1.2, 1.2, units="rad")
+    crossing: float = number(derived(lambda params, _: _MOODS[params.mood][1],
+                                     "the mood's: miserable 12, normal 6, violent 4"),
+                             "frames a front drop takes to travel one frame height along its track (source: 6); "
+                             "middle drops are 2x, back 4x slower", 2, 96, units="frames", animatable=False)
     density: tuple = numbers((230, 110, 36), "mean drops in view per level (back, middle, front), per "
                              "square of frame height (a 16:9 frame shows 1.78 times as many); capped where "
                              "every slot is filled", 0, 5000, min_items=3, max_items=3)
-    length: float | None = number(None, "front drop length FrtLG (default 1.1 x frame height / 6); middle "
-                                  "0.55, back 0.35 of it; world space: every drop's length in world units "
-                                  "(default 1.1 x its fall per frame)", 0, 1e6, low_open=True, units="px", optional=True)
-    width: float | None = number(None, "front drop line width (default 0.3% of the frame height); middle "
-                                 "0.65, back 0.42 of it; world space: drop width in world units (default "
-                                 "0.012)", 0, 1e6, low_open=True, units="px", optional=True)
+    length: float = number(derived(lambda _, ctx: 1.1 * ctx.height / 6.0, "1.1 x frame height / 6"),
+                           "front drop length FrtLG; middle 0.55, back 0.35 of it; world space: every drop's "
+                           "length in world units", 0, 1e6, low_open=True, units="px",
+                           world=derived(lambda params, _: 1.1 * _world_step(params),
+                                         "1.1 x the fall per frame (2.25 / crossing units)"))
+    width: float = number(frame(0.003, "height"), "front drop line width; middle 0.65, back 0.42 of it; world "
+                          "space: drop width in world units", 0, 1e6, low_open=True, units="px", world=0.012)
     splashes: float = number(18, "mean splashes alive at once, per frame height of frame width; world "
                              "space: per 40 square units of the area", 0, 1000)
-    ground: tuple | None = numbers(None, "[top, bottom] y of the ground band splashes land on (default "
-                                   "80% to 98% of the frame height)", -1e6, 1e6, optional=True, min_items=2,
-                                   max_items=2, units="px")
-    splash_size: float | None = number(None, "splash vector length L0 at the bottom (near edge) of the ground "
-                                       "band, half at its top (default 3.5% of the frame height); world space: "
-                                       "world units (default 0.1)", 0, 1e6,
-                                       low_open=True, units="px", optional=True)
+    ground: tuple = numbers((frame(0.8, "height"), frame(0.98, "height")), "[top, bottom] y of the ground band "
+                            "splashes land on (screen only)", -1e6, 1e6, min_items=2, max_items=2, units="px")
+    splash_size: float = number(frame(0.035, "height"), "splash vector length L0 at the bottom (near edge) of the "
+                                "ground band, half at its top; world space: world units", 0, 1e6, low_open=True,
+                                units="px", world=0.1)
     perspective: float = number(0.3, "splash ellipse axis ratio, height / width (how flat the ground is seen; "
                                 "world space: the projection gives it)",
                                 0.05, 1.0)
     color: Color = color_param("#d6e6f7e6", "front drops and splashes")
     far_color: Color = color_param("#8096b180", "back drops (middle drops are halfway to `color`)")
     area: tuple | None = numbers(None, "world space: [x_min, z_min, x_max, z_max] world rectangle the rain falls "
-                                 "on (default: centred on the camera's look_at, reaching past the camera)",
-                                 -1e6, 1e6, optional=True, min_items=4, max_items=4, units="units")
-    top: float | None = number(None, "world space: height (world y) of the plane the drops start from (default: "
-                               "ground + 12)", -1e6, 1e6, units="units", optional=True)
+                                 "on", -1e6, 1e6, optional=True, min_items=4, max_items=4, units="units",
+                                 world=AREA_AROUND_CAMERA)
+    top: float | None = number(None, "world space: height (world y) of the plane the drops start from", -1e6, 1e6,
+                               units="units", optional=True,
+                               world=derived(lambda _, ctx: world_ground(ctx) + 12.0, "ground + 12"))
     drops: float = number(3.0, "world space: mean drops in the air per square unit of the area", 0, 200)
 
     def __post_init__(self):
@@ -201,56 +138,18 @@ class HeavyRainParams:
         check_ground_area(self.area)
 
 
-def mood_values(params: HeavyRainParams) -> tuple[float, float]:
-    """(angle, crossing): the mood's, each overridden by an explicit parameter."""
-    angle, crossing = _MOODS[params.mood]
-    return (angle if params.angle is None else params.angle,
-            crossing if params.crossing is None else params.crossing)
-
-
 def _stream(ctx: FrameContext, *names: str) -> Seeds:
     return ctx.seeds.child("heavy-rain", *names)
 
 
-# --- sizes: screen px (relative to the frame by default), or world units ------------------
-
-def _drop_length(params: HeavyRainParams, ctx: FrameContext) -> float:
-    """Screen: the front drops' FrtLG; world: every drop's length (1.1 x its fall per frame)."""
-    if params.length is not None:
-        return params.length
-    return 1.1 * _world_step(params) if ctx.space == "world" else 1.1 * ctx.height / 6.0
-
-
-def _drop_width(params: HeavyRainParams, ctx: FrameContext) -> float:
-    """Screen: the front drops' line width; world: every drop's width at its head."""
-    if params.width is not None:
-        return params.width
-    return _WORLD_WIDTH if ctx.space == "world" else 0.003 * ctx.height
-
-
-def _splash_size(params: HeavyRainParams, ctx: FrameContext) -> float:
-    """L0: screen px at the near edge of the ground band; world units."""
-    if params.splash_size is not None:
-        return params.splash_size
-    return _WORLD_SPLASH if ctx.space == "world" else 0.035 * ctx.height
-
-
-def _band(params: HeavyRainParams, ctx: FrameContext) -> tuple[float, float]:
-    return tuple(params.ground) if params.ground is not None else (0.80 * ctx.height, 0.98 * ctx.height)
-
-
-def _world_top(params: HeavyRainParams, ctx: FrameContext) -> float:
-    return params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP
-
-
 def _world_step(params: HeavyRainParams) -> float:
     """Fall per frame along a track, world units."""
-    return _WORLD_SPEED / mood_values(params)[1]
+    return _WORLD_SPEED / params.crossing
 
 
 def _rain_direction(params: HeavyRainParams, ctx: FrameContext) -> np.ndarray:
     """Unit direction the rain falls in (screen +y is down, world +y up)."""
-    angle, _ = mood_values(params)
+    angle = params.angle
     if ctx.space == "world":
         return np.array([np.sin(angle), -np.cos(angle), 0.0])
     return np.array([np.sin(angle), np.cos(angle)])
@@ -295,9 +194,9 @@ def _slot_period(speed: float, length: float, ids: np.ndarray, seeds: Seeds):
 
 def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainTracks:
     """The level's tracks: a jittered lattice of near-parallel lines across the frame."""
-    angle, crossing = mood_values(params)
+    angle, crossing = params.angle, params.crossing
     seeds = _stream(ctx, level)
-    length = _drop_length(params, ctx) * _LENGTH_SHARE[level]
+    length = params.length * _LENGTH_SHARE[level]
     speed = ctx.height / crossing * _SPEED_SHARE[level]
     across = np.array([np.cos(angle), -np.sin(angle)])
     center = np.array([ctx.width, ctx.height]) / 2.0
@@ -321,10 +220,9 @@ def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> RainTracks:
     """Near-vertical tracks over the area: tilted downwind by `angle` (+ toward world +x),
     each perturbed by ±0.03 rad in x and z; starts keyed by ground cell (`_tracks`)."""
     seeds = _stream(ctx, "world")
-    angle, _ = mood_values(params)
-    ids, xz = world_cells(world_area(params.area, ctx.camera), WORLD_TRACKS, seeds)
-    top, ground = _world_top(params, ctx), world_ground(ctx)
-    tilt_x = angle + _WORLD_TILT_JITTER * seeds.rnd(ids, _TrackStream.TILT)
+    ids, xz = world_cells(params.area, WORLD_TRACKS, seeds)
+    top, ground = params.top, world_ground(ctx)
+    tilt_x = params.angle + _WORLD_TILT_JITTER * seeds.rnd(ids, _TrackStream.TILT)
     tilt_z = _WORLD_TILT_JITTER * seeds.rnd(ids, _TrackStream.TILT_Z)
     directions = np.stack([np.tan(tilt_x), -np.ones(len(ids)), np.tan(tilt_z)], axis=-1)
     directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
@@ -333,7 +231,7 @@ def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> RainTracks:
     reach = fall / -directions[:, 1]
     starts = np.stack([xz[:, 0], np.full(len(ids), top), xz[:, 1]], axis=-1) - (reach[:, None] * directions
                                                                                  * np.array([1.0, 0.0, 1.0]))
-    step, length = _world_step(params), _drop_length(params, ctx)
+    step, length = _world_step(params), params.length
     period, phase, effective_period = _slot_period(step, length, ids, seeds)
     return RainTracks(ids, starts, directions, np.zeros(len(ids)), reach + length, period, phase, length, step,
                       world_presence(params.drops, effective_period, fall), reach)
@@ -350,7 +248,7 @@ class Drops:
     ids: np.ndarray          # (N,) drop identity (stable while the drop falls)
     heads: np.ndarray        # (N, 2) px (world units, (N, 3), before projection)
     tails: np.ndarray        # (N, 2)
-    widths: np.ndarray | None = None   # world space: (N,) head width, px; None: the level's line width
+    widths: np.ndarray | float         # line width, px (world: in units before projection, (N,) after)
 
 
 def _slots(ctx: FrameContext, tracks: RainTracks, seeds: Seeds) -> Slots:
@@ -366,7 +264,8 @@ def drop_segments(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops
         slots = _slots(ctx, tracks, _stream(ctx, level, "slots"))
         directions = tracks.directions[slots.track]
         heads = tracks.anchors[slots.track] + slots.along[:, None] * directions
-        result[level] = Drops(level, tracks.ids[slots.track], slots.ids, heads, heads - tracks.length * directions)
+        result[level] = Drops(level, tracks.ids[slots.track], slots.ids, heads, heads - tracks.length * directions,
+                              params.width * _WIDTH_SHARE[level])
     return result
 
 
@@ -381,7 +280,8 @@ def world_drop_segments(params: HeavyRainParams, ctx: FrameContext) -> Drops:
     tails = starts + np.clip(slots.along - tracks.length, 0.0, ground)[:, None] * directions
     tails, heads, keep = clip_segments(tails, heads, ctx.camera, _WORLD_NEAR)
     keep &= np.linalg.norm(heads - tails, axis=-1) > 1e-9
-    return Drops("world", tracks.ids[slots.track][keep], slots.ids[keep], heads[keep], tails[keep])
+    return Drops("world", tracks.ids[slots.track][keep], slots.ids[keep], heads[keep], tails[keep],
+                 params.width)
 
 
 def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
@@ -392,7 +292,7 @@ def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
     screen_tails, depth_tails, _ = camera.project(drops.tails, ctx.width, ctx.height)
     screen_heads, depth_heads, _ = camera.project(drops.heads, ctx.width, ctx.height)
     depth = 0.5 * (depth_tails + depth_heads)
-    widths = _drop_width(params, ctx) * camera.scale_at(np.maximum(depth_heads, _WORLD_NEAR), ctx.height)
+    widths = drops.widths * camera.scale_at(np.maximum(depth_heads, _WORLD_NEAR), ctx.height)
     margin = widths + 1.0
     seen = (on_screen(screen_tails, ctx.width, ctx.height, margin) | on_screen(screen_heads, ctx.width, ctx.height,
                                                                                 margin)) & (depth < _WORLD_FADE)
@@ -435,7 +335,7 @@ def splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     low, high = _SPLASH_CYCLE
     sites = np.arange(int(round(params.splashes * ctx.width / ctx.height * (low + high) / 2 / _SPLASH_LIFE)))
     _, ids, life = _splash_lives(seeds, sites, ctx.index, 32)
-    top, bottom = _band(params, ctx)
+    top, bottom = params.ground
     depth = seeds.uniform(ids, _SplashStream.DEPTH)
     centres = np.stack([seeds.uniform(ids, _SplashStream.X) * ctx.width, top + depth * (bottom - top)], axis=-1)
     return Splashes(ids, centres, life, 0.5 + 0.5 * depth)
@@ -449,7 +349,7 @@ def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     # Alive share of a site: six frames of a mean cycle of (low + high) / 2.
     sites_per_cell = params.splashes / 40.0 * WORLD_CELL ** 2 * (low + high) / 2 / _SPLASH_LIFE
     per_cell = max(int(np.ceil(sites_per_cell)), 1)
-    sites, corners = world_cells(world_area(params.area, ctx.camera), per_cell, seeds)
+    sites, corners = world_cells(params.area, per_cell, seeds)
     present = seeds.uniform(sites, _SplashStream.PRESENCE) < sites_per_cell / per_cell
     sites, corners = sites[present], np.floor(corners[present] / WORLD_CELL) * WORLD_CELL
     alive, ids, life = _splash_lives(seeds, sites, ctx.index, 12)
@@ -458,7 +358,7 @@ def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
                             axis=-1) * WORLD_CELL
     centres = np.stack([xz[:, 0], np.full(len(ids), world_ground(ctx)), xz[:, 1]], axis=-1)
     screen, depth, _ = ctx.camera.project(centres, ctx.width, ctx.height)
-    size = _splash_size(params, ctx) * ctx.camera.scale_at(depth, ctx.height)
+    size = params.splash_size * ctx.camera.scale_at(depth, ctx.height)
     seen = (depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & on_screen(screen, ctx.width, ctx.height, 3 * size)
     order = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
     return Splashes(ids[order], centres[order], life[order], np.ones(len(order)))
@@ -468,7 +368,7 @@ def _crown_ring(params: HeavyRainParams, ctx: FrameContext, theta: np.ndarray):
     """(ring, outward) of splash drops at angles theta: where they sit around the impact
     (screen: the perspective ellipse; world: a circle lying on the ground, whose projection
     is the ellipse) and their unit outward direction, lifted 0.6 up and leaning downwind."""
-    angle, _ = mood_values(params)
+    angle = params.angle
     if ctx.space == "world":
         ring = np.stack([np.cos(theta), np.zeros_like(theta), np.sin(theta)], axis=-1)
         return ring, ring + np.array([_LEAN * np.sin(angle), _LIFT, 0.0])
@@ -482,7 +382,7 @@ def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashe
     Length is L0 * sin(k pi / 6) times a factor fixed per drop, so each drop follows the
     sine law exactly over its life.
     """
-    size = _splash_size(params, ctx) * splashes.scale
+    size = params.splash_size * splashes.scale
     drops = np.arange(_SPLASH_DROPS)
     drop_ids = combine_ids(splashes.ids[:, None], drops, 8)
     seeds = _stream(ctx, "world-splash-drops" if ctx.space == "world" else "splash-drops")
@@ -500,21 +400,21 @@ def _splash_marks(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes
     """What the splash skin draws, in px: the hitting drops' (tails, impacts, tail width)
     and the shown crown drops' (heads, lengths, angles). World space projects the model:
     lengths and angles are the projected vectors', tail widths the camera's at each impact."""
-    size = _splash_size(params, ctx) * splashes.scale
+    size = params.splash_size * splashes.scale
     hitting = splashes.life == 1
     impacts = splashes.centres[hitting]
     tails = impacts - (1.6 * size[hitting])[:, None] * _rain_direction(params, ctx)
     bases, directions, lengths = splash_vectors(params, ctx, splashes)
     if ctx.space != "world":
-        tail_width = _drop_width(params, ctx) * float(np.mean(splashes.scale)) if len(splashes.ids) else 1.0
-        shown = lengths > 0.02 * _splash_size(params, ctx)
+        tail_width = params.width * float(np.mean(splashes.scale)) if len(splashes.ids) else 1.0
+        shown = lengths > 0.02 * params.splash_size
         heads = bases[shown] + lengths[shown][:, None] * directions[shown]
         angles = np.arctan2(directions[shown][:, 1], directions[shown][:, 0])
         return (tails, impacts, tail_width), (heads, lengths[shown], angles)
     camera = ctx.camera
     screen_tails, _, _ = camera.project(tails, ctx.width, ctx.height)
     screen_impacts, depth, _ = camera.project(impacts, ctx.width, ctx.height)
-    tail_widths = _drop_width(params, ctx) * camera.scale_at(depth, ctx.height)
+    tail_widths = params.width * camera.scale_at(depth, ctx.height)
     screen_bases, _, _ = camera.project(bases, ctx.width, ctx.height)
     screen_heads, _, _ = camera.project(bases + lengths[..., None] * directions, ctx.width, ctx.height)
     vectors = screen_heads - screen_bases
@@ -553,11 +453,10 @@ def _streaks(name: str, tails: np.ndarray, heads: np.ndarray, width, paint: Colo
     return Path(name, vertices, codes, paint)
 
 
-def _level_group(params: HeavyRainParams, ctx: FrameContext, drops: Drops) -> Group:
+def _level_group(params: HeavyRainParams, drops: Drops) -> Group:
     level = drops.level
     paint = params.far_color.mix(params.color, _FRONT_MIX[level])
-    width = drops.widths if drops.widths is not None else _drop_width(params, ctx) * _WIDTH_SHARE[level]
-    return Group(level, (_streaks("drops", drops.tails, drops.heads, width, paint),))
+    return Group(level, (_streaks("drops", drops.tails, drops.heads, drops.widths, paint),))
 
 
 def _splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes) -> Group:
@@ -583,7 +482,7 @@ def _debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
         ends = tracks.anchors + (tracks.high - tracks.length)[:, None] * tracks.directions
         vertices, codes = _segments(starts, ends)
         children.append(Path(f"tracks-{level}", vertices, codes, None, _TRACK_PEN))
-    top, bottom = _band(params, ctx)
+    top, bottom = params.ground
     band = np.array([[0, top], [ctx.width, top], [ctx.width, bottom], [0, bottom], [0, top]], dtype=np.float64)
     codes = np.array([MOVE, LINE, LINE, LINE, CLOSE], dtype=np.uint8)
     children.append(Path("ground", band, codes, None, _GROUND_PEN))
@@ -591,10 +490,10 @@ def _debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
 
 
 def _world_outline(params: HeavyRainParams, ctx: FrameContext) -> list[Path]:
-    x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
+    x_min, z_min, x_max, z_max = params.area
     corners = np.array([[x_min, z_min], [x_max, z_min], [x_max, z_max], [x_min, z_max], [x_min, z_min]])
     paths = []
-    for name, height in (("ground", world_ground(ctx)), ("top", _world_top(params, ctx))):
+    for name, height in (("ground", world_ground(ctx)), ("top", params.top)):
         ring = np.stack([corners[:, 0], np.full(5, height), corners[:, 1]], axis=-1)
         a, b, keep = clip_segments(ring[:-1], ring[1:], ctx.camera, _WORLD_NEAR)
         screen_a, _, _ = ctx.camera.project(a[keep], ctx.width, ctx.height)
@@ -610,11 +509,11 @@ def cost(params: HeavyRainParams, ctx: FrameContext) -> float:
     low, high = _SPLASH_CYCLE
     splash = 5 + _SPLASH_DROPS * 14
     if ctx.space == "world":
-        x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
+        x_min, z_min, x_max, z_max = params.area
         area = (x_max - x_min + 2 * WORLD_CELL) * (z_max - z_min + 2 * WORLD_CELL)
         tracks = WORLD_TRACKS * area / WORLD_CELL ** 2
-        fall = max(_world_top(params, ctx) - world_ground(ctx), 1e-6)
-        step, length = _world_step(params), _drop_length(params, ctx)
+        fall = max(params.top - world_ground(ctx), 1e-6)
+        step, length = _world_step(params), params.length
         shortest = max(_STROBE_FRAMES * step, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
         slots = tracks * (fall / shortest + 2)
         half_view = math.atan(math.tan(math.radians(ctx.camera.fov) / 2) * ctx.width / ctx.height)
@@ -622,8 +521,8 @@ def cost(params: HeavyRainParams, ctx: FrameContext) -> float:
         presence = min(1.0, params.drops / (WORLD_TRACKS / WORLD_CELL ** 2) * shortest / fall)
         drops = slots * presence * seen
         # Splashes are kept while their vectors (3 splash sizes) reach into the frame.
-        splashes = params.splashes / 40.0 * area * min(1.0, seen * (1 + 3 * _splash_size(params, ctx)) ** 2)
-        width = _drop_width(params, ctx) * ctx.size
+        splashes = params.splashes / 40.0 * area * min(1.0, seen * (1 + 3 * params.splash_size) ** 2)
+        width = params.width * ctx.size
         return (5 * drops + 0.1 * slots + 0.2 * tracks + splash * splashes
                 + _cost.painted(drops, width * ctx.size, ctx))
     drops = slots = 0.0
@@ -632,11 +531,10 @@ def cost(params: HeavyRainParams, ctx: FrameContext) -> float:
         count = float(((tracks.high - tracks.low) / tracks.period).sum())
         slots += count
         drops += count * tracks.presence
-    length = _drop_length(params, ctx)
     splashes = params.splashes * ctx.width / ctx.height
     return (2 * drops + 0.1 * slots + splash * splashes
-            + _cost.painted(drops, length * _drop_width(params, ctx), ctx)
-            + _cost.painted(splashes * _SPLASH_DROPS, _splash_size(params, ctx) ** 2, ctx))
+            + _cost.painted(drops, params.length * params.width, ctx)
+            + _cost.painted(splashes * _SPLASH_DROPS, params.splash_size ** 2, ctx))
 
 
 @register("heavy-rain", HeavyRainParams, parts=("back", "middle", "front", "splashes"), background="#1b2430",
@@ -646,7 +544,7 @@ def draw(params: HeavyRainParams, ctx: FrameContext) -> list[Group]:
     """Heavy rain: three depth levels of straight drops on tracks, and splashes on the ground."""
     world = ctx.space == "world"
     drops = world_drops(params, ctx) if world else drop_segments(params, ctx)
-    parts = [_level_group(params, ctx, drops[level]) for level in LEVELS]
+    parts = [_level_group(params, drops[level]) for level in LEVELS]
     splashes = world_splash_states(params, ctx) if world else splash_states(params, ctx)
     parts.append(_splash_group(params, ctx, splashes))
     if ctx.debug:

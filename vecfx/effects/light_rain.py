@@ -1,28 +1,10 @@
-"""Light rain (EFFECTS.md §4.1): random doping of cels with dry-brush strokes.
+"""Light rain: random doping of cels with dry-brush strokes.
 
 Drawing step, as an animator draws it: on each cel, a scatter of short, slightly bent
-strokes with a dry brush. Nothing travels: every frame is a new, independent random
-cel, and the eye reads the flicker of strokes as drizzle.
-
-The source's model, and the choices where it is silent:
-- Count: Poisson with mean `density` per square of frame height (times the frame's
-  aspect), drawn anew per frame; positions uniform over the frame grown by half a
-  stroke length on every side, so strokes cross the edges as often as anywhere else.
-- Stroke: tilt `angle` + rnd() * `angle_jitter`, length `length` * (1 + rnd() *
-  `length_jitter`); the skeleton is the spline through its two ends and its middle
-  pushed sideways by rnd() * `bend` of the length ("slightly bent"), sampled at 20
-  guiding points.
-- Skin: the spray brush (§1.1, `vecfx.brush`) in its dry look: width profile (b) leaf,
-  sin(pi s), on both sides; density `dots` * sin(pi s) per footprint, proportional to the
-  width as the source says; circle footprints with gradient spray (denser on the
-  skeleton), so a stroke reads as a streak with a soft, broken edge.
-- Colour model: each stroke takes one of three tints between `far_color` and `color`
-  at random (nearer = brighter). Dots may also vary around their stroke's tint by
-  `variance` (the brush's quantised value and warm/cool shifts); it is off by default
-  because at drizzle dot sizes it is barely visible yet multiplies the colour batches
-  the renderer fills (3 → 45, 8 → 21 ms at 500x400).
-- Environment: `angle` follows the scene's wind (tilt = env.wind, + toward +x) unless the
-  layer sets it; without an [environment] the default 0.15 stays.
+strokes with a dry brush (the spray brush of `vecfx.brush`, leaf width profile, one of
+three tints each). Nothing travels: every frame is a new, independent random cel, and
+the eye reads the flicker of strokes as drizzle. Group `strokes` (`spray`). The model,
+its rules and the source's names: docs/models.md, section "light-rain".
 """
 
 from __future__ import annotations

@@ -1,57 +1,13 @@
-"""Snow (EFFECTS.md §4.3): three depth levels of flakes drifting down wavy tracks.
+"""Snow: three depth levels of flakes drifting down wavy tracks; gusts turn the tracks.
 
 Drawing steps, as an animator draws them: the back level of small, faint, slow flakes →
-the middle level → the large, bright, fast front flakes. Static structure: per level a
-set of wavy tracks; dynamic structure: a positional controller slides down each track
-(`_tracks.slide`, as in heavy rain) and a flake is drawn where it is 1.
-
-The source's model, and the choices where it is silent:
-- Track skeleton: a base line tilted by `angle` from vertical, starting just above the
-  frame and long enough to leave it at the bottom; 3 to 5 nearly equally spaced points
-  on it (spacing jittered ±20%), from each a perpendicular offset, alternately to either
-  side, of varied length (0.5 to 1 of `sway` times the track length); the interpolating
-  spline through the base line's ends and the offsets' tips is the wavy track, kept as
-  its exact Bézier segments. A flake at controller position u along the base line is
-  drawn at the point of the segment covering u at the matching local parameter, so it
-  swoops a little faster across the waves, as flakes do.
-- Depth: flake radii `sizes` back < middle < front (each flake ±30%), speeds `speeds`
-  back < middle < front; sway scales with the level's speed share, so far tracks wave
-  less on screen (parallax). A front flake travels one frame height along its base
-  line in `crossing` seconds (source: about two).
-- The tracks breathe: each offset varies by ±30% with slow noise (period 4 s), so flakes
-  following one track at different times never trace the same wave twice.
-- Distant flakes fizzle out: a share `fizzle` of the back flakes (half that share in the
-  middle level) each has a random height in 15% to 90% of the frame at which it shrinks
-  to nothing over 5% of the frame height, instead of leaving at the bottom.
-- Gusts / blizzard: the base direction turns over time, angle(t) = `angle` + amplitude *
-  noise(t / period) with `gust` = (amplitude, period). A flake does not pivot with its
-  track (that would swing distant flakes wildly); it is carried: its position is the
-  integral of the base direction over its own past, so a gust pushes every flake
-  sideways alike and the whole snowfall bends. Each frame integrates the wind over the
-  oldest visible flake's lifetime, from the wind's own noise, so frames stay independent.
-- `crossing` cannot be keyframed (positions are speed times time; a changing speed would
-  make every flake jump); density, angle, gust, sway animate smoothly. A keyframed angle
-  or gust amplitude applies to each flake's whole integrated past, so while it changes
-  older flakes drift sideways a little faster (a smooth shear, like the wind turning);
-  nothing jumps.
-- Skin: each level is one Dots batch of flakes over two faint, larger halo batches
-  (1.3 and 1.65 times the radius, 22% and 10% opacity), a soft edge on the night sky.
-- Aliasing guard as in heavy rain (`_tracks`): jittered track offsets, random period
-  (0.45 to 0.85 frame heights) and phase per track, jittered and randomly filled slots.
-- Environment: `angle` follows the scene's wind (angle = env.wind, + toward +x) unless
-  the layer sets it; without an [environment] the default 0.2 stays.
-- World space (`space = "world"`, §0 "2D and 3D"): tracks start on the plane y = `top`
-  (default ground + 10; ground = env.ground) over the world rectangle `area`
-  [x_min, z_min, x_max, z_max] (default: centred on the camera's look_at, reaching past
-  the camera), two per 1 x 1 ground cell, keyed by the cell; `flakes` per square unit
-  in the air. The base line tilts by `angle` toward world +x (gusts as on screen), the
-  wave lies in a vertical plane turned at random per track; flakes fall 2.2 / `crossing`
-  units per second, land and shrink away on the ground (`fizzle` is screen-only: in
-  depth, flakes end on the ground). On screen a flake's radius is `flake_size` (±30%)
-  times camera.scale_at(depth) (at least 0.4 px); flakes nearer than 1.2 units or
-  farther than 40 are left out; levels back / middle / front are depth bands (beyond
-  1.5, 0.6 to 1.5, below 0.6 times the camera's look distance), farthest first.
-  `sizes`, `speeds`, `density` are screen-only.
+the middle level → the large, bright, fast front flakes. Each level is a set of wavy
+tracks (a tilted base line and an interpolating spline through offsets to either side),
+a positional controller sliding down each (`_tracks.slide`, as in heavy rain); the wind
+carries every flake along the integral of the base direction over its past. In world
+space the tracks run from a plane above the ground down to it and the projected flakes go
+through the same skin. Groups `back`, `middle`, `front` (`halo-0`, `halo-1`, `flakes`).
+The model, its rules and the source's names: docs/models.md, section "snow".
 """
 
 from __future__ import annotations
@@ -65,16 +21,15 @@ import numpy as np
 from ..control import combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
-from ._tracks import (LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice, mean_period, on_screen,
-                      slide, world_area, world_cells, world_ground, world_presence)
+from ._tracks import (AREA_AROUND_CAMERA, LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice,
+                      mean_period, on_screen, slide, world_cells, world_ground, world_presence)
 from . import _cost
 from .base import FrameContext, check_ground_area, register
-from ..params import number, numbers
+from ..params import derived, frame, number, numbers
 from ..params import color as color_param
 
 _FRONT_MIX = {"back": 0.0, "middle": 0.5, "front": 1.0}    # far_color → color
 _FIZZLE_SHARE = {"back": 1.0, "middle": 0.5, "front": 0.0}  # of `fizzle`
-_DEFAULT_SIZES = (0.0025, 0.005, 0.0095)   # radius, share of the frame's shorter side
 _TRACK_SPACING = 1.0 / 800.0               # mean anchor spacing, share of the frame height
 _PERIOD = (0.45, 0.85)                     # track slot period range, frame heights
 _SLOT_JITTER = 0.2
@@ -143,9 +98,8 @@ class SnowParams:
     density: tuple = numbers((260, 110, 30), "mean flakes in view per level (back, middle, front), per square "
                              "of frame height (a 16:9 frame shows 1.78 times as many)", 0, 20000, min_items=3,
                              max_items=3)
-    sizes: tuple | None = numbers(None, "mean flake radius per level (back, middle, front), px; must increase "
-                                  "(default 0.25%, 0.5%, 0.95% of the frame's shorter side)", 0, 1e6,
-                                  optional=True, min_items=3, max_items=3, units="px")
+    sizes: tuple = numbers((frame(0.0025), frame(0.005), frame(0.0095)), "mean flake radius per level (back, "
+                           "middle, front), px; must increase", 0, 1e6, min_items=3, max_items=3, units="px")
     sway: float = number(0.045, "wave of the front tracks: perpendicular offset of their 3 to 5 points, share "
                          "of the track length (deeper levels sway less)", 0, 0.25)
     gust: tuple = numbers((0.0, 3.0), "gusts [amplitude, period]: the tracks turn by smooth noise of this "
@@ -156,10 +110,11 @@ class SnowParams:
     color: Color = color_param("#ffffff", "front flakes")
     far_color: Color = color_param("#b7c5dab3", "back flakes (middle flakes are halfway to `color`)")
     area: tuple | None = numbers(None, "world space: [x_min, z_min, x_max, z_max] world rectangle the snow falls "
-                                 "on (default: centred on the camera's look_at, reaching past the camera)",
-                                 -1e6, 1e6, optional=True, min_items=4, max_items=4, units="units")
-    top: float | None = number(None, "world space: height (world y) of the plane the flakes start from "
-                               "(default: ground + 10)", -1e6, 1e6, units="units", optional=True)
+                                 "on", -1e6, 1e6, optional=True, min_items=4, max_items=4, units="units",
+                                 world=AREA_AROUND_CAMERA)
+    top: float | None = number(None, "world space: height (world y) of the plane the flakes start from", -1e6, 1e6,
+                               units="units", optional=True,
+                               world=derived(lambda _, ctx: world_ground(ctx) + 10.0, "ground + 10"))
     flakes: float = number(10.0, "world space: mean flakes in the air per square unit of the area", 0, 500)
     flake_size: float = number(0.03, "world space: mean flake radius, units (on screen it follows the depth)",
                                0, 1e3, low_open=True, units="units")
@@ -194,7 +149,7 @@ class _Level:
 
 
 def _levels(params: SnowParams, ctx: FrameContext) -> list[_Level]:
-    sizes = params.sizes if params.sizes is not None else tuple(s * ctx.size for s in _DEFAULT_SIZES)
+    sizes = params.sizes
     tilt = min(abs(params.angle) + params.gust[0], _MAX_TILT)
     front_speed = ctx.height / (params.crossing * ctx.fps)
     spacing = _TRACK_SPACING * ctx.height
@@ -370,10 +325,9 @@ def _debug_group(params: SnowParams, ctx: FrameContext, flakes: dict[str, Flakes
     return Group("debug", tuple(children))
 
 
-# --- world space (EFFECTS.md §4.3, §0 "2D and 3D"): the skeleton in world units, projected --
+# --- world space: the skeleton in world units, projected ------------------------------------
 
 _WORLD_FALL = 2.2          # units per second times `crossing`: 1.1 units/s for the source's two seconds
-_WORLD_TOP = 10.0          # default start plane, units above the ground
 _WORLD_PERIOD = (1.0, 1.9) # track slot period range, units along the base line
 _WORLD_NEAR = 1.2          # flakes nearer the camera than this are left out (no lens-sized blobs)
 _WORLD_FADE = 40.0         # and those farther than this: lost in the snowfall
@@ -401,10 +355,10 @@ def world_flake_skeleton(params: SnowParams, ctx: FrameContext) -> Flakes:
     snowfall swirls in depth as well as across the screen.
     """
     seeds = ctx.seeds.child("snow", "world")
-    top = params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP
+    top = params.top
     fall = max(top - world_ground(ctx), 1e-6)
     level = _world_level(params, ctx, fall)
-    ids, xz = world_cells(world_area(params.area, ctx.camera), WORLD_TRACKS, seeds)
+    ids, xz = world_cells(params.area, WORLD_TRACKS, seeds)
     # Start upwind, so that the mean track lands inside the area.
     anchors = np.stack([xz[:, 0] - fall * np.tan(params.angle), np.full(len(ids), top), xz[:, 1]], axis=-1)
     period = seeds.uniform(ids, _TrackStream.PERIOD, *_WORLD_PERIOD)
@@ -446,10 +400,9 @@ def cost(params: SnowParams, ctx: FrameContext) -> float:
     a tenth of an element for every track slot the model walks, and the gust
     integration's steps over a flake's fall."""
     if ctx.space == "world":
-        fall = max((params.top if params.top is not None else world_ground(ctx) + _WORLD_TOP) - world_ground(ctx),
-                   1e-6)
+        fall = max(params.top - world_ground(ctx), 1e-6)
         level = _world_level(params, ctx, fall)
-        x_min, z_min, x_max, z_max = world_area(params.area, ctx.camera)
+        x_min, z_min, x_max, z_max = params.area
         area = (x_max - x_min + 2 * WORLD_CELL) * (z_max - z_min + 2 * WORLD_CELL)
         slots = WORLD_TRACKS * area / WORLD_CELL ** 2 * (level.length / mean_period(*_WORLD_PERIOD) + 2)
         # Flakes are drawn between _WORLD_NEAR and _WORLD_FADE in front of the camera only.
