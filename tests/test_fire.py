@@ -12,6 +12,7 @@ from vecfx.display import CUBIC, Path
 from vecfx.effects import ParamError
 from vecfx.effects import fire
 from vecfx.effects.base import FrameContext
+from vecfx.params import Reach, resolve_defaults
 
 from helpers import assert_deterministic
 
@@ -28,6 +29,12 @@ def flame_outline(frame, j) -> Path:
 
 def context(index=0, seed=7):
     return FrameContext(index=index, fps=24, width=WIDTH, height=HEIGHT, seeds=Seeds(seed).child("layer", "fire"))
+
+
+def layout(params, ctx=None):
+    """The fire's layout for `params` with their defaults resolved on the test frame."""
+    ctx = ctx or context()
+    return fire.layout(resolve_defaults(params, ctx), ctx)
 
 
 def segment_ends(path):
@@ -59,7 +66,7 @@ def test_base_end_points_fixed_across_frames(params, effect_scene):
 
 def test_outer_flames_keep_type_and_connection():
     params = fire.FireParams()
-    lay = fire.layout(params, context())
+    lay = layout(params)
     seeds = Seeds(7).child("m")
     rows = [fire.generated_matrix(params, lay, seeds, t) for t in range(0, 400, 3)]
     codes = np.array([r.codes for r in rows])
@@ -76,7 +83,7 @@ def test_outer_flames_keep_type_and_connection():
 def test_top_flames_rise_linearly_and_shrink():
     params = fire.FireParams(hold=1, rise=20)
     ctx = context()
-    lay = fire.layout(params, ctx)
+    lay = layout(params, ctx)
     seeds = Seeds(3).child("top")
     tracks = {}
     for t in range(60):
@@ -149,7 +156,7 @@ def test_wind_track_and_sway_animate_the_bend(effect_scene):
 
 def test_noise_positions_never_repeat_and_keep_the_ends():
     params = fire.FireParams(positions="noise")
-    lay = fire.layout(params, context())
+    lay = layout(params)
     seeds = Seeds(11).child("positions")
     skeletons = np.array([fire.position_skeleton(params, lay, seeds, t) for t in range(1000)])
     flat = skeletons.reshape(1000, -1)
@@ -227,6 +234,36 @@ def test_noise_positions_are_random_access(effect_scene):
 def test_bad_input_is_a_param_error(params, effect_scene):
     with pytest.raises(ParamError):
         effect_scene("fire", **params)
+
+
+_ROW = [1, 0, 0, 50, 20, 90, 1]
+
+
+@pytest.mark.parametrize("row, words", [
+    ([1.5, 0, 0, 50, 20, 90, 1], "type: must be an integer in [-59, 59]"),
+    ([7, 0, 0, 50, 20, 90, 1], "type must be ±1..±5"),
+    ([1, 1e300, 0, 50, 20, 90, 1], "x: must be within ±"),
+    ([1, 0, -5, 50, 20, 90, 1], "y: must be a number >= 0"),
+    ([1, 0, 0, 50, 0, 90, 1], "w: must be a number > 0"),
+    ([1, 0, 0, 50, 20, True, 1], "theta: must be a number > 0"),
+    ([1, 0, 0, 50, 20, 180, 1], "theta must lie in (0, 180)"),
+    ([1, 0, 0, 50, 20, 90, 6], "connect must be ±1..±5 or ±9"),
+    ([1, 0, 0, 50, 20, 90, 1, 2], "open: must be an integer in [0, 1]"),
+    ([1, 0, 0, 50, 20, 90], "must be 7 or 8 numbers [type, x, y, l, w, theta, connect, open]"),
+])
+def test_a_bad_matrix_row_is_refused_naming_the_row_and_the_column(row, words, effect_scene):
+    """The matrix's number checks are the parameter validator's: the error names the row's
+    key path and, in the parameter's words, the column and what it allows."""
+    with pytest.raises(ParamError) as caught:
+        effect_scene("fire", flames=3, matrix=[[_ROW, row, _ROW]])
+    assert caught.value.key.endswith("params.matrix[0][1]"), caught.value.key
+    assert words in caught.value.reason, caught.value.reason
+
+
+def test_an_authored_matrix_row_is_normalised_column_by_column():
+    rows = fire._check_matrix([[[3.0, -90, 0, 80, 30, 100, 0], [1, 0, 30, 160, 35, 90, 2.0, 1]]], Reach())
+    assert rows == (((3, -90.0, 0.0, 80.0, 30.0, 100.0, 0, 0), (1, 0.0, 30.0, 160.0, 35.0, 90.0, 2, 1)),)
+    assert [type(value) for value in rows[0][0]] == [int] + [float] * 5 + [int, int]
 
 
 @settings(max_examples=12, deadline=None)

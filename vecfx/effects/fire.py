@@ -1,111 +1,8 @@
-"""Fire: bonfire or torch (EFFECTS.md §3.1).
-
-Drawing steps, as an animator draws a fire: a back-lit glow → the fire body (flames on a
-position skeleton, joined by connections) → top flames that break off and rise. The
-base stays planted; everything above it flickers, drawing after drawing, and bends in
-the wind.
-
-Local frame. The model works in (u, v): u across from the base centre (+x), v up from
-the base line; screen x = base_x + u, y = base_y - v. `width` W spans the base,
-`height` H is ymax, the height the top flames rise to.
-
-Position skeleton (`positions`). Guide lines fan out from the base centre to each
-flame's reference point F_j. The points lie on a mound: u_j spread evenly over the base
-(less the outer flames' half-widths) and v_j on a half ellipse of height 0.22 H, so the
-outermost flames sit at v = 0 with their outer base corners exactly on the base's end
-points (-W/2, 0) and (+W/2, 0): the base never slides. `fan` (the source): each drawing
-jitters the interior points along and across their guides (y + rnd(y)). `noise`
-(hyperprocedure, beyond the source): the displacement is read from a noise texture — a
-smooth value-noise field over the fan, one per texture index m, built on Seeds.noise —
-and blended from texture m to texture m+1 by a smootherstep weight over
-`texture_frames` frames (normalised so the blend keeps its variance). Textures never
-recur, so positions never cycle; they move every frame. Both keep the end points fixed
-(the displacement envelope is sin(pi s), zero at the ends).
-
-Flame skeleton: the source's triangle, top = F + l (cos theta, sin theta) (theta in
-the local, y-up frame: 90° is straight up), left = F - (w, 0), right = F + (w, 0).
-Each flame type places nine control points in the triangle's oblique frame
-p = F + a (top - F) + b w e, with a from the base (0) to the top (1) and b across in
-units of the half-width; e = (-1, 0) for a left-side flame (positive type) and (+1, 0)
-for a right-side one (negative type), so b > 0 is always the flame's *outer* side and
-the sign mirrors the shape. Points run outer corner (0) → outer side → tip (4) →
-inner side → inner corner (8); the spline breaks (sharp corners) where a type says so.
-
-Flame types (the source's figures are lost; these are ours, shown in
-samples/fire-anatomy.toml):
-- 1 full tongue — the source's rule: side points at 0.20 and 0.45 of the way from the
-  tip to the base corner (plus one at 0.75, the belly), pushed outward by a
-  width-related Δ (0.20 w, 0.32 w, 0.30 w), sharp tip.
-- 2 hooked tongue — the tip flicks over to the outer side, a concave underside below
-  it; `open` (8th matrix column) splits the hook off into a second prong: a forked
-  tongue with a V notch.
-- 3 short lobe — a low, round-topped bulb (a reaches only 0.7), for the fire's flanks.
-- 4 detached teardrop — round bottom, sharp flicked top; closed (no base column).
-- 5 thin wisp — an S-bent sliver, sharp at both ends; closed.
-Types 1-3 build the body, 4-5 the top flames (the matrix may use any). A second digit
-is the asymmetry: 15 → type 1 with side-length control 0.5: the inner side's push Δ and
-its reach up the flame are scaled by 0.5, so that side is straighter and shorter (the
-tongue leans its weight outward). Body flames (1-3) are closed down to the base line
-by straight edges below their corners, so the body has no holes over the mound.
-
-Connections (between flame j-1's right corner P1 and flame j's left corner P6; its type
-is stored in flame j's row; the sign picks the end the shape leads from: positive from
-P1, negative mirrored from P6). Control points in units of the chord, heights in units
-of its length g = |P6 - P1|, lifted perpendicular to it:
-- 1 hump — after the source (P2 raised 0.5 wd over P1-P3, then a small ripple to P6).
-- 2 valley — a sag below the chord, the V between two tongues.
-- 3 double scallop — two small bumps.
-- 4 small tongue — a little sharp flame rising between two big ones.
-- 5 taut bridge — nearly straight, a slight swell.
-- 9 composite — a dip point D below both ends, then a hump (1) from P1 to D and a taut
-  bridge (5) from D to P6, sharp at D: for partly overlapping flames.
-Heights are in units of wd = max(chord, the neighbours' mean half-width) and lift away
-from the base centre (outward on the steep flanks). Each connection is filled down to
-the base line and under half of each neighbouring body flame, and connections are
-drawn behind the flames, so no seam shows between the pieces. Flames are drawn outer
-ones first, the middle ones last (in front).
-
-Parameter matrix MP[i][j] = (type, x, y, l, w, theta, connect[, open]). Authored
-(`matrix`, frame i of the scene uses row set i mod len) or generated with the source's
-rules: outer flames (1st, 2nd and the last two) keep type and connection for ever
-(drawn from their identity; the outermost two are short lobes on the flanks); their l,
-w, theta vary. Interior flames re-draw type (full tongue 45%, hook 40%, lobe 15%, lobes
-only off-centre), asymmetry, `open` and connection every few drawings. Sizes jitter
-l + rnd(l), w + rnd(w) (scaled by `variation`) partly per drawing (the boil of a
-hand-drawn cycle) and partly with slow value noise (tongues stretching and dropping);
-the middle flames are the tallest, and a narrow fire keeps tongue lengths within 1.6 W.
-Beyond the MP columns, each generated tongue also curls (its axis bends toward its outer
-side by curl a², in half-widths, changing slowly): licks, not straight spikes. A
-drawing is held for `hold` frames (2 = on twos, as a hand-drawn cycle is shot); each
-drawing is new, so the fire never repeats.
-
-Top flames: three groups (left, middle, right thirds of the body), each referenced to
-the lowest body flame of its group: a top flame starts at that flame's tip (taken once,
-when the top flame is born: from the authored matrix, or from the nominal skeleton the
-generated body flickers around), rises linearly with time to H over `rise` frames,
-while its length and width shrink linearly (with noise) to nothing; it grows in over
-the first tenth of its rise, so it never pops; a second layer runs half a rise behind.
-Each rise is a new flame (type 4 or 5, size, lean and drift from its identity: group,
-layer, rise number). `top_flames = false` leaves the group empty (body studies).
-
-Colour (`palette`): one radial gradient, shared by every body and top flame path, hot
-core at the lower centre (yellow) through orange to red at the sides and tips; since all
-pieces share one paint, overlaps are invisible and a rising top flame emerges from the
-body seamlessly. Each body flame also carries an inner tongue (`core`), the flame's own
-shape scaled toward its base, in the pale core colours: the cartoon's nested tongues.
-The glow is a soft radial gradient behind the fire whose strength (`glow`) flickers
-slightly with the fire.
-
-Wind (`wind` = Δθ, radians, + bends toward +x) by the source's formula,
-u' = u + H tan(Δθ) (1 - cos(fa pi / 2)), fa = v / H, applied to the skeleton
-reference points and to every control point after the shapes are built (v = 0 does
-not move: the base stays put). The formula holds for light wind: above |Δθ| = 0.35 rad
-(LIGHT_WIND, about 20°) a warning says so; the parameter range stops at 0.6 rad
-(HARD_WIND). `sway` = (amplitude, period in frames) adds amplitude sin(2 pi t / period)
-to Δθ: a swaying fire; |wind| + amplitude must stay within the hard limit.
-Environment: `wind` follows the scene's wind (Δθ = env.wind) unless the layer sets it;
-without an [environment] the default 0.0 stays. (A layer with a sway amplitude under a
-strong environment wind can exceed the hard limit: that is reported as a parameter error.)
+"""Fire: a bonfire or torch — a back-lit glow, a body of flames on a position skeleton
+joined by connections, and top flames that break off and rise; the base stays planted
+while everything above it flickers drawing after drawing and bends in the wind. Groups:
+`glow`, `body`, `top-flames`. The model, its rules and the source's names:
+docs/models.md, section fire.
 """
 
 from __future__ import annotations
@@ -122,7 +19,8 @@ from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, Path, Radia
 from ..geometry import catmull_rom_beziers, ellipse_beziers
 from . import _cost
 from .base import FrameContext, register
-from ..params import MAX_ITEMS, choice, flag, integer, number, numbers, point, table
+from ..params import (MAX_ITEMS, ParamError, choice, derived, flag, frame, integer, number, numbers, point,
+                      record_field, table, validate_constant)
 
 LIGHT_WIND = 0.35
 HARD_WIND = 0.6
@@ -195,53 +93,54 @@ PALETTES = {
 }
 
 
-def _flame_code(value, key: str) -> int:
-    code = int(value)
-    if code != value or code == 0:
-        raise ValueError(f"{key}: a flame type must be a non-zero integer, got {value!r}")
-    if decode(code)[0] not in BODY_TYPES + TOP_TYPES or abs(code) > 59:
-        raise ValueError(f"{key}: flame type must be ±1..±5, or ±11..±59 (second digit = asymmetry), "
-                         f"got {value!r}")
-    return code
+# The columns of a matrix row, in order; the number checks (and their error texts) are
+# the parameter validator's.
+MATRIX_COLUMNS = {
+    "type": record_field("integer", "flame type ±1..±5, or ±11..±59 (second digit = asymmetry)", low=-59, high=59),
+    "x": record_field("number", "px from the base centre", units="px"),
+    "y": record_field("number", "px up from the base line", low=0.0, units="px"),
+    "l": record_field("number", "tongue length", low=0.0, low_open=True, units="px"),
+    "w": record_field("number", "half-width", low=0.0, low_open=True, units="px"),
+    "theta": record_field("number", "degrees, 90 = up; below 180", low=0.0, low_open=True),
+    "connect": record_field("integer", "connection type ±1..±5 or ±9 (flame 0's is unused)"),
+    "open": record_field("integer", "a hook's second prong: 0 or 1", low=0, high=1),
+}
+_MATRIX_ROW = f"[{', '.join(MATRIX_COLUMNS)}]"
+
+
+def _matrix_row(row, where: str, first: bool, reach) -> tuple:
+    """One flame row (7 numbers, or 8 with open), checked column by column."""
+    if not isinstance(row, (list, tuple)) or len(row) not in (7, 8):
+        raise ValueError(f"{where}: must be 7 or 8 numbers {_MATRIX_ROW}, got {row!r}")
+    values = {}
+    for (name, spec), value in zip(MATRIX_COLUMNS.items(), (*row, 0)[:8]):
+        try:
+            values[name] = validate_constant(spec, name, value, reach)
+        except ParamError as error:
+            raise ValueError(f"{where}: {error}") from None
+    if values["theta"] >= 180:     # a spec's range is closed at the top; theta's is open at both ends
+        raise ValueError(f"{where}: theta must lie in (0, 180) degrees, got {row[5]!r}")
+    if decode(values["type"])[0] not in BODY_TYPES + TOP_TYPES:
+        raise ValueError(f"{where}: type must be ±1..±5, or ±11..±59 (second digit = asymmetry), got {row[0]!r}")
+    if not first and abs(values["connect"]) not in CONNECTION_TYPES:
+        raise ValueError(f"{where}: connect must be ±1..±5 or ±9 (flame 0's is unused), got {row[6]!r}")
+    return tuple(values.values())
 
 
 def _check_matrix(value, reach):
-    """The authored parameter matrix: frames of rows (type, x, y, l, w, theta°, connect[, open]);
-    x, y, l and w within the layer's reach."""
+    """The authored parameter matrix: frames of flame rows; x, y, l and w within the
+    layer's reach."""
     if not isinstance(value, (list, tuple)) or not 1 <= len(value) <= MAX_ITEMS:
         raise ValueError(f"must be a list of 1 to {MAX_ITEMS} frames, each a list of flame rows "
-                         "[type, x, y, l, w, theta, connect] (x, y, l, w in px from the base centre, y up; "
-                         "theta in degrees, 90 = up; optional 8th column open = 0 or 1)")
+                         f"{_MATRIX_ROW} (x, y, l, w in px from the base centre, y up; theta in degrees, 90 = up; "
+                         "the 8th column open = 0 or 1 may be left out)")
     frames = []
     for i, rows in enumerate(value):
         if not isinstance(rows, (list, tuple)) or not 2 <= len(rows) <= _MAX_FLAMES:
             raise ValueError(f"matrix[{i}]: must be a list of 2 to {_MAX_FLAMES} flame rows")
         if len(rows) != len(value[0]):
             raise ValueError(f"matrix[{i}]: has {len(rows)} flames, frame 0 has {len(value[0])}")
-        checked = []
-        for j, row in enumerate(rows):
-            where = f"matrix[{i}][{j}]"
-            if not isinstance(row, (list, tuple)) or len(row) not in (7, 8) or any(
-                    isinstance(c, bool) or not isinstance(c, (int, float)) or not np.isfinite(c) for c in row):
-                raise ValueError(f"{where}: must be 7 or 8 numbers [type, x, y, l, w, theta, connect, open], "
-                                 f"got {row!r}")
-            code = _flame_code(row[0], where)
-            if row[2] < 0 or row[3] <= 0 or row[4] <= 0:
-                raise ValueError(f"{where}: y must be >= 0 and l, w > 0, got {row!r}")
-            if not 0 < row[5] < 180:
-                raise ValueError(f"{where}: theta must lie in (0, 180) degrees, got {row[5]!r}")
-            bound, words = reach.bound("px")
-            if max(abs(c) for c in row[1:5]) > bound:
-                raise ValueError(f"{where}: x, y, l and w must be {words}, got {row!r}")
-            connect = int(row[6])
-            if connect != row[6] or (j > 0 and abs(connect) not in CONNECTION_TYPES):
-                raise ValueError(f"{where}: connect must be ±1..±5 or ±9 (flame 0's is unused), got {row[6]!r}")
-            opened = row[7] if len(row) == 8 else 0
-            if opened not in (0, 1):
-                raise ValueError(f"{where}: open must be 0 or 1, got {opened!r}")
-            checked.append((code, float(row[1]), float(row[2]), float(row[3]), float(row[4]), float(row[5]),
-                            connect, int(opened)))
-        frames.append(tuple(checked))
+        frames.append(tuple(_matrix_row(row, f"matrix[{i}][{j}]", j == 0, reach) for j, row in enumerate(rows)))
     return tuple(frames)
 
 
@@ -261,11 +160,13 @@ def check_wind(wind: float, sway: tuple = (0.0, 48.0)) -> None:
 class FireParams:
     """Bonfire or torch: flames on a fan skeleton, top flames rising, a glow; wind and sway."""
 
-    base: tuple | None = point(None, "centre of the fire's base (default: bottom centre of the frame)")
-    width: float | None = number(None, "base width W (default: relative to the frame)", 0, 1e6, low_open=True,
-                                 units="px", optional=True)
-    height: float | None = number(None, "ymax H: top flames rise to it (default: relative to the frame)", 0, 1e6,
-                                  low_open=True, units="px", optional=True)
+    base: tuple = point((frame(0.5, "width"), frame(0.9, "height")), "centre of the fire's base")
+    # Before width: the width's default follows the height.
+    height: float = number(frame(0.66, "height"), "ymax H: top flames rise to it", 0, 1e6, low_open=True,
+                           units="px")
+    width: float = number(derived(lambda p, ctx: min(0.95 * p.height, 0.8 * ctx.width),
+                                  "0.95 x height, at most 0.8 x frame width"),
+                          "base width W", 0, 1e6, low_open=True, units="px")
     flames: int = integer(7, "body flames (source FN); with a matrix, must equal its rows per frame", 3,
                           _MAX_FLAMES)
     variation: float = number(0.35, "how much flames change drawing to drawing (scales the source's rnd "
@@ -274,9 +175,9 @@ class FireParams:
                             "positions from blended noise textures, never cycling")
     texture_frames: float = number(36.0, "frames to blend from one noise texture to the next (positions = "
                                    "noise)", 2, 10000, units="frames")
-    matrix: tuple | None = table(None, "authored parameter matrix MP: frames of flame rows [type, x, y, l, w, "
-                                 "theta°, connect(, open)], px from the base centre, y up; cycled",
-                                 _check_matrix)
+    matrix: tuple | None = table(None, f"authored parameter matrix MP: frames of flame rows {_MATRIX_ROW} (open "
+                                 "may be left out), px from the base centre, y up, theta in degrees; cycled; "
+                                 "unset: generated", _check_matrix)
     hold: int = integer(2, "frames each drawing is held (2 = on twos)", 1, 12, units="frames")
     rise: int = integer(16, "frames a top flame takes to rise to the top", 4, 400, units="frames")
     top_flames: bool = flag(True, "draw the top flames (off for a body-only study)")
@@ -432,10 +333,7 @@ class Layout:
 
 
 def layout(params: FireParams, ctx: FrameContext) -> Layout:
-    height = params.height if params.height is not None else 0.66 * ctx.height
-    width = params.width if params.width is not None else min(0.95 * height, 0.8 * ctx.width)
-    base = np.array(params.base if params.base is not None else (0.5 * ctx.width, 0.9 * ctx.height), float)
-    return Layout(base, float(width), float(height))
+    return Layout(np.array(params.base, float), float(params.width), float(params.height))
 
 
 def _smootherstep(x):
@@ -483,7 +381,7 @@ def nominal_tips(params: FireParams, lay: Layout) -> tuple[np.ndarray, np.ndarra
 
 def position_skeleton(params: FireParams, lay: Layout, seeds: Seeds, frame: float,
                       widths: np.ndarray | None = None) -> np.ndarray:
-    """(N, 2) reference points (u, v) of the body flames at `frame` (see the module doc)."""
+    """(N, 2) reference points (u, v) of the body flames at `frame` (docs/models.md, fire)."""
     count = params.flames
     s = _spread(count)
     widths = half_widths(count, lay.width) if widths is None else widths
@@ -549,7 +447,7 @@ def _outer(count: int) -> np.ndarray:
 
 
 def generated_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Matrix:
-    """The source's stochastic rules (see the module doc) for frame `index`."""
+    """The source's stochastic rules (docs/models.md, fire) for frame `index`."""
     count = params.flames
     j = np.arange(count)
     s = _spread(count)
@@ -813,14 +711,14 @@ def _top_group(tops: TopFlames, delta: float, lay: Layout, paint) -> Group:
 def _glow_group(params: FireParams, lay: Layout, seeds: Seeds, delta: float, index: int) -> Group:
     if params.glow <= 0:
         return Group("glow")
-    colour = Color.parse(PALETTES[params.palette][5])
+    color = Color.parse(PALETTES[params.palette][5])
     flicker = 1 + 0.12 * seeds.noise(0, index / 5.0, _GlowStream.FLICKER)
     strength = float(np.clip(params.glow * flicker, 0, 1))
     centre = _to_screen(bend([[0.0, 0.32 * lay.height]], delta, lay.height), lay)[0]
     radius = 0.85 * max(lay.height, lay.width)
     paint = RadialGradient(tuple(centre), radius, (
-        (0.0, colour.with_alpha(0.7 * strength)), (0.25, colour.with_alpha(0.38 * strength)),
-        (0.55, colour.with_alpha(0.12 * strength)), (1.0, colour.with_alpha(0.0))))
+        (0.0, color.with_alpha(0.7 * strength)), (0.25, color.with_alpha(0.38 * strength)),
+        (0.55, color.with_alpha(0.12 * strength)), (1.0, color.with_alpha(0.0))))
     vertices, codes = cubic_subpaths(ellipse_beziers(centre[None], radius, radius), closed=True)
     return Group("glow", (Path("glow", vertices, codes, paint),))
 
