@@ -1,30 +1,6 @@
-"""Candle flame (EFFECTS.md §3.1, "Candle"): three key shapes, slow in-betweens, a glow.
-
-Drawing steps: a warm glow around the flame → the flame: outer teardrop, pale inner
-core, the blue base hugging the wick, the wick itself.
-
-- Key shapes (ours; the source gives none): A calm — tall, pointed, even; B breath —
-  shorter and rounder, the belly swollen; C stretch — taller and slimmer with the tip
-  flicked to one side. Each key is a closed teardrop outline sampled as a polyline of
-  21 points from the tip, down one side, round the bottom, up the other side, back to
-  the tip (the profile: a round bottom below the belly, a concave taper above it).
-- In-betweens: PCLI (vecfx.morph.pcli) from one key to the next, anchored at the
-  bottom point so the flame stays on its wick, with a smooth (ease-in-out) timing over
-  `period` frames: the flame lingers in each key and moves slowly between them. PCLI
-  swings the outline's segments on arcs, so the flicked tip of C bends over rather
-  than sliding. The last point is snapped back onto the first (the outline closes).
-- Key order: segment s goes from key k_s to k_{s+1}, k_s = (sum over i <= s of
-  (1 + b_i)) mod 3 with b_i random bits from the segment's identity — consecutive keys
-  always differ, and the sequence never cycles; any frame is computed alone.
-- `flicker`: on top of the slow in-betweens, quick value noise (about 2.5 frames per
-  lattice step) stretches the flame's height and flicks its tip sideways, and the
-  glow's strength follows it.
-- Draught (`wind`, radians, + toward +x): the fire's bend formula
-  (vecfx.effects.fire.bend) with ymax = the flame's height, applied to every control
-  point; the bottom stays on the wick. Same light-wind warning and hard limit as the
-  fire. It follows half the scene's wind (Δθ = 0.5 env.wind: a candle is sheltered, a
-  lantern or a room, and a full lean blows it out) unless the layer sets `wind`.
-- The outline is an open spline from tip to tip (sharp tip, smooth bottom), closed.
+"""Candle: a candle flame in slow in-betweens between three key shapes, with a quick
+flicker, a draught and a warm glow. Groups: `glow`, `flame`. The model, its rules and
+the source's names: docs/models.md, section candle.
 """
 
 from __future__ import annotations
@@ -41,7 +17,8 @@ from ..geometry import catmull_rom_beziers, ellipse_beziers
 from ..morph import pcli
 from . import _cost
 from .base import FrameContext, register
-from ..params import color, number, point
+from ..params import derived, frame, number, point
+from ..params import color as color_param
 from .fire import HARD_WIND, bend, check_wind
 
 _SIDE = 10                                   # points per side between tip and bottom
@@ -101,18 +78,20 @@ def key_shapes() -> tuple[np.ndarray, ...]:
 class CandleParams:
     """Candle flame: three key shapes in slow in-betweens, flicker, a draught, a glow."""
 
-    base: tuple | None = point(None, "bottom of the flame, on the wick (default: centre of the frame)")
-    size: float | None = number(None, "flame height (default: relative to the frame)", 0, 1e6, low_open=True,
-                                units="px", optional=True)
+    # Before base: the base's default centres a flame of this height.
+    size: float = number(frame(0.3, "height"), "flame height", 0, 1e6, low_open=True, units="px")
+    base: tuple = point(derived(lambda p, ctx: (0.5 * ctx.width, 0.5 * ctx.height + 0.5 * p.size),
+                                "[0.5 x frame width, 0.5 x frame height + 0.5 x size]: the flame centred"),
+                        "bottom of the flame, on the wick")
     period: float = number(18.0, "frames of each in-between from one key shape to the next", 2, 10000,
                            units="frames")
     flicker: float = number(0.25, "quick flicker on top of the slow in-betweens", 0, 1)
     wind: float = number(0.0, "draught bend Δθ, radians; + leans toward +x (warns above 0.35)", -HARD_WIND,
                          HARD_WIND, units="rad")
     glow: float = number(0.8, "strength of the glow", 0, 1)
-    flame: Color = color("#ffb43c", "outer flame colour")
-    core: Color = color("#fff8dc", "inner core colour")
-    glow_color: Color = color("#ffb347", "glow colour")
+    flame: Color = color_param("#ffb43c", "outer flame colour")
+    core: Color = color_param("#fff8dc", "inner core colour")
+    glow_color: Color = color_param("#ffb347", "glow colour")
 
     def __post_init__(self):
         check_wind(self.wind)
@@ -151,13 +130,6 @@ def _closed_path(name: str, points: np.ndarray, paint) -> Path:
     return Path(name, vertices, codes, paint)
 
 
-def _layout(params: CandleParams, ctx: FrameContext) -> tuple[np.ndarray, float]:
-    size = params.size if params.size is not None else 0.3 * ctx.height
-    base = np.array(params.base if params.base is not None else (0.5 * ctx.width, 0.5 * ctx.height + 0.5 * size),
-                    float)
-    return base, float(size)
-
-
 def _flame_group(params: CandleParams, local: np.ndarray, base, size: float) -> Group:
     outer = _place(local, base, size, params.wind)
     centre = _place(np.array([[0.0, 0.3]]), base, size, params.wind)[0]
@@ -187,13 +159,13 @@ def _glow_group(params: CandleParams, seeds: Seeds, base, size: float, index: fl
     noise = seeds.noise(0, index / 2.5, _GlowStream.FLICKER)
     strength = float(np.clip(params.glow * (1 + 0.25 * params.flicker * noise), 0, 1))
     centre = _place(np.array([[0.0, 0.45]]), base, size, 0.5 * params.wind)[0]
-    colour = params.glow_color
+    color = params.glow_color
     # One gradient circle: a bright aura near the flame fading into a wide warm halo
     # (two overlapping gradients would cost twice the raster time for the same look).
     radius = 2.4 * size
     paint = RadialGradient(tuple(centre), radius, (
-        (0.0, colour.mix(params.core, 0.5).with_alpha(0.62 * strength)), (0.16, colour.with_alpha(0.36 * strength)),
-        (0.4, colour.with_alpha(0.14 * strength)), (1.0, colour.with_alpha(0.0))))
+        (0.0, color.mix(params.core, 0.5).with_alpha(0.62 * strength)), (0.16, color.with_alpha(0.36 * strength)),
+        (0.4, color.with_alpha(0.14 * strength)), (1.0, color.with_alpha(0.0))))
     vertices, codes = cubic_subpaths(ellipse_beziers(centre[None], radius, radius), closed=True)
     return Group("glow", (Path("halo", vertices, codes, paint),))
 
@@ -207,7 +179,7 @@ def _debug(local: np.ndarray, base, size: float, wind: float, ctx: FrameContext)
 
 def cost(params: CandleParams, ctx: FrameContext) -> float:
     """Elements of a frame: four fixed outlines and the glow, a circle 2.4 flame heights wide."""
-    _, size = _layout(params, ctx)
+    size = params.size
     return 220 + _cost.painted(1, (4.8 * size) ** 2, ctx) + _cost.painted(3, 0.2 * size * size, ctx)
 
 
@@ -216,7 +188,7 @@ def cost(params: CandleParams, ctx: FrameContext) -> float:
 def draw(params: CandleParams, ctx: FrameContext) -> list[Group]:
     """Candle flame: three key shapes in slow in-betweens, flicker, a draught, a glow."""
     seeds = ctx.seeds.child("candle")
-    base, size = _layout(params, ctx)
+    base, size = np.array(params.base, float), float(params.size)
     local = outline_at(params, seeds, float(ctx.index))
     groups = [_glow_group(params, seeds.child("glow"), base, size, float(ctx.index)),
               _flame_group(params, local, base, size)]
