@@ -15,7 +15,7 @@ the slowest and the hungriest; measured at 1920x1080 on the project's 2-core mac
   ten thousand small puffs slower than a million dots in one batch.
 
 The scene sums the layers' estimates and refuses frames past
-`base.ELEMENTS_PER_FRAME` (docs/limits.md). Estimates follow the models' own counts;
+`vecfx.params.ELEMENTS_PER_FRAME` (docs/limits.md). Estimates follow the models' own counts;
 they aim at the right size (within a small factor), not at an exact count.
 """
 
@@ -57,7 +57,7 @@ def depth_scale(ctx, point) -> float:
     return float(ctx.camera.scale_at(max(float(depth), 1e-3), ctx.height))
 
 
-_COLOUR_BATCHES = 2000   # distinct quantised colours a painterly surface's Paths come in, at most (measured)
+_COLOR_BATCHES = 2000   # distinct quantised colours a painterly surface's Paths come in, at most (measured)
 
 
 def _perimeters_and_areas(polygons) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -85,24 +85,25 @@ def dab_vertices(style) -> float:
 def surface(polygons, style, scale, outline, ctx) -> float:
     """Elements of painterly surfaces (brush.painterly_surface) over screen polygons:
     the wash outline, the pieces (a patch and its particles each), the bleed dots and
-    the boundary lines, and the wash and pieces painted over each polygon."""
+    the boundary lines, and the wash and pieces painted over each polygon. `outline`
+    says which polygons have boundary lines: a flag per polygon, or one for all."""
     if not len(polygons):
         return 0.0
     perimeter, area, corners = _perimeters_and_areas(polygons)
     scale = np.broadcast_to(np.asarray(scale, dtype=np.float64), perimeter.shape)
     wash = 3 * (perimeter / (style.edge_step * scale) + corners) + 2
-    groups = np.ones_like(area)
-    if style.piece is not None:
+    groups, patches = np.ones_like(area), 0.0
+    if style.piece is not None:      # no piece size: no subdivision
         piece = np.maximum(style.piece * scale, np.sqrt(2.0 * area / style.max_pieces))
         groups = corners - 2 + 3.0 * area / (0.5 * piece * piece)     # bisection overshoots its target
+        patches = 20 * groups
     particles = groups * (style.particles + style.particle_jitter)
     bleed = style.bleed_density * perimeter / scale if style.bleed > 0 else 0.0 * perimeter
     lines = 0.0
     if style.boundary is not None:
-        drawn = np.broadcast_to(np.asarray(True if outline is None else outline, dtype=bool), perimeter.shape)
+        drawn = np.broadcast_to(np.asarray(outline, dtype=bool), perimeter.shape)
         lines = drawn * (line_dabs(perimeter, scale, style.boundary) + corners) * dab_vertices(style.boundary)
-    patches = 20 * groups if style.piece is not None else 0.0
     counted = float(np.sum(wash + patches + DOT * (particles + bleed) + lines))
     # Nodes: one Path per distinct (quantised) colour of wash, pieces and lines.
-    nodes = min(3 * len(polygons), _COLOUR_BATCHES)
+    nodes = min(3 * len(polygons), _COLOR_BATCHES)
     return counted + NODE * nodes + sum(painted(2, a, ctx) for a in area)

@@ -1,26 +1,7 @@
-"""Pavement (EFFECTS.md §1.3's reference scene): paving blocks in watercolour.
-
-Steps, as a painter does them: a wash of the joint colour over the whole ground; each
-block a painterly surface (wobbly base wash, overlapping translucent patches from its
-subdivision, granulation particles, a band of bleeding particles along its edge);
-darker broken painterly lines round every block.
-
-Choices the source leaves open:
-- Layout: blocks on a ground plane in a running bond (rows offset by half a block) or
-  a plain grid. Perspective is a projective map (homography) of the unit square onto a
-  trapezoid whose far edge spans the frame and whose near edge is wider by
-  1 / (1 - perspective), so rows foreshorten and columns converge exactly as a
-  photographed pavement does; perspective = 0 is the view from above. Rows default to
-  the count that makes the nearest blocks about 0.6 (0.8 from above) as deep as wide.
-- Colour: each block's colour is the base jittered by `color_jitter` (value and
-  warm/cool, quantised to a painter's few mixes), then lit: the block's normal is tilted
-  at random by up to `tilt` (hand-laid blocks are uneven) and N·L against `light`
-  (ground coordinates: x right, y away from the viewer, z up) is exaggerated by
-  `lighting` toward a warm light colour or a cool shadow colour; far blocks mix
-  toward `depth_color` (aerial perspective).
-- Brush sizes scale with the frame (shorter side / 400) and with each block's
-  perspective size, so far blocks get finer brushwork.
-Seeds are per block (by row and column), so the pavement is still unless `boil` asks.
+"""Pavement: the source's reference scene for painterly surfaces — paving blocks in
+watercolour on a ground plane in perspective, each block lit by its tilted normal, with
+darker broken joints. Groups: `mortar`, `wash`, `particles`, `boundaries`. The model,
+its rules and the source's names: docs/models.md, section pavement.
 """
 
 from __future__ import annotations
@@ -39,7 +20,7 @@ from ..display import Color, Group, Path, Stroke, polyline
 from ..geometry import polygon_area
 from . import _cost
 from .base import FrameContext, check_direction, register
-from ..params import choice, integer, number, point, table
+from ..params import choice, derived, integer, number, point, table
 from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
@@ -59,11 +40,14 @@ class PavementParams:
     """Watercolour pavement: lit paving blocks with darker painterly joints."""
 
     columns: int = integer(8, "blocks across the far edge of the pavement", 1, 60)
-    rows: int | None = integer(None, "rows of blocks (default: near blocks about 0.6 as deep as wide)",
-                               1, 120, optional=True)
     pattern: str = choice("running", ("running", "grid"), "running bond (rows offset half a block) or grid")
     perspective: float = number(0.45, "the far edge is this share narrower than the near edge (0 = from above)",
                                 0.0, 0.9)
+    # After columns and perspective: the rows' default is worked out from them.
+    rows: int = integer(derived(lambda p, ctx: _default_rows(_ground_quad(ctx, p.perspective), p.columns,
+                                                             p.perspective),
+                                "the count making the nearest blocks about 0.6 as deep as wide (0.8 from above)"),
+                        "rows of blocks", 1, 120)
     gap: float = number(0.08, "joint width, as a share of a block's smaller side", 0.0, 0.45)
     color: Color = color_param("#b89c7c", "base block colour")
     color_jitter: float = number(0.06, "block colour variance (value and warm/cool shifts)", 0.0, 0.4)
@@ -95,9 +79,8 @@ def _visible_blocks(params: PavementParams, ctx: FrameContext):
     """(ground quad, screen corners (n, 4, 2), centres, identities, brush scale) of the
     blocks that reach the frame."""
     unit = ctx.size / REFERENCE_SIZE
-    quad = _ground_quad(ctx.width, ctx.height, params.perspective, unit)
-    rows = params.rows or _default_rows(quad, params.columns, params.perspective)
-    blocks, centers, keys = _blocks(params, rows)
+    quad = _ground_quad(ctx, params.perspective)
+    blocks, centers, keys = _blocks(params)
     screen = _project(quad, blocks)
     visible = _on_screen(screen, ctx.width, ctx.height, 4.0 * unit)
     screen, centers, keys = screen[visible], centers[visible], keys[visible]
@@ -109,7 +92,7 @@ def _visible_blocks(params: PavementParams, ctx: FrameContext):
 def cost(params: PavementParams, ctx: FrameContext) -> float:
     """Elements of a frame: every visible block's painterly surface, and the mortar wash."""
     _, screen, _, _, scale = _visible_blocks(params, ctx)
-    return _cost.surface(list(screen), _block_style(params), scale, None, ctx) + 100 + _cost.painted(1, math.inf, ctx)
+    return _cost.surface(list(screen), _block_style(params), scale, True, ctx) + 100 + _cost.painted(1, math.inf, ctx)
 
 
 @register("pavement", PavementParams, parts=("mortar", "wash", "particles", "boundaries"), background="#f3ede1",
@@ -149,9 +132,10 @@ def _mortar(params: PavementParams, ctx: FrameContext, quad, unit: float) -> Gro
     return Group("mortar", surface.wash)
 
 
-def _ground_quad(width: int, height: int, perspective: float, unit: float) -> np.ndarray:
+def _ground_quad(ctx: FrameContext, perspective: float) -> np.ndarray:
     """Corners (near-left, near-right, far-right, far-left) of the pavement on screen."""
-    margin = 12.0 * unit
+    width, height = ctx.width, ctx.height
+    margin = 12.0 * (ctx.size / REFERENCE_SIZE)
     half_far = 0.5 * width + margin
     half_near = half_far / (1.0 - perspective)
     middle = 0.5 * width
@@ -194,9 +178,9 @@ def _default_rows(quad: np.ndarray, columns: int, perspective: float) -> int:
     return int(candidates[np.argmin(np.abs(heights - ratio * near_width))])
 
 
-def _blocks(params: PavementParams, rows: int):
+def _blocks(params: PavementParams):
     """Block corners in the unit square (n, 4, 2), their centres and identities."""
-    columns = params.columns
+    columns, rows = params.columns, params.rows
     row = np.repeat(np.arange(rows), columns + 1)
     column = np.tile(np.arange(-1, columns), rows)
     shift = 0.5 * (row % 2) if params.pattern == "running" else np.zeros(len(row))
