@@ -1,26 +1,12 @@
-"""Painterly: polygons and lines from the scene as watercolour (EFFECTS.md §1.2, §1.3).
-
-Each polygon is a painterly surface in its colour: a wobbly base wash with a pooled
-darker rim, translucent patches from its subdivision, granulation particles, bleeding
-particles along its edge, and darker broken boundary lines (`outline = false` skips
-them, for skies and grounds painted behind other shapes). A polygon with a `normal`
-is lit: N·L against `light` (screen x right, y up, z toward the viewer) shifts its
-colour toward `light_color` or `shadow_color`, exaggerated by `lighting`, with a face
-toward the viewer showing its own colour; `depth` in [0, 1] mixes in `depth_color`.
-Each line is a painterly line in its colour (default `line_color`), lit the same way
-when it has a `normal`: a polyline, a closed one, or (`curve = true`) the interpolating
-spline through its points.
-
-Polygons paint as regions next to each other (a paint-by-numbers layout): all washes
-first, in list order, then particles, then boundaries, then the lines. Seeds are fixed
-per polygon and line, so a still scene is still unless `boil` asks.
-
-Without `polygons` and `lines` the layer paints a small landscape (sky, hills, a lit
-house, a tree and a path) laid out relative to the frame.
+"""Painterly: polygons and lines from the scene as watercolour — each polygon a painterly
+surface, lit by its normal and hazed by its depth, each line a painterly line; without
+either, a small landscape. Groups: `wash`, `particles`, `boundaries`, `lines`. The
+model, its rules and the source's names: docs/models.md, section painterly.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +19,7 @@ from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers, polygon_area
 from . import _cost
 from .base import FrameContext, check_direction, register
-from ..params import Item, describe, item_list, number, point, record_field, table
+from ..params import Item, derived, describe, item_list, number, point, record_field, table
 from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
@@ -76,8 +62,16 @@ validate_lines = item_list("lines", LINE_FIELDS, _check_line)
 class PainterlyParams:
     """Polygons and lines painted as watercolour surfaces and painterly lines."""
 
-    polygons: tuple | None = table(None, describe("polygon", POLYGON_FIELDS), validate_polygons)
-    lines: tuple | None = table(None, describe("line", LINE_FIELDS), validate_lines)
+    # The built-in landscape is drawn whole or not at all: the polygons default to its
+    # polygons when no lines are given either (lines are still unresolved here), and the
+    # lines to its lines when the polygons are its polygons.
+    polygons: tuple = table(derived(lambda p, ctx: _landscape(ctx.width, ctx.height)[0] if p.lines is None else (),
+                                    "none; with no lines either, a small landscape laid out on the frame"),
+                            describe("polygon", POLYGON_FIELDS), validate_polygons)
+    lines: tuple = table(derived(lambda p, ctx: _landscape(ctx.width, ctx.height)[1]
+                                 if p.polygons == _landscape(ctx.width, ctx.height)[0] else (),
+                                 "none; with the landscape's polygons, its lines"),
+                         describe("line", LINE_FIELDS), validate_lines)
     light: tuple = point((-0.5, 0.6, 0.62), "direction toward the light (screen x right, y up, z to the viewer)",
                          optional=False, dimension=3, units="")
     lighting: float = number(1.2, "exaggeration of N·L into value and hue shifts", 0.0, 12.0)
@@ -102,13 +96,6 @@ class PainterlyParams:
         check_direction("light", self.light)
 
 
-def _items(params: PainterlyParams, ctx: FrameContext):
-    """(polygons, lines): the layer's, or the built-in landscape when it gives neither."""
-    if params.polygons is None and params.lines is None:
-        return _landscape(ctx.width, ctx.height)
-    return params.polygons, params.lines
-
-
 def _line_style(params: PainterlyParams) -> LineStyle:
     return LineStyle(step=params.step, width=params.line_width, jitter=params.line_jitter, breaks=params.breaks,
                      color_jitter=params.color_jitter)
@@ -122,12 +109,11 @@ def _surface_style(params: PainterlyParams, line_style: LineStyle) -> SurfaceSty
 def cost(params: PainterlyParams, ctx: FrameContext) -> float:
     """Elements of a frame: the painterly surfaces of the polygons and the painterly lines."""
     unit = ctx.size / REFERENCE_SIZE
-    polygons, lines = _items(params, ctx)
     line_style = _line_style(params)
-    total = _cost.surface([item.points for item in polygons or ()], _surface_style(params, line_style), unit,
-                          [item.outline for item in polygons or ()], ctx)
-    for item in lines or ():
-        scale = (item.width or params.line_width) / params.line_width * unit
+    total = _cost.surface([item.points for item in params.polygons], _surface_style(params, line_style), unit,
+                          [item.outline for item in params.polygons], ctx)
+    for item in params.lines:
+        scale = item.get("width", params.line_width) / params.line_width * unit
         length = _cost.polyline_length(item.points + (item.points[:1] if item.closed else ()))
         total += float(_cost.line_dabs(length, scale, line_style) + len(item.points)) * _cost.dab_vertices(line_style)
     return total
@@ -140,12 +126,11 @@ def cost(params: PainterlyParams, ctx: FrameContext) -> float:
 def draw(params: PainterlyParams, ctx: FrameContext) -> list[Group]:
     """Watercolour polygons and painterly lines given in the scene."""
     unit = ctx.size / REFERENCE_SIZE
-    polygons, lines = _items(params, ctx)
     line_style = _line_style(params)
-    groups = _surfaces(polygons or (), params, ctx, unit, line_style)
-    groups.append(Group("lines", tuple(_lines(lines or (), params, ctx, unit, line_style))))
+    groups = _surfaces(params.polygons, params, ctx, unit, line_style)
+    groups.append(Group("lines", tuple(_lines(params.lines, params, ctx, unit, line_style))))
     if ctx.debug:
-        groups.append(_debug(polygons or (), lines or (), unit))
+        groups.append(_debug(params.polygons, params.lines, unit))
     return groups
 
 
@@ -154,7 +139,7 @@ def _lit(items, base: np.ndarray, params: PainterlyParams) -> np.ndarray:
     light = np.asarray(params.light, dtype=np.float64) / np.linalg.norm(params.light)
     lit = np.array([item.normal is not None for item in items])
     if lit.any():
-        normals = np.array([item.normal if item.normal is not None else (0.0, 0.0, 1.0) for item in items])
+        normals = np.array([item.get("normal", (0.0, 0.0, 1.0)) for item in items])     # unlit rows: unused
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         shaded = colour.light(base, normals @ light, pivot=float(light[2]), contrast=params.lighting,
                               light_color=params.light_color, shadow_color=params.shadow_color)
@@ -184,8 +169,8 @@ def _lines(lines, params: PainterlyParams, ctx: FrameContext, unit: float, line_
         if not members:
             continue
         colors = _lit([lines[i] for i in members],
-                      np.stack([colour.rgba(lines[i].color or params.line_color) for i in members]), params)
-        scale = np.array([(lines[i].width or params.line_width) / params.line_width for i in members]) * unit
+                      np.stack([colour.rgba(lines[i].get("color", params.line_color)) for i in members]), params)
+        scale = np.array([lines[i].get("width", params.line_width) / params.line_width for i in members]) * unit
         if curve:
             curves = [catmull_rom_beziers(np.asarray(lines[i].points), lines[i].closed) for i in members]
             paths += painterly_curves(curves, colors, seeds, ids=np.array(members), style=line_style, scale=scale,
@@ -203,6 +188,7 @@ def _item(fields: dict, **values) -> Item:
     return Item({**{name: spec.default for name, spec in fields.items()}, **values})
 
 
+@functools.lru_cache(maxsize=8)
 def _landscape(width: int, height: int):
     """Sky, two hills, a house with lit walls and roof, a tree, a path and the sun."""
     def at(*points):
