@@ -1,26 +1,8 @@
-"""Strokes: skeletal spray-brush strokes listed in the scene (EFFECTS.md §1.1).
-
-Each stroke gives the control points of its skeleton and its attributes along s:
-width (full width at the profile's peak, or each side's half-width with its own
-profile), density (spray points per footprint), colours with weights and variance,
-footprint (circle or rect), spray distribution (uniform or gradient) and mode:
-`solid` (the filled outline), `spray` (dry brush: dots only) or `wet` (a translucent
-outline with particles on top). Attributes a stroke leaves out come from the layer.
-
-Strokes draw in list order. Consecutive strokes with the same mode and brush are
-computed in one batch; solid outlines of consecutive strokes that share a colour merge
-into one Path, the dots of consecutive spray strokes into one Dots node, and a wet
-stroke's outline is followed by its own particles, so overlaps layer as listed.
-
-Without `strokes`, the layer paints a sheet of `count` sample strokes in a grid (the
-three profiles across, the three modes down when mode = "auto"): `count = 2000`,
-`mode = "spray"` is the spray benchmark.
-
-Choices: a solid or wet outline is painted in the stroke's heaviest colour (its body),
-jittered by its variance; spray and wet particles pick among all its colours by weight,
-per dot. Wet outlines are painted at `wet_alpha` and carry half the stroke's density
-as particles. Boil wobbles the control points and re-scatters the spray every
-boil.on frames.
+"""Strokes: skeletal spray-brush strokes listed in the scene, each solid, dry spray or
+wet, with its width, density and colours along the skeleton (what a stroke leaves out
+comes from the layer); without `strokes`, a sheet of sample strokes. Strokes draw in
+list order into one group, `strokes`. The model, its rules and the source's names:
+docs/models.md, section strokes.
 """
 
 from __future__ import annotations
@@ -41,7 +23,7 @@ from . import _cost
 from ..display import Color, Group, Path, Stroke, colour_keys, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers
 from .base import FrameContext, register
-from ..params import Item, choice, describe, integer, item_list, number, record_field, table
+from ..params import Item, choice, derived, describe, integer, item_list, number, record_field, table
 from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
@@ -56,7 +38,7 @@ STROKE_FIELDS = {
     "profile_left": record_field("table", validator=checked_profile),
     "profile_right": record_field("table", validator=checked_profile),
     "density": record_field("number", low=0.0, high=10000.0),
-    "density_profile": record_field("table", validator=checked_profile),
+    "density_profile": record_field("table", validator=checked_profile, default="constant"),
     "colors": record_field("colors"),
     "weights": record_field("numbers", low=0.0, high=1e6),
     "variance": record_field("number", low=0.0, high=1.0),
@@ -69,9 +51,12 @@ STROKE_FIELDS = {
 }
 
 
+_LAYER_COLORS = ("color", "second_color")     # what a stroke without colors is painted in
+
+
 def _check_stroke(item, where: str) -> None:
     if item.weights is not None:
-        count = len(item.colors) if item.colors is not None else 1
+        count = len(item.get("colors", _LAYER_COLORS))
         if len(item.weights) != count:
             raise ValueError(f"{where}.weights: needs one weight per colour ({count}), got {len(item.weights)}")
         if sum(item.weights) <= 0:
@@ -83,6 +68,27 @@ def _check_stroke(item, where: str) -> None:
 validate_strokes = item_list("strokes", STROKE_FIELDS, _check_stroke)
 
 
+def _sheet_cells(count: int, ctx: FrameContext) -> tuple[int, int, float, float]:
+    """(columns, rows, cell width, cell height) of the sample sheet's grid."""
+    columns = 3 if count <= 9 else int(np.ceil(np.sqrt(count * ctx.width / ctx.height)))
+    rows = int(np.ceil(count / columns))
+    return columns, rows, ctx.width / columns, ctx.height / rows
+
+
+def _default_width(params: StrokesParams, ctx: FrameContext) -> float:
+    # Without listed strokes the layer paints the sheet, whose strokes must fit their cells.
+    if params.strokes is None:
+        return min(0.035 * ctx.size, 0.3 * _sheet_cells(params.count, ctx)[3])
+    return 0.035 * ctx.size
+
+
+def _default_dot(params: StrokesParams, ctx: FrameContext) -> float:
+    # The two products round apart in the last bit; each is what its case always drew.
+    if params.strokes is None:
+        return min(0.8 * ctx.size / REFERENCE_SIZE, 0.12 * params.width)
+    return 0.8 * (ctx.size / REFERENCE_SIZE)
+
+
 @dataclass(frozen=True)
 class StrokesParams:
     """Brush strokes from control points: solid, dry spray or wet, with width profiles."""
@@ -92,8 +98,9 @@ class StrokesParams:
     count: int = integer(9, "strokes in the sample sheet (used without `strokes`)", 1, 20000)
     mode: str = choice("auto", ("auto",) + MODES,
                        "mode of strokes that give none (auto: solid; the sheet cycles all three)")
-    width: float | None = number(None, "full stroke width at the profile's peak (default: 3.5% of the frame)",
-                                 low=0.0, high=1e6, low_open=True, units="px", optional=True)
+    width: float = number(derived(_default_width,
+                                  "0.035 x frame size; in the sample sheet at most 0.3 x a cell's height"),
+                          "full stroke width at the profile's peak", low=0.0, high=1e6, low_open=True, units="px")
     profile: str = choice("leaf", PROFILES, "width profile of strokes that give none")
     density: float = number(14.0, "spray points per footprint (source: BD)", 0.0, 10000.0)
     color: Color = color_param("#27426f", "main colour of strokes that give none")
@@ -101,11 +108,18 @@ class StrokesParams:
     variance: float = number(0.06, "colour variance of strokes that give none", 0.0, 1.0)
     footprint: str = choice("circle", FOOTPRINTS, "footprint of strokes that give none")
     spray: str = choice("uniform", SPRAYS, "spray distribution of strokes that give none")
-    dot: float | None = number(None, "spray dot radius (default: 0.8 px at a 400 px frame side)",
-                               low=0.0, high=100.0, low_open=True, units="px", optional=True)
+    dot: float = number(derived(_default_dot,
+                                "0.8 px per 400 px of frame size; in the sample sheet at most 0.12 x width"),
+                        "spray dot radius", low=0.0, high=100.0, low_open=True, units="px")
     guides: int = integer(32, "guiding points per skeleton (source: GdN)", 4, 512)
     wet_alpha: float = number(0.85, "opacity of a wet stroke's outline", 0.0, 1.0)
     boil: object = table(None, BOIL_DOC, boil_table)
+
+
+def _sheet_guides(params: StrokesParams, cell_width: float) -> int:
+    """Guides of a sheet stroke: footprints about half a width apart, so density (points
+    per footprint) reads the same on a small sheet cell as on a large one."""
+    return int(np.clip(round(0.8 * cell_width / (0.5 * params.width)), 6, params.guides))
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,30 +163,25 @@ def cost(params: StrokesParams, ctx: FrameContext) -> float:
     """Elements of the sheet or of the listed strokes, stroke by stroke."""
     if params.strokes is None:
         return _sheet_cost(params, ctx)
-    default_width = params.width if params.width is not None else 0.035 * ctx.size
     default_mode = "solid" if params.mode == "auto" else params.mode
-    default_dot = params.dot if params.dot is not None else 0.8 * ctx.size / REFERENCE_SIZE
     total = 0.0
     for item in params.strokes:
-        width = item.get("width", default_width)
-        if item.width_left is not None or item.width_right is not None:
-            width = item.get("width_left", 0.5 * width) + item.get("width_right", 0.5 * width)
+        width = item.get("width", params.width)
+        width = item.get("width_left", 0.5 * width) + item.get("width_right", 0.5 * width)
         density = item.get("density", params.density)      # profiles peak at 1 at most
         total += _stroke_cost(item.get("mode", default_mode), item.get("guides", params.guides), width,
-                              _cost.polyline_length(item.points), density, item.get("dot", default_dot), ctx)
+                              _cost.polyline_length(item.points), density, item.get("dot", params.dot), ctx)
     return total
 
 
 def _sheet_cost(params: StrokesParams, ctx: FrameContext) -> float:
     """The sample sheet's elements, from the layout `_sheet` makes (without making it)."""
     count = params.count
-    columns = 3 if count <= 9 else int(np.ceil(np.sqrt(count * ctx.width / ctx.height)))
-    cell_w, cell_h = ctx.width / columns, ctx.height / int(np.ceil(count / columns))
-    width = params.width if params.width is not None else min(0.035 * ctx.size, 0.3 * cell_h)
-    guides = int(np.clip(round(0.8 * cell_w / (0.5 * width)), 6, params.guides))
-    dot = params.dot if params.dot is not None else min(0.8 * ctx.size / REFERENCE_SIZE, 0.12 * width)
+    cell_width = _sheet_cells(count, ctx)[2]
+    guides = _sheet_guides(params, cell_width)
     modes = MODES if params.mode == "auto" else (params.mode,)
-    return sum(count / len(modes) * _stroke_cost(mode, guides, width, 0.76 * cell_w, params.density, dot, ctx)
+    return sum(count / len(modes) * _stroke_cost(mode, guides, params.width, 0.76 * cell_width, params.density,
+                                                 params.dot, ctx)
                for mode in modes)
 
 
@@ -193,27 +202,26 @@ def draw(params: StrokesParams, ctx: FrameContext) -> list[Group]:
 
 
 def _resolve(params: StrokesParams, ctx: FrameContext, unit: float) -> list[_Stroke]:
-    items = params.strokes if params.strokes is not None else _sheet(params, ctx)
-    width = params.width if params.width is not None else 0.035 * ctx.size
+    items = _sheet(params, ctx) if params.strokes is None else params.strokes
     default_mode = "solid" if params.mode == "auto" else params.mode
-    default_dot = params.dot if params.dot is not None else 0.8 * unit
-    palettes = {None: (np.stack([colour.rgba(params.color), colour.rgba(params.second_color)]), np.array([3.0, 1.0]))}
+    layer_palette = np.stack([colour.rgba(getattr(params, name)) for name in _LAYER_COLORS])
+    palettes = {None: (layer_palette, np.array([3.0, 1.0]))}
     result = []
     for index, item in enumerate(items):
         if item.colors not in palettes:
             palettes[item.colors] = (np.stack([colour.rgba(c) for c in item.colors]), np.ones(len(item.colors)))
         palette, weights = palettes[item.colors]
-        stroke_width = item.get("width", width)
+        stroke_width = item.get("width", params.width)
         result.append(_Stroke(
             index=index, points=np.asarray(item.points, dtype=np.float64),
             left=item.get("width_left", 0.5 * stroke_width), right=item.get("width_right", 0.5 * stroke_width),
             profile_left=item.get("profile_left", item.get("profile", params.profile)),
             profile_right=item.get("profile_right", item.get("profile", params.profile)),
-            density=item.get("density", params.density), density_profile=item.get("density_profile", "constant"),
+            density=item.get("density", params.density), density_profile=item.density_profile,
             palette=palette, weights=np.asarray(item.get("weights", weights), dtype=np.float64),
             variance=item.get("variance", params.variance), mode=item.get("mode", default_mode),
             footprint=item.get("footprint", params.footprint), spray=item.get("spray", params.spray),
-            dot=item.get("dot", default_dot), guides=item.get("guides", params.guides), closed=bool(item.closed)))
+            dot=item.get("dot", params.dot), guides=item.get("guides", params.guides), closed=item.closed))
     return result
 
 
@@ -328,9 +336,7 @@ class _SheetStream(IntEnum):
 def _sheet(params: StrokesParams, ctx: FrameContext) -> list:
     """`count` sample strokes in a grid: profiles across, modes down (auto mode)."""
     count = params.count
-    columns = 3 if count <= 9 else int(np.ceil(np.sqrt(count * ctx.width / ctx.height)))
-    rows = int(np.ceil(count / columns))
-    cell_w, cell_h = ctx.width / columns, ctx.height / rows
+    columns, _, cell_w, cell_h = _sheet_cells(count, ctx)
     index = np.arange(count)
     column, row = index % columns, index // columns
     seeds = ctx.seeds.child("sheet")
@@ -341,18 +347,15 @@ def _sheet(params: StrokesParams, ctx: FrameContext) -> list:
     wave = (np.array([0.0, 1.0, -1.0, 0.0])[None, :] * bend[:, None]
             + np.array([-1.0, -0.3, 0.3, 1.0])[None, :] * tilt[:, None])
     y = (row[:, None] + 0.5) * cell_h + wave
-    width = params.width if params.width is not None else min(0.035 * ctx.size, 0.3 * cell_h)
-    # Footprints about half a width apart, so density (points per footprint) reads the
-    # same on a small sheet cell as on a large one.
-    guides = int(np.clip(round(0.8 * cell_w / (0.5 * width)), 6, params.guides))
-    dot = params.dot if params.dot is not None else min(0.8 * ctx.size / REFERENCE_SIZE, 0.12 * width)
+    guides = _sheet_guides(params, cell_w)
+    unset = {name: spec.default for name, spec in STROKE_FIELDS.items()}      # as a validated stroke has them
     items = []
     for i in range(count):
-        item = {"points": tuple(map(tuple, np.stack([x[i], y[i]], -1))), "profile": PROFILES[i % 3], "width": width,
-                "guides": guides, "dot": dot}
+        item = {"points": tuple(map(tuple, np.stack([x[i], y[i]], -1))), "profile": PROFILES[i % 3],
+                "width": params.width, "guides": guides, "dot": params.dot}
         if params.mode == "auto":
             item["mode"] = MODES[(i // 3) % 3]
-        items.append(Item({**dict.fromkeys(STROKE_FIELDS), "closed": False, **item}))
+        items.append(Item({**unset, **item}))
     return items
 
 
