@@ -1,65 +1,8 @@
-"""Props: simple 3D solids painted as watercolour (EFFECTS.md §1.2, §1.3, §0 "2D and 3D").
-
-World space only. Each item of `solids` is a box, a roof (a triangular prism, ridge
-along its local x), a horizontal plane, a cylinder, a cone or an ellipsoid, placed by
-its `center` or by the centre of its `base` (bottom face) in world [x, y, z], sized by
-`size` [x, y, z] (box, roof, plane, ellipsoid; full extents) or `radius`/`height`
-(cylinder, cone; an ellipsoid may take `radius` for a ball), turned by `rotation`
-(yaw about the vertical axis, degrees, + turns +x toward +z) and coloured by `color`.
-That stages poles (thin cylinders), an embankment (a long box or roof), houses (box +
-roof), a snowman (three balls) and trees (a cone on a cylinder).
-
-How it is painted, as a painter would:
-- Painter's algorithm, no hidden-surface work: planes first (grounds, decks and yards
-  that things stand on), then the other solids sorted by the distance from the camera
-  to their centre, far first; inside a solid back faces are culled (a face is
-  drawn when its outward normal points at the camera; a plane is two-sided) and the
-  remaining faces sorted far first. All props are convex, so a solid's front faces
-  never overlap and one painterly_surface call paints all of them.
-- Flat solids (box, roof, plane): every front face is a painterly surface lit by the
-  scene light: N·L (world normal against ctx.environment.light, or `light`) through
-  `colour.light` with its exaggerated value and hue shift (a face with N·L = 0.25 shows
-  its own colour), with darker painterly boundary lines — the edges.
-- Faces are cut at the near plane and at the frame grown by a quarter, so a ground
-  plane reaching under the camera is painted up to the lens.
-- Round solids are painted in a painter's three values: the silhouette (the convex hull
-  of the projected rims, or the exact silhouette circle of an ellipsoid) as one surface
-  in the shadow tone with its painterly outline; then the lit band and the highlight on
-  top, without outlines: for a cylinder or cone, runs of neighbouring side facets whose
-  N·L passes 0 and 0.55 merged into one strip each; for an ellipsoid, the regions of the
-  visible cap where N·L passes those levels (boundaries traced exactly on the unit
-  sphere the ellipsoid is stretched from). Caps facing the camera are lit faces with
-  outlines (the top of a pole, the base of a cone seen from below).
-- Aerial perspective: colours mix toward `depth_color` by distance / `haze` ×
-  `depth_amount`.
-
-Brushwork in world terms (a moving camera re-projects the same painting, no boil):
-- Brush lengths (line width and jitter, bleed, particle size) are multiplied, per
-  solid, by the camera's pixels per metre at the solid's nearest point × `brush`
-  (metres per brush pixel, held within 0.3–2.5×), so a stroke covers the same patch of
-  the prop from any distance and the frame size sets the brush size by itself.
-- Every whole-number count is fixed on the solid, not on the screen: face edges are cut
-  into pieces of about 15 brush px in world space (at most 6 per edge) and
-  painterly_surface's resampling steps are set to twice the longest projected piece, so
-  each piece is exactly one wash interval and one line dab whatever the camera does (the
-  wash wobble is damped by piece length / step there, so it shrinks with perspective
-  like the piece). The subdivision pieces and interior particles (§1.3 steps 2–3) are
-  laid on the solid: faces triangulated in their own planes and split by longest-edge
-  bisection to `piece` brush px in metres (at most 40 per face), round solids cut into
-  six planar chunks of side facets, balls into a fixed latitude-longitude net; each
-  piece, painted in its face's (or band's) tone with painterly_surface's own piece
-  brush, and its particles (sampled in the world triangle) keep their identity. Only
-  visibility changes what is drawn: a face or chunk turning toward the camera, a band
-  edge moving across a round solid, the bleed band growing with the outline.
-- Seeds are fixed per solid (its index in the table), layer, face, piece and point, so a
-  still camera gives byte-identical frames. `boil` asks for deliberate boil.
-
-Groups: `props`, with one child `solid-K` per drawn solid (K = index in `solids`) in
-drawing (depth) order, each holding `wash`, `particles`, `boundaries` (a round solid:
-`shadow-wash`, `shadow-particles`, `wash`, `particles`, `boundaries`). Solids with a
-point behind the camera's near plane, or wholly outside the frame, are left out.
-Without `solids` the layer stages a small winter yard (house, trees, a snowman, a pole)
-in front of the default camera.
+"""Props: simple 3D solids (boxes, roofs, planes, cylinders, cones, ellipsoids) in world
+space, painted as watercolour with the painter's algorithm, lit by the scene light and
+with their brushwork fixed on the solids; without `solids`, a small winter yard. One
+group, `props`, holds a `solid-K` group per drawn solid. The model, its rules and the
+source's names: docs/models.md, section props.
 """
 
 from __future__ import annotations
@@ -86,7 +29,7 @@ from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
 from . import _cost
 from .base import FrameContext, check_direction, register
-from ..params import Item, describe, item_list, number, point, record_field, table
+from ..params import Item, derived, describe, item_list, number, point, record_field, table
 from ..params import color as color_param
 
 SHAPES = ("box", "roof", "plane", "cylinder", "cone", "ellipsoid")
@@ -104,8 +47,9 @@ MAX_EDGE_PIECES = 6
 MAX_PIECES = 40            # subdivision pieces per face at most (a large wash, large strokes)
 EDGE_JITTER = 0.9          # brush px: wash edge wobble
 SCREEN_MARGIN = 0.25       # faces are clipped to the frame grown by this share of its size
-_DEFAULT_COLORS = {"box": "#d9c3a0", "roof": "#a8503c", "plane": "#b9b49a", "cylinder": "#8a6a4c",
-                   "cone": "#4f7a4a", "ellipsoid": "#eef0f4"}
+_SHAPE_COLORS = {shape: Color.parse(hex_color) for shape, hex_color in (
+    ("box", "#d9c3a0"), ("roof", "#a8503c"), ("plane", "#b9b49a"), ("cylinder", "#8a6a4c"), ("cone", "#4f7a4a"),
+    ("ellipsoid", "#eef0f4"))}
 
 SOLID_FIELDS = {
     "shape": record_field("choice", "box, roof, plane, cylinder, cone or ellipsoid", required=True, choices=SHAPES),
@@ -115,7 +59,9 @@ SOLID_FIELDS = {
     "radius": record_field("number", low=MIN_EXTENT, high=1e5, units="units"),
     "height": record_field("number", low=MIN_EXTENT, high=1e5, units="units"),
     "rotation": record_field("number", "yaw, degrees", low=-36000.0, high=36000.0, default=0.0),
-    "color": record_field("color"),
+    "color": record_field("color", default=derived(lambda item, _: _SHAPE_COLORS[item.shape],
+                                                   "by shape: sand box, brick roof, grey-green plane, brown cylinder, "
+                                                   "green cone, white ellipsoid")),
     "outline": record_field("flag", default=True),
 }
 
@@ -128,7 +74,7 @@ def _check_solid(item: Item, where: str) -> None:
         if item.size is None:
             raise ValueError(f"{where}.size: missing (a {shape} needs size [x, y, z])")
         if item.radius is not None or item.height is not None:
-            raise ValueError(f"{where}.{'radius' if item.radius is not None else 'height'}: "
+            raise ValueError(f"{where}.{'height' if item.radius is None else 'radius'}: "
                              f"not used by a {shape} (give size)")
     if shape in ("cylinder", "cone"):
         for name in ("radius", "height"):
@@ -156,8 +102,10 @@ validate_solids = item_list("solids", SOLID_FIELDS, _check_solid)
 class PropsParams:
     """Painterly 3D props: boxes, roofs, planes, cylinders, cones and balls, lit and depth-ordered."""
 
-    solids: tuple | None = table(None, describe("solid", SOLID_FIELDS), validate_solids)
-    light: tuple = point((-0.45, 0.8, -0.4), "direction toward the light, world (default: the scene's)",
+    solids: tuple = table(derived(lambda p, ctx: default_solids(),
+                                  "a small winter yard (house, trees, a snowman, a pole) before the default camera"),
+                          describe("solid", SOLID_FIELDS), validate_solids)
+    light: tuple = point((-0.45, 0.8, -0.4), "direction toward the light, world (follows the scene's light)",
                          optional=False, dimension=3, units="", follows_space=False)
     lighting: float = number(1.3, "exaggeration of N·L into value and hue shifts", 0.0, 12.0)
     light_color: Color = color_param("#fff1d0", "colour lit faces move toward")
@@ -383,9 +331,9 @@ def cost(params: PropsParams, ctx: FrameContext) -> float:
     """Elements of a frame, solid by solid as `draw` culls them: the pieces laid on its
     front faces that reach the frame (a patch and its particles each), its faces' washes
     and boundary dabs (one per densified edge), and the bleed dots along its outline."""
-    solids = params.solids if params.solids is not None else default_solids()
+    solids = params.solids
     plan = _plan(solids, params.piece * params.brush, PIN_STEP * params.brush)
-    camera = ctx.camera if ctx.camera is not None else Camera()
+    camera = ctx.camera
     width, height = ctx.width, ctx.height
     margin = SCREEN_MARGIN * max(width, height)
     low, high = np.array([-margin, -margin]), np.array([width + margin, height + margin])
@@ -494,10 +442,10 @@ def _pieces_in_frame(plan: _Plan, front: np.ndarray, camera: Camera, width: int,
           cost_drivers=("solids", "particles", "piece", "brush"))
 def draw(params: PropsParams, ctx: FrameContext) -> list[Group]:
     """Painterly 3D props (boxes, roofs, planes, cylinders, cones, balls) lit by the scene light."""
-    camera = ctx.camera if ctx.camera is not None else Camera()
+    camera = ctx.camera
     light = np.asarray(params.light, dtype=np.float64)
     paint = _Paint(params, light / np.linalg.norm(light), camera, ctx.width, ctx.height)
-    items = params.solids if params.solids is not None else default_solids()
+    items = params.solids
     solids = [build(item) for item in items]
     eye = np.asarray(camera.position, dtype=np.float64)
     distance = np.array([np.linalg.norm(solid.center - eye) for solid in solids])
@@ -522,7 +470,7 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
         return None
     nearest = max(float(depth[depth > NEAR].min()), 1.0 if flat else NEAR)
     scale = float(np.clip(paint.camera.scale_at(nearest, paint.height) * paint.params.brush, *BRUSH_RANGE))
-    base = colour.rgba(item.color if item.color is not None else _DEFAULT_COLORS[item.shape])
+    base = colour.rgba(item.color)
     seeds = ctx.seeds.child("solid", index)
     if flat:
         layers, pieces = _flat_layer(solid, item, base, distance, paint)
@@ -563,8 +511,8 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
 # --- pieces and particles fixed on the solid ------------------------------------------
 
 def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: float, frame: int):
-    """The painterly surface's subdivision strokes and interior particles (EFFECTS.md
-    §1.3 steps 2 and 3), laid on the solid in world space: world triangles (T, 3, 3) of
+    """The painterly surface's subdivision strokes and interior particles (its steps 2
+    and 3, docs/models.md, the painterly surface), laid on the solid in world space: world triangles (T, 3, 3) of
     the visible surface with their piece identities, painted with painterly_surface's own
     piece brush after projection; particles sampled in the world triangles. No camera
     move changes which pieces and particles there are, only where they land."""
@@ -715,7 +663,7 @@ def face_colors(item: Item, camera: Camera, light, params: PropsParams | None = 
     solid = build(item)
     light = np.asarray(light, dtype=np.float64) / np.linalg.norm(light)
     paint = _Paint(params, light, camera, 500, 400)
-    base = colour.rgba(item.color if item.color is not None else _DEFAULT_COLORS[item.shape])
+    base = colour.rgba(item.color)
     distance = float(np.linalg.norm(solid.center - np.asarray(camera.position)))
     faces = front_faces(solid, camera.position)
     (_, colors, _), _ = _flat_layer(solid, item, base, distance, paint)
@@ -946,6 +894,7 @@ def _ball_net_all(ball: _Ball) -> tuple[np.ndarray, np.ndarray]:
 
 # --- the built-in yard and the debug view ---------------------------------------------
 
+@functools.cache
 def default_solids() -> tuple[Item, ...]:
     """A small winter yard in front of the default camera."""
     return validate_solids([
