@@ -9,7 +9,7 @@ import pytest
 
 import vecfx
 from vecfx.brush import Boil
-from vecfx.display import Dots, Path
+from vecfx.display import Color, Dots, Path
 from vecfx.render import frame_to_json
 from vecfx.effects import ParamError
 from vecfx.render import to_bytes
@@ -135,6 +135,28 @@ def test_samples_render_in_every_format(sample):
     for layer in loaded.layers:
         assert f'inkscape:label="{layer.name}"' in svg
     assert to_bytes(frame, "pdf").startswith(b"%PDF") and to_bytes(frame, "png").startswith(b"\x89PNG")
+
+
+def test_weights_without_colors_weigh_the_layers_two_colors(brush_scene):
+    """A stroke without colors is painted in the layer's color and second_color: its
+    weights are one per colour of those two."""
+    stroke = {**STROKES[1], "weights": [0, 1], "variance": 0.0}
+    spray = brush_scene("strokes", strokes=[stroke]).frame(0).root.find("strokes/strokes").children[0]
+    second = np.array(Color.parse("#5a82bd").rgba)
+    colors = spray.fill if isinstance(spray.fill, np.ndarray) else np.array([spray.fill.rgba])
+    assert np.abs(colors - second).max() < 1 / 32      # every dot in the second colour
+    with pytest.raises(ParamError, match="one weight per colour"):
+        brush_scene("strokes", strokes=[{**STROKES[1], "weights": [1]}])
+
+
+# The landscape's eleven polygons paint ten washes: its two window panes share one colour.
+@pytest.mark.parametrize("given, polygons, lines", [({}, 10, True), ({"polygons": POLYGONS}, 2, False),
+                                                    ({"lines": [{"points": [[0, 0], [50, 40]]}]}, 0, True)])
+def test_the_landscape_is_drawn_whole_or_not_at_all(given, polygons, lines, brush_scene):
+    frame = brush_scene("painterly", **given).frame(0)
+    washes = [p for p in frame.root.find("painterly/wash").children if p.name.startswith("wash")]
+    assert len(washes) == polygons
+    assert bool(frame.root.find("painterly/lines").children) == lines
 
 
 def test_brushes_sample_uses_every_mode_profile_and_footprint():
