@@ -19,7 +19,7 @@ import pytest
 
 import vecfx
 from vecfx.cli import main
-from vecfx.display import Color, Dots, Frame, Group, Path, Stroke, polyline
+from vecfx.display import MOVE, Color, Dots, Frame, Group, Path, Stroke, polyline
 from vecfx.render import Renderer, cairo_backend, svg_backend
 from vecfx.render.base import dot_color_groups
 from vecfx.render.lottie import LottieRenderer, node_items
@@ -27,7 +27,7 @@ from vecfx.render.lottie import LottieRenderer, node_items
 from test_display import sample_frame
 
 SAMPLES = os.path.join(os.path.dirname(os.path.dirname(__file__)), "samples")
-# Samples with dots of many colours, faded one-path cels (shimmer, harbour-night) and both.
+# Samples with dots of many colors, faded one-path cels (shimmer, harbour-night) and both.
 CONTRACT_SAMPLES = ("shimmer.toml", "harbour-night.toml", "snow.toml", "brushes.toml", "winter-village.toml")
 CONTRACT_EFFECTS = ("shimmer", "props", "smoke-puffs", "snow", "painterly")
 
@@ -124,18 +124,41 @@ def test_a_renderer_with_only_the_required_methods_draws_every_node_of_every_sam
 
 
 def test_a_renderer_without_a_required_method_cannot_be_made():
-    class NoDots(Renderer):
+    class NoPaths(Renderer):
         def begin_group(self, group, state):
             return state
 
         def end_group(self, group, state):
             pass
 
-        def draw_path(self, path, state):
-            pass
+    with pytest.raises(TypeError, match="draw_path"):
+        NoPaths()
 
-    with pytest.raises(TypeError, match="draw_dots"):
-        NoDots()
+
+class PathRecorder(Renderer):
+    """The three required methods only: dots reach it through the default `draw_dots`."""
+
+    def __init__(self):
+        self.paths: list = []
+
+    def begin_group(self, group, state):
+        return state
+
+    def end_group(self, group, state):
+        pass
+
+    def draw_path(self, path, state):
+        self.paths.append(path)
+
+
+def test_the_default_draw_dots_fills_each_color_as_one_path_of_circles():
+    colors = np.array([[1, 0, 0, 1], [0, 0, 1, 0.5], [1, 0, 0, 1]])
+    dots = Dots("spray", [[10, 10], [30, 12], [20, 30]], [3.0, 5.0, 0.4], colors)
+    recorder = PathRecorder()
+    recorder.draw(Group("root", (dots,)))
+    assert [(path.name, path.fill.hex()) for path in recorder.paths] == [("spray", "#ff0000ff"),
+                                                                          ("spray", "#0000ff80")]
+    assert [int(np.count_nonzero(path.codes == MOVE)) for path in recorder.paths] == [2, 1]   # one per circle
 
 
 def test_the_walker_refuses_what_is_not_a_node():
@@ -170,7 +193,7 @@ def cairo_pixels(renderer_class: type, frame: Frame, scale: float = 0.5) -> tupl
 def test_cairo_batch_methods_draw_what_the_defaults_draw(label, frame):
     fast, fast_calls = cairo_pixels(cairo_backend.CairoRenderer, frame)
     plain, plain_calls = cairo_pixels(defaults_only(cairo_backend.CairoRenderer), frame)
-    # A faded cel's colour alpha against a composited group: 8-bit rounding apart.
+    # A faded cel's color alpha against a composited group: 8-bit rounding apart.
     assert np.abs(fast - plain).max() <= 2, label
     if fast_calls["cairo_push_group"] < plain_calls["cairo_push_group"]:
         return      # the faded-cel path was taken; circles alone must match exactly
@@ -200,16 +223,6 @@ def test_pdf_pen_width_dots_look_like_the_default_circles(label, frame):
 
 # --- SVG: whole-frame path data, and dots as arcs ------------------------------------------
 
-class PerElementSvg(svg_backend.SvgRenderer):
-    """Path data formatted element by element (the batch methods' plain loop)."""
-
-    def format_paths(self, paths):
-        return [svg_backend.path_d(vertices, codes) for vertices, codes in paths]
-
-    def format_circles(self, batches):
-        return [svg_backend.circles_d(centers, radii) for centers, radii in batches]
-
-
 def svg_text(renderer_class: type, frame: Frame) -> str:
     return renderer_class(frame).document()
 
@@ -234,7 +247,15 @@ def svg_elements(text: str) -> list[tuple[str, dict]]:
 
 @pytest.mark.parametrize("label, frame", FRAMES, ids=FRAME_IDS)
 def test_svg_whole_frame_formatting_writes_what_per_element_formatting_writes(label, frame):
-    assert svg_text(svg_backend.SvgRenderer, frame) == svg_text(PerElementSvg, frame), label
+    """The path data of a frame's elements formatted in one pass equals each element's
+    formatted alone."""
+    drawn = svg_backend.SvgRenderer(frame)
+    drawn.draw(frame.root)
+    assert drawn.paths or drawn.circles, label
+    assert svg_backend.batched_path_d(drawn.paths) == [
+        svg_backend.path_d(vertices, codes) for vertices, codes in drawn.paths], label
+    assert svg_backend.batched_circles_d(drawn.circles) == [
+        svg_backend.circles_d(centers, radii) for centers, radii in drawn.circles], label
 
 
 @pytest.mark.parametrize("label, frame", FRAMES, ids=FRAME_IDS)

@@ -107,7 +107,7 @@ def test_render_imports_nothing_above_the_display_list():
 
 
 def test_one_path_cel_opacity_matches_a_composited_group():
-    """A group of one solid path takes its opacity as the colour's alpha (no pushed group):
+    """A group of one solid path takes its opacity as the color's alpha (no pushed group):
     the pixels must equal the composited group's, overlapping subpaths included."""
     from vecfx.display import Color, Frame, Group, Path, Stroke, polyline
 
@@ -152,7 +152,7 @@ def test_svg_text_writer_escapes_names_and_formats_every_path():
 
 def test_svg_text_writer_gives_svgwrites_bytes():
     """Layer trees with awkward names (XML characters, newlines, tabs, empty), empty
-    groups and dots, per-dot colours, gradients, strokes with dashes and a wrapped empty
+    groups and dots, per-dot colors, gradients, strokes with dashes and a wrapped empty
     root: the same bytes as one svgwrite element per node."""
     from svg_reference import svg_bytes as reference_svg_bytes
     from vecfx import bench
@@ -160,11 +160,11 @@ def test_svg_text_writer_gives_svgwrites_bytes():
 
     vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
     gradient = LinearGradient((0, 0), (10, 0), ((0.0, Color(1, 0, 0)), (1.0, Color(0, 0, 1, 0.5))))
-    colours = np.array([[1, 0, 0, 1], [0, 1, 0, 0.5], [1, 0, 0, 1]])
+    colors = np.array([[1, 0, 0, 1], [0, 1, 0, 0.5], [1, 0, 0, 1]])
     awkward = Group('a&b "<q>"\nline\ttab\r', (
         Path("", vertices, codes, gradient),
         Path("p", vertices, codes, None, Stroke(Color(0, 1, 0, 0.5), 2, dash=(3, 1))),
-        Dots("d", np.array([[1.0, 2], [3, 4], [5, 6]]), np.array([1.0, 2, 0.5]), colours),
+        Dots("d", np.array([[1.0, 2], [3, 4], [5, 6]]), np.array([1.0, 2, 0.5]), colors),
         Dots("none", np.zeros((0, 2)), np.zeros(0), np.zeros((0, 4))),
         Group("empty", ()), Group("vecfx-layers", (Path("x", vertices, codes, Color(0, 0, 0)),))))
     frames = [Frame(20, 20, Group("root", (awkward,)), Color(1, 1, 1)),
@@ -230,3 +230,23 @@ def test_source_date_epoch_must_be_whole_seconds(monkeypatch, value):
         render.pdf_bytes(sample_frame())
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "253402300799")
     assert b"(99991231235959Z)" in render.pdf_bytes(sample_frame())
+
+
+
+def test_json_dot_colors_and_dot_color_groups_quantise_as_color_does():
+    """One quantisation for both: every row's '#rrggbbaa' and every group's paint are
+    Color's own rounding of that row (values beyond [0, 1] clipped, halves to even)."""
+    from vecfx.display import Color, Dots
+    from vecfx.render.base import dot_color_groups
+    from vecfx.render.json_backend import JsonRenderer
+
+    rng = np.random.default_rng(11)
+    fills = np.concatenate([rng.random((40, 4)), [[1.3, -0.2, 0.5, 1.0], [0.5 / 255, 1.5 / 255, 0.0, 1.0]]])
+    fills = np.concatenate([fills, fills[::3]])
+    dots = Dots("d", rng.random((len(fills), 2)), 1.0, fills)
+    expected = [Color(*np.clip(row, 0.0, 1.0)).hex() for row in fills]
+    written: list = []
+    JsonRenderer().draw(dots, written)
+    assert written[0]["fill"] == expected
+    for paint, members in dot_color_groups(dots):
+        assert {expected[k] for k in members} == {paint.hex()}

@@ -130,9 +130,6 @@ class _FloorRecorder(Renderer):
             ops.append((C.set_dash, (list(stroke.dash) if stroke.dash else [],)))
             ops.append((C.stroke, ()))
 
-    def draw_dots(self, dots: Dots, state=None) -> None:
-        self.draw_dots_by_color(dots, state)
-
 
 def floor_ops(frame: Frame) -> list:
     """The frame as a flat list of (cairocffi.Context method, arguments): geometry and

@@ -1,26 +1,27 @@
 """The backend contract: what a renderer implements, and the one walker that drives it.
 
-Modelled on matplotlib's `RendererBase`. A renderer *must* implement four methods:
+Modelled on matplotlib's `RendererBase`. A renderer *must* implement three methods:
 
 - `begin_group(group, state)` returns the state its children are drawn with; the group
   carries its opacity and transform, which the renderer applies (or bakes in);
 - `end_group(group, state)` gets the state `begin_group` returned;
-- `draw_path(path, state)` and `draw_dots(dots, state)` draw one leaf.
+- `draw_path(path, state)` draws one path.
 
 `state` is the renderer's own: what it needs to know about the parent while drawing a
 child (Cairo needs nothing, SVG the parent's element id, Lottie the transform so far and
 the list to append to). The walker (`Renderer.draw`) only hands it down.
 
+`draw_dots(dots, state)` draws one Dots node; by default it fills the dots one color at
+a time through `draw_circles` (what every backend does but the JSON writer, which keeps
+a Dots node whole and overrides it).
+
 A renderer *may* implement the batch methods below for speed; each one's default draws
-through the required methods, so a new backend is complete with the four, and a test
+through the required methods, so a new backend is complete with the three, and a test
 (tests/test_backend_contract.py) proves every override draws what its default draws:
 
 - `draw_faded_path(group, path, state)`: a group of one path at opacity below 1;
-- `draw_circles(name, centers, radii, paint, state)`: the dots of one colour, by default
+- `draw_circles(name, centers, radii, paint, state)`: the dots of one color, by default
   one path of four-Bézier circles.
-
-`draw_dots_by_color` is a ready `draw_dots` for renderers that fill dots one colour at a
-time (all but the JSON writer, which keeps a Dots node whole).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Group, Path, colour_keys
+from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Group, Path, colour_keys as color_keys
 from ..geometry.shapes import UNIT_CIRCLE
 
 
@@ -53,9 +54,11 @@ class Renderer(abc.ABC):
     def draw_path(self, path: Path, state: Any) -> None:
         """Fill and/or stroke one path (which may have no codes, or neither paint)."""
 
-    @abc.abstractmethod
     def draw_dots(self, dots: Dots, state: Any) -> None:
-        """Fill one Dots node's circles (which may be none)."""
+        """Fill one Dots node's circles (which may be none). Default: one `draw_circles`
+        per color, in order of first appearance."""
+        for paint, members in dot_color_groups(dots):
+            self.draw_circles(dots.name, dots.centers[members], np.asarray(dots.radii)[members], paint, state)
 
     def draw_faded_path(self, group: Group, path: Path, state: Any) -> None:
         """A group holding only `path`, at opacity below 1 (a cross-dissolving cel).
@@ -69,11 +72,6 @@ class Renderer(abc.ABC):
         circles named `name`, through `draw_path`."""
         vertices, codes = circle_subpaths(centers, radii)
         self.draw_path(Path(name, vertices, codes, fill=paint), state)
-
-    def draw_dots_by_color(self, dots: Dots, state: Any) -> None:
-        """`draw_dots` as one `draw_circles` per colour, in order of first appearance."""
-        for paint, members in dot_color_groups(dots):
-            self.draw_circles(dots.name, dots.centers[members], dots.radii[members], paint, state)
 
     def draw(self, node, state: Any = None) -> None:
         """Draw a display-list node and everything below it: the walker, and the one
@@ -108,29 +106,45 @@ def circle_subpaths(centers: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray,
     return vertices.reshape(-1, 2), np.tile(_CIRCLE_CODES, len(centers))
 
 
+def distinct_colors(rgba: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(keys, first, inverse) for an (N, 4) array of colors: the distinct colors' keys
+    (8-bit quantised RGBA packed as 0xRRGGBBAA, ascending), the row where each first
+    appears, and each row's index into `keys`."""
+    keys, first, inverse = np.unique(color_keys(rgba), return_index=True, return_inverse=True)
+    return keys, first, inverse.reshape(-1)
+
+
+def key_color(key) -> Color:
+    """The Color of a key from `distinct_colors`."""
+    return Color(*(((int(key) >> np.array([24, 16, 8, 0])) & 0xFF) / 255.0))
+
+
+def key_hex(key) -> str:
+    """'#rrggbbaa' of a key from `distinct_colors` (Color.hex's form)."""
+    return "#%08x" % int(key)
+
+
 def dot_color_groups(dots: Dots) -> Iterator[tuple[Any, Any]]:
-    """(paint, members) pairs: one per distinct colour (8-bit quantised), in order of first
+    """(paint, members) pairs: one per distinct color (8-bit quantised), in order of first
     appearance; `members` indexes the dots (a slice, or an index array in dot order).
     No dots, no pairs (so no backend writes an empty element).
 
     One np.unique with return_inverse and one stable argsort, then a split: O(N log N)
-    whatever the number of colours (comparing every dot against every colour was O(N·K)).
+    whatever the number of colors (comparing every dot against every color was O(N·K)).
     """
     if len(dots.centers) == 0:
         return
     if not isinstance(dots.fill, np.ndarray):
         yield dots.fill, slice(None)
         return
-    keys = colour_keys(dots.fill)
-    quantised = np.round(np.clip(dots.fill, 0.0, 1.0) * 255).astype(np.int64)
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    keys, first, inverse = distinct_colors(dots.fill)
     if len(first) == 1:
-        yield Color(*(quantised[0] / 255.0)), slice(None)
+        yield key_color(keys[0]), slice(None)
         return
     rank = np.empty(len(first), dtype=np.int64)
     rank[np.argsort(first, kind="stable")] = np.arange(len(first))
-    group = rank[inverse.ravel()]
+    group = rank[inverse]
     order = np.argsort(group, kind="stable")
     bounds = np.flatnonzero(np.diff(group[order])) + 1
     for members in np.split(order, bounds):
-        yield Color(*(quantised[members[0]] / 255.0)), members
+        yield key_color(keys[inverse[members[0]]]), members

@@ -5,7 +5,7 @@ surface and in how dots are drawn (`PdfRenderer`). Both follow the backend contr
 Paths go to Cairo in one call each: the display list's vertices and codes are packed
 into a `cairo_path_data_t` buffer with numpy and handed over by `cairo_append_path`,
 instead of one cairocffi call (0.5–0.9 µs) per segment. Dots become one path of
-four-Bézier circles per colour. (A coarser flattening tolerance for sub-1.5 px dots was
+four-Bézier circles per color. (A coarser flattening tolerance for sub-1.5 px dots was
 measured and dropped: ~5% faster rasterising, but it doubled the share of pixels off
 by >16/255 against resvg, past the agreement gate.)
 """
@@ -20,7 +20,7 @@ import re
 import cairocffi
 import numpy as np
 
-from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient,
+from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Frame, Group, LinearGradient,
                        Path, RadialGradient, Stroke, segment_starts)
 from ..geometry.shapes import UNIT_CIRCLE
 from .base import Renderer
@@ -121,7 +121,7 @@ def pattern(paint) -> cairocffi.Pattern:
 # On PDF surfaces a dot is a zero-length segment stroked with round caps (PDF 1.7
 # §8.5.3.2: a degenerate subpath is painted as a dot when caps are round): 2 points per
 # dot instead of 13, so Cairo's PDF writer, which spends ~25 µs per four-Bézier circle,
-# is ~4x faster and the file ~5x smaller. One stroke per colour and pen-width class;
+# is ~4x faster and the file ~5x smaller. One stroke per color and pen-width class;
 # each stroke costs Cairo ~10 µs, so the classes are as coarse as stays invisible: pen
 # widths to 1/64 px up to 1.5625 px, above that to 1% (a dot's radius within 1/128 px or
 # 0.5% of itself). (Keeping circles for pen widths shared by few dots was measured: slower.)
@@ -160,7 +160,7 @@ def _dot_segments(centers: np.ndarray) -> np.ndarray:
 
 
 def _single_paint(path: Path) -> bool:
-    """Whether `path` is painted once with a solid colour (a fill or a stroke, not both):
+    """Whether `path` is painted once with a solid color (a fill or a stroke, not both):
     Cairo covers it in one operation, overlapping parts included, so drawing it at alpha
     x matches drawing it into a group composited at opacity x (to 8-bit rounding: pixels
     within 2/255)."""
@@ -190,8 +190,8 @@ class CairoRenderer(Renderer):
         self.library.cairo_append_path(self.pointer, path)
 
     def _set_source(self, paint, alpha: float = 1.0) -> None:
-        """Solid colours in one call (no pattern object), their alpha times `alpha`;
-        gradients through a pattern (`alpha` is only ever below 1 for solid colours)."""
+        """Solid colors in one call (no pattern object), their alpha times `alpha`;
+        gradients through a pattern (`alpha` is only ever below 1 for solid colors)."""
         if isinstance(paint, Color):
             self.library.cairo_set_source_rgba(self.pointer, paint.r, paint.g, paint.b, paint.a * alpha)
         else:
@@ -245,11 +245,8 @@ class CairoRenderer(Renderer):
     def draw_path(self, path: Path, state=None) -> None:
         self._paint_path(path, 1.0)
 
-    def draw_dots(self, dots: Dots, state=None) -> None:
-        self.draw_dots_by_color(dots, state)
-
     def draw_faded_path(self, group: Group, path: Path, state=None) -> None:
-        """A cross-dissolving cel of one solid path: its colour's alpha instead of a pushed
+        """A cross-dissolving cel of one solid path: its color's alpha instead of a pushed
         group (a whole-frame intermediate surface: about half of such a frame's raster time)."""
         if not _single_paint(path):
             super().draw_faded_path(group, path, state)
@@ -281,7 +278,7 @@ class CairoRenderer(Renderer):
 
 class PdfRenderer(CairoRenderer):
     """The Cairo renderer for PDF surfaces: dots as round-capped zero-length strokes, one
-    per colour and pen-width class (drawn the same way on any surface)."""
+    per color and pen-width class (drawn the same way on any surface)."""
 
     def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, state=None) -> None:
         library, pointer = self.library, self.pointer

@@ -11,7 +11,7 @@ import json
 import numpy as np
 
 from ..display import JSON_VERSION, Color, Dots, Frame, Group, LinearGradient, Path, Stroke
-from .base import Renderer
+from .base import Renderer, distinct_colors, key_hex
 
 
 def _paint_to_json(paint):
@@ -36,11 +36,10 @@ def _stroke_to_json(stroke: Stroke | None):
 
 
 def _hex_colors(rgba: np.ndarray) -> list[str]:
-    """'#rrggbbaa' per row of an (N, 4) array, formatting each distinct colour once."""
-    quantised = np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.int64)
-    unique, inverse = np.unique(quantised, axis=0, return_inverse=True)
-    names = np.array(["#%02x%02x%02x%02x" % tuple(row) for row in unique.tolist()], dtype=object)
-    return names[inverse.reshape(-1)].tolist()
+    """'#rrggbbaa' per row of an (N, 4) array, formatting each distinct color once."""
+    keys, _, inverse = distinct_colors(rgba)
+    names = np.array([key_hex(key) for key in keys.tolist()], dtype=object)
+    return names[inverse].tolist()
 
 
 class JsonRenderer(Renderer):

@@ -7,12 +7,12 @@ so any player shows the render frame by frame. The display list maps directly:
   vertex), straight segments have zero tangents, a CLOSE closes the shape; one fill
   (`fl`, nonzero rule) and/or stroke (`st`, caps, joins, dashes) styles all of them;
   gradients become `gf`/`gs`;
-- Dots become ellipses (`el`) with one fill per colour;
+- Dots become ellipses (`el`) with one fill per color;
 - Groups become Lottie groups (`gr`) with their opacity. Transforms are baked into the
   coordinates (an affine map takes Béziers to Béziers exactly; stroke widths and dot
   radii scale by the square root of the determinant), as Lottie has no matrix transform;
 - the background is a rectangle at the bottom of each frame layer.
-Colours are RGBA floats; opacity is 0–100. Lottie lists shapes top first, so drawing order
+Colors are RGBA floats; opacity is 0–100. Lottie lists shapes top first, so drawing order
 is reversed on the way out. Group opacity in Lottie multiplies into each child rather than
 compositing the group first: overlapping children of a translucent group look slightly
 different than in SVG or PDF.
@@ -29,7 +29,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from ..display import CLOSE, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, segment_starts
+from ..display import CLOSE, LINE, MOVE, Color, Frame, Group, LinearGradient, Path, segment_starts
 from .base import Renderer, circle_subpaths
 
 IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
@@ -71,8 +71,8 @@ def _group_transform(opacity: float = 1.0) -> dict:
 
 def _gradient(paint, matrix) -> dict:
     stops = paint.stops
-    colours = [v for offset, colour in stops for v in (offset, *colour.rgba[:3])]
-    alphas = [v for offset, colour in stops for v in (offset, colour.rgba[3])]
+    colors = [v for offset, color in stops for v in (offset, *color.rgba[:3])]
+    alphas = [v for offset, color in stops for v in (offset, color.rgba[3])]
     if isinstance(paint, LinearGradient):
         start, end = _apply(matrix, [paint.start, paint.end])
         kind = 1
@@ -81,7 +81,7 @@ def _gradient(paint, matrix) -> dict:
         start, end = _apply(matrix, [center, center + (paint.radius, 0.0)])
         kind = 2
     return {"t": kind, "s": _static(_round(start)), "e": _static(_round(end)),
-            "g": {"p": len(stops), "k": _static(_round(colours + alphas))}}
+            "g": {"p": len(stops), "k": _static(_round(colors + alphas))}}
 
 
 def _fill(paint, matrix) -> dict:
@@ -99,8 +99,8 @@ def _stroke(stroke, matrix) -> dict:
         style["d"] = [{"n": "d" if k % 2 == 0 else "g", "nm": "dash" if k % 2 == 0 else "gap",
                        "v": _static(round(length * scale, _DIGITS))} for k, length in enumerate(stroke.dash)]
     if isinstance(stroke.paint, Color):
-        colour = stroke.paint.rgba
-        return {"ty": "st", "c": _static(_round([*colour[:3], 1.0])), "o": _static(round(100 * colour[3], 2)), **style}
+        color = stroke.paint.rgba
+        return {"ty": "st", "c": _static(_round([*color[:3], 1.0])), "o": _static(round(100 * color[3], 2)), **style}
     return {"ty": "gs", **_gradient(stroke.paint, matrix), "o": _static(100), **style}
 
 
@@ -189,9 +189,6 @@ class LottieRenderer(Renderer):
     def draw_path(self, path: Path, state) -> None:
         matrix, items = state
         items.extend(_path_items(path, matrix))
-
-    def draw_dots(self, dots: Dots, state) -> None:
-        self.draw_dots_by_color(dots, state)
 
     def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, state) -> None:
         """Ellipse shapes (`el`) where the transform keeps circles round; otherwise the

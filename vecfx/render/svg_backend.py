@@ -6,8 +6,8 @@ order, empty elements self-closed), since one svgwrite element per node costs ~4
 Top-level groups (the scene's layers) become Inkscape layers; every group gets a stable
 id made of its ancestors' names joined by '-' (`campfire-body-flame-3`) and an
 `inkscape:label` with its own name. A batch node is one `<path>` element, dots one
-`<path>` per colour; the path data of the whole frame is formatted in one numpy pass.
-Colours are written as #rrggbb plus fill-opacity / stroke-opacity.
+`<path>` per color; the path data of the whole frame is formatted in one numpy pass.
+Colors are written as #rrggbb plus fill-opacity / stroke-opacity.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from xml.sax.saxutils import escape
 import numpy as np
 import svgwrite
 
-from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, RadialGradient,
+from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Frame, Group, LinearGradient, Path, RadialGradient,
                        segment_starts)
 from .base import Renderer
 
@@ -175,7 +175,7 @@ def circles_d(centers: np.ndarray, radii: np.ndarray) -> str:
 
 
 def batched_circles_d(batches: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
-    """Path data for many batches of circles (one per dot colour), formatted in one pass."""
+    """Path data for many batches of circles (one per dot color), formatted in one pass."""
     return _batched(batches, lambda c, r: np.concatenate([c[:, 0] + r, c[:, 0] - r, c[:, 1], r]),
                     _circle_rows, _circles_python)
 
@@ -254,8 +254,8 @@ class _Parent(NamedTuple):
 
 class SvgRenderer(Renderer):
     """Writes the layer tree as text into `self.parts`, leaving a slot for each element's
-    path data; the slots are filled by one formatting pass per kind (`format_paths`,
-    `format_circles`) for the whole frame."""
+    path data; the slots are filled by one formatting pass per kind (`batched_path_d`,
+    `batched_circles_d`) for the whole frame."""
 
     def __init__(self, frame: Frame):
         self.frame = frame
@@ -333,9 +333,6 @@ class SvgRenderer(Renderer):
             self.paths.append((path.vertices, path.codes))
             self.element(attributes, _PATH_SLOT)
 
-    def draw_dots(self, dots: Dots, parent: _Parent) -> None:
-        self.draw_dots_by_color(dots, parent)
-
     def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, parent: _Parent) -> None:
         """One `<path>` of two half-circle arcs per dot (SVG's own circles, shorter than
         four Béziers)."""
@@ -370,17 +367,11 @@ class SvgRenderer(Renderer):
         else:
             self.parts.append("</g>")
 
-    def format_paths(self, paths: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
-        """Path data of every path element, in one numpy pass for the whole frame."""
-        return batched_path_d(paths)
-
-    def format_circles(self, batches: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
-        """Path data of every dots element, in one numpy pass for the whole frame."""
-        return batched_circles_d(batches)
-
     def layers(self) -> str:
+        """The layer tree's text: drawn with slots, then the path data of every path and
+        every dots element formatted in one numpy pass each for the whole frame."""
         self.draw(self.frame.root)
-        data = {_PATH_SLOT: iter(self.format_paths(self.paths)), _CIRCLES_SLOT: iter(self.format_circles(self.circles))}
+        data = {_PATH_SLOT: iter(batched_path_d(self.paths)), _CIRCLES_SLOT: iter(batched_circles_d(self.circles))}
         return "".join(part if isinstance(part, str) else next(data[part]) for part in self.parts)
 
     def add_background(self) -> None:
