@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import ast
 import json
+from pathlib import Path as FilePath
 
 import numpy as np
 import pytest
@@ -11,7 +13,7 @@ from vecfx import bench
 from vecfx.cli import main
 from vecfx.render import cairo_backend
 
-from helpers import png_pixels
+from helpers import effect_scene, png_pixels
 from svg_validation import assert_valid_svg
 
 
@@ -33,25 +35,26 @@ def test_bench_json_has_every_column_and_ratio(tmp_path, capsys):
 
 @pytest.mark.parametrize("effect", ["fire", "snow"])   # paths, and dots (circles replayed as curves)
 def test_floor_replays_the_same_picture(effect):
-    frame = bench._effect_scene(effect, 200, 160, 3).frame(2)
+    frame = effect_scene(effect, frame_size=(200, 160), seed=1).frame(2)
     floor = png_pixels(bench.floor_png(frame, bench.floor_ops(frame)))
     ours = png_pixels(cairo_backend.png_bytes(frame))
     assert np.abs(floor - ours).mean() < 0.05
 
 
 def test_cairo_calls_counts_few_calls_per_path():
-    frame = bench._effect_scene("heavy-rain", 200, 160, 3).frame(2)
+    frame = effect_scene("heavy-rain", frame_size=(200, 160), seed=1).frame(2)
     assert bench.cairo_calls(frame) < len(bench.floor_ops(frame)) / 5
 
 
 @pytest.mark.skipif(not bench.peer_available(), reason="drawsvg/cairosvg not installed")
 def test_peer_builds_the_same_frame():
-    frame = bench._effect_scene("smoke-skein", 160, 128, 3).frame(1)
+    scene = effect_scene("smoke-skein", frame_size=(160, 128), seed=1)
+    frame = scene.frame(1)
     assert b"<svg" in bench.peer_svg(frame)
     peer = png_pixels(bench.peer_png(frame))
     assert peer.shape == (128, 160, 4)
     assert np.abs(peer - png_pixels(cairo_backend.png_bytes(frame))).mean() < 3.0
-    row = bench.bench_scene(bench._effect_scene("smoke-skein", 160, 128, 3), 1, peer=True)
+    row = bench.bench_scene(scene, 1, peer=True)
     assert row["peer_svg_ms"] > 0 and row["peer_png_ms"] > 0
 
 
@@ -62,6 +65,49 @@ def test_scaling_plot_png_and_svg(tmp_path):
     bench.scaling_plot(rows, str(tmp_path / "plot.svg"))
     assert png_pixels((tmp_path / "plot.png").read_bytes()).shape == (480, 720, 4)
     assert_valid_svg((tmp_path / "plot.svg").read_bytes())
+
+
+BENCH = FilePath(bench.__file__).parent
+
+
+def private(name: str) -> bool:
+    return name.startswith("_") and not name.endswith("__")      # dunders are public
+
+
+def private_uses(source: str) -> list[str]:
+    """Private names `source` takes from outside: `from vecfx.x import _y` (but from bench
+    itself) and `x._y` on anything but self."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom) and not (node.level == 1 and node.module):
+            found += [f"from {'.' * node.level}{node.module} import {alias.name}" for alias in node.names
+                      if private(alias.name)]
+        elif isinstance(node, ast.ImportFrom):
+            continue        # a sibling module of the bench package
+        elif isinstance(node, ast.Attribute) and private(node.attr):
+            if not (isinstance(node.value, ast.Name) and node.value.id == "self"):
+                found.append(ast.unparse(node))
+    return found
+
+
+def test_bench_uses_only_public_names_of_other_modules():
+    modules = sorted(BENCH.glob("*.py"))
+    assert len(modules) > 1
+    for module in modules:
+        assert private_uses(module.read_text()) == [], module.name
+    assert private_uses("from ..render.cairo_backend import _FFI\nx = cairo_backend._LAYOUTS") == [
+        "from ..render.cairo_backend import _FFI", "cairo_backend._LAYOUTS"]
+
+
+def test_tests_use_no_private_bench_names():
+    tests = FilePath(__file__).parent
+    for path in sorted(tests.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("vecfx.bench"):
+                assert not [alias.name for alias in node.names if private(alias.name)], path.name
+            elif isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "bench":
+                assert not private(node.attr), (path.name, node.attr)
 
 
 @pytest.mark.slow

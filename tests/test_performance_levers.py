@@ -10,13 +10,13 @@ import subprocess
 import numpy as np
 import pytest
 
-from vecfx.bench import _effect_scene, peak_memory
+from vecfx.bench import peak_memory
 from vecfx.cli import main
 from vecfx.display import CLOSE, CUBIC, Color, Dots, Frame, Group, cubic_subpaths, join_subpaths, polyline
 from vecfx.render import cairo_backend, png_encode, svg_backend, to_bytes
 from vecfx.render.base import dot_color_groups
 
-from helpers import assert_renderers_agree, png_pixels
+from helpers import assert_renderers_agree, effect_scene, png_pixels
 
 
 def _reference_path_data(vertices, codes):
@@ -101,7 +101,7 @@ def test_png_encoder_gives_cairos_pixels(size, alpha):
 
 
 def test_png_compression_threads_through_to_bytes_and_cli(tmp_path):
-    frame = _effect_scene("river", 160, 128, 2).frame(1)
+    frame = effect_scene("river", frame_size=(160, 128), seed=1).frame(1)
     stored, packed = to_bytes(frame, "png", png_compression=0), to_bytes(frame, "png")
     assert len(stored) > len(packed)
     assert np.array_equal(png_pixels(stored), png_pixels(packed))

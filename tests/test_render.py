@@ -11,7 +11,7 @@ from pypdf import PdfReader
 from vecfx import render
 from vecfx.render.cairo_backend import raster
 
-from helpers import assert_renderers_agree, png_pixels
+from helpers import assert_renderers_agree, effect_scene, png_pixels
 from test_display import sample_frame
 
 
@@ -155,7 +155,6 @@ def test_svg_text_writer_gives_svgwrites_bytes():
     groups and dots, per-dot colors, gradients, strokes with dashes and a wrapped empty
     root: the same bytes as one svgwrite element per node."""
     from svg_reference import svg_bytes as reference_svg_bytes
-    from vecfx import bench
     from vecfx.display import Color, Dots, Frame, Group, LinearGradient, Path, Stroke, polyline
 
     vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
@@ -170,7 +169,7 @@ def test_svg_text_writer_gives_svgwrites_bytes():
     frames = [Frame(20, 20, Group("root", (awkward,)), Color(1, 1, 1)),
               Frame(20, 20, Group("root", (awkward,), transform=(1, 0, 0, 1, 5, 5), opacity=0.5), None),
               Frame(20, 20, Group("root", (), opacity=0.5), Color(1, 1, 1, 0.5))]
-    frames += [bench._effect_scene(name, 160, 128, 3).frame(2) for name in ("fire", "painterly", "snow", "candle")]
+    frames += [effect_scene(name, frame_size=(160, 128), seed=1).frame(2) for name in ("fire", "painterly", "snow", "candle")]
     for frame in frames:
         assert render.svg_bytes(frame) == reference_svg_bytes(frame)
 
@@ -230,7 +229,6 @@ def test_source_date_epoch_must_be_whole_seconds(monkeypatch, value):
         render.pdf_bytes(sample_frame())
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "253402300799")
     assert b"(99991231235959Z)" in render.pdf_bytes(sample_frame())
-
 
 
 def test_json_dot_colors_and_dot_color_groups_quantise_as_color_does():

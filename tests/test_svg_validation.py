@@ -15,6 +15,7 @@ from vecfx.effects.base import ParamError
 from vecfx.render import svg_bytes
 
 import svg_validation
+from helpers import effect_scene
 from svg_validation import assert_valid_svg
 
 VALID = {
@@ -54,7 +55,7 @@ def cairo_plot(tmp_path) -> bytes:
 def effect_frames():
     for name in effect_registry.names():
         try:
-            scene = bench._effect_scene(name, 120, 96, 3)
+            scene = effect_scene(name, frame_size=(120, 96), seed=1)
         except ParamError:      # needs a world-space camera set-up
             continue
         yield name, svg_bytes(scene.frame(2))

@@ -1,0 +1,149 @@
+"""The whole report: every effect, the named workloads and any scene files at each size,
+printed as a table and a summary against the targets, optionally written as JSON."""
+
+from __future__ import annotations
+
+import json
+import os
+import statistics
+from typing import Any
+
+from .. import effects as effect_registry
+from ..effects.base import ParamError
+from ..scene import load
+from .memory import peak_memory
+from .peer import peer_available
+from .scaling import scaling, scaling_plot
+from .timing import COLUMNS, bench_scene
+from .workloads import CASES, DEFAULT_SIZES, effect_scene
+
+_HEADER = (f"{'effect or scene':22s} {'size':>9s} {'model':>7s} {'raster':>7s} {'encode':>7s} {'png':>7s} "
+           f"{'svg':>7s} {'pdf':>7s} {'json':>7s} {'floor':>7s} {'png/fl':>6s} {'svg/r':>6s} {'pdf/r':>6s} "
+           f"{'calls':>6s} {'png kB':>7s} {'svg kB':>7s}")
+# The ratios the summary checks, each with its target (at most).
+TARGETS = (("png_vs_floor", 1.0), ("svg_vs_raster", 1.5), ("pdf_vs_raster", 3.0))
+
+
+def _print_row(label: str, width: int, height: int, result: dict, peer: bool) -> None:
+    cells = [f"{result.get(f'{name}_ms', float('nan')):7.2f}" for name in COLUMNS]
+    ratios = [f"{result.get(key, float('nan')):6.2f}" for key, _ in TARGETS]
+    line = (f"{label[:22]:22s} {f'{width}x{height}':>9s} " + " ".join(cells) + " " + " ".join(ratios)
+            + f" {result['cairo_calls']:6d} {result['png_bytes'] / 1e3:7.1f} {result['svg_bytes'] / 1e3:7.1f}")
+    if peer and "peer_svg_ms" in result:
+        line += f"   peer svg {result['peer_svg_ms']:7.1f} png {result['peer_png_ms']:7.1f}"
+    print(line, flush=True)
+
+
+def _effect_rows(names, sizes, frames: int, floor: bool, peer: bool) -> list[dict]:
+    rows = []
+    for name in names:
+        for width, height in sizes:
+            try:
+                scene = effect_scene(name, width, height, frames)
+            except ParamError as error:  # e.g. a world-space effect that needs a camera
+                print(f"{name}: skipped ({error})")
+                break
+            result = {"effect": name, "width": width, "height": height, **bench_scene(scene, frames, floor, peer)}
+            rows.append(result)
+            _print_row(name, width, height, result, peer)
+    return rows
+
+
+def _case_rows(frames: int, floor: bool, peer: bool) -> list[dict]:
+    rows = []
+    for label, name, (width, height), params in CASES:
+        if name not in effect_registry.names():
+            continue
+        scene = effect_scene(name, width, height, frames, **params)
+        result = {"case": label, "effect": name, "width": width, "height": height,
+                  **bench_scene(scene, frames, floor, peer)}
+        _print_row(label, width, height, result, peer)
+        rows.append(result)
+    return rows
+
+
+def _scene_rows(paths, frames: int, floor: bool, peer: bool) -> list[dict]:
+    rows = []
+    for path in paths:
+        scene = load(path)
+        result = {"scene": os.path.basename(path), "width": scene.width, "height": scene.height,
+                  **bench_scene(scene, min(frames, scene.frames), floor, peer)}
+        rows.append(result)
+        _print_row(os.path.basename(path), scene.width, scene.height, result, peer)
+    return rows
+
+
+def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=None, scenes=(),
+              cases: bool = True, throughput: bool = False, floor: bool = True, peer: bool = False,
+              scale: bool = False, plot: str | None = None, memory: bool = False) -> int:
+    """Time every registered effect (defaults) at each size, the named cases, each scene
+    file given; optionally the peer, scaling (and its plot), memory and throughput."""
+    sizes = sizes or DEFAULT_SIZES
+    names = only if only is not None else effect_registry.names()
+    if peer and not peer_available():
+        print("peer column skipped: drawsvg and cairosvg are not installed (pip install drawsvg cairosvg)")
+        peer = False
+    print(f"milliseconds per frame (median of {frames} frames; png/svg/pdf include the model; "
+          "floor = precomputed call-by-call Cairo + Cairo's PNG writer; calls = Cairo calls per frame)")
+    print(_HEADER)
+    rows = _effect_rows(names, sizes, frames, floor, peer)
+    if cases:
+        rows += _case_rows(frames, floor, peer)
+    rows += _scene_rows(scenes, frames, floor, peer)
+    report: dict[str, Any] = {"frames": frames, "results": rows, "summary": _summary(rows)}
+    _print_summary(report["summary"])
+    if scale or plot:
+        print("model cost against element count (1920x1080):")
+        report["scaling"] = scaling()
+        if plot:
+            scaling_plot(report["scaling"], plot)
+            print(f"wrote {plot}")
+    if memory:
+        report["memory"] = _memory()
+    if throughput:
+        report["throughput"] = _throughput()
+    if json_path:
+        with open(json_path, "w", encoding="utf-8") as stream:
+            json.dump(report, stream, indent=2)
+        print(f"wrote {json_path}")
+    return 0
+
+
+def _memory() -> dict:
+    measured = peak_memory()
+    print(f"peak RSS, {measured['frames']} frames {measured['size']} png+svg "
+          f"({measured['effect']}): " + ", ".join(f"{v:.0f}" for v in measured["peak_rss_mb"])
+          + " MB at 10%/50%/100%")
+    return measured
+
+
+def _throughput() -> dict:
+    from ..output.throughput import render_throughput
+
+    measured = render_throughput(frames=96, workers=(1, 2), size=(1920, 1080))
+    print(f"render throughput, {measured['frames']} frames {measured['size']} png+svg: "
+          + ", ".join(f"{k} worker{'' if k == 1 else 's'} {v:.1f} frames/s" if isinstance(k, int)
+                      else f"{k} {v:.1f} frames/s" for k, v in measured["fps"].items())
+          + f"; scaling {measured['scaling']:.2f}x (target >= 1.8), against one thread "
+          f"{measured['process_scaling']:.2f}x")
+    return {**measured, "fps": {str(k): v for k, v in measured["fps"].items()}}
+
+
+def _summary(rows: list[dict]) -> dict:
+    """Worst ratios over all rows, against the targets."""
+    summary = {}
+    for key, target in TARGETS:
+        values = [(row[key], row.get("case") or row.get("scene") or row["effect"], f"{row['width']}x{row['height']}")
+                  for row in rows if key in row]
+        if values:
+            worst = max(values)
+            met = sum(1 for value, *_ in values if value <= target)
+            summary[key] = {"target": target, "worst": worst[0], "worst_at": f"{worst[1]} {worst[2]}",
+                            "median": statistics.median(v for v, *_ in values), "met": met, "of": len(values)}
+    return summary
+
+
+def _print_summary(summary: dict) -> None:
+    for key, values in summary.items():
+        print(f"{key}: target <= {values['target']:.1f}; median {values['median']:.2f}, worst {values['worst']:.2f} "
+              f"({values['worst_at']}); met in {values['met']} of {values['of']}")

@@ -1,0 +1,147 @@
+"""Model cost against element count, and its log-log plot drawn with vecfx's own display
+list and Cairo backend."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import cairocffi
+import numpy as np
+
+from .. import effects as effect_registry
+from ..display import MOVE, Color, Dots, Frame, Group, Path, Stroke, polyline
+from ..render import Renderer, cairo_backend
+from .timing import median_ms, timed
+from .workloads import SCALING, effect_scene
+
+
+class ElementCounter(Renderer):
+    """Counts drawn elements: subpaths plus dots."""
+
+    def __init__(self):
+        self.count = 0
+
+    def begin_group(self, group: Group, state=None) -> None:
+        pass
+
+    def end_group(self, group: Group, state=None) -> None:
+        pass
+
+    def draw_path(self, path: Path, state=None) -> None:
+        self.count += int(np.count_nonzero(path.codes == MOVE))
+
+    def draw_dots(self, dots: Dots, state=None) -> None:
+        self.count += len(dots.centers)
+
+
+def elements(frame: Frame) -> int:
+    """Drawn elements: subpaths plus dots."""
+    counter = ElementCounter()
+    counter.draw(frame.root)
+    return counter.count
+
+
+def scaling(frames: int = 3, size: tuple[int, int] = (1920, 1080)) -> list[dict]:
+    """Model ms/frame against element count for the SCALING workloads."""
+    width, height = size
+    rows = []
+    for name, parameter, values in SCALING:
+        if name not in effect_registry.names():
+            continue
+        for value in values:
+            try:
+                scene = effect_scene(name, width, height, frames, **{parameter: value})
+            except Exception as error:  # a value outside this effect's range: skip it, say so
+                print(f"  scaling {name} {parameter}={value}: skipped ({error})")
+                continue
+            scene.frame(0)
+            times, count = [], 0
+            for index in range(1, frames + 1):
+                seconds, frame = timed(scene.frame, index)
+                times.append(seconds)
+                count = elements(frame)
+            row: dict[str, Any] = {"effect": name, "parameter": parameter, "value": value, "elements": count,
+                                   "model_ms": median_ms(times)}
+            row["us_per_element"] = 1000.0 * row["model_ms"] / max(1, count)
+            print(f"  {name:12s} {parameter}={value!s:22s} elements {count:7d} model {row['model_ms']:8.2f} ms "
+                  f"({row['us_per_element']:.2f} µs/element)", flush=True)
+            rows.append(row)
+    return rows
+
+
+_PLOT_SIZE, _PLOT_MARGIN = (720, 480), 64
+_PALETTE = ["#d1495b", "#00798c", "#edae49", "#66a182", "#2e4057", "#8d96a3"]
+
+
+def scaling_plot(rows: list[dict], path: str) -> None:
+    """Log-log plot of model ms against elements, one line per effect and a dashed
+    slope-1 guide (linear growth): the curves are a vecfx display list drawn by the Cairo
+    backend, the labels Cairo's toy text; PNG or (Cairo's SVG surface) SVG by extension."""
+    width, height = _PLOT_SIZE
+    margin = _PLOT_MARGIN
+    xs = np.log10([max(1, r["elements"]) for r in rows]) if rows else np.array([0.0])
+    ys = np.log10([max(1e-3, r["model_ms"]) for r in rows]) if rows else np.array([0.0])
+    x0, x1 = np.floor(xs.min()), max(np.ceil(xs.max()), np.floor(xs.min()) + 1)
+    y0, y1 = np.floor(ys.min()), max(np.ceil(ys.max()), np.floor(ys.min()) + 1)
+
+    def place(x, y):
+        return np.stack([margin + (np.asarray(x) - x0) / (x1 - x0) * (width - 2 * margin),
+                         height - margin - (np.asarray(y) - y0) / (y1 - y0) * (height - 2 * margin)], axis=-1)
+
+    def line(name, x, y, color, line_width, dash=None):
+        v, c = polyline(place(x, y))
+        return Path(name, v, c, None, Stroke(Color.parse(color), line_width, dash=dash))
+
+    children = [line(f"x-{int(d)}", [d, d], [y0, y1], "#cccccc", 1.0) for d in np.arange(x0, x1 + 1)]
+    children += [line(f"y-{int(d)}", [x0, x1], [d, d], "#cccccc", 1.0) for d in np.arange(y0, y1 + 1)]
+    if rows:  # slope 1 through the first point, cut to the plot box
+        low, high = max(x0, y0 - ys[0] + xs[0]), min(x1, y1 - ys[0] + xs[0])
+        if high > low:
+            children.append(line("linear", [low, high], ys[0] + np.array([low, high]) - xs[0], "#888888", 1.0,
+                                 (6.0, 4.0)))
+    names = list(dict.fromkeys(r["effect"] for r in rows))
+    for number, name in enumerate(names):
+        chosen = [i for i, r in enumerate(rows) if r["effect"] == name]
+        color = _PALETTE[number % len(_PALETTE)]
+        if len(chosen) > 1:
+            children.append(line(name, xs[chosen], ys[chosen], color, 2.5))
+        children.append(Dots(f"{name}-points", place(xs[chosen], ys[chosen]), 4.0, Color.parse(color)))
+        key = np.array([[margin + 14, margin + 14 + 18 * number]])
+        children.append(Dots(f"{name}-key", key, 6.0, Color.parse(color)))
+    frame = Frame(width, height, Group("scaling", tuple(children)), Color.parse("#ffffff"))
+    if path.lower().endswith(".svg"):
+        surface = cairocffi.SVGSurface(path, width, height)
+    else:
+        surface = cairocffi.ImageSurface(cairocffi.FORMAT_ARGB32, width, height)
+    context = cairocffi.Context(surface)
+    cairo_backend.draw_frame(context, frame)
+    _plot_labels(context, place, (x0, x1, y0, y1), names)
+    if path.lower().endswith(".svg"):
+        surface.finish()
+    else:
+        surface.write_to_png(path)
+
+
+def _plot_labels(context: cairocffi.Context, place, box, names: list[str]) -> None:
+    """Axis decades, the effects' key and the titles, in Cairo's toy text."""
+    x0, x1, y0, y1 = box
+    width, height = _PLOT_SIZE
+    margin = _PLOT_MARGIN
+    context.set_source_rgb(0.15, 0.15, 0.15)
+    context.select_font_face("DejaVu Sans")
+    context.set_font_size(12)
+    for decade in np.arange(x0, x1 + 1):
+        (x, y), = place([decade], [y0])
+        context.move_to(x - 12, y + 18)
+        context.show_text(f"1e{int(decade)}")
+    for decade in np.arange(y0, y1 + 1):
+        (x, y), = place([x0], [decade])
+        context.move_to(x - 44, y + 4)
+        context.show_text(f"{10.0 ** decade:g} ms")
+    for number, name in enumerate(names):
+        context.move_to(margin + 26, margin + 18 + 18 * number)
+        context.show_text(name)
+    context.move_to(width / 2 - 150, height - 16)
+    context.show_text("drawn elements per frame (subpaths + dots), 1920x1080")
+    context.move_to(margin, 28)
+    context.show_text("model ms per frame against element count; dashed: linear growth")
