@@ -209,7 +209,8 @@ def test_pdf_text_and_title_take_any_text():
     UTF-8; control characters have no glyph. All show as U+FFFD, PDF syntax is escaped."""
     import cairocffi
 
-    from vecfx.render.cairo_backend import pdf_surface, text_line
+    from vecfx.output.labels import text_line
+    from vecfx.render.cairo_backend import pdf_surface
 
     title = "a (b) \\c é\x00d\ud800\x07"
     buffer = io.BytesIO()

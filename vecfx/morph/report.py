@@ -22,7 +22,8 @@ import cairocffi
 import numpy as np
 
 from ..display import Color, Dots, Group, Path, Stroke, polyline
-from ..render.cairo_backend import draw_node, pdf_surface, text_line
+from ..output.labels import text_line
+from ..render.cairo_backend import draw_node, pdf_surface
 from . import walk as walk_model
 from .criteria import angle_deviation, timing
 from .study import METHOD_NOTES, Study, describe_segments

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import cairocffi
 
-from ..render.cairo_backend import draw_frame, pdf_surface, text_line
+from ..render.cairo_backend import draw_frame, pdf_surface
+from .labels import text_line
 from ._command import add_scene_arguments, check_out, scene_and_frames, timecode
 from ..files import write_file
 

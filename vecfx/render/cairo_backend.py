@@ -334,7 +334,6 @@ def png_bytes(frame: Frame, scale: float = 1.0, compression: int = 6) -> bytes:
                          surface.get_stride(), compression)
 
 
-TEXT_FONT = "DejaVu Sans"
 # What Cairo cannot take as text (it passes C strings: NUL ends one; a lone surrogate,
 # e.g. from an undecodable file name, has no UTF-8) or draws as no glyph (control
 # characters): shown as U+FFFD, the replacement character.
@@ -342,23 +341,8 @@ _UNPRINTABLE = re.compile(r"[\x00-\x1f\x7f-\x9f\ud800-\udfff]")
 
 
 def printable(text: str) -> str:
-    """`text` with what Cairo cannot show replaced by U+FFFD."""
+    """`text` with what Cairo cannot show (as text or as a PDF's metadata) replaced by U+FFFD."""
     return _UNPRINTABLE.sub("\ufffd", text)
-
-
-def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: float, bold: bool = False,
-              align: str = "left") -> float:
-    """One line of label text (sheets, reports) in the current source, baseline at y,
-    anchored left, center or right at x; returns its advance width."""
-    context.select_font_face(TEXT_FONT, cairocffi.FONT_SLANT_NORMAL,
-                             cairocffi.FONT_WEIGHT_BOLD if bold else cairocffi.FONT_WEIGHT_NORMAL)
-    context.set_font_size(size)
-    text = printable(text)
-    width = context.text_extents(text)[4]
-    context.move_to(x - {"left": 0.0, "center": 0.5 * width, "right": width}[align], y)
-    context.show_text(text)
-    context.new_path()
-    return width
 
 
 # The last second datetime (and a PDF date) can hold: 9999-12-31T23:59:59Z.
