@@ -72,5 +72,6 @@ def golden(request):
 @pytest.fixture(scope="session")
 def effect_scene():
     """The shared scene factory, helpers.effect_scene: effect_scene("river", speed=2.0)
-    is a 500x400, seed-7 shot of one river layer on the river's own background."""
-    return helpers.effect_scene
+    is a 500x400, seed-7 shot of one river layer on the river's own background (with a
+    repr that is the same in every run)."""
+    return helpers.SceneFactory()

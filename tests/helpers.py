@@ -103,9 +103,21 @@ def effect_scene(effect: str, *, frame_size=(500, 400), fps: float = 24, frames:
     return scene
 
 
+class SceneFactory:
+    """`effect_scene` as a fixture value: the same call, and a repr without a memory
+    address, so what hypothesis prints about a test's arguments reads the same in every
+    run."""
+
+    def __call__(self, effect: str, **options) -> vecfx.Scene:
+        return effect_scene(effect, **options)
+
+    def __repr__(self) -> str:
+        return "effect_scene"
+
+
 def assert_finite(group) -> None:
     """Every number a backend reads under `group` is finite: coordinates, radii, widths,
-    opacities, transforms, gradient geometry and per-dot colours."""
+    opacities, transforms, gradient geometry and per-dot colors."""
     for node in group.walk():
         where = f"{type(node).__name__} {node.name!r}"
         if isinstance(node, Group):
@@ -134,8 +146,8 @@ def _assert_finite_paint(paint, where: str) -> None:
         assert np.all(np.isfinite([offset for offset, _ in paint.stops])), where
 
 
-__all__ = ["Group", "agreement", "assert_finite", "assert_renderers_agree", "check_golden", "effect_scene",
-           "node_count", "nodes", "png_pixels", "resvg_pixels"]
+__all__ = ["Group", "SceneFactory", "agreement", "assert_finite", "assert_renderers_agree", "check_golden",
+           "effect_scene", "node_count", "nodes", "png_pixels", "resvg_pixels"]
 
 
 def assert_deterministic(make_scene, frame: int, others=(0, 3, 11), seeds=(None, 8)) -> None:

@@ -24,6 +24,7 @@ from vecfx.render import Renderer, cairo_backend, svg_backend
 from vecfx.render.base import dot_color_groups
 from vecfx.render.lottie import LottieRenderer, node_items
 
+from helpers import effect_scene
 from test_display import sample_frame
 
 SAMPLES = os.path.join(os.path.dirname(os.path.dirname(__file__)), "samples")
@@ -33,10 +34,7 @@ CONTRACT_EFFECTS = ("shimmer", "props", "smoke-puffs", "snow", "painterly")
 
 
 def effect_frame(name: str, index: int = 17) -> Frame:
-    model = vecfx.effects.get(name)
-    scene = vecfx.Scene(width=320, height=240, frames=48, seed=0, background=model.background, name=name)
-    scene.add(name, space="screen" if "screen" in model.spaces else model.spaces[0])
-    return scene.frame(index)
+    return effect_scene(name, frame_size=(320, 240), seed=0).frame(index)
 
 
 def transformed_frame() -> Frame:

@@ -12,15 +12,15 @@ from vecfx.render import frame_to_json
 from vecfx.effects.reflection import ReflectionParams, world_base, _lights
 from vecfx.geometry import spline_points
 
+from helpers import effect_scene
+
 W, H = 200, 160
 MOVING = {"position": {"keys": [[0, [-2, 2.5, -10]], [23, [2, 3.0, -9]]]}, "look_at": [0, 0.5, 6]}
 TOP = {"position": [0, 20, 0], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov": 60}
 
 
 def world_scene(effect, camera=MOVING, **params):
-    scene = vecfx.Scene(width=W, height=H, frames=24, seed=3, camera=camera)
-    scene.add(effect, space="world", **params)
-    return scene
+    return effect_scene(effect, frame_size=(W, H), frames=24, seed=3, camera=camera, space="world", **params)
 
 
 def test_world_spline_samples_are_evenly_spaced_in_3d():
@@ -193,9 +193,7 @@ def assert_same_drawing(world, screen, atol=1e-5):
 
 
 def screen_layer(effect, **params):
-    scene = vecfx.Scene(width=W, height=H, frames=24, seed=3)
-    scene.add(effect, **params)
-    return scene
+    return effect_scene(effect, frame_size=(W, H), frames=24, seed=3, **params)
 
 
 FACING = {"position": [0, 0, 0], "look_at": [0, 0, 1], "fov": 90}    # the plane z = 5 is seen at H / 2 / 5 px/m
