@@ -11,7 +11,7 @@ from pypdf import PdfReader
 from vecfx import render
 from vecfx.render.cairo_backend import raster
 
-from helpers import assert_renderers_agree, png_pixels
+from helpers import assert_renderers_agree, effect_scene, png_pixels
 from test_display import sample_frame
 
 
@@ -107,7 +107,7 @@ def test_render_imports_nothing_above_the_display_list():
 
 
 def test_one_path_cel_opacity_matches_a_composited_group():
-    """A group of one solid path takes its opacity as the colour's alpha (no pushed group):
+    """A group of one solid path takes its opacity as the color's alpha (no pushed group):
     the pixels must equal the composited group's, overlapping subpaths included."""
     from vecfx.display import Color, Frame, Group, Path, Stroke, polyline
 
@@ -152,25 +152,24 @@ def test_svg_text_writer_escapes_names_and_formats_every_path():
 
 def test_svg_text_writer_gives_svgwrites_bytes():
     """Layer trees with awkward names (XML characters, newlines, tabs, empty), empty
-    groups and dots, per-dot colours, gradients, strokes with dashes and a wrapped empty
+    groups and dots, per-dot colors, gradients, strokes with dashes and a wrapped empty
     root: the same bytes as one svgwrite element per node."""
     from svg_reference import svg_bytes as reference_svg_bytes
-    from vecfx import bench
     from vecfx.display import Color, Dots, Frame, Group, LinearGradient, Path, Stroke, polyline
 
     vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
     gradient = LinearGradient((0, 0), (10, 0), ((0.0, Color(1, 0, 0)), (1.0, Color(0, 0, 1, 0.5))))
-    colours = np.array([[1, 0, 0, 1], [0, 1, 0, 0.5], [1, 0, 0, 1]])
+    colors = np.array([[1, 0, 0, 1], [0, 1, 0, 0.5], [1, 0, 0, 1]])
     awkward = Group('a&b "<q>"\nline\ttab\r', (
         Path("", vertices, codes, gradient),
         Path("p", vertices, codes, None, Stroke(Color(0, 1, 0, 0.5), 2, dash=(3, 1))),
-        Dots("d", np.array([[1.0, 2], [3, 4], [5, 6]]), np.array([1.0, 2, 0.5]), colours),
+        Dots("d", np.array([[1.0, 2], [3, 4], [5, 6]]), np.array([1.0, 2, 0.5]), colors),
         Dots("none", np.zeros((0, 2)), np.zeros(0), np.zeros((0, 4))),
         Group("empty", ()), Group("vecfx-layers", (Path("x", vertices, codes, Color(0, 0, 0)),))))
     frames = [Frame(20, 20, Group("root", (awkward,)), Color(1, 1, 1)),
               Frame(20, 20, Group("root", (awkward,), transform=(1, 0, 0, 1, 5, 5), opacity=0.5), None),
               Frame(20, 20, Group("root", (), opacity=0.5), Color(1, 1, 1, 0.5))]
-    frames += [bench._effect_scene(name, 160, 128, 3).frame(2) for name in ("fire", "painterly", "snow", "candle")]
+    frames += [effect_scene(name, frame_size=(160, 128), seed=1).frame(2) for name in ("fire", "painterly", "snow", "candle")]
     for frame in frames:
         assert render.svg_bytes(frame) == reference_svg_bytes(frame)
 
@@ -210,7 +209,8 @@ def test_pdf_text_and_title_take_any_text():
     UTF-8; control characters have no glyph. All show as U+FFFD, PDF syntax is escaped."""
     import cairocffi
 
-    from vecfx.render.cairo_backend import pdf_surface, text_line
+    from vecfx.output.labels import text_line
+    from vecfx.render.cairo_backend import pdf_surface
 
     title = "a (b) \\c é\x00d\ud800\x07"
     buffer = io.BytesIO()
@@ -230,3 +230,22 @@ def test_source_date_epoch_must_be_whole_seconds(monkeypatch, value):
         render.pdf_bytes(sample_frame())
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "253402300799")
     assert b"(99991231235959Z)" in render.pdf_bytes(sample_frame())
+
+
+def test_json_dot_colors_and_dot_color_groups_quantise_as_color_does():
+    """One quantisation for both: every row's '#rrggbbaa' and every group's paint are
+    Color's own rounding of that row (values beyond [0, 1] clipped, halves to even)."""
+    from vecfx.display import Color, Dots
+    from vecfx.render.base import dot_color_groups
+    from vecfx.render.json_backend import JsonRenderer
+
+    rng = np.random.default_rng(11)
+    fills = np.concatenate([rng.random((40, 4)), [[1.3, -0.2, 0.5, 1.0], [0.5 / 255, 1.5 / 255, 0.0, 1.0]]])
+    fills = np.concatenate([fills, fills[::3]])
+    dots = Dots("d", rng.random((len(fills), 2)), 1.0, fills)
+    expected = [Color(*np.clip(row, 0.0, 1.0)).hex() for row in fills]
+    written: list = []
+    JsonRenderer().draw(dots, written)
+    assert written[0]["fill"] == expected
+    for paint, members in dot_color_groups(dots):
+        assert {expected[k] for k in members} == {paint.hex()}

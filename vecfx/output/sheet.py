@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import cairocffi
 
 from ..errors import InputError
-from ..render.cairo_backend import draw_frame, pdf_surface, text_line
+from ..render.cairo_backend import draw_frame, pdf_surface
+from .labels import text_line
 from .timecode import timecode
 
 PAPER_PT = {"a4": (595.2756, 841.8898), "letter": (612.0, 792.0)}

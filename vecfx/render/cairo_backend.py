@@ -5,7 +5,7 @@ surface and in how dots are drawn (`PdfRenderer`). Both follow the backend contr
 Paths go to Cairo in one call each: the display list's vertices and codes are packed
 into a `cairo_path_data_t` buffer with numpy and handed over by `cairo_append_path`,
 instead of one cairocffi call (0.5–0.9 µs) per segment. Dots become one path of
-four-Bézier circles per colour. (A coarser flattening tolerance for sub-1.5 px dots was
+four-Bézier circles per color. (A coarser flattening tolerance for sub-1.5 px dots was
 measured and dropped: ~5% faster rasterising, but it doubled the share of pixels off
 by >16/255 against resvg, past the agreement gate.)
 """
@@ -20,7 +20,7 @@ import re
 import cairocffi
 import numpy as np
 
-from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient,
+from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Frame, Group, LinearGradient,
                        Path, RadialGradient, Stroke, segment_starts)
 from ..geometry.shapes import UNIT_CIRCLE
 from .base import Renderer
@@ -121,7 +121,7 @@ def pattern(paint) -> cairocffi.Pattern:
 # On PDF surfaces a dot is a zero-length segment stroked with round caps (PDF 1.7
 # §8.5.3.2: a degenerate subpath is painted as a dot when caps are round): 2 points per
 # dot instead of 13, so Cairo's PDF writer, which spends ~25 µs per four-Bézier circle,
-# is ~4x faster and the file ~5x smaller. One stroke per colour and pen-width class;
+# is ~4x faster and the file ~5x smaller. One stroke per color and pen-width class;
 # each stroke costs Cairo ~10 µs, so the classes are as coarse as stays invisible: pen
 # widths to 1/64 px up to 1.5625 px, above that to 1% (a dot's radius within 1/128 px or
 # 0.5% of itself). (Keeping circles for pen widths shared by few dots was measured: slower.)
@@ -160,7 +160,7 @@ def _dot_segments(centers: np.ndarray) -> np.ndarray:
 
 
 def _single_paint(path: Path) -> bool:
-    """Whether `path` is painted once with a solid colour (a fill or a stroke, not both):
+    """Whether `path` is painted once with a solid color (a fill or a stroke, not both):
     Cairo covers it in one operation, overlapping parts included, so drawing it at alpha
     x matches drawing it into a group composited at opacity x (to 8-bit rounding: pixels
     within 2/255)."""
@@ -190,8 +190,8 @@ class CairoRenderer(Renderer):
         self.library.cairo_append_path(self.pointer, path)
 
     def _set_source(self, paint, alpha: float = 1.0) -> None:
-        """Solid colours in one call (no pattern object), their alpha times `alpha`;
-        gradients through a pattern (`alpha` is only ever below 1 for solid colours)."""
+        """Solid colors in one call (no pattern object), their alpha times `alpha`;
+        gradients through a pattern (`alpha` is only ever below 1 for solid colors)."""
         if isinstance(paint, Color):
             self.library.cairo_set_source_rgba(self.pointer, paint.r, paint.g, paint.b, paint.a * alpha)
         else:
@@ -245,11 +245,8 @@ class CairoRenderer(Renderer):
     def draw_path(self, path: Path, state=None) -> None:
         self._paint_path(path, 1.0)
 
-    def draw_dots(self, dots: Dots, state=None) -> None:
-        self.draw_dots_by_color(dots, state)
-
     def draw_faded_path(self, group: Group, path: Path, state=None) -> None:
-        """A cross-dissolving cel of one solid path: its colour's alpha instead of a pushed
+        """A cross-dissolving cel of one solid path: its color's alpha instead of a pushed
         group (a whole-frame intermediate surface: about half of such a frame's raster time)."""
         if not _single_paint(path):
             super().draw_faded_path(group, path, state)
@@ -281,7 +278,7 @@ class CairoRenderer(Renderer):
 
 class PdfRenderer(CairoRenderer):
     """The Cairo renderer for PDF surfaces: dots as round-capped zero-length strokes, one
-    per colour and pen-width class (drawn the same way on any surface)."""
+    per color and pen-width class (drawn the same way on any surface)."""
 
     def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, state=None) -> None:
         library, pointer = self.library, self.pointer
@@ -337,7 +334,6 @@ def png_bytes(frame: Frame, scale: float = 1.0, compression: int = 6) -> bytes:
                          surface.get_stride(), compression)
 
 
-TEXT_FONT = "DejaVu Sans"
 # What Cairo cannot take as text (it passes C strings: NUL ends one; a lone surrogate,
 # e.g. from an undecodable file name, has no UTF-8) or draws as no glyph (control
 # characters): shown as U+FFFD, the replacement character.
@@ -345,23 +341,8 @@ _UNPRINTABLE = re.compile(r"[\x00-\x1f\x7f-\x9f\ud800-\udfff]")
 
 
 def printable(text: str) -> str:
-    """`text` with what Cairo cannot show replaced by U+FFFD."""
+    """`text` with what Cairo cannot show (as text or as a PDF's metadata) replaced by U+FFFD."""
     return _UNPRINTABLE.sub("\ufffd", text)
-
-
-def text_line(context: cairocffi.Context, x: float, y: float, text: str, size: float, bold: bool = False,
-              align: str = "left") -> float:
-    """One line of label text (sheets, reports) in the current source, baseline at y,
-    anchored left, center or right at x; returns its advance width."""
-    context.select_font_face(TEXT_FONT, cairocffi.FONT_SLANT_NORMAL,
-                             cairocffi.FONT_WEIGHT_BOLD if bold else cairocffi.FONT_WEIGHT_NORMAL)
-    context.set_font_size(size)
-    text = printable(text)
-    width = context.text_extents(text)[4]
-    context.move_to(x - {"left": 0.0, "center": 0.5 * width, "right": width}[align], y)
-    context.show_text(text)
-    context.new_path()
-    return width
 
 
 # The last second datetime (and a PDF date) can hold: 9999-12-31T23:59:59Z.
