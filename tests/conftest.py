@@ -15,8 +15,8 @@ from hypothesis import settings
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-import system_tools  # noqa: E402  (importable once the folder is on the path)
 import helpers  # noqa: E402  (importable only once the folder above is on the path)
+import system_tools  # noqa: E402  (importable once the folder is on the path)
 
 settings.register_profile("vecfx", derandomize=True, deadline=None, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "vecfx"))

@@ -8,17 +8,33 @@ import pytest
 import shapely
 from hypothesis import given, settings, strategies as st
 
-from vecfx.brush import (Boil, Brush, LineStyle, SurfaceStyle, bamboo, boil_key, constant, leaf, outline_beziers,
-                         painterly_lines, painterly_surface, sample_profile, skeletons, spray_dots, stroke_outline,
-                         validate_boil, wobble)
-from vecfx.brush import colour
+from vecfx.brush import (
+    Boil,
+    Brush,
+    LineStyle,
+    SurfaceStyle,
+    bamboo,
+    boil_key,
+    colour,
+    constant,
+    leaf,
+    outline_beziers,
+    painterly_lines,
+    painterly_surface,
+    sample_profile,
+    skeletons,
+    spray_dots,
+    stroke_outline,
+    validate_boil,
+    wobble,
+)
 from vecfx.brush.polygons import subdivide, triangle_areas, triangulate
 from vecfx.brush.profiles import check_profile
 from vecfx.brush.spray import frames
-from vecfx.params import item_list, record_field
 from vecfx.control import Seeds
 from vecfx.display import CUBIC, LINE, MOVE
 from vecfx.geometry import sample_beziers
+from vecfx.params import item_list, record_field
 
 GUIDES = 33
 S = np.linspace(0.0, 1.0, GUIDES)

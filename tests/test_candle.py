@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from helpers import assert_finite
 from vecfx.control import Seeds, ease
 from vecfx.display import Path
-from vecfx.effects import ParamError
-from vecfx.effects import candle
+from vecfx.effects import ParamError, candle
 from vecfx.morph import pcli
+
+from helpers import assert_finite
 
 HEIGHT = 400          # effect_scene's frame is 500x400; the candle scales with its shorter side
 

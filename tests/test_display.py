@@ -3,8 +3,23 @@ import json
 import numpy as np
 import pytest
 
-from vecfx.display import (CLOSE, CUBIC, LINE, MOVE, Color, ColorError, Dots, Frame, Group, LinearGradient, Path,
-                           RadialGradient, Stroke, cubic_subpaths, frame_from_json)
+from vecfx.display import (
+    CLOSE,
+    CUBIC,
+    LINE,
+    MOVE,
+    Color,
+    ColorError,
+    Dots,
+    Frame,
+    Group,
+    LinearGradient,
+    Path,
+    RadialGradient,
+    Stroke,
+    cubic_subpaths,
+    frame_from_json,
+)
 from vecfx.geometry import ellipse_beziers
 from vecfx.render import frame_to_json, json_bytes
 

@@ -1,13 +1,14 @@
 
+from dataclasses import dataclass
+
 import pytest
 
 import vecfx
 from vecfx.cli import main
-from vecfx.effects.base import FrameContext, register
-from vecfx.params import ParamError, number, point
-from vecfx.environment import EnvironmentTracks
 from vecfx.display import Group
-from dataclasses import dataclass
+from vecfx.effects.base import FrameContext, register
+from vecfx.environment import EnvironmentTracks
+from vecfx.params import ParamError, number, point
 
 
 @dataclass(frozen=True)

@@ -9,8 +9,7 @@ from hypothesis import given, settings, strategies as st
 
 from vecfx.control import Seeds
 from vecfx.display import CUBIC, Path
-from vecfx.effects import ParamError
-from vecfx.effects import fire
+from vecfx.effects import ParamError, fire
 from vecfx.effects.base import FrameContext
 from vecfx.params import Reach, resolve_defaults
 

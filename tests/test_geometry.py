@@ -2,8 +2,18 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from vecfx.geometry import (catmull_rom_beziers, ellipse_beziers, left_normals, offset_polyline, polygon_area,
-                            polyline_length, resample_polyline, sample_beziers, spline_points, teardrop_beziers)
+from vecfx.geometry import (
+    catmull_rom_beziers,
+    ellipse_beziers,
+    left_normals,
+    offset_polyline,
+    polygon_area,
+    polyline_length,
+    resample_polyline,
+    sample_beziers,
+    spline_points,
+    teardrop_beziers,
+)
 
 
 def test_spline_interpolates_control_points_exactly():

@@ -6,10 +6,10 @@ from hypothesis import given, settings, strategies as st
 
 import vecfx
 from vecfx.control import Seeds
+from vecfx.display import LINE, MOVE, Path
 from vecfx.effects import FrameContext, ParamError
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score, slide
 from vecfx.effects.heavy_rain import HeavyRainParams, drop_segments, splash_states, splash_vectors
-from vecfx.display import LINE, MOVE, Path
 from vecfx.params import resolve_defaults
 
 from helpers import layer_model, nodes

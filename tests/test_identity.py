@@ -10,8 +10,7 @@ import pkgutil
 
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
+from hypothesis import given, strategies as st
 
 import vecfx.brush
 import vecfx.effects

@@ -13,10 +13,22 @@ import pytest
 
 import vecfx
 from vecfx.cli import main
-from vecfx.display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path,
-                           RadialGradient, Stroke)
-from vecfx.render.lottie import bezier_shapes, frames_document
+from vecfx.display import (
+    CLOSE,
+    CUBIC,
+    LINE,
+    MOVE,
+    Color,
+    Dots,
+    Frame,
+    Group,
+    LinearGradient,
+    Path,
+    RadialGradient,
+    Stroke,
+)
 from vecfx.render import png_bytes
+from vecfx.render.lottie import bezier_shapes, frames_document
 
 FRAMES = 6
 
@@ -75,8 +87,8 @@ lottie = pytest.importorskip  # alias, keeps the skip reason next to each use
 def independent_pixels(data: dict, frame: int) -> np.ndarray:
     """Frame `frame` of a Lottie document, read and drawn by python-lottie, rasterised by resvg."""
     objects = lottie("lottie.objects", reason="python-lottie not installed (pip install lottie)")
-    from lottie.exporters.svg import export_svg
     import resvg_py
+    from lottie.exporters.svg import export_svg
     from PIL import Image
 
     animation = objects.Animation.load(data)

@@ -11,14 +11,33 @@ from pathlib import Path as FilePath
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
 from vecfx.cli import assess
-from vecfx.morph import (acceptable, area, area_error, assess_figure, ccli, chain, eased, inbetween, intrinsic,
-                         keyed, keyshape_cycle, length, overlap, pcli, segments, spacing, spring, timing,
-                         turn_conflicts, turning_angles, wrap_angle)
-from vecfx.morph import walk
+from vecfx.morph import (
+    acceptable,
+    area,
+    area_error,
+    assess_figure,
+    ccli,
+    chain,
+    eased,
+    inbetween,
+    intrinsic,
+    keyed,
+    keyshape_cycle,
+    length,
+    overlap,
+    pcli,
+    segments,
+    spacing,
+    spring,
+    timing,
+    turn_conflicts,
+    turning_angles,
+    walk,
+    wrap_angle,
+)
 from vecfx.morph.keys import KeysError, keys_from_json, keys_from_svg
 
 SAMPLES = FilePath(__file__).resolve().parent.parent / "samples" / "assess"
@@ -425,9 +444,9 @@ def test_walk_sheet_and_frames(tmp_path, capsys):
 
 
 def test_written_frames_agree_across_renderers(tmp_path):
-    from helpers import assert_renderers_agree
-
     from vecfx.display import frame_from_json
+
+    from helpers import assert_renderers_agree
 
     assert run_assess(SAMPLES / "arm.json", "--method", "intrinsic", "--steps", "1", "--frames", tmp_path,
                       "--format", "json") == 0

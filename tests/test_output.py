@@ -380,6 +380,7 @@ def test_single_frame_writes_are_safe_from_a_render_cleaning_the_folder(tmp_path
     """vecfx.render.png and friends use the same locked writer as frame sequences: a render
     starting in the same folder mid-write must not take the file for a dead writer's."""
     from vecfx import files, render
+
     from test_display import sample_frame
 
     real_replace = os.replace

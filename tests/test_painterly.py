@@ -10,9 +10,8 @@ import pytest
 import vecfx
 from vecfx.brush import Boil
 from vecfx.display import Color, Dots, Path
-from vecfx.render import frame_to_json
 from vecfx.effects import ParamError
-from vecfx.render import to_bytes
+from vecfx.render import frame_to_json, to_bytes
 
 from helpers import nodes
 

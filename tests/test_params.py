@@ -9,8 +9,18 @@ import vecfx
 from vecfx import effects
 from vecfx.control import Seeds
 from vecfx.effects.base import FrameContext
-from vecfx.params import (ParamError, derived, frame, item_list, number, point, record_field, resolve_defaults, specs,
-                          validate_value)
+from vecfx.params import (
+    ParamError,
+    derived,
+    frame,
+    item_list,
+    number,
+    point,
+    record_field,
+    resolve_defaults,
+    specs,
+    validate_value,
+)
 
 
 @dataclass(frozen=True)

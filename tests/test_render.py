@@ -154,8 +154,9 @@ def test_svg_text_writer_gives_svgwrites_bytes():
     """Layer trees with awkward names (XML characters, newlines, tabs, empty), empty
     groups and dots, per-dot colors, gradients, strokes with dashes and a wrapped empty
     root: the same bytes as one svgwrite element per node."""
-    from svg_reference import svg_bytes as reference_svg_bytes
     from vecfx.display import Color, Dots, Frame, Group, LinearGradient, Path, Stroke, polyline
+
+    from svg_reference import svg_bytes as reference_svg_bytes
 
     vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
     gradient = LinearGradient((0, 0), (10, 0), ((0.0, Color(1, 0, 0)), (1.0, Color(0, 0, 1, 0.5))))
@@ -169,7 +170,8 @@ def test_svg_text_writer_gives_svgwrites_bytes():
     frames = [Frame(20, 20, Group("root", (awkward,)), Color(1, 1, 1)),
               Frame(20, 20, Group("root", (awkward,), transform=(1, 0, 0, 1, 5, 5), opacity=0.5), None),
               Frame(20, 20, Group("root", (), opacity=0.5), Color(1, 1, 1, 0.5))]
-    frames += [effect_scene(name, frame_size=(160, 128), seed=1).frame(2) for name in ("fire", "painterly", "snow", "candle")]
+    frames += [effect_scene(name, frame_size=(160, 128), seed=1).frame(2)
+               for name in ("fire", "painterly", "snow", "candle")]
     for frame in frames:
         assert render.svg_bytes(frame) == reference_svg_bytes(frame)
 

@@ -5,8 +5,7 @@ import pytest
 
 from vecfx.control import Seeds
 from vecfx.display import Color
-from vecfx.effects import FrameContext, ParamError
-from vecfx.effects import smoke_puffs, smoke_skein
+from vecfx.effects import FrameContext, ParamError, smoke_puffs, smoke_skein
 from vecfx.effects._smoke import smoke_skeleton
 from vecfx.params import resolve_defaults
 
@@ -208,5 +207,6 @@ def test_frame_defaults_and_sizes_that_follow_the_column_height():
     tall = resolve_defaults(smoke_skein.SmokeSkeinParams(height=180.0, speed=3.0), ctx)
     assert (tall.width, tall.speed) == (0.08 * 180.0, 3.0)
     puffs = resolve_defaults(smoke_puffs.SmokePuffsParams(), ctx)
-    assert (puffs.source, puffs.height, puffs.size) == ((0.4 * WIDTH, 0.88 * HEIGHT), 0.78 * HEIGHT, 0.08 * 0.78 * HEIGHT)
+    assert (puffs.source, puffs.height, puffs.size) == ((0.4 * WIDTH, 0.88 * HEIGHT), 0.78 * HEIGHT,
+                                                        0.08 * 0.78 * HEIGHT)
     assert resolve_defaults(smoke_puffs.SmokePuffsParams(height=180.0), ctx).size == 0.08 * 180.0

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import vecfx
-from vecfx.display import Dots
 from vecfx.control import Seeds
+from vecfx.display import Dots
 from vecfx.effects import FrameContext, ParamError
 from vecfx.effects._tracks import LEVELS, pattern_score, repeat_score
 from vecfx.effects.snow import SnowParams, flake_positions, wind_angles

@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import pytest
 
-from vecfx import bench
-from vecfx import effects as effect_registry
+from vecfx import bench, effects as effect_registry
 from vecfx.params import ParamError
 from vecfx.render import svg_bytes
 

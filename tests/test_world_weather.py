@@ -5,15 +5,15 @@ import numpy as np
 import pytest
 
 import vecfx
-from vecfx.params import resolve_defaults
 from vecfx.display import Dots, Path
 from vecfx.effects import get
-from vecfx.effects.candle import CandleParams
 from vecfx.effects._tracks import LEVELS
+from vecfx.effects.candle import CandleParams
 from vecfx.effects.heavy_rain import world_drop_segments, world_drops, world_splash_states, world_tracks
 from vecfx.effects.light_rain import rain_strokes
 from vecfx.effects.smoke_puffs import world_puffs
 from vecfx.effects.snow import world_flake_skeleton, world_flakes
+from vecfx.params import resolve_defaults
 
 from helpers import layer_model, nodes
 

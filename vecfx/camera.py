@@ -122,7 +122,7 @@ class CameraRig:
     fov: object = 40.0
 
     @staticmethod
-    def from_table(table: dict, prefix: str = "camera") -> "CameraRig":
+    def from_table(table: dict, prefix: str = "camera") -> CameraRig:
         unknown = set(table) - {*_VECTOR_KEYS, "fov"}
         if unknown:
             name = sorted(unknown)[0]

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -50,7 +51,7 @@ class Color:
         return (self.r, self.g, self.b, self.a)
 
     @staticmethod
-    def parse(value: Any) -> "Color":
+    def parse(value: Any) -> Color:
         """A Color from '#rgb', '#rrggbb', '#rrggbbaa', a known name, an RGB(A) tuple or a Color."""
         if isinstance(value, Color):
             return value
@@ -81,12 +82,12 @@ class Color:
         """'#rrggbb' (opacity written separately, as compositing tools expect)."""
         return "#" + "".join(f"{round(c * 255):02x}" for c in self.rgba[:3])
 
-    def mix(self, other: "Color", amount: float) -> "Color":
+    def mix(self, other: Color, amount: float) -> Color:
         """Linear blend: amount 0 gives self, 1 gives other."""
         amount = min(1.0, max(0.0, float(amount)))
         return Color(*(min(1.0, max(0.0, a + (b - a) * amount)) for a, b in zip(self.rgba, other.rgba)))
 
-    def with_alpha(self, alpha: float) -> "Color":
+    def with_alpha(self, alpha: float) -> Color:
         return Color(self.r, self.g, self.b, float(min(1.0, max(0.0, alpha))))
 
 

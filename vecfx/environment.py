@@ -65,7 +65,7 @@ class EnvironmentTracks:
     values: tuple[tuple[str, Any], ...] = ()
 
     @staticmethod
-    def from_table(table: dict, prefix: str = "environment") -> "EnvironmentTracks":
+    def from_table(table: dict, prefix: str = "environment") -> EnvironmentTracks:
         unknown = set(table) - {"wind", *_SPECS}
         if unknown:
             raise ParamError(f"{prefix}.{sorted(unknown)[0]}", "unknown key (known: ground, light, water, wind)")

@@ -20,8 +20,9 @@ import inspect
 import math
 import re
 import unicodedata
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -71,7 +72,7 @@ class Reach:
     space: str = "screen"
 
     @staticmethod
-    def of_frame(width: int, height: int, space: str = "screen") -> "Reach":
+    def of_frame(width: int, height: int, space: str = "screen") -> Reach:
         return Reach(float(REACH * max(width, height)), WORLD_REACH, space)
 
     def bound(self, units: str) -> tuple[float, str] | None:
@@ -82,7 +83,7 @@ class Reach:
             return self.world, f"within ±{_fmt(self.world)} world units"
         return None
 
-    def limit(self, spec: "ParamSpec") -> tuple[float, str] | None:
+    def limit(self, spec: ParamSpec) -> tuple[float, str] | None:
         """The bound of a spec's coordinates (points: by dimension) or lengths (by units)."""
         if spec.kind in ("point", "points"):
             return self.bound("units" if spec.dimension == 3 else "px")
@@ -104,7 +105,7 @@ class ParamSpec:
     max_items: int = MAX_ITEMS
     dimension: int = 2              # coordinates per point (3 for world-space points)
     follows_space: bool = True      # point kinds: [x, y, z] when the layer has space = "world"
-    validator: Callable[[Any, "Reach"], Any] | None = None
+    validator: Callable[[Any, Reach], Any] | None = None
     default: Any = None             # the declared default when it needs the frame (see resolve_defaults)
     world_default: Any = None       # the same on world-space layers, when it differs
     required: bool = False          # record keys: the table must give it

@@ -11,17 +11,17 @@ import math
 import os
 import tomllib
 import warnings
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Mapping
+from typing import Any
 
 from . import effects as effect_registry
 from .camera import Camera, CameraRig
-from .environment import Environment, EnvironmentTracks
-from .errors import InputError
 from .control import Seeds, Track
 from .display import Color, Frame, Group
-from .params import (ELEMENTS_PER_FRAME, MAX_PIXELS, MAX_SIDE, ParamError, ParamSpec, Reach, check_text,
-                     validate_value)
+from .environment import Environment, EnvironmentTracks
+from .errors import InputError
+from .params import ELEMENTS_PER_FRAME, MAX_PIXELS, MAX_SIDE, ParamError, ParamSpec, Reach, check_text, validate_value
 
 _BACKGROUND = ParamSpec("color", "frame background colour")
 MAX_LAYERS = 64          # layers per scene (docs/limits.md)

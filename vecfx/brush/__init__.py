@@ -25,11 +25,17 @@ still painterly scene gives byte-identical frames unless `boil` asks otherwise.
 
 from .boil import BOIL_DOC, Boil, boil_key, boil_seeds, still_until_boil, validate_boil, wobble
 from .colour import light
-from .painterly import (LineStyle, Surface, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface,
-                        piece_patches)
+from .painterly import (
+                        LineStyle,
+                        Surface,
+                        SurfaceStyle,
+                        painterly_curves,
+                        painterly_lines,
+                        painterly_surface,
+                        piece_patches,
+)
 from .profiles import PROFILES, bamboo, constant, leaf, sample_profile
-from .spray import (FOOTPRINTS, MODES, SPRAYS, Brush, Spray, outline_beziers, skeletons, spray_dots,
-                    stroke_outline)
+from .spray import FOOTPRINTS, MODES, SPRAYS, Brush, Spray, outline_beziers, skeletons, spray_dots, stroke_outline
 
 __all__ = [
     "BOIL_DOC", "Boil", "Brush", "FOOTPRINTS", "LineStyle", "MODES", "PROFILES", "SPRAYS", "Spray",

@@ -16,7 +16,7 @@ in [0, 1]; the stroke's width or density scales them.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -37,8 +37,8 @@ from enum import IntEnum
 import numpy as np
 
 from ..control import Seeds
-from ..geometry import KAPPA, catmull_rom_beziers, spline_points
 from ..display import cubic_subpaths
+from ..geometry import KAPPA, catmull_rom_beziers, spline_points
 from . import colour
 from .boil import Boil, boil_seeds
 from .keys import combine

@@ -37,7 +37,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from ..bench import run_bench      # heavy imports: only when the report is asked for
+    from ..bench import run_bench  # heavy imports: only when the report is asked for
 
     sizes = [parse_size(args.size)] if args.size else None
     if args.frames < 1:

@@ -7,8 +7,17 @@ import os
 from ..output.frames import plan_frames, write_frames
 from ..render import FORMATS
 from ..scene import Scene
-from .common import (EXIT_OK, UsageError, add_scene_source, check_workers, parse_formats, parse_frames, parse_shard,
-                     progress_bar, scene_from_args)
+from .common import (
+    EXIT_OK,
+    UsageError,
+    add_scene_source,
+    check_workers,
+    parse_formats,
+    parse_frames,
+    parse_shard,
+    progress_bar,
+    scene_from_args,
+)
 
 COMMAND = "render"
 HELP = "render a scene file or one effect"

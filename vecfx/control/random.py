@@ -83,7 +83,7 @@ class Seeds:
         self.path = tuple(path)
         self._key: np.uint64 | None = None
 
-    def child(self, *keys) -> "Seeds":
+    def child(self, *keys) -> Seeds:
         return Seeds(self.entropy, self.path + tuple(_key_int(k) for k in keys))
 
     def sequence(self) -> np.random.SeedSequence:

@@ -7,8 +7,8 @@ import pkgutil
 import traceback
 from importlib import metadata
 
-from .base import Effect, FrameContext, register, registry
 from ..params import ParamError
+from .base import Effect, FrameContext, register, registry
 
 _BUILTIN_SKIP = {"base"}
 _PLUGIN_ERRORS: dict[str, str] = {}

@@ -11,17 +11,27 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from ..camera import Camera
 from ..control import Seeds, Track
-from ..environment import Environment
 from ..display import Color
-from ..params import (ParamError, ParamSpec, Reach, resolve, resolve_defaults, specs,
-                      track_values_for_interpolation, validate_value)
+from ..environment import Environment
+from ..params import (
+    ParamError,
+    ParamSpec,
+    Reach,
+    resolve,
+    resolve_defaults,
+    specs,
+    track_values_for_interpolation,
+    validate_value,
+)
+
 
 def check_travel(speed: float, wavelength: int, samples: int) -> None:
     """Travelling waves (river, jet): moving more than half a wavelength a frame reads as

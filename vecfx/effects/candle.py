@@ -15,10 +15,9 @@ from ..control import Seeds, ease
 from ..display import Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers
 from ..morph import pcli
+from ..params import color as color_param, derived, frame, number, point
 from . import _cost
 from .base import FrameContext, register
-from ..params import derived, frame, number, point
-from ..params import color as color_param
 from .fire import HARD_WIND, bend, check_wind
 
 _SIDE = 10                                   # points per side between tip and bottom

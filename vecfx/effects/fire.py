@@ -14,13 +14,39 @@ from enum import IntEnum
 import numpy as np
 
 from ..control import Seeds, combine_ids
-from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, Path, RadialGradient, Stroke, cubic_subpaths,
-                       join_subpaths, polyline)
+from ..display import (
+    CLOSE,
+    CUBIC,
+    LINE,
+    MOVE,
+    Color,
+    Dots,
+    Group,
+    Path,
+    RadialGradient,
+    Stroke,
+    cubic_subpaths,
+    join_subpaths,
+    polyline,
+)
 from ..geometry import catmull_rom_beziers, ellipse_beziers
+from ..params import (
+    MAX_ITEMS,
+    ParamError,
+    choice,
+    derived,
+    flag,
+    frame,
+    integer,
+    number,
+    numbers,
+    point,
+    record_field,
+    table,
+    validate_constant,
+)
 from . import _cost
 from .base import FrameContext, register
-from ..params import (MAX_ITEMS, ParamError, choice, derived, flag, frame, integer, number, numbers, point,
-                      record_field, table, validate_constant)
 
 LIGHT_WIND = 0.35
 HARD_WIND = 0.6

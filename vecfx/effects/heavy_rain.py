@@ -18,16 +18,28 @@ from enum import IntEnum
 
 import numpy as np
 
+from ..camera import clip_segments
 from ..control import Seeds, combine_ids
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import teardrop_beziers
-from ..camera import clip_segments
-from ._tracks import (AREA_AROUND_CAMERA, LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice,
-                      mean_period, on_screen, slide, world_cells, world_ground, world_presence)
+from ..params import choice, color as color_param, derived, frame, number, numbers
 from . import _cost
+from ._tracks import (
+    AREA_AROUND_CAMERA,
+    LEVELS,
+    WORLD_CELL,
+    WORLD_TRACKS,
+    Slots,
+    depth_levels,
+    lattice,
+    mean_period,
+    on_screen,
+    slide,
+    world_cells,
+    world_ground,
+    world_presence,
+)
 from .base import FrameContext, check_ground_area, register
-from ..params import choice, derived, frame, number, numbers
-from ..params import color as color_param
 
 _MOODS = {"miserable": (0.04, 12.0), "normal": (0.18, 6.0), "violent": (0.55, 4.0)}
 _LENGTH_SHARE = {"back": 0.35, "middle": 0.55, "front": 1.0}   # of FrtLG (source)
@@ -436,8 +448,8 @@ def _quads(tails: np.ndarray, heads: np.ndarray, widths: np.ndarray) -> tuple[np
     along = heads - tails
     size = np.maximum(np.linalg.norm(along, axis=-1, keepdims=True), 1e-9)
     side = np.stack([-along[:, 1], along[:, 0]], axis=-1) / size * (0.5 * widths)[:, None]
-    vertices = np.stack([tails + _TAPER * side, heads + side, heads - side, tails - _TAPER * side, tails + _TAPER * side],
-                        axis=1).reshape(-1, 2)
+    corners = [tails + _TAPER * side, heads + side, heads - side, tails - _TAPER * side, tails + _TAPER * side]
+    vertices = np.stack(corners, axis=1).reshape(-1, 2)
     codes = np.tile(np.array([MOVE, LINE, LINE, LINE, CLOSE], dtype=np.uint8), len(tails))
     return vertices, codes
 

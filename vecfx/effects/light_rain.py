@@ -16,10 +16,9 @@ import numpy as np
 
 from ..brush import Brush, Spray, leaf, skeletons, spray_dots
 from ..display import LINE, MOVE, Color, Dots, Group, Path, Stroke
+from ..params import color as color_param, frame, number
 from . import _cost
 from .base import FrameContext, register
-from ..params import frame, number
-from ..params import color as color_param
 
 _GUIDES = 20
 _TINTS = 3

@@ -11,16 +11,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_lines, painterly_surface,
-                     still_until_boil)
-from ..brush import colour
+from ..brush import (
+    BOIL_DOC,
+    LineStyle,
+    SurfaceStyle,
+    colour,
+    painterly_curves,
+    painterly_lines,
+    painterly_surface,
+    still_until_boil,
+)
 from ..brush.boil import boil_table
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers, polygon_area
+from ..params import Item, color as color_param, derived, describe, item_list, number, point, record_field, table
 from . import _cost
 from .base import FrameContext, check_direction, register
-from ..params import Item, derived, describe, item_list, number, point, record_field, table
-from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
 
@@ -155,8 +161,8 @@ def _surfaces(polygons, params: PainterlyParams, ctx: FrameContext, unit: float,
         return [Group("wash"), Group("particles"), Group("boundaries")]
     base = _lit(polygons, np.stack([colour.rgba(item.color) for item in polygons]), params)
     surface = painterly_surface([np.asarray(item.points) for item in polygons], base, ctx.seeds.child("polygons"),
-                                style=_surface_style(params, line_style), scale=unit, outline=[item.outline for item in polygons],
-                                boil=params.boil, frame=ctx.index)
+                                style=_surface_style(params, line_style), scale=unit,
+                                outline=[item.outline for item in polygons], boil=params.boil, frame=ctx.index)
     return surface.groups()
 
 

@@ -12,16 +12,14 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, still_until_boil
-from ..brush import colour
-from ..brush.keys import combine
+from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, colour, painterly_surface, still_until_boil
 from ..brush.boil import boil_table
+from ..brush.keys import combine
 from ..display import Color, Group, Path, Stroke, polyline
 from ..geometry import polygon_area
+from ..params import choice, color as color_param, derived, integer, number, point, table
 from . import _cost
 from .base import FrameContext, check_direction, register
-from ..params import choice, derived, integer, number, point, table
-from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
 

@@ -14,23 +14,28 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from ..brush import (BOIL_DOC, LineStyle, SurfaceStyle, painterly_curves, painterly_surface, piece_patches,
-                     still_until_boil)
-from ..brush import colour
-from ..brush.boil import boil_seeds
+from ..brush import (
+    BOIL_DOC,
+    LineStyle,
+    SurfaceStyle,
+    colour,
+    painterly_curves,
+    painterly_surface,
+    piece_patches,
+    still_until_boil,
+)
+from ..brush.boil import boil_seeds, boil_table
 from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
 from ..brush.painterly import SurfaceStream
 from ..brush.polygons import ranks, sample_triangles, triangle_areas
-from ..brush.boil import boil_table
 from ..camera import Camera
 from ..control import Seeds
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
+from ..params import Item, color as color_param, derived, describe, item_list, number, point, record_field, table
 from . import _cost
 from .base import FrameContext, check_direction, register
-from ..params import Item, derived, describe, item_list, number, point, record_field, table
-from ..params import color as color_param
 
 SHAPES = ("box", "roof", "plane", "cylinder", "cone", "ellipsoid")
 ROUND_FACETS = 18          # side facets of cylinders and cones

@@ -19,12 +19,11 @@ import numpy as np
 
 from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, polyline
+from ..params import choice, derived, flag, frame, integer, interval as interval_param, number, point
 from . import _cost
-from ._tracks import on_screen, world_ground
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
+from ._tracks import on_screen, world_ground
 from .base import FrameContext, register
-from ..params import choice, derived, flag, frame, integer, number, point
-from ..params import interval as interval_param
 
 PALETTES = {
     # darkest and lightest shade of the arcs, outline
@@ -167,7 +166,8 @@ def world_puffs(params: SmokePuffsParams, ctx: FrameContext, seeds: Seeds, t: fl
     column = smoke_skeleton((0.0, 0.0), params.height, params.amplitude, params.frequency,
                             params.height / params.life, params.variation, seeds.child("skeleton"))
     local = puffs(params, column, seeds.child("travel"), t, params.size)
-    world = np.asarray(params.source, dtype=np.float64) + np.stack([local.centres[:, 0], local.heights, np.zeros(len(local.ids))], -1)
+    offsets = np.stack([local.centres[:, 0], local.heights, np.zeros(len(local.ids))], -1)
+    world = np.asarray(params.source, dtype=np.float64) + offsets
     centres, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
     radii = local.radii * ctx.camera.scale_at(depth, ctx.height)
     seen = (depth > _WORLD_NEAR) & on_screen(centres, ctx.width, ctx.height, 1.2 * radii)

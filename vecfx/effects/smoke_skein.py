@@ -16,10 +16,10 @@ import numpy as np
 
 from ..display import Color, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths, polyline
 from ..geometry import catmull_rom_beziers
+from ..params import color, derived, frame, interval, number, point
 from . import _cost
 from ._smoke import SmokeSkeleton, smoke_skeleton, validate_frequency
 from .base import FrameContext, register
-from ..params import color, derived, frame, interval, number, point
 
 _SAMPLES = 12          # outline samples per side of a piece
 

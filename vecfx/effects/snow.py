@@ -21,12 +21,24 @@ import numpy as np
 from ..control import combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
-from ._tracks import (AREA_AROUND_CAMERA, LEVELS, WORLD_CELL, WORLD_TRACKS, Slots, depth_levels, lattice,
-                      mean_period, on_screen, slide, world_cells, world_ground, world_presence)
+from ..params import color as color_param, derived, frame, number, numbers
 from . import _cost
+from ._tracks import (
+    AREA_AROUND_CAMERA,
+    LEVELS,
+    WORLD_CELL,
+    WORLD_TRACKS,
+    Slots,
+    depth_levels,
+    lattice,
+    mean_period,
+    on_screen,
+    slide,
+    world_cells,
+    world_ground,
+    world_presence,
+)
 from .base import FrameContext, check_ground_area, register
-from ..params import derived, frame, number, numbers
-from ..params import color as color_param
 
 _FRONT_MIX = {"back": 0.0, "middle": 0.5, "front": 1.0}    # far_color → color
 _FIZZLE_SHARE = {"back": 1.0, "middle": 0.5, "front": 0.0}  # of `fizzle`

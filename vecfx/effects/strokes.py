@@ -12,19 +12,41 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..brush import (BOIL_DOC, FOOTPRINTS, MODES, PROFILES, SPRAYS, Brush, outline_beziers, sample_profile,
-                     skeletons, spray_dots, still_until_boil, wobble)
-from ..brush import colour
+from ..brush import (
+    BOIL_DOC,
+    FOOTPRINTS,
+    MODES,
+    PROFILES,
+    SPRAYS,
+    Brush,
+    colour,
+    outline_beziers,
+    sample_profile,
+    skeletons,
+    spray_dots,
+    still_until_boil,
+    wobble,
+)
+from ..brush.boil import boil_table
 from ..brush.keys import combine
 from ..brush.nodes import dots
-from ..brush.boil import boil_table
 from ..brush.profiles import checked_profile
-from . import _cost
 from ..display import Color, Group, Path, Stroke, colour_keys, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers
+from ..params import (
+    Item,
+    choice,
+    color as color_param,
+    derived,
+    describe,
+    integer,
+    item_list,
+    number,
+    record_field,
+    table,
+)
+from . import _cost
 from .base import FrameContext, register
-from ..params import Item, choice, derived, describe, integer, item_list, number, record_field, table
-from ..params import color as color_param
 
 REFERENCE_SIZE = 400.0
 WET_DENSITY_SHARE = 0.5

@@ -15,8 +15,22 @@ geometry, control and display only; `report` adds render.
 """
 
 from .controls import chain, eased, keyed, overlap, spring
-from .criteria import (TIMING_KINDS, TOLERANCE, FigureResult, PartResult, acceptable, angle_deviation, area,
-                       area_error, assess_figure, length, spacing, timing, turn_conflicts, worst)
+from .criteria import (
+                       TIMING_KINDS,
+                       TOLERANCE,
+                       FigureResult,
+                       PartResult,
+                       acceptable,
+                       angle_deviation,
+                       area,
+                       area_error,
+                       assess_figure,
+                       length,
+                       spacing,
+                       timing,
+                       turn_conflicts,
+                       worst,
+)
 from .interpolate import METHODS, ccli, inbetween, intrinsic, pcli, segments, turning_angles, wrap_angle
 from .keyshapes import keyshape_cycle
 

@@ -20,7 +20,7 @@ delayed copy of a control — the tip of a chain following through after its roo
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.interpolate import CubicSpline, PchipInterpolator

@@ -36,7 +36,7 @@ and multiplies the lengths by g(t) (see vecfx.morph.controls for springs and spl
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -10,7 +10,7 @@ key shape and moves fastest between them.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -213,7 +213,7 @@ class Manifest:
         self.saved_at: float | None = None
 
     @classmethod
-    def open(cls, out: str, scene, resume: bool, shared: bool = False) -> "Manifest":
+    def open(cls, out: str, scene, resume: bool, shared: bool = False) -> Manifest:
         header: dict[str, Any] = {"vecfx_manifest": 1, "vecfx": __version__,
                   "scene": {"name": scene.name, "hash": scene_hash(scene), "width": scene.width,
                             "height": scene.height, "fps": scene.fps, "frames": scene.frames}}

@@ -27,7 +27,8 @@ through the required methods, so a new backend is complete with the three, and a
 from __future__ import annotations
 
 import abc
-from typing import Any, Iterator
+from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 
@@ -121,7 +122,7 @@ def key_color(key) -> Color:
 
 def key_hex(key) -> str:
     """'#rrggbbaa' of a key from `distinct_colors` (Color.hex's form)."""
-    return "#%08x" % int(key)
+    return f"#{int(key):08x}"
 
 
 def dot_color_groups(dots: Dots) -> Iterator[tuple[Any, Any]]:

@@ -20,8 +20,20 @@ import re
 import cairocffi
 import numpy as np
 
-from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Frame, Group, LinearGradient,
-                       Path, RadialGradient, Stroke, segment_starts)
+from ..display import (
+    CLOSE,
+    CUBIC,
+    LINE,
+    MOVE,
+    Color,
+    Frame,
+    Group,
+    LinearGradient,
+    Path,
+    RadialGradient,
+    Stroke,
+    segment_starts,
+)
 from ..geometry.shapes import UNIT_CIRCLE
 from .base import Renderer
 from .png_encode import encode_argb32
@@ -363,7 +375,7 @@ def source_date_epoch() -> int:
 
 def _pdf_date() -> str:
     epoch = source_date_epoch()
-    return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return datetime.datetime.fromtimestamp(epoch, datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def pdf_surface(target, width_pt: float, height_pt: float, title: str = "vecfx") -> cairocffi.PDFSurface:

@@ -19,8 +19,19 @@ from xml.sax.saxutils import escape
 import numpy as np
 import svgwrite
 
-from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Frame, Group, LinearGradient, Path, RadialGradient,
-                       segment_starts)
+from ..display import (
+    CLOSE,
+    CUBIC,
+    LINE,
+    MOVE,
+    Color,
+    Frame,
+    Group,
+    LinearGradient,
+    Path,
+    RadialGradient,
+    segment_starts,
+)
 from .base import Renderer
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
