@@ -1,4 +1,4 @@
-"""The water jet's rules (EFFECTS.md §2.2) measured on the display list."""
+"""The water jet's rules (docs/models.md, section jet) measured on the display list."""
 
 import numpy as np
 import pytest

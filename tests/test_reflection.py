@@ -1,4 +1,4 @@
-"""Reflection rules (EFFECTS.md §2.5) measured on the display list."""
+"""Reflection rules (docs/models.md, section reflection) measured on the display list."""
 
 import numpy as np
 import pytest
@@ -50,15 +50,15 @@ def test_more_lines_give_more_side_changes(effect_scene):
     assert many > 0.6 * 60      # mostly alternating
 
 
-def test_light_colour_at_the_start_by_default_and_source_formula_on_request(effect_scene):
+def test_light_color_at_the_start_by_default_and_source_formula_on_request(effect_scene):
     light, water = Color.parse("#ffe7a3"), Color.parse("#14233b")
     stops = bands(effect_scene("reflection", **LAMP).frame(0))[0].fill.stops
     assert stops[0][1].hex() == light.hex() and stops[-1][1].hex() == water.hex()
     stops = bands(effect_scene("reflection", fade="start", **LAMP).frame(0))[0].fill.stops
     assert stops[0][1].hex() == water.hex() and stops[-1][1].hex() == light.hex()
     # The cosine profile: at u = 1/3 the light share is cos(pi/6) for fade = "end".
-    u, colour = bands(effect_scene("reflection", **LAMP).frame(0))[0].fill.stops[2]
-    assert colour.r == pytest.approx(water.r + np.cos(u * np.pi / 2) * (light.r - water.r))
+    u, color = bands(effect_scene("reflection", **LAMP).frame(0))[0].fill.stops[2]
+    assert color.r == pytest.approx(water.r + np.cos(u * np.pi / 2) * (light.r - water.r))
 
 
 def test_moving_light_and_table_of_lights(effect_scene):
@@ -107,3 +107,33 @@ def test_a_light_whose_band_has_no_length_gives_a_finite_frame(effect_scene):
     frame = effect_scene("reflection", start_point=[250, 120], end_point=[250, 120]).frame(7)
     assert len(bands(frame)) == 1
     assert_finite(frame.root)
+
+
+@pytest.mark.parametrize("space, light, where", [
+    ("screen", {"start": [0, 0], "end": [40000, 10]}, "lights[0].end[0]"),           # past 64 x the frame's side
+    ("world", {"position": [0, 3, 2e6]}, "lights[0].position[2]"),                    # past the world reach
+    ("world", {"position": [0, 3, 15], "end": [0, -2e6, 2]}, "lights[0].end[1]"),
+    ("world", {"position": [0, 3, 15], "width": [0.1, 2e6]}, "lights[0].width[1]"),
+    ("screen", {"start": [0, 0], "end": [1, 1], "width": [-1, 2]}, "lights[0].width[0]"),
+    ("screen", {"start": [0, 0], "end": [1, 1], "width": [1, 2, 3]}, "lights[0].width"),
+    ("world", {"position": [0, 3]}, "lights[0].position"),
+    ("screen", {"position": [0, 3, 15]}, "lights[0].position"),
+    ("world", {"start": [0, 3], "end": [1, 1]}, "lights[0].start")])
+def test_lights_are_checked_by_the_parameter_validator_in_their_space(space, light, where, effect_scene):
+    with pytest.raises(ParamError) as error:
+        effect_scene("reflection", space=space, lights=[{"position": [1, 2, 3]} if space == "world" else
+                                                         {"start": [1, 2], "end": [3, 4]}, light])
+    assert error.value.key == "layer[0].params." + where.replace("lights[0]", "lights[1]")
+
+
+def test_a_light_takes_the_layer_colors_and_widths_it_does_not_give(effect_scene):
+    lights = [{"start": [100, 100], "end": [100, 300]},
+              {"start": [300, 100], "end": [300, 300], "light": "#ff0000", "water": "#0000ff", "width": [4, 40]}]
+    own, given = bands(effect_scene("reflection", lights=lights, period=0.0).frame(0))
+    assert (own.fill.stops[0][1].hex(), own.fill.stops[-1][1].hex()) == ("#ffe7a3ff", "#14233bff")
+    assert (given.fill.stops[0][1].hex(), given.fill.stops[-1][1].hex()) == ("#ff0000ff", "#0000ffff")
+    left, right = sides(given)
+    size = 400          # the layer's `width` is a share of the frame's shorter side
+    assert np.linalg.norm(left - right, axis=-1)[[0, -1]] == pytest.approx([4, 40], abs=1e-6)
+    left, right = sides(own)
+    assert np.linalg.norm(left - right, axis=-1)[[0, -1]] == pytest.approx([0.014 * size, 0.085 * size], abs=1e-6)

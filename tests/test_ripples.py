@@ -1,4 +1,4 @@
-"""Ripple rules (EFFECTS.md §2.3) measured on the display list."""
+"""Ripple rules (docs/models.md, section ripples) measured on the display list."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""The river's rules (EFFECTS.md §2.1) measured on the display list."""
+"""The river's rules (docs/models.md, section river) measured on the display list."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Shimmer rules (EFFECTS.md §2.4) measured on the display list."""
+"""Shimmer rules (docs/models.md, section shimmer) measured on the display list."""
 
 import numpy as np
 import pytest

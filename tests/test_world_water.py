@@ -1,4 +1,4 @@
-"""World-space water (EFFECTS.md §0 hybrid): skeletons built in 3D, projected, skinned in 2D."""
+"""World-space water (docs/models.md, camera and world space): skeletons built in 3D, projected, skinned in 2D."""
 
 import json
 import warnings
@@ -11,6 +11,7 @@ from vecfx.camera import Camera
 from vecfx.render import frame_to_json
 from vecfx.effects.reflection import ReflectionParams, world_base, _lights
 from vecfx.geometry import spline_points
+from vecfx.params import resolve_defaults
 
 W, H = 200, 160
 MOVING = {"position": {"keys": [[0, [-2, 2.5, -10]], [23, [2, 3.0, -9]]]}, "look_at": [0, 0.5, 6]}
@@ -103,7 +104,7 @@ def test_reflection_is_the_light_mirrored_below_it():
     camera = {"position": [0, 2, -10], "look_at": [0, 0, 10]}
     scene = world_scene("reflection", camera, start_point=[1.0, 4.0, 12.0], period=0.0, debug=True)
     ctx = scene.context(scene.layers[0], 0)
-    params = ReflectionParams(start_point=(1.0, 4.0, 12.0))
+    params = resolve_defaults(ReflectionParams(start_point=(1.0, 4.0, 12.0)), ctx)
     feet, ends, mirrors = world_base(params, ctx, _lights(params, ctx))
     np.testing.assert_allclose(mirrors[0], [1, -4, 12])
     np.testing.assert_allclose(feet[0], [1, 0, 12])
@@ -251,3 +252,24 @@ def test_shimmer_world_skin_is_the_screen_skin_of_its_projection(kind):
                           length=0.6 * k, thickness=0.07 * k)
     for t in (0, 5):
         assert_same_drawing(world.frame(t).root.find("shimmer"), screen.frame(t).root.find("shimmer"))
+
+
+def test_world_water_levels_default_to_the_environments_water():
+    """Declared on the field: world layers take the environment's water, screen layers none."""
+    from vecfx.effects.ripples import RipplesParams
+    from vecfx.effects.river import RiverParams
+    from vecfx.effects.shimmer import ShimmerParams
+
+    scene = vecfx.Scene(width=W, height=H, frames=24, environment={"water": 0.75})
+    world = scene.context(scene.add("ripples", space="world"), 0)
+    screen = scene.context(scene.add("ripples", name="screen ripples"), 0)
+    for params in (RipplesParams(), ShimmerParams(), ReflectionParams()):
+        assert resolve_defaults(params, world).water_level == 0.75
+        assert resolve_defaults(params, screen).water_level is None
+    assert resolve_defaults(RipplesParams(water_level=-1.0), world).water_level == -1.0
+    river = resolve_defaults(RiverParams(), world)
+    assert {y for _, y, _ in river.left_bank + river.right_bank} == {0.75}
+    lamps = resolve_defaults(ReflectionParams(), world).lights
+    feet, _, mirrors = world_base(resolve_defaults(ReflectionParams(), world), world, lamps)
+    np.testing.assert_allclose(feet[:, 1], 0.75)
+    np.testing.assert_allclose(mirrors[:, 1], 1.5 - np.array([lamp.position[1] for lamp in lamps]))

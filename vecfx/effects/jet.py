@@ -1,46 +1,12 @@
-"""Water jet: a hose, a fountain, a fireman's sweep (EFFECTS.md §2.2).
+"""Water jet: a hose, a fountain, a fireman's sweep.
 
-Drawing steps, as an animator draws them: the trajectory (skeleton) → the jet's two
-boundaries, widening from nozzle to far end → travelling waves across the jet, each a
-sinusoid carrying a few drops → short speed lines by the nozzle → loose drops inside and
-outside the jet, more of them the farther from the nozzle.
-
-Skeleton construction and skinning are separate: `jet_skeleton` returns JN screen
-points (in world space the projection of a world trajectory, with the camera's px per
-metre at each), and `skin` builds the same skin on either. The skeleton is either the
-spline through `points` (blended toward `skeleton_end` by `sweep`) or the parabola of a
-projectile: nozzle, `direction` (degrees above the +x axis, counter-clockwise on
-screen), `exit_speed` (px/s) and `gravity` (px/s², pulling toward +y), flown for
-`flight` seconds. Animate either way: keyframe the points, or the model's parameters (a
-sweeping `direction`).
-
-Choices where the source is silent:
-- Everything that travels (waves, gaps, drops) sits at skeleton-sample positions
-  `k * spacing + t * speed`, keyed by identity k, so it keeps its look while it moves
-  along a skeleton that may itself be sweeping.
-- Partial gaps: a share `gaps` of the waves open a gap in the body just behind them. A
-  gap's length grows with distance from the nozzle (closed near it), so gaps open
-  gradually as they travel and never pop; the jet reads as breaking up far away.
-- Waves grow in over their first wavelength and fade over the last one; drops grow in
-  where they appear (loose drops appear at random places, more often far from the
-  nozzle) and shrink to nothing over the jet's last 5%.
-- Speed lines stay by the nozzle; their length and angle breathe with slow noise
-  (a flicker that is smooth, not a per-frame jump).
-- Drops: `drop_width` (source ~0.1) of their length wide; a share `open_drops` drawn as
-  open teardrops (a stroke, not a filled shape). Outside drops drift outward as they go.
-
-World space (`space = "world"`): the skeleton is built in 3D and projected by the frame's
-camera; the skin is built in 2D on the projection (EFFECTS.md §0). `points` and
-`skeleton_end` are world [x, y, z] control points; or the parabola: `nozzle` [x, y, z]
-(default (-4, 0.6, 3)), `direction` = elevation in degrees above the horizontal plane,
-`heading` = azimuth in degrees in the horizontal plane (0 = world +x, 90 = +z, away from
-the default camera), `exit_speed` in m/s (default 9), `gravity` in m/s² pulling toward
--y (default 9.81). Samples are spaced evenly by *world* arc length, so travel slows with
-distance on screen. `nozzle_width`, `end_width`, `drop_length` and `line_width` are in
-metres (defaults 0.08, 0.5, 0.14, 0.02); widths and drop lengths are scaled by the
-camera's px per metre at each skeleton sample (the outline's width at the median one).
-A jet aimed within ~14° of the view axis collapses on screen: it still renders (all
-geometry stays finite) and `warnings.warn` says so.
+As an animator draws it: the trajectory (a skeleton: a spline through control points or
+a projectile's parabola), the jet's two boundaries widening from the nozzle, travelling
+waves across it each carrying a few drops, short speed lines by the nozzle and loose drops
+inside and outside it (groups `body`, `waves`, `speed-lines`, `drops`). `jet_skeleton`
+builds the skeleton (in world space a 3D trajectory projected by the camera, with the px
+per metre at each sample) and `skin` puts the same skin on either. The model, its rules
+and the source's names: docs/models.md, section jet.
 """
 
 from __future__ import annotations
@@ -57,7 +23,7 @@ from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points, teardrop_beziers
 from . import _cost
 from .base import FrameContext, check_travel, register
-from ..params import color, integer, number, point
+from ..params import color, derived, frame, integer, number, point
 from ..params import points as point_list
 
 _WAVE_POINTS = 7          # control points across the jet per wave
@@ -107,28 +73,30 @@ class _DropStream(IntEnum):
 class JetParams:
     """A water jet on a parabolic or spline skeleton: body, travelling waves, speed lines, drops."""
 
-    points: tuple | None = point_list(None, "skeleton control points from the nozzle on (default: the parabola "
-                                  "model)")
+    points: tuple | None = point_list(None, "skeleton control points from the nozzle on (unset: the parabola "
+                                      "model)")
     skeleton_end: tuple | None = point_list(None, "second set of control points; the skeleton blends toward it "
-                                        "by `sweep`")
-    sweep: float | None = number(None, "blend from `points` to `skeleton_end` (default: 0 → 1 over the shot)",
-                                 0, 1, optional=True)
-    nozzle: tuple | None = point(None, "nozzle position (default: lower left of the frame)")
+                                            "by `sweep`")
+    sweep: float = number(derived(lambda p, ctx: ctx.index / max(1, (ctx.frames or 1) - 1),
+                                  "0 → 1 over the shot: frame / (frames - 1)"),
+                          "blend from `points` to `skeleton_end`", 0, 1)
+    nozzle: tuple = point((frame(0.1, "width"), frame(0.78, "height")), "parabola model: nozzle position",
+                          world=(-4.0, 0.6, 3.0))
     direction: float = number(50.0, "exit direction, degrees above the +x axis (world: elevation above the "
                               "horizontal)", -180, 180, units="deg")
     heading: float = number(0.0, "world space: exit azimuth in the horizontal plane, degrees (0 = +x, 90 = +z, "
                             "away from the default camera)", -360, 360, units="deg")
-    exit_speed: float | None = number(None, "exit speed (default: relative to the frame)", 0, 1e6,
-                                      low_open=True, units="px/s", optional=True)
-    gravity: float | None = number(None, "gravity, pulling toward +y (default: relative to the frame)",
-                                   -1e6, 1e6, units="px/s²", optional=True)
+    exit_speed: float = number(frame(1.5), "exit speed (world space: m/s)", 0, 1e6, low_open=True, units="px/s",
+                               world=9.0)
+    gravity: float = number(frame(2.0), "gravity, pulling toward +y (world space: m/s² toward -y)", -1e6, 1e6,
+                            units="px/s²", world=9.81)
     flight: float = number(1.1, "flight time shown by the parabola model", 0.05, 30, units="s")
     samples: int = integer(160, "skeleton samples (source JN); more = finer per-frame motion", 16, 4000,
                            animatable=False)
-    nozzle_width: float | None = number(None, "jet width at the nozzle (source JW1)", 0, 1e5, units="px",
-                                        optional=True)
-    end_width: float | None = number(None, "jet width at the far end (source JW2)", 0, 1e5, units="px",
-                                     optional=True)
+    nozzle_width: float = number(frame(0.035), "jet width at the nozzle (source JW1; world space: metres)", 0, 1e5,
+                                 units="px", world=0.08)
+    end_width: float = number(frame(0.11), "jet width at the far end (source JW2; world space: metres)", 0, 1e5,
+                              units="px", world=0.5)
     wavelength: int = integer(14, "skeleton samples between waves", 2, 1000, units="samples", animatable=False)
     speed: float = number(2.0, "wave and drop travel, skeleton samples per frame (source JSpd)", -500, 500,
                           units="samples/frame")
@@ -139,12 +107,12 @@ class JetParams:
     drops: int = integer(70, "mean number of loose drops", 0, 2000, animatable=False)
     inside: float = number(0.35, "share of loose drops inside the jet", 0, 1)
     spread: float = number(1.4, "how far outside drops fly from the jet, share of its local width", 0, 10)
-    drop_length: float | None = number(None, "mean drop length (default: relative to the frame)", 0, 1e4,
-                                       low_open=True, units="px", optional=True)
+    drop_length: float = number(frame(0.05), "mean drop length (world space: metres)", 0, 1e4, low_open=True,
+                                units="px", world=0.14)
     drop_width: float = number(0.1, "drop width, share of its length (source ~0.1)", 0.02, 1)
     open_drops: float = number(0.3, "share of drops drawn open (a stroke, not a filled teardrop)", 0, 1)
-    line_width: float | None = number(None, "outline width (default: relative to the frame)", 0, 200,
-                                      low_open=True, units="px", optional=True)
+    line_width: float = number(frame(0.005), "outline width (world space: metres)", 0, 200, low_open=True,
+                               units="px", world=0.02)
     water: Color = color("#eaf6ff", "body and drop fill")
     line: Color = color("#2b6cb0", "outlines, waves, speed lines")
 
@@ -159,16 +127,13 @@ class JetParams:
 
 # --- skeleton: 2D points, or a world trajectory projected by the camera -----------------
 
-def _control_points(params: JetParams, ctx: FrameContext) -> np.ndarray | None:
+def _control_points(params: JetParams) -> np.ndarray | None:
     """The user's control points (blended toward `skeleton_end`), or None for the parabola."""
     if params.points is None:
         return None
     control = np.array(params.points, dtype=np.float64)
     if params.skeleton_end is not None:
-        blend = params.sweep
-        if blend is None:
-            blend = ctx.index / max(1, (ctx.frames or 1) - 1)
-        control = control + min(1.0, max(0.0, blend)) * (np.array(params.skeleton_end) - control)
+        control = control + min(1.0, max(0.0, params.sweep)) * (np.array(params.skeleton_end) - control)
     return control
 
 
@@ -176,7 +141,7 @@ def jet_skeleton(params: JetParams, ctx: FrameContext) -> tuple[np.ndarray, np.n
     """(JN, 2) skeleton samples evenly spaced by arc length, nozzle first, and the px per
     metre at each (None on screen). A world trajectory is sampled evenly by world arc
     length, then projected; it warns when the jet points (almost) at the camera."""
-    control = _control_points(params, ctx)
+    control = _control_points(params)
     if control is None:
         control = _parabola(params, ctx)
     if ctx.space != "world":
@@ -194,17 +159,10 @@ def jet_skeleton(params: JetParams, ctx: FrameContext) -> tuple[np.ndarray, np.n
 def _parabola(params: JetParams, ctx: FrameContext) -> np.ndarray:
     """Nine points of the projectile's flight: on screen `direction` above +x, gravity
     toward +y; in world space `direction` the elevation, `heading` the azimuth, gravity
-    toward -y. Defaults: relative to the frame; in world space a garden-hose arc in front
-    of the default camera (metres, seconds)."""
-    world = ctx.space == "world"
-    if params.nozzle is not None:
-        nozzle = np.array(params.nozzle)
-    else:
-        nozzle = np.array((-4.0, 0.6, 3.0) if world else (0.1 * ctx.width, 0.78 * ctx.height))
-    speed = params.exit_speed if params.exit_speed is not None else (9.0 if world else 1.5 * ctx.size)
-    gravity = params.gravity if params.gravity is not None else (9.81 if world else 2.0 * ctx.size)
+    toward -y (the world defaults: a garden-hose arc in front of the default camera)."""
+    nozzle, speed, gravity = np.array(params.nozzle), params.exit_speed, params.gravity
     time = np.linspace(0.0, params.flight, 9)[:, None]
-    if world:
+    if ctx.space == "world":
         pitch, yaw = np.radians(params.direction), np.radians(params.heading)
         velocity = speed * np.array([np.cos(pitch) * np.cos(yaw), np.sin(pitch), np.cos(pitch) * np.sin(yaw)])
         return nozzle + velocity * time - 0.5 * np.array([0.0, gravity, 0.0]) * time ** 2
@@ -225,16 +183,14 @@ class _Skin:
     scale: np.ndarray | None = None   # world space: (JN,) px per metre at each sample
 
 
-def skin(params: JetParams, ctx: FrameContext, skeleton: np.ndarray, scale: np.ndarray | None = None) -> _Skin:
+def skin(params: JetParams, skeleton: np.ndarray, scale: np.ndarray | None = None) -> _Skin:
     tangents = np.gradient(skeleton, axis=0)
     length = np.linalg.norm(tangents, axis=-1, keepdims=True)
     tangents = np.where(length > _EPSILON, tangents / np.maximum(length, _EPSILON), np.array([1.0, 0.0]))
     normals = np.stack([tangents[:, 1], -tangents[:, 0]], axis=-1)
     # Sizes are in the skeleton's units: px, or metres where the skeleton brings px per metre.
-    metres = scale is not None
-    near = params.nozzle_width if params.nozzle_width is not None else (0.08 if metres else 0.035 * ctx.size)
-    far = params.end_width if params.end_width is not None else (0.5 if metres else 0.11 * ctx.size)
-    if metres:
+    near, far = params.nozzle_width, params.end_width
+    if scale is not None:
         near, far = near * scale, far * scale
     s = np.linspace(0.0, 1.0, len(skeleton))
     # The far end is rounded off over its last 4% so the jet does not end in a square cut.
@@ -252,11 +208,9 @@ def _travelling(spacing: float, count: int, travel: float, margin: float = 1.0):
     return ids, ids * spacing + travel
 
 
-def _line_width(params: JetParams, ctx: FrameContext, jet: _Skin) -> float:
+def _line_width(params: JetParams, jet: _Skin) -> float:
     """Outline width in px; in world space metres times the median px per metre."""
-    metres = jet.scale is not None
-    width = params.line_width if params.line_width is not None else (0.02 if metres else 0.005 * ctx.size)
-    return width * float(np.median(jet.scale)) if metres else width
+    return params.line_width if jet.scale is None else params.line_width * float(np.median(jet.scale))
 
 
 def _gap_spans(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> np.ndarray:
@@ -282,7 +236,7 @@ def _pieces(count: int, gaps: np.ndarray) -> np.ndarray:
     return pieces[pieces[:, 1] - pieces[:, 0] > 0.5]
 
 
-def _body_group(params, ctx, jet: _Skin, gaps: np.ndarray) -> Group:
+def _body_group(params, jet: _Skin, gaps: np.ndarray) -> Group:
     pieces = _pieces(len(jet.skeleton), gaps)
     u = np.linspace(0.0, 1.0, _PIECE_POINTS)
     positions = pieces[:, :1] + u[None, :] * (pieces[:, 1:] - pieces[:, :1])
@@ -293,7 +247,7 @@ def _body_group(params, ctx, jet: _Skin, gaps: np.ndarray) -> Group:
     fill_vertices, fill_codes = cubic_subpaths(catmull_rom_beziers(outline, closed=True), closed=True)
     sides = np.concatenate([left, right])
     line_vertices, line_codes = cubic_subpaths(catmull_rom_beziers(sides))
-    width = _line_width(params, ctx, jet)
+    width = _line_width(params, jet)
     return Group("body", (
         Path("body-fill", fill_vertices, fill_codes, params.water),
         Path("body-outline", line_vertices, line_codes, None, Stroke(params.line, width)),
@@ -328,10 +282,10 @@ def _waves(params: JetParams, jet: _Skin, ids, positions, seeds: Seeds) -> _Wave
     return _Waves(ids[visible], positions[visible], curves[visible], alpha[visible])
 
 
-def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
+def _waves_group(params, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
     if len(waves.ids) == 0:
         return Group("waves")
-    width = 0.8 * _line_width(params, ctx, jet)
+    width = 0.8 * _line_width(params, jet)
     beziers = catmull_rom_beziers(waves.curves)
     children = []
     # Waves share a stroke except while they grow in or fade out (a handful at a time).
@@ -349,25 +303,23 @@ def _waves_group(params, ctx, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
     weight = (along - low)[..., None]
     heads = waves.curves[rows, low] * (1 - weight) + waves.curves[rows, low + 1] * weight
     tangent = sample_rows(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape)) * np.sign(params.speed or 1)
-    length = (np.reshape(_drop_length(params, ctx, jet, waves.positions), (-1, 1))
+    length = (np.reshape(_drop_length(params, jet, waves.positions), (-1, 1))
               * seeds.uniform(identity, _WaveStream.DROP_LENGTH, 0.4, 0.8) * waves.alpha[:, None])
-    drops = _drop_paths(params, ctx, jet, "wave-drops", heads[shown], length[shown],
+    drops = _drop_paths(params, jet, "wave-drops", heads[shown], length[shown],
                         np.arctan2(tangent[..., 1], tangent[..., 0])[shown],
                         seeds.uniform(identity, _WaveStream.DROP_OPEN)[shown])
     return Group("waves", tuple(children) + drops)
 
 
-def _drop_length(params: JetParams, ctx: FrameContext, jet: _Skin, positions: np.ndarray):
+def _drop_length(params: JetParams, jet: _Skin, positions: np.ndarray):
     """Mean drop length in px: a scalar, or per position in world space (metres times px per metre there)."""
-    metres = jet.scale is not None
-    length = params.drop_length if params.drop_length is not None else (0.14 if metres else 0.05 * ctx.size)
-    return length * sample_rows(jet.scale, positions) if metres else length
+    return params.drop_length if jet.scale is None else params.drop_length * sample_rows(jet.scale, positions)
 
 
-def _drop_paths(params, ctx, jet: _Skin, name: str, heads, lengths, angles, open_draws) -> tuple[Path, ...]:
+def _drop_paths(params, jet: _Skin, name: str, heads, lengths, angles, open_draws) -> tuple[Path, ...]:
     keep = lengths > 0.5
     heads, lengths, angles, open_draws = heads[keep], lengths[keep], angles[keep], open_draws[keep]
-    width = 0.6 * _line_width(params, ctx, jet)
+    width = 0.6 * _line_width(params, jet)
     paths = []
     closed = open_draws >= params.open_drops
     if closed.any():
@@ -400,7 +352,7 @@ def _speed_lines_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     lines = centre + normal * (side[:, None] * offset)[..., None]
     vertices, codes = cubic_subpaths(catmull_rom_beziers(lines))
     return Group("speed-lines", (Path("speed-line-strokes", vertices, codes, None,
-                                      Stroke(params.line, 0.7 * _line_width(params, ctx, jet))),))
+                                      Stroke(params.line, 0.7 * _line_width(params, jet))),))
 
 
 def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
@@ -428,11 +380,11 @@ def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     across = np.where(inside, inner, outer) * half
     heads = centre + normal * across[:, None]
     grow = appear * np.clip((1.0 - s) / 0.05, 0.0, 1.0)
-    lengths = _drop_length(params, ctx, jet, positions) * seeds.uniform(ids, _DropStream.LENGTH, 0.5, 1.3) * grow
+    lengths = _drop_length(params, jet, positions) * seeds.uniform(ids, _DropStream.LENGTH, 0.5, 1.3) * grow
     direction = tangent * np.sign(params.speed or 1.0)
     angles = (np.arctan2(direction[:, 1], direction[:, 0]) + 0.15 * seeds.rnd(ids, _DropStream.ANGLE)
               + 0.1 * across / np.maximum(half, _EPSILON) * s)
-    return Group("drops", _drop_paths(params, ctx, jet, "drop-shapes", heads, lengths, angles,
+    return Group("drops", _drop_paths(params, jet, "drop-shapes", heads, lengths, angles,
                                         seeds.uniform(ids, _DropStream.OPEN)))
 
 
@@ -449,15 +401,13 @@ def cost(params: JetParams, ctx: FrameContext) -> float:
     speed lines and loose drops (teardrops of 4 Béziers)."""
     waves = params.samples / params.wavelength + 3
     per_wave = (3 * 2 * _PIECE_POINTS + 2) + (3 * (_WAVE_POINTS - 1) + 1) + _WAVE_DROPS * 14
+    diagonal = float(np.hypot(ctx.width, ctx.height))
     if ctx.space == "world":
         width = 0.5 * ctx.size      # widths follow the camera: taken as a share of the frame
-        length = float(np.hypot(ctx.width, ctx.height))
+        length, drop = diagonal, 0.05 * ctx.size
     else:
-        width = max(params.nozzle_width if params.nozzle_width is not None else 0.035 * ctx.size,
-                    params.end_width if params.end_width is not None else 0.11 * ctx.size)
-        length = _cost.polyline_length(params.points) if params.points is not None else \
-            float(np.hypot(ctx.width, ctx.height))
-    drop = params.drop_length if params.drop_length is not None and ctx.space == "screen" else 0.05 * ctx.size
+        width, drop = max(params.nozzle_width, params.end_width), params.drop_length
+        length = diagonal if params.points is None else _cost.polyline_length(params.points)
     return (waves * per_wave + 10 * params.speed_lines + 14 * params.drops
             + _cost.painted(waves, width * length / waves, ctx)
             + _cost.painted(params.drops + _WAVE_DROPS * waves, params.drop_width * drop * drop, ctx))
@@ -469,13 +419,13 @@ def cost(params: JetParams, ctx: FrameContext) -> float:
 def draw(params: JetParams, ctx: FrameContext) -> list[Group]:
     """A water jet on a parabolic or spline skeleton: body, travelling waves, speed lines, drops."""
     seeds = ctx.seeds.child("jet")
-    jet = skin(params, ctx, *jet_skeleton(params, ctx))
+    jet = skin(params, *jet_skeleton(params, ctx))
     ids, positions = _travelling(params.wavelength, len(jet.skeleton), ctx.index * params.speed)
     wave_seeds = seeds.child("waves")
     gaps = _gap_spans(params, jet, ids, positions, wave_seeds)
     parts = [
-        _body_group(params, ctx, jet, gaps),
-        _waves_group(params, ctx, jet, _waves(params, jet, ids, positions, wave_seeds), wave_seeds),
+        _body_group(params, jet, gaps),
+        _waves_group(params, jet, _waves(params, jet, ids, positions, wave_seeds), wave_seeds),
         _speed_lines_group(params, ctx, jet, seeds.child("speed-lines")),
         _drops_group(params, ctx, jet, seeds.child("drops")),
     ]

@@ -1,50 +1,11 @@
-"""Ripples around a partly submerged object: a pole, a rock, a boat (EFFECTS.md §2.3).
+"""Ripples around a partly submerged object (a pole, a rock, a boat) or along an embankment.
 
-Drawing steps: the object → concentric skeletons around it → a brush stroke along each
-skeleton (vecfx.brush.stroke_outline: skeleton + left/right widths → filled outline).
-
-- Skeletons: ellipses of major semi-axis R and minor `perspective` * R around `center`,
-  or, with an `outline` (a ship's waterline, closed control points), that outline
-  offset outward by R - R0 (the offset's y shrunk by `perspective` too). `count` (RplN)
-  skeletons share the reach: spacing RD = (max_radius - R0) / RplN, so the outermost
-  ripple reaches `max_radius` exactly (the source writes RplRmax / RplN with radii
-  R0 + i RD; measuring the reach from the object keeps the outermost inside max_radius).
-- Radius of ripple n at frame t: R = R0 + t RplD - n RD with RplD = RD / 5 (five
-  in-betweens between skeletons, against strobing). n is the ripple's identity (its
-  group is `ripple-K`, K = n + RplN >= 0, increasing with birth): its
-  widths, pieces and phase are drawn from it, so a ripple keeps its look while it grows.
-  A ripple's width grows in over its first spacing and dies over its last one, so
-  births and deaths never pop.
-- Widths: InW(s) and OutW(s) are concatenated sinusoid units (6–14 per ripple, random
-  lengths and amplitudes), each `0.3 + 0.7 a sin(pi x)` so a closed ripple never pinches
-  shut; the width factor RplW falls linearly to 25% at max_radius (outer ripples thinner).
-- Splitting: beyond R = `split_threshold` * max_radius the ring becomes pieces. The ring
-  is cut into identity-seeded cells; in each cell a switch Bl(s) is on for a share of
-  the cell that shrinks, with a random rate per cell, as the ripple grows (on-durations
-  shrink, off-durations grow), and the shape weight W(s) = sin(pi x) over each piece
-  tapers it. W fades in over the first 30% beyond the threshold, so a ripple passes from
-  closed to split without a jump. Final widths RplW * InW * Bl * W (inner side) and
-  RplW * OutW * Bl * W (outer side).
-- A moving object (`velocity`, px per frame) carries its skeletons: all ripples stay
-  centred on it (the source's rule). A pole (`pole_height` > 0) hides the part of each
-  ripple's far half behind it.
-- Embankment (`shape = "embankment"`): ripples are lines parallel to the `embankment`
-  segment (two end points), born at it and moving away at RplD = RD / 5 per frame to
-  `max_radius` (the distance from the wall; R0 = 0). The water is on the right of the
-  first → second end point as seen on the map/screen (for a wall drawn left to right
-  across the far side, the ripples come toward the viewer). Lines taper at both ends and
-  split into pieces beyond `split_threshold` like the rings.
-
-World space (`space = "world"`): skeletons lie on the water plane y = `water_level`
-(default: the scene environment's `water`), in metres: `center` [x, y, z] (its y is
-replaced by the plane's; default (0, water, 6)), `object_radius` (default 0.15),
-`max_radius` (default R0 + 3, embankment 5), `width` (default 0.07), `pole_height`
-(default 12 R0), `velocity` [x, y, z] metres per frame, `outline` and `embankment` world
-points. Circles (or the offset outline, or the wall-parallel lines) are built in 3D and
-projected by the camera, so perspective comes from the camera and `perspective` is
-ignored; stroke widths are scaled by the camera's px per metre at every guiding point.
-The pole is drawn from its projected foot and top, with the waterline ellipse's ratio
-taken from the angle at which the camera sees the water there.
+As an animator draws them: the object, then concentric skeletons around it (ellipses, or
+its waterline offset outward; lines parallel to an embankment), then a brush stroke of
+sinusoid widths along each; ripples grow outward a fifth of their spacing per frame and
+split into pieces beyond a threshold (groups `object`, `ripples` with one `ripple-K` per
+ripple). In world space the skeletons lie on the water plane and are projected by the
+camera. The model, its rules and the source's names: docs/models.md, section ripples.
 """
 
 from __future__ import annotations
@@ -61,9 +22,9 @@ from ..display import Color, Dots, Group, Path, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers, spline_points
 from . import _cost
 from .base import FrameContext, register
-from ..params import choice, color, flag, integer, number, point
+from ..params import choice, color, derived, flag, frame, integer, number, point
 from ..params import points as point_list
-from .river import water_height
+from .river import water_level_field
 
 _RING_GUIDES = 120       # guiding points of a closed ripple
 _PIECE_GUIDES = 14       # guiding points of each piece of a split ripple
@@ -100,27 +61,40 @@ class RipplesParams:
 
     shape: str = choice("object", ("object", "embankment"), "object: rings around `center` or `outline`; "
                         "embankment: lines parallel to `embankment`, moving away from it")
-    center: tuple | None = point(None, "object centre on the water (default: middle of the frame)")
-    embankment: tuple | None = point_list(None, "embankment shape: the wall's two end points; water on the right "
-                                          "of first → second (default: across the upper part of the frame)")
-    water_level: float | None = number(None, "world space: water plane height (default: the environment's "
-                                       "water)", -1e6, 1e6, units="m", optional=True)
-    object_radius: float | None = number(None, "object radius R0 (default: relative to the frame)", 0, 1e5,
-                                         low_open=True, units="px", optional=True)
+    center: tuple = point((frame(0.5, "width"), frame(0.5, "height")), "object centre on the water (world "
+                          "space: its y is the water plane's)", world=(0.0, 0.0, 6.0))
+    embankment: tuple = point_list(((frame(0.05, "width"), frame(0.3, "height")),
+                                    (frame(0.95, "width"), frame(0.3, "height"))),
+                                   "embankment shape: the wall's two end points; water on the right of first → "
+                                   "second (world space: on the water plane)",
+                                   world=((-8.0, 0.0, 8.0), (8.0, 0.0, 8.0)))
+    water_level: float | None = water_level_field()
     outline: tuple | None = point_list(None, "closed waterline control points of an object of any shape (a "
                                        "ship); ripples follow it offset outward", min_items=3)
-    max_radius: float | None = number(None, "reach of the outermost ripple (source RplRmax)", 0, 1e5,
-                                      low_open=True, units="px", optional=True)
+    object_radius: float = number(derived(lambda p, ctx: 0.035 * ctx.size if p.outline is None else 0.0,
+                                          "0.035 x frame size (0 with an outline)"),
+                                  "object radius R0", 0, 1e5, low_open=True, units="px",
+                                  world=derived(lambda p, ctx: 0.15 if p.outline is None else 0.0,
+                                                "0.15 (0 with an outline)"))
+    max_radius: float = number(derived(lambda p, ctx: 0.55 * ctx.size if p.shape == "embankment"
+                                       else p.object_radius + 0.55 * ctx.size,
+                                       "object_radius + 0.55 x frame size (embankment: 0.55 x frame size)"),
+                               "reach of the outermost ripple (source RplRmax)", 0, 1e5, low_open=True, units="px",
+                               world=derived(lambda p, ctx: 5.0 if p.shape == "embankment" else p.object_radius + 3.0,
+                                             "object_radius + 3 (embankment: 5)"))
     count: int = integer(6, "ripples within the reach (source RplN)", 1, 60, animatable=False)
     perspective: float = number(0.35, "minor / major axis ratio (source beta; 1 = seen from above)", 0.02, 1)
     velocity: tuple = point((0.0, 0.0), "object velocity; the ripples travel with it", optional=False,
                             units="px/frame")
-    width: float | None = number(None, "largest ripple width, each side (default: relative to the frame)",
-                                 0, 1e4, low_open=True, units="px", optional=True)
+    width: float = number(frame(0.011), "largest ripple width, each side", 0, 1e4, low_open=True, units="px",
+                          world=0.07)
     split_threshold: float = number(0.5, "ripples wider than this share of max_radius split into pieces "
                                     "(source RplT / RplRmax)", 0, 1)
-    pole_height: float | None = number(None, "height of the pole drawn above a round object; 0 = none (default: "
-                                       "4 R0 without an outline)", 0, 1e5, units="px", optional=True)
+    pole_height: float = number(derived(lambda p, ctx: 4.0 * p.object_radius if p.outline is None else 0.0,
+                                        "4 x object_radius (0 with an outline)"),
+                                "height of the pole drawn above a round object; 0 = none", 0, 1e5, units="px",
+                                world=derived(lambda p, ctx: 12.0 * p.object_radius if p.outline is None else 0.0,
+                                              "12 x object_radius (0 with an outline)"))
     draw_object: bool = flag(True, "draw the object (false: leave it to another layer)")
     ripple: Color = color("#d8ecf5", "ripple strokes")
     object_color: Color = color("#3b2b20", "object (pole, hull)")
@@ -143,14 +117,9 @@ class _Layout:
     world: bool = False
 
 
-def _wall(params: RipplesParams, ctx: FrameContext, level: float | None) -> tuple[np.ndarray, np.ndarray]:
+def _wall(params: RipplesParams, level: float | None) -> tuple[np.ndarray, np.ndarray]:
     """Embankment end points and the unit direction away from the wall, into the water."""
-    if params.embankment is not None:
-        wall = np.array(params.embankment, dtype=np.float64)
-    elif level is None:
-        wall = np.array([[0.05 * ctx.width, 0.3 * ctx.height], [0.95 * ctx.width, 0.3 * ctx.height]])
-    else:
-        wall = np.array([[-8.0, level, 8.0], [8.0, level, 8.0]])
+    wall = np.array(params.embankment, dtype=np.float64)
     d = wall[1] - wall[0]
     if level is None:   # screen (y down): the right of the wall's direction
         away = np.array([-d[1], d[0]])
@@ -179,10 +148,10 @@ def _waterline(params: RipplesParams, level: float | None) -> np.ndarray:
     return np.stack([flat[:, 0], np.full(len(flat), level), flat[:, 1]], axis=-1)
 
 
-def _center(params: RipplesParams, ctx: FrameContext, level: float | None) -> np.ndarray:
+def _center(params: RipplesParams, level: float | None) -> np.ndarray:
     if level is None:
-        return np.array(params.center if params.center is not None else (0.5 * ctx.width, 0.5 * ctx.height))
-    center = np.array(params.center if params.center is not None else (0.0, level, 6.0), dtype=np.float64)
+        return np.array(params.center)
+    center = np.array(params.center, dtype=np.float64)
     center[1] = level
     return center
 
@@ -191,25 +160,21 @@ def _layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
     """The skeletons' frame: px on screen (default sizes relative to the frame), metres on
     the water plane in world space."""
     world = ctx.space == "world"
-    level = water_height(ctx, params.water_level) if world else None
+    level = params.water_level if world else None
     shift = _shift(params, ctx, world)
-    width = params.width if params.width is not None else (0.07 if world else 0.011 * ctx.size)
     if params.shape == "embankment":
-        wall, away = _wall(params, ctx, level)
-        reach = params.max_radius if params.max_radius is not None else (5.0 if world else 0.55 * ctx.size)
-        return _Layout(wall.mean(axis=0) + shift, 0.0, reach, reach / params.count, None, width, wall + shift, away,
-                       world)
+        wall, away = _wall(params, level)
+        return _Layout(wall.mean(axis=0) + shift, 0.0, params.max_radius, params.max_radius / params.count, None,
+                       params.width, wall + shift, away, world)
     outline = None
-    if params.outline is not None:
+    if params.outline is None:
+        center = _center(params, level) + shift
+    else:
         outline = _waterline(params, level) + shift
         center = outline.mean(axis=0)
-        radius = params.object_radius if params.object_radius is not None else 0.0
-    else:
-        center = _center(params, ctx, level) + shift
-        radius = params.object_radius if params.object_radius is not None else (0.15 if world else 0.035 * ctx.size)
-    reach = params.max_radius if params.max_radius is not None else radius + (3.0 if world else 0.55 * ctx.size)
-    reach = max(reach, radius + 1e-6)
-    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, width, world=world)
+    radius = params.object_radius
+    reach = max(params.max_radius, radius + 1e-6)
+    return _Layout(center, radius, reach, (reach - radius) / params.count, outline, params.width, world=world)
 
 
 @dataclass(frozen=True)
@@ -339,13 +304,7 @@ def _occlusion(ctx: FrameContext, layout: _Layout, points: np.ndarray, world_poi
 
 
 def _pole_height(params: RipplesParams, layout: _Layout) -> float:
-    if layout.wall is not None:
-        return 0.0
-    if params.pole_height is not None:
-        return params.pole_height
-    if layout.outline is not None:
-        return 0.0
-    return (12.0 if layout.world else 4.0) * layout.radius
+    return params.pole_height if layout.wall is None else 0.0
 
 
 def _world_pole(ctx: FrameContext, layout: _Layout, height: float):
@@ -452,12 +411,11 @@ def cost(params: RipplesParams, ctx: FrameContext) -> float:
     ring = 2 * (3 * (_RING_GUIDES + 1) + 2)
     pieces = _CELLS[1] * (3 * (2 * _PIECE_GUIDES + 2) + 2)
     ripples = params.count + 2
-    outline = len(params.outline) if params.outline is not None else 0
+    outline = len(params.outline or ())
     if ctx.space == "world":     # sizes in metres: their screen size follows the camera
         reach, width = ctx.size, 0.05 * ctx.size
     else:
-        reach = params.max_radius if params.max_radius is not None else 0.55 * ctx.size
-        width = params.width if params.width is not None else 0.011 * ctx.size
+        reach, width = params.max_radius, params.width
     return (ripples * (max(ring, pieces) + _cost.NODE) + 3 * outline + 200
             + _cost.painted(ripples, 4 * math.pi * reach * width, ctx) + _cost.painted(3, reach * reach, ctx))
 

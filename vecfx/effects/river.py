@@ -1,38 +1,16 @@
-"""Flowing water: river, waterfall, tap or sea surface (EFFECTS.md §2.1).
+"""Flowing water between two banks: a river, a waterfall, a tap or a sea surface.
 
-Drawing steps, as an animator draws them: two banks → horizontal waves spanning them →
-short vertical waves hanging from each horizontal wave → white caps on the waves → foam
-around the caps. The banks stay; everything else flows along them.
-
-Choices where the source is silent (documented here and shown in the gallery):
-- Jitter of the two inner wave points (source V(InP), pixels) is given relative to the
-  local river width, so one value suits a narrow far reach and a wide near one.
-- A wave keeps its identity-seeded shape while it travels and also *breathes*: its inner
-  points wobble with slow value noise. The wobble rate is capped so that, added to the
-  cap fronts' own drift, no point of a cap ever moves against the flow (the strobing
-  guard, measured in the tests).
-- Cap fronts sit at fraction p ∈ `cap_front` of the gap to the next wave (source
-  [0.25, 0.55]); p drifts with noise whose slope is bounded by the wave's own travel,
-  which is what the source's range protects. Caps cover stretches of each wave (their
-  share is `cap_size`, the "violence"), tapering to the wave line at both ends.
-- Waves grow in over their first wavelength of bank and fade out over the last, so none
-  pops; with the default banks this happens outside the frame anyway.
-- Line widths scale with the local river width (thinner far away).
-
-World space (`space = "world"`, EFFECTS.md §0 hybrid approach): `left_bank`/`right_bank`
-are world [x, y, z] control points (on the water plane; defaults: a river on the
-scene's water plane running from 50 m away to just below the default camera). The
-banks are splined and sampled by *world* arc length (so waves travel at a constant
-world speed and slow down on screen with distance), extended, and projected by the
-frame's camera; the 2D model then runs unchanged on the projected samples. In world
-space `line_width` is in metres (default 3% of the median river width) and every
-wave's line width is scaled by the camera's pixels-per-metre at its depth (held within
-0.25–2.5× of the median, so lines right in front of the lens stay lines). The strobing
-budget uses each wave's own projected travel, so the guard holds under perspective.
+As an animator draws it: two banks, then horizontal waves spanning them, short vertical
+waves hanging from each, white caps on the waves and foam around the caps; the banks stay
+and everything else flows along them (groups `banks`, `water`, `horizontal-waves`,
+`vertical-waves`, `caps`, `foam`). In world space the banks are splined in 3D, projected
+by the camera, and the same 2D model runs on the projection. The model, its rules and the
+source's names: docs/models.md, section river.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from enum import IntEnum
@@ -45,7 +23,7 @@ from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradi
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points
 from . import _cost
 from .base import FrameContext, check_travel, register
-from ..params import choice, color, integer, interval, number, points
+from ..params import choice, color, derived, frame, integer, interval, number, points
 
 _DEFAULT_WORLD_LEFT = ((-5.0, 50.0), (-1.5, 30.0), (-4.5, 16.0), (-2.5, 7.0), (-4.5, 0.0), (-5.5, -6.0))
 _DEFAULT_WORLD_RIGHT = ((2.0, 50.0), (5.0, 30.0), (2.5, 16.0), (4.0, 7.0), (2.5, 0.0), (3.5, -6.0))
@@ -103,13 +81,51 @@ class _FoamStream(IntEnum):
     SIZE = 56
 
 
+def environment_water(params, ctx: FrameContext) -> float:
+    """The scene environment's water plane height (world y): what a layer's water level
+    and the default world river default to."""
+    return float(ctx.environment.water)
+
+
+def water_level_field():
+    """The `water_level` parameter of the effects drawn on the water plane in world space."""
+    return number(None, "world space: water plane height", -1e6, 1e6, units="m",
+                  world=derived(environment_water, "the environment's water"))
+
+
+def _frame_bank(shares) -> tuple:
+    """Control points as shares of the frame's width and height."""
+    return tuple((frame(x, "width"), frame(y, "height")) for x, y in shares)
+
+
+def _water_bank(bank, ctx: FrameContext) -> tuple:
+    """World control points (x, z) put on the environment's water plane."""
+    level = float(ctx.environment.water)
+    return tuple((x, level, z) for x, z in bank)
+
+
+def _median_width(params) -> float:
+    """The median distance between the banks' samples."""
+    return _median_distance(tuple(map(tuple, params.left_bank)), tuple(map(tuple, params.right_bank)), params.samples)
+
+
+@functools.lru_cache(maxsize=64)   # banks stay put in most shots, and defaults are resolved every frame
+def _median_distance(left_bank: tuple, right_bank: tuple, samples: int) -> float:
+    both = spline_points(np.array([left_bank, right_bank], dtype=np.float64), samples)
+    return float(np.median(np.linalg.norm(both[0] - both[1], axis=-1)))
+
+
+_WORLD_BANKS_WORDS = "a river on the environment's water plane, from 50 m away to just below the default camera"
+
+
 @dataclass(frozen=True)
 class RiverParams:
     """Flowing water between two banks: travelling waves, vertical waves, caps and foam."""
 
-    left_bank: tuple | None = points(None, "left bank control points, upstream first (default: a river "
-                                     "winding down the frame)")
-    right_bank: tuple | None = points(None, "right bank control points, upstream first")
+    left_bank: tuple = points(_frame_bank(_DEFAULT_LEFT), "left bank control points, upstream first",
+                              world=derived(lambda p, ctx: _water_bank(_DEFAULT_WORLD_LEFT, ctx), _WORLD_BANKS_WORDS))
+    right_bank: tuple = points(_frame_bank(_DEFAULT_RIGHT), "right bank control points, upstream first",
+                               world=derived(lambda p, ctx: _water_bank(_DEFAULT_WORLD_RIGHT, ctx), _WORLD_BANKS_WORDS))
     samples: int = integer(240, "bank samples (source BdN); more = finer per-frame motion", 16, 5000, animatable=False)
     wavelength: int = integer(12, "bank samples between horizontal waves (source WLG); HrzN = samples / "
                               "wavelength", 2, 1000, units="samples", animatable=False)
@@ -131,9 +147,9 @@ class RiverParams:
                          0, 1)
     style: str = choice("plain", ("plain", "gradient"), "plain: light water, dark wave lines; gradient: "
                         "bands shaded light to dark, no vertical waves")
-    line_width: float | None = number(None, "horizontal wave line width (default: relative to the frame; world "
-                                      "space: metres, default 3% of the river width)",
-                                      0, 200, low_open=True, units="px", optional=True)
+    line_width: float = number(frame(0.0062), "horizontal wave line width (world space: metres)", 0, 200,
+                               low_open=True, units="px",
+                               world=derived(lambda p, ctx: 0.03 * _median_width(p), "3% of the median river width"))
     water: Color = color("#8cc4ea", "water fill (plain style)")
     wave: Color = color("#1d4f8c", "horizontal and vertical wave lines")
     cap: Color = color("#ffffff", "white caps")
@@ -161,16 +177,8 @@ class _Banks:
     spacing: float               # mean px per bank sample
     local: np.ndarray | None = None   # world space: (samples + 2 margin, 1) px per sample there
     scale: np.ndarray | None = None   # world space: (samples + 2 margin, 1) px per metre there
-    line_width: float | None = None   # world space: default wave line width, metres
     depth: np.ndarray | None = None   # world space: (samples + 2 margin, 1) nearer bank's depth
     near: float = 0.0                 # world space: depth below which the river is not drawn
-
-
-def water_height(ctx: FrameContext, override: float | None = None) -> float:
-    """The water plane's world y: a layer's own value, else the scene environment's."""
-    if override is not None:
-        return override
-    return float(ctx.environment.water) if ctx.environment is not None else 0.0
 
 
 def _extend(samples: np.ndarray, margin: int) -> np.ndarray:
@@ -183,13 +191,7 @@ def _extend(samples: np.ndarray, margin: int) -> np.ndarray:
 
 def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
     """Banks sampled in world space, then projected: the 2D model runs on the projection."""
-    if params.left_bank is None:
-        level = water_height(ctx)
-        left_world, right_world = ([(x, level, z) for x, z in bank] for bank in (_DEFAULT_WORLD_LEFT,
-                                                                                  _DEFAULT_WORLD_RIGHT))
-    else:
-        left_world, right_world = params.left_bank, params.right_bank
-    both = spline_points(np.array([left_world, right_world], dtype=np.float64), params.samples)
+    both = spline_points(np.array([params.left_bank, params.right_bank], dtype=np.float64), params.samples)
     margin = params.wavelength + 2
     world = np.stack([_extend(samples, margin) for samples in both])
     screen, depth, _ = ctx.camera.project(world, ctx.width, ctx.height)
@@ -204,10 +206,9 @@ def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
     real = screen[:, margin:margin + params.samples]
     shown = _longest_run(nearer[margin:margin + params.samples] > near)
     pick = np.unique(np.linspace(shown.start, shown.stop - 1, min(_WORLD_OUTLINE_POINTS, len(shown))).astype(int))
-    river_width = float(np.median(np.linalg.norm(both[0] - both[1], axis=-1)))
     spacing = float(np.linalg.norm(np.diff(real, axis=1), axis=-1).sum(axis=1).mean() / (params.samples - 1))
     return _Banks(real[0, pick], real[1, pick], screen[0], screen[1], margin, spacing, local, scale,
-                  0.03 * river_width, nearer[:, None], near)
+                  nearer[:, None], near)
 
 
 def _longest_run(mask: np.ndarray) -> range:
@@ -231,12 +232,8 @@ def _spacing_at(banks: _Banks, positions: np.ndarray):
 def _banks(params: RiverParams, ctx: FrameContext) -> _Banks:
     if ctx.space == "world":
         return _world_banks(params, ctx)
-    size = np.array([ctx.width, ctx.height], dtype=np.float64)
-    if params.left_bank is None:
-        left_points, right_points = np.array(_DEFAULT_LEFT) * size, np.array(_DEFAULT_RIGHT) * size
-    else:
-        left_points, right_points = np.array(params.left_bank), np.array(params.right_bank)
-    return _screen_banks(left_points, right_points, params.samples, params.wavelength + 2)
+    return _screen_banks(np.array(params.left_bank), np.array(params.right_bank), params.samples,
+                         params.wavelength + 2)
 
 
 # Screen banks by (control points, samples, margin): banks stay put in most shots, and
@@ -342,14 +339,13 @@ def _envelopes(params: RiverParams, positions: np.ndarray) -> tuple[np.ndarray, 
     return downstream, upstream * np.clip((positions - (last - reach)) / wavelength, 0.0, 1.0)
 
 
-def _stroke_width(params: RiverParams, ctx: FrameContext, waves: _Waves, reference: float, banks: _Banks,
+def _stroke_width(params: RiverParams, waves: _Waves, reference: float, banks: _Banks,
                   rows=slice(None)) -> np.ndarray:
     if waves.scale is not None:   # world space: metres times the camera's px per metre at each wave
-        base = params.line_width if params.line_width is not None else banks.line_width
         median = float(np.median(banks.scale))
-        return base * np.clip(waves.scale[rows], _WORLD_LINE_RANGE[0] * median, _WORLD_LINE_RANGE[1] * median)
-    base = params.line_width if params.line_width is not None else 0.0062 * ctx.size
-    return base * np.clip(waves.widths[rows] / reference, 0.45, 1.6)
+        return params.line_width * np.clip(waves.scale[rows], _WORLD_LINE_RANGE[0] * median,
+                                           _WORLD_LINE_RANGE[1] * median)
+    return params.line_width * np.clip(waves.widths[rows] / reference, 0.45, 1.6)
 
 
 def _band(upper: np.ndarray, lower: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -373,13 +369,13 @@ def _banks_group(params: RiverParams, ctx: FrameContext, banks: _Banks) -> Group
     vertices, codes = cubic_subpaths(beziers)
     width = 0.009 * ctx.size
     if banks.scale is not None:
-        width = 1.5 * (params.line_width or banks.line_width) * float(np.median(banks.scale))
+        width = 1.5 * params.line_width * float(np.median(banks.scale))
     stroke = Stroke(params.bank, width)
     return Group("banks", (Path("bank-lines", vertices, codes, None, stroke),))
 
 
-def _horizontal_group(params, ctx, waves: _Waves, reference: float, banks: _Banks) -> Group:
-    widths = _stroke_width(params, ctx, waves, reference, banks)
+def _horizontal_group(params, waves: _Waves, reference: float, banks: _Banks) -> Group:
+    widths = _stroke_width(params, waves, reference, banks)
     beziers = catmull_rom_beziers(waves.control)
     children = []
     for index in np.flatnonzero(waves.envelope[:-1] > 0):
@@ -419,7 +415,7 @@ def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float, 
     middle = 0.5 * (starts + ends) + sideways * (bend * waves.envelope[visible][:, None])[..., None] * lengths
     arcs = np.stack([starts, middle, ends], axis=2)[shown]
     vertices, codes = cubic_subpaths(catmull_rom_beziers(arcs))
-    width = 0.6 * float(np.median(_stroke_width(params, ctx, waves, reference, banks, visible)))
+    width = 0.6 * float(np.median(_stroke_width(params, waves, reference, banks, visible)))
     return Group("vertical-waves", (Path("vertical-wave-lines", vertices, codes, None,
                                          Stroke(params.wave, width)),))
 
@@ -547,9 +543,7 @@ def _debug_group(banks: _Banks, waves: _Waves) -> Group:
 def cost(params: RiverParams, ctx: FrameContext) -> float:
     """Elements of a frame: per wave its line, vertical waves, caps and their foam; the banks."""
     waves = params.samples / params.wavelength + 4
-    banks = len(params.left_bank) if params.left_bank is not None else len(_DEFAULT_LEFT)
-    if ctx.space == "world":
-        banks = _WORLD_OUTLINE_POINTS
+    banks = _WORLD_OUTLINE_POINTS if ctx.space == "world" else len(params.left_bank)
     fine = _FINE * (params.wave_samples - 1) + 1
     stretch_share = 0.15 + 0.3 * params.cap_size
     stretch = int(round(stretch_share * (fine - 2))) + 1
@@ -559,8 +553,8 @@ def cost(params: RiverParams, ctx: FrameContext) -> float:
         per_wave += 7 * (params.wave_samples - 2) * params.vertical_density
     else:
         per_wave += 21
-    width = params.line_width if params.line_width is not None else 0.0062 * ctx.size
-    line_area = (ctx.width + ctx.height) * (width if ctx.space == "screen" else 2.5 * width * ctx.size)
+    width = params.line_width if ctx.space == "screen" else 2.5 * params.line_width * ctx.size
+    line_area = (ctx.width + ctx.height) * width
     return waves * per_wave + 12 * banks + _cost.painted(waves, line_area, ctx) + _cost.painted(1, math.inf, ctx)
 
 
@@ -579,7 +573,7 @@ def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
     parts = [
         _banks_group(params, ctx, banks),
         water,
-        _horizontal_group(params, ctx, waves, reference, banks),
+        _horizontal_group(params, waves, reference, banks),
         _vertical_group(params, ctx, waves, seeds.child("vertical"), reference, banks),
         _caps_group(params, caps),
         _foam_group(params, ctx, caps, seeds.child("foam")),

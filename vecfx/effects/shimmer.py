@@ -1,41 +1,11 @@
-"""Shimmering light on a moving water surface (EFFECTS.md §2.4).
+"""Shimmering light on a moving water surface: sunlight or moonlight glittering.
 
-No mark moves: frame coherence lives in the distribution. As a hand animator does, the
-model paints cels of random light marks and cross-dissolves each into the next, every
-dissolve lasting between `mix` frames; the two cels being mixed are the groups `cel-a`
-(outgoing, opacity 1 - w) and `cel-b` (incoming, opacity w), so the opacities sum to 1.
-
-Marks (brush strokes, vecfx.brush.stroke_outline, on short level skeletons):
-- `stylish`: a sinusoid line (1–2 cycles, random phase) with a leaf-shaped width;
-- `stylish-ripple`: a level stroke whose upper width is the ripple's inner-width profile
-  (concatenated sinusoid units, see ripples.sinusoid_units) under a leaf taper, with a
-  thin flat underside;
-- `realistic`: level strokes with separate up and down widths, both sinusoid units
-  under a leaf taper, lengths varied by `length_jitter`.
-Distribution: horizontal uniform over `area`; vertical `uniform`, or `perspective`:
-mark size grows linearly from `far_scale` at the top of the area to 1 at the bottom, and
-the density per unit area falls as 1 / size², so spacing grows with size toward the
-viewer. Rows are drawn by the inverse CDF of that density (closed form). `density` is
-marks per (0.1 × the frame's shorter side)² at full size, so a frame of any size looks
-the same.
-
-Random access (cel timing). Cel c dissolves into c + 1 over m_c frames, back to back.
-Finding the cel at frame t needs B_c = m_0 + ... + m_{c-1}, which would mean summing
-from the first cel. Instead mix lengths come in blocks of four: two integers a, b drawn
-in [mix_low, mix_high], their partners mix_low + mix_high - a and - b, the four in an
-order drawn from the block's hash. Every m_c is in the range (each is uniform there), a
-block always lasts 2 (mix_low + mix_high) frames, so the block holding t is found by a
-division and the cel by at most four steps inside it: any frame is computed alone.
-
-World space (`space = "world"`): `area` is [x0, z0, x1, z1], a rectangle of the water
-plane y = `water_level` (default: the environment's `water`; default area
-[-15, 2, 15, 40] m). Marks are spread uniformly over it (`density` marks per m²; the
-`vertical` distribution is not used: perspective comes from the camera), their level
-skeletons laid along `heading` (degrees in the water plane, 0 = world +x) with the
-stylish sinusoid's lift across it in the plane, `length` and `thickness` in metres
-(defaults 0.6 and 0.07); the skeletons are projected and the widths scaled by the
-camera's px per metre at each guiding point. Marks off screen or behind the camera are
-dropped.
+No mark moves: as a hand animator does, the model paints cels of random light marks
+(short brush strokes, of three kinds) spread over an area and cross-dissolves each cel
+into the next, every dissolve a random whole number of frames found by random access
+(groups `cel-a`, outgoing, and `cel-b`, incoming, whose opacities sum to 1). In world
+space the marks lie on the water plane and are projected by the camera. The model, its
+rules and the source's names: docs/models.md, section shimmer.
 """
 
 from __future__ import annotations
@@ -53,8 +23,8 @@ from ..display import Color, Group, Path
 from . import _cost
 from ._tracks import on_screen
 from .base import FrameContext, register
-from ..params import choice, color, interval, number, numbers
-from .river import water_height
+from ..params import choice, color, frame, interval, number, numbers
+from .river import water_level_field
 from .ripples import sinusoid_units
 
 _GUIDES = 12
@@ -89,14 +59,16 @@ class ShimmerParams:
 
     kind: str = choice("stylish", ("stylish", "stylish-ripple", "realistic"), "mark type: sinusoid lines, "
                        "ripple-profile strokes, or realistic up/down-width strokes")
-    area: tuple | None = numbers(None, "[x0, y0, x1, y1] where marks go (default: the lower 55% of the frame)",
-                                 -1e6, 1e6, optional=True, min_items=4, max_items=4, units="px")
+    area: tuple = numbers((0.0, frame(0.45, "height"), frame(1.0, "width"), frame(1.0, "height")),
+                          "[x0, y0, x1, y1] where marks go (world space: [x0, z0, x1, z1] on the water plane, "
+                          "metres)", -1e6, 1e6, min_items=4, max_items=4, units="px",
+                          world=(-15.0, 2.0, 15.0, 40.0))
     density: float = number(0.9, "marks per (0.1 × frame's shorter side)² at full size", 0, 100)
-    length: float | None = number(None, "mean mark length at full size (default: relative to the frame)", 0, 1e4,
-                                  low_open=True, units="px", optional=True)
+    length: float = number(frame(0.07), "mean mark length at full size", 0, 1e4, low_open=True, units="px",
+                           world=0.6)
     length_jitter: float = number(0.45, "mark length variation, share of the mean", 0, 0.95)
-    thickness: float | None = number(None, "largest mark width at full size (default: relative to the frame)",
-                                     0, 1e3, low_open=True, units="px", optional=True)
+    thickness: float = number(frame(0.009), "largest mark width at full size", 0, 1e3, low_open=True, units="px",
+                              world=0.07)
     vertical: str = choice("perspective", ("uniform", "perspective"), "vertical distribution: uniform, or "
                            "perspective (size and spacing grow toward the viewer)")
     far_scale: float = number(0.3, "perspective: mark size at the top of the area, share of the size at the "
@@ -105,8 +77,7 @@ class ShimmerParams:
     light: Color = color("#fff6d8", "mark colour")
     heading: float = number(0.0, "world space: mark direction in the water plane, degrees (0 = +x)", -360, 360,
                             units="deg")
-    water_level: float | None = number(None, "world space: water plane height (default: the environment's "
-                                       "water)", -1e6, 1e6, units="m", optional=True)
+    water_level: float | None = water_level_field()
 
     def __post_init__(self):
         if self.area is not None:
@@ -143,15 +114,6 @@ def cel_at(seeds: Seeds, low: int, high: int, frame: float) -> tuple[int, float]
 
 # --- marks -------------------------------------------------------------------------------
 
-def _area(params: ShimmerParams, ctx: FrameContext) -> np.ndarray:
-    """Where marks go: [x0, y0, x1, y1] px, or in world space [x0, z0, x1, z1] metres of the water plane."""
-    if params.area is not None:
-        return np.array(params.area, dtype=np.float64)
-    if ctx.space == "world":
-        return np.array([-15.0, 2.0, 15.0, 40.0])
-    return np.array([0.0, 0.45 * ctx.height, float(ctx.width), float(ctx.height)])
-
-
 def _rows(params: ShimmerParams, draws: np.ndarray, world: bool) -> tuple[np.ndarray, np.ndarray]:
     """(v in [0, 1] top to bottom, size scale k) by the inverse CDF of density ∝ 1 / k²
     (uniform in world space, where perspective comes from the camera)."""
@@ -164,7 +126,8 @@ def _rows(params: ShimmerParams, draws: np.ndarray, world: bool) -> tuple[np.nda
     return (k - a) / (1.0 - a), k
 
 
-def _count(params: ShimmerParams, ctx: FrameContext, area: np.ndarray) -> int:
+def _count(params: ShimmerParams, ctx: FrameContext) -> int:
+    area = params.area
     if ctx.space == "world":   # marks per square metre
         return int(round(params.density * (area[2] - area[0]) * (area[3] - area[1])))
     unit = (0.1 * ctx.size) ** 2
@@ -185,17 +148,16 @@ def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
     """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks, in px (world
     space: laid on the water plane in metres, then projected)."""
     world = ctx.space == "world"
-    area = _area(params, ctx)
-    count = _count(params, ctx, area)
+    area = np.array(params.area, dtype=np.float64)
+    count = _count(params, ctx)
     if count == 0:
         return None
     ids = mark_ids(cel, count)
     v, k = _rows(params, seeds.uniform(ids, _MarkStream.ROW), world)
     x = area[0] + seeds.uniform(ids, _MarkStream.X) * (area[2] - area[0])
     y = area[1] + v * (area[3] - area[1])
-    mean = params.length if params.length is not None else (0.6 if world else 0.07 * ctx.size)
-    length = mean * k * (1.0 + params.length_jitter * seeds.rnd(ids, _MarkStream.LENGTH))
-    thick = (params.thickness if params.thickness is not None else (0.07 if world else 0.009 * ctx.size)) * k
+    length = params.length * k * (1.0 + params.length_jitter * seeds.rnd(ids, _MarkStream.LENGTH))
+    thick = params.thickness * k
     s = np.linspace(0.0, 1.0, _GUIDES)
     along = (s[None, :] - 0.5) * length[:, None]
     leaf = np.sin(np.pi * s)[None, :]
@@ -222,7 +184,7 @@ def _project_marks(params: ShimmerParams, ctx: FrameContext, x, z, along, lift, 
     heading = np.radians(params.heading)
     direction, across = np.array([np.cos(heading), np.sin(heading)]), np.array([-np.sin(heading), np.cos(heading)])
     plane = np.stack([x, z], axis=-1)[:, None, :] + along[..., None] * direction + lift[..., None] * across
-    level = np.full(plane.shape[:-1], water_height(ctx, params.water_level))
+    level = np.full(plane.shape[:-1], params.water_level)
     screen, depth, visible = ctx.camera.project(np.stack([plane[..., 0], level, plane[..., 1]], axis=-1),
                                                 ctx.width, ctx.height)
     margin = 0.1 * ctx.size
@@ -253,13 +215,12 @@ def _crest_heading(environment) -> float:
 
 def cost(params: ShimmerParams, ctx: FrameContext) -> float:
     """Elements of a frame: two cels of marks, each an outline of 2 (_GUIDES - 1) + 4 Béziers."""
-    count = _count(params, ctx, _area(params, ctx))
+    count = _count(params, ctx)
     vertices = 3 * (2 * (_GUIDES - 1) + 4) + 2
     if ctx.space == "world":
         length, thickness = 0.05 * ctx.size, 0.01 * ctx.size      # metres on screen: follows the camera
     else:
-        length = params.length if params.length is not None else 0.07 * ctx.size
-        thickness = params.thickness if params.thickness is not None else 0.009 * ctx.size
+        length, thickness = params.length, params.thickness
     return _cost.outlines(2 * count, vertices, length * thickness, ctx)
 
 
