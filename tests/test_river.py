@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from vecfx.display import CUBIC, MOVE
-from vecfx.render import frame_to_json
 from vecfx.geometry import resample_polyline, sample_beziers
+from vecfx.render import frame_to_json
 
 from helpers import assert_renderers_agree
 

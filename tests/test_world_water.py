@@ -8,10 +8,10 @@ import pytest
 
 import vecfx
 from vecfx.camera import Camera
-from vecfx.render import frame_to_json
-from vecfx.effects.reflection import ReflectionParams, world_base, _lights
+from vecfx.effects.reflection import ReflectionParams, _lights, world_base
 from vecfx.geometry import spline_points
 from vecfx.params import resolve_defaults
+from vecfx.render import frame_to_json
 
 from helpers import effect_scene
 

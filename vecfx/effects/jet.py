@@ -11,9 +11,8 @@ and the source's names: docs/models.md, section jet.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import warnings
+from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
@@ -21,10 +20,9 @@ import numpy as np
 from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points, teardrop_beziers
+from ..params import color, derived, frame, integer, number, point, points as point_list
 from . import _cost
 from .base import FrameContext, check_travel, register
-from ..params import color, derived, frame, integer, number, point
-from ..params import points as point_list
 
 _WAVE_POINTS = 7          # control points across the jet per wave
 _WAVE_DROPS = 2           # drop candidates carried by each wave
@@ -302,7 +300,8 @@ def _waves_group(params, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
     low = np.floor(along).astype(np.int64)
     weight = (along - low)[..., None]
     heads = waves.curves[rows, low] * (1 - weight) + waves.curves[rows, low + 1] * weight
-    tangent = sample_rows(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape)) * np.sign(params.speed or 1)
+    tangent = (sample_rows(jet.tangents, np.broadcast_to(waves.positions[:, None], along.shape))
+               * np.sign(params.speed or 1))
     length = (np.reshape(_drop_length(params, jet, waves.positions), (-1, 1))
               * seeds.uniform(identity, _WaveStream.DROP_LENGTH, 0.4, 0.8) * waves.alpha[:, None])
     drops = _drop_paths(params, jet, "wave-drops", heads[shown], length[shown],

@@ -19,10 +19,23 @@ import numpy as np
 from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers
+from ..params import (
+    Item,
+    Reach,
+    choice,
+    color,
+    derived,
+    frame,
+    integer,
+    interval,
+    item_list,
+    number,
+    point,
+    record_field,
+    table,
+)
 from . import _cost
 from .base import FrameContext, register
-from ..params import (Item, Reach, choice, color, derived, frame, integer, interval, item_list, number, point,
-                      record_field, table)
 from .river import water_level_field
 
 _GRADIENT_STOPS = 7
@@ -161,9 +174,9 @@ def world_base(params: ReflectionParams, ctx: FrameContext, lights: tuple[Item, 
     drop = camera[1] - mirrors[:, 1]
     sees = (camera[1] > level + 1e-6) & (drop > 1e-6)
     t = np.where(sees, (camera[1] - level) / np.where(sees, drop, 1.0), 0.0)[:, None]
-    specular = np.where(sees[:, None], camera + t * (mirrors - camera), feet + (camera * [1, 0, 1] + [0, level, 0] - feet) / 3)
-    # Never past 85% of the way to the camera's foot (the band would swamp the lens).
     ground = camera * [1, 0, 1] + [0, level, 0]
+    specular = np.where(sees[:, None], camera + t * (mirrors - camera), feet + (ground - feet) / 3)
+    # Never past 85% of the way to the camera's foot (the band would swamp the lens).
     limit = 0.85 * np.linalg.norm(ground - feet, axis=-1) / np.maximum(np.linalg.norm(specular - feet, axis=-1), 1e-9)
     ends = feet + np.minimum(params.reach, limit)[:, None] * (specular - feet)
     given = np.array([light.end is not None for light in lights])

@@ -20,10 +20,9 @@ from ..brush import stroke_outline
 from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, Path, cubic_subpaths
 from ..geometry import catmull_rom_beziers, ellipse_beziers, spline_points
+from ..params import choice, color, derived, flag, frame, integer, number, point, points as point_list
 from . import _cost
 from .base import FrameContext, register
-from ..params import choice, color, derived, flag, frame, integer, number, point
-from ..params import points as point_list
 from .river import water_level_field
 
 _RING_GUIDES = 120       # guiding points of a closed ripple

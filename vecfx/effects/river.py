@@ -18,12 +18,11 @@ from enum import IntEnum
 import numpy as np
 
 from ..control import NOISE_MAX_SLOPE, Seeds, combine_ids
-from ..display import (CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, Stroke,
-                       cubic_subpaths)
+from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points
+from ..params import choice, color, derived, frame, integer, interval, number, points
 from . import _cost
 from .base import FrameContext, check_travel, register
-from ..params import choice, color, derived, frame, integer, interval, number, points
 
 _DEFAULT_WORLD_LEFT = ((-5.0, 50.0), (-1.5, 30.0), (-4.5, 16.0), (-2.5, 7.0), (-4.5, 0.0), (-5.5, -6.0))
 _DEFAULT_WORLD_RIGHT = ((2.0, 50.0), (5.0, 30.0), (2.5, 16.0), (4.0, 7.0), (2.5, 0.0), (3.5, -6.0))

@@ -20,12 +20,12 @@ import numpy as np
 from ..brush import stroke_outline
 from ..control import Seeds, combine_ids
 from ..display import Color, Group, Path
+from ..params import choice, color, frame, interval, number, numbers
 from . import _cost
 from ._tracks import on_screen
 from .base import FrameContext, register
-from ..params import choice, color, frame, interval, number, numbers
-from .river import water_level_field
 from .ripples import sinusoid_units
+from .river import water_level_field
 
 _GUIDES = 12
 _BLOCK = 4
