@@ -253,7 +253,8 @@ def test_shimmer_world_skin_is_the_screen_skin_of_its_projection(kind):
 
 
 def test_world_water_levels_default_to_the_environments_water():
-    """Declared on the field: world layers take the environment's water, screen layers none."""
+    """Declared on the field: world layers take the environment's water; screen layers,
+    which do not use it, keep the plain default."""
     from vecfx.effects.ripples import RipplesParams
     from vecfx.effects.river import RiverParams
     from vecfx.effects.shimmer import ShimmerParams
@@ -263,7 +264,7 @@ def test_world_water_levels_default_to_the_environments_water():
     screen = scene.context(scene.add("ripples", name="screen ripples"), 0)
     for params in (RipplesParams(), ShimmerParams(), ReflectionParams()):
         assert resolve_defaults(params, world).water_level == 0.75
-        assert resolve_defaults(params, screen).water_level is None
+        assert resolve_defaults(params, screen).water_level == 0.0
     assert resolve_defaults(RipplesParams(water_level=-1.0), world).water_level == -1.0
     river = resolve_defaults(RiverParams(), world)
     assert {y for _, y, _ in river.left_bank + river.right_bank} == {0.75}

@@ -116,9 +116,11 @@ class JetParams:
 
     def __post_init__(self):
         check_travel(self.speed, self.wavelength, self.samples)
-        if self.skeleton_end is not None and self.points is None:
+        if self.skeleton_end is None:
+            return
+        if self.points is None:
             raise ValueError("skeleton_end: needs `points` to blend from")
-        if self.skeleton_end is not None and len(self.skeleton_end) != len(self.points):
+        if len(self.skeleton_end) != len(self.points):
             raise ValueError(f"skeleton_end: must have as many points as `points` ({len(self.points)}), "
                              f"got {len(self.skeleton_end)}")
 

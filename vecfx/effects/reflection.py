@@ -109,7 +109,7 @@ class ReflectionParams:
     start_point: tuple | None = point(None, "single light: where the reflection starts (the light's foot; world "
                                       "space: the lamp); named so as not to clash with a layer's start frame")
     end_point: tuple | None = point(None, "single light: where it ends, toward the viewer")
-    lights: tuple | None = table(derived(_default_lights, "three lights on a far bank (none with start_point)"),
+    lights: tuple = table(derived(_default_lights, "three lights on a far bank (none with start_point)"),
                                  LIGHTS_DOC, validate_lights,
                                  world=derived(_default_lights, "three lamps on a far embankment (none with "
                                                "start_point)"))
@@ -122,7 +122,7 @@ class ReflectionParams:
     position_jitter: float = number(0.35, "short line position jitter, share of their spacing (source "
                                     "V(StLineP))", 0, 0.49)
     repeat: float = number(0.15, "chance a short line repeats the previous side instead of alternating", 0, 1)
-    width: tuple | None = interval((0.014, 0.085), "band width at start and end, share of the frame's shorter "
+    width: tuple = interval((0.014, 0.085), "band width at start and end, share of the frame's shorter "
                                    "side (per-light `width` in the table is in px)", 0, 1)
     period: float = number(10.0, "frames per cell of the slow noise that ripples the band; 0 freezes it", 0, 1000,
                            units="frames")
@@ -136,7 +136,7 @@ class ReflectionParams:
                                 "unset: across each base line)", units="")
     world_width: tuple = interval((0.2, 0.5), "world space: band width at the lamp's foot and at the end", 0,
                                   1e4, units="m")
-    water_level: float | None = water_level_field()
+    water_level: float = water_level_field()
 
     def __post_init__(self):
         if self.end_point is not None and self.start_point is None:
@@ -234,7 +234,7 @@ def _paint(params: ReflectionParams, light: Item, start, end) -> LinearGradient:
     # Share of light colour: source cos(u pi/2) weights water at u=0; "end" mirrors it.
     weight = np.cos(u * np.pi / 2) if params.fade == "end" else 1.0 - np.cos(u * np.pi / 2)
     stops = tuple((float(s), water.mix(lit, float(w))) for s, w in zip(u, weight))
-    return LinearGradient(tuple(map(float, start)), tuple(map(float, end)), stops)
+    return LinearGradient((float(start[0]), float(start[1])), (float(end[0]), float(end[1])), stops)
 
 
 def _screen(ctx: FrameContext, points: np.ndarray) -> np.ndarray:

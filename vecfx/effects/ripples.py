@@ -67,7 +67,7 @@ class RipplesParams:
                                    "embankment shape: the wall's two end points; water on the right of first → "
                                    "second (world space: on the water plane)",
                                    world=((-8.0, 0.0, 8.0), (8.0, 0.0, 8.0)))
-    water_level: float | None = water_level_field()
+    water_level: float = water_level_field()
     outline: tuple | None = point_list(None, "closed waterline control points of an object of any shape (a "
                                        "ship); ripples follow it offset outward", min_items=3)
     object_radius: float = number(derived(lambda p, ctx: 0.035 * ctx.size if p.outline is None else 0.0,

@@ -88,7 +88,7 @@ def environment_water(params, ctx: FrameContext) -> float:
 
 def water_level_field():
     """The `water_level` parameter of the effects drawn on the water plane in world space."""
-    return number(None, "world space: water plane height", -1e6, 1e6, units="m",
+    return number(0.0, "world space: water plane height (screen layers do not use it)", -1e6, 1e6, units="m",
                   world=derived(environment_water, "the environment's water"))
 
 
@@ -320,6 +320,7 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
 def _near_fade(banks: _Banks, positions, entering, leaving):
     """Waves fade out over the depth range [near, 2 near]: shrinking from behind where the
     flow runs toward the camera, growing forward where it runs away (no backward motion)."""
+    assert banks.depth is not None, "world-space banks carry their depth"
     depth = _at(banks.depth, banks.margin, positions)[:, 0]
     fade = np.clip((depth - banks.near) / banks.near, 0.0, 1.0)
     toward = _at(banks.depth, banks.margin, positions + 1)[:, 0] < depth
@@ -341,6 +342,7 @@ def _envelopes(params: RiverParams, positions: np.ndarray) -> tuple[np.ndarray, 
 def _stroke_width(params: RiverParams, waves: _Waves, reference: float, banks: _Banks,
                   rows=slice(None)) -> np.ndarray:
     if waves.scale is not None:   # world space: metres times the camera's px per metre at each wave
+        assert banks.scale is not None, "world-space banks carry their scale"
         median = float(np.median(banks.scale))
         return params.line_width * np.clip(waves.scale[rows], _WORLD_LINE_RANGE[0] * median,
                                            _WORLD_LINE_RANGE[1] * median)

@@ -77,7 +77,7 @@ class ShimmerParams:
     light: Color = color("#fff6d8", "mark colour")
     heading: float = number(0.0, "world space: mark direction in the water plane, degrees (0 = +x)", -360, 360,
                             units="deg")
-    water_level: float | None = water_level_field()
+    water_level: float = water_level_field()
 
     def __post_init__(self):
         if self.area is not None:
