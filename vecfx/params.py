@@ -310,7 +310,8 @@ def point(default, doc, *, optional=True, dimension=2, units="px", follows_space
 
 def points(default, doc, *, optional=True, min_items=2, max_items=MAX_ITEMS, dimension=2, units="px",
            follows_space=True, world=None):
-    return _param(None if default is None else tuple(map(tuple, default)),
+    listed = default is None or isinstance(default, Derived)
+    return _param(default if listed else tuple(map(tuple, default)),
                   ParamSpec("points", doc, optional=optional, min_items=min_items, max_items=max_items,
                             dimension=dimension, units=units, follows_space=follows_space), world)
 

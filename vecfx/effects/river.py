@@ -92,9 +92,9 @@ def water_level_field():
                   world=derived(environment_water, "the environment's water"))
 
 
-def _frame_bank(shares) -> tuple:
-    """Control points as shares of the frame's width and height."""
-    return tuple((frame(x, "width"), frame(y, "height")) for x, y in shares)
+def _frame_bank(shares, ctx: FrameContext) -> tuple:
+    """Control points given as shares of the frame's width and height."""
+    return tuple((x * ctx.width, y * ctx.height) for x, y in shares)
 
 
 def _water_bank(bank, ctx: FrameContext) -> tuple:
@@ -114,6 +114,7 @@ def _median_distance(left_bank: tuple, right_bank: tuple, samples: int) -> float
     return float(np.median(np.linalg.norm(both[0] - both[1], axis=-1)))
 
 
+_BANKS_WORDS = "a river winding down the frame, from above its top to below its bottom"
 _WORLD_BANKS_WORDS = "a river on the environment's water plane, from 50 m away to just below the default camera"
 
 
@@ -121,9 +122,11 @@ _WORLD_BANKS_WORDS = "a river on the environment's water plane, from 50 m away t
 class RiverParams:
     """Flowing water between two banks: travelling waves, vertical waves, caps and foam."""
 
-    left_bank: tuple = points(_frame_bank(_DEFAULT_LEFT), "left bank control points, upstream first",
+    left_bank: tuple = points(derived(lambda p, ctx: _frame_bank(_DEFAULT_LEFT, ctx), _BANKS_WORDS),
+                              "left bank control points, upstream first",
                               world=derived(lambda p, ctx: _water_bank(_DEFAULT_WORLD_LEFT, ctx), _WORLD_BANKS_WORDS))
-    right_bank: tuple = points(_frame_bank(_DEFAULT_RIGHT), "right bank control points, upstream first",
+    right_bank: tuple = points(derived(lambda p, ctx: _frame_bank(_DEFAULT_RIGHT, ctx), _BANKS_WORDS),
+                               "right bank control points, upstream first",
                                world=derived(lambda p, ctx: _water_bank(_DEFAULT_WORLD_RIGHT, ctx), _WORLD_BANKS_WORDS))
     samples: int = integer(240, "bank samples (source BdN); more = finer per-frame motion", 16, 5000, animatable=False)
     wavelength: int = integer(12, "bank samples between horizontal waves (source WLG); HrzN = samples / "
