@@ -33,5 +33,9 @@ def test_the_worked_example_effect_draws(monkeypatch):
     assert group.name == "bubbles"
     dots = group.children[0]
     assert len(dots.centers) > 5 and np.isfinite(dots.centers).all()
-    # The defaults the page declares are what the effect drew with.
-    assert np.all(dots.centers[:, 1] <= 0.9 * 240 + 1e-9)
+    # The defaults the page declares are what the effect drew with: the same frame with
+    # those values given explicitly is the same drawing.
+    explicit = vecfx.Scene(width=320, height=240, frames=60)
+    explicit.add("bubbles", source=(0.5 * 320, 0.9 * 240), height=0.7 * 240, radius=0.7 * 240 / 60)
+    given = explicit.frame(40).root.children[0].children[0].children[0]
+    assert np.array_equal(given.centers, dots.centers) and np.array_equal(given.radii, dots.radii)

@@ -1,5 +1,5 @@
-"""The layers hold: each package imports only the packages below it (geometry, control,
-params <- display <- brush <- effects <- scene <- output <- cli; render on display only),
+"""The layers hold: each package imports only the packages below it (geometry, control <-
+display <- params <- brush <- effects <- scene <- output <- cli; render on display only),
 nothing below the command line imports it, and the library packages parse no arguments."""
 
 import ast

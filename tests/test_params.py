@@ -1,6 +1,5 @@
 """The parameter schema: declared defaults resolved before draw, records, words."""
 
-import dataclasses
 from dataclasses import dataclass
 
 import pytest
@@ -8,7 +7,7 @@ import pytest
 import vecfx
 from vecfx import effects
 from vecfx.control import Seeds
-from vecfx.effects.base import FrameContext
+from vecfx.effects.base import FrameContext, register
 from vecfx.params import (
     ParamError,
     derived,
@@ -19,7 +18,6 @@ from vecfx.params import (
     record_field,
     resolve_defaults,
     specs,
-    validate_value,
 )
 
 
@@ -96,7 +94,50 @@ def test_record_errors_reach_the_scene_with_the_layer_key():
         scene.add("strokes", strokes=[{"points": [[0, 0], [50, 50]], "width": -1}])
 
 
-def test_one_declaration_serves_python_and_scene_files():
-    spec = specs(_Bubbles)["height"]
-    assert validate_value(spec, "params.height", 12) == 12.0
-    assert dataclasses.fields(_Bubbles)[0].default is None
+def test_the_registry_hands_draw_cost_and_frame_key_concrete_values(monkeypatch):
+    """A probe effect records what it is given: never an unset declared default."""
+    seen = []
+
+    def record(params, ctx):
+        seen.append((params.height, params.radius, params.source))
+        return 0.0
+
+    @dataclass(frozen=True)
+    class _Probe:
+        height: float = number(frame(0.7, "height"), "column height", 0, 1e6, units="px")
+        radius: float = number(derived(lambda p, ctx: p.height / 60, "height / 60"), "radius", 0, 1e6, units="px")
+        source: tuple = point((frame(0.5, "width"), frame(0.9, "height")), "where bubbles start")
+
+    def draw(params, ctx):
+        record(params, ctx)
+        return [vecfx.display.Group("probe")]
+
+    monkeypatch.setitem(effects.base.registry(), "probe", None)
+    register("probe", _Probe, parts=("probe",), cost=record, frame_key=record)(draw)
+    scene = vecfx.Scene(width=400, height=300, frames=2)
+    scene.add("probe")
+    scene.frame(1)
+    expected = (0.7 * 300, 0.7 * 300 / 60, (0.5 * 400, 0.9 * 300))
+    assert seen and all(values == expected for values in seen)
+    assert len(seen) >= 3      # the scene's cost check, the frame key and the drawing
+
+
+def test_record_keys_may_derive_their_default_from_keys_before_them():
+    shapes = item_list("solids", {"shape": record_field("choice", required=True, choices=("box", "ball")),
+                                  "color": record_field("color", default=derived(
+                                      lambda item, _: vecfx.Color.parse("#a52" if item.shape == "box" else "#fff"),
+                                      "by shape"))})
+    box, ball, red = shapes([{"shape": "box"}, {"shape": "ball"}, {"shape": "ball", "color": "red"}])
+    assert (box.color, ball.color, red.color) == (vecfx.Color.parse("#a52"), vecfx.Color.parse("#fff"),
+                                                  vecfx.Color.parse("red"))
+
+
+def test_records_made_under_other_keys_are_checked_again():
+    screen = item_list("lights", {"start": record_field("point", required=True)})
+    world = item_list("lights", {"position": record_field("point", required=True, dimension=3)})
+    made = screen([{"start": [1, 2]}])
+    assert screen(made) is made
+    with pytest.raises(ValueError, match="lights: must be a list of 1"):
+        screen(())
+    with pytest.raises(ValueError, match=r"lights\[0\]\.start: unknown key"):
+        world(made)

@@ -99,7 +99,7 @@ class ParamSpec:
     low_open: bool = False          # low itself excluded (e.g. "> 0")
     choices: tuple[str, ...] = ()
     units: str = ""
-    optional: bool = False          # None allowed: the effect picks a frame-relative value
+    optional: bool = False          # None allowed: a declared default fills it, or unset is a mode
     animatable: bool = True
     min_items: int = 0
     max_items: int = MAX_ITEMS
@@ -144,7 +144,7 @@ class ParamSpec:
         if self.kind == "text":
             return "a string"
         if self.kind == "table":
-            return self.doc
+            return "a table as described above"
         bounds = self.bounds_text()
         what = {"integer": "an integer", "number": "a number", "interval": "[low, high] with low <= high",
                 "numbers": f"a list of {self.min_items} to {self.max_items} numbers"}[self.kind]
@@ -310,8 +310,8 @@ def point(default, doc, *, optional=True, dimension=2, units="px", follows_space
 
 def points(default, doc, *, optional=True, min_items=2, max_items=MAX_ITEMS, dimension=2, units="px",
            follows_space=True, world=None):
-    listed = default is None or isinstance(default, Derived)
-    return _param(default if listed else tuple(map(tuple, default)),
+    as_given = default is None or isinstance(default, Derived)
+    return _param(default if as_given else tuple(map(tuple, default)),
                   ParamSpec("points", doc, optional=optional, min_items=min_items, max_items=max_items,
                             dimension=dimension, units=units, follows_space=follows_space), world)
 
@@ -573,8 +573,6 @@ def track_values_for_interpolation(track: Track, spec: ParamSpec) -> Track:
     return Track(tuple((f, np.array(v.rgba)) for f, v in track.keys), track.easing)
 
 
-
-
 # --- records: lists of tables (strokes, polygons, solids, lights) -------------------------
 
 def record_field(kind: str, doc: str = "", *, required: bool = False, default=None, low=None, high=None,
@@ -656,7 +654,9 @@ def item_list(label: str, fields: Mapping[str, ParamSpec], check: Callable[[Item
     `check(item, where)` may add cross-key rules (raise ValueError naming `where`)."""
 
     def validate(value, reach: Reach | None = None) -> tuple[Item, ...]:
-        if isinstance(value, tuple) and all(isinstance(v, Item) for v in value):
+        # Records this validator made come back as they are; anything else is checked.
+        if isinstance(value, tuple) and min_items <= len(value) and all(
+                isinstance(v, Item) and set(v.as_dict()) == set(fields) for v in value):
             return value
         if not isinstance(value, (list, tuple)) or not min_items <= len(value) <= MAX_ITEMS:
             raise ValueError(f"{label}: must be a list of {min_items} to {MAX_ITEMS} tables "

@@ -32,7 +32,7 @@ import numpy as np
 from ..control import Seeds
 
 BOIL_DOC = ("line boil: {on = N, amplitude = A} redraws every N >= 1 frames, moving points "
-            "by up to A px (default 1) and re-scattering particles; or just N; absent = still")
+            "by up to A px (1 if not given) and re-scattering particles; or just N; absent = still")
 DEFAULT_AMPLITUDE = 1.0
 
 

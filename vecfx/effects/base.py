@@ -56,7 +56,6 @@ def check_direction(name: str, vector) -> None:
         raise ValueError(f"{name}: must not be the zero vector")
 
 
-
 # --- frame context and registry -------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -181,7 +180,7 @@ def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "
             raise TypeError(f"{name}: parameters must be a frozen dataclass")
         for f in dataclasses.fields(params):
             if "vecfx" not in f.metadata:
-                raise TypeError(f"{name}.{f.name}: declare fields with vecfx.effects.base helpers")
+                raise TypeError(f"{name}.{f.name}: declare fields with the vecfx.params helpers")
         doc = ((draw.__doc__ or params.__doc__ or "").strip().splitlines() or [""])[0]
         names = {f.name for f in dataclasses.fields(params)}
         for key in (*(environment or {}), *cost_drivers):

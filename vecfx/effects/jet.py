@@ -75,7 +75,7 @@ class JetParams:
                                       "model)")
     skeleton_end: tuple | None = point_list(None, "second set of control points; the skeleton blends toward it "
                                             "by `sweep`")
-    sweep: float = number(derived(lambda p, ctx: ctx.index / max(1, (ctx.frames or 1) - 1),
+    sweep: float = number(derived(lambda p, ctx: min(1.0, ctx.index / max(1, (ctx.frames or 1) - 1)),
                                   "0 → 1 over the shot: frame / (frames - 1)"),
                           "blend from `points` to `skeleton_end`", 0, 1)
     nozzle: tuple = point((frame(0.1, "width"), frame(0.78, "height")), "parabola model: nozzle position",

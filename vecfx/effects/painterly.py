@@ -75,7 +75,7 @@ class PainterlyParams:
                                     "none; with no lines either, a small landscape laid out on the frame"),
                             describe("polygon", POLYGON_FIELDS), validate_polygons)
     lines: tuple = table(derived(lambda p, ctx: _landscape(ctx.width, ctx.height)[1]
-                                 if p.polygons == _landscape(ctx.width, ctx.height)[0] else (),
+                                 if p.polygons is _landscape(ctx.width, ctx.height)[0] else (),
                                  "none; with the landscape's polygons, its lines"),
                          describe("line", LINE_FIELDS), validate_lines)
     light: tuple = point((-0.5, 0.6, 0.62), "direction toward the light (screen x right, y up, z to the viewer)",

@@ -72,26 +72,28 @@ class RipplesParams:
                                        "ship); ripples follow it offset outward", min_items=3)
     object_radius: float = number(derived(lambda p, ctx: 0.035 * ctx.size if p.outline is None else 0.0,
                                           "0.035 x frame size (0 with an outline)"),
-                                  "object radius R0", 0, 1e5, low_open=True, units="px",
+                                  "object radius R0 (world space: metres)", 0, 1e5, units="px",
                                   world=derived(lambda p, ctx: 0.15 if p.outline is None else 0.0,
                                                 "0.15 (0 with an outline)"))
     max_radius: float = number(derived(lambda p, ctx: 0.55 * ctx.size if p.shape == "embankment"
                                        else p.object_radius + 0.55 * ctx.size,
                                        "object_radius + 0.55 x frame size (embankment: 0.55 x frame size)"),
-                               "reach of the outermost ripple (source RplRmax)", 0, 1e5, low_open=True, units="px",
+                               "reach of the outermost ripple (source RplRmax; world space: metres)", 0, 1e5,
+                               low_open=True, units="px",
                                world=derived(lambda p, ctx: 5.0 if p.shape == "embankment" else p.object_radius + 3.0,
                                              "object_radius + 3 (embankment: 5)"))
     count: int = integer(6, "ripples within the reach (source RplN)", 1, 60, animatable=False)
     perspective: float = number(0.35, "minor / major axis ratio (source beta; 1 = seen from above)", 0.02, 1)
     velocity: tuple = point((0.0, 0.0), "object velocity; the ripples travel with it", optional=False,
                             units="px/frame")
-    width: float = number(frame(0.011), "largest ripple width, each side", 0, 1e4, low_open=True, units="px",
-                          world=0.07)
+    width: float = number(frame(0.011), "largest ripple width, each side (world space: metres)", 0, 1e4,
+                          low_open=True, units="px", world=0.07)
     split_threshold: float = number(0.5, "ripples wider than this share of max_radius split into pieces "
                                     "(source RplT / RplRmax)", 0, 1)
     pole_height: float = number(derived(lambda p, ctx: 4.0 * p.object_radius if p.outline is None else 0.0,
                                         "4 x object_radius (0 with an outline)"),
-                                "height of the pole drawn above a round object; 0 = none", 0, 1e5, units="px",
+                                "height of the pole drawn above a round object; 0 = none (world space: metres)", 0,
+                                1e5, units="px",
                                 world=derived(lambda p, ctx: 12.0 * p.object_radius if p.outline is None else 0.0,
                                               "12 x object_radius (0 with an outline)"))
     draw_object: bool = flag(True, "draw the object (false: leave it to another layer)")
@@ -156,8 +158,7 @@ def _center(params: RipplesParams, level: float | None) -> np.ndarray:
 
 
 def _layout(params: RipplesParams, ctx: FrameContext) -> _Layout:
-    """The skeletons' frame: px on screen (default sizes relative to the frame), metres on
-    the water plane in world space."""
+    """The skeletons' frame: px on screen, metres on the water plane in world space."""
     world = ctx.space == "world"
     level = params.water_level if world else None
     shift = _shift(params, ctx, world)

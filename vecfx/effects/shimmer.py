@@ -64,10 +64,12 @@ class ShimmerParams:
                           "metres)", -1e6, 1e6, min_items=4, max_items=4, units="px",
                           world=(-15.0, 2.0, 15.0, 40.0))
     density: float = number(0.9, "marks per (0.1 × frame's shorter side)² at full size", 0, 100)
-    length: float = number(frame(0.07), "mean mark length at full size", 0, 1e4, low_open=True, units="px",
+    length: float = number(frame(0.07), "mean mark length at full size (world space: metres)",
+                           0, 1e4, low_open=True, units="px",
                            world=0.6)
     length_jitter: float = number(0.45, "mark length variation, share of the mean", 0, 0.95)
-    thickness: float = number(frame(0.009), "largest mark width at full size", 0, 1e3, low_open=True, units="px",
+    thickness: float = number(frame(0.009), "largest mark width at full size (world space: metres)",
+                              0, 1e3, low_open=True, units="px",
                               world=0.07)
     vertical: str = choice("perspective", ("uniform", "perspective"), "vertical distribution: uniform, or "
                            "perspective (size and spacing grow toward the viewer)")
