@@ -543,3 +543,25 @@ def test_pattern_is_checked_for_every_frame_of_the_range():
     assert check_pattern("a{{b}}_{frame:+_}-{frame:*^7d}", range(3)) == "a{{b}}_{frame:+_}-{frame:*^7d}"
     with pytest.raises(PatternError, match="'/'"):
         list(render_frames(river(), "/nonexistent/never", frames=range(47, 48), pattern="x{frame:/>3}"))
+
+
+def test_a_pool_that_breaks_between_two_results_is_a_dead_worker(tmp_path, monkeypatch, capsys):
+    """A worker may die after one result and before the next job is handed out: the pool
+    then refuses the job, and that is reported as the same death, not an internal error."""
+    import concurrent.futures
+    from concurrent.futures.process import BrokenProcessPool
+
+    real_submit = concurrent.futures.ProcessPoolExecutor.submit
+    handed = []
+
+    def submit_until_broken(self, *arguments, **keywords):
+        handed.append(1)
+        if len(handed) > 10:
+            raise BrokenProcessPool("A child process terminated abruptly")
+        return real_submit(self, *arguments, **keywords)
+
+    monkeypatch.setattr(concurrent.futures.ProcessPoolExecutor, "submit", submit_until_broken)
+    assert main(["render", *SMALL, "--frames", "0:24", "--workers", "2", "--out", str(tmp_path)]) == 1
+    stderr = capsys.readouterr().err
+    died = re.search(r"a worker process died \(it was killed, or ran out of memory\) before frame (\d+)", stderr)
+    assert died and 0 < int(died.group(1)) <= 10 and "internal error" not in stderr

@@ -202,6 +202,11 @@ class WorkerDied(RuntimeError):
     """A pool worker process ended without a result (killed, or out of memory)."""
 
 
+def _worker_died(index: int) -> WorkerDied:
+    return WorkerDied(f"a worker process died (it was killed, or ran out of memory) before frame {index} was "
+                      f"finished; the frames finished before it are kept: --resume continues")
+
+
 def _pool_results(scene, jobs, workers: int):
     """Results of `jobs` in order, with a bounded number in flight; cancels the rest on exit.
     WorkerDied if a worker process dies: the pool cannot go on without it."""
@@ -212,25 +217,27 @@ def _pool_results(scene, jobs, workers: int):
     pending: collections.deque[tuple[int, concurrent.futures.Future]] = collections.deque()
     jobs = iter(jobs)
 
-    def submit(job) -> None:
-        pending.append((job[3], pool.submit(_worker_render, job)))
+    def submit_next() -> bool:
+        """Hand the pool the next job, if any. A pool broken by a dead worker refuses new
+        jobs too (it may break between two results): that is the same death."""
+        for job in jobs:
+            try:
+                pending.append((job[3], pool.submit(_worker_render, job)))
+            except BrokenProcessPool:
+                raise _worker_died(pending[0][0] if pending else job[3]) from None
+            return True
+        return False
 
     try:
-        for job in jobs:
-            submit(job)
-            if len(pending) >= workers * 4:
-                break
+        while len(pending) < workers * 4 and submit_next():
+            pass
         while pending:
             index, future = pending.popleft()
             try:
                 result = future.result()
             except BrokenProcessPool:
-                raise WorkerDied(f"a worker process died (it was killed, or ran out of memory) before frame "
-                                 f"{index} was finished; the frames finished before it are kept: --resume "
-                                 f"continues") from None
-            for job in jobs:
-                submit(job)
-                break
+                raise _worker_died(index) from None
+            submit_next()
             yield result
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
