@@ -22,13 +22,16 @@ import re
 import unicodedata
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .control import EASINGS, Track
 from .display import Color, ColorError
 from .errors import InputError
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
 
 KINDS = ("number", "integer", "flag", "choice", "color", "colors", "point", "points", "interval",
          "numbers", "text", "table")
@@ -154,10 +157,8 @@ class ParamSpec:
         return f"{what}{joined}{reach}"
 
     def bounds_text(self) -> str:
-        if self.low is None and self.high is None:
-            return ""
         if self.high is None:
-            return f"{'>' if self.low_open else '>='} {_fmt(self.low)}"
+            return "" if self.low is None else f"{'>' if self.low_open else '>='} {_fmt(self.low)}"
         if self.low is None:
             return f"<= {_fmt(self.high)}"
         return f"{'(' if self.low_open else '['}{_fmt(self.low)}, {_fmt(self.high)}]"
@@ -248,7 +249,7 @@ class _Resolving:
         return self._resolved[name] if name in self._resolved else getattr(self._params, name)
 
 
-def resolve_defaults(params, ctx):
+def resolve_defaults(params: DataclassInstance, ctx):
     """`params` with every unset field that declares a frame-dependent default given its
     value for `ctx` (its space, its size, the fields before it): the effect draws with
     concrete values only. Resolved parameters resolve to themselves."""
@@ -392,7 +393,9 @@ def _as_number(spec: ParamSpec, key: str, value) -> float:
 def _validate_point(spec: ParamSpec, key: str, value, reach: Reach) -> tuple[float, ...]:
     if not isinstance(value, (list, tuple, np.ndarray)) or len(value) != spec.dimension:
         raise ParamError(key, f"must be a point [{', '.join('xyz'[:spec.dimension])}], got {value!r}")
-    bound, words = reach.limit(spec)
+    limit = reach.limit(spec)
+    assert limit is not None, "points are bounded in pixels or world units"
+    bound, words = limit
     coords = []
     for index, coordinate in enumerate(value):
         if isinstance(coordinate, bool) or not isinstance(coordinate, (int, float, np.integer, np.floating)) \
@@ -477,6 +480,7 @@ def validate_constant(spec: ParamSpec, key: str, value, reach: Reach = Reach()):
             result.append(number_value)
         return tuple(result)
     if kind == "table":
+        assert spec.validator is not None, "table() always gives a validator"
         try:
             return spec.validator(value, reach)
         except (ValueError, TypeError) as error:

@@ -22,6 +22,7 @@ written). The assessment verdict does not change the exit code.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import sys
@@ -173,8 +174,13 @@ def _inbetween_frames(keys: KeyPair, figure, folder: str, formats) -> list[Outpu
                          f"a side: give the key file a smaller \"canvas\" (or smaller shapes)")
     outputs = []
     for index, frame in enumerate(frames):
-        outputs += _frame_files(folder, index, formats, lambda frame=frame: frame)
+        outputs += _frame_files(folder, index, formats, _built(frame))
     return outputs
+
+
+def _built(frame: Frame) -> Callable[[], Frame]:
+    """`_frame_files`' make_frame for a frame already drawn."""
+    return lambda: frame
 
 
 def _frame_files(folder: str, index: int, formats, make_frame: Callable[[], Frame]) -> list[Output]:
@@ -186,7 +192,10 @@ def _frame_files(folder: str, index: int, formats, make_frame: Callable[[], Fram
             cache.append(make_frame())
         return cache[0]
 
-    return [(os.path.join(folder, f"frame_{index:04d}.{fmt}"), lambda fmt=fmt: to_bytes(frame(), fmt), True)
+    def frame_bytes(fmt: str) -> bytes:
+        return to_bytes(frame(), fmt)
+
+    return [(os.path.join(folder, f"frame_{index:04d}.{fmt}"), functools.partial(frame_bytes, fmt), True)
             for fmt in formats]
 
 
@@ -214,7 +223,7 @@ def _walk(args) -> list[Output]:
         for walk in walks:
             folder = args.frames if len(walks) == 1 else os.path.join(args.frames, walk.name)
             for index in range(4 * walk.frames_per_step):      # two cycles
-                outputs += _frame_files(folder, index, formats, lambda walk=walk, index=index: walk_frame(walk, index))
+                outputs += _frame_files(folder, index, formats, functools.partial(walk_frame, walk, index))
     return outputs
 
 

@@ -158,7 +158,7 @@ def scene_from_args(args) -> Scene:
             raise UsageError("give a SCENE file or --effect NAME, not both")
         model = effect_registry.get(args.effect)
         requested = parse_frames(args.frames, None) if args.frames else None
-        layer = {"effect": model.name, "params": dict(parse_param(p) for p in args.param or ())}
+        layer: dict[str, object] = {"effect": model.name, "params": dict(parse_param(p) for p in args.param or ())}
         if "screen" not in model.spaces:
             layer["space"] = model.spaces[0]
         if getattr(args, "debug", False):

@@ -206,6 +206,14 @@ def on_screen(points: np.ndarray, width: float, height: float, margin) -> np.nda
             & (points[..., 1] > -margin) & (points[..., 1] < height + margin))
 
 
+def world_box(params) -> tuple[tuple[float, ...], float]:
+    """A world layer's (area [x_min, z_min, x_max, z_max], top): both declare world
+    defaults, which the registry resolves before a world layer draws (screen layers,
+    where they mean nothing, leave them None)."""
+    assert params.area is not None and params.top is not None, "area and top resolve on world layers"
+    return params.area, params.top
+
+
 def world_ground(ctx) -> float:
     """The ground plane's world height: the scene environment's (0 without one)."""
     return float(ctx.environment.ground)

@@ -13,7 +13,7 @@ import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -131,7 +131,7 @@ class Effect:
             result[key] = checked
         return result
 
-    def instantiate(self, validated: dict, frame: float, environment=None):
+    def instantiate(self, validated: Mapping[str, Any], frame: float, environment=None):
         """The parameter dataclass at `frame`, tracks resolved; parameters the layer left
         unset that follow the environment take its value (clipped to their range)."""
         known = specs(self.params)
@@ -177,7 +177,8 @@ def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "
     """
 
     def decorate(draw):
-        if not dataclasses.is_dataclass(params) or not params.__dataclass_params__.frozen:
+        # typeshed's DataclassInstance leaves out __dataclass_params__, which every dataclass has.
+        if not dataclasses.is_dataclass(params) or not cast(Any, params).__dataclass_params__.frozen:
             raise TypeError(f"{name}: parameters must be a frozen dataclass")
         for f in dataclasses.fields(params):
             if "vecfx" not in f.metadata:

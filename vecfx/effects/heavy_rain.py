@@ -35,6 +35,7 @@ from ._tracks import (
     mean_period,
     on_screen,
     slide,
+    world_box,
     world_cells,
     world_ground,
     world_presence,
@@ -232,8 +233,9 @@ def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> RainTracks:
     """Near-vertical tracks over the area: tilted downwind by `angle` (+ toward world +x),
     each perturbed by ±0.03 rad in x and z; starts keyed by ground cell (`_tracks`)."""
     seeds = _stream(ctx, "world")
-    ids, xz = world_cells(params.area, WORLD_TRACKS, seeds)
-    top, ground = params.top, world_ground(ctx)
+    area, top = world_box(params)
+    ids, xz = world_cells(area, WORLD_TRACKS, seeds)
+    ground = world_ground(ctx)
     tilt_x = params.angle + _WORLD_TILT_JITTER * seeds.rnd(ids, _TrackStream.TILT)
     tilt_z = _WORLD_TILT_JITTER * seeds.rnd(ids, _TrackStream.TILT_Z)
     directions = np.stack([np.tan(tilt_x), -np.ones(len(ids)), np.tan(tilt_z)], axis=-1)
@@ -286,6 +288,7 @@ def world_drop_segments(params: HeavyRainParams, ctx: FrameContext) -> Drops:
     ground where they reach it, clipped to the camera's near plane."""
     tracks = world_tracks(params, ctx)
     slots = _slots(ctx, tracks, _stream(ctx, "world", "slots"))
+    assert tracks.ground is not None, "world tracks carry their distance to the ground"
     ground = tracks.ground[slots.track]
     directions, starts = tracks.directions[slots.track], tracks.anchors[slots.track]
     heads = starts + np.minimum(slots.along, ground)[:, None] * directions
@@ -502,10 +505,10 @@ def _debug_group(params: HeavyRainParams, ctx: FrameContext) -> Group:
 
 
 def _world_outline(params: HeavyRainParams, ctx: FrameContext) -> list[Path]:
-    x_min, z_min, x_max, z_max = params.area
+    (x_min, z_min, x_max, z_max), top = world_box(params)
     corners = np.array([[x_min, z_min], [x_max, z_min], [x_max, z_max], [x_min, z_max], [x_min, z_min]])
     paths = []
-    for name, height in (("ground", world_ground(ctx)), ("top", params.top)):
+    for name, height in (("ground", world_ground(ctx)), ("top", top)):
         ring = np.stack([corners[:, 0], np.full(5, height), corners[:, 1]], axis=-1)
         a, b, keep = clip_segments(ring[:-1], ring[1:], ctx.camera, _WORLD_NEAR)
         screen_a, _, _ = ctx.camera.project(a[keep], ctx.width, ctx.height)
@@ -521,10 +524,10 @@ def cost(params: HeavyRainParams, ctx: FrameContext) -> float:
     low, high = _SPLASH_CYCLE
     splash = 5 + _SPLASH_DROPS * 14
     if ctx.space == "world":
-        x_min, z_min, x_max, z_max = params.area
+        (x_min, z_min, x_max, z_max), top = world_box(params)
         area = (x_max - x_min + 2 * WORLD_CELL) * (z_max - z_min + 2 * WORLD_CELL)
         tracks = WORLD_TRACKS * area / WORLD_CELL ** 2
-        fall = max(params.top - world_ground(ctx), 1e-6)
+        fall = max(top - world_ground(ctx), 1e-6)
         step, length = _world_step(params), params.length
         shortest = max(_STROBE_FRAMES * step, _GAP_LENGTHS * length) / (1.0 - 2.0 * _SLOT_JITTER)
         slots = tracks * (fall / shortest + 2)

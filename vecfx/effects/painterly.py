@@ -21,7 +21,7 @@ from ..brush import (
     painterly_surface,
     still_until_boil,
 )
-from ..brush.boil import boil_table
+from ..brush.boil import Boil, boil_table
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers, polygon_area
 from ..params import Item, color as color_param, derived, describe, item_list, number, point, record_field, table
@@ -64,6 +64,48 @@ validate_polygons = item_list("polygons", POLYGON_FIELDS, _check_polygon)
 validate_lines = item_list("lines", LINE_FIELDS, _check_line)
 
 
+def _item(fields: dict, **values) -> Item:
+    """A built-in landscape item with the schema's defaults, like a validated one."""
+    return Item({**{name: spec.default for name, spec in fields.items()}, **values})
+
+
+@functools.lru_cache(maxsize=8)
+def _landscape(width: int, height: int):
+    """Sky, two hills, a house with lit walls and roof, a tree, a path and the sun."""
+    def at(*points):
+        return tuple((x * width, y * height) for x, y in points)
+
+    def area(color, *points, **values):
+        return _item(POLYGON_FIELDS, points=at(*points), color=color, **values)
+
+    def line(color, width, *points, **values):
+        return _item(LINE_FIELDS, points=at(*points), color=color, width=width, **values)
+
+    polygons = (
+        area("#a9c6df", (-0.02, -0.02), (1.02, -0.02), (1.02, 0.62), (-0.02, 0.62), outline=False),
+        area("#8aa37a", (-0.02, 0.62), (0.2, 0.5), (0.45, 0.56), (0.7, 0.46), (1.02, 0.55), (1.02, 0.7),
+             (-0.02, 0.7), depth=0.6, outline=False),
+        area("#9cb06a", (-0.02, 0.68), (0.35, 0.63), (0.7, 0.66), (1.02, 0.62), (1.02, 1.02), (-0.02, 1.02),
+             outline=False),
+        area("#e3cfa4", (0.36, 0.5), (0.58, 0.5), (0.58, 0.78), (0.36, 0.78), normal=(0.0, 0.0, 1.0)),
+        area("#e3cfa4", (0.58, 0.5), (0.7, 0.44), (0.7, 0.7), (0.58, 0.78), normal=(0.9, 0.0, 0.45)),
+        area("#b5523b", (0.33, 0.51), (0.45, 0.33), (0.6, 0.33), (0.58, 0.51), normal=(-0.2, 0.8, 0.55)),
+        area("#b5523b", (0.58, 0.51), (0.6, 0.33), (0.72, 0.29), (0.71, 0.45), normal=(0.7, 0.5, 0.3)),
+        area("#6b4a33", (0.44, 0.62), (0.5, 0.62), (0.5, 0.78), (0.44, 0.78)),
+        area("#4c6a8a", (0.39, 0.55), (0.42, 0.55), (0.42, 0.6), (0.39, 0.6)),
+        area("#4c6a8a", (0.52, 0.55), (0.555, 0.55), (0.555, 0.6), (0.52, 0.6)),
+        area("#4f7a45", (0.12, 0.38), (0.2, 0.3), (0.27, 0.38), (0.28, 0.5), (0.2, 0.56), (0.11, 0.5),
+             normal=(-0.3, 0.3, 0.9)),
+    )
+    lines = (
+        line("#5a3d2b", 3.2, (0.195, 0.54), (0.2, 0.66)),
+        line("#7d6a52", 2.4, (0.47, 0.79), (0.44, 0.86), (0.36, 0.93), (0.3, 1.01), curve=True),
+        line("#d98a3a", 2.0, (0.82, 0.12), (0.86, 0.1), (0.88, 0.15), (0.84, 0.18), (0.8, 0.16), closed=True,
+             curve=True),
+    )
+    return polygons, lines
+
+
 @dataclass(frozen=True)
 class PainterlyParams:
     """Polygons and lines painted as watercolour surfaces and painterly lines."""
@@ -96,7 +138,7 @@ class PainterlyParams:
     step: float = number(5.0, "line resampling increment at the reference size (source: du)", 0.5, 100.0, units="px")
     breaks: float = number(0.25, "chance a line sub-segment breaks away", 0.0, 1.0)
     color_jitter: float = number(0.06, "line colour jitter per sub-segment (source: V(LineC))", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, boil_table)
+    boil: Boil | None = table(None, BOIL_DOC, boil_table)
 
     def __post_init__(self):
         check_direction("light", self.light)
@@ -187,48 +229,6 @@ def _lines(lines, params: PainterlyParams, ctx: FrameContext, unit: float, line_
                                      closed=[lines[i].closed for i in members], boil=params.boil,
                                      frame=ctx.index, name="line")
     return paths
-
-
-def _item(fields: dict, **values) -> Item:
-    """A built-in landscape item with the schema's defaults, like a validated one."""
-    return Item({**{name: spec.default for name, spec in fields.items()}, **values})
-
-
-@functools.lru_cache(maxsize=8)
-def _landscape(width: int, height: int):
-    """Sky, two hills, a house with lit walls and roof, a tree, a path and the sun."""
-    def at(*points):
-        return tuple((x * width, y * height) for x, y in points)
-
-    def area(color, *points, **values):
-        return _item(POLYGON_FIELDS, points=at(*points), color=color, **values)
-
-    def line(color, width, *points, **values):
-        return _item(LINE_FIELDS, points=at(*points), color=color, width=width, **values)
-
-    polygons = (
-        area("#a9c6df", (-0.02, -0.02), (1.02, -0.02), (1.02, 0.62), (-0.02, 0.62), outline=False),
-        area("#8aa37a", (-0.02, 0.62), (0.2, 0.5), (0.45, 0.56), (0.7, 0.46), (1.02, 0.55), (1.02, 0.7),
-             (-0.02, 0.7), depth=0.6, outline=False),
-        area("#9cb06a", (-0.02, 0.68), (0.35, 0.63), (0.7, 0.66), (1.02, 0.62), (1.02, 1.02), (-0.02, 1.02),
-             outline=False),
-        area("#e3cfa4", (0.36, 0.5), (0.58, 0.5), (0.58, 0.78), (0.36, 0.78), normal=(0.0, 0.0, 1.0)),
-        area("#e3cfa4", (0.58, 0.5), (0.7, 0.44), (0.7, 0.7), (0.58, 0.78), normal=(0.9, 0.0, 0.45)),
-        area("#b5523b", (0.33, 0.51), (0.45, 0.33), (0.6, 0.33), (0.58, 0.51), normal=(-0.2, 0.8, 0.55)),
-        area("#b5523b", (0.58, 0.51), (0.6, 0.33), (0.72, 0.29), (0.71, 0.45), normal=(0.7, 0.5, 0.3)),
-        area("#6b4a33", (0.44, 0.62), (0.5, 0.62), (0.5, 0.78), (0.44, 0.78)),
-        area("#4c6a8a", (0.39, 0.55), (0.42, 0.55), (0.42, 0.6), (0.39, 0.6)),
-        area("#4c6a8a", (0.52, 0.55), (0.555, 0.55), (0.555, 0.6), (0.52, 0.6)),
-        area("#4f7a45", (0.12, 0.38), (0.2, 0.3), (0.27, 0.38), (0.28, 0.5), (0.2, 0.56), (0.11, 0.5),
-             normal=(-0.3, 0.3, 0.9)),
-    )
-    lines = (
-        line("#5a3d2b", 3.2, (0.195, 0.54), (0.2, 0.66)),
-        line("#7d6a52", 2.4, (0.47, 0.79), (0.44, 0.86), (0.36, 0.93), (0.3, 1.01), curve=True),
-        line("#d98a3a", 2.0, (0.82, 0.12), (0.86, 0.1), (0.88, 0.15), (0.84, 0.18), (0.8, 0.16), closed=True,
-             curve=True),
-    )
-    return polygons, lines
 
 
 def _debug(polygons, lines, unit: float) -> Group:

@@ -13,7 +13,7 @@ from enum import IntEnum
 import numpy as np
 
 from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, colour, painterly_surface, still_until_boil
-from ..brush.boil import boil_table
+from ..brush.boil import Boil, boil_table
 from ..brush.keys import combine
 from ..display import Color, Group, Path, Stroke, polyline
 from ..geometry import polygon_area
@@ -67,7 +67,7 @@ class PavementParams:
     line_jitter: float = number(0.7, "boundary line jitter at the reference size (source: V(LineP))", 0.0, 10.0,
                                 units="px")
     breaks: float = number(0.3, "chance a boundary sub-segment breaks away", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, boil_table)
+    boil: Boil | None = table(None, BOIL_DOC, boil_table)
 
     def __post_init__(self):
         check_direction("light", self.light)

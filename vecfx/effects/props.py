@@ -24,7 +24,7 @@ from ..brush import (
     piece_patches,
     still_until_boil,
 )
-from ..brush.boil import boil_seeds, boil_table
+from ..brush.boil import Boil, boil_seeds, boil_table
 from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
 from ..brush.painterly import SurfaceStream
@@ -33,7 +33,7 @@ from ..camera import Camera
 from ..control import Seeds
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
-from ..params import Item, color as color_param, derived, describe, item_list, number, point, record_field, table
+from ..params import Item, Reach, color as color_param, derived, describe, item_list, number, point, record_field, table
 from . import _cost
 from .base import FrameContext, check_direction, register
 
@@ -103,6 +103,27 @@ def _check_solid(item: Item, where: str) -> None:
 validate_solids = item_list("solids", SOLID_FIELDS, _check_solid)
 
 
+@functools.cache
+def default_solids() -> tuple[Item, ...]:
+    """A small winter yard in front of the default camera."""
+    return validate_solids([
+        {"shape": "plane", "center": [0.0, 0.0, 6.0], "size": [40.0, 0.0, 32.0], "color": "#dfe5ee",
+         "outline": False},
+        {"shape": "box", "base": [-2.6, 0.0, 3.0], "size": [3.2, 1.7, 2.6], "rotation": -25.0, "color": "#d8b98e"},
+        {"shape": "roof", "base": [-2.6, 1.7, 3.0], "size": [3.7, 1.3, 3.2], "rotation": -25.0, "color": "#9b4a3a"},
+        {"shape": "cylinder", "base": [2.9, 0.0, 4.5], "radius": 0.14, "height": 0.7, "color": "#6e4f37"},
+        {"shape": "cone", "base": [2.9, 0.7, 4.5], "radius": 0.95, "height": 2.6, "color": "#3f6e4a"},
+        {"shape": "cylinder", "base": [4.6, 0.0, 7.0], "radius": 0.12, "height": 0.5, "color": "#6e4f37"},
+        {"shape": "cone", "base": [4.6, 0.5, 7.0], "radius": 0.8, "height": 2.1, "color": "#47774f"},
+        {"shape": "ellipsoid", "base": [0.9, 0.0, 0.6], "radius": 0.55, "color": "#f3f5f8"},
+        {"shape": "ellipsoid", "base": [0.9, 0.95, 0.6], "radius": 0.4, "color": "#f3f5f8"},
+        {"shape": "ellipsoid", "base": [0.9, 1.67, 0.6], "radius": 0.28, "color": "#f3f5f8"},
+        {"shape": "ellipsoid", "center": [0.9, 1.93, 0.22], "size": [0.09, 0.09, 0.4], "color": "#e07a2e"},
+        {"shape": "cylinder", "base": [0.9, 2.1, 0.6], "radius": 0.2, "height": 0.32, "color": "#2d2b33"},
+        {"shape": "cylinder", "base": [-0.4, 0.0, 6.0], "radius": 0.07, "height": 3.2, "color": "#5b4636"},
+    ], Reach())
+
+
 @dataclass(frozen=True)
 class PropsParams:
     """Painterly 3D props: boxes, roofs, planes, cylinders, cones and balls, lit and depth-ordered."""
@@ -127,7 +148,7 @@ class PropsParams:
     bleed: float = number(2.0, "diffusion band width in brush pixels (source: DPrtlW)", 0.0, 40.0)
     line_width: float = number(1.6, "edge line width in brush pixels", 0.1, 40.0)
     line_jitter: float = number(0.8, "edge jitter in brush pixels (source: V(LineP))", 0.0, 20.0)
-    boil: object = table(None, BOIL_DOC, boil_table)
+    boil: Boil | None = table(None, BOIL_DOC, boil_table)
 
     def __post_init__(self):
         check_direction("light", self.light)
@@ -391,7 +412,9 @@ class _Plan:
 
 @functools.lru_cache(maxsize=64)
 def _plan(solids: tuple[Item, ...], piece: float, pin: float) -> _Plan:
-    points, flat, outlined, faces, owners, normals, two_sided, net = [], [], [], [], [], [], [], []
+    points, flat, outlined, owners, two_sided, net = [], [], [], [], [], []
+    faces: list[np.ndarray] = []
+    normals: list[np.ndarray] = []
     for index, item in enumerate(solids):
         solid = build(item)
         points.append(_points(solid))
@@ -491,7 +514,8 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
                                     scale=scale, outline=[flag is True for flag in outline],
                                     boil=paint.params.boil, frame=ctx.index)
         curves = [n for n, flag in enumerate(outline) if flag == "curve"]
-        if curves:     # a ball's outline is the spline through its silhouette, not a polygon
+        # A ball's outline is the spline through its silhouette, not a polygon.
+        if curves and style.boundary is not None:
             beziers = [catmull_rom_beziers(polygons[n], closed=True) for n in curves]
             line_colors = colour.darker(np.array([colors[n] for n in curves]), style.boundary_darken)
             boundaries += painterly_curves(beziers, line_colors, seeds.child("layer", layer_index, "curve"),
@@ -505,7 +529,9 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
         boundaries += surface.boundaries
     if not parts:
         return None
-    patches, particles = _world_pieces(*pieces, paint, seeds.child("pieces"), scale, ctx.index)
+    triangles, owner, tones = pieces
+    patches, particles = _world_pieces(triangles, owner, tones, paint, seeds.child("pieces"), scale,
+                                       ctx.index)
     if parts[-1].name != "wash":
         parts.append(Group("wash"))
     parts[-1] = Group("wash", parts[-1].children + tuple(patches))
@@ -847,7 +873,7 @@ def cap_region(axis, level: float, eye, view: float, samples: int = SPHERE_SAMPL
 def _ball_layers(ball: _Ball, item: Item, base, shadow, distance: float, paint: _Paint):
     eye = np.asarray(paint.camera.position, dtype=np.float64)
     local_eye = (ball.rotation.T @ (eye - ball.center)) / ball.semi
-    reach = np.linalg.norm(local_eye)
+    reach = float(np.linalg.norm(local_eye))
     if reach <= 1.0 + 1e-6:
         return [], _surface_pieces([], [], [], paint)
     eye_axis, view = local_eye / reach, 1.0 / reach
@@ -897,28 +923,7 @@ def _ball_net_all(ball: _Ball) -> tuple[np.ndarray, np.ndarray]:
     return _ball_world(ball, triangles), normals
 
 
-# --- the built-in yard and the debug view ---------------------------------------------
-
-@functools.cache
-def default_solids() -> tuple[Item, ...]:
-    """A small winter yard in front of the default camera."""
-    return validate_solids([
-        {"shape": "plane", "center": [0.0, 0.0, 6.0], "size": [40.0, 0.0, 32.0], "color": "#dfe5ee",
-         "outline": False},
-        {"shape": "box", "base": [-2.6, 0.0, 3.0], "size": [3.2, 1.7, 2.6], "rotation": -25.0, "color": "#d8b98e"},
-        {"shape": "roof", "base": [-2.6, 1.7, 3.0], "size": [3.7, 1.3, 3.2], "rotation": -25.0, "color": "#9b4a3a"},
-        {"shape": "cylinder", "base": [2.9, 0.0, 4.5], "radius": 0.14, "height": 0.7, "color": "#6e4f37"},
-        {"shape": "cone", "base": [2.9, 0.7, 4.5], "radius": 0.95, "height": 2.6, "color": "#3f6e4a"},
-        {"shape": "cylinder", "base": [4.6, 0.0, 7.0], "radius": 0.12, "height": 0.5, "color": "#6e4f37"},
-        {"shape": "cone", "base": [4.6, 0.5, 7.0], "radius": 0.8, "height": 2.1, "color": "#47774f"},
-        {"shape": "ellipsoid", "base": [0.9, 0.0, 0.6], "radius": 0.55, "color": "#f3f5f8"},
-        {"shape": "ellipsoid", "base": [0.9, 0.95, 0.6], "radius": 0.4, "color": "#f3f5f8"},
-        {"shape": "ellipsoid", "base": [0.9, 1.67, 0.6], "radius": 0.28, "color": "#f3f5f8"},
-        {"shape": "ellipsoid", "center": [0.9, 1.93, 0.22], "size": [0.09, 0.09, 0.4], "color": "#e07a2e"},
-        {"shape": "cylinder", "base": [0.9, 2.1, 0.6], "radius": 0.2, "height": 0.32, "color": "#2d2b33"},
-        {"shape": "cylinder", "base": [-0.4, 0.0, 6.0], "radius": 0.07, "height": 3.2, "color": "#5b4636"},
-    ])
-
+# --- the debug view ---------------------------------------------
 
 def _debug(solids, paint: _Paint) -> Group:
     shapes = []

@@ -34,6 +34,7 @@ from ._tracks import (
     mean_period,
     on_screen,
     slide,
+    world_box,
     world_cells,
     world_ground,
     world_presence,
@@ -367,10 +368,10 @@ def world_flake_skeleton(params: SnowParams, ctx: FrameContext) -> Flakes:
     snowfall swirls in depth as well as across the screen.
     """
     seeds = ctx.seeds.child("snow", "world")
-    top = params.top
+    area, top = world_box(params)
     fall = max(top - world_ground(ctx), 1e-6)
     level = _world_level(params, ctx, fall)
-    ids, xz = world_cells(params.area, WORLD_TRACKS, seeds)
+    ids, xz = world_cells(area, WORLD_TRACKS, seeds)
     # Start upwind, so that the mean track lands inside the area.
     anchors = np.stack([xz[:, 0] - fall * np.tan(params.angle), np.full(len(ids), top), xz[:, 1]], axis=-1)
     period = seeds.uniform(ids, _TrackStream.PERIOD, *_WORLD_PERIOD)
@@ -412,9 +413,9 @@ def cost(params: SnowParams, ctx: FrameContext) -> float:
     a tenth of an element for every track slot the model walks, and the gust
     integration's steps over a flake's fall."""
     if ctx.space == "world":
-        fall = max(params.top - world_ground(ctx), 1e-6)
+        (x_min, z_min, x_max, z_max), top = world_box(params)
+        fall = max(top - world_ground(ctx), 1e-6)
         level = _world_level(params, ctx, fall)
-        x_min, z_min, x_max, z_max = params.area
         area = (x_max - x_min + 2 * WORLD_CELL) * (z_max - z_min + 2 * WORLD_CELL)
         slots = WORLD_TRACKS * area / WORLD_CELL ** 2 * (level.length / mean_period(*_WORLD_PERIOD) + 2)
         # Flakes are drawn between _WORLD_NEAR and _WORLD_FADE in front of the camera only.

@@ -27,7 +27,7 @@ from ..brush import (
     still_until_boil,
     wobble,
 )
-from ..brush.boil import boil_table
+from ..brush.boil import Boil, boil_table
 from ..brush.keys import combine
 from ..brush.nodes import dots
 from ..brush.profiles import checked_profile
@@ -135,7 +135,7 @@ class StrokesParams:
                         "spray dot radius", low=0.0, high=100.0, low_open=True, units="px")
     guides: int = integer(32, "guiding points per skeleton (source: GdN)", 4, 512)
     wet_alpha: float = number(0.85, "opacity of a wet stroke's outline", 0.0, 1.0)
-    boil: object = table(None, BOIL_DOC, boil_table)
+    boil: Boil | None = table(None, BOIL_DOC, boil_table)
 
 
 def _sheet_guides(params: StrokesParams, cell_width: float) -> int:
