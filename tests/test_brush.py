@@ -15,13 +15,13 @@ from vecfx.brush import (
     SurfaceStyle,
     bamboo,
     boil_key,
-    colour,
     constant,
     leaf,
     outline_beziers,
     painterly_lines,
     painterly_surface,
     sample_profile,
+    shading,
     skeletons,
     spray_dots,
     stroke_outline,
@@ -143,7 +143,7 @@ def test_spray_stays_in_the_footprints_envelope(footprint, spray):
         assert np.median(distance) < np.median(distance_to_curve(uniform.centers, skeleton[0]))
 
 
-def test_spray_colours_follow_weights_and_ids_keep_a_strokes_look():
+def test_spray_colors_follow_weights_and_ids_keep_a_strokes_look():
     skeleton = arc_skeleton(count=3)
     a = spray_dots(skeleton, 4.0, 4.0, 40.0, Seeds(5), colors=["#ff0000", "#0000ff"], weights=[3, 1],
                    brush=Brush(variance=0.0), ids=[10, 11, 12])
@@ -225,7 +225,7 @@ def test_surface_particles_stay_inside_except_the_diffusion_band():
     polygons = [np.array([[20.0, 20.0], [180.0, 20.0], [180.0, 80.0], [80.0, 80.0], [80.0, 170.0], [20.0, 170.0]]),
                 np.array([[220.0, 40.0], [300.0, 30.0], [330.0, 150.0], [240.0, 170.0]])]
     style = SurfaceStyle(piece=18.0, particles=12.0, particle_jitter=4.0, bleed=5.0, bleed_density=1.0)
-    surface = painterly_surface(polygons, np.array([colour.rgba("#aa8866"), colour.rgba("#6688aa")]), Seeds(4),
+    surface = painterly_surface(polygons, np.array([shading.rgba("#aa8866"), shading.rgba("#6688aa")]), Seeds(4),
                                 style=style)
     shapes = [shapely.Polygon(p) for p in polygons]
     union = shapely.union_all(shapes)
@@ -256,15 +256,15 @@ def test_item_list_errors_name_the_item():
 
 
 def test_lighting_shifts_value_and_hue():
-    base = colour.rgba("#a08060")
-    lit = colour.light(base, 0.9, pivot=0.5, contrast=2.0, light_color="#fff0c0", shadow_color="#303060")
-    shaded = colour.light(base, 0.1, pivot=0.5, contrast=2.0, light_color="#fff0c0", shadow_color="#303060")
+    base = shading.rgba("#a08060")
+    lit = shading.light(base, 0.9, pivot=0.5, contrast=2.0, light_color="#fff0c0", shadow_color="#303060")
+    shaded = shading.light(base, 0.1, pivot=0.5, contrast=2.0, light_color="#fff0c0", shadow_color="#303060")
     assert lit[:3].sum() > base[:3].sum() > shaded[:3].sum()
 
     def hue(c):
         return colorsys.rgb_to_hsv(*c[:3])[0]
 
-    assert hue(base) < hue(lit) < hue(colour.rgba("#fff0c0"))           # toward the light's (yellower) hue
+    assert hue(base) < hue(lit) < hue(shading.rgba("#fff0c0"))           # toward the light's (yellower) hue
     assert shaded[2] / shaded[:3].sum() > base[2] / base[:3].sum()      # cooler shadow
-    assert np.array_equal(colour.light(base, 0.5, pivot=0.5, contrast=2.0, light_color="#fff", shadow_color="#000"),
+    assert np.array_equal(shading.light(base, 0.5, pivot=0.5, contrast=2.0, light_color="#fff", shadow_color="#000"),
                           base)

@@ -75,12 +75,12 @@ def test_cubic_codes_come_in_threes():
 
 @pytest.mark.parametrize("text, rgba", [("#fff", (1, 1, 1, 1)), ("#00000080", (0, 0, 0, 128 / 255)),
                                         ("navy", (0, 0, 128 / 255, 1))])
-def test_colour_parsing(text, rgba):
+def test_color_parsing(text, rgba):
     assert Color.parse(text).rgba == pytest.approx(rgba)
 
 
 @pytest.mark.parametrize("bad", ["#12", "rgb(1,2,3)", "blurple", "#ggg", (1, 2, 3), 5])
-def test_bad_colours_are_rejected(bad):
+def test_bad_colors_are_rejected(bad):
     with pytest.raises(ColorError):
         Color.parse(bad)
 

@@ -205,7 +205,7 @@ def test_every_flame_and_connection_type_builds(effect_scene):
     assert fire.decode(15) == (1, 0.5, 1) and fire.decode(-3) == (3, 1.0, -1)
 
 
-def test_colours_run_from_yellow_core_to_red_sides(effect_scene):
+def test_colors_run_from_yellow_core_to_red_sides(effect_scene):
     paint = flame_outline(effect_scene("fire").frame(0), 3).fill
     first, last = paint.stops[0][1], paint.stops[-1][1]
     assert first.g > 0.7 and first.r > 0.9          # yellow at the hot centre

@@ -126,8 +126,8 @@ def test_transforms_opacity_dots_gradients_and_dashes():
                   stroke=Stroke(Color.parse("#000000"), 3, cap="butt", join="miter"))
     dashed = Path("dashed", np.array([[10, 90], [110, 90]], float), np.array([MOVE, LINE], np.uint8),
                   stroke=Stroke(Color.parse("#000000"), 2, cap="butt", dash=(6.0, 4.0)))
-    colours = np.array([[1, 1, 0, 1], [0, 1, 0, 1], [1, 1, 0, 1]], float)
-    dots = Dots("dots", np.array([[20, 70], [40, 70], [60, 70]], float), np.array([5, 6, 7], float), colours)
+    colors = np.array([[1, 1, 0, 1], [0, 1, 0, 1], [1, 1, 0, 1]], float)
+    dots = Dots("dots", np.array([[20, 70], [40, 70], [60, 70]], float), np.array([5, 6, 7], float), colors)
     glow = RadialGradient((95, 30), 20, ((0.0, Color.parse("#ffee88")), (1.0, Color.parse("#ff660000"))))
     disc = Path("disc", np.array([[115, 30], [115, 41.05], [106.05, 50], [95, 50], [83.95, 50], [75, 41.05],
                                   [75, 30], [75, 18.95], [83.95, 10], [95, 10], [106.05, 10], [115, 18.95],

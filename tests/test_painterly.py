@@ -90,13 +90,13 @@ def test_spray_sheet_is_one_batch(brush_scene):
 def test_pavement_blocks_are_lit_and_jittered_and_cover_the_frame(brush_scene):
     frame = brush_scene("pavement", frame_size=(320, 240)).frame(0)
     washes = [p for p in frame.root.find("pavement/wash").children if p.name.startswith("wash")]
-    colours = {p.fill.rgba for p in washes}
-    assert len(colours) >= 6
+    colors = {p.fill.rgba for p in washes}
+    assert len(colors) >= 6
     flat = brush_scene("pavement", frame_size=(320, 240), lighting=0.0, color_jitter=0.0, tilt=0.0, depth=0.0).frame(0)
-    flat_colours = {p.fill.rgba for p in flat.root.find("pavement/wash").children if p.name.startswith("wash")}
-    assert len(flat_colours) == 1
+    flat_colors = {p.fill.rgba for p in flat.root.find("pavement/wash").children if p.name.startswith("wash")}
+    assert len(flat_colors) == 1
     boundaries = frame.root.find("pavement/boundaries").children
-    darkest_wash = min(sum(c[:3]) for c in colours)
+    darkest_wash = min(sum(c[:3]) for c in colors)
     assert np.median([sum(p.fill.rgba[:3]) for p in boundaries]) < darkest_wash
     blocks = np.concatenate([p.vertices for p in washes])
     assert blocks[:, 0].min() < 0 and blocks[:, 0].max() > 320 and blocks[:, 1].min() < 0 and blocks[:, 1].max() > 240

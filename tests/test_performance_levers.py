@@ -71,10 +71,10 @@ def test_dot_color_groups_first_appearance_order_and_partition():
     assert len(groups) == len(first_seen)
     covered = np.concatenate([members for _, members in groups])
     assert sorted(covered.tolist()) == list(range(500))
-    for (paint, members), colour in zip(groups, first_seen):
-        assert np.all(choice[members] == colour)
+    for (paint, members), color in zip(groups, first_seen):
+        assert np.all(choice[members] == color)
         assert np.all(np.diff(members) > 0)  # dot order kept inside a colour
-        assert np.allclose(paint.rgba, np.round(palette[colour] * 255) / 255)
+        assert np.allclose(paint.rgba, np.round(palette[color] * 255) / 255)
     single = list(dot_color_groups(Dots("s", [[1, 1], [2, 2]], 1.0, [[1, 0, 0, 1], [1, 0, 0, 1]])))
     assert len(single) == 1
 
@@ -145,10 +145,10 @@ def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path, pdftoppm):
     """PDF dots are zero-length round-capped strokes: poppler must paint them as Cairo's
     PNG circles (a zero radius paints nothing, not a hairline dot)."""
     rng = np.random.default_rng(2)
-    colours = rng.random((400, 4)) * [1, 1, 1, 0.5] + [0, 0, 0, 0.5]
+    colors = rng.random((400, 4)) * [1, 1, 1, 0.5] + [0, 0, 0, 0.5]
     radii = rng.uniform(0.3, 6.0, 400)
     radii[:20] = 0.0
-    frame = Frame(200, 160, Group("root", (Dots("d", rng.random((400, 2)) * [200, 160], radii, colours),)),
+    frame = Frame(200, 160, Group("root", (Dots("d", rng.random((400, 2)) * [200, 160], radii, colors),)),
                   Color(1, 1, 1, 1))
     (tmp_path / "f.pdf").write_bytes(to_bytes(frame, "pdf"))
     subprocess.run([pdftoppm, "-png", "-r", "96", "-singlefile", str(tmp_path / "f.pdf"), str(tmp_path / "f")],

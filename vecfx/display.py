@@ -284,7 +284,7 @@ def _paint_from_json(data):
     raise ValueError(f"unknown paint type {data['type']!r}")
 
 
-def colour_keys(rgba) -> np.ndarray:
+def color_keys(rgba) -> np.ndarray:
     """One integer per colour of an (N, 4) array, equal for colours that agree in 8-bit RGBA."""
     quantised = np.round(np.clip(np.asarray(rgba, dtype=np.float64), 0.0, 1.0) * 255).astype(np.int64)
     return ((quantised[:, 0] * 256 + quantised[:, 1]) * 256 + quantised[:, 2]) * 256 + quantised[:, 3]

@@ -7,7 +7,7 @@
 - `profiles`: width/density profiles along s (`constant`, `leaf`, `bamboo`, callables,
   sampled curves).
 - `painterly`: `painterly_lines`, `painterly_curves` (§1.2) and `painterly_surface` (§1.3).
-- `colour`: palettes with weights, quantised colour variance, painterly N·L lighting.
+- `shading`: palettes with weights, quantised colour variance, painterly N·L lighting.
 - `boil`: the shared `boil` parameter kind (`validate_boil`, `boil_table`, `BOIL_DOC`) and
   `boil_key`.
 - `nodes`: display nodes, one Path per distinct colour.
@@ -16,7 +16,7 @@
 
 Costs that shaped the API (Cairo backend, 2 cores): a Path costs ~60–80 µs whatever its
 size, a small filled shape ~10–20 µs, a spray dot ~2–3 µs. So colours are quantised
-(`colour.vary`, `colour.snap`) and items of one colour share a Path, and every function
+(`shading.vary`, `shading.snap`) and items of one colour share a Path, and every function
 takes a whole batch of strokes or polygons.
 
 Everything is keyed by element identity (stroke, segment, polygon), never by frame, so a
@@ -24,7 +24,6 @@ still painterly scene gives byte-identical frames unless `boil` asks otherwise.
 """
 
 from .boil import BOIL_DOC, Boil, boil_key, boil_seeds, still_until_boil, validate_boil, wobble
-from .colour import light
 from .painterly import (
                         LineStyle,
                         Surface,
@@ -35,6 +34,7 @@ from .painterly import (
                         piece_patches,
 )
 from .profiles import PROFILES, bamboo, constant, leaf, sample_profile
+from .shading import light
 from .spray import FOOTPRINTS, MODES, SPRAYS, Brush, Spray, outline_beziers, skeletons, spray_dots, stroke_outline
 
 __all__ = [

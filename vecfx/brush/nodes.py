@@ -1,14 +1,14 @@
 """Display nodes for brush output: one Path per distinct colour, one Dots per batch.
 
 A Path costs a fixed ~60 µs in the Cairo backend and ~20 µs in svgwrite whatever its
-size, so items sharing a colour (quantised by `colour.vary`) go into one Path.
+size, so items sharing a colour (quantised by `shading.vary`) go into one Path.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..display import Color, Dots, Path, colour_keys, cubic_subpaths
+from ..display import Color, Dots, Path, color_keys, cubic_subpaths
 
 
 def _order(colors, first, order: str) -> np.ndarray:
@@ -37,7 +37,7 @@ def grouped_paths(name: str, vertices, codes, offsets, colors, order: str = "fir
     offsets = np.asarray(offsets, dtype=np.int64)
     if len(colors) == 0:
         return []
-    keys = colour_keys(colors)
+    keys = color_keys(colors)
     unique, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
     sizes = np.diff(offsets)
     # Items sorted by colour group (stable), gathered in one pass, then cut per group.

@@ -50,7 +50,7 @@ import numpy as np
 from ..control import Seeds
 from ..display import Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, left_normals, resample_polyline, sample_beziers
-from . import colour
+from . import shading
 from .boil import Boil, boil_seeds, wobble
 from .keys import combine
 from .nodes import dots, grouped_paths, paths_by_color
@@ -62,7 +62,7 @@ _EPSILON = 1e-9
 
 class LineStream(IntEnum):
     """Painterly line draws on the line's node: per resampled point, then per sub-segment.
-    A *_VARIATION member is a `colour.vary_seeded` variation, not a stream."""
+    A *_VARIATION member is a `shading.vary_seeded` variation, not a stream."""
 
     POINT = 1            # a point's jitter across the segment
     HEAD = 2             # a segment's overshoot past its start corner
@@ -74,7 +74,7 @@ class LineStream(IntEnum):
 
 class SurfaceStream(IntEnum):
     """Painterly surface draws on the surface's node (particles on its boil child while
-    boiling). A *_VARIATION member is a `colour.vary_seeded` variation, not a stream."""
+    boiling). A *_VARIATION member is a `shading.vary_seeded` variation, not a stream."""
 
     OUTLINE = 11         # a wash outline point's wobble
     RING_X = 21          # a piece's blob points' jitter
@@ -289,9 +289,9 @@ def _dabs(tracks: _Tracks, colors, seeds: Seeds, ids, style: LineStyle, boil, fr
     half = 0.5 * style.width * scale * (1.0 + style.width_jitter * seeds.rnd(dab_ids, LineStream.WIDTH))
     widths = half[:, None] * taper[None, :]
     beziers = outline_beziers(points, widths, widths, cap="round")
-    base = colour.rgba(colors)
+    base = shading.rgba(colors)
     base = base[tracks.line[dab_track]] if base.ndim == 2 else np.broadcast_to(base, (len(dab_ids), 4))
-    dab_colors = colour.snap(colour.vary_seeded(base, seeds, dab_ids, style.color_jitter,
+    dab_colors = shading.snap(shading.vary_seeded(base, seeds, dab_ids, style.color_jitter,
                                                 stream=LineStream.DAB_VARIATION), 1.0 / 16.0)
     return beziers, dab_colors
 
@@ -385,19 +385,19 @@ def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: Surfac
     """Watercolour surfaces for a list of simple polygons ((N_i, 2) each, N_i >= 3).
 
     colors (P, 4) or one colour: the base colour of each polygon (light it first with
-    `colour.light` for a lit look); ids (P,) identities for the seeds; scale (P,) brush
+    `shading.light` for a lit look); ids (P,) identities for the seeds; scale (P,) brush
     scale; outline (P,) bools: draw boundary lines (default all).
     """
     polygons = [np.asarray(p, dtype=np.float64) for p in polygons]
     count = len(polygons)
     ids = np.arange(count) if ids is None else np.asarray(ids, dtype=np.int64)
     scale = _per_item(scale, count, 1.0)
-    base = colour.rgba(colors)
+    base = shading.rgba(colors)
     base = np.broadcast_to(base, (count, 4)).copy() if base.ndim == 1 else np.asarray(base, dtype=np.float64)
     speckle_seeds = boil_seeds(seeds, boil, frame)
 
     vertices, codes, offsets = _wash_outlines(polygons, seeds, ids, style, scale, boil, frame)
-    wash_colors = colour.snap(base * np.array([1, 1, 1, style.fill_alpha]), 1.0 / 64.0)
+    wash_colors = shading.snap(base * np.array([1, 1, 1, style.fill_alpha]), 1.0 / 64.0)
     wash = grouped_paths("wash", vertices, codes, offsets, wash_colors)
     if style.rim > 0:
         wash = [_with_rim(path, style, float(np.mean(scale))) for path in wash]
@@ -417,11 +417,11 @@ def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: Surfac
             piece_ids = combine(ids[owner], ranks(owner))
             patch = piece_patches(triangles, seeds, piece_ids, style, piece_size[owner], boil, frame)
             # Transparent glazes only darken: value shifts in [-variance, 0], warm/cool either way.
-            patch_colors = colour.vary(base[owner], -seeds.uniform(piece_ids, SurfaceStream.PIECE_VALUE),
+            patch_colors = shading.vary(base[owner], -seeds.uniform(piece_ids, SurfaceStream.PIECE_VALUE),
                                        seeds.rnd(piece_ids, SurfaceStream.PIECE_WARMTH), style.piece_variance,
                                        value_levels=3)
             patch_colors[:, 3] = style.piece_alpha * base[owner, 3]
-            wash = wash + paths_by_color("piece", patch, colour.snap(patch_colors, 1.0 / 16.0))
+            wash = wash + paths_by_color("piece", patch, shading.snap(patch_colors, 1.0 / 16.0))
             groups, group_owner = np.arange(len(owner)), owner
         particles = _interior_particles(triangles, groups, group_owner, speckle_seeds, ids, base, style, scale)
     bleed = _bleed_particles(polygons, speckle_seeds, ids, base, style, scale)
@@ -437,14 +437,14 @@ def _boundaries(polygons, base, seeds: Seeds, ids, style: SurfaceStyle, scale, o
     if not keep.any():
         return []
     members = np.flatnonzero(keep)
-    line_colors = colour.darker(base[members], style.boundary_darken)
+    line_colors = shading.darker(base[members], style.boundary_darken)
     return painterly_lines([polygons[i] for i in members], line_colors, seeds.child("boundary"),
                            ids=ids[members], style=style.boundary, closed=True,
                            scale=scale[members], boil=boil, frame=frame, name="boundary")
 
 
 def _with_rim(path: Path, style: SurfaceStyle, scale: float) -> Path:
-    rim = colour.to_color(colour.darker(path.fill, 0.5) * np.array([1, 1, 1, style.rim_alpha]))
+    rim = shading.to_color(shading.darker(path.fill, 0.5) * np.array([1, 1, 1, style.rim_alpha]))
     return Path(path.name, path.vertices, path.codes, fill=path.fill,
                 stroke=Stroke(rim, style.rim * scale, cap="round", join="round"))
 
@@ -469,11 +469,11 @@ def _interior_particles(triangles, groups, group_owner, seeds: Seeds, ids, base,
     centers = sample_triangles(triangles[triangle], seeds.uniform(particle_ids, SurfaceStream.PARTICLE_U),
                                seeds.uniform(particle_ids, SurfaceStream.PARTICLE_V))
     polygon = group_owner[member]
-    colors = colour.vary_seeded(base[polygon], seeds, particle_ids, style.particle_variance,
+    colors = shading.vary_seeded(base[polygon], seeds, particle_ids, style.particle_variance,
                                 stream=SurfaceStream.PARTICLE_VARIATION)
     colors[:, 3] = style.particle_alpha * base[polygon, 3]
     radii = style.particle_size * scale[polygon] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE))
-    return dots("particles", centers, radii, colour.snap(colors, 1.0 / 12.0))
+    return dots("particles", centers, radii, shading.snap(colors, 1.0 / 12.0))
 
 
 def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, scale):
@@ -488,9 +488,9 @@ def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, sca
     along = seeds.uniform(particle_ids, SurfaceStream.BLEED_ALONG)
     across = seeds.uniform(particle_ids, SurfaceStream.BLEED_ACROSS)
     centers, owner, _ = sample_boundary_band(polygons, counts, along, across, style.bleed * scale, 0.33)
-    colors = colour.vary_seeded(base[owner], seeds, particle_ids, style.particle_variance,
+    colors = shading.vary_seeded(base[owner], seeds, particle_ids, style.particle_variance,
                                 stream=SurfaceStream.BLEED_VARIATION)
     colors[:, 3] = 0.8 * style.particle_alpha * base[owner, 3]
     radii = 0.85 * style.particle_size * scale[owner] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.BLEED_SIZE))
-    return dots("bleed", centers, radii, colour.snap(colors, 1.0 / 12.0))
+    return dots("bleed", centers, radii, shading.snap(colors, 1.0 / 12.0))
 

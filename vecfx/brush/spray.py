@@ -39,7 +39,7 @@ import numpy as np
 from ..control import Seeds
 from ..display import cubic_subpaths
 from ..geometry import KAPPA, catmull_rom_beziers, spline_points
-from . import colour
+from . import shading
 from .boil import Boil, boil_seeds
 from .keys import combine
 
@@ -51,7 +51,7 @@ _EPSILON = 1e-9
 
 class _DotStream(IntEnum):
     """Spray draws on the spray node: per footprint (stroke, guide), then per dot. A
-    *_VARIATION member is a `colour.vary_seeded` variation, not a stream."""
+    *_VARIATION member is a `shading.vary_seeded` variation, not a stream."""
 
     COUNT = 1            # stochastic rounding of the footprint's dot count
     ALONG = 2            # where in the footprint
@@ -259,18 +259,18 @@ def spray_dots(skeleton, widths_left, widths_right, density, seeds: Seeds, *, co
     dot = np.broadcast_to(np.asarray(brush.dot if dot is None else dot, dtype=np.float64), (count,))
     radii = dot[stroke] * (1.0 + brush.dot_jitter * seeds.rnd(dot_ids, _DotStream.SIZE))
     palettes, palette_weights = _palettes(colors, weights, count)
-    chosen = colour.choose(palettes[stroke], palette_weights[stroke], seeds.uniform(dot_ids, _DotStream.PICK))
+    chosen = shading.choose(palettes[stroke], palette_weights[stroke], seeds.uniform(dot_ids, _DotStream.PICK))
     variance = np.broadcast_to(np.asarray(brush.variance if variance is None else variance, dtype=np.float64),
                                (count,))
-    chosen = colour.vary_seeded(chosen, seeds, dot_ids, variance[stroke], stream=_DotStream.COLOR_VARIATION)
+    chosen = shading.vary_seeded(chosen, seeds, dot_ids, variance[stroke], stream=_DotStream.COLOR_VARIATION)
     s = np.clip(position / max(guides - 1, 1), 0.0, 1.0) if not closed else (position / guides) % 1.0
     return Spray(centers, radii, chosen, stroke, s)
 
 
 def _palettes(colors, weights, count: int) -> tuple[np.ndarray, np.ndarray]:
     """Per-stroke palettes (B, K, 4) and weights (B, K) from the accepted forms."""
-    palettes = colour.rgba(colors) if not isinstance(colors, (list, tuple)) else np.stack(
-        [colour.rgba(c) for c in colors])
+    palettes = shading.rgba(colors) if not isinstance(colors, (list, tuple)) else np.stack(
+        [shading.rgba(c) for c in colors])
     if palettes.ndim == 1:
         palettes = palettes[None]
     if palettes.ndim == 2:

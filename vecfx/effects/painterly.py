@@ -15,10 +15,10 @@ from ..brush import (
     BOIL_DOC,
     LineStyle,
     SurfaceStyle,
-    colour,
     painterly_curves,
     painterly_lines,
     painterly_surface,
+    shading,
     still_until_boil,
 )
 from ..brush.boil import Boil, boil_table
@@ -189,11 +189,11 @@ def _lit(items, base: np.ndarray, params: PainterlyParams) -> np.ndarray:
     if lit.any():
         normals = np.array([item.get("normal", (0.0, 0.0, 1.0)) for item in items])     # unlit rows: unused
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        shaded = colour.light(base, normals @ light, pivot=float(light[2]), contrast=params.lighting,
+        shaded = shading.light(base, normals @ light, pivot=float(light[2]), contrast=params.lighting,
                               light_color=params.light_color, shadow_color=params.shadow_color)
         base = np.where(lit[:, None], shaded, base)
     depth = np.array([item.depth for item in items])
-    return colour.light(base, np.zeros(len(base)), pivot=0.0, contrast=0.0, light_color=params.light_color,
+    return shading.light(base, np.zeros(len(base)), pivot=0.0, contrast=0.0, light_color=params.light_color,
                         shadow_color=params.shadow_color, depth=depth, depth_color=params.depth_color,
                         depth_amount=params.depth_amount)
 
@@ -201,7 +201,7 @@ def _lit(items, base: np.ndarray, params: PainterlyParams) -> np.ndarray:
 def _surfaces(polygons, params: PainterlyParams, ctx: FrameContext, unit: float, line_style) -> list[Group]:
     if not polygons:
         return [Group("wash"), Group("particles"), Group("boundaries")]
-    base = _lit(polygons, np.stack([colour.rgba(item.color) for item in polygons]), params)
+    base = _lit(polygons, np.stack([shading.rgba(item.color) for item in polygons]), params)
     surface = painterly_surface([np.asarray(item.points) for item in polygons], base, ctx.seeds.child("polygons"),
                                 style=_surface_style(params, line_style), scale=unit,
                                 outline=[item.outline for item in polygons], boil=params.boil, frame=ctx.index)
@@ -217,7 +217,7 @@ def _lines(lines, params: PainterlyParams, ctx: FrameContext, unit: float, line_
         if not members:
             continue
         colors = _lit([lines[i] for i in members],
-                      np.stack([colour.rgba(lines[i].get("color", params.line_color)) for i in members]), params)
+                      np.stack([shading.rgba(lines[i].get("color", params.line_color)) for i in members]), params)
         scale = np.array([lines[i].get("width", params.line_width) / params.line_width for i in members]) * unit
         if curve:
             curves = [catmull_rom_beziers(np.asarray(lines[i].points), lines[i].closed) for i in members]

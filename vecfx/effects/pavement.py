@@ -12,7 +12,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, colour, painterly_surface, still_until_boil
+from ..brush import BOIL_DOC, LineStyle, SurfaceStyle, painterly_surface, shading, still_until_boil
 from ..brush.boil import Boil, boil_table
 from ..brush.keys import combine
 from ..display import Color, Group, Path, Stroke, polyline
@@ -26,7 +26,7 @@ REFERENCE_SIZE = 400.0
 
 class _BlockStream(IntEnum):
     """Per-block draws on the blocks node, which is also the blocks' painterly surface
-    node (`SurfaceStream`). COLOR_VARIATION is a `colour.vary_seeded` variation."""
+    node (`SurfaceStream`). COLOR_VARIATION is a `shading.vary_seeded` variation."""
 
     TILT_X = 71          # the block's normal
     TILT_Y = 72
@@ -125,7 +125,7 @@ def _mortar(params: PavementParams, ctx: FrameContext, quad, unit: float) -> Gro
                        [-margin, ctx.height + margin]])
     style = SurfaceStyle(piece=None, particles=0.0, particle_jitter=0.0, bleed=0.0, boundary=None,
                          fill_alpha=1.0, rim=0.0)
-    surface = painterly_surface([ground], colour.rgba(params.mortar), ctx.seeds.child("mortar"),
+    surface = painterly_surface([ground], shading.rgba(params.mortar), ctx.seeds.child("mortar"),
                                 style=style, scale=unit, boil=params.boil, frame=ctx.index)
     return Group("mortar", surface.wash)
 
@@ -203,13 +203,13 @@ def _on_screen(polygons: np.ndarray, width: int, height: int, margin: float) -> 
 def _block_colors(params: PavementParams, seeds, keys, centers) -> np.ndarray:
     """Base jittered per block, then lit by its tilted normal and hazed with depth."""
     count = len(keys)
-    base = colour.vary_seeded(np.broadcast_to(colour.rgba(params.color), (count, 4)), seeds, keys,
+    base = shading.vary_seeded(np.broadcast_to(shading.rgba(params.color), (count, 4)), seeds, keys,
                               params.color_jitter, stream=_BlockStream.COLOR_VARIATION)
     tilt_x, tilt_y = seeds.rnd(keys, _BlockStream.TILT_X), seeds.rnd(keys, _BlockStream.TILT_Y)
     normals = np.stack([params.tilt * tilt_x, params.tilt * tilt_y, np.ones(count)], -1)
     normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
     light = np.asarray(params.light, dtype=np.float64) / np.linalg.norm(params.light)
-    return colour.light(base, normals @ light, pivot=float(light[2]), contrast=params.lighting,
+    return shading.light(base, normals @ light, pivot=float(light[2]), contrast=params.lighting,
                         light_color=params.light_color, shadow_color=params.shadow_color, depth=centers[:, 1],
                         depth_color=params.depth_color, depth_amount=params.depth, levels=6)
 

@@ -18,10 +18,10 @@ from ..brush import (
     BOIL_DOC,
     LineStyle,
     SurfaceStyle,
-    colour,
     painterly_curves,
     painterly_surface,
     piece_patches,
+    shading,
     still_until_boil,
 )
 from ..brush.boil import Boil, boil_seeds, boil_table
@@ -329,7 +329,7 @@ class _Paint:
 
     def tone(self, base, ndotl, distance: float) -> np.ndarray:
         p = self.params
-        return colour.light(base, ndotl, pivot=PIVOT, contrast=p.lighting, light_color=p.light_color,
+        return shading.light(base, ndotl, pivot=PIVOT, contrast=p.lighting, light_color=p.light_color,
                             shadow_color=p.shadow_color, depth=distance / p.haze, depth_color=p.depth_color,
                             depth_amount=p.depth_amount, levels=8)
 
@@ -498,7 +498,7 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
         return None
     nearest = max(float(depth[depth > NEAR].min()), 1.0 if flat else NEAR)
     scale = float(np.clip(paint.camera.scale_at(nearest, paint.height) * paint.params.brush, *BRUSH_RANGE))
-    base = colour.rgba(item.color)
+    base = shading.rgba(item.color)
     seeds = ctx.seeds.child("solid", index)
     if flat:
         layers, pieces = _flat_layer(solid, item, base, distance, paint)
@@ -517,7 +517,7 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
         # A ball's outline is the spline through its silhouette, not a polygon.
         if curves and style.boundary is not None:
             beziers = [catmull_rom_beziers(polygons[n], closed=True) for n in curves]
-            line_colors = colour.darker(np.array([colors[n] for n in curves]), style.boundary_darken)
+            line_colors = shading.darker(np.array([colors[n] for n in curves]), style.boundary_darken)
             boundaries += painterly_curves(beziers, line_colors, seeds.child("layer", layer_index, "curve"),
                                            style=style.boundary, scale=scale, boil=paint.params.boil,
                                            frame=ctx.index, name="outline")
@@ -559,7 +559,7 @@ def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: f
     triangles, screen, ids, tone = triangles[keep], screen[keep], ids[keep], tones[owner[keep]]
     size = np.sqrt(2.0 * np.maximum(triangle_areas(screen), 1e-6))
     patches = piece_patches(screen, seeds, ids, style, size, p.boil, frame)
-    patch_colors = colour.vary(tone, -seeds.uniform(ids, SurfaceStream.PIECE_VALUE),
+    patch_colors = shading.vary(tone, -seeds.uniform(ids, SurfaceStream.PIECE_VALUE),
                                seeds.rnd(ids, SurfaceStream.PIECE_WARMTH), style.piece_variance, value_levels=3)
     patch_colors[:, 3] = style.piece_alpha * tone[:, 3]
     speckle = boil_seeds(seeds, p.boil, frame)
@@ -569,12 +569,12 @@ def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: f
     particle_ids = combine(ids[member], ranks(member))
     where = sample_triangles(triangles[member], speckle.uniform(particle_ids, SurfaceStream.PARTICLE_U),
                              speckle.uniform(particle_ids, SurfaceStream.PARTICLE_V))
-    colors = colour.vary_seeded(tone[member], speckle, particle_ids, style.particle_variance,
+    colors = shading.vary_seeded(tone[member], speckle, particle_ids, style.particle_variance,
                                 stream=SurfaceStream.PARTICLE_VARIATION)
     colors[:, 3] = style.particle_alpha * tone[member, 3]
     radii = style.particle_size * scale * (1.0 + 0.4 * speckle.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE))
-    return (paths_by_color("piece", patches, colour.snap(patch_colors, 1.0 / 16.0)),
-            dots("particles", paint.project(where), radii, colour.snap(colors, 1.0 / 12.0)))
+    return (paths_by_color("piece", patches, shading.snap(patch_colors, 1.0 / 16.0)),
+            dots("particles", paint.project(where), radii, shading.snap(colors, 1.0 / 12.0)))
 
 
 def _plane_triangles(faces, normals, owners, piece: float):
@@ -694,7 +694,7 @@ def face_colors(item: Item, camera: Camera, light, params: PropsParams | None = 
     solid = build(item)
     light = np.asarray(light, dtype=np.float64) / np.linalg.norm(light)
     paint = _Paint(params, light, camera, 500, 400)
-    base = colour.rgba(item.color)
+    base = shading.rgba(item.color)
     distance = float(np.linalg.norm(solid.center - np.asarray(camera.position)))
     faces = front_faces(solid, camera.position)
     (_, colors, _), _ = _flat_layer(solid, item, base, distance, paint)

@@ -19,9 +19,9 @@ from ..brush import (
     PROFILES,
     SPRAYS,
     Brush,
-    colour,
     outline_beziers,
     sample_profile,
+    shading,
     skeletons,
     spray_dots,
     still_until_boil,
@@ -31,7 +31,7 @@ from ..brush.boil import Boil, boil_table
 from ..brush.keys import combine
 from ..brush.nodes import dots
 from ..brush.profiles import checked_profile
-from ..display import Color, Group, Path, Stroke, colour_keys, cubic_subpaths, join_subpaths
+from ..display import Color, Group, Path, Stroke, color_keys, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers
 from ..params import (
     Item,
@@ -226,12 +226,12 @@ def draw(params: StrokesParams, ctx: FrameContext) -> list[Group]:
 def _resolve(params: StrokesParams, ctx: FrameContext, unit: float) -> list[_Stroke]:
     items = _sheet(params, ctx) if params.strokes is None else params.strokes
     default_mode = "solid" if params.mode == "auto" else params.mode
-    layer_palette = np.stack([colour.rgba(getattr(params, name)) for name in _LAYER_COLORS])
+    layer_palette = np.stack([shading.rgba(getattr(params, name)) for name in _LAYER_COLORS])
     palettes = {None: (layer_palette, np.array([3.0, 1.0]))}
     result = []
     for index, item in enumerate(items):
         if item.colors not in palettes:
-            palettes[item.colors] = (np.stack([colour.rgba(c) for c in item.colors]), np.ones(len(item.colors)))
+            palettes[item.colors] = (np.stack([shading.rgba(c) for c in item.colors]), np.ones(len(item.colors)))
         palette, weights = palettes[item.colors]
         stroke_width = item.get("width", params.width)
         result.append(_Stroke(
@@ -316,12 +316,12 @@ def _spray(run, skeleton, left, right, density, seeds, ids, params: StrokesParam
                        ids=ids, brush=Brush(footprint=first.footprint, spray=first.spray), closed=first.closed,
                        boil=params.boil, frame=frame, dot=[stroke.dot for stroke in run],
                        variance=[stroke.variance for stroke in run])
-    return type(spray)(spray.centers, spray.radii, colour.snap(spray.colors, 1.0 / 32.0), spray.stroke, spray.s)
+    return type(spray)(spray.centers, spray.radii, shading.snap(spray.colors, 1.0 / 32.0), spray.stroke, spray.s)
 
 
 class _StrokeStream(IntEnum):
     """Per-stroke draws on the strokes node (the spray and the boil wobble draw on its
-    children). FILL_VARIATION is a `colour.vary_seeded` variation."""
+    children). FILL_VARIATION is a `shading.vary_seeded` variation."""
 
     FILL_VARIATION = 6
 
@@ -330,20 +330,20 @@ def _stroke_colors(run: list[_Stroke], seeds, ids, alpha: float) -> np.ndarray:
     """One fill per stroke: its heaviest colour (the body), jittered by its variance."""
     colors = np.stack([stroke.palette[int(np.argmax(stroke.weights))] for stroke in run])
     variance = np.array([stroke.variance for stroke in run])
-    colors = colour.vary_seeded(colors, seeds, ids, variance, stream=_StrokeStream.FILL_VARIATION)
+    colors = shading.vary_seeded(colors, seeds, ids, variance, stream=_StrokeStream.FILL_VARIATION)
     colors[:, 3] *= alpha
-    return colour.snap(colors, 1.0 / 64.0)
+    return shading.snap(colors, 1.0 / 64.0)
 
 
 def _ordered_outlines(run: list[_Stroke], beziers: np.ndarray, fills: np.ndarray) -> list[Path]:
     """Outline Paths in stroke order, consecutive strokes of one colour merged."""
-    keys = colour_keys(fills)
+    keys = color_keys(fills)
     starts = np.r_[0, np.flatnonzero(np.diff(keys)) + 1, len(run)]
     paths = []
     for low, high in zip(starts[:-1], starts[1:]):
         piece = beziers[low:high]
         vertices, codes = cubic_subpaths(piece.reshape((-1,) + piece.shape[2:]), closed=True)
-        paths.append(Path(f"{run[low].mode}-{run[low].index}", vertices, codes, fill=colour.to_color(fills[low])))
+        paths.append(Path(f"{run[low].mode}-{run[low].index}", vertices, codes, fill=shading.to_color(fills[low])))
     return paths
 
 

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Group, Path, colour_keys as color_keys
+from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Group, Path, color_keys
 from ..geometry.shapes import UNIT_CIRCLE
 
 
