@@ -31,7 +31,7 @@ def resvg_pixels(frame) -> np.ndarray:
 
 
 def agreement(a: np.ndarray, b: np.ndarray) -> dict:
-    """DESIGN.md §10's gate: mean abs diff, share off by >16, worst 20x20 tile mismatch."""
+    """The resvg-vs-Cairo agreement gate: mean abs diff, share off by >16, worst 20x20 tile mismatch."""
     diff = np.abs(a - b).max(axis=-1)
     mean = float(np.abs(a - b).mean())
     far = float((diff > 16).mean())

@@ -1,4 +1,4 @@
-"""The brush library (EFFECTS.md §1): spray brush, profiles, painterly lines and surfaces,
+"""The brush library (docs/models.md, "Shared machinery"): spray brush, profiles, painterly lines and surfaces,
 boil — rules measured on the arrays and display nodes it returns."""
 
 import colorsys

@@ -1,4 +1,4 @@
-"""The candle (EFFECTS.md §3.1 "Candle"): key shapes, slow in-betweens, flicker, draught, glow."""
+"""The candle (docs/models.md, "candle"): key shapes, slow in-betweens, flicker, draught, glow."""
 
 import warnings
 

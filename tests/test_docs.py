@@ -6,6 +6,7 @@ import types
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import vecfx
 from vecfx import effects
@@ -39,3 +40,19 @@ def test_the_worked_example_effect_draws(monkeypatch):
     explicit.add("bubbles", source=(0.5 * 320, 0.9 * 240), height=0.7 * 240, radius=0.7 * 240 / 60)
     given = explicit.frame(40).root.children[0].children[0].children[0]
     assert np.array_equal(given.centers, dots.centers) and np.array_equal(given.radii, dots.radii)
+
+
+def test_no_tracked_file_points_outside_the_repository():
+    """The specification the project was built from is not part of it: files a user gets
+    cite the repository's own docs."""
+    import subprocess
+
+    root = Path(__file__).parent.parent
+    try:
+        listed = subprocess.run(["git", "ls-files"], cwd=root, capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout")
+    outside = re.compile(r"EFFECTS\.md|DESIGN\.md|\.\./shared")
+    found = [name for name in listed.split() if name.endswith((".py", ".md", ".toml", ".txt", ".cfg", ".html"))
+             and outside.search((root / name).read_text(encoding="utf-8", errors="replace"))]
+    assert not found, found

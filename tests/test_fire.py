@@ -1,4 +1,4 @@
-"""The fire's rules (EFFECTS.md §3.1) measured on the display list and the model's functions."""
+"""The fire's rules (docs/models.md, "fire") measured on the display list and the model's functions."""
 
 import warnings
 from functools import partial

@@ -6,7 +6,7 @@
   `spray_dots` (dry look: one batch of dots), batched over many strokes.
 - `profiles`: width/density profiles along s (`constant`, `leaf`, `bamboo`, callables,
   sampled curves).
-- `painterly`: `painterly_lines`, `painterly_curves` (§1.2) and `painterly_surface` (§1.3).
+- `painterly`: `painterly_lines`, `painterly_curves` and `painterly_surface`.
 - `shading`: palettes with weights, quantised colour variance, painterly N·L lighting.
 - `boil`: the shared `boil` parameter kind (`validate_boil`, `boil_table`, `BOIL_DOC`) and
   `boil_key`.

@@ -1,4 +1,4 @@
-"""The smoke skeleton shared by smoke-skein and smoke-puffs (EFFECTS.md §3.2).
+"""The smoke skeleton shared by smoke-skein and smoke-puffs (docs/models.md, "smoke-skein").
 
 x(u, t) = x0 + SmkAM(u, t) sin(phase(u, t)), u = height above the source (px, up).
 - Amplitude SmkAM grows linearly with height: A(u) = A0 + (A1 - A0) u / H.
@@ -12,7 +12,7 @@ x(u, t) = x0 + SmkAM(u, t) sin(phase(u, t)), u = height above the source (px, up
   phase omega t - k(0) u), so no two periods are alike. The modulation is a positive
   factor, so the axis crossings (phase = n pi) stay exactly where the formula puts them.
 - Wind (`wind` = Δθ, radians, + toward +x): the whole column bends downwind with height by
-  fire's bend formula (§3.1), x += H tan(Δθ) (1 - cos(pi u / 2H)): rising straight from
+  fire's bend formula, x += H tan(Δθ) (1 - cos(pi u / 2H)): rising straight from
   the source, leaning over higher up. The axis bends with it, so break points (crossings
   of the column's own axis) are unchanged.
 """

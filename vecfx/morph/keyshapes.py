@@ -1,4 +1,4 @@
-"""In-betweening through a cycle of key shapes with slow in and out (the candle, §3.1).
+"""In-betweening through a cycle of key shapes with slow in and out (the candle).
 
 A candle flame is three key shapes with slow in-betweens between them. `keyshape_cycle`
 gives the shape at any time `t` measured in keys: t = k is key order[k], t = k + u is

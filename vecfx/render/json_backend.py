@@ -1,4 +1,4 @@
-"""The JSON display list (DESIGN.md §3): the public interchange for design pipelines.
+"""The JSON display list (docs/architecture.md, "Public contracts"): the public interchange for design pipelines.
 
 Written by a renderer on the backend contract whose state is the list a node's form is
 appended to; `vecfx.display.frame_from_json` reads it back.
