@@ -73,11 +73,13 @@ ALLOWED = {
     "vecfx.environment": ("vecfx.control", "vecfx.params", "vecfx.geometry"),
     "vecfx.render": ("vecfx.display", "vecfx.geometry"),
     "vecfx.brush": ("vecfx.geometry", "vecfx.control", "vecfx.params", "vecfx.display"),
+    "vecfx.morph": ("vecfx.geometry", "vecfx.control", "vecfx.params", "vecfx.display"),
 }
 FORBIDDEN = {   # packages that may use much, but never these
     "vecfx.effects": ("vecfx.render", "vecfx.output", "vecfx.scene", "vecfx.cli", "vecfx.bench"),
     # Scene.render is the documented shortcut to the frame writer (imported when called).
     "vecfx.scene": ("vecfx.render", "vecfx.cli", "vecfx.bench"),
+    "vecfx.output": ("vecfx.cli", "vecfx.bench"),
 }
 
 

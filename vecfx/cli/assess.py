@@ -143,7 +143,7 @@ def _assess(args) -> list[Output]:
     print(format_table(study))
     outputs = []
     if args.out is not None:
-        from ..morph.report import assessment_pdf
+        from ..output.assessment import assessment_pdf
 
         outputs.append((args.out, lambda: assessment_pdf(study), False))
     if args.frames is not None:
@@ -213,7 +213,7 @@ def _walk(args) -> list[Output]:
     formats = _formats(args)
     _check_outputs(args)
     walks = [WALK_TYPES[name] for name in names]
-    from ..morph.report import walk_pdf, walk_summary
+    from ..output.assessment import walk_pdf, walk_summary
 
     print(walk_summary(walks))
     outputs = []

@@ -8,10 +8,10 @@
 Modules: `interpolate` (CCLI, PCLI, intrinsic), `controls` (non-linear rotation and
 scaling of skeleton chains), `criteria` (area/length error, per-part validity, timing),
 `keyshapes` (cycles of key shapes with slow in/out, for the candle), `walk` (the walk
-model), `keys` (key files), `study` (one assessment of a key pair: its table and its
-in-betweens as frames) and `report` (the assessment's PDF report and the walk sheet).
-The `vecfx assess` command that drives them is vecfx.cli.assess. This package imports
-geometry, control and display only; `report` adds render.
+model), `keys` (key files) and `study` (one assessment of a key pair: its table and its
+in-betweens as frames). The assessment's PDF report and the walk sheet are drawn by
+vecfx.output.assessment; the `vecfx assess` command that drives them is vecfx.cli.assess.
+This package imports geometry, control, params and display only.
 """
 
 from .controls import chain, eased, keyed, overlap, spring

@@ -22,11 +22,11 @@ import cairocffi
 import numpy as np
 
 from ..display import Color, Dots, Group, Node, Path, Stroke, polyline
-from ..output.labels import text_line
+from ..morph import walk as walk_model
+from ..morph.criteria import angle_deviation, timing
+from ..morph.study import METHOD_NOTES, Study, describe_segments
 from ..render.cairo_backend import draw_node, pdf_surface
-from . import walk as walk_model
-from .criteria import angle_deviation, timing
-from .study import METHOD_NOTES, Study, describe_segments
+from .labels import text_line
 
 PAGE = (842.0, 595.0)          # A4 landscape, points
 MARGIN = 30.0
