@@ -1,7 +1,7 @@
 """Parameters, declared once: kinds, ranges, units, docs, defaults, keyframe tracks, records.
 
 An effect's parameters are a frozen dataclass whose fields are declared with the helpers
-here (`number`, `point`, `choice`, `records`, ...). Each field carries one ParamSpec: its
+here (`number`, `point`, `choice`, `table`, ...). Each field carries one ParamSpec: its
 kind, range, units and one-line doc, and its default — a constant, a share of the frame
 (`frame(0.011)` is 0.011 x the frame's shorter side), a different value in world space
 (`world=0.07`), or one derived from the frame and the parameters declared before it
