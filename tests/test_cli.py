@@ -148,3 +148,9 @@ def test_quiet_says_nothing(tmp_path, capsys):
     assert main(["render", "--effect", "river", "--size", "64x48", "--frames", "0:3", "--quiet",
                  "--out", str(tmp_path)]) == 0
     assert capsys.readouterr() == ("", "")
+
+
+def test_a_size_past_the_pixel_limit_names_the_flag(tmp_path, capsys):
+    assert main(["render", "--effect", "river", "--size", "16384x16384", "--out", str(tmp_path / "out")]) == 2
+    assert "--size: width x height must be at most 67,108,864 pixels" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -91,18 +91,3 @@ def test_scene_names_with_odd_characters_are_set_as_text(tmp_path):
     shown = name.replace("\\\\", "\\")
     assert reader.metadata.title == f"{shown} storyboard"
     assert reader.pages[0].extract_text().startswith("odd (name) \\ <&> é")
-
-
-def test_scene_names_with_pdf_syntax_are_set_as_text():
-    """Parentheses and backslashes are PDF string syntax; the sheet sets them as text.
-    (Names with control characters are refused when the scene is made.)"""
-    import io
-
-    from vecfx import Scene
-    from vecfx.output.sheet import sheet_bytes
-
-    scene = Scene(width=160, height=128, frames=1, name="a (b) \\c é <&>")
-    scene.add("river")
-    reader = PdfReader(io.BytesIO(sheet_bytes(scene)))
-    assert reader.metadata.title == "a (b) \\c é <&> storyboard"
-    assert reader.pages[0].extract_text().startswith("a (b) \\c é <&>")

@@ -11,7 +11,7 @@ import tomllib
 from tqdm import tqdm
 
 from .. import effects as effect_registry
-from ..params import MAX_SIDE
+from ..params import MAX_PIXELS, MAX_SIDE
 from ..render import FORMATS
 from ..scene import Scene, load, scene_from_dict
 
@@ -37,6 +37,9 @@ def parse_size(text: str) -> tuple[int, int]:
         raise UsageError(f"--size must be WIDTHxHEIGHT (e.g. 1920x1080), got {text!r}") from None
     if not (16 <= width <= MAX_SIDE and 16 <= height <= MAX_SIDE):
         raise UsageError(f"--size: width and height must lie in [16, {MAX_SIDE}], got {text!r}")
+    if width * height > MAX_PIXELS:
+        raise UsageError(f"--size: width x height must be at most {MAX_PIXELS:,} pixels (8192 x 8192), "
+                         f"got {text!r}")
     return width, height
 
 

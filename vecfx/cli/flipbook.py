@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 
 from ..output.flipbook import write_flipbook
-from .common import EXIT_OK, UsageError, add_scene_source, scene_and_frames
+from .common import EXIT_OK, add_scene_source, check_workers, scene_and_frames
 
 COMMAND = "flipbook"
 HELP = "SVG frames and an index.html that plays them"
@@ -20,8 +20,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    if args.workers < 1:
-        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    check_workers(args.workers)
     scene, frames = scene_and_frames(args)
     for _ in write_flipbook(scene, args.out, frames, args.workers, args.resume):
         pass
