@@ -141,3 +141,8 @@ def test_one_thread_deflate_gives_the_same_png():
         assert not png_encode._parallel_allowed()
         assert png_encode._zlib_stream(pixels, 6) == threaded
     assert png_encode._parallel_allowed()
+
+
+def test_an_unknown_effect_is_refused_not_skipped(capsys):
+    assert main(["bench", "--effect", "nosuch", "--frames", "1", "--no-floor"]) == 2
+    assert "unknown effect 'nosuch'" in capsys.readouterr().err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 
+from .. import effects as effect_registry
 from .common import UsageError, parse_size
 
 COMMAND = "bench"
@@ -40,6 +41,8 @@ def run(args) -> int:
     from ..bench import run_bench  # heavy imports: only when the report is asked for
 
     sizes = [parse_size(args.size)] if args.size else None
+    for name in args.effect or ():
+        effect_registry.get(name)        # an unknown name is a usage error, not a skipped row
     if args.frames < 1:
         raise UsageError(f"--frames must be at least 1, got {args.frames}")
     scenes = list(args.scene or ())
