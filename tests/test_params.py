@@ -58,8 +58,8 @@ def test_the_default_is_printed_from_the_declaration():
     assert known["rise"].default_text(48.0) == "48"
 
 
-def test_every_builtin_effect_draws_from_concrete_values_only():
-    """The registry resolves every declared default before draw, in both spaces."""
+def test_every_declared_default_resolves_in_every_space():
+    """Each built-in effect's declared defaults give a value in each space it draws in."""
     for name in effects.names():
         model = effects.get(name)
         for space in model.spaces:

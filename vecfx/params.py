@@ -594,13 +594,13 @@ def record_field(kind: str, doc: str = "", *, required: bool = False, default=No
 class Item:
     """A validated record: keys as attributes (absent optional keys hold their default)."""
 
-    __slots__ = ("_values",)
+    __slots__ = ("_values", "_hash")
 
     def __init__(self, values: dict):
         object.__setattr__(self, "_values", dict(values))
 
     def __getattr__(self, name):
-        if name.startswith("__") or name == "_values":
+        if name.startswith("__") or name in ("_values", "_hash"):
             raise AttributeError(name)
         try:
             return self._values[name]
@@ -624,7 +624,13 @@ class Item:
         return isinstance(other, Item) and self._values == other._values
 
     def __hash__(self):
-        return hash(tuple(sorted((k, repr(v)) for k, v in self._values.items())))
+        # Records key caches looked up on every frame (a props layer's solids): the hash
+        # is worked out once, on first use.
+        try:
+            return self._hash
+        except AttributeError:
+            object.__setattr__(self, "_hash", hash(tuple(sorted((k, repr(v)) for k, v in self._values.items()))))
+            return self._hash
 
     def __repr__(self):
         return f"Item({self._values!r})"

@@ -102,6 +102,11 @@ def floor_png(frame: Frame, ops: list) -> bytes:
     return buffer.getvalue()
 
 
+# The background goes through cairocffi's Context (source, rectangle, fill), which the
+# counter on the cffi library does not see.
+_BACKGROUND_CALLS = 3
+
+
 class _CountingLibrary:
     """Cairo's cffi library, counting the functions looked up on it (one per call)."""
 
@@ -118,4 +123,4 @@ def cairo_calls(frame: Frame) -> int:
     surface = cairocffi.ImageSurface(cairocffi.FORMAT_ARGB32, frame.width, frame.height)
     counter = _CountingLibrary(cairocffi.cairo)
     cairo_backend.CairoRenderer(cairocffi.Context(surface), counter).draw(frame.root)
-    return counter.calls + (3 if frame.background is not None else 0)
+    return counter.calls + (_BACKGROUND_CALLS if frame.background is not None else 0)

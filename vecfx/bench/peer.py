@@ -7,9 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from ..display import CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path
+from ..display import CUBIC, LINE, MOVE, Color, Frame, Group, LinearGradient, Path
 from ..render import Renderer
-from ..render.base import dot_color_groups
 
 
 def peer_available() -> bool:
@@ -72,11 +71,10 @@ class PeerBuilder(Renderer):
             index += 1
         parent.append(path)
 
-    def draw_dots(self, dots: Dots, parent) -> None:
-        for fill, members in dot_color_groups(dots):
-            color, opacity = self.paint(fill)
-            for (x, y), r in zip(dots.centers[members].tolist(), np.asarray(dots.radii)[members].tolist()):
-                parent.append(self.dw.Circle(x, y, r, fill=color, fill_opacity=opacity))
+    def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, parent) -> None:
+        color, opacity = self.paint(paint)
+        for (x, y), r in zip(centers.tolist(), radii.tolist()):
+            parent.append(self.dw.Circle(x, y, r, fill=color, fill_opacity=opacity))
 
 
 def peer_drawing(frame: Frame):

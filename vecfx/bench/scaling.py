@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import effects as effect_registry
 from ..display import MOVE, Color, Dots, Frame, Group, Path, Stroke, polyline
+from ..output.labels import text_line
 from ..render import Renderer, cairo_backend
 from .timing import median_ms, timed
 from .workloads import SCALING, effect_scene
@@ -128,20 +129,13 @@ def _plot_labels(context: cairocffi.Context, place, box, names: list[str]) -> No
     width, height = _PLOT_SIZE
     margin = _PLOT_MARGIN
     context.set_source_rgb(0.15, 0.15, 0.15)
-    context.select_font_face("DejaVu Sans")
-    context.set_font_size(12)
     for decade in np.arange(x0, x1 + 1):
         (x, y), = place([decade], [y0])
-        context.move_to(x - 12, y + 18)
-        context.show_text(f"1e{int(decade)}")
+        text_line(context, x - 12, y + 18, f"1e{int(decade)}", 12)
     for decade in np.arange(y0, y1 + 1):
         (x, y), = place([x0], [decade])
-        context.move_to(x - 44, y + 4)
-        context.show_text(f"{10.0 ** decade:g} ms")
+        text_line(context, x - 44, y + 4, f"{10.0 ** decade:g} ms", 12)
     for number, name in enumerate(names):
-        context.move_to(margin + 26, margin + 18 + 18 * number)
-        context.show_text(name)
-    context.move_to(width / 2 - 150, height - 16)
-    context.show_text("drawn elements per frame (subpaths + dots), 1920x1080")
-    context.move_to(margin, 28)
-    context.show_text("model ms per frame against element count; dashed: linear growth")
+        text_line(context, margin + 26, margin + 18 + 18 * number, name, 12)
+    text_line(context, width / 2 - 150, height - 16, "drawn elements per frame (subpaths + dots), 1920x1080", 12)
+    text_line(context, margin, 28, "model ms per frame against element count; dashed: linear growth", 12)
