@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import re
+import unicodedata
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
@@ -129,7 +130,13 @@ def _frozen_array(values, dtype, shape_tail: tuple[int, ...], what: str) -> np.n
 
 
 class _Leaf:
-    """What Path and Dots share as display-list leaves."""
+    """What Path and Dots share as display-list leaves.
+
+    `depth` is the camera depth of a world-space leaf (world units along the view axis):
+    one number for the whole leaf, or one per mark (per subpath of a Path, per dot of
+    Dots) where a leaf gathers many separate marks; None in screen space. The scene
+    uses it to hide what is behind nearer props.
+    """
 
     def walk(self) -> Iterator[Any]:
         """This leaf alone (as Group.walk yields every node below a group)."""
@@ -145,6 +152,7 @@ class Path(_Leaf):
     codes: np.ndarray
     fill: Paint | None = None
     stroke: Stroke | None = None
+    depth: float | np.ndarray | None = None
 
     def __post_init__(self):
         vertices = _frozen_array(self.vertices, np.float64, (2,), "Path vertices")
@@ -154,6 +162,7 @@ class Path(_Leaf):
             raise ValueError(f"Path {self.name!r}: {len(codes)} codes for {len(vertices)} vertices")
         object.__setattr__(self, "vertices", vertices)
         object.__setattr__(self, "codes", codes)
+        _set_depth(self, int(np.count_nonzero(codes == MOVE)), "subpaths")
 
 
 @dataclass(frozen=True, eq=False)
@@ -164,6 +173,7 @@ class Dots(_Leaf):
     centers: np.ndarray
     radii: np.ndarray | float
     fill: Paint | np.ndarray = field(default_factory=lambda: Color(1, 1, 1, 1))
+    depth: float | np.ndarray | None = None
 
     def __post_init__(self):
         centers = _frozen_array(self.centers, np.float64, (2,), "Dots centers")
@@ -176,6 +186,21 @@ class Dots(_Leaf):
             if len(colors) != len(centers):
                 raise ValueError(f"Dots {self.name!r}: {len(colors)} colours for {len(centers)} dots")
             object.__setattr__(self, "fill", colors)
+        _set_depth(self, len(centers), "dots")
+
+
+def _set_depth(leaf, marks: int, what: str) -> None:
+    """Freeze a leaf's depth: None, one float, or one float per mark."""
+    if leaf.depth is None:
+        return
+    depth = np.array(leaf.depth, dtype=np.float64)
+    if depth.ndim == 0:
+        object.__setattr__(leaf, "depth", float(depth))
+        return
+    if depth.shape != (marks,):
+        raise ValueError(f"{type(leaf).__name__} {leaf.name!r}: {depth.shape} depths for {marks} {what}")
+    depth.setflags(write=False)
+    object.__setattr__(leaf, "depth", depth)
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,6 +209,9 @@ class Group:
     children: tuple = ()
     transform: tuple[float, float, float, float, float, float] | None = None
     opacity: float = 1.0
+    clip: Path | None = None
+    """Children are drawn only inside this path's fill (even-odd rule, the group's own
+    coordinates): a holdout is a frame-sized rectangle with the hiding shapes as holes."""
 
     def __post_init__(self):
         object.__setattr__(self, "children", tuple(self.children))
@@ -208,6 +236,17 @@ class Group:
 
 
 Node = Group | Path | Dots
+
+_NOT_IN_ID = re.compile(r"[^A-Za-z0-9_.-]+")
+
+
+def element_id(text: str) -> str:
+    """`text` as a valid XML 1.0 id (an NCName) and file-name part, the same every time:
+    runs of anything but ASCII letters, digits, '_', '.' and '-' become one '-', and an id
+    that would not start with a letter or '_' gets a leading '_' ("1st layer" → "_1st-layer")."""
+    ascii_text = unicodedata.normalize("NFKD", text).encode("ascii", "ignore").decode("ascii")
+    cleaned = _NOT_IN_ID.sub("-", ascii_text)
+    return cleaned if cleaned[:1].isalpha() or cleaned[:1] == "_" else "_" + cleaned
 
 
 @dataclass(frozen=True, eq=False)
@@ -293,9 +332,10 @@ def color_keys(rgba) -> np.ndarray:
 def _node_from_json(data: dict):
     kind = data["type"]
     if kind == "group":
-        transform = data.get("transform")
+        transform, clip = data.get("transform"), data.get("clip")
         return Group(data["name"], tuple(_node_from_json(c) for c in data["children"]),
-                     None if transform is None else tuple(transform), data.get("opacity", 1.0))
+                     None if transform is None else tuple(transform), data.get("opacity", 1.0),
+                     None if clip is None else _node_from_json(clip))
     if kind == "path":
         stroke = data.get("stroke")
         if stroke is not None:
@@ -303,7 +343,7 @@ def _node_from_json(data: dict):
             stroke = Stroke(_paint_from_json(stroke["paint"]), stroke["width"], stroke["cap"],
                             stroke["join"], None if dash is None else tuple(dash))
         return Path(data["name"], np.array(data["vertices"], dtype=np.float64).reshape(-1, 2),
-                    data["codes"], _paint_from_json(data.get("fill")), stroke)
+                    data["codes"], _paint_from_json(data.get("fill")), stroke, data.get("depth"))
     if kind == "dots":
         fill = data["fill"]
         if isinstance(fill, list):
@@ -311,7 +351,7 @@ def _node_from_json(data: dict):
         else:
             fill = _paint_from_json(fill)
         return Dots(data["name"], np.array(data["centers"], dtype=np.float64).reshape(-1, 2),
-                    np.array(data["radii"], dtype=np.float64), fill)
+                    np.array(data["radii"], dtype=np.float64), fill, data.get("depth"))
     raise ValueError(f"unknown node type {kind!r}")
 
 
