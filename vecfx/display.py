@@ -251,12 +251,22 @@ def element_id(text: str) -> str:
 
 @dataclass(frozen=True, eq=False)
 class Frame:
+    """One frame: `width` x `height` output pixels showing the display list.
+
+    `view` is the rectangle (x, y, width, height) of the display list's own units that
+    fills the output, as an SVG viewBox does; None shows (0, 0, width, height). A shot
+    drawn at 500x400 and written at 1000x800 keeps its drawing and gets a view of
+    (0, 0, 500, 400). The view has the output's aspect ratio (scaling is uniform); the
+    background covers the whole output.
+    """
+
     width: int
     height: int
     root: Group
     background: Color | None = None
     index: int = 0
     time: float = 0.0
+    view: tuple[float, float, float, float] | None = None
 
 
 # --- path building -------------------------------------------------------------------
