@@ -74,6 +74,7 @@ ALLOWED = {
     "vecfx.render": ("vecfx.display", "vecfx.geometry"),
     "vecfx.brush": ("vecfx.geometry", "vecfx.control", "vecfx.params", "vecfx.display"),
     "vecfx.morph": ("vecfx.geometry", "vecfx.control", "vecfx.params", "vecfx.display"),
+    "vecfx.composition": ("vecfx.display", "vecfx.camera"),
 }
 FORBIDDEN = {   # packages that may use much, but never these
     "vecfx.effects": ("vecfx.render", "vecfx.output", "vecfx.scene", "vecfx.cli", "vecfx.bench"),

@@ -10,6 +10,8 @@ sets such a parameter itself keeps its own value.
   `atan(x / 15)` (15 m/s, a near gale, leans things by 45°); animatable.
 - `light`: direction toward the light, world [x, y, z] (normalised); animatable.
 - `ground`, `water`: heights (world y) of the ground and water planes; animatable.
+  A scene that sets `water` has water (`Environment.has_water`): props standing in it
+  end at its surface.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ class Environment:
     light: tuple[float, float, float] = (-0.45, 0.8, -0.4)
     ground: float = 0.0
     water: float = 0.0
+    has_water: bool = False                             # the scene sets `water`
 
 
 def _wind_spec(value) -> ParamSpec:
@@ -103,4 +106,4 @@ class EnvironmentTracks:
                 resolved["light"] = tuple(float(c) for c in direction / max(float(np.linalg.norm(direction)), 1e-12))
             else:
                 resolved[key] = float(current)
-        return Environment(**resolved)
+        return Environment(**resolved, has_water="water" in resolved)

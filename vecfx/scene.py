@@ -17,8 +17,9 @@ from typing import Any
 
 from . import effects as effect_registry
 from .camera import Camera, CameraRig
+from .composition import Solid, compose, solid_in_frame
 from .control import Seeds, Track
-from .display import Color, Frame, Group
+from .display import Color, Frame, Group, element_id
 from .environment import Environment, EnvironmentTracks
 from .errors import InputError
 from .params import ELEMENTS_PER_FRAME, MAX_PIXELS, MAX_SIDE, ParamError, ParamSpec, Reach, check_text, validate_value
@@ -252,6 +253,19 @@ class Scene:
             self._drawings[layer.name] = cached
         return cached[1]
 
+    def occluders(self, layer: Layer, index: int) -> list[Solid] | None:
+        """The opaque solids a world-space layer paints at frame `index`, on screen (None
+        for a layer that paints none); named `<layer id>-<group>`."""
+        model = effect_registry.get(layer.effect)
+        if model.occluders is None or layer.space != "world":
+            return None
+        params = model.instantiate(layer.params, index, self.environment_at(index))
+        context = self.context(layer, index)
+        prefix = element_id(layer.name)
+        solids = (solid_in_frame(f"{prefix}-{occluder.name}", occluder.points, context.camera, self.width, self.height)
+                  for occluder in model.occluders(params, context))
+        return [solid for solid in solids if solid is not None]
+
     @property
     def _drawings(self) -> dict:
         if "_drawing_cache" not in self.__dict__:
@@ -266,7 +280,10 @@ class Scene:
     def frame(self, index: int) -> Frame:
         """Frame `index` as display-list data (pure: depends on nothing but the scene)."""
         index = _check_int("frame", index, 0)
-        layers = tuple(self.layer_group(layer, index) for layer in self.layers if layer.active(index))
+        active = [layer for layer in self.layers if layer.active(index)]
+        camera = self.camera_at(index)
+        layers = compose([self.layer_group(layer, index) for layer in active], [layer.space for layer in active],
+                         [self.occluders(layer, index) for layer in active], camera, self.width, self.height)
         return Frame(self.width, self.height, Group("scene", layers), self.background_at(index),
                      index, index / self.fps)
 

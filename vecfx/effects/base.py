@@ -84,6 +84,15 @@ class FrameContext:
         return float(min(self.width, self.height))
 
 
+@dataclass(frozen=True, eq=False)
+class Occluder:
+    """An opaque convex solid of a world-space layer: the convex hull of `points` (P, 3),
+    world units; `name` is the group that draws it."""
+
+    name: str
+    points: np.ndarray
+
+
 @dataclass(frozen=True)
 class Effect:
     name: str
@@ -106,6 +115,9 @@ class Effect:
     # that drive the estimate. Effects without one (plugins) are not bounded.
     cost: Callable[[Any, FrameContext], float] | None = None
     cost_drivers: tuple[str, ...] = ()
+    # occluders(params, ctx) gives the opaque solids a world-space layer paints, which
+    # hide the marks of other world-space layers that lie behind them.
+    occluders: Callable[[Any, FrameContext], Sequence[Occluder]] | None = None
 
     def spec(self, space: str = "screen") -> dict[str, ParamSpec]:
         known = specs(self.params)
@@ -167,12 +179,14 @@ _REGISTRY: dict[str, Effect] = {}
 def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "vecfx",
              background: str = "#ffffff", environment: Mapping[str, Callable[[Any], Any]] | None = None,
              spaces: Sequence[str] = ("screen",), frame_key: Callable[[Any, FrameContext], Any] | None = None,
-             cost: Callable[[Any, FrameContext], float] | None = None, cost_drivers: Sequence[str] = ()):
+             cost: Callable[[Any, FrameContext], float] | None = None, cost_drivers: Sequence[str] = (),
+             occluders: Callable[[Any, FrameContext], Sequence[Occluder]] | None = None):
     """Decorator for a draw function: `@register("river", RiverParams, parts=(...))`.
 
     `environment` maps parameter names to functions of the scene's Environment (e.g.
     `{"wind": lambda env: env.wind}`); `spaces` says whether layers may use "world";
-    `cost(params, ctx)` estimates a frame's elements, driven by `cost_drivers`.
+    `cost(params, ctx)` estimates a frame's elements, driven by `cost_drivers`;
+    `occluders(params, ctx)` names the opaque solids a world-space layer draws.
     """
 
     def decorate(draw):
@@ -191,7 +205,8 @@ def register(name: str, params: type, parts: Sequence[str] = (), origin: str = "
         _REGISTRY[name] = Effect(name, params, resolving_draw, doc, tuple(parts), origin, background,
                                  dict(environment or {}), tuple(spaces),
                                  None if frame_key is None else _with_defaults(frame_key),
-                                 None if cost is None else _with_defaults(cost), tuple(cost_drivers))
+                                 None if cost is None else _with_defaults(cost), tuple(cost_drivers),
+                                 None if occluders is None else _with_defaults(occluders))
         return resolving_draw
 
     return decorate

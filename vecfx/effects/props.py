@@ -33,9 +33,21 @@ from ..camera import Camera
 from ..control import Seeds
 from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
-from ..params import Item, Reach, color as color_param, derived, describe, item_list, number, point, record_field, table
+from ..params import (
+    Item,
+    Reach,
+    color as color_param,
+    derived,
+    describe,
+    flag,
+    item_list,
+    number,
+    point,
+    record_field,
+    table,
+)
 from . import _cost
-from .base import FrameContext, check_direction, register
+from .base import FrameContext, Occluder, check_direction, register
 
 SHAPES = ("box", "roof", "plane", "cylinder", "cone", "ellipsoid")
 ROUND_FACETS = 18          # side facets of cylinders and cones
@@ -149,6 +161,10 @@ class PropsParams:
     line_width: float = number(1.6, "edge line width in brush pixels", 0.1, 40.0)
     line_jitter: float = number(0.8, "edge jitter in brush pixels (source: V(LineP))", 0.0, 20.0)
     boil: Boil | None = table(None, BOIL_DOC, boil_table)
+    waterline: float | None = number(None, "world height of the water (follows the scene's water when it sets "
+                                     "one): what is below it is under water and not drawn", -1e6, 1e6, units="m",
+                                     optional=True)
+    submerged: bool = flag(False, "draw the parts of solids below the water line too")
 
     def __post_init__(self):
         check_direction("light", self.light)
@@ -220,6 +236,39 @@ def build(item: Item):
     return _round(item.shape, center, rotation, half)
 
 
+def above_water(item: Item, waterline: float):
+    """World geometry of the part of a solid above the water line (a pole standing in
+    the water ends at its surface), or None when all of it is under water. Faces are cut
+    by the plane; cylinders and cones (always upright: rotation is a yaw) are shortened
+    from below; an ellipsoid is drawn whole unless it is wholly under water."""
+    solid = build(item)
+    if isinstance(solid, _Flat):
+        return _flat_above(solid, waterline)
+    if isinstance(solid, _Ball):
+        return solid if solid.center[1] + solid.semi[1] > waterline else None
+    bottom, top = float(solid.bottom[0, 1]), float(solid.top[0, 1])
+    if bottom >= waterline:
+        return solid
+    if top <= waterline:
+        return None
+    half = 0.5 * _extent(item)
+    kept = top - waterline
+    radius = half[0] * (kept / (top - bottom) if item.shape == "cone" else 1.0)
+    center = np.array([solid.center[0], waterline + 0.5 * kept, solid.center[2]])
+    return _round(item.shape, center, _yaw(item.rotation), np.array([radius, 0.5 * kept, radius]))
+
+
+def _flat_above(solid: _Flat, waterline: float):
+    if all(face[:, 1].min() >= waterline for face in solid.faces):
+        return solid
+    cut = [(clip_polygon(face, (0.0, 1.0, 0.0), waterline), normal) for face, normal in zip(solid.faces, solid.normals)]
+    kept = [(face, normal) for face, normal in cut if len(face) >= 3]
+    if not kept:
+        return None
+    return _Flat(solid.center, tuple(face for face, _ in kept), np.array([normal for _, normal in kept]),
+                 solid.two_sided)
+
+
 def _flat_faces(shape: str, half: np.ndarray):
     x, y, z = half
     if shape == "plane":
@@ -271,6 +320,11 @@ def _points(solid) -> np.ndarray:
 def _sphere_grid(longitudes: int = 12, latitudes: int = 7) -> np.ndarray:
     theta, phi = np.meshgrid(np.linspace(0, np.pi, latitudes), np.linspace(0, 2 * np.pi, longitudes, endpoint=False))
     return np.stack([np.sin(theta) * np.cos(phi), np.cos(theta), np.sin(theta) * np.sin(phi)], -1).reshape(-1, 3)
+
+
+# A ball's painted outline is a spline through its silhouette; its occluder is traced
+# finer than _points so the holdout's edge stays within a pixel of that outline.
+_OCCLUDER_SPHERE = _sphere_grid(32, 17)
 
 
 def _ball_world(ball: _Ball, unit_points) -> np.ndarray:
@@ -465,8 +519,33 @@ def _pieces_in_frame(plan: _Plan, front: np.ndarray, camera: Camera, width: int,
     return np.bincount(plan.face_owner, weights=kept, minlength=len(plan.point_starts))
 
 
+def occluders(params: PropsParams, ctx: FrameContext) -> tuple[Occluder, ...]:
+    """The drawn solids as convex occluders, named as their groups (`solid-K`): what the
+    scene hides effect marks behind. Planes are ground, not occluders; solids `draw`
+    leaves out (round ones reaching past the near plane) hide nothing either."""
+    found = []
+    for index, (item, solid) in enumerate(zip(params.solids, _solids(params))):
+        if solid is None or item.shape == "plane":
+            continue
+        points = _ball_world(solid, _OCCLUDER_SPHERE) if isinstance(solid, _Ball) else _points(solid)
+        depth = ctx.camera.to_camera(points)[:, 2]
+        if depth.max() < NEAR or (not isinstance(solid, _Flat) and depth.min() < NEAR):
+            continue
+        found.append(Occluder(f"solid-{index}", points))
+    return tuple(found)
+
+
+def _solids(params: PropsParams) -> list:
+    """Each solid's world geometry as drawn: above the water line unless `submerged`."""
+    if params.submerged or params.waterline is None:
+        return [build(item) for item in params.solids]
+    return [above_water(item, params.waterline) for item in params.solids]
+
+
 @register("props", PropsParams, parts=("props",), background="#dfe6ec", spaces=("world",),
-          environment={"light": lambda env: env.light}, frame_key=still_until_boil, cost=cost,
+          environment={"light": lambda env: env.light,
+                       "waterline": lambda env: env.water if env.has_water else None},
+          frame_key=still_until_boil, cost=cost, occluders=occluders,
           cost_drivers=("solids", "particles", "piece", "brush"))
 def draw(params: PropsParams, ctx: FrameContext) -> list[Group]:
     """Painterly 3D props (boxes, roofs, planes, cylinders, cones, balls) lit by the scene light."""
@@ -474,18 +553,20 @@ def draw(params: PropsParams, ctx: FrameContext) -> list[Group]:
     light = np.asarray(params.light, dtype=np.float64)
     paint = _Paint(params, light / np.linalg.norm(light), camera, ctx.width, ctx.height)
     items = params.solids
-    solids = [build(item) for item in items]
+    solids = _solids(params)
     eye = np.asarray(camera.position, dtype=np.float64)
-    distance = np.array([np.linalg.norm(solid.center - eye) for solid in solids])
+    distance = np.array([np.inf if solid is None else np.linalg.norm(solid.center - eye) for solid in solids])
     grounds = np.array([item.shape == "plane" for item in items])
     children = []
     for index in np.lexsort((-distance, ~grounds)):
+        if solids[index] is None:
+            continue
         group = _solid_group(int(index), items[index], solids[index], float(distance[index]), paint, ctx)
         if group is not None:
             children.append(group)
     groups = [Group("props", tuple(children))]
     if ctx.debug:
-        groups.append(_debug(solids, paint))
+        groups.append(_debug([solid for solid in solids if solid is not None], paint))
     return groups
 
 

@@ -1,0 +1,198 @@
+"""Depth-correct composition: nearer props hide the world-space marks behind them, by
+clip paths and by leaving out what they wholly cover; props stand in the water."""
+
+import numpy as np
+import pytest
+import shapely
+
+from vecfx import Scene
+from vecfx.camera import Camera
+from vecfx.composition import compose, solid_in_frame
+from vecfx.display import Color, Dots, Group, Path, polyline
+from vecfx.effects import props
+from vecfx.params import Reach
+
+WIDTH, HEIGHT = 400, 300
+CAMERA = Camera(position=(0.0, 1.0, -10.0), look_at=(0.0, 1.0, 0.0), fov=40.0)
+
+
+def _box(center, size):
+    corners = np.array([[sx, sy, sz] for sx in (-0.5, 0.5) for sy in (-0.5, 0.5) for sz in (-0.5, 0.5)])
+    return np.asarray(center, dtype=np.float64) + corners * size
+
+
+def _screen(points):
+    return CAMERA.project(np.asarray(points, dtype=np.float64), WIDTH, HEIGHT)
+
+
+def _wall():
+    """A 2 x 2 x 0.4 m box 10 m before the camera, centred on the view axis."""
+    return solid_in_frame("street-solid-0", _box([0.0, 1.0, 0.0], [2.0, 2.0, 0.4]), CAMERA, WIDTH, HEIGHT)
+
+
+def _dots(world, radius=2.0):
+    screen, depth, _ = _screen(world)
+    return Dots("drops", screen, radius, Color(1, 1, 1, 1), depth=depth)
+
+
+def _compose(*leaves, solids=None):
+    effect = Group("rain", leaves)
+    layers = compose([Group("street"), effect], ["world", "world"], [solids or [_wall()], None], CAMERA, WIDTH,
+                     HEIGHT)
+    return layers[1]
+
+
+def test_marks_behind_a_prop_are_left_out_and_those_in_front_stay():
+    behind, front, aside = [0.0, 1.0, 3.0], [0.0, 1.0, -3.0], [3.0, 1.0, 3.0]
+    layer = _compose(_dots([behind, front, aside]))
+    (kept,) = layer.children
+    assert isinstance(kept, Dots)
+    np.testing.assert_allclose(kept.centers, _screen([front, aside])[0])
+    np.testing.assert_allclose(kept.depth, _screen([front, aside])[1])
+
+
+def test_a_mark_across_the_silhouette_is_clipped_by_it():
+    wall = _wall()
+    edge = wall.outline[:, 0].max()                      # the wall's right edge on screen
+    _, depth, _ = _screen([[0.0, 1.0, 3.0]])
+    straddling = Dots("drops", [[edge - 2.0, HEIGHT / 2]], 6.0, Color(1, 1, 1, 1), depth=depth)
+    layer = _compose(straddling)
+    (holdout,) = layer.children
+    assert isinstance(holdout, Group) and holdout.name == "drops-behind-street-solid-0"
+    assert holdout.children == (straddling,)
+    rings = _rings(holdout.clip)
+    assert len(rings) == 2                               # the frame, and the wall as a hole
+    hole = shapely.Polygon(rings[1])
+    assert hole.equals_exact(shapely.Polygon(wall.outline), 1e-9) or hole.symmetric_difference(
+        shapely.Polygon(wall.outline)).area < 1e-6
+    frame = shapely.Polygon(rings[0])
+    assert frame.contains(shapely.box(0, 0, WIDTH, HEIGHT))
+
+
+@pytest.mark.parametrize("depth, held", [(13.0, True), (7.0, False)])
+def test_a_streak_beside_a_prop_that_crosses_it_is_compared_with_its_edge(depth, held):
+    """The streak's middle is beside the wall, its end crosses the wall's silhouette."""
+    edge = _wall().outline[:, 0].max()
+    streak = Path("streaks", [[edge - 10.0, 150.0], [edge + 30.0, 150.0]], [0, 1], depth=[depth])
+    (part,) = _compose(streak).children
+    assert isinstance(part, Group) == held
+
+
+def _rings(path: Path):
+    starts = list(np.flatnonzero(path.codes == 0)) + [len(path.codes)]
+    return [path.vertices[a:b - 1] for a, b in zip(starts, starts[1:])]
+
+
+def test_one_thing_is_held_out_as_a_whole_and_marks_of_a_path_one_by_one():
+    """A ring around a pole (one depth, the pole's) is clipped by the pole; of a path of
+    separate streaks, each goes where its own depth says."""
+    wall = _wall()
+    center_x = wall.outline[:, 0].mean()
+    angle = np.linspace(0, 2 * np.pi, 24)
+    ring = Path("ring", *polyline(np.stack([center_x + 60 * np.cos(angle), 150 + 20 * np.sin(angle)], -1), True),
+                stroke=None, fill=Color(0, 0, 1, 1), depth=10.0)
+    (held,) = _compose(ring).children
+    assert held.name == "ring-behind-street-solid-0" and held.children == (ring,)
+
+    near, far = [[0.0, 1.0, -2.0], [0.0, 1.5, -2.0]], [[0.5, 1.0, 4.0], [0.5, 1.5, 4.0]]
+    (a, b), (c, d) = _screen(near)[0], _screen(far)[0]
+    vertices, codes = np.array([a, b, c, d]), np.array([0, 1, 0, 1], dtype=np.uint8)
+    streaks = Path("streaks", vertices, codes, depth=[_screen(near)[1][0], _screen(far)[1][0]])
+    (kept,) = _compose(streaks).children
+    np.testing.assert_allclose(kept.vertices, [a, b])
+    assert list(kept.codes) == [0, 1]
+
+
+def test_only_world_layers_are_reordered_props_first():
+    groups = [Group(name) for name in ("sky", "rain", "house", "title", "mist")]
+    spaces = ["screen", "world", "world", "screen", "world"]
+    solids = [None, None, [_wall()], None, None]
+    names = [g.name for g in compose(groups, spaces, solids, CAMERA, WIDTH, HEIGHT)]
+    assert names == ["sky", "house", "rain", "title", "mist"]     # world slots 1, 2, 4: props first
+
+
+def test_screen_space_layers_and_marks_without_depth_are_not_touched():
+    wall = _wall()
+    center = wall.outline.mean(axis=0)
+    plain = Dots("drops", [center], 2.0)
+    layers = compose([Group("street"), Group("title", (plain,)), Group("rain", (plain,))],
+                     ["world", "screen", "world"], [[wall], None, None], CAMERA, WIDTH, HEIGHT)
+    assert layers[1].children == (plain,) and layers[2].children == (plain,)
+
+
+def test_a_solid_reaching_behind_the_camera_is_cut_at_the_near_plane():
+    solid = solid_in_frame("wall", _box([0.0, 1.0, -10.0], [2.0, 2.0, 4.0]), CAMERA, WIDTH, HEIGHT)
+    assert solid is not None and np.all(np.isfinite(solid.outline))
+    assert solid_in_frame("behind", _box([0.0, 1.0, -20.0], [1.0, 1.0, 1.0]), CAMERA, WIDTH, HEIGHT) is None
+
+
+# --- props in the water ---------------------------------------------------------------
+
+def _solid(**fields):
+    return props.validate_solids([fields], Reach())[0]
+
+
+@pytest.mark.parametrize("shape, extra", [("cylinder", {"radius": 0.2, "height": 3.0}),
+                                          ("cone", {"radius": 0.5, "height": 3.0}),
+                                          ("box", {"size": [1.0, 3.0, 1.0]})])
+def test_a_solid_standing_in_water_ends_at_its_surface(shape, extra):
+    item = _solid(shape=shape, base=[0.0, -0.5, 5.0], **extra)
+    solid = props.above_water(item, 0.0)
+    points = props._points(solid)
+    assert points[:, 1].min() == pytest.approx(0.0, abs=1e-12)
+    assert points[:, 1].max() == pytest.approx(2.5)
+    assert props.above_water(item, 2.6) is None
+    if shape == "cone":        # the part above the water is the same cone's tip
+        reach = np.linalg.norm(solid.bottom[:, [0, 2]] - [0.0, 5.0], axis=1)
+        np.testing.assert_allclose(reach, 0.5 * 2.5 / 3.0, rtol=1e-9)
+
+
+def test_harbour_poles_sit_in_the_water(tmp_path):
+    """harbour-night's poles start half a metre under the water: none of their paint
+    lies below the water line's image on screen."""
+    from vecfx.scene import load
+    scene = load("samples/harbour-night.toml")
+    frame = scene.frame(40)
+    poles = next(layer for layer in frame.root.children if layer.name == "poles")
+    camera, env = scene.camera_at(40), scene.environment_at(40)
+    items = next(layer for layer in scene.layers if layer.name == "poles").params["solids"]
+    for index, item in enumerate(items[:5]):
+        group = next((g for g in poles.find("props").children if g.name == f"solid-{index}"), None)
+        assert group is not None
+        base = np.array(item.base, dtype=np.float64)
+        rim = base + np.stack([item.radius * np.cos(np.linspace(0, 2 * np.pi, 90)), np.full(90, -base[1] + env.water),
+                               item.radius * np.sin(np.linspace(0, 2 * np.pi, 90))], -1)
+        water_line = camera.project(rim, scene.width, scene.height)[0][:, 1].max()
+        lowest = max(float(node.vertices[:, 1].max()) for node in group.walk()
+                     if isinstance(node, Path) and node.fill is not None and "wash" in _parents(group, node))
+        assert lowest <= water_line + 2.0, (index, lowest, water_line)
+
+
+def _parents(group, target, trail=()):
+    for child in getattr(group, "children", ()):
+        if child is target:
+            return trail + (group.name,)
+        found = _parents(child, target, trail + (group.name,))
+        if found:
+            return found
+    return ()
+
+
+def _lowest_paint(scene) -> float:
+    return max(float(n.vertices[:, 1].max()) for n in scene.frame(0).root.walk()
+               if isinstance(n, Path) and len(n.vertices))
+
+
+@pytest.mark.parametrize("environment, params, cut", [
+    ({"water": 0.0}, {}, True),                        # the scene has water: the pole stands in it
+    ({"water": 0.0}, {"submerged": True}, False),
+    ({}, {}, False),                                   # no water in the scene: nothing is cut
+    ({}, {"waterline": 0.0}, True),
+])
+def test_solids_are_cut_where_the_scene_has_water(environment, params, cut):
+    pole = {"shape": "cylinder", "base": [0.0, -1.0, 5.0], "radius": 0.3, "height": 3.0}
+    whole = Scene(width=WIDTH, height=HEIGHT, frames=1)
+    whole.add_layer("props", space="world", params={"solids": [pole], "submerged": True})
+    scene = Scene(width=WIDTH, height=HEIGHT, frames=1, environment=environment)
+    scene.add_layer("props", space="world", params={"solids": [pole], **params})
+    assert (_lowest_paint(scene) < _lowest_paint(whole) - 10) == cut

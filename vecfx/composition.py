@@ -1,0 +1,284 @@
+"""Depth-correct composition of a frame's layers: nearer props hide the effect marks
+behind them.
+
+World-space `props` layers paint opaque solids; every other world-space layer's leaves
+carry the camera depth of their marks (`Path.depth`, `Dots.depth`). The scene composes
+the world-space layers props first (in file order among themselves, each sorted by
+depth inside), then the world-space effect layers (in file order), each cut where a
+nearer solid covers it: a mark whose ray from the camera meets a solid before the mark
+is behind that solid. A mark wholly inside such a solid's silhouette is left out; one
+the silhouette only partly covers is moved into a holdout group whose clip path is the
+frame with the silhouettes as holes — vector clipping, no raster mask, so what a
+compositor receives stays editable. Screen-space layers keep their slots in file order.
+
+A mark is one dot, one subpath of a leaf with a depth per subpath, or a whole leaf with
+one depth. Each is compared with a solid whose silhouette touches its box at one probe:
+its anchor (a dot's centre, the mean of its points) where the silhouette covers that,
+else the silhouette's point nearest to the anchor; the solid hides the mark when the ray
+through the probe meets the solid nearer than the mark's depth. A large surface that is
+one leaf (a river body) gives the depth it has where solids stand on it (its farthest:
+whatever stands on the ground and covers it on screen is in front of it). Planes are
+ground, not occluders; props layers among themselves keep file order.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+import shapely
+from scipy.spatial import ConvexHull, QhullError
+
+from .camera import Camera
+from .display import CLOSE, LINE, MOVE, Dots, Group, Path
+
+# A mark this close behind a solid's surface along its ray (world units, plus a share of
+# its depth) still counts as in front: splashes at the foot of a wall, drops on a sill.
+SURFACE_TOLERANCE, SURFACE_SHARE = 1e-3, 1e-3
+NEAR = 0.05                # world units: occluders are cut at this camera depth
+# Holdout clip paths span the frame grown by this share on every side: marks drawn just
+# outside the frame (a letterboxed view shows them) are clipped by the same rule.
+CLIP_MARGIN = 1.0
+_IDENTITY = np.eye(3)
+_IDENTITY.setflags(write=False)
+
+
+@dataclass(frozen=True, eq=False)
+class Solid:
+    """An occluder in one frame: its convex hull in camera space as planes n·x + c <= 0
+    (F, 4) and its silhouette on screen (K, 2), counter-clockwise, with its edges as
+    half-planes (K, 3) and bounds."""
+
+    name: str
+    planes: np.ndarray
+    outline: np.ndarray
+    edges: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+
+
+def solid_in_frame(name: str, points: np.ndarray, camera: Camera, width: int, height: int) -> Solid | None:
+    """The occluder of a convex solid with world `points`, cut at the near plane; None if
+    nothing of it is ahead of the camera or it is flat."""
+    local = _ahead(camera.to_camera(points))
+    if len(local) < 4:
+        return None
+    try:
+        hull = ConvexHull(local)
+        focal = camera.focal(height)
+        screen = np.stack([0.5 * width + focal * local[:, 0] / local[:, 2],
+                           0.5 * height - focal * local[:, 1] / local[:, 2]], axis=-1)
+        outline = ConvexHull(screen)
+    except QhullError:       # no volume or no area: hides nothing
+        return None
+    corners = screen[outline.vertices]
+    return Solid(name, hull.equations, corners, outline.equations, corners.min(axis=0), corners.max(axis=0))
+
+
+def _ahead(local: np.ndarray) -> np.ndarray:
+    """The points of a convex hull's cut at depth NEAR: the points ahead of it and where
+    each pair across it crosses (every edge is among the pairs)."""
+    ahead = local[:, 2] >= NEAR
+    if ahead.all() or not ahead.any():
+        return local[ahead]
+    front, back = local[ahead], local[~ahead]
+    a, b = np.repeat(front, len(back), axis=0), np.tile(back, (len(front), 1))
+    t = ((a[:, 2] - NEAR) / (a[:, 2] - b[:, 2]))[:, None]
+    return np.concatenate([front, a + t * (b - a)])
+
+
+def compose(groups: Sequence[Group], spaces: Sequence[str], occluders: Sequence[Sequence[Solid] | None],
+            camera: Camera, width: int, height: int) -> tuple[Group, ...]:
+    """The layer groups in composition order, world-space effect layers held out behind
+    the solids of the world-space props layers. `spaces[i]` is layer i's space and
+    `occluders[i]` its solids (None for layers that paint none)."""
+    world = [i for i, space in enumerate(spaces) if space == "world"]
+    solids = [solid for i in world for solid in (occluders[i] or ())]
+    order = list(range(len(groups)))
+    painted_first = sorted(world, key=lambda i: occluders[i] is None)
+    for slot, layer in zip(world, painted_first):
+        order[slot] = layer
+    clips, view = _Clips(width, height), _View(0.5 * width, 0.5 * height, camera.focal(height))
+    return tuple(groups[i] if spaces[i] != "world" or occluders[i] is not None or not solids
+                 else _held_out(groups[i], solids, clips, view)[0] for i in order)
+
+
+class _Clips:
+    """One clip path per set of hiding solids in a frame."""
+
+    def __init__(self, width: int, height: int):
+        margin = CLIP_MARGIN * max(width, height)
+        self.frame = np.array([[-margin, -margin], [width + margin, -margin], [width + margin, height + margin],
+                               [-margin, height + margin]])
+        self.paths: dict[tuple, Path] = {}
+
+    def around(self, hiding: Sequence[Solid], to_local: np.ndarray) -> Path:
+        """The frame with the solids' silhouettes as holes, in the coordinates `to_local`
+        maps frame pixels to."""
+        key = (tuple(solid.name for solid in hiding), to_local.tobytes())
+        if key not in self.paths:
+            union = shapely.union_all([shapely.Polygon(solid.outline) for solid in hiding])
+            rings = [self.frame] + [np.asarray(ring.coords)[:-1] for polygon in getattr(union, "geoms", [union])
+                                    for ring in (polygon.exterior, *polygon.interiors)]
+            vertices = np.concatenate([np.vstack([ring, ring[:1]]) for ring in rings])
+            vertices = vertices @ to_local[:2, :2].T + to_local[:2, 2]
+            codes = np.concatenate([[MOVE] + [LINE] * (len(ring) - 1) + [CLOSE] for ring in rings])
+            self.paths[key] = Path("holdout", vertices, codes.astype(np.uint8), fill=None)
+        return self.paths[key]
+
+
+def _held_out(node, solids: Sequence[Solid], clips: _Clips, view: _View, to_frame: np.ndarray = _IDENTITY):
+    """The node with its marks behind solids held out (the node itself when none are);
+    a leaf may become several nodes, so leaves answer with a list."""
+    if isinstance(node, Group):
+        if node.transform is not None:
+            a, b, c, d, e, f = node.transform
+            to_frame = to_frame @ np.array([[a, c, e], [b, d, f], [0.0, 0.0, 1.0]])
+        children = [part for child in node.children for part in _held_out(child, solids, clips, view, to_frame)]
+        if len(children) == len(node.children) and all(a is b for a, b in zip(children, node.children)):
+            return [node]
+        return [replace(node, children=tuple(children))]
+    if node.depth is None:
+        return [node]
+    return _leaf_held_out(node, solids, clips, view, to_frame)
+
+
+@dataclass(frozen=True)
+class _View:
+    """Where rays leave the camera: the frame's centre and the focal length, pixels."""
+
+    center_x: float
+    center_y: float
+    focal: float
+
+
+def _leaf_held_out(leaf, solids: Sequence[Solid], clips: _Clips, view: _View, to_frame: np.ndarray) -> list:
+    """The leaf's marks in front of every solid (as the leaf), then one holdout group per
+    set of solids that partly hide marks; marks wholly hidden are left out."""
+    marks = _Marks.of(leaf, to_frame)
+    if marks is None:
+        return [leaf]
+    hidden = np.zeros((len(marks.depth), len(solids)), dtype=bool)
+    covered = np.zeros(len(marks.depth), dtype=bool)
+    for k, solid in enumerate(solids):
+        near = np.flatnonzero(np.all(marks.high >= solid.low, axis=1) & np.all(marks.low <= solid.high, axis=1))
+        if len(near) == 0:
+            continue
+        # Each corner of each mark's box against each silhouette edge (> 0: outside it).
+        sides = _corners(marks.low[near], marks.high[near]) @ solid.edges[:, :2].T + solid.edges[:, 2]
+        touching = ~np.any(np.all(sides > 0, axis=1), axis=1)     # no edge has the whole box outside
+        near, sides = near[touching], sides[touching]
+        behind = _behind(_probe(marks.anchor[near], solid), marks.depth[near], solid, view)
+        hidden[near[behind], k] = True
+        covered[near[behind]] |= np.all(sides[behind] <= 0, axis=(1, 2))
+    if not hidden.any():
+        return [leaf]
+    rows, labels = np.unique(hidden, axis=0, return_inverse=True)
+    labels = labels.reshape(-1)
+    parts = []
+    for label, row in enumerate(rows):     # the row hidden by nothing sorts first
+        chosen = (labels == label) & ~covered
+        if not chosen.any():
+            continue
+        part = marks.subset(leaf, chosen)
+        if not row.any():
+            parts.append(part)
+            continue
+        hiding = [solid for solid, hides in zip(solids, row) if hides]
+        clip = clips.around(hiding, np.linalg.inv(to_frame))
+        parts.append(Group(f"{leaf.name}-behind-" + "-".join(solid.name for solid in hiding), (part,), clip=clip))
+    return parts
+
+
+def _behind(anchor: np.ndarray, depth: np.ndarray, solid: Solid, view: _View) -> np.ndarray:
+    """Which marks (screen anchors (N, 2), camera depths (N,)) the solid hides: the ray
+    from the camera to the mark enters the solid's hull before reaching the mark."""
+    rays = np.stack([(anchor[:, 0] - view.center_x) / view.focal, (view.center_y - anchor[:, 1]) / view.focal,
+                     np.ones(len(anchor))], axis=-1)
+    normals, offsets = solid.planes[:, :3], solid.planes[:, 3]
+    along = rays @ normals.T                                   # (N, F): n·ray
+    with np.errstate(divide="ignore", invalid="ignore"):
+        limit = -offsets / along                               # depth where the ray crosses each face
+    enter = np.max(np.where(along < 0, limit, 0.0), axis=1, initial=0.0)
+    leave = np.min(np.where(along > 0, limit, np.inf), axis=1, initial=np.inf)
+    outside = np.any((along == 0) & (offsets > 0), axis=1)
+    reach = depth - (SURFACE_TOLERANCE + SURFACE_SHARE * depth)
+    return (enter <= np.minimum(leave, reach)) & ~outside
+
+
+def _corners(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The four corners (N, 4, 2) of boxes (low, high (N, 2))."""
+    return np.stack([low, np.stack([high[:, 0], low[:, 1]], -1), high, np.stack([low[:, 0], high[:, 1]], -1)], 1)
+
+
+# Probes on a silhouette's edge are moved this far inside (px), so their rays enter the hull.
+_PROBE_INSET = 0.5
+
+
+def _probe(anchor: np.ndarray, solid: Solid) -> np.ndarray:
+    """Where to ask how near the solid is to a mark: its anchor when the silhouette covers
+    it, else the silhouette's point nearest to it (a streak whose middle is beside a wall
+    but whose end crosses it is compared with the wall's edge)."""
+    outline, edges = solid.outline, solid.edges
+    outside = np.any(anchor @ edges[:, :2].T + edges[:, 2] > 0, axis=1)
+    if not outside.any():
+        return anchor
+    start, step = outline, np.roll(outline, -1, axis=0) - outline
+    points = anchor[outside][:, None, :]
+    share = np.clip(np.einsum("nkd,kd->nk", points - start, step) / np.maximum(np.einsum("kd,kd->k", step, step),
+                                                                                1e-12), 0.0, 1.0)
+    nearest = start + share[..., None] * step                               # (N, K, 2)
+    closest = nearest[np.arange(len(points)), np.argmin(np.linalg.norm(nearest - points, axis=-1), axis=1)]
+    inward = outline.mean(axis=0) - closest
+    inward /= np.maximum(np.linalg.norm(inward, axis=1, keepdims=True), 1e-12)
+    probes = anchor.copy()
+    probes[outside] = closest + _PROBE_INSET * inward
+    return probes
+
+
+@dataclass(frozen=True, eq=False)
+class _Marks:
+    """A leaf's marks in frame pixels: anchors (N, 2), depths (N,), bounds (N, 2) each
+    (grown by half the stroke or by the dot radii), and how to keep some of them."""
+
+    anchor: np.ndarray
+    depth: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    starts: np.ndarray | None       # a Path's subpath starts, when its marks are subpaths
+
+    @staticmethod
+    def of(leaf, to_frame: np.ndarray) -> _Marks | None:
+        if isinstance(leaf, Dots):
+            points, reach = leaf.centers, np.asarray(leaf.radii)[:, None]
+        else:
+            points = leaf.vertices
+            reach = 0.5 * leaf.stroke.width if leaf.stroke is not None else 0.0
+        if len(points) == 0:
+            return None
+        points = points @ to_frame[:2, :2].T + to_frame[:2, 2]
+        reach = reach * np.sqrt(abs(np.linalg.det(to_frame[:2, :2])))
+        if np.ndim(leaf.depth) == 0:           # one thing: one mark
+            low, high = (points - reach).min(axis=0), (points + reach).max(axis=0)
+            return _Marks(points.mean(axis=0)[None], np.array([leaf.depth]), low[None], high[None], None)
+        depth = np.asarray(leaf.depth)
+        if isinstance(leaf, Dots):
+            return _Marks(points, depth, points - reach, points + reach, None)
+        starts = np.flatnonzero(leaf.codes == MOVE)
+        counts = np.diff(np.append(starts, len(points)))
+        anchor = np.add.reduceat(points, starts) / counts[:, None]
+        low = np.minimum.reduceat(points, starts) - reach
+        high = np.maximum.reduceat(points, starts) + reach
+        return _Marks(anchor, depth, low, high, starts)
+
+    def subset(self, leaf, chosen: np.ndarray):
+        if chosen.all():
+            return leaf
+        if isinstance(leaf, Dots):
+            fill = leaf.fill if not isinstance(leaf.fill, np.ndarray) else leaf.fill[chosen]
+            return Dots(leaf.name, leaf.centers[chosen], np.asarray(leaf.radii)[chosen], fill, self.depth[chosen])
+        assert self.starts is not None      # a leaf of one mark is kept or left out whole
+        counts = np.diff(np.append(self.starts, len(leaf.vertices)))
+        keep = np.repeat(chosen, counts)
+        return Path(leaf.name, leaf.vertices[keep], leaf.codes[keep], leaf.fill, leaf.stroke, self.depth[chosen])
