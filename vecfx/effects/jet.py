@@ -5,8 +5,8 @@ a projectile's parabola), the jet's two boundaries widening from the nozzle, tra
 waves across it each carrying a few drops, short speed lines by the nozzle and loose drops
 inside and outside it (groups `body`, `waves`, `speed-lines`, `drops`). `jet_skeleton`
 builds the skeleton (in world space a 3D trajectory projected by the camera, with the px
-per metre at each sample) and `skin` puts the same skin on either. The model, its rules
-and the source's names: docs/models.md, section jet.
+per metre and the camera depth at each sample) and `skin` puts the same skin on either.
+The model, its rules and the source's names: docs/models.md, section jet.
 """
 
 from __future__ import annotations
@@ -137,23 +137,23 @@ def _control_points(params: JetParams) -> np.ndarray | None:
     return control
 
 
-def jet_skeleton(params: JetParams, ctx: FrameContext) -> tuple[np.ndarray, np.ndarray | None]:
+def jet_skeleton(params: JetParams, ctx: FrameContext) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     """(JN, 2) skeleton samples evenly spaced by arc length, nozzle first, and the px per
-    metre at each (None on screen). A world trajectory is sampled evenly by world arc
-    length, then projected; it warns when the jet points (almost) at the camera."""
+    metre and camera depth at each (None on screen). A world trajectory is sampled evenly
+    by world arc length, then projected; it warns when the jet points (almost) at the camera."""
     control = _control_points(params)
     if control is None:
         control = _parabola(params, ctx)
     if ctx.space != "world":
         # Coincident control points (a zero-length jet) give a degenerate spline: nudge them apart.
         control = control + np.arange(len(control))[:, None] * np.array([_EPSILON * 1e3, 0.0])
-        return spline_points(control, params.samples), None
+        return spline_points(control, params.samples), None, None
     facing = ctx.camera.facing(control[1] - control[0])
     if facing > _FACING_WARNING:
         warnings.warn(f"jet: aimed almost straight at the camera (|cos| = {facing:.3f}); its projection collapses "
                       "toward a point", stacklevel=3)
     screen, depth, _ = ctx.camera.project(spline_points(control, params.samples), ctx.width, ctx.height)
-    return screen, ctx.camera.scale_at(depth, ctx.height)
+    return screen, ctx.camera.scale_at(depth, ctx.height), depth
 
 
 def _parabola(params: JetParams, ctx: FrameContext) -> np.ndarray:
@@ -181,9 +181,16 @@ class _Skin:
     widths: np.ndarray       # (JN,) full jet width
     spacing: float           # px per skeleton sample
     scale: np.ndarray | None = None   # world space: (JN,) px per metre at each sample
+    depth: np.ndarray | None = None   # world space: (JN,) camera depth of each sample
+
+    def depth_at(self, positions) -> np.ndarray | None:
+        """Camera depth of the skeleton at fractional sample positions (None on screen): the
+        anchor of every mark across the jet there (its width has no depth on screen)."""
+        return None if self.depth is None else sample_rows(self.depth, positions)
 
 
-def skin(params: JetParams, skeleton: np.ndarray, scale: np.ndarray | None = None) -> _Skin:
+def skin(params: JetParams, skeleton: np.ndarray, scale: np.ndarray | None = None,
+         depth: np.ndarray | None = None) -> _Skin:
     tangents = np.gradient(skeleton, axis=0)
     length = np.linalg.norm(tangents, axis=-1, keepdims=True)
     tangents = np.where(length > _EPSILON, tangents / np.maximum(length, _EPSILON), np.array([1.0, 0.0]))
@@ -197,7 +204,7 @@ def skin(params: JetParams, skeleton: np.ndarray, scale: np.ndarray | None = Non
     end_round = np.sqrt(np.clip((1.0 - s) / 0.04, 0.0, 1.0))
     widths = (near + (far - near) * s) * np.maximum(end_round, 0.15)
     spacing = float(np.linalg.norm(np.diff(skeleton, axis=0), axis=-1).mean())
-    return _Skin(skeleton, tangents, normals, widths, spacing, scale)
+    return _Skin(skeleton, tangents, normals, widths, spacing, scale, depth)
 
 
 def _travelling(spacing: float, count: int, travel: float, margin: float = 1.0):
@@ -248,9 +255,12 @@ def _body_group(params, jet: _Skin, gaps: np.ndarray) -> Group:
     sides = np.concatenate([left, right])
     line_vertices, line_codes = cubic_subpaths(catmull_rom_beziers(sides))
     width = _line_width(params, jet)
+    # A piece of the body, and its two sides, at the depth of its middle.
+    middle = jet.depth_at(pieces.mean(axis=1))
     return Group("body", (
-        Path("body-fill", fill_vertices, fill_codes, params.water),
-        Path("body-outline", line_vertices, line_codes, None, Stroke(params.line, width)),
+        Path("body-fill", fill_vertices, fill_codes, params.water, depth=middle),
+        Path("body-outline", line_vertices, line_codes, None, Stroke(params.line, width),
+             None if middle is None else np.tile(middle, 2)),
     ))
 
 
@@ -290,10 +300,12 @@ def _waves_group(params, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
     children = []
     # Waves share a stroke except while they grow in or fade out (a handful at a time).
     levels = np.round(waves.alpha * 8) / 8
+    depths = jet.depth_at(waves.positions)
     for level in np.unique(levels):
         vertices, codes = cubic_subpaths(beziers[levels == level])
         children.append(Path(f"wave-lines-{int(level * 8)}", vertices, codes, None,
-                             Stroke(params.line.with_alpha(params.line.a * float(level)), width)))
+                             Stroke(params.line.with_alpha(params.line.a * float(level)), width),
+                             None if depths is None else depths[levels == level]))
     # A few drops ride each wave, on its line, pointing downstream.
     identity = combine_ids(waves.ids[:, None], np.arange(_WAVE_DROPS), _WAVE_DROPS)
     shown = seeds.uniform(identity, _WaveStream.DROP_SHOWN) < 0.6
@@ -308,7 +320,8 @@ def _waves_group(params, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
               * seeds.uniform(identity, _WaveStream.DROP_LENGTH, 0.4, 0.8) * waves.alpha[:, None])
     drops = _drop_paths(params, jet, "wave-drops", heads[shown], length[shown],
                         np.arctan2(tangent[..., 1], tangent[..., 0])[shown],
-                        seeds.uniform(identity, _WaveStream.DROP_OPEN)[shown])
+                        seeds.uniform(identity, _WaveStream.DROP_OPEN)[shown],
+                        None if depths is None else np.broadcast_to(depths[:, None], shown.shape)[shown])
     return Group("waves", tuple(children) + drops)
 
 
@@ -317,20 +330,26 @@ def _drop_length(params: JetParams, jet: _Skin, positions: np.ndarray):
     return params.drop_length if jet.scale is None else params.drop_length * sample_rows(jet.scale, positions)
 
 
-def _drop_paths(params, jet: _Skin, name: str, heads, lengths, angles, open_draws) -> tuple[Path, ...]:
+def _drop_paths(params, jet: _Skin, name: str, heads, lengths, angles, open_draws,
+                depths: np.ndarray | None) -> tuple[Path, ...]:
+    """Teardrops, closed ones filled and open ones stroked, a depth per drop (None on screen)."""
     keep = lengths > 0.5
     heads, lengths, angles, open_draws = heads[keep], lengths[keep], angles[keep], open_draws[keep]
+    if depths is not None:
+        depths = depths[keep]
     width = 0.6 * _line_width(params, jet)
     paths = []
     closed = open_draws >= params.open_drops
     if closed.any():
         vertices, codes = cubic_subpaths(teardrop_beziers(heads[closed], lengths[closed], angles[closed],
                                                           params.drop_width), closed=True)
-        paths.append(Path(name, vertices, codes, params.water, Stroke(params.line, width)))
+        paths.append(Path(name, vertices, codes, params.water, Stroke(params.line, width),
+                          None if depths is None else depths[closed]))
     if (~closed).any():
         vertices, codes = cubic_subpaths(teardrop_beziers(heads[~closed], lengths[~closed], angles[~closed],
                                                           params.drop_width, open_tail=True))
-        paths.append(Path(f"{name}-open", vertices, codes, None, Stroke(params.line, width)))
+        paths.append(Path(f"{name}-open", vertices, codes, None, Stroke(params.line, width),
+                          None if depths is None else depths[~closed]))
     return tuple(paths)
 
 
@@ -353,7 +372,8 @@ def _speed_lines_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     lines = centre + normal * (side[:, None] * offset)[..., None]
     vertices, codes = cubic_subpaths(catmull_rom_beziers(lines))
     return Group("speed-lines", (Path("speed-line-strokes", vertices, codes, None,
-                                      Stroke(params.line, 0.7 * _line_width(params, jet))),))
+                                      Stroke(params.line, 0.7 * _line_width(params, jet)),
+                                      jet.depth_at(position.mean(axis=1))),))
 
 
 def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
@@ -386,14 +406,16 @@ def _drops_group(params, ctx, jet: _Skin, seeds: Seeds) -> Group:
     angles = (np.arctan2(direction[:, 1], direction[:, 0]) + 0.15 * seeds.rnd(ids, _DropStream.ANGLE)
               + 0.1 * across / np.maximum(half, _EPSILON) * s)
     return Group("drops", _drop_paths(params, jet, "drop-shapes", heads, lengths, angles,
-                                        seeds.uniform(ids, _DropStream.OPEN)))
+                                        seeds.uniform(ids, _DropStream.OPEN), jet.depth_at(positions)))
 
 
 def _debug_group(jet: _Skin) -> Group:
     vertices, codes = cubic_subpaths(catmull_rom_beziers(jet.skeleton[np.r_[0:len(jet.skeleton) - 1:8, -1]][None]))
+    middle = jet.depth_at(0.5 * (len(jet.skeleton) - 1))
     return Group("debug", (
-        Path("skeleton", vertices, codes, None, Stroke(Color(1, 0, 0, 0.9), 1.0)),
-        Dots("skeleton-samples", jet.skeleton, 1.0, Color(1, 0.5, 0, 0.9)),
+        Path("skeleton", vertices, codes, None, Stroke(Color(1, 0, 0, 0.9), 1.0),
+             None if middle is None else float(middle)),
+        Dots("skeleton-samples", jet.skeleton, 1.0, Color(1, 0.5, 0, 0.9), jet.depth),
     ))
 
 

@@ -242,25 +242,37 @@ def _screen(ctx: FrameContext, points: np.ndarray) -> np.ndarray:
     return ctx.camera.project(points, ctx.width, ctx.height)[0] if ctx.space == "world" else points
 
 
+def _depths(ctx: FrameContext, points: np.ndarray) -> np.ndarray | None:
+    """Camera depth of world points (...,); None in screen space."""
+    return ctx.camera.to_camera(points)[..., 2] if ctx.space == "world" else None
+
+
 def _reflection_group(params: ReflectionParams, ctx: FrameContext, lights: tuple[Item, ...], bands: _Bands) -> Group:
     left = bands.centres + bands.normals[:, None] * bands.half[..., None]
     right = bands.centres - bands.normals[:, None] * bands.half[..., None]
     outline = _screen(ctx, np.concatenate([left, right[:, ::-1]], axis=1))
     starts, ends = _screen(ctx, bands.starts), _screen(ctx, bands.ends)
+    # A band lies on the water from under its lamp toward the viewer: it takes the depth of
+    # its foot under the lamp, its far end, so that whatever stands on the water in front
+    # of any of it counts as nearer (and the band stays beneath what floats on it).
+    feet = _depths(ctx, bands.starts)
     beziers = catmull_rom_beziers(outline, closed=True)
     children = []
     for index, light in enumerate(lights):
         vertices, codes = cubic_subpaths(beziers[index], closed=True)
         children.append(Path(f"light-{index}", vertices, codes,
-                             _paint(params, light, starts[index], ends[index])))
+                             _paint(params, light, starts[index], ends[index]),
+                             depth=None if feet is None else float(feet[index])))
     return Group("reflection", tuple(children))
 
 
 def _debug_group(ctx: FrameContext, bands: _Bands) -> Group:
     base = _screen(ctx, np.stack([bands.starts, bands.ends], axis=1))
     vertices, codes = cubic_subpaths(catmull_rom_beziers(base))
-    return Group("debug", (Path("base-lines", vertices, codes, None, Stroke(Color(1, 0, 0, 0.9), 1.0)),
-                           Dots("free-ends", _screen(ctx, bands.centres).reshape(-1, 2), 1.5, Color(1, 0.5, 0, 1))))
+    feet, free_ends = _depths(ctx, bands.starts), _depths(ctx, bands.centres)
+    return Group("debug", (Path("base-lines", vertices, codes, None, Stroke(Color(1, 0, 0, 0.9), 1.0), feet),
+                           Dots("free-ends", _screen(ctx, bands.centres).reshape(-1, 2), 1.5, Color(1, 0.5, 0, 1),
+                                None if free_ends is None else free_ends.reshape(-1))))
 
 
 def cost(params: ReflectionParams, ctx: FrameContext) -> float:

@@ -282,11 +282,12 @@ def _stroke_widths(layout, ripples, seeds, rows, s, mask):
 
 
 def _project(ctx: FrameContext, layout: _Layout, points: np.ndarray):
-    """Screen points and a width factor: 1 in screen space, the camera's px per metre in world space."""
+    """Screen points, a width factor and the camera depths: 1 and None in screen space, the
+    camera's px per metre and the points' depths in world space."""
     if not layout.world:
-        return points, 1.0
+        return points, 1.0, None
     screen, depth, _ = ctx.camera.project(points, ctx.width, ctx.height)
-    return screen, ctx.camera.scale_at(depth, ctx.height)
+    return screen, ctx.camera.scale_at(depth, ctx.height), depth
 
 
 def _occlusion(ctx: FrameContext, layout: _Layout, points: np.ndarray, world_points,
@@ -321,10 +322,24 @@ def _line_taper(s: np.ndarray) -> np.ndarray:
     return np.clip(np.minimum(s, 1.0 - s) / _LINE_TAPER, 0.0, 1.0)
 
 
-def _add(outlines: dict, rows, vertices, codes):
+def _add(outlines: dict, rows, vertices, codes, depths):
+    """File each row's outline (and its mark's depth, None in screen space) under the row."""
     per = len(codes) // len(rows)
     for k, row in enumerate(rows):
-        outlines.setdefault(row, []).append((vertices[k * per:(k + 1) * per], codes[k * per:(k + 1) * per]))
+        depth = None if depths is None else float(depths[k])
+        outlines.setdefault(row, []).append((vertices[k * per:(k + 1) * per], codes[k * per:(k + 1) * per], depth))
+
+
+def _anchors(ctx, params, layout: _Layout, radii, s, phases) -> np.ndarray | None:
+    """Camera depth of each ripple's anchor: a ring's centre (`s` None), or the middle of a
+    line along an embankment or of a split ripple's piece (`s` (R,) its driving parameter there)."""
+    if not layout.world:
+        return None
+    if s is None:
+        anchors = np.broadcast_to(layout.center, (len(radii), 3))
+    else:
+        anchors = skeleton_points(params, layout, radii, s[:, None], phases)[:, 0]
+    return ctx.camera.to_camera(anchors)[..., 2]
 
 
 def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds) -> tuple[Group, list]:
@@ -338,13 +353,15 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
         guides = _RING_GUIDES + lines
         s = np.broadcast_to(np.arange(guides) / (guides - lines), (len(closed), guides))
         world_points = skeleton_points(params, layout, ripples.radii[closed], s, phases[closed])
-        points, scale = _project(ctx, layout, world_points)
+        points, scale, depths = _project(ctx, layout, world_points)
         mask = _occlusion(ctx, layout, points, world_points, pole) * (_line_taper(s) if lines else 1.0)
         inner, outer = _stroke_widths(layout, ripples, seeds, closed, s, mask * scale)
         # Left of travel is outward for these skeletons (they run clockwise on screen).
         vertices, codes = stroke_outline(points, outer, inner, closed=not lines)
-        _add(outlines, closed, vertices, codes)
-        skeletons.extend(zip(closed, points))
+        middle = np.full(len(closed), 0.5) if lines else None
+        _add(outlines, closed, vertices, codes,
+             _anchors(ctx, params, layout, ripples.radii[closed], middle, phases[closed]))
+        skeletons.extend(_skeletons(closed, points, depths))
     split = np.flatnonzero(ripples.split > 0)
     if len(split):
         rows, starts, ends = _pieces(seeds, ripples, split)
@@ -354,37 +371,51 @@ def _ripples_group(params, ctx, layout: _Layout, ripples: _Ripples, seeds: Seeds
         shape = (1 - fade) + fade * np.sin(np.pi * u)[None, :]
         s = s if lines else s % 1.0
         world_points = skeleton_points(params, layout, ripples.radii[rows], s, phases[rows])
-        points, scale = _project(ctx, layout, world_points)
+        points, scale, depths = _project(ctx, layout, world_points)
         mask = shape * _occlusion(ctx, layout, points, world_points, pole) * scale
         if lines:
             mask = mask * _line_taper(s)
         inner, outer = _stroke_widths(layout, ripples, seeds, rows, s, mask)
         vertices, codes = stroke_outline(points, outer, inner)
-        _add(outlines, rows, vertices, codes)
-        skeletons.extend(zip(rows, points))
+        middle = 0.5 * (starts + ends)
+        _add(outlines, rows, vertices, codes,
+             _anchors(ctx, params, layout, ripples.radii[rows], middle if lines else middle % 1.0, phases[rows]))
+        skeletons.extend(_skeletons(rows, points, depths))
     children = []
     for row in sorted(outlines):
-        vertices = np.concatenate([v for v, _ in outlines[row]])
-        codes = np.concatenate([c for _, c in outlines[row]])
+        vertices = np.concatenate([v for v, _, _ in outlines[row]])
+        codes = np.concatenate([c for _, c, _ in outlines[row]])
+        # A whole ripple is one mark; a split one has a depth per piece (one subpath each).
+        depths = [d for _, _, d in outlines[row]]
+        depth = depths[0] if ripples.split[row] <= 0 or depths[0] is None else np.array(depths)
         children.append(Group(f"ripple-{ripples.ids[row] + params.count}",
-                              (Path("stroke", vertices, codes, params.ripple),)))
+                              (Path("stroke", vertices, codes, params.ripple, depth=depth),)))
     return Group("ripples", tuple(children)), skeletons
 
 
+def _skeletons(rows, points, depths) -> list[tuple]:
+    """(row, skeleton points, their depths or None) per ripple drawn, for the debug group."""
+    return [(row, points[k], None if depths is None else depths[k]) for k, row in enumerate(rows)]
+
+
 def _object_group(params: RipplesParams, ctx: FrameContext, layout: _Layout) -> Group:
+    # The object's parts are anchored at its centre on the water (the pole's top at the top).
+    depth = float(ctx.camera.to_camera(layout.center)[2]) if layout.world else None
     if layout.outline is not None:
         hull = layout.outline if not layout.world else _project(ctx, layout, layout.outline)[0]
         vertices, codes = cubic_subpaths(catmull_rom_beziers(hull[::4], closed=True), closed=True)
-        return Group("object", (Path("hull", vertices, codes, params.object_color),))
+        return Group("object", (Path("hull", vertices, codes, params.object_color, depth=depth),))
     height = _pole_height(params, layout)
     if layout.world:   # the pole on screen, drawn as in 2D from its projected foot and top
         center, top, ratio, r = _world_pole(ctx, layout, height)
+        top_depth = float(ctx.camera.to_camera(layout.center + np.array([0.0, height, 0.0]))[2])
     else:
         center, r, ratio = layout.center, layout.radius, params.perspective
         top = layout.center - np.array([0.0, height])
+        top_depth = None
     waterline = ellipse_beziers(center, r, ratio * r)
     vertices, codes = cubic_subpaths(waterline, closed=True)
-    children = [Path("waterline", vertices, codes, params.object_color)]
+    children = [Path("waterline", vertices, codes, params.object_color, depth=depth)]
     if height > 0:
         cap = ellipse_beziers(top, r, ratio * r)[0]
         # The pole: the waterline's near half, up both sides, and the top cap's far half.
@@ -392,9 +423,9 @@ def _object_group(params: RipplesParams, ctx: FrameContext, layout: _Layout) -> 
         body = np.concatenate([near, _straight(near[-1, 3], far[0, 0]), far, _straight(far[-1, 3], near[0, 0])])
         vertices, codes = cubic_subpaths(body[None], closed=True)
         shade = params.object_color.mix(Color(1, 1, 1, params.object_color.a), 0.18)
-        children.append(Path("pole", vertices, codes, params.object_color))
+        children.append(Path("pole", vertices, codes, params.object_color, depth=depth))
         top_vertices, top_codes = cubic_subpaths(cap[None], closed=True)
-        children.append(Path("pole-top", top_vertices, top_codes, shade))
+        children.append(Path("pole-top", top_vertices, top_codes, shade, depth=top_depth))
     return Group("object", tuple(children))
 
 
@@ -404,8 +435,8 @@ def _straight(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _debug_group(params: RipplesParams, ripples: _Ripples, skeletons: list) -> Group:
     return Group("debug", tuple(Dots(f"skeleton-{ripples.ids[row] + params.count}-{k}", points, 1.0,
-                                     Color(1, 0, 0, 0.8))
-                                for k, (row, points) in enumerate(skeletons)))
+                                     Color(1, 0, 0, 0.8), depths)
+                                for k, (row, points, depths) in enumerate(skeletons)))
 
 
 def cost(params: RipplesParams, ctx: FrameContext) -> float:

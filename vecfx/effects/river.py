@@ -181,6 +181,9 @@ class _Banks:
     scale: np.ndarray | None = None   # world space: (samples + 2 margin, 1) px per metre there
     depth: np.ndarray | None = None   # world space: (samples + 2 margin, 1) nearer bank's depth
     near: float = 0.0                 # world space: depth below which the river is not drawn
+    sides: np.ndarray | None = None   # world space: (samples + 2 margin, 2) left and right bank's depth
+    far: float | None = None          # world space: depth of the farthest drawn bank sample
+    surface: np.ndarray | None = None  # world space: (samples + 2 margin, 4) the water's plane there (_planes)
 
 
 def _extend(samples: np.ndarray, margin: int) -> np.ndarray:
@@ -209,8 +212,24 @@ def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
     shown = _longest_run(nearer[margin:margin + params.samples] > near)
     pick = np.unique(np.linspace(shown.start, shown.stop - 1, min(_WORLD_OUTLINE_POINTS, len(shown))).astype(int))
     spacing = float(np.linalg.norm(np.diff(real, axis=1), axis=-1).sum(axis=1).mean() / (params.samples - 1))
+    # The banks, the water and its bands lie on the water: a prop standing on it hides just
+    # the stretch behind it, so the surface as a whole takes its farthest drawn depth (the
+    # waves, caps and foam on it are all nearer, so it stays beneath them in depth order).
+    far = float(depth[:, margin + shown.start:margin + shown.stop].max())
     return _Banks(real[0, pick], real[1, pick], screen[0], screen[1], margin, spacing, local, scale,
-                  nearer[:, None], near)
+                  nearer[:, None], near, depth.T, far, _planes(ctx.camera, world))
+
+
+def _planes(camera, world: np.ndarray) -> np.ndarray:
+    """Per bank sample, the water's plane through both banks and along the left one, in
+    the camera's terms: its normal's components along the camera's right, up and forward
+    axes, and the normal · (left bank - eye). Planes at neighbouring samples interpolate
+    to the same plane where the river is flat (normal and offset scale together)."""
+    left, right = world
+    normal = np.cross(right - left, np.gradient(left, axis=0))
+    axes = np.stack(camera.basis())
+    eye = np.asarray(camera.position, dtype=np.float64)
+    return np.column_stack([normal @ axes.T, np.sum(normal * (left - eye), axis=-1)])
 
 
 def _longest_run(mask: np.ndarray) -> range:
@@ -222,6 +241,37 @@ def _longest_run(mask: np.ndarray) -> range:
         return range(0, 2)
     longest = int(np.argmax(ends - starts))
     return range(int(starts[longest]), int(ends[longest]))
+
+
+def _chord_depth(banks: _Banks, positions) -> np.ndarray | None:
+    """Camera depth of the midpoint between the banks at bank sample positions (None in
+    screen space): depth is linear in world position, so it is the mean of the banks'."""
+    if banks.sides is None:
+        return None
+    return _at(banks.sides, banks.margin, np.asarray(positions, dtype=np.float64)).mean(axis=-1)
+
+
+def _surface_depth(ctx: FrameContext, banks: _Banks, screen, positions) -> np.ndarray | None:
+    """Camera depth of the water drawn at screen points (..., 2) near bank sample positions
+    (...), None in screen space. The 2D model moves marks on screen (jitter, cap fronts,
+    foam), so each depth is read back where it is drawn: where the ray through the point
+    meets the water's plane there. A ray that misses takes the banks' midpoint; none lies
+    beyond the river's far end."""
+    if banks.surface is None or banks.far is None:
+        return None
+    plane = _at(banks.surface, banks.margin, positions)
+    focal = ctx.camera.focal(ctx.height)
+    screen = np.asarray(screen, dtype=np.float64)
+    # The ray through a point, scaled to unit depth, is forward + a right + b up: the
+    # distance along it to the plane is the camera depth there.
+    a = (screen[..., 0] - 0.5 * ctx.width) / focal
+    b = (0.5 * ctx.height - screen[..., 1]) / focal
+    with np.errstate(divide="ignore", invalid="ignore"):
+        depth = plane[..., 3] / (plane[..., 2] + a * plane[..., 0] + b * plane[..., 1])
+    hit = np.isfinite(depth) & (depth > 0)
+    if not hit.all():
+        depth = np.where(hit, depth, _chord_depth(banks, positions))
+    return np.minimum(depth, banks.far)
 
 
 def _spacing_at(banks: _Banks, positions: np.ndarray):
@@ -278,6 +328,7 @@ class _Waves:
     widths: np.ndarray       # (W,) river width at each wave
     time: float              # frame index (noise time axis)
     scale: np.ndarray | None = None   # world space: (W,) px per metre at each wave
+    depth: np.ndarray | None = None   # world space: (W,) camera depth of each wave's chord midpoint
 
 
 def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) -> _Waves:
@@ -317,7 +368,7 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
     numbers = (last // params.wavelength + 2) + (ids if params.speed < 0 else -ids)
     scale = None if banks.scale is None else _at(banks.scale, banks.margin, positions)[:, 0]
     return _Waves(ids, numbers, positions, control, samples, entering, leaving, entering * leaving, widths,
-                  float(ctx.index), scale)
+                  float(ctx.index), scale, _chord_depth(banks, positions))
 
 
 def _near_fade(banks: _Banks, positions, entering, leaving):
@@ -365,7 +416,7 @@ def _band(upper: np.ndarray, lower: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 
 def _water_path(banks: _Banks, fill) -> Path:
     vertices, codes = _band(catmull_rom_beziers(banks.left_points), catmull_rom_beziers(banks.right_points))
-    return Path("water", vertices, codes, fill)
+    return Path("water", vertices, codes, fill, depth=banks.far)
 
 
 def _banks_group(params: RiverParams, ctx: FrameContext, banks: _Banks) -> Group:
@@ -375,7 +426,7 @@ def _banks_group(params: RiverParams, ctx: FrameContext, banks: _Banks) -> Group
     if banks.scale is not None:
         width = 1.5 * params.line_width * float(np.median(banks.scale))
     stroke = Stroke(params.bank, width)
-    return Group("banks", (Path("bank-lines", vertices, codes, None, stroke),))
+    return Group("banks", (Path("bank-lines", vertices, codes, None, stroke, banks.far),))
 
 
 def _horizontal_group(params, waves: _Waves, reference: float, banks: _Banks) -> Group:
@@ -386,8 +437,13 @@ def _horizontal_group(params, waves: _Waves, reference: float, banks: _Banks) ->
         vertices, codes = cubic_subpaths(beziers[index])
         paint = params.wave.with_alpha(params.wave.a * float(waves.envelope[index]))
         children.append(Path(f"wave-{waves.numbers[index]}", vertices, codes, None,
-                             Stroke(paint, float(widths[index]))))
+                             Stroke(paint, float(widths[index])), _item(waves.depth, index)))
     return Group("horizontal-waves", tuple(children))
+
+
+def _item(depths: np.ndarray | None, index) -> float | None:
+    """One mark's depth (None in screen space)."""
+    return None if depths is None else float(depths[index])
 
 
 def _gaps(waves: _Waves) -> np.ndarray:
@@ -420,8 +476,11 @@ def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float, 
     arcs = np.stack([starts, middle, ends], axis=2)[shown]
     vertices, codes = cubic_subpaths(catmull_rom_beziers(arcs))
     width = 0.6 * float(np.median(_stroke_width(params, waves, reference, banks, visible)))
+    # Each arc at the depth of the water where it hangs from its wave.
+    hanging = _surface_depth(ctx, banks, arcs[:, 0], np.broadcast_to(waves.positions[visible][:, None],
+                                                                      shown.shape)[shown])
     return Group("vertical-waves", (Path("vertical-wave-lines", vertices, codes, None,
-                                         Stroke(params.wave, width)),))
+                                         Stroke(params.wave, width), hanging),))
 
 
 @dataclass(frozen=True)
@@ -431,6 +490,8 @@ class _Caps:
     fronts: np.ndarray       # (N, S, 2) front points, from one end of the stretch to the other
     identities: np.ndarray   # (N,) stable integer per cap (foam identities derive from it)
     sizes: np.ndarray        # (N,) gap length at each cap, scaled by the wave's envelope
+    positions: np.ndarray    # (N,) bank sample position of each cap's wave
+    depths: np.ndarray | None  # world space: (N,) camera depth of the water at the middle of each cap's back
 
 
 _FINE = 3  # cap outlines use waves sampled this many times finer than `wave_samples`
@@ -443,7 +504,7 @@ def _limit_world_gaps(gaps: np.ndarray, frame_size: float) -> np.ndarray:
     return gaps * np.minimum(1.0, _WORLD_CAP_GAP * frame_size / np.maximum(lengths, 1e-9))
 
 
-def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds, frame_size: float) -> _Caps | None:
+def _caps(params: RiverParams, ctx: FrameContext, waves: _Waves, banks: _Banks, seeds: Seeds) -> _Caps | None:
     visible = np.flatnonzero(waves.envelope[:-1] > 0)
     fine_count = _FINE * (params.wave_samples - 1) + 1
     interior = fine_count - 2
@@ -465,7 +526,7 @@ def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds, frame
     back = back_waves[rows, columns]
     gap = next_waves[rows, columns] - back
     if banks.depth is not None:
-        gap = _limit_world_gaps(gap, frame_size)
+        gap = _limit_world_gaps(gap, ctx.size)
     gap_length = np.linalg.norm(gap, axis=-1).max(axis=-1)
     low, high = params.cap_front
     entering, leaving = waves.entering[visible][:, None], waves.leaving[visible][:, None]
@@ -485,7 +546,9 @@ def _caps(params: RiverParams, waves: _Waves, banks: _Banks, seeds: Seeds, frame
     outlines = np.concatenate([back, front[..., ::-1, :]], axis=-2)
     names = [f"cap-{waves.numbers[visible][wave]}-{cap}" for wave, cap in zip(*np.nonzero(present))]
     sizes = gap_length * entering * leaving
-    return _Caps(names, outlines[present], front[present], identity[present], sizes[present])
+    positions = np.broadcast_to(waves.positions[visible][:, None], present.shape)[present]
+    depths = _surface_depth(ctx, banks, back[present][:, stretch // 2], positions)
+    return _Caps(names, outlines[present], front[present], identity[present], sizes[present], positions, depths)
 
 
 def _caps_group(params: RiverParams, caps: _Caps | None) -> Group:
@@ -494,11 +557,12 @@ def _caps_group(params: RiverParams, caps: _Caps | None) -> Group:
     vertices, codes = cubic_subpaths(catmull_rom_beziers(caps.outlines, closed=True), closed=True)
     per_cap = len(codes) // len(caps.names)
     return Group("caps", tuple(
-        Path(name, vertices[i * per_cap:(i + 1) * per_cap], codes[i * per_cap:(i + 1) * per_cap], params.cap)
+        Path(name, vertices[i * per_cap:(i + 1) * per_cap], codes[i * per_cap:(i + 1) * per_cap], params.cap,
+             depth=_item(caps.depths, i))
         for i, name in enumerate(caps.names)))
 
 
-def _foam_group(params: RiverParams, ctx: FrameContext, caps: _Caps | None, seeds: Seeds) -> Group:
+def _foam_group(params: RiverParams, ctx: FrameContext, banks: _Banks, caps: _Caps | None, seeds: Seeds) -> Group:
     if params.foam == 0 or caps is None:
         return Group("foam")
     identity = combine_ids(caps.identities[:, None], np.arange(params.foam)[None, :], 256)
@@ -517,7 +581,9 @@ def _foam_group(params: RiverParams, ctx: FrameContext, caps: _Caps | None, seed
                        seeds.noise(identity, ctx.index / 9.0, _FoamStream.WANDER_Y)], -1)
     centers = base + outward + (jitter + 0.3 * wander) * scatter
     radii = caps.sizes[:, None] * seeds.uniform(identity, _FoamStream.SIZE, 0.02, 0.065)
-    return Group("foam", (Dots("foam-circles", centers.reshape(-1, 2), radii.reshape(-1), params.foam_color),))
+    depths = _surface_depth(ctx, banks, centers, caps.positions[:, None])
+    return Group("foam", (Dots("foam-circles", centers.reshape(-1, 2), radii.reshape(-1), params.foam_color,
+                               None if depths is None else depths.reshape(-1)),))
 
 
 def _gradient_water(params: RiverParams, waves: _Waves, banks: _Banks) -> Group:
@@ -533,14 +599,21 @@ def _gradient_water(params: RiverParams, waves: _Waves, banks: _Banks) -> Group:
         strength = float(max(waves.envelope[index], 0.0))
         paint = LinearGradient(tuple(start), tuple(end),
                                ((0.0, params.dark.mix(params.light, strength)), (1.0, params.dark)))
-        children.append(Path(f"band-{waves.numbers[index]}", vertices, codes, paint))
+        # At the farther of its two waves' depths (beneath both wave lines in depth order),
+        # never beyond the water it lies on.
+        depth = (None if waves.depth is None or banks.far is None
+                 else min(float(waves.depth[index:index + 2].max()), banks.far))
+        children.append(Path(f"band-{waves.numbers[index]}", vertices, codes, paint, depth=depth))
     return Group("water", tuple(children))
 
 
-def _debug_group(banks: _Banks, waves: _Waves) -> Group:
+def _debug_group(ctx: FrameContext, banks: _Banks, waves: _Waves) -> Group:
+    samples = None if banks.sides is None else banks.sides.T.reshape(-1)
+    control = _surface_depth(ctx, banks, waves.control, waves.positions[:, None])
     return Group("debug", (
-        Dots("bank-samples", np.concatenate([banks.left, banks.right]), 1.2, Color(1, 0, 0, 0.8)),
-        Dots("wave-control-points", waves.control.reshape(-1, 2), 2.5, Color(1, 0.5, 0, 1)),
+        Dots("bank-samples", np.concatenate([banks.left, banks.right]), 1.2, Color(1, 0, 0, 0.8), samples),
+        Dots("wave-control-points", waves.control.reshape(-1, 2), 2.5, Color(1, 0.5, 0, 1),
+             None if control is None else control.reshape(-1)),
     ))
 
 
@@ -571,7 +644,7 @@ def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
     banks = _banks(params, ctx)
     waves = _waves(params, ctx, banks, seeds.child("waves"))
     reference = float(np.median(waves.widths))
-    caps = _caps(params, waves, banks, seeds.child("caps"), ctx.size)
+    caps = _caps(params, ctx, waves, banks, seeds.child("caps"))
     water = (Group("water", (_water_path(banks, params.water),)) if params.style == "plain"
              else _gradient_water(params, waves, banks))
     parts = [
@@ -580,8 +653,8 @@ def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
         _horizontal_group(params, waves, reference, banks),
         _vertical_group(params, ctx, waves, seeds.child("vertical"), reference, banks),
         _caps_group(params, caps),
-        _foam_group(params, ctx, caps, seeds.child("foam")),
+        _foam_group(params, ctx, banks, caps, seeds.child("foam")),
     ]
     if ctx.debug:
-        parts.append(_debug_group(banks, waves))
+        parts.append(_debug_group(ctx, banks, waves))
     return parts
