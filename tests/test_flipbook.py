@@ -7,7 +7,9 @@ and wait for states, never for a time: the page writes what it shows onto <body>
 installed before the page's own script notes each frame the page shows.
 """
 
+import base64
 import fcntl
+import io
 import json
 import os
 import select
@@ -16,11 +18,16 @@ import subprocess
 import time
 from html.parser import HTMLParser
 
+import numpy as np
 import pytest
+from scipy import ndimage
 
 import vecfx
 from vecfx.cli import main
 from vecfx.output.flipbook import page_html, write_flipbook
+from vecfx.output.video import rgba
+
+from helpers import resvg_pixels
 
 FRAMES = 12
 TIMEOUT = 60.0      # seconds for any state to be reached: generous, as the machine may be busy
@@ -277,3 +284,55 @@ def test_hostile_scene_name_in_a_browser(browser, tmp_path):
     state = page.wait_until("state.loaded === '3' || state.errors !== ''")
     assert state["errors"] == "" and page.problems() == [] and state["alerts"] == []
     assert state["title"] == f"{name} — vecfx flipbook"
+
+
+# --- transparency --------------------------------------------------------------------
+
+CHECKER = {(0x9c, 0x9c, 0x9c), (0x64, 0x64, 0x64)}      # the two squares of the page's CSS
+
+
+def transparent_river(width=160, height=128):
+    scene = vecfx.Scene(width=width, height=height, frames=FRAMES, name="river")
+    scene.add("river")
+    scene.background = None                 # no background at all, what "none" gives
+    return scene
+
+
+def test_only_transparent_frames_get_the_checkerboard():
+    opaque = vecfx.Scene(width=160, height=128, frames=4, background="#6f9a48", name="river")
+    assert 'id="stage" class="opaque"' in page_html(opaque, range(4), [])
+    assert 'id="stage" class="transparent"' in page_html(transparent_river(), range(4), [])
+    half = vecfx.Scene(width=160, height=128, frames=4, background="#6f9a4880", name="river")
+    assert 'id="stage" class="transparent"' in page_html(half, range(4), [])
+
+
+def stage_screenshot(page: Page) -> np.ndarray:
+    """(H, W, 3) pixels of the page's stage as Chromium draws them."""
+    from PIL import Image
+
+    box = page.browser.send("Runtime.evaluate", page.session, returnByValue=True, expression="""(() => {
+        const box = document.getElementById("stage").getBoundingClientRect();
+        return {x: box.x, y: box.y, width: box.width, height: box.height, scale: 1};
+    })()""")["result"]["value"]
+    shot = page.browser.send("Page.captureScreenshot", page.session, format="png", clip=box)["data"]
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(shot))).convert("RGB"))
+
+
+def test_transparent_frames_play_over_a_checkerboard(browser, tmp_path):
+    scene = transparent_river()
+    for _ in write_flipbook(scene, str(tmp_path)):
+        pass
+    page = Page(browser, page_url(tmp_path))
+    state = page.wait_until(LOADED)
+    assert state["errors"] == "" and page.problems() == []
+    shown = stage_screenshot(page)
+    assert shown.shape[:2] == (128, 160)
+    # Where the frame is empty (away from its edges) the page's checkerboard shows, both squares.
+    alpha = rgba(scene.frame(0))[..., 3]
+    empty = ndimage.distance_transform_edt(alpha == 0) > 2
+    colors = [tuple(pixel) for pixel in shown[empty]]
+    assert 0.2 < empty.mean() and all(color in CHECKER for color in colors), set(colors) - CHECKER
+    assert min(colors.count(color) for color in CHECKER) > 0.2 * len(colors)
+    # The checkerboard is the page's, not the frame's: the SVG frame stays transparent there.
+    frame = resvg_pixels(scene.frame(0))
+    assert frame[..., 3][empty].max() == 0

@@ -314,7 +314,7 @@ def test_a_background_fading_out_makes_only_the_later_frames_transparent(tmp_pat
 
 # --- progress -----------------------------------------------------------------------
 
-PROGRESS_COMMANDS = [["video", "--out", "{tmp}/river.gif"]]
+PROGRESS_COMMANDS = [["video", "--out", "{tmp}/river.gif"], ["flipbook", "--out", "{tmp}/book"]]
 
 
 @pytest.mark.parametrize("command", PROGRESS_COMMANDS, ids=lambda command: command[0])

@@ -2,7 +2,8 @@
 
 The page needs nothing but the files beside it (no network, no libraries): play/pause,
 step back and forward, loop, frames per second, a scrub slider, and the frame number and
-timecode shown. Keys: space plays/pauses, arrows step, Home/End jump.
+timecode shown. Keys: space plays/pauses, arrows step, Home/End jump. Transparent frames
+are shown over a checkerboard drawn by the page's CSS, so the frames stay transparent.
 
 The query string drives it for checking and sharing: `?frame=N` opens at frame N (the
 scene's frame index), `?step=K` steps K frames forward from there, `?play=1` starts
@@ -22,6 +23,7 @@ import re
 from ..files import write_file
 from .frames import DEFAULT_PATTERN, frame_paths, render_frames
 from .timecode import timecode
+from .video import is_transparent
 
 _PAGE = """<!DOCTYPE html>
 <html lang="en">
@@ -35,6 +37,7 @@ _PAGE = """<!DOCTYPE html>
   main { max-width: @WIDTH@px; margin: 0 auto; padding: 12px; }
   h1 { font-size: 16px; margin: 0 0 8px; font-weight: 600; }
   #stage { background: #000; line-height: 0; aspect-ratio: @WIDTH@ / @HEIGHT@; }
+  #stage.transparent { background: repeating-conic-gradient(#9c9c9c 0 25%, #646464 0 50%) 0 0 / 16px 16px; }
   #stage img { width: 100%; height: auto; }
   #controls { display: flex; flex-wrap: wrap; gap: 8px; align-items: center; margin-top: 8px; }
   #controls button { min-width: 3em; }
@@ -48,7 +51,7 @@ _PAGE = """<!DOCTYPE html>
 <body data-frame="" data-loaded="0">
 <main>
 <h1>@TITLE@ <small>@SIZE@</small></h1>
-<div id="stage"><img id="frame" alt="frame" width="@WIDTH@" height="@HEIGHT@"></div>
+<div id="stage" class="@STAGE@"><img id="frame" alt="frame" width="@WIDTH@" height="@HEIGHT@"></div>
 <div id="controls">
   <button id="back" type="button" title="previous frame (←)">◀︎</button>
   <button id="play" type="button" title="play / pause (space)">play</button>
@@ -146,7 +149,7 @@ _PAGE = """<!DOCTYPE html>
 """
 
 
-_MARKER = re.compile(r"@(TITLE|WIDTH|HEIGHT|SIZE|DATA)@")
+_MARKER = re.compile(r"@(TITLE|WIDTH|HEIGHT|SIZE|STAGE|DATA)@")
 # Inside <script> nothing is escaped by HTML: "</script>" or "<!--" in the text would end or
 # derail the element, so "<", ">" and "&" go as JSON escapes; U+2028/2029 too, which end a
 # line in older JavaScript.
@@ -163,7 +166,8 @@ def page_html(scene, frames: range, files: list[str]) -> str:
     data = {"fps": scene.fps, "frames": list(frames), "files": files,
             "timecodes": [timecode(index, scene.fps) for index in frames]}
     values = {"TITLE": html.escape(scene.name), "WIDTH": str(scene.width), "HEIGHT": str(scene.height),
-              "SIZE": f"{scene.width}×{scene.height} · {scene.fps:g} fps", "DATA": _script_json(data)}
+              "SIZE": f"{scene.width}×{scene.height} · {scene.fps:g} fps",
+              "STAGE": "transparent" if is_transparent(scene, frames) else "opaque", "DATA": _script_json(data)}
     # One pass over the template: a marker inside a value (a scene named "@DATA@") stays text.
     return _MARKER.sub(lambda marker: values[marker.group(1)], _PAGE)
 
