@@ -289,8 +289,10 @@ def test_opaque_frames_in_an_alpha_format_carry_no_alpha(suffix, codec, tmp_path
 @pytest.mark.parametrize("background", ["transparent", "#6f9a4880"])
 def test_transparent_frames_are_refused_where_alpha_would_be_lost(suffix, background, tmp_path, capsys):
     out = tmp_path / f"river{suffix}"
-    assert main(["video", *SMALL, "--set", f"scene.background=\"{background}\"", "--out", str(out)]) == 2
+    assert main(["video", "--effect", "river", "--frames", "0:2", "--set", f"scene.background=\"{background}\"",
+                 "--out", str(out)]) == 2
     err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1                         # the error alone, before any progress
     assert "scene.background" in err and ".mov (ProRes 4444)" in err and ".webm (VP9 with alpha)" in err
     assert "Traceback" not in err and os.listdir(tmp_path) == []
 

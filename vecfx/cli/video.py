@@ -3,7 +3,7 @@ or a VP9 .webm (vecfx.output.video), with a progress bar."""
 
 from __future__ import annotations
 
-from ..output.video import FORMATS, write_video
+from ..output.video import FORMATS, check_video, write_video
 from .common import EXIT_OK, UsageError, add_scene_source, check_out, progress_bar, scene_and_frames
 
 COMMAND = "video"
@@ -36,6 +36,7 @@ def run(args) -> int:
     check_out(args.out, FORMATS)
     check_crf(args.crf, args.out)
     scene, frames = scene_and_frames(args)
+    check_video(scene, args.out, frames)        # a refusal prints only its error, no bar
     with progress_bar(len(frames), args.quiet) as progress:
         write_video(scene, args.out, frames, args.crf, on_frame=progress.update)
     if not args.quiet:

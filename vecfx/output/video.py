@@ -249,8 +249,15 @@ def _runs(pictures, delays):
         yield pending
 
 
-def _check_alpha(path: str, kind: str, transparent: bool) -> None:
-    if transparent and kind not in ALPHA_FORMATS:
+def check_video(scene, path: str, frames: range) -> None:
+    """InputError unless `frames` of `scene` can be written to `path`: a known kind of
+    file, some frames, and alpha only where the format keeps it."""
+    kind = os.path.splitext(path)[1].lower()
+    if kind not in FORMATS:
+        raise InputError(f"{path}: the video must be {', '.join(FORMATS[:-1])} or {FORMATS[-1]}")
+    if not frames:
+        raise InputError(f"{path}: no frames to write")
+    if kind not in ALPHA_FORMATS and is_transparent(scene, frames):
         formats = " or ".join(f"{suffix} ({codec})" for suffix, codec in ALPHA_FORMATS.items())
         raise InputError(f"{path}: the frames are transparent (scene.background is none or not opaque) and "
                          f"{kind[1:].upper()} has no alpha; write {formats}, or give scene.background an "
@@ -263,15 +270,10 @@ def write_video(scene, path: str, frames: range | None = None, crf: int = 18,
     atomically; `on_frame()` is called after each frame is encoded. `crf` is the quality
     of .mp4 and .webm (lower is better)."""
     frames = range(scene.frames) if frames is None else frames
+    check_video(scene, path, frames)
     kind = os.path.splitext(path)[1].lower()
-    if kind not in FORMATS:
-        raise InputError(f"{path}: the video must be {', '.join(FORMATS[:-1])} or {FORMATS[-1]}")
-    if not frames:
-        raise InputError(f"{path}: no frames to write")
-    transparent = is_transparent(scene, frames)
-    _check_alpha(path, kind, transparent)
     with atomic_path(path) as (temporary, _):      # the encoder writes the locked file by name
         if kind == ".gif":
             _write_gif(scene, frames, temporary, on_frame)
         else:
-            _write_ffmpeg(scene, frames, temporary, kind, transparent, crf, on_frame)
+            _write_ffmpeg(scene, frames, temporary, kind, is_transparent(scene, frames), crf, on_frame)
