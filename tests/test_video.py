@@ -275,6 +275,15 @@ def test_transparent_frames_keep_their_alpha(suffix, encoder, codec, decoder, tm
         assert np.abs(pictures[index][..., :3][opaque].astype(float) - expected[..., :3][opaque]).mean() < 6
 
 
+def test_an_ffmpeg_without_the_encoder_is_named(tmp_path, capsys, monkeypatch):
+    ffmpeg()
+    monkeypatch.setattr("vecfx.output.video.has_encoder", lambda codec: codec != "prores_ks")
+    assert main(["video", *SMALL, "--out", str(tmp_path / "river.mov")]) == 2
+    err = capsys.readouterr().err
+    assert "prores_ks encoder" in err and "Traceback" not in err
+    assert os.listdir(tmp_path) == []
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("suffix", "codec"), [(".mov", "prores_ks"), (".webm", "libvpx-vp9")])
 def test_opaque_frames_in_an_alpha_format_carry_no_alpha(suffix, codec, tmp_path):
