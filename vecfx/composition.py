@@ -23,6 +23,7 @@ ground, not occluders; props layers among themselves keep file order.
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -187,8 +188,21 @@ def _leaf_held_out(leaf, solids: Sequence[Solid], clips: _Clips, view: _View, to
             continue
         hiding = [solid for solid, hides in zip(solids, row) if hides]
         clip = clips.around(hiding, np.linalg.inv(to_frame))
-        parts.append(Group(f"{leaf.name}-behind-" + "-".join(solid.name for solid in hiding), (part,), clip=clip))
+        parts.append(Group(_holdout_name(leaf.name, hiding), (part,), clip=clip))
     return parts
+
+
+_SPELLED_SOLIDS = 3          # holdouts behind more solids are named by the first and a digest
+
+
+def _holdout_name(leaf: str, hiding: Sequence[Solid]) -> str:
+    """`drops-behind-street-solid-3`: the same set of solids gives the same name in every
+    frame; behind many, `water-behind-camp-solid-0-and-27-more-<digest of all names>`."""
+    names = [solid.name for solid in hiding]
+    if len(names) <= _SPELLED_SOLIDS:
+        return f"{leaf}-behind-" + "-".join(names)
+    digest = hashlib.blake2s("\n".join(names).encode(), digest_size=4).hexdigest()
+    return f"{leaf}-behind-{names[0]}-and-{len(names) - 1}-more-{digest}"
 
 
 def _behind(anchor: np.ndarray, depth: np.ndarray, solid: Solid, view: _View) -> np.ndarray:
