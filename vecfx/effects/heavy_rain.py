@@ -263,6 +263,7 @@ class Drops:
     heads: np.ndarray        # (N, 2) px (world units, (N, 3), before projection)
     tails: np.ndarray        # (N, 2)
     widths: np.ndarray | float         # line width, px (world: in units before projection, (N,) after)
+    depths: np.ndarray | None = None   # world, after projection: (N,) camera depth of each drop's centre
 
 
 def _slots(ctx: FrameContext, tracks: RainTracks, seeds: Seeds) -> Slots:
@@ -300,9 +301,9 @@ def world_drop_segments(params: HeavyRainParams, ctx: FrameContext) -> Drops:
 
 
 def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
-    """The world drops projected: screen segments with the camera's width at each head,
-    sorted into the levels by depth band, farthest first in each; drops lost in the haze
-    or off screen are left out."""
+    """The world drops projected: screen segments with the camera's width at each head and
+    the camera depth of each drop's centre, sorted into the levels by depth band, farthest
+    first in each; drops lost in the haze or off screen are left out."""
     drops, camera = world_drop_segments(params, ctx), ctx.camera
     screen_tails, depth_tails, _ = camera.project(drops.tails, ctx.width, ctx.height)
     screen_heads, depth_heads, _ = camera.project(drops.heads, ctx.width, ctx.height)
@@ -312,7 +313,7 @@ def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
     seen = (on_screen(screen_tails, ctx.width, ctx.height, margin) | on_screen(screen_heads, ctx.width, ctx.height,
                                                                                 margin)) & (depth < _WORLD_FADE)
     return {level: Drops(level, drops.track_ids[mine], drops.ids[mine], screen_heads[mine], screen_tails[mine],
-                         widths[mine]) for level, mine in depth_levels(seen, depth, camera).items()}
+                         widths[mine], depth[mine]) for level, mine in depth_levels(seen, depth, camera).items()}
 
 
 # --- splashes: sawtooth life controllers at sites on the ground ---------------------------
@@ -326,6 +327,7 @@ class Splashes:
     life: np.ndarray         # (S,) life controller value 1..6
     scale: np.ndarray        # (S,) of L0: 0.5 at the band's far edge to 1 at its near edge (world: 1, the
     #                          projection makes far splashes small)
+    depths: np.ndarray | None = None   # world: (S,) camera depth of each impact point
 
 
 def _splash_lives(seeds: Seeds, sites: np.ndarray, index: int, cycle_bits: int):
@@ -376,7 +378,7 @@ def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     size = params.splash_size * ctx.camera.scale_at(depth, ctx.height)
     seen = (depth > _WORLD_NEAR) & (depth < _WORLD_FADE) & on_screen(screen, ctx.width, ctx.height, 3 * size)
     order = np.flatnonzero(seen)[np.argsort(-depth[seen], kind="stable")]
-    return Splashes(ids[order], centres[order], life[order], np.ones(len(order)))
+    return Splashes(ids[order], centres[order], life[order], np.ones(len(order)), depth[order])
 
 
 def _crown_ring(params: HeavyRainParams, ctx: FrameContext, theta: np.ndarray):
@@ -412,9 +414,11 @@ def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashe
 
 
 def _splash_marks(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes):
-    """What the splash skin draws, in px: the hitting drops' (tails, impacts, tail width)
-    and the shown crown drops' (heads, lengths, angles). World space projects the model:
-    lengths and angles are the projected vectors', tail widths the camera's at each impact."""
+    """What the splash skin draws, in px: the hitting drops' (tails, impacts, tail width,
+    depths) and the shown crown drops' (heads, lengths, angles, depths). World space
+    projects the model: lengths and angles are the projected vectors', tail widths the
+    camera's at each impact, and every mark of a splash takes its impact point's camera
+    depth (screen space: depths None)."""
     size = params.splash_size * splashes.scale
     hitting = splashes.life == 1
     impacts = splashes.centres[hitting]
@@ -425,7 +429,7 @@ def _splash_marks(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes
         shown = lengths > 0.02 * params.splash_size
         heads = bases[shown] + lengths[shown][:, None] * directions[shown]
         angles = np.arctan2(directions[shown][:, 1], directions[shown][:, 0])
-        return (tails, impacts, tail_width), (heads, lengths[shown], angles)
+        return (tails, impacts, tail_width, None), (heads, lengths[shown], angles, None)
     camera = ctx.camera
     screen_tails, _, _ = camera.project(tails, ctx.width, ctx.height)
     screen_impacts, depth, _ = camera.project(impacts, ctx.width, ctx.height)
@@ -436,7 +440,10 @@ def _splash_marks(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes
     screen_lengths = np.linalg.norm(vectors, axis=-1)
     shown = screen_lengths > 0.5
     angles = np.arctan2(vectors[..., 1], vectors[..., 0])[shown]
-    return (screen_tails, screen_impacts, tail_widths), (screen_heads[shown], screen_lengths[shown], angles)
+    assert splashes.depths is not None, "world splashes carry their impact depths"
+    drop_depths = np.broadcast_to(splashes.depths[:, None], shown.shape)[shown]
+    return ((screen_tails, screen_impacts, tail_widths, depth),
+            (screen_heads[shown], screen_lengths[shown], angles, drop_depths))
 
 
 # --- skinning (shared by screen and world space) ------------------------------------------
@@ -457,28 +464,31 @@ def _quads(tails: np.ndarray, heads: np.ndarray, widths: np.ndarray) -> tuple[np
     return vertices, codes
 
 
-def _streaks(name: str, tails: np.ndarray, heads: np.ndarray, width, paint: Color) -> Path:
+def _streaks(name: str, tails: np.ndarray, heads: np.ndarray, width, paint: Color,
+             depths: np.ndarray | None = None) -> Path:
     """Straight drops, tail to head, as one Path: round-capped lines of one `width`, or,
     with a width per drop (world space: the camera's at each), tapered streaks; sub-pixel
-    ones keep a hairline (a thinner line reads fainter)."""
+    ones keep a hairline (a thinner line reads fainter). `depths`: one camera depth per
+    drop in world space."""
     if np.ndim(width) == 0:
         vertices, codes = _segments(tails, heads)
-        return Path(name, vertices, codes, None, Stroke(paint, width, cap="round"))
+        return Path(name, vertices, codes, None, Stroke(paint, width, cap="round"), depth=depths)
     vertices, codes = _quads(tails, heads, np.maximum(width, _HAIRLINE))
-    return Path(name, vertices, codes, paint)
+    return Path(name, vertices, codes, paint, depth=depths)
 
 
 def _level_group(params: HeavyRainParams, drops: Drops) -> Group:
     level = drops.level
     paint = params.far_color.mix(params.color, _FRONT_MIX[level])
-    return Group(level, (_streaks("drops", drops.tails, drops.heads, drops.widths, paint),))
+    return Group(level, (_streaks("drops", drops.tails, drops.heads, drops.widths, paint, drops.depths),))
 
 
 def _splash_group(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes) -> Group:
-    (tails, impacts, tail_width), (heads, lengths, angles) = _splash_marks(params, ctx, splashes)
+    (tails, impacts, tail_width, tail_depths), (heads, lengths, angles, drop_depths) = \
+        _splash_marks(params, ctx, splashes)
     vertices, codes = cubic_subpaths(teardrop_beziers(heads, lengths, angles, width_ratio=0.24), closed=True)
-    return Group("splashes", (_streaks("tails", tails, impacts, tail_width, params.color),
-                              Path("drops", vertices, codes, params.color)))
+    return Group("splashes", (_streaks("tails", tails, impacts, tail_width, params.color, tail_depths),
+                              Path("drops", vertices, codes, params.color, depth=drop_depths)))
 
 
 _TRACK_PEN = Stroke(Color(1, 0.4, 0.1, 0.25), 0.5)
@@ -511,10 +521,10 @@ def _world_outline(params: HeavyRainParams, ctx: FrameContext) -> list[Path]:
     for name, height in (("ground", world_ground(ctx)), ("top", top)):
         ring = np.stack([corners[:, 0], np.full(5, height), corners[:, 1]], axis=-1)
         a, b, keep = clip_segments(ring[:-1], ring[1:], ctx.camera, _WORLD_NEAR)
-        screen_a, _, _ = ctx.camera.project(a[keep], ctx.width, ctx.height)
-        screen_b, _, _ = ctx.camera.project(b[keep], ctx.width, ctx.height)
+        screen_a, depth_a, _ = ctx.camera.project(a[keep], ctx.width, ctx.height)
+        screen_b, depth_b, _ = ctx.camera.project(b[keep], ctx.width, ctx.height)
         vertices, codes = _segments(screen_a, screen_b)
-        paths.append(Path(name, vertices, codes, None, _GROUND_PEN))
+        paths.append(Path(name, vertices, codes, None, _GROUND_PEN, depth=0.5 * (depth_a + depth_b)))
     return paths
 
 

@@ -147,8 +147,9 @@ def mark_ids(cel: int, count: int) -> np.ndarray:
 
 
 def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
-    """Skeletons (M, G, 2) and up/down widths (M, G) of cel `cel`'s marks, in px (world
-    space: laid on the water plane in metres, then projected)."""
+    """Skeletons (M, G, 2), up/down widths (M, G) and depths of cel `cel`'s marks, in px
+    (world space: laid on the water plane in metres, then projected, each with the camera
+    depth (M,) of its place on the plane; screen space: depths None)."""
     world = ctx.space == "world"
     area = np.array(params.area, dtype=np.float64)
     count = _count(params, ctx)
@@ -178,11 +179,12 @@ def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
             down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, _MarkStream.DOWN_WIDTH)
     if world:
         return _project_marks(params, ctx, x, y, along, lift, up, down)
-    return np.stack([x[:, None] + along, y[:, None] + lift], axis=-1), up, down
+    return np.stack([x[:, None] + along, y[:, None] + lift], axis=-1), up, down, None
 
 
 def _project_marks(params: ShimmerParams, ctx: FrameContext, x, z, along, lift, up, down):
-    """World marks at (x, z) on the water plane → screen skeletons and depth-scaled widths."""
+    """World marks at (x, z) on the water plane → screen skeletons, depth-scaled widths and
+    the camera depth of each mark's place."""
     heading = np.radians(params.heading)
     direction, across = np.array([np.cos(heading), np.sin(heading)]), np.array([-np.sin(heading), np.cos(heading)])
     plane = np.stack([x, z], axis=-1)[:, None, :] + along[..., None] * direction + lift[..., None] * across
@@ -194,16 +196,17 @@ def _project_marks(params: ShimmerParams, ctx: FrameContext, x, z, along, lift, 
     if not inside.any():
         return None
     scale = ctx.camera.scale_at(depth, ctx.height)[inside]
-    return screen[inside], up[inside] * scale, down[inside] * scale
+    places = np.stack([x, np.full_like(x, params.water_level), z], axis=-1)[inside]
+    return screen[inside], up[inside] * scale, down[inside] * scale, ctx.camera.to_camera(places)[:, 2]
 
 
 def _cel_group(params, ctx, seeds: Seeds, name: str, cel: int, opacity: float) -> Group:
     marks = cel_marks(params, ctx, seeds, cel)
     if marks is None:
         return Group(name, (), opacity=opacity)
-    skeleton, up, down = marks
+    skeleton, up, down, depths = marks
     vertices, codes = stroke_outline(skeleton, up, down, cap="butt")
-    return Group(name, (Path(f"marks-{cel}", vertices, codes, params.light),), opacity=opacity)
+    return Group(name, (Path(f"marks-{cel}", vertices, codes, params.light, depth=depths),), opacity=opacity)
 
 
 def _crest_heading(environment) -> float:

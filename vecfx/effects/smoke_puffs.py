@@ -121,7 +121,9 @@ def _shades(palette: str, amount: np.ndarray) -> np.ndarray:
 
 
 def _puff_group(params: SmokePuffsParams, seeds: Seeds, ident: int, centre, radius: float, age_turn: float,
-                line: float, preroll: int) -> Group:
+                line: float, preroll: int, depth: float | None) -> Group:
+    """One puff's outline, arcs and base circle; in world space each carries the camera
+    depth of the puff's centre (the puff is one thing)."""
     count = params.arcs + int(np.floor(seeds.uniform(ident, _ShapeStream.ARCS) * 3)) - 1
     count = int(np.clip(count, 3, _MAX_ARCS))
     k = np.arange(count)
@@ -139,9 +141,9 @@ def _puff_group(params: SmokePuffsParams, seeds: Seeds, ident: int, centre, radi
     if params.outline:
         outline = Color.parse(PALETTES[params.palette][2])
         children.append(Dots("outline", np.vstack([centres, [centre]]), np.r_[arc_radii, 0.84 * radius] + line,
-                             outline))
-    children.append(Dots("arcs", centres, arc_radii, colors))
-    children.append(Dots("base", np.asarray(centre)[None], 0.84 * radius, Color(*map(float, base[0]))))
+                             outline, depth))
+    children.append(Dots("arcs", centres, arc_radii, colors, depth))
+    children.append(Dots("base", np.asarray(centre)[None], 0.84 * radius, Color(*map(float, base[0])), depth))
     return Group(f"puff-{ident + preroll}", tuple(children))
 
 
@@ -197,24 +199,25 @@ def draw(params: SmokePuffsParams, ctx: FrameContext) -> list[Group]:
     seeds = ctx.seeds.child("smoke-puffs")
     t = float(ctx.index)
     if ctx.space == "world":
-        items, _, _ = world_puffs(params, ctx, seeds, t)
+        items, _, depths = world_puffs(params, ctx, seeds, t)
         column = None
         lines = np.maximum(0.8, 0.05 * items.radii)
     else:
         column = _column(params, ctx, seeds.child("skeleton"))
         items = puffs(params, column, seeds.child("travel"), t, params.size)
         lines = np.full(len(items.ids), max(0.8, 0.05 * params.size))
+        depths = [None] * len(items.ids)
     shapes = seeds.child("shape")
     children = []
     # Names count puffs from the first one of the pre-roll (puffs already in the air at frame 0).
     preroll = int(np.ceil(params.life / params.interval)) + 2
-    for ident, centre, radius, line in zip(items.ids, items.centres, items.radii, lines):
+    for ident, centre, radius, line, depth in zip(items.ids, items.centres, items.radii, lines, depths):
         if radius <= 0:
             continue
         turn = 0.004 * (t - ident * params.interval) * (1 if ident % 2 else -1)
         # The rim thins with the puff, so a dissolving puff fades to nothing, not to a ring.
         rim = min(line, 0.12 * float(radius))
-        children.append(_puff_group(params, shapes, int(ident), centre, float(radius), turn, rim, preroll))
+        children.append(_puff_group(params, shapes, int(ident), centre, float(radius), turn, rim, preroll, depth))
     groups = [Group("puffs", tuple(children))]
     if ctx.debug and column is not None:
         groups.append(_debug(column, params, items, t, ctx.size))

@@ -281,6 +281,7 @@ class Flakes:
     radii: np.ndarray        # (N,) after fizzling (a fizzled flake is not listed), px (world units)
     fizzling: np.ndarray     # (N,) bool: this flake melts away at `ends`
     ends: np.ndarray         # (N,) y at which a fizzling flake is gone (inf for the others)
+    depths: np.ndarray | None = None   # world, after projection: (N,) camera depth of each flake's centre
 
 
 def flake_positions(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
@@ -316,9 +317,9 @@ def flake_positions(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
 
 def _level_group(params: SnowParams, flakes: Flakes) -> Group:
     paint = params.far_color.mix(params.color, _FRONT_MIX[flakes.level])
-    halos = tuple(Dots(f"halo-{index}", flakes.centres, flakes.radii * size, paint.with_alpha(paint.a * alpha))
-                  for index, (size, alpha) in enumerate(_HALOS))
-    return Group(flakes.level, halos + (Dots("flakes", flakes.centres, flakes.radii, paint),))
+    halos = tuple(Dots(f"halo-{index}", flakes.centres, flakes.radii * size, paint.with_alpha(paint.a * alpha),
+                       flakes.depths) for index, (size, alpha) in enumerate(_HALOS))
+    return Group(flakes.level, halos + (Dots("flakes", flakes.centres, flakes.radii, paint, flakes.depths),))
 
 
 def _debug_group(params: SnowParams, ctx: FrameContext, flakes: dict[str, Flakes]) -> Group:
@@ -394,9 +395,10 @@ def world_flake_skeleton(params: SnowParams, ctx: FrameContext) -> Flakes:
 
 
 def world_flakes(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
-    """The world flakes projected: radii are the camera's px per unit at each flake times its
-    radius (at least 0.4 px), shrinking away as it settles on the ground; sorted into the
-    levels by depth band, farthest first in each; too near, too far and off screen left out."""
+    """The world flakes projected, with their camera depths: radii are the camera's px per
+    unit at each flake times its radius (at least 0.4 px), shrinking away as it settles on
+    the ground; sorted into the levels by depth band, farthest first in each; too near, too
+    far and off screen left out."""
     flakes, camera = world_flake_skeleton(params, ctx), ctx.camera
     centres, depth, _ = camera.project(flakes.centres, ctx.width, ctx.height)
     settle = np.clip((flakes.centres[:, 1] - world_ground(ctx)) / _WORLD_SETTLE, 0.0, 1.0)
@@ -405,7 +407,7 @@ def world_flakes(params: SnowParams, ctx: FrameContext) -> dict[str, Flakes]:
             & on_screen(centres, ctx.width, ctx.height, radii * _HALOS[0][0]))
     levels = depth_levels(seen, depth, camera)
     return {level: Flakes(level, flakes.track_ids[mine], flakes.ids[mine], centres[mine], radii[mine],
-                          flakes.fizzling[mine], flakes.ends[mine]) for level, mine in levels.items()}
+                          flakes.fizzling[mine], flakes.ends[mine], depth[mine]) for level, mine in levels.items()}
 
 
 def cost(params: SnowParams, ctx: FrameContext) -> float:
