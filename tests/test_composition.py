@@ -196,3 +196,78 @@ def test_solids_are_cut_where_the_scene_has_water(environment, params, cut):
     scene = Scene(width=WIDTH, height=HEIGHT, frames=1, environment=environment)
     scene.add_layer("props", space="world", params={"solids": [pole], **params})
     assert (_lowest_paint(scene) < _lowest_paint(whole) - 10) == cut
+
+
+# --- a shot: storm-3d's zoom, splashes behind the nearer houses -------------------------
+
+def _storm_frames(index: int):
+    """storm-3d at `index` as (props only, props and the street splashes), composed."""
+    from vecfx.display import Frame
+    from vecfx.scene import load
+
+    scene = load("samples/storm-3d.toml")
+    frame = scene.frame(index)
+    layers = {layer.name: layer for layer in frame.root.children}
+    splashes = Group("street-splashes", (layers["street-splashes"].find("splashes"),))   # not its falling drops
+    return scene, *(Frame(frame.width, frame.height, Group("scene", shown), frame.background)
+                    for shown in ((layers["street"],), (layers["street"], splashes)))
+
+
+def _wall_masks(scene, index: int, above: float = 1.0, inset: float = 3.0) -> np.ndarray:
+    """Pixels inside the houses' walls from `above` metres up (a splash in front of a
+    wall reaches less high), shrunk by `inset` px for the painted edge."""
+    camera = scene.camera_at(index)
+    street = next(layer for layer in scene.layers if layer.name == "street")
+    mask = shapely.Polygon()
+    for item in street.params["solids"]:
+        if item.shape != "box" or item.size[1] < 2.0:          # the houses' walls
+            continue
+        raised = props.validate_solids([{"shape": "box", "base": [item.base[0], above, item.base[2]],
+                                         "size": [item.size[0], item.size[1] - above, item.size[2]]}], Reach())[0]
+        screen, depth, _ = camera.project(props._points(props.build(raised)), scene.width, scene.height)
+        if depth.min() > 0.5:
+            mask = mask.union(shapely.MultiPoint(screen).convex_hull.buffer(-inset))
+    ys, xs = np.mgrid[0:scene.height, 0:scene.width]
+    return shapely.contains_xy(mask, xs.ravel() + 0.5, ys.ravel() + 0.5).reshape(scene.height, scene.width)
+
+
+def _pixels(frame, renderer: str, tool=None):
+    from helpers import png_pixels, resvg_pixels
+
+    from vecfx import render
+    if renderer == "png":
+        return png_pixels(render.png_bytes(frame))
+    if renderer == "svg":
+        return resvg_pixels(frame)
+    import subprocess
+    import tempfile
+    with tempfile.TemporaryDirectory() as folder:
+        pdf = f"{folder}/frame.pdf"
+        with open(pdf, "wb") as handle:
+            handle.write(render.pdf_bytes(frame))
+        subprocess.run([tool, "-png", "-r", "72", "-singlefile", pdf, f"{folder}/page"], check=True)
+        with open(f"{folder}/page.png", "rb") as handle:
+            return png_pixels(handle.read())
+
+
+@pytest.mark.parametrize("renderer", ["png", "svg"])
+def test_no_splash_shows_through_a_nearer_house(renderer):
+    _no_splash_through_houses(renderer)
+
+
+@pytest.mark.system_tools
+def test_no_splash_shows_through_a_nearer_house_in_pdf(pdftoppm):
+    _no_splash_through_houses("pdf", pdftoppm)
+
+
+def _no_splash_through_houses(renderer, tool=None):
+    index = 100
+    scene, houses, with_splashes = _storm_frames(index)
+    walls = _wall_masks(scene, index)
+    assert walls.sum() > 20_000                                  # the zoom: walls fill much of the frame
+    behind = [n for n in with_splashes.root.walk() if "-behind-" in n.name]
+    assert behind, "splashes behind the walls are held out"
+    plain, splashed = _pixels(houses, renderer, tool), _pixels(with_splashes, renderer, tool)
+    changed = np.abs(splashed - plain).max(axis=-1) > 24
+    assert changed.sum() > 1000                                  # splashes are drawn on the open street
+    assert changed[walls].mean() < 0.002, changed[walls].sum()
