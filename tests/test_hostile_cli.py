@@ -118,7 +118,7 @@ CASES = {
     "name-nested-width": Case([*RIVER, "--frames", "0:3", "--name", "{frame:>{frame}}"], needle="--name"),
     "name-too-long": Case([*RIVER, "--name", "{frame:>300}"], needle="--name"),
     "name-too-long-at-last-frame": Case([*RIVER, "--frames", "0:1000", "--name", "x" * 248 + "{frame}"],
-                                        needle="frame 999"),
+                                        needle="file number 999"),
     "name-null-by-c-type": Case([*RIVER, "--name", "{frame:c}"], needle="--name"),
     "name-hex-spells-manifest": Case([*RIVER, "--format", "json", "--frames", "14", "--name", "manif{frame:x}st"],
                                      needle="--name"),

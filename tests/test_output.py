@@ -538,7 +538,7 @@ def test_pattern_is_checked_for_every_frame_of_the_range():
 
     long = "x" * (STEM_BYTES - 3) + "{frame}"
     assert check_pattern(long, range(0, 1000)) == long             # frame 999: exactly STEM_BYTES
-    with pytest.raises(PatternError, match="frame 1000"):
+    with pytest.raises(PatternError, match="file number 1000"):
         check_pattern(long, range(0, 1001))
     assert check_pattern("a{{b}}_{frame:+_}-{frame:*^7d}", range(3)) == "a{{b}}_{frame:+_}-{frame:*^7d}"
     with pytest.raises(PatternError, match="'/'"):

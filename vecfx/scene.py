@@ -18,12 +18,15 @@ from typing import Any
 from . import effects as effect_registry
 from .camera import Camera, CameraRig
 from .control import Seeds, Track
-from .display import Color, Frame, Group
+from .display import Color, Frame, Group, element_id
 from .environment import Environment, EnvironmentTracks
 from .errors import InputError
 from .params import ELEMENTS_PER_FRAME, MAX_PIXELS, MAX_SIDE, ParamError, ParamSpec, Reach, check_text, validate_value
 
 _BACKGROUND = ParamSpec("color", "frame background colour")
+# Background values that mean "no background": the frame is left transparent.
+NO_BACKGROUND = ("none", "transparent")
+FITS = ("letterbox", "crop")     # how an output of another aspect ratio shows the drawing
 MAX_LAYERS = 64          # layers per scene (docs/limits.md)
 MAX_DEPTH = 32           # nesting of tables and lists in a scene document
 
@@ -112,7 +115,7 @@ class Scene:
         self.fps = _check_positive("scene.fps", fps, 240)
         self.frames = _check_int("scene.frames", frames, 1, 1_000_000)
         self.seed = _check_int("scene.seed", seed, 0, 2**63 - 1)
-        self.background = validate_value(_BACKGROUND, "scene.background", background)
+        self.background = _background(background)
         if isinstance(self.background, Track):
             self.background = Track(tuple((f, tuple(v.rgba)) for f, v in self.background.keys),
                                     self.background.easing)
@@ -129,6 +132,9 @@ class Scene:
             self.environment_tracks.check(scene_frames)
         self.layers: list[Layer] = []
         self._elements: dict[str, float] = {}     # layer name → its estimated elements at its worst frame
+        # The frames' pixel size and the rectangle of the drawing they show (None: all of it,
+        # one pixel per unit); see set_output_size.
+        self.output: tuple[int, int, tuple[float, float, float, float] | None] = (self.width, self.height, None)
 
     def _camera_tracks(self) -> list[Track]:
         return [] if self.camera_rig is None else self.camera_rig.tracks()
@@ -161,6 +167,7 @@ class Scene:
         name = check_text(f"{prefix}.name", effect if name is None else name)
         if any(layer.name == name for layer in self.layers):
             raise ParamError(f"{prefix}.name", f"{name!r} is already the name of another layer")
+        self._check_layer_id(prefix, name)
         start = _check_int(f"{prefix}.start", start, 0)
         if end is not None:
             end = _check_int(f"{prefix}.end", end, start + 1)
@@ -176,6 +183,14 @@ class Scene:
         self.layers.append(layer)
         self._elements[name] = elements
         return layer
+
+    def _check_layer_id(self, prefix: str, name: str) -> None:
+        """Layer names become ids and pass folders (element_id): two names giving one id
+        would share both."""
+        for position, layer in enumerate(self.layers):
+            if element_id(layer.name) == element_id(name):
+                raise ParamError(f"{prefix}.name", f"{name!r} and layer[{position}].name {layer.name!r} both give "
+                                                   f"the id {element_id(name)!r}; rename one of them")
 
     def _feeding_tracks(self, model, layer: Layer) -> list[Track]:
         """Keyframe tracks whose values reach the layer's parameters or its drawing."""
@@ -220,7 +235,24 @@ class Scene:
         return ParamError(key, f"frame {frame} would draw about {elements:,.0f} elements{others}, past the limit of "
                                f"{ELEMENTS_PER_FRAME:,} a frame (docs/limits.md); lower {drivers} or the frame size")
 
-    def background_at(self, index: int) -> Color:
+    def set_output_size(self, width: int, height: int, fit: str | None = None) -> None:
+        """Write frames `width` x `height` pixels showing the same shot, scaled uniformly:
+        the drawing keeps the scene's size and the frames get a `view` of it. An output of
+        another aspect ratio needs `fit`: "letterbox" (the whole drawing, centred, the
+        background beyond it) or "crop" (the centre of the drawing fills the output)."""
+        width = _check_int("output width", width, 16, MAX_SIDE)
+        height = _check_int("output height", height, 16, MAX_SIDE)
+        _check_size(width, height)
+        if fit is not None and fit not in FITS:
+            raise ParamError("fit", f"must be one of {', '.join(FITS)}, got {fit!r}")
+        self.output = (width, height, fitted_view((self.width, self.height), (width, height), fit))
+
+    @property
+    def output_size(self) -> tuple[int, int]:
+        """The frames' width and height in pixels (the scene's own size unless set)."""
+        return self.output[0], self.output[1]
+
+    def background_at(self, index: int) -> Color | None:
         if isinstance(self.background, Track):
             return Color(*(min(1.0, max(0.0, float(c))) for c in self.background.value_at(index)))
         return self.background
@@ -267,25 +299,79 @@ class Scene:
         """Frame `index` as display-list data (pure: depends on nothing but the scene)."""
         index = _check_int("frame", index, 0)
         layers = tuple(self.layer_group(layer, index) for layer in self.layers if layer.active(index))
-        return Frame(self.width, self.height, Group("scene", layers), self.background_at(index),
-                     index, index / self.fps)
+        width, height, view = self.output
+        return Frame(width, height, Group("scene", layers), self.background_at(index), index, index / self.fps, view)
+
+    def passes(self, index: int) -> list[tuple[str, Frame]]:
+        """Frame `index` split into its composed layers, bottom to top: (layer id, a
+        transparent Frame of that layer alone). Laid over the background in this order,
+        they give the frame."""
+        return frame_passes(self.frame(index))
 
     def render(self, out, formats=("png", "svg"), frames: range | None = None, workers: int = 1,
                resume: bool = False, pattern: str = "frame_{frame:04d}", shard: tuple[int, int] | None = None,
-               scheduler: str | None = None) -> Iterator[Any]:
+               scheduler: str | None = None, start_number: int = 0, passes: bool = False) -> Iterator[Any]:
         """Write frame files to `out`, yielding one result per frame in frame order.
 
-        `shard=(i, n)` renders every n-th frame starting with the i-th (1-based);
-        `scheduler` sends frames to a Dask distributed cluster at that address.
+        `pattern` names the files ({frame:04d}, %04d or ####), numbered frame +
+        `start_number`; `shard=(i, n)` renders every n-th frame starting with the i-th
+        (1-based); `scheduler` sends frames to a Dask distributed cluster at that address;
+        `passes` also writes each layer as a transparent sequence in `out/<layer id>/`.
         """
         from .output.frames import render_frames
 
         yield from render_frames(self, out, formats, frames, workers, resume, pattern, shard=shard,
-                                 scheduler=scheduler)
+                                 scheduler=scheduler, start_number=start_number, passes=passes)
 
     def __repr__(self) -> str:
         return (f"Scene({self.name!r}, {self.width}x{self.height}, {self.fps:g} fps, {self.frames} frames, "
                 f"seed {self.seed}, {len(self.layers)} layers)")
+
+
+def frame_passes(frame: Frame) -> list[tuple[str, Frame]]:
+    """(element_id of the group's name, Frame of that group alone without background) for
+    each child group of `frame.root`, in drawing order."""
+    return [(element_id(group.name), dataclasses.replace(frame, root=Group(frame.root.name, (group,)),
+                                                         background=None))
+            for group in frame.root.children]
+
+
+def _background(value):
+    """The scene background: a colour, a keyframe track of colours, or None (none)."""
+    if value is None or (isinstance(value, str) and value.strip().lower() in NO_BACKGROUND):
+        return None
+    return validate_value(_BACKGROUND, "scene.background", value)
+
+
+def _ratio(width: int, height: int) -> str:
+    divisor = math.gcd(width, height)
+    return f"{width // divisor}:{height // divisor} ({width / height:.3f})"
+
+
+def fitted_view(drawing: tuple[int, int], output: tuple[int, int],
+                fit: str | None = None) -> tuple[float, float, float, float] | None:
+    """The rectangle of a `drawing` (width, height) shown across `output` pixels, scaled
+    uniformly; None when the output is the drawing's own size. An output whose aspect
+    ratio differs from the drawing's by more than rounding to whole pixels needs `fit`
+    ("letterbox" grows the rectangle to the output's ratio, "crop" shrinks it; centred),
+    else ParamError naming both ratios."""
+    (width, height), (out_width, out_height) = drawing, output
+    if (width, height) == (out_width, out_height):
+        return None
+    if width * out_height == height * out_width:
+        return (0.0, 0.0, float(width), float(height))
+    # A size rounded to whole pixels (1280x720 at 854x480) is the same ratio.
+    rounded = abs(out_width * height / width - out_height) <= 0.5 or abs(out_height * width / height - out_width) <= 0.5
+    if fit is None and not rounded:
+        raise ParamError("output size", f"{out_width}x{out_height} has aspect ratio {_ratio(out_width, out_height)}, "
+                                        f"the scene's {width}x{height} has {_ratio(width, height)}: keep the "
+                                        f"ratio (e.g. {out_width}x{round(out_width * height / width)}) or fit the "
+                                        f"shot ({' or '.join(FITS)})")
+    aspect = out_width / out_height
+    # Letterbox (and a rounded size) shows the whole drawing; crop fills the output with it.
+    wider = (aspect > width / height) == (fit != "crop")
+    view_width, view_height = (height * aspect, float(height)) if wider else (float(width), width / aspect)
+    return ((width - view_width) / 2, (height - view_height) / 2, view_width, view_height)
 
 
 def demo_scene(width: int = 500, height: int = 400, frames: int = 48) -> Scene:

@@ -11,9 +11,9 @@ import tomllib
 from tqdm import tqdm
 
 from .. import effects as effect_registry
-from ..params import MAX_PIXELS, MAX_SIDE
+from ..params import MAX_PIXELS, MAX_SIDE, ParamError
 from ..render import FORMATS
-from ..scene import Scene, load, scene_from_dict
+from ..scene import FITS, Scene, load, scene_from_dict
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 MAX_WORKERS = 256
@@ -127,11 +127,17 @@ def check_out(path: str, suffixes: tuple[str, ...]) -> str:
 # --- the scene source ----------------------------------------------------------------
 
 def add_scene_source(parser) -> None:
-    """SCENE or --effect/--param, --size, --fps, --seed, --frames, --debug, --set."""
+    """SCENE or --effect/--param, --size, --fit, --fps, --seed, --frames, --debug, --set, --transparent."""
     parser.add_argument("scene", nargs="?", help="scene file (TOML)")
     parser.add_argument("--effect", help="render one effect without a scene file")
     parser.add_argument("--param", action="append", metavar="K=V", help="effect parameter (TOML value); repeat")
-    parser.add_argument("--size", help="frame size WIDTHxHEIGHT")
+    parser.add_argument("--size", help="frame size WIDTHxHEIGHT; a scene file's shot is scaled to it uniformly "
+                        "(the same aspect ratio, or --fit); with --effect the size it is drawn at")
+    parser.add_argument("--fit", choices=FITS, help="with --size of another aspect ratio than the scene's: "
+                        "letterbox shows all of the shot centred (the background fills the bars), crop fills the "
+                        "frame with its centre")
+    parser.add_argument("--transparent", action="store_true",
+                        help="no background: transparent frames (as background = \"none\" in the scene)")
     parser.add_argument("--fps", type=float, help="frames per second")
     parser.add_argument("--seed", type=int, help="random seed")
     parser.add_argument("--frames", help="frame range A:B (half-open), default all")
@@ -141,9 +147,7 @@ def add_scene_source(parser) -> None:
 
 
 def _scene_overrides(args) -> dict:
-    overrides = {}
-    if getattr(args, "size", None):
-        overrides["width"], overrides["height"] = parse_size(args.size)
+    overrides: dict[str, object] = {"background": "none"} if args.transparent else {}
     if getattr(args, "fps", None) is not None:
         overrides["fps"] = args.fps
     if getattr(args, "seed", None) is not None:
@@ -151,14 +155,29 @@ def _scene_overrides(args) -> dict:
     return overrides
 
 
+def _output_size(scene: Scene, size: tuple[int, int], args) -> Scene:
+    """The scene with --size (and --fit) as the size of its frames."""
+    try:
+        scene.set_output_size(*size, args.fit)
+    except ParamError as error:
+        raise UsageError(f"--size {args.size}: {error.reason} with --fit") from None
+    return scene
+
+
 def scene_from_args(args) -> Scene:
-    """The scene named by a SCENE file or --effect/--param, with --size/--fps/--seed and
-    --set applied (all validated together, like the file)."""
+    """The scene named by a SCENE file or --effect/--param, with --size/--fit/--fps/--seed,
+    --transparent and --set applied (all validated together, like the file)."""
     overrides = _scene_overrides(args)
     settings = [parse_setting(text) for text in getattr(args, "set", None) or ()]
+    if args.fit and not args.size:
+        raise UsageError(f"--fit {args.fit} goes with --size: how a size of another aspect ratio shows the shot")
     if getattr(args, "effect", None):
         if args.scene:
             raise UsageError("give a SCENE file or --effect NAME, not both")
+        if args.fit:
+            raise UsageError("--fit goes with a SCENE file: with --effect, --size is the size the effect is drawn at")
+        if args.size:
+            overrides["width"], overrides["height"] = parse_size(args.size)
         model = effect_registry.get(args.effect)
         requested = parse_frames(args.frames, None) if args.frames else None
         layer: dict[str, object] = {"effect": model.name, "params": dict(parse_param(p) for p in args.param or ())}
@@ -175,7 +194,9 @@ def scene_from_args(args) -> Scene:
         raise UsageError("give a SCENE file or --effect NAME (see vecfx effects)")
     if args.param:
         raise UsageError("--param goes with --effect; edit the scene file's [layer.params] or use --set")
-    return load(args.scene, overrides, settings)
+    size = parse_size(args.size) if args.size else None      # refused before the scene is read
+    scene = load(args.scene, overrides, settings)
+    return scene if size is None else _output_size(scene, size, args)
 
 
 def scene_and_frames(args) -> tuple[Scene, range]:
@@ -217,3 +238,4 @@ def progress_bar(total: int, quiet: bool) -> tqdm:
     terminal = sys.stderr.isatty()
     return _Bar(total=total, unit="frame", disable=quiet, file=sys.stderr if terminal else _LogLines(sys.stderr),
                 mininterval=0.1 if terminal else LOG_PROGRESS_SECONDS, ascii=not terminal, dynamic_ncols=terminal)
+

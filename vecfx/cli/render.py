@@ -31,7 +31,16 @@ def add_arguments(parser) -> None:
     parser.add_argument("--scheduler", help="Dask distributed scheduler address (extra: vecfx[dask])")
     parser.add_argument("--shard", metavar="I/N", help="render only shard I of N (1-based; every N-th frame)")
     parser.add_argument("--resume", action="store_true", help="skip frames already complete")
-    parser.add_argument("--name", default="frame_{frame:04d}", help="file stem pattern, e.g. shot010_{frame:04d}")
+    parser.add_argument("--name", default="frame_{frame:04d}", help="file name pattern: the number as {frame:04d}, "
+                        "%%04d or #### (as wide as the hashes), e.g. shot010_####")
+    parser.add_argument("--start-number", type=int, default=0, metavar="N",
+                        help="number in the file names of frame 0 (e.g. 1001): files are numbered frame + N; "
+                        "--frames still counts from 0")
+    parser.add_argument("--passes", action="store_true",
+                        help="also write each layer as its own transparent sequence OUT/<layer-id>/NAME.FORMAT "
+                        "(what nearer layers hide cut out); the composite is written to OUT as usual, for reference. "
+                        "Lay the passes over the background in the order manifest.json lists them ('passes'), "
+                        "alpha over (straight alpha in PNG), and they give the composite")
     parser.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     parser.add_argument("--png-compression", type=int, default=6, metavar="0-9",
                         help="zlib level for PNG (default 6; with the RLE strategy 1-9 give the same "
@@ -48,15 +57,16 @@ def run(args) -> int:
     scene = scene_from_args(args)
     frames = parse_frames(args.frames, scene.frames)
     return render_sequence(scene, args.out, parse_formats(args.format), frames, args.workers, args.resume,
-                           args.name, args.quiet, shard, args.scheduler, args.png_compression)
+                           args.name, args.quiet, shard, args.scheduler, args.png_compression, args.start_number,
+                           args.passes)
 
 
 def render_sequence(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
                     pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None,
-                    png_compression: int = 6) -> int:
+                    png_compression: int = 6, start_number: int = 0, passes: bool = False) -> int:
     """Render the frames with a progress bar and a summary line (unless quiet). The plan is
     checked before the bar starts, so a refused name or scheduler prints only its error."""
-    plan = plan_frames(scene, formats, frames, pattern, shard, scheduler)
+    plan = plan_frames(scene, formats, frames, pattern, shard, scheduler, start_number, passes)
     written = skipped = 0
     with progress_bar(len(plan.frames), quiet) as progress:
         for result in write_frames(scene, out, plan, workers, resume, png_compression):
@@ -67,5 +77,6 @@ def render_sequence(scene: Scene, out: str, formats, frames: range | None, worke
             progress.update()
     if not quiet:
         note = f" ({skipped} already complete)" if skipped else ""
-        print(f"wrote {written} frames{note} as {', '.join(formats)} to {os.path.abspath(out)}")
+        layers = f" with {len(plan.passes)} passes" if plan.passes else ""
+        print(f"wrote {written} frames{note} as {', '.join(formats)}{layers} to {os.path.abspath(out)}")
     return EXIT_OK

@@ -26,6 +26,7 @@ from __future__ import annotations
 import collections
 import concurrent.futures
 import ctypes
+import dataclasses
 import errno
 import multiprocessing
 import os
@@ -38,10 +39,12 @@ import unicodedata
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
+from ..display import Group, element_id
 from ..errors import InputError, MissingExtra
 from ..files import clean_stale_parts, sync_files, write_file
 from ..render import FORMATS, PNG_COMPRESSION, to_bytes
-from .manifest import Manifest, digest
+from ..scene import frame_passes
+from .manifest import MANIFEST_NAME, Manifest, digest
 
 DEFAULT_PATTERN = "frame_{frame:04d}"
 
@@ -52,12 +55,15 @@ class SchedulerAddressError(InputError):
 
 @dataclass(frozen=True)
 class FrameResult:
-    index: int
-    paths: tuple[str, ...]
+    index: int                      # the frame drawn
+    paths: tuple[str, ...]          # one per output key (see output_keys), in that order
     skipped: bool = False
     seconds: float = 0.0
-    # (format, sha256 hex, size in bytes) for each file this frame has on disk.
+    # (output key, sha256 hex, size in bytes) for each file this frame wrote.
     files: tuple[tuple[str, str, int], ...] = ()
+    keys: tuple[str, ...] = ()      # the output key of each path
+    number: int | None = None       # the number in the file names (index + start number)
+    passes: tuple[str, ...] = ()    # layer ids of the frame's passes, bottom to top
 
 
 # A file name is at most 255 bytes on the filesystems vecfx writes to (NAME_MAX on Linux
@@ -75,8 +81,27 @@ class PatternError(InputError):
 
 
 def _refuse(pattern: str, reason: str) -> PatternError:
-    return PatternError(f"--name {pattern!r}: {reason}; use literal text and {{frame}} with an integer format, "
-                        f"e.g. shot010_{{frame:04d}}")
+    return PatternError(f"--name {pattern!r}: {reason}; use literal text and the frame number as {{frame:04d}}, "
+                        f"%04d or ####, e.g. shot010_####")
+
+
+_PRINTF_FIELD = re.compile(r"%(?:%|(0?[1-9][0-9]*)?d)")
+_HASHES = re.compile(r"#+")
+
+
+def format_pattern(pattern: str) -> str:
+    """The pattern as a str.format pattern with {frame} fields. The conventions of
+    compositing tools are read too: with no braces, printf's %d, %04d (and %% for a
+    percent sign); with neither braces nor %, each run of # is a field as wide as the run
+    (shot010_#### → shot010_{frame:04d}). PatternError for a % that is no integer field."""
+    if "{" in pattern or "}" in pattern:
+        return pattern
+    if "%" in pattern:
+        if "%" in _PRINTF_FIELD.sub("", pattern):
+            raise _refuse(pattern, "a % must start %d, %04d or %% (a percent sign)")
+        return _PRINTF_FIELD.sub(lambda field: "%" if field.group() == "%%" else f"{{frame:{field.group(1) or ''}d}}",
+                                 pattern)
+    return _HASHES.sub(lambda run: "{frame:0" + str(len(run.group())) + "d}", pattern)
 
 
 def _check_name_text(pattern: str, text: str) -> None:
@@ -95,41 +120,49 @@ def _check_name_text(pattern: str, text: str) -> None:
 
 
 def check_pattern(pattern: str, frames: range | None = None) -> str:
-    """The name pattern, or PatternError (a ValueError): literal text and at least one
-    {frame} field with an integer format, whose stem fits a file name for every frame of
-    `frames` (default frame 0 alone)."""
+    """The name pattern as a str.format pattern (format_pattern), or PatternError (a
+    ValueError): literal text and at least one {frame} field with an integer format, whose
+    stem fits a file name for every file number of `frames` (default 0 alone)."""
+    given, pattern = pattern, format_pattern(pattern)
     try:
         pieces = list(string.Formatter().parse(pattern))
     except ValueError as error:
-        raise _refuse(pattern, str(error)) from None
+        raise _refuse(given, str(error)) from None
     fields = 0
     for literal, field, spec, conversion in pieces:
-        _check_name_text(pattern, literal)
+        _check_name_text(given, literal)
         if field is None:
             continue
         if field != "frame" or conversion is not None:
-            raise _refuse(pattern, f"{{{field}{'!' + conversion if conversion else ''}}} is not {{frame}}")
+            raise _refuse(given, f"{{{field}{'!' + conversion if conversion else ''}}} is not {{frame}}")
         shape = _FRAME_SPEC.fullmatch(spec or "")
         if shape is None:
-            raise _refuse(pattern, f"{{frame:{spec}}} is not an integer format (fill, align, sign, 0, width, d)")
-        _check_name_text(pattern, shape["fill"] or "")
+            raise _refuse(given, f"{{frame:{spec}}} is not an integer format (fill, align, sign, 0, width, d)")
+        _check_name_text(given, shape["fill"] or "")
         if int(shape["width"] or 0) > STEM_BYTES:
-            raise _refuse(pattern, f"width {shape['width']} makes names longer than {STEM_BYTES} bytes")
+            raise _refuse(given, f"width {shape['width']} makes names longer than {STEM_BYTES} bytes")
         fields += 1
     if not fields:
-        raise _refuse(pattern, "it must contain {frame}, or every frame would get the same name")
+        raise _refuse(given, "it must contain {frame}, or every frame would get the same name")
     frames = range(1) if frames is None else frames
     # A decimal field only grows with the number's magnitude: the longest stem is at one
     # end of the range.
     for index in sorted({frames[0], frames[-1]}) if frames else ():
         if len(os.fsencode(pattern.format(frame=index))) > STEM_BYTES:
-            raise _refuse(pattern, f"frame {index}'s name is longer than {STEM_BYTES} bytes")
+            raise _refuse(given, f"file number {index}'s name is longer than {STEM_BYTES} bytes")
     return pattern
 
 
-def frame_paths(out: str, pattern: str, index: int, formats) -> tuple[str, ...]:
-    stem = pattern.format(frame=index)
-    return tuple(os.path.join(out, f"{stem}.{fmt}") for fmt in formats)
+def output_keys(formats, passes=()) -> tuple[str, ...]:
+    """What a frame writes, one key per file: each format of the composite ("png"), then
+    each pass's formats ("rain/png": the file is in the pass's folder)."""
+    return tuple(formats) + tuple(f"{layer}/{fmt}" for layer in passes for fmt in formats)
+
+
+def frame_paths(out: str, pattern: str, number: int, keys) -> tuple[str, ...]:
+    """The files of file number `number`, one per output key (a format, or "pass/format")."""
+    stem = pattern.format(frame=number)
+    return tuple(os.path.join(out, key.rpartition("/")[0], f"{stem}.{key.rpartition('/')[2]}") for key in keys)
 
 
 def shard_frames(frames: range, shard: tuple[int, int] | None) -> range:
@@ -143,21 +176,37 @@ def shard_frames(frames: range, shard: tuple[int, int] | None) -> range:
     return frames[number - 1::count]
 
 
-def _render_one(scene, out: str, pattern: str, formats: tuple[str, ...], index: int,
-                write: tuple[str, ...], png_compression: int = PNG_COMPRESSION, durable: bool = False) -> FrameResult:
-    """Build frame `index` and write the formats in `write`; hash every file it writes.
-    Not `durable`: the driving process syncs the files before its manifest lists them,
-    which works on this machine's disks (pool workers), not for another machine's writes."""
-    paths = frame_paths(out, pattern, index, formats)
+def _pass_frames(frame, drawn: list, layers: tuple[str, ...]) -> dict[str, object]:
+    """The frame's passes (`drawn`, from frame_passes) by layer id for each of `layers`; a
+    layer not drawn in this frame (not active) gets an empty one, so every pass is a
+    complete sequence."""
+    empty = dataclasses.replace(frame, root=Group(frame.root.name, ()), background=None)
+    by_layer = dict(drawn)
+    return {layer: by_layer.get(layer, empty) for layer in layers}
+
+
+def _render_one(scene, out: str, pattern: str, keys: tuple[str, ...], index: int, write: tuple[str, ...],
+                png_compression: int = PNG_COMPRESSION, number: int | None = None, passes: tuple[str, ...] = (),
+                durable: bool = False) -> FrameResult:
+    """Build frame `index` and write the output keys in `write` (file number `number`,
+    default the index); hash every file it writes. Not `durable`: the driving process
+    syncs the files before its manifest lists them, which works on this machine's disks
+    (pool workers), not for another machine's writes."""
+    number = index if number is None else number
+    paths = frame_paths(out, pattern, number, keys)
     began = time.perf_counter()
     frame = scene.frame(index)
+    drawn = frame_passes(frame) if passes else []
+    frames = {"": frame, **_pass_frames(frame, drawn, passes)}
     files = []
-    for fmt, path in zip(formats, paths):
-        if fmt in write:
-            data = to_bytes(frame, fmt, png_compression)
+    for key, path in zip(keys, paths):
+        if key in write:
+            layer, _, fmt = key.rpartition("/")
+            data = to_bytes(frames[layer], fmt, png_compression)
             write_file(path, data, durable=durable)
-            files.append((fmt, digest(data), len(data)))
-    return FrameResult(index, paths, seconds=time.perf_counter() - began, files=tuple(files))
+            files.append((key, digest(data), len(data)))
+    return FrameResult(index, paths, seconds=time.perf_counter() - began, files=tuple(files), keys=keys,
+                       number=number, passes=tuple(layer for layer, _ in drawn))
 
 
 # --- process pool ------------------------------------------------------------------------
@@ -243,8 +292,8 @@ def _pool_results(scene, jobs, workers: int):
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-# (out, pattern, formats, index, write, png_compression): `_render_one`'s arguments after the scene
-_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int]
+# (out, pattern, keys, index, write, png_compression, number, passes): `_render_one`'s arguments after the scene
+_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int, int, tuple[str, ...]]
 
 
 def _dask_render(scene, arguments: _Job) -> FrameResult:
@@ -292,33 +341,56 @@ def _dask_results(scene, jobs, scheduler: str):
 @dataclass(frozen=True)
 class FramePlan:
     """A checked render: the frames to write (the shard's share, in order), their formats,
-    the file name pattern, the shard and the Dask scheduler address."""
+    the file name pattern (str.format), the shard, the Dask scheduler address, the number
+    the file names give frame 0, and the layer ids written as passes (none: no passes)."""
     frames: range
     formats: tuple[str, ...]
     pattern: str = DEFAULT_PATTERN
     shard: tuple[int, int] | None = None
     scheduler: str | None = None
+    start_number: int = 0
+    passes: tuple[str, ...] = ()
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return output_keys(self.formats, self.passes)
+
+
+def _check_pass_folders(scene) -> tuple[str, ...]:
+    """The layer ids, which name the pass folders: none may be a name the composite uses."""
+    layers = tuple(element_id(layer.name) for layer in scene.layers)
+    for name, layer in zip(layers, scene.layers):
+        if name == MANIFEST_NAME or name.lower().endswith(tuple(f".{fmt}" for fmt in FORMATS)):
+            raise InputError(f"--passes: layer {layer.name!r} would write its pass into the folder {name!r}, "
+                             f"which looks like a file of the render; rename the layer")
+    return layers
 
 
 def plan_frames(scene, formats=("png", "svg"), frames: range | None = None, pattern: str = DEFAULT_PATTERN,
-                shard: tuple[int, int] | None = None, scheduler: str | None = None) -> FramePlan:
+                shard: tuple[int, int] | None = None, scheduler: str | None = None, start_number: int = 0,
+                passes: bool = False) -> FramePlan:
     """The FramePlan of rendering `frames` (default all; with `shard` only its share) of
-    `scene`. Raises an InputError (PatternError, SchedulerAddressError, MissingExtra, ...)
-    before anything is written."""
+    `scene`, the file of frame i numbered i + `start_number`; `passes`: also every layer
+    as a transparent sequence in a folder named by its id. Raises an InputError
+    (PatternError, SchedulerAddressError, MissingExtra, ...) before anything is written."""
     formats = tuple(formats)
     for fmt in formats:
         if fmt not in FORMATS:
             raise InputError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
+    if isinstance(start_number, bool) or not isinstance(start_number, int) or start_number < 0:
+        raise InputError(f"--start-number must be a whole number >= 0, got {start_number!r}")
     frames = shard_frames(range(scene.frames) if frames is None else frames, shard)
-    check_pattern(pattern, frames)
+    pattern = check_pattern(pattern, range(frames.start + start_number, frames.stop + start_number, frames.step))
     if scheduler:
         _check_scheduler(scheduler)
-    return FramePlan(frames, formats, pattern, shard, scheduler)
+    layers = _check_pass_folders(scene) if passes else ()
+    return FramePlan(frames, formats, pattern, shard, scheduler, start_number, layers)
 
 
 def render_frames(scene, out, formats=("png", "svg"), frames: range | None = None, workers: int = 1,
                   resume: bool = False, pattern: str = DEFAULT_PATTERN, shard: tuple[int, int] | None = None,
-                  scheduler: str | None = None, png_compression: int = PNG_COMPRESSION):
+                  scheduler: str | None = None, png_compression: int = PNG_COMPRESSION, start_number: int = 0,
+                  passes: bool = False):
     """Render `frames` (default all; with `shard` only its share) of `scene` into folder `out`,
     yielding FrameResults in frame order, keeping `out/manifest.json` up to date.
 
@@ -326,31 +398,36 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     holding another scene's render (different scene hash or vecfx version) raises
     ManifestMismatch rather than mixing two renders. `scheduler`: a Dask scheduler
     address; the folder must be on a filesystem the Dask workers share.
-    `png_compression`: zlib level 0-9 for PNG files.
+    `png_compression`: zlib level 0-9 for PNG files. `pattern`, `start_number` and
+    `passes` as in plan_frames.
     """
-    plan = plan_frames(scene, formats, frames, pattern, shard, scheduler)
+    plan = plan_frames(scene, formats, frames, pattern, shard, scheduler, start_number, passes)
     yield from write_frames(scene, out, plan, workers, resume, png_compression)
 
 
 def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = False,
                  png_compression: int = PNG_COMPRESSION):
     """Render the frames of `plan` (from plan_frames) into folder `out`, as render_frames."""
-    formats, pattern, shard, scheduler = plan.formats, plan.pattern, plan.shard, plan.scheduler
+    keys, pattern, shard, scheduler = plan.keys, plan.pattern, plan.shard, plan.scheduler
     out = os.path.abspath(os.fspath(out))
-    try:
-        os.makedirs(out, exist_ok=True)
-    except OSError as error:
-        raise OSError(error.errno, error.strerror, out) from None
-    clean_stale_parts(out)
-    manifest = Manifest.open(out, scene, resume, shared=shard is not None)
+    for folder in (out, *(os.path.join(out, layer) for layer in plan.passes)):
+        try:
+            os.makedirs(folder, exist_ok=True)
+        except OSError as error:
+            raise OSError(error.errno, error.strerror, folder) from None
+        clean_stale_parts(folder)
+    if plan.passes:      # the new folders' entries reach the disk before any file in them is listed
+        sync_files([os.path.join(out, layer) for layer in plan.passes])
+    manifest = Manifest.open(out, scene, resume, shared=shard is not None, start_number=plan.start_number)
     todo = []
     for index in plan.frames:
-        paths = frame_paths(out, pattern, index, formats)
-        write = formats
+        paths = frame_paths(out, pattern, index + plan.start_number, keys)
+        write = keys
         if resume:
-            write = tuple(fmt for fmt, path in zip(formats, paths) if not manifest.matches(index, fmt, path))
+            write = tuple(key for key, path in zip(keys, paths) if not manifest.matches(index, key, path))
         todo.append((index, paths, write))
-    jobs = [(out, pattern, formats, index, write, png_compression) for index, _, write in todo if write]
+    jobs = [(out, pattern, keys, index, write, png_compression, index + plan.start_number, plan.passes)
+            for index, _, write in todo if write]
     if scheduler:
         results = _dask_results(scene, jobs, scheduler)
     elif workers > 1 and len(jobs) > 1:
@@ -361,7 +438,7 @@ def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = F
     try:
         for index, paths, write in todo:
             if not write:
-                yield FrameResult(index, paths, skipped=True)
+                yield FrameResult(index, paths, skipped=True, keys=keys, number=index + plan.start_number)
                 continue
             result = next(results)
             manifest.record(result)
@@ -373,5 +450,5 @@ def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = F
 
 
 __all__ = ["DEFAULT_PATTERN", "FramePlan", "FrameResult", "MissingExtra", "PatternError", "STEM_BYTES",
-           "SchedulerAddressError", "WorkerDied", "check_pattern", "clean_stale_parts", "frame_paths", "plan_frames",
-           "render_frames", "shard_frames", "sync_files", "write_file", "write_frames"]
+           "SchedulerAddressError", "WorkerDied", "check_pattern", "clean_stale_parts", "format_pattern", "frame_paths",
+           "output_keys", "plan_frames", "render_frames", "shard_frames", "sync_files", "write_file", "write_frames"]

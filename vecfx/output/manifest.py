@@ -2,10 +2,18 @@
 
     {"vecfx_manifest": 1, "vecfx": "0.1.0",
      "scene": {"name": "river", "hash": "sha256:…", "width": 500, "height": 400, "fps": 24.0, "frames": 48},
-     "frames": {"0": {"png": {"file": "frame_0000.png", "sha256": "…", "bytes": 51234}, "svg": {…}}, …}}
+     "start_number": 1001, "passes": ["street", "rain"],
+     "frames": {"0": {"png": {"file": "frame_1001.png", "number": 1001, "sha256": "…", "bytes": 51234},
+                      "rain/png": {"file": "rain/frame_1001.png", "number": 1001, …}, "svg": {…}}, …}}
+
+Frames are keyed by the frame drawn; "number" is the number in the file's name (the
+frame plus `start_number`), "file" its path inside the folder. A render with passes
+writes each layer's files in the folder named by its layer id and keys them
+"<layer id>/<format>"; "passes" lists those ids bottom to top, the order to lay them
+over the background in.
 
 The scene hash is the sha256 of a canonical JSON serialisation of everything a frame is
-made from: size, fps, frame count, seed, background, camera, environment and the layers
+made from: size (and output size), fps, frame count, seed, background, camera, environment and the layers
 (effect, name, start, end, debug, validated parameters including keyframe tracks). Keys
 are sorted, floats are written in Python's shortest round-trip form, tuples and arrays
 become lists, dataclasses (colours, tracks) become their type name plus fields. The
@@ -101,13 +109,18 @@ def canonical(value):
 
 
 def scene_definition(scene) -> dict:
-    return {
+    definition = {
         "width": scene.width, "height": scene.height, "fps": scene.fps, "frames": scene.frames,
         "seed": scene.seed, "background": canonical(scene.background),
         "camera": canonical(scene.camera), "environment": canonical(scene.environment),
         "layers": [{"effect": layer.effect, "name": layer.name, "start": layer.start, "end": layer.end,
                     "debug": layer.debug, "params": canonical(dict(layer.params))} for layer in scene.layers],
     }
+    # Frames written at another size (Scene.set_output_size) are other pixels; the key is
+    # left out otherwise, so the hash of a scene at its own size stays what it was.
+    if scene.output != (scene.width, scene.height, None):
+        definition["output"] = canonical(scene.output)
+    return definition
 
 
 def scene_hash(scene) -> str:
@@ -140,6 +153,28 @@ def _read(path: str) -> dict | None:
 
 
 _FRAME_KEY = re.compile(r"0|[1-9][0-9]*")      # str(index), the only spelling looked up
+
+
+def _pass_order(data: dict) -> list[str]:
+    """The pass order a manifest read from disk records (none if of the wrong shape)."""
+    order = data.get("passes")
+    return list(order) if isinstance(order, list) and all(isinstance(layer, str) for layer in order) else []
+
+
+def merged_order(order: list[str], frame: tuple[str, ...] | list[str]) -> list[str]:
+    """`order` with the layers of one frame's order it lacks, each inserted after the layer
+    it follows in that frame (the first before the next one known): layers absent from
+    some frames (not active) still find their place."""
+    merged = list(order)
+    for position, layer in enumerate(frame):
+        if layer in merged:
+            continue
+        if position:
+            merged.insert(merged.index(frame[position - 1]) + 1, layer)
+        else:
+            known = [merged.index(later) for later in frame[1:] if later in merged]
+            merged.insert(min(known) if known else len(merged), layer)
+    return merged
 
 
 def _is_entry(entry) -> bool:
@@ -207,20 +242,28 @@ class Manifest:
         self.header = header
         self.frames = frames            # "index" -> {format: {"file", "sha256", "bytes"}}
         self.recorded: dict[str, dict] = {}
-        self.unsynced: list[tuple[str, str, str]] = []   # (index, format, path) written since the last save
+        self.unsynced: list[tuple[str, str, str]] = []   # (index, output key, path) written since the last save
         self.dropped: set[tuple[str, str]] = set()        # entries whose file failed to reach the disk
         self.changed = False            # since the last save: nothing new, no write (a read-only folder)
         self.saved_at: float | None = None
+        self.passes: list[str] = []     # layer ids of the passes, bottom to top
+
+    def file_name(self, path: str) -> str:
+        """A file's name in the manifest: its path inside the folder, '/' between parts."""
+        return os.path.relpath(path, self.out).replace(os.sep, "/")
 
     @classmethod
-    def open(cls, out: str, scene, resume: bool, shared: bool = False) -> Manifest:
+    def open(cls, out: str, scene, resume: bool, shared: bool = False, start_number: int = 0) -> Manifest:
         header: dict[str, Any] = {"vecfx_manifest": 1, "vecfx": __version__,
                   "scene": {"name": scene.name, "hash": scene_hash(scene), "width": scene.width,
-                            "height": scene.height, "fps": scene.fps, "frames": scene.frames}}
+                            "height": scene.height, "fps": scene.fps, "frames": scene.frames},
+                  "start_number": start_number}
         check_manifest_path(out)
         existing = _read(os.path.join(out, MANIFEST_NAME))
         if existing is not None and cls._same(existing, header):
-            return cls(out, header, existing["frames"], shared)
+            manifest = cls(out, header, existing["frames"], shared)
+            manifest.passes = _pass_order(existing)
+            return manifest
         if existing is not None and resume:
             theirs = existing["scene"]
             raise ManifestMismatch(
@@ -235,18 +278,21 @@ class Manifest:
         return existing.get("vecfx") == header["vecfx"] and \
             existing.get("scene", {}).get("hash") == header["scene"]["hash"]
 
-    def matches(self, index: int, fmt: str, path: str) -> bool:
-        entry = self.frames.get(str(index), {}).get(fmt)
-        return isinstance(entry, dict) and entry.get("file") == os.path.basename(path) and \
+    def matches(self, index: int, key: str, path: str) -> bool:
+        """Whether the file of output `key` (a format, or "pass/format") of frame `index` is
+        at `path` as listed."""
+        entry = self.frames.get(str(index), {}).get(key)
+        return isinstance(entry, dict) and entry.get("file") == self.file_name(path) and \
             file_matches(path, entry.get("sha256", ""), entry.get("bytes", -1))
 
     def record(self, result) -> None:
-        names = {path.rsplit(".", 1)[1]: os.path.basename(path) for path in result.paths}
-        entries = {fmt: {"file": names[fmt], "sha256": sha, "bytes": size} for fmt, sha, size in result.files}
+        paths = dict(zip(result.keys, result.paths))
+        entries = {key: {"file": self.file_name(paths[key]), "number": result.number, "sha256": sha, "bytes": size}
+                   for key, sha, size in result.files}
         self.frames.setdefault(str(result.index), {}).update(entries)
         self.recorded.setdefault(str(result.index), {}).update(entries)
-        self.unsynced += [(str(result.index), path.rsplit(".", 1)[1], path) for path in result.paths
-                          if path.rsplit(".", 1)[1] in entries]
+        self.unsynced += [(str(result.index), key, paths[key]) for key in entries]
+        self.passes = merged_order(self.passes, result.passes)
         self.changed = True
         # The first frame is saved at once: a render stopped early keeps what it finished.
         if self.saved_at is None or time.monotonic() - self.saved_at >= _SAVE_EVERY_SECONDS:
@@ -270,11 +316,13 @@ class Manifest:
         if disk is not None and self._same(disk, self.header):
             for index, entries in disk["frames"].items():
                 self.frames[index] = {**entries, **self.frames.get(index, {}), **self.recorded.get(index, {})}
+            self.passes = merged_order(_pass_order(disk), self.passes)
         for index, fmt in self.dropped:      # the disk may list the file's previous contents
             self.frames.get(index, {}).pop(fmt, None)
         frames = {key: dict(sorted(self.frames[key].items())) for key in sorted(self.frames, key=int)
                   if self.frames[key]}
-        text = json.dumps({**self.header, "frames": frames}, indent=1)
+        passes = {"passes": self.passes} if self.passes else {}
+        text = json.dumps({**self.header, **passes, "frames": frames}, indent=1)
         write_file(self.path, (text + "\n").encode("utf-8"))
 
     def save(self, strict: bool) -> None:
