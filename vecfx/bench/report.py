@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import statistics
+from collections.abc import Callable
 from typing import Any
 
 from .. import effects as effect_registry
@@ -34,7 +35,7 @@ def _print_row(label: str, width: int, height: int, result: dict, peer: bool) ->
     print(line, flush=True)
 
 
-def _effect_rows(names, sizes, frames: int, floor: bool, peer: bool) -> list[dict]:
+def _effect_rows(names, sizes, frames: int, floor: bool, peer: bool, done: Callable[[], object]) -> list[dict]:
     rows = []
     for name in names:
         for width, height in sizes:
@@ -46,23 +47,23 @@ def _effect_rows(names, sizes, frames: int, floor: bool, peer: bool) -> list[dic
             result = {"effect": name, "width": width, "height": height, **bench_scene(scene, frames, floor, peer)}
             rows.append(result)
             _print_row(name, width, height, result, peer)
+        done()
     return rows
 
 
-def _case_rows(frames: int, floor: bool, peer: bool) -> list[dict]:
+def _case_rows(cases, frames: int, floor: bool, peer: bool, done: Callable[[], object]) -> list[dict]:
     rows = []
-    for label, name, (width, height), params in CASES:
-        if name not in effect_registry.names():
-            continue
+    for label, name, (width, height), params in cases:
         scene = effect_scene(name, width, height, frames, **params)
         result = {"case": label, "effect": name, "width": width, "height": height,
                   **bench_scene(scene, frames, floor, peer)}
         _print_row(label, width, height, result, peer)
         rows.append(result)
+        done()
     return rows
 
 
-def _scene_rows(paths, frames: int, floor: bool, peer: bool) -> list[dict]:
+def _scene_rows(paths, frames: int, floor: bool, peer: bool, done: Callable[[], object]) -> list[dict]:
     rows = []
     for path in paths:
         scene = load(path)
@@ -70,26 +71,39 @@ def _scene_rows(paths, frames: int, floor: bool, peer: bool) -> list[dict]:
                   **bench_scene(scene, min(frames, scene.frames), floor, peer)}
         rows.append(result)
         _print_row(os.path.basename(path), scene.width, scene.height, result, peer)
+        done()
     return rows
 
 
 def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=None, scenes=(),
               cases: bool = True, throughput: bool = False, floor: bool = True, peer: bool = False,
-              scale: bool = False, plot: str | None = None, memory: bool = False) -> int:
+              scale: bool = False, plot: str | None = None, memory: bool = False,
+              on_workload: Callable[[int, int], object] | None = None) -> int:
     """Time every registered effect (defaults) at each size, the named cases, each scene
-    file given; optionally the peer, scaling (and its plot), memory and throughput."""
+    file given; optionally the peer, scaling (and its plot), memory and throughput.
+    `on_workload(done, total)` is called before the table and as each effect (at every
+    size), case and scene of it is timed (a progress bar)."""
     sizes = sizes or DEFAULT_SIZES
     names = only if only is not None else effect_registry.names()
+    timed_cases = [case for case in CASES if case[1] in effect_registry.names()] if cases else []
+    total, done = len(names) + len(timed_cases) + len(scenes), 0
+    report_progress = on_workload or (lambda done, total: None)
+    report_progress(0, total)
+
+    def workload_done() -> None:
+        nonlocal done
+        done += 1
+        report_progress(done, total)
+
     if peer and not peer_available():
         print("peer column skipped: drawsvg and cairosvg are not installed (pip install drawsvg cairosvg)")
         peer = False
     print(f"milliseconds per frame (median of {frames} frames; png/svg/pdf include the model; "
           "floor = precomputed call-by-call Cairo + Cairo's PNG writer; calls = Cairo calls per frame)")
     print(_HEADER)
-    rows = _effect_rows(names, sizes, frames, floor, peer)
-    if cases:
-        rows += _case_rows(frames, floor, peer)
-    rows += _scene_rows(scenes, frames, floor, peer)
+    rows = _effect_rows(names, sizes, frames, floor, peer, workload_done)
+    rows += _case_rows(timed_cases, frames, floor, peer, workload_done)
+    rows += _scene_rows(scenes, frames, floor, peer, workload_done)
     report: dict[str, Any] = {"frames": frames, "results": rows, "summary": _summary(rows)}
     _print_summary(report["summary"])
     if scale or plot:

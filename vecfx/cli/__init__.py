@@ -19,7 +19,7 @@ from .. import __version__
 from ..errors import InputError
 from ..output.frames import WorkerDied
 from ..scene import SceneError
-from .common import EXIT_FAILURE, EXIT_USAGE, Parser, UsageError
+from .common import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, Parser, UsageError
 
 # In the order `vecfx --help` lists them. Imported when the parser is built, after the
 # environment is checked: some import SciPy, which a malformed SOURCE_DATE_EPOCH breaks.
@@ -54,6 +54,16 @@ def _check_environment() -> None:
         raise UsageError(str(error)) from None
 
 
+def _stdout_closed() -> int:
+    """The reader of stdout has gone (`vecfx effects | head -1`): end quietly, as a
+    listing cut short is what the reader asked for. Python's documented way: point stdout
+    at devnull so the flush at exit does not fail again."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     # Paths from the command line may hold bytes that are not UTF-8 (decoded as lone
@@ -67,7 +77,11 @@ def main(argv: list[str] | None = None) -> int:
         if not getattr(args, "run", None):
             parser.print_help(sys.stderr)
             return EXIT_USAGE
-        return args.run(args)
+        code = args.run(args)
+        sys.stdout.flush()      # a closed pipe is found here, inside the handler, not at exit
+        return code
+    except BrokenPipeError:
+        return _stdout_closed()
     except SceneError as error:
         for line in str(error).splitlines():
             print(f"vecfx: error: {line}", file=sys.stderr)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 
 from .. import effects as effect_registry
-from .common import UsageError, parse_size
+from .common import UsageError, parse_size, printing_above, progress_bar
 
 COMMAND = "bench"
 HELP = "time model building and rendering per effect"
@@ -35,6 +35,7 @@ def add_arguments(parser) -> None:
                         "render in a subprocess (several minutes)")
     parser.add_argument("--full", action="store_true", help="everything: --peer --scaling --memory --throughput")
     parser.add_argument("--json", help="also write the results as JSON")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar (the report is printed all the same)")
 
 
 def run(args) -> int:
@@ -51,7 +52,12 @@ def run(args) -> int:
         scenes += sorted(os.path.join(folder, name) for name in os.listdir(folder) if name.endswith(".toml"))
     only = args.effect if args.effect else ([] if scenes and not args.all_effects else None)
     full = args.full
-    return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes,
-                     cases=not args.effect and not args.no_cases, throughput=args.throughput or full,
-                     floor=not args.no_floor, peer=args.peer or full, scale=args.scaling or full,
-                     plot=args.plot, memory=args.memory or full)
+    with progress_bar(0, args.quiet, unit="workload") as progress, printing_above(progress):
+        def advance(done: int, total: int) -> None:
+            progress.total = total
+            progress.update(done - progress.n)
+
+        return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes,
+                         cases=not args.effect and not args.no_cases, throughput=args.throughput or full,
+                         floor=not args.no_floor, peer=args.peer or full, scale=args.scaling or full,
+                         plot=args.plot, memory=args.memory or full, on_workload=advance)

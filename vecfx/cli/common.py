@@ -4,6 +4,7 @@ the parsers of flag values, scene assembly, and the progress bar."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import tomllib
@@ -232,10 +233,45 @@ class _Bar(tqdm):
     monitor_interval = 0        # no monitor thread: the render forks pool workers
 
 
-def progress_bar(total: int, quiet: bool) -> tqdm:
-    """Frames done on stderr: a bar redrawn in place on a terminal, a line every
-    LOG_PROGRESS_SECONDS otherwise (and one at the start and the end); nothing if quiet."""
+def progress_bar(total: int, quiet: bool, unit: str = "frame") -> tqdm:
+    """Frames (or other units) done on stderr: a bar redrawn in place on a terminal, a line
+    every LOG_PROGRESS_SECONDS otherwise (and one at the start and the end); nothing if quiet."""
     terminal = sys.stderr.isatty()
-    return _Bar(total=total, unit="frame", disable=quiet, file=sys.stderr if terminal else _LogLines(sys.stderr),
+    return _Bar(total=total, unit=unit, disable=quiet, file=sys.stderr if terminal else _LogLines(sys.stderr),
                 mininterval=0.1 if terminal else LOG_PROGRESS_SECONDS, ascii=not terminal, dynamic_ncols=terminal)
 
+
+class _AboveBar:
+    """stdout for a command that prints lines while a progress bar is redrawn on the same
+    terminal (stderr): the bar is lifted off for each whole line and drawn again below."""
+
+    def __init__(self, stream, progress: tqdm):
+        self.stream, self.progress = stream, progress
+        self.pending = ""
+
+    def write(self, text: str) -> int:
+        lines = (self.pending + text).split("\n")
+        self.pending = lines.pop()
+        if lines:
+            self.progress.clear()
+            self.stream.write("".join(f"{line}\n" for line in lines))
+            self.stream.flush()
+            self.progress.refresh()
+        return len(text)
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+
+@contextlib.contextmanager
+def printing_above(progress: tqdm):
+    """Within: print() writes above `progress` rather than into its line (on a terminal;
+    elsewhere the bar's lines and the printed ones do not share a line)."""
+    if progress.disable or not sys.stderr.isatty():
+        yield
+        return
+    above = _AboveBar(sys.stdout, progress)
+    with contextlib.redirect_stdout(above):
+        yield
+    if above.pending:
+        above.write("\n")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cairocffi
@@ -57,7 +58,8 @@ def _header(context, layout: Layout, scene, frames: range, page: int, pages: int
     width, height = layout.page
     context.set_source_rgb(*INK)
     text_line(context, MARGIN, MARGIN + 12, scene.name, 14, bold=True)
-    span = f"frames {frames.start}–{frames.stop - 1} ({len(frames)}) · {scene.width}×{scene.height} · {scene.fps:g} fps"
+    width_px, height_px = scene.output_size
+    span = f"frames {frames.start}–{frames.stop - 1} ({len(frames)}) · {width_px}×{height_px} · {scene.fps:g} fps"
     text_line(context, width - MARGIN, MARGIN + 12, span, 9, align="right")
     context.set_source_rgb(*RULE)
     context.set_line_width(0.5)
@@ -69,8 +71,8 @@ def _header(context, layout: Layout, scene, frames: range, page: int, pages: int
 
 
 def _panel(context, layout: Layout, slot: int, scene, index: int) -> None:
-    x, y, scale = layout.panel(slot, (scene.width, scene.height))
-    width, height = scene.width * scale, scene.height * scale
+    x, y, scale = layout.panel(slot, scene.output_size)
+    width, height = scene.output_size[0] * scale, scene.output_size[1] * scale
     context.save()
     context.translate(x, y)
     context.rectangle(0, 0, width, height)
@@ -88,8 +90,9 @@ def _panel(context, layout: Layout, slot: int, scene, index: int) -> None:
 
 
 def sheet_bytes(scene, frames: range | None = None, cols: int = 3, rows: int = 4, paper: str = "a4",
-                landscape: bool = False) -> bytes:
-    """The storyboard PDF of `frames` (default all) of `scene`."""
+                landscape: bool = False, on_frame: Callable[[int], object] | None = None) -> bytes:
+    """The storyboard PDF of `frames` (default all) of `scene`; `on_frame(index)` is
+    called after each panel is drawn (a progress bar)."""
     frames = range(scene.frames) if frames is None else frames
     width, height = PAPER_PT[paper]
     layout = Layout((height, width) if landscape else (width, height), cols, rows)
@@ -104,6 +107,8 @@ def sheet_bytes(scene, frames: range | None = None, cols: int = 3, rows: int = 4
         chunk = frames[page * layout.per_page:(page + 1) * layout.per_page]
         for slot, index in enumerate(chunk):
             _panel(context, layout, slot, scene, index)
+            if on_frame is not None:
+                on_frame(index)
         context.show_page()
     surface.finish()
     return buffer.getvalue()
