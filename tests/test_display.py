@@ -1,4 +1,5 @@
 import json
+import re
 
 import numpy as np
 import pytest
@@ -88,3 +89,12 @@ def test_bad_colors_are_rejected(bad):
 def test_mismatched_codes_rejected():
     with pytest.raises(ValueError):
         Path("p", [[0, 0], [1, 1]], [MOVE])
+
+
+@pytest.mark.parametrize("text, wanted", [("shot 010/rain", "shot-010-rain"), ("1st-layer", "_1st-layer"),
+                                          ("café", "cafe"), ("", "_"), ("雨", "u96e8"), ("雨 雪", "u96e8-u96ea"),
+                                          ('a "b" <c> & d', "a-b-c-d"), ("rain", "rain")])
+def test_element_ids_are_xml_names_from_any_text(text, wanted):
+    from vecfx.display import element_id
+    assert element_id(text) == wanted
+    assert re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.-]*", wanted)

@@ -242,11 +242,22 @@ _NOT_IN_ID = re.compile(r"[^A-Za-z0-9_.-]+")
 
 def element_id(text: str) -> str:
     """`text` as a valid XML 1.0 id (an NCName) and file-name part, the same every time:
-    runs of anything but ASCII letters, digits, '_', '.' and '-' become one '-', and an id
-    that would not start with a letter or '_' gets a leading '_' ("1st layer" → "_1st-layer")."""
-    ascii_text = unicodedata.normalize("NFKD", text).encode("ascii", "ignore").decode("ascii")
-    cleaned = _NOT_IN_ID.sub("-", ascii_text)
+    letters with accents lose them ("café" → "cafe"), other non-ASCII characters become
+    their code point ("雨" → "u96e8", so names in any script stay apart), runs of anything
+    else but ASCII letters, digits, '_', '.' and '-' become one '-', and an id that would
+    not start with a letter or '_' gets a leading '_' ("1st layer" → "_1st-layer")."""
+    folded = "".join(_ascii(character) for character in unicodedata.normalize("NFKC", text))
+    cleaned = _NOT_IN_ID.sub("-", folded)
     return cleaned if cleaned[:1].isalpha() or cleaned[:1] == "_" else "_" + cleaned
+
+
+def _ascii(character: str) -> str:
+    if character.isascii():
+        return character
+    base = unicodedata.normalize("NFKD", character).encode("ascii", "ignore").decode("ascii")
+    if base:
+        return base
+    return f"u{ord(character):x}" if character.isalnum() else " "
 
 
 @dataclass(frozen=True, eq=False)

@@ -165,8 +165,9 @@ def _script_json(value) -> str:
 def page_html(scene, frames: range, files: list[str]) -> str:
     data = {"fps": scene.fps, "frames": list(frames), "files": files,
             "timecodes": [timecode(index, scene.fps) for index in frames]}
-    values = {"TITLE": html.escape(scene.name), "WIDTH": str(scene.width), "HEIGHT": str(scene.height),
-              "SIZE": f"{scene.width}×{scene.height} · {scene.fps:g} fps",
+    width, height = scene.output_size
+    values = {"TITLE": html.escape(scene.name), "WIDTH": str(width), "HEIGHT": str(height),
+              "SIZE": f"{width}×{height} · {scene.fps:g} fps",
               "STAGE": "transparent" if is_transparent(scene, frames) else "opaque", "DATA": _script_json(data)}
     # One pass over the template: a marker inside a value (a scene named "@DATA@") stays text.
     return _MARKER.sub(lambda marker: values[marker.group(1)], _PAGE)

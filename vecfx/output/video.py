@@ -160,7 +160,7 @@ def _write_ffmpeg(scene, frames: range, path: str, kind: str, alpha: bool, crf: 
                            "lacks (the ffmpeg in the imageio-ffmpeg wheel has it; IMAGEIO_FFMPEG_EXE may name "
                            "another)")
     writer = imageio_ffmpeg.write_frames(
-        path, (scene.width, scene.height), pix_fmt_in="rgba" if alpha else "rgb24",
+        path, scene.output_size, pix_fmt_in="rgba" if alpha else "rgb24",
         pix_fmt_out=stream.pixel_format, fps=frame_rate(scene.fps), codec=stream.codec, quality=None,
         macro_block_size=1, ffmpeg_log_level="error",
         output_params=["-vf", _filters(stream), *stream.options, "-map_metadata", "-1", "-fflags", "+bitexact",
