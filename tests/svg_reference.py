@@ -1,29 +1,29 @@
 """Reference for tests: the SVG of record written as one svgwrite element per node, as
 vecfx wrote it before the layer tree became text. vecfx.render's writer must give the
-same bytes; both share the document shell, ids, paints and number formatting."""
+same bytes; both share the document shell, ids, paints and number formatting, while the
+elements, their attributes and the background are svgwrite's own here (keyword
+attributes, which svgwrite turns into SVG's names: `fill_opacity` -> `fill-opacity`)."""
 
 from __future__ import annotations
 
-from vecfx.display import Dots, Frame, Group, Path
+from vecfx.display import Dots, Frame, Group, Path, element_id
 from vecfx.render.base import dot_color_groups
-from vecfx.render.svg_backend import SvgRenderer, circles_d, path_d
+from vecfx.render.svg_backend import SvgRenderer, _Parent, circles_d, path_d
+
+
+def svgwrite_keywords(attributes: dict[str, str]) -> dict[str, str]:
+    return {name.replace("-", "_"): value for name, value in attributes.items()}
 
 
 class ElementWriter(SvgRenderer):
-    def path_element(self, node: Path, parent_id: str):
-        attributes = {name.replace("-", "_"): value for name, value in self.path_attributes(node, parent_id).items()}
-        return self.drawing.path(d=path_d(node.vertices, node.codes), **attributes)
+    def path_element(self, node: Path, parent: _Parent):
+        return self.drawing.path(d=path_d(node.vertices, node.codes),
+                                 **svgwrite_keywords(self.path_attributes(node, parent)))
 
-    def dot_elements(self, node: Dots, parent_id: str):
-        elements = []
-        for paint, mask in dot_color_groups(node):
-            fill, opacity = self.paint(paint)
-            attributes = {"id": self.unique_id(f"{parent_id}-{node.name}"),
-                          "d": circles_d(node.centers[mask], node.radii[mask]), "fill": fill}
-            if opacity < 1.0:
-                attributes["fill_opacity"] = f"{opacity:.4g}"
-            elements.append(self.drawing.path(**attributes))
-        return elements
+    def dot_elements(self, node: Dots, parent: _Parent):
+        return [self.drawing.path(d=circles_d(node.centers[mask], node.radii[mask]),
+                                  **svgwrite_keywords(self.circles_attributes(node.name, paint, parent)))
+                for paint, mask in dot_color_groups(node)]
 
     def group_element(self, node: Group, element_id: str, layer: bool):
         attributes = {"id": element_id}
@@ -31,37 +31,66 @@ class ElementWriter(SvgRenderer):
             attributes["opacity"] = f"{node.opacity:.4g}"
         if node.transform is not None:
             attributes["transform"] = f"matrix({' '.join(f'{v:.6g}' for v in node.transform)})"
+        if node.clip is not None:
+            clip_id = self.clip_path(node.clip, element_id, path_d(node.clip.vertices, node.clip.codes))
+            attributes["clip_path"] = f"url(#{clip_id})"
         element = self.drawing.g(**attributes)
         element.attribs["inkscape:label"] = node.name
         if layer:
             element.attribs["inkscape:groupmode"] = "layer"
+        state = _Parent(element_id, False, None, {})
         for child in node.children:
-            self.add_element(element, child, element_id)
+            self.add_element(element, child, state)
         return element
 
-    def add_element(self, parent, node, parent_id: str):
+    def add_element(self, parent, node, state: _Parent):
         if isinstance(node, Group):
-            parent.add(self.group_element(node, self.unique_id(f"{parent_id}-{node.name}"), layer=False))
+            layer = state.top_level
+            parent.add(self.group_element(node, self.node_id(state, node.name, layer=layer), layer=layer))
         elif isinstance(node, Path):
             if len(node.codes):
-                parent.add(self.path_element(node, parent_id))
+                parent.add(self.path_element(node, state))
         else:
-            for element in self.dot_elements(node, parent_id):
+            for element in self.dot_elements(node, state):
                 parent.add(element)
 
     def element_document(self) -> str:
-        self.add_background()
-        root, container = self.frame.root, self.drawing
-        if root.transform is not None or root.opacity < 1.0:
-            container = self.group_element(Group(root.name, (), root.transform, root.opacity),
-                                           self.unique_id(root.name), layer=False)
-            self.drawing.add(container)
+        """The layers first (they claim their ids before the background does), then the
+        drawing in document order: background, then the root's group or the layers."""
+        root = self.frame.root
+        top = _Parent(element_id(root.name), True, None, {})
+        wrapped = root.transform is not None or root.opacity < 1.0 or root.clip is not None
+        container = _Collector()
+        if wrapped:
+            container = self.group_element(Group(root.name, (), root.transform, root.opacity, root.clip),
+                                           self.unique_id(top.id), layer=False)
         for child in root.children:
-            if isinstance(child, Group):
-                container.add(self.group_element(child, self.unique_id(child.name), layer=True))
-            else:
-                self.add_element(container, child, root.name)
+            self.add_element(container, child, top)
+        background = self.reference_background()
+        if background is not None:
+            self.drawing.add(background)
+        for element in [container] if wrapped else container.elements:
+            self.drawing.add(element)
         return self.drawing.tostring()
+
+    def reference_background(self):
+        color = self.frame.background
+        if color is None or color.a == 0:
+            return None
+        x, y, width, height = self.view()
+        keywords = {"fill_opacity": f"{color.a:.4g}"} if color.a < 1 else {}
+        return self.drawing.rect(insert=(x, y), size=(width, height), fill=color.hex_rgb(),
+                                 id=self.unique_id("background"), **keywords)
+
+
+class _Collector:
+    """Stands in for the drawing while the layers are built: the background goes in first."""
+
+    def __init__(self):
+        self.elements: list = []
+
+    def add(self, element):
+        self.elements.append(element)
 
 
 def svg_bytes(frame: Frame) -> bytes:

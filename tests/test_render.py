@@ -144,10 +144,10 @@ def test_svg_text_writer_escapes_names_and_formats_every_path():
     wrapper = tree.find("svg:g", namespace)
     assert wrapper.get("id") == "root" and wrapper.get("transform") == "matrix(1 0 0 1 5 5)"
     (group,) = wrapper.findall("svg:g", namespace)
-    assert group.get("id") == name and group.get("{http://www.inkscape.org/namespaces/inkscape}label") == name
+    assert group.get("id") == "a-b-q-" and group.get("{http://www.inkscape.org/namespaces/inkscape}label") == name
     paths = {path.get("id"): path.get("d") for path in group.iter("{http://www.w3.org/2000/svg}path")}
-    assert paths == {f"{name}-p<1>": "M0.00 0.00L10.00 5.00L3.00 9.00Z",
-                     f"{name}-huge": "M0.00 0.00L10000000000.00 5000000000.00L3000000000.00 9000000000.00Z"}
+    assert paths == {"a-b-q--p-1-": "M0.00 0.00L10.00 5.00L3.00 9.00Z",
+                     "a-b-q--huge": "M0.00 0.00L10000000000.00 5000000000.00L3000000000.00 9000000000.00Z"}
 
 
 def test_svg_text_writer_gives_svgwrites_bytes():

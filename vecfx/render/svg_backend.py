@@ -1,13 +1,35 @@
 """The SVG of record: documents that keep the display list's group tree.
 
-svgwrite builds the document (root, viewBox, <defs> with the gradients, background);
-the layer tree goes in as text, written in svgwrite's own form (attributes in name
-order, empty elements self-closed), since one svgwrite element per node costs ~45 µs.
-Top-level groups (the scene's layers) become Inkscape layers; every group gets a stable
-id made of its ancestors' names joined by '-' (`campfire-body-flame-3`) and an
-`inkscape:label` with its own name. A batch node is one `<path>` element, dots one
-`<path>` per color; the path data of the whole frame is formatted in one numpy pass.
-Colors are written as #rrggbb plus fill-opacity / stroke-opacity.
+svgwrite builds the document (root, viewBox, <defs> with the gradients and clip paths,
+background); the layer tree goes in as text, written in svgwrite's own form (attributes
+in name order, empty elements self-closed), since one svgwrite element per node costs
+~45 µs. Top-level groups (the scene's layers) become Inkscape layers, every group keeps
+its name as `inkscape:label`. A batch node is one `<path>` element, dots one `<path>`
+per color; the path data of the whole frame is formatted in one numpy pass. Colors are
+written as #rrggbb plus fill-opacity / stroke-opacity. The output is `width` x `height`
+pixels showing the frame's view (the viewBox); the background covers it, and a frame
+without one (or with a fully transparent one) has no background element at all.
+
+Ids, for compositing tools that address elements across frames. Every id is a valid
+XML id (vecfx.display.element_id) that depends only on the element's own place in the
+tree, never on a count over the frame:
+
+- a layer's id is its name made an id (`shot 010/rain` -> `shot-010-rain`); any other
+  node's is its parent's id, '-', and its name, made an id the same way
+  (`campfire-body-flame-3`);
+- siblings whose ids coincide (the same name, or names that differ only in what an id
+  cannot hold) are numbered among themselves in drawing order: the first keeps the id,
+  the next get `-2`, `-3`, ... (the dots of one node, one element per color, likewise).
+  Only siblings wanting that very id count, so no other element coming or going
+  anywhere in the frame moves it; elements that come and go should have names of their
+  own (the effects name them by identity: `flame-3`, `puff-12`);
+- what an element uses is named after it: its gradients `<element-id>-fill` and
+  `<element-id>-stroke`, a group's clip path `<group-id>-clip`; the background
+  rectangle is `background`;
+- should an id still be taken, which only names joined ambiguously can cause (`a` >
+  `b-c` beside `a-b` > `c`, a sibling named `x-fill` beside `x`'s gradient, a layer
+  named `background`), the later one in drawing order (the background after every
+  layer) gets the first free `-2`, `-3`, ...: ids stay unique within the frame.
 """
 
 from __future__ import annotations
@@ -30,6 +52,7 @@ from ..display import (
     LinearGradient,
     Path,
     RadialGradient,
+    element_id,
     segment_starts,
 )
 from .base import Renderer
@@ -237,7 +260,7 @@ def _attributes(attributes: dict[str, str]) -> str:
                             if value))
 
 
-def _opening_tag(node: Group, element_id: str, layer: bool) -> str:
+def _opening_tag(node: Group, element_id: str, layer: bool, clip_id: str | None) -> str:
     attributes = {"id": element_id, "inkscape:label": node.name}
     if layer:
         attributes["inkscape:groupmode"] = "layer"
@@ -245,22 +268,47 @@ def _opening_tag(node: Group, element_id: str, layer: bool) -> str:
         attributes["opacity"] = f"{node.opacity:.4g}"
     if node.transform is not None:
         attributes["transform"] = f"matrix({' '.join(f'{v:.6g}' for v in node.transform)})"
+    if clip_id is not None:
+        attributes["clip-path"] = f"url(#{clip_id})"
     return "<g" + _attributes(attributes) + ">"
 
 
-# The layer tree's text takes the place of this empty group in svgwrite's document.
+# Names already made of what an id may hold: joined to a valid id they stay as they are,
+# which spares element_id's normalisation for nearly every name.
+_ID_PART = re.compile(r"[A-Za-z0-9_.-]*")
+
+
+def _child_id(parent_id: str, name: str) -> str:
+    """The id of a node named `name` under a group whose id is `parent_id` (a valid id):
+    element_id of the two joined by '-', which leaves the parent's id as it is."""
+    joined = f"{parent_id}-{name}"
+    return joined if _ID_PART.fullmatch(name) else element_id(joined)
+
+
+def _plain(value: float) -> int | float:
+    """A number as svgwrite writes it best: integers without '.0'."""
+    value = float(value)
+    return int(value) if value.is_integer() else value
+
+
+# The layer tree's text takes the place of this empty group in svgwrite's document; each
+# clip path's data takes the place of this token in its `d` ('@' is in no id, number or
+# color svgwrite writes).
 _PLACEHOLDER_ID = "vecfx-layers"
+_CLIP_DATA = "@clip-data@"
 _PATH_SLOT, _CIRCLES_SLOT = 0, 1
 
 
 class _Parent(NamedTuple):
     """A group's state for its children: its element id, whether they are the top level
-    (groups there are layers, with ids of their own names) and where its opening tag is
-    (None for a root written without an element)."""
+    (groups there are layers, with ids of their own names), where its opening tag is
+    (None for a root written without an element) and how many of its children so far
+    wanted each id (siblings that share one are numbered among themselves)."""
 
     id: str
     top_level: bool
     opening: int | None
+    ranks: dict[str, int]
 
 
 class SvgRenderer(Renderer):
@@ -271,19 +319,25 @@ class SvgRenderer(Renderer):
     def __init__(self, frame: Frame):
         self.frame = frame
         self.drawing = svgwrite.Drawing(size=(frame.width, frame.height), profile="full", debug=False)
-        self.drawing.viewbox(0, 0, frame.width, frame.height)
+        self.drawing.viewbox(*self.view())
         self.drawing.attribs["xmlns:inkscape"] = INKSCAPE_NS
         self.used_ids: set[str] = set()   # the placeholder is gone before anyone reads the ids
-        self.gradient_count = 0
         self.next_suffix: dict[str, int] = {}
         self.parts: list = []
         self.paths: list[tuple[np.ndarray, np.ndarray]] = []
         self.circles: list[tuple[np.ndarray, np.ndarray]] = []
+        self.clips: list[tuple[np.ndarray, np.ndarray]] = []
+        self.clip_data: list[str] = []
+
+    def view(self) -> tuple:
+        """The viewBox: the frame's view, or its own size."""
+        view = self.frame.view or (0, 0, self.frame.width, self.frame.height)
+        return tuple(_plain(value) for value in view)
 
     def unique_id(self, wanted: str) -> str:
-        """`wanted`, or `wanted-2`, `wanted-3`, ... (the first unused), remembering where
-        each name's search stopped: hundreds of same-named siblings stay linear."""
-        wanted = xml_text(wanted)       # ids that differ only in unwritable characters stay apart
+        """`wanted`, or `wanted-2`, `wanted-3`, ... (the first unused in the frame): the
+        last resort where names joined by '-' meet (see the module's notes on ids),
+        remembering where each name's search stopped, so that it stays linear."""
         candidate, suffix = wanted, self.next_suffix.get(wanted, 2)
         if candidate in self.used_ids:
             candidate = f"{wanted}-{suffix}"
@@ -294,12 +348,20 @@ class SvgRenderer(Renderer):
         self.used_ids.add(candidate)
         return candidate
 
-    def paint(self, paint) -> tuple[str, float]:
-        """(fill/stroke value, opacity) for a Paint; gradients go to <defs>."""
+    def node_id(self, parent: _Parent, name: str, layer: bool = False) -> str:
+        """The id of the child `name` of `parent`: a layer's own name, any other node's
+        joined to its parent's id, made an XML id; numbered if a sibling has it already."""
+        wanted = element_id(name) if layer else _child_id(parent.id, name)
+        rank = parent.ranks.get(wanted, 0) + 1
+        parent.ranks[wanted] = rank
+        return self.unique_id(wanted if rank == 1 else f"{wanted}-{rank}")
+
+    def paint(self, paint, owner_id: str, role: str) -> tuple[str, float]:
+        """(fill/stroke value, opacity) for a Paint; a gradient goes to <defs> with the id
+        of its element and its role (`river-water-fill`)."""
         if isinstance(paint, Color):
             return paint.hex_rgb(), paint.a
-        self.gradient_count += 1
-        gradient_id = self.unique_id(f"gradient-{self.gradient_count}")
+        gradient_id = self.unique_id(f"{owner_id}-{role}")
         if isinstance(paint, LinearGradient):
             gradient = self.drawing.linearGradient(id=gradient_id, start=paint.start, end=paint.end,
                                                    gradientUnits="userSpaceOnUse")
@@ -313,22 +375,33 @@ class SvgRenderer(Renderer):
         self.drawing.defs.add(gradient)
         return f"url(#{gradient_id})", 1.0
 
+    def clip_path(self, clip: Path, owner_id: str, data: str = _CLIP_DATA) -> str:
+        """A `<clipPath>` in <defs> for a group's clip (even-odd, in the user space of the
+        group, its transform included); its id. `data` stands in for the path data until
+        the frame's is formatted in one pass (`document`)."""
+        clip_id = self.unique_id(f"{owner_id}-clip")
+        element = self.drawing.clipPath(id=clip_id, clipPathUnits="userSpaceOnUse")
+        element.add(self.drawing.path(d=data, clip_rule="evenodd"))
+        self.drawing.defs.add(element)
+        return clip_id
+
     def element(self, attributes: dict[str, str], slot) -> None:
         """One `<path>` with its data in `slot` (_PATH_SLOT or _CIRCLES_SLOT), `d` first."""
         self.parts.extend(('<path d="', slot, '"' + _attributes(attributes) + " />"))
 
-    def path_attributes(self, node: Path, parent_id: str) -> dict[str, str]:
+    def path_attributes(self, node: Path, parent: _Parent) -> dict[str, str]:
         """A path's attributes but its data: id, fill and stroke (gradients go to <defs>)."""
-        attributes = {"id": self.unique_id(f"{parent_id}-{node.name}")}
+        path_id = self.node_id(parent, node.name)
+        attributes = {"id": path_id}
         if node.fill is None:
             attributes["fill"] = "none"
         else:
-            attributes["fill"], opacity = self.paint(node.fill)
+            attributes["fill"], opacity = self.paint(node.fill, path_id, "fill")
             if opacity < 1.0:
                 attributes["fill-opacity"] = f"{opacity:.4g}"
         if node.stroke is not None:
             stroke = node.stroke
-            attributes["stroke"], opacity = self.paint(stroke.paint)
+            attributes["stroke"], opacity = self.paint(stroke.paint, path_id, "stroke")
             if opacity < 1.0:
                 attributes["stroke-opacity"] = f"{opacity:.4g}"
             attributes["stroke-width"] = f"{stroke.width:.4g}"
@@ -338,38 +411,49 @@ class SvgRenderer(Renderer):
                 attributes["stroke-dasharray"] = " ".join(f"{d:.4g}" for d in stroke.dash)
         return attributes
 
+    def circles_attributes(self, name: str, paint, parent: _Parent) -> dict[str, str]:
+        """The attributes of one color's dots but their data: id and fill."""
+        dots_id = self.node_id(parent, name)
+        fill, opacity = self.paint(paint, dots_id, "fill")
+        attributes = {"id": dots_id, "fill": fill}
+        if opacity < 1.0:
+            attributes["fill-opacity"] = f"{opacity:.4g}"
+        return attributes
+
     def draw_path(self, path: Path, parent: _Parent) -> None:
         if len(path.codes):
-            attributes = self.path_attributes(path, parent.id)
+            attributes = self.path_attributes(path, parent)
             self.paths.append((path.vertices, path.codes))
             self.element(attributes, _PATH_SLOT)
 
     def draw_circles(self, name: str, centers: np.ndarray, radii: np.ndarray, paint, parent: _Parent) -> None:
         """One `<path>` of two half-circle arcs per dot (SVG's own circles, shorter than
         four Béziers)."""
-        fill, opacity = self.paint(paint)
-        attributes = {"id": self.unique_id(f"{parent.id}-{name}"), "fill": fill}
-        if opacity < 1.0:
-            attributes["fill-opacity"] = f"{opacity:.4g}"
+        attributes = self.circles_attributes(name, paint, parent)
         self.circles.append((centers, radii))
         self.element(attributes, _CIRCLES_SLOT)
 
     def begin_group(self, group: Group, parent: _Parent | None) -> _Parent:
-        """A `<g>` with the group's opacity and transform; the root (no parent) only if
-        it has either, its children then being the top level."""
+        """A `<g>` with the group's opacity, transform and clip; the root (no parent) only
+        if it has one of them, its children then being the top level."""
         if parent is None:
-            wrapped = group.transform is not None or group.opacity < 1.0
-            opening = self._open(group, self.unique_id(group.name), layer=False) if wrapped else None
-            return _Parent(group.name, True, opening)
-        element_id = self.unique_id(group.name if parent.top_level else f"{parent.id}-{group.name}")
-        return _Parent(element_id, False, self._open(group, element_id, layer=parent.top_level))
+            root_id = element_id(group.name)
+            wrapped = group.transform is not None or group.opacity < 1.0 or group.clip is not None
+            opening = self._open(group, self.unique_id(root_id), layer=False) if wrapped else None
+            return _Parent(root_id, True, opening, {})
+        group_id = self.node_id(parent, group.name, layer=parent.top_level)
+        return _Parent(group_id, False, self._open(group, group_id, layer=parent.top_level), {})
 
     def end_group(self, group: Group, state: _Parent) -> None:
         if state.opening is not None:
             self._close(state.opening)
 
-    def _open(self, node: Group, element_id: str, layer: bool) -> int:
-        self.parts.append(_opening_tag(node, element_id, layer))
+    def _open(self, node: Group, group_id: str, layer: bool) -> int:
+        clip_id = None
+        if node.clip is not None:
+            clip_id = self.clip_path(node.clip, group_id)
+            self.clips.append((node.clip.vertices, node.clip.codes))
+        self.parts.append(_opening_tag(node, group_id, layer, clip_id))
         return len(self.parts) - 1
 
     def _close(self, opening: int) -> None:
@@ -379,27 +463,36 @@ class SvgRenderer(Renderer):
             self.parts.append("</g>")
 
     def layers(self) -> str:
-        """The layer tree's text: drawn with slots, then the path data of every path and
-        every dots element formatted in one numpy pass each for the whole frame."""
+        """The layer tree's text: drawn with slots, then the path data of every path (and
+        clip) and every dots element formatted in one numpy pass each for the whole frame."""
         self.draw(self.frame.root)
-        data = {_PATH_SLOT: iter(batched_path_d(self.paths)), _CIRCLES_SLOT: iter(batched_circles_d(self.circles))}
+        path_data = batched_path_d(self.paths + self.clips)
+        self.clip_data = path_data[len(self.paths):]
+        data = {_PATH_SLOT: iter(path_data[:len(self.paths)]), _CIRCLES_SLOT: iter(batched_circles_d(self.circles))}
         return "".join(part if isinstance(part, str) else next(data[part]) for part in self.parts)
 
-    def add_background(self) -> None:
-        frame = self.frame
-        if frame.background is not None:
-            fill, opacity = self.paint(frame.background)
-            background = self.drawing.rect(insert=(0, 0), size=(frame.width, frame.height), fill=fill,
-                                           id=self.unique_id("background"))
-            if opacity < 1.0:
-                background["fill_opacity"] = f"{opacity:.4g}"
-            self.drawing.add(background)
+    def background(self):
+        """The background rectangle over the whole view, or None for a transparent frame
+        (none at all, or alpha 0: compositing tools expect no element). It comes after
+        the layers in id order, so a layer named `background` keeps its name."""
+        color = self.frame.background
+        if color is None or color.a <= 0.0:
+            return None
+        x, y, width, height = self.view()
+        attributes = {"fill": color.hex_rgb(), "id": self.unique_id("background")}
+        if color.a < 1.0:
+            attributes["fill_opacity"] = f"{color.a:.4g}"
+        return self.drawing.rect(insert=(x, y), size=(width, height), **attributes)
 
     def document(self) -> str:
-        self.add_background()
         layers = self.layers()
+        background = self.background()
+        if background is not None:
+            self.drawing.add(background)
         self.drawing.add(self.drawing.g(id=_PLACEHOLDER_ID))
-        return self.drawing.tostring().replace(f'<g id="{_PLACEHOLDER_ID}" />', layers, 1)
+        shell = self.drawing.tostring().split(_CLIP_DATA)
+        shell = "".join(piece + data for piece, data in zip(shell, self.clip_data + [""]))
+        return shell.replace(f'<g id="{_PLACEHOLDER_ID}" />', layers, 1)
 
 
 def svg_text(frame: Frame) -> str:
