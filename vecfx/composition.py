@@ -100,15 +100,21 @@ def compose(groups: Sequence[Group], spaces: Sequence[str], occluders: Sequence[
     painted_first = sorted(world, key=lambda i: occluders[i] is None)
     for slot, layer in zip(world, painted_first):
         order[slot] = layer
-    clips, view = _Clips(width, height), _View(0.5 * width, 0.5 * height, camera.focal(height))
+    holdouts = _Holdouts(solids, camera, width, height)
     return tuple(groups[i] if spaces[i] != "world" or occluders[i] is not None or not solids
-                 else _held_out(groups[i], solids, clips, view)[0] for i in order)
+                 else _held_out(groups[i], holdouts)[0] for i in order)
 
 
-class _Clips:
-    """One clip path per set of hiding solids in a frame."""
+class _Holdouts:
+    """What holding out a frame's marks needs, built once a frame: the solids and their
+    silhouette bounds (S, 2) each, where rays leave the camera (the frame's centre and
+    the focal length, px), and one clip path per set of hiding solids."""
 
-    def __init__(self, width: int, height: int):
+    def __init__(self, solids: Sequence[Solid], camera: Camera, width: int, height: int):
+        self.solids = solids
+        self.lows, self.highs = np.array([s.low for s in solids]), np.array([s.high for s in solids])
+        self.center = np.array([0.5 * width, 0.5 * height])
+        self.focal = camera.focal(height)
         margin = CLIP_MARGIN * max(width, height)
         self.frame = np.array([[-margin, -margin], [width + margin, -margin], [width + margin, height + margin],
                                [-margin, height + margin]])
@@ -129,66 +135,56 @@ class _Clips:
         return self.paths[key]
 
 
-def _held_out(node, solids: Sequence[Solid], clips: _Clips, view: _View, to_frame: np.ndarray = _IDENTITY):
+def _held_out(node, holdouts: _Holdouts, to_frame: np.ndarray = _IDENTITY):
     """The node with its marks behind solids held out (the node itself when none are);
     a leaf may become several nodes, so leaves answer with a list."""
     if isinstance(node, Group):
         if node.transform is not None:
             a, b, c, d, e, f = node.transform
             to_frame = to_frame @ np.array([[a, c, e], [b, d, f], [0.0, 0.0, 1.0]])
-        children = [part for child in node.children for part in _held_out(child, solids, clips, view, to_frame)]
+        children = [part for child in node.children for part in _held_out(child, holdouts, to_frame)]
         if len(children) == len(node.children) and all(a is b for a, b in zip(children, node.children)):
             return [node]
         return [replace(node, children=tuple(children))]
     if node.depth is None:
         return [node]
-    return _leaf_held_out(node, solids, clips, view, to_frame)
+    return _leaf_held_out(node, holdouts, to_frame)
 
 
-@dataclass(frozen=True)
-class _View:
-    """Where rays leave the camera: the frame's centre and the focal length, pixels."""
-
-    center_x: float
-    center_y: float
-    focal: float
-
-
-def _leaf_held_out(leaf, solids: Sequence[Solid], clips: _Clips, view: _View, to_frame: np.ndarray) -> list:
+def _leaf_held_out(leaf, holdouts: _Holdouts, to_frame: np.ndarray) -> list:
     """The leaf's marks in front of every solid (as the leaf), then one holdout group per
     set of solids that partly hide marks; marks wholly hidden are left out."""
     marks = _Marks.of(leaf, to_frame)
     if marks is None:
         return [leaf]
+    solids = holdouts.solids
     hidden = np.zeros((len(marks.depth), len(solids)), dtype=bool)
     covered = np.zeros(len(marks.depth), dtype=bool)
-    for k, solid in enumerate(solids):
-        near = np.flatnonzero(np.all(marks.high >= solid.low, axis=1) & np.all(marks.low <= solid.high, axis=1))
-        if len(near) == 0:
-            continue
+    touching_box = (np.all(marks.high[:, None, :] >= holdouts.lows, axis=2)
+                    & np.all(marks.low[:, None, :] <= holdouts.highs, axis=2))          # (N, S)
+    for k in np.flatnonzero(touching_box.any(axis=0)):
+        solid, near = solids[k], np.flatnonzero(touching_box[:, k])
         # Each corner of each mark's box against each silhouette edge (> 0: outside it).
         sides = _corners(marks.low[near], marks.high[near]) @ solid.edges[:, :2].T + solid.edges[:, 2]
         touching = ~np.any(np.all(sides > 0, axis=1), axis=1)     # no edge has the whole box outside
         near, sides = near[touching], sides[touching]
-        behind = _behind(_probe(marks.anchor[near], solid), marks.depth[near], solid, view)
+        behind = _behind(_probe(marks.anchor[near], solid), marks.depth[near], solid, holdouts)
         hidden[near[behind], k] = True
         covered[near[behind]] |= np.all(sides[behind] <= 0, axis=(1, 2))
-    if not hidden.any():
+    behind_any = hidden.any(axis=1)
+    if not behind_any.any():
         return [leaf]
-    rows, labels = np.unique(hidden, axis=0, return_inverse=True)
-    labels = labels.reshape(-1)
-    parts = []
-    for label, row in enumerate(rows):     # the row hidden by nothing sorts first
-        chosen = (labels == label) & ~covered
-        if not chosen.any():
-            continue
-        part = marks.subset(leaf, chosen)
-        if not row.any():
-            parts.append(part)
-            continue
+    parts = [marks.subset(leaf, ~behind_any)] if not behind_any.all() else []
+    held = np.flatnonzero(behind_any & ~covered)
+    if len(held) == 0:
+        return parts
+    rows, labels = np.unique(hidden[held], axis=0, return_inverse=True)    # a few sets of solids
+    for label, row in enumerate(rows):
+        chosen = np.zeros(len(marks.depth), dtype=bool)
+        chosen[held[labels.reshape(-1) == label]] = True
         hiding = [solid for solid, hides in zip(solids, row) if hides]
-        clip = clips.around(hiding, np.linalg.inv(to_frame))
-        parts.append(Group(_holdout_name(leaf.name, hiding), (part,), clip=clip))
+        clip = holdouts.around(hiding, np.linalg.inv(to_frame))
+        parts.append(Group(_holdout_name(leaf.name, hiding), (marks.subset(leaf, chosen),), clip=clip))
     return parts
 
 
@@ -205,11 +201,11 @@ def _holdout_name(leaf: str, hiding: Sequence[Solid]) -> str:
     return f"{leaf}-behind-{names[0]}-and-{len(names) - 1}-more-{digest}"
 
 
-def _behind(anchor: np.ndarray, depth: np.ndarray, solid: Solid, view: _View) -> np.ndarray:
+def _behind(anchor: np.ndarray, depth: np.ndarray, solid: Solid, holdouts: _Holdouts) -> np.ndarray:
     """Which marks (screen anchors (N, 2), camera depths (N,)) the solid hides: the ray
     from the camera to the mark enters the solid's hull before reaching the mark."""
-    rays = np.stack([(anchor[:, 0] - view.center_x) / view.focal, (view.center_y - anchor[:, 1]) / view.focal,
-                     np.ones(len(anchor))], axis=-1)
+    across = (anchor - holdouts.center) / holdouts.focal
+    rays = np.stack([across[:, 0], -across[:, 1], np.ones(len(anchor))], axis=-1)
     normals, offsets = solid.planes[:, :3], solid.planes[:, 3]
     along = rays @ normals.T                                   # (N, F): n·ray
     with np.errstate(divide="ignore", invalid="ignore"):
