@@ -151,13 +151,13 @@ def test_pdf_dots_as_round_capped_strokes_look_like_the_png(tmp_path, pdftoppm):
     frame = Frame(200, 160, Group("root", (Dots("d", rng.random((400, 2)) * [200, 160], radii, colors),)),
                   Color(1, 1, 1, 1))
     (tmp_path / "f.pdf").write_bytes(to_bytes(frame, "pdf"))
-    subprocess.run([pdftoppm, "-png", "-r", "96", "-singlefile", str(tmp_path / "f.pdf"), str(tmp_path / "f")],
+    subprocess.run([pdftoppm, "-png", "-r", "72", "-singlefile", str(tmp_path / "f.pdf"), str(tmp_path / "f")],
                    check=True)
     poppler = png_pixels((tmp_path / "f.png").read_bytes())
     assert np.abs(poppler - png_pixels(to_bytes(frame, "png"))).mean() < 1.5
     empty = Frame(40, 40, Group("root", (Dots("d", [[20, 20]], 0.0, Color(0, 0, 0, 1)),)), Color(1, 1, 1, 1))
     (tmp_path / "e.pdf").write_bytes(to_bytes(empty, "pdf"))
-    subprocess.run([pdftoppm, "-png", "-r", "96", "-singlefile", str(tmp_path / "e.pdf"), str(tmp_path / "e")],
+    subprocess.run([pdftoppm, "-png", "-r", "72", "-singlefile", str(tmp_path / "e.pdf"), str(tmp_path / "e")],
                    check=True)
     assert png_pixels((tmp_path / "e.png").read_bytes()).min() == 255
 

@@ -44,7 +44,7 @@ def test_pdf_dates_follow_source_date_epoch(monkeypatch):
     reader = PdfReader(io.BytesIO(data))
     assert len(reader.pages) == 1
     box = reader.pages[0].mediabox
-    assert (float(box.width), float(box.height)) == pytest.approx((64 * 0.75, 48 * 0.75))
+    assert (float(box.width), float(box.height)) == pytest.approx((64, 48))   # 1 pt per pixel
     monkeypatch.delenv("SOURCE_DATE_EPOCH")
     assert render.pdf_bytes(sample_frame()) == render.pdf_bytes(sample_frame())
 

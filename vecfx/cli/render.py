@@ -6,6 +6,7 @@ import os
 
 from ..output.frames import plan_frames, write_frames
 from ..render import FORMATS
+from ..render.cairo_backend import DPI_RANGE
 from ..scene import Scene
 from .common import (
     EXIT_OK,
@@ -36,6 +37,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--png-compression", type=int, default=6, metavar="0-9",
                         help="zlib level for PNG (default 6; with the RLE strategy 1-9 give the same "
                         "files at the same speed, 0 stores uncompressed: larger, barely faster)")
+    parser.add_argument("--dpi", type=float, help="PDF pages at this many pixels per inch, a physical size "
+                        f"(from {DPI_RANGE[0]:g} to {DPI_RANGE[1]:g}; default 1 pt per pixel)")
 
 
 def run(args) -> int:
@@ -44,22 +47,24 @@ def run(args) -> int:
         raise UsageError("--scheduler sends frames to a Dask cluster; --workers is for local processes: give one")
     if not 0 <= args.png_compression <= 9:
         raise UsageError(f"--png-compression must be 0-9, got {args.png_compression}")
+    if args.dpi is not None and not DPI_RANGE[0] <= args.dpi <= DPI_RANGE[1]:     # NaN fails too
+        raise UsageError(f"--dpi must lie in [{DPI_RANGE[0]:g}, {DPI_RANGE[1]:g}] pixels per inch, got {args.dpi:g}")
     shard = parse_shard(args.shard)
     scene = scene_from_args(args)
     frames = parse_frames(args.frames, scene.frames)
     return render_sequence(scene, args.out, parse_formats(args.format), frames, args.workers, args.resume,
-                           args.name, args.quiet, shard, args.scheduler, args.png_compression)
+                           args.name, args.quiet, shard, args.scheduler, args.png_compression, args.dpi)
 
 
 def render_sequence(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
                     pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None,
-                    png_compression: int = 6) -> int:
+                    png_compression: int = 6, dpi: float | None = None) -> int:
     """Render the frames with a progress bar and a summary line (unless quiet). The plan is
     checked before the bar starts, so a refused name or scheduler prints only its error."""
     plan = plan_frames(scene, formats, frames, pattern, shard, scheduler)
     written = skipped = 0
     with progress_bar(len(plan.frames), quiet) as progress:
-        for result in write_frames(scene, out, plan, workers, resume, png_compression):
+        for result in write_frames(scene, out, plan, workers, resume, png_compression, dpi):
             skipped += result.skipped
             written += not result.skipped
             if skipped:

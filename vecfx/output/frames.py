@@ -144,7 +144,8 @@ def shard_frames(frames: range, shard: tuple[int, int] | None) -> range:
 
 
 def _render_one(scene, out: str, pattern: str, formats: tuple[str, ...], index: int,
-                write: tuple[str, ...], png_compression: int = PNG_COMPRESSION, durable: bool = False) -> FrameResult:
+                write: tuple[str, ...], png_compression: int = PNG_COMPRESSION, dpi: float | None = None,
+                durable: bool = False) -> FrameResult:
     """Build frame `index` and write the formats in `write`; hash every file it writes.
     Not `durable`: the driving process syncs the files before its manifest lists them,
     which works on this machine's disks (pool workers), not for another machine's writes."""
@@ -154,7 +155,7 @@ def _render_one(scene, out: str, pattern: str, formats: tuple[str, ...], index: 
     files = []
     for fmt, path in zip(formats, paths):
         if fmt in write:
-            data = to_bytes(frame, fmt, png_compression)
+            data = to_bytes(frame, fmt, png_compression, dpi)
             write_file(path, data, durable=durable)
             files.append((fmt, digest(data), len(data)))
     return FrameResult(index, paths, seconds=time.perf_counter() - began, files=tuple(files))
@@ -243,8 +244,8 @@ def _pool_results(scene, jobs, workers: int):
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-# (out, pattern, formats, index, write, png_compression): `_render_one`'s arguments after the scene
-_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int]
+# (out, pattern, formats, index, write, png_compression, dpi): `_render_one`'s arguments after the scene
+_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int, float | None]
 
 
 def _dask_render(scene, arguments: _Job) -> FrameResult:
@@ -318,7 +319,7 @@ def plan_frames(scene, formats=("png", "svg"), frames: range | None = None, patt
 
 def render_frames(scene, out, formats=("png", "svg"), frames: range | None = None, workers: int = 1,
                   resume: bool = False, pattern: str = DEFAULT_PATTERN, shard: tuple[int, int] | None = None,
-                  scheduler: str | None = None, png_compression: int = PNG_COMPRESSION):
+                  scheduler: str | None = None, png_compression: int = PNG_COMPRESSION, dpi: float | None = None):
     """Render `frames` (default all; with `shard` only its share) of `scene` into folder `out`,
     yielding FrameResults in frame order, keeping `out/manifest.json` up to date.
 
@@ -326,14 +327,14 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     holding another scene's render (different scene hash or vecfx version) raises
     ManifestMismatch rather than mixing two renders. `scheduler`: a Dask scheduler
     address; the folder must be on a filesystem the Dask workers share.
-    `png_compression`: zlib level 0-9 for PNG files.
+    `png_compression`: zlib level 0-9 for PNG files; `dpi`: PDF pages' pixels per inch.
     """
     plan = plan_frames(scene, formats, frames, pattern, shard, scheduler)
-    yield from write_frames(scene, out, plan, workers, resume, png_compression)
+    yield from write_frames(scene, out, plan, workers, resume, png_compression, dpi)
 
 
 def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = False,
-                 png_compression: int = PNG_COMPRESSION):
+                 png_compression: int = PNG_COMPRESSION, dpi: float | None = None):
     """Render the frames of `plan` (from plan_frames) into folder `out`, as render_frames."""
     formats, pattern, shard, scheduler = plan.formats, plan.pattern, plan.shard, plan.scheduler
     out = os.path.abspath(os.fspath(out))
@@ -350,7 +351,7 @@ def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = F
         if resume:
             write = tuple(fmt for fmt, path in zip(formats, paths) if not manifest.matches(index, fmt, path))
         todo.append((index, paths, write))
-    jobs = [(out, pattern, formats, index, write, png_compression) for index, _, write in todo if write]
+    jobs = [(out, pattern, formats, index, write, png_compression, dpi) for index, _, write in todo if write]
     if scheduler:
         results = _dask_results(scene, jobs, scheduler)
     elif workers > 1 and len(jobs) > 1:

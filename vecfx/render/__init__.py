@@ -22,11 +22,14 @@ _ENCODERS = {"png": png_bytes, "svg": svg_bytes, "pdf": pdf_bytes, "json": json_
 PNG_COMPRESSION = 6
 
 
-def to_bytes(frame: Frame, fmt: str, png_compression: int = PNG_COMPRESSION) -> bytes:
+def to_bytes(frame: Frame, fmt: str, png_compression: int = PNG_COMPRESSION, dpi: float | None = None) -> bytes:
+    """`dpi`: the PDF page's pixels per inch (default 1 pt per pixel)."""
     if fmt not in _ENCODERS:
         raise ValueError(f"unknown format {fmt!r}: use {', '.join(FORMATS)}")
     if fmt == "png":
         return png_bytes(frame, compression=png_compression)
+    if fmt == "pdf":
+        return pdf_bytes(frame, dpi=dpi)
     return _ENCODERS[fmt](frame)
 
 

@@ -45,8 +45,9 @@ LINE_CAPS = {"butt": cairocffi.LINE_CAP_BUTT, "round": cairocffi.LINE_CAP_ROUND,
              "square": cairocffi.LINE_CAP_SQUARE}
 LINE_JOINS = {"miter": cairocffi.LINE_JOIN_MITER, "round": cairocffi.LINE_JOIN_ROUND,
               "bevel": cairocffi.LINE_JOIN_BEVEL}
-# PDF points per nominal pixel (CSS: 96 px per inch, 72 pt per inch).
-PT_PER_PX = 0.75
+# Pixels per inch a PDF page may be given (`pdf_bytes(frame, dpi)`): an 8192 px frame
+# at 1 dpi is already a 208 m page, a 16 px frame at 10000 dpi 0.04 mm.
+DPI_RANGE = (1.0, 10000.0)
 
 # Path-data entries per header, by code: MOVE and LINE 2, CUBIC 4, CLOSE 1.
 _HEADER_LENGTH = np.array([2, 2, 4, 1], dtype=np.int32)
@@ -389,12 +390,26 @@ def pdf_surface(target, width_pt: float, height_pt: float, title: str = "vecfx")
     return surface
 
 
-def pdf_bytes(frame: Frame, title: str | None = None) -> bytes:
+def points_per_pixel(dpi: float | None) -> float:
+    """PDF points per frame pixel: 1 (a page of the frame's size in points, as
+    Illustrator and print workflows for pixel art take it) without a dpi, else 72/dpi
+    (the physical size at `dpi` pixels per inch). ValueError outside DPI_RANGE."""
+    if dpi is None:
+        return 1.0
+    low, high = DPI_RANGE
+    if not low <= dpi <= high:      # NaN fails too
+        raise ValueError(f"dpi must lie in [{low:g}, {high:g}], got {dpi}")
+    return 72.0 / dpi
+
+
+def pdf_bytes(frame: Frame, title: str | None = None, dpi: float | None = None) -> bytes:
+    """One PDF page: 1 pt per frame pixel, or the frame's size at `dpi` pixels per inch."""
+    scale = points_per_pixel(dpi)
     buffer = io.BytesIO()
-    surface = pdf_surface(buffer, frame.width * PT_PER_PX, frame.height * PT_PER_PX,
-                          title or f"vecfx frame {frame.index}")
+    surface = pdf_surface(buffer, frame.width * scale, frame.height * scale, title or f"vecfx frame {frame.index}")
     context = cairocffi.Context(surface)
-    context.scale(PT_PER_PX, PT_PER_PX)
+    if scale != 1.0:
+        context.scale(scale, scale)
     PdfRenderer(context).draw_frame(frame)
     surface.finish()
     return buffer.getvalue()
