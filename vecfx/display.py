@@ -370,7 +370,8 @@ def frame_from_json(data: dict | str) -> Frame:
         data = json.loads(data)
     if data.get("vecfx") != JSON_VERSION:
         raise ValueError(f"not a vecfx {JSON_VERSION} display list")
-    background = data.get("background")
+    background, view = data.get("background"), data.get("view")
     return Frame(int(data["width"]), int(data["height"]), _node_from_json(data["root"]),
                  None if background is None else Color.parse(background),
-                 int(data.get("frame", 0)), float(data.get("time", 0.0)))
+                 int(data.get("frame", 0)), float(data.get("time", 0.0)),
+                 None if view is None else (float(view[0]), float(view[1]), float(view[2]), float(view[3])))

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Group, Path, color_keys
+from ..display import CLOSE, CUBIC, MOVE, Color, Dots, Frame, Group, Path, color_keys
 from ..geometry.shapes import UNIT_CIRCLE
 
 
@@ -94,6 +94,24 @@ class Renderer(abc.ABC):
             self.end_group(node, inner)
         else:
             raise TypeError(f"not a display-list node: {node!r}")
+
+
+def shown_background(frame: Frame) -> Color | None:
+    """The frame's background, or None where it has none or a fully transparent one:
+    that paints nothing, so every backend leaves it out (no PDF object, `"background":
+    null` in JSON)."""
+    background = frame.background
+    return background if background is not None and background.a > 0.0 else None
+
+
+def view_matrix(frame: Frame) -> tuple[float, float, float, float, float, float]:
+    """The affine map from the display list's units to output pixels that shows
+    `frame.view` across the output as an SVG viewBox does by default (uniform scale,
+    centred: preserveAspectRatio="xMidYMid meet")."""
+    x, y, width, height = frame.view or (0.0, 0.0, frame.width, frame.height)
+    scale = min(frame.width / width, frame.height / height)
+    return (scale, 0.0, 0.0, scale, (frame.width - width * scale) / 2 - x * scale,
+            (frame.height - height * scale) / 2 - y * scale)
 
 
 # One circle as path codes: MOVE to (r, 0), four cubic quarter arcs, CLOSE.

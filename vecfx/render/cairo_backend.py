@@ -35,7 +35,7 @@ from ..display import (
     segment_starts,
 )
 from ..geometry.shapes import UNIT_CIRCLE
-from .base import Renderer
+from .base import Renderer, shown_background, view_matrix
 from .png_encode import encode_argb32
 
 _FFI = cairocffi.ffi
@@ -188,8 +188,8 @@ class CairoRenderer(Renderer):
     Cairo is called through the raw cffi library (`library.cairo_*`, by default
     cairocffi's), not cairocffi's wrapper methods, which add a Python layer and a status
     query to every call; Cairo's error status is sticky, so one check per drawn node tree
-    (`draw_frame`, `draw_node`) reports any failure. Groups need no state: Cairo keeps
-    the transform and the pushed group.
+    (`draw_frame`, `draw_node`) reports any failure. Cairo keeps the transform, the
+    clip and the pushed group; a group's state says whether a clip encloses it.
     """
 
     skips_invisible_groups = True
@@ -238,18 +238,49 @@ class CairoRenderer(Renderer):
             self._apply_stroke(path.stroke, alpha)
             library.cairo_stroke(pointer)
 
-    def _transform(self, group: Group) -> None:
-        if group.transform is not None:
-            matrix = cairocffi.Matrix(*group.transform)  # alive during the call
+    def _transform(self, matrix) -> None:
+        if matrix is not None:
+            matrix = cairocffi.Matrix(*matrix)  # alive during the call
             self.library.cairo_transform(self.pointer, matrix._pointer)
 
-    def begin_group(self, group: Group, state=None) -> None:
-        self.library.cairo_save(self.pointer)
-        self._transform(group)
-        if group.opacity < 1.0:
-            self.library.cairo_push_group(self.pointer)
+    def _clip(self, clip: Path) -> None:
+        """Clip to `clip`'s fill by the even-odd rule, in the current user space. Cairo
+        intersects it with the clips of enclosing groups; their cairo_restore lifts it.
+        The fill rule goes back to what the group's paths are filled with (nonzero)."""
+        library, pointer = self.library, self.pointer
+        library.cairo_new_path(pointer)
+        if len(clip.codes):
+            self._append(path_data(clip.vertices, clip.codes))
+        rule = library.cairo_get_fill_rule(pointer)
+        library.cairo_set_fill_rule(pointer, cairocffi.FILL_RULE_EVEN_ODD)
+        library.cairo_clip(pointer)
+        library.cairo_set_fill_rule(pointer, rule)
 
-    def end_group(self, group: Group, state=None) -> None:
+    def _enter(self, group: Group) -> None:
+        """The group's transform, then its clip (given in the group's own coordinates)."""
+        self.library.cairo_save(self.pointer)
+        self._transform(group.transform)
+        if group.clip is not None:
+            self._clip(group.clip)
+
+    def begin_group(self, group: Group, clipped=None) -> bool:
+        """The state is whether an enclosing group of the display list clips. A clip is
+        applied once: Cairo would apply it to what is drawn into a pushed group and again
+        when the group is painted, squaring the coverage of anti-aliased clip edges. So a
+        translucent group is pushed before its own clip is set, and inside clipping
+        groups its content is drawn unclipped (the group's painting is clipped)."""
+        library, pointer = self.library, self.pointer
+        library.cairo_save(pointer)
+        self._transform(group.transform)
+        if group.opacity < 1.0:
+            library.cairo_push_group(pointer)
+            if clipped:
+                library.cairo_reset_clip(pointer)
+        if group.clip is not None:
+            self._clip(group.clip)
+        return bool(clipped) or group.clip is not None
+
+    def end_group(self, group: Group, clipped=None) -> None:
         if group.opacity < 1.0:
             self.library.cairo_pop_group_to_source(self.pointer)
             self.library.cairo_paint_with_alpha(self.pointer, group.opacity)
@@ -264,8 +295,7 @@ class CairoRenderer(Renderer):
         if not _single_paint(path):
             super().draw_faded_path(group, path, state)
             return
-        self.library.cairo_save(self.pointer)
-        self._transform(group)
+        self._enter(group)
         self._paint_path(path, group.opacity)
         self.library.cairo_restore(self.pointer)
 
@@ -277,16 +307,23 @@ class CairoRenderer(Renderer):
         self.library.cairo_fill(self.pointer)
 
     def draw_frame(self, frame: Frame) -> None:
-        """Background and the root group, in frame pixel units."""
-        if frame.background is not None:
-            context = self.context
+        """Background and the root group, in frame pixel units: the background over the
+        whole output (none if transparent), the root through the frame's view."""
+        context, background = self.context, shown_background(frame)
+        if background is not None:
             context.save()
-            context.set_source_rgba(*frame.background.rgba)
+            context.set_source_rgba(*background.rgba)
             context.rectangle(0, 0, frame.width, frame.height)
             context.fill()
             context.restore()
-        self.draw(frame.root)
-        self.context._check_status()
+        if frame.view is None:
+            self.draw(frame.root)
+        else:
+            context.save()
+            self._transform(view_matrix(frame))
+            self.draw(frame.root)
+            context.restore()
+        context._check_status()
 
 
 class PdfRenderer(CairoRenderer):

@@ -11,7 +11,11 @@ so any player shows the render frame by frame. The display list maps directly:
 - Groups become Lottie groups (`gr`) with their opacity. Transforms are baked into the
   coordinates (an affine map takes Béziers to Béziers exactly; stroke widths and dot
   radii scale by the square root of the determinant), as Lottie has no matrix transform;
-- the background is a rectangle at the bottom of each frame layer.
+- the background is a rectangle at the bottom of each frame layer (none if transparent);
+  a frame's view scales and moves the drawing into the w x h of the document;
+- a group's clip (a holdout) is dropped, with one warning per export: Lottie clips only
+  whole layers, through masks that lottie-web's renderers do not combine alike
+  (docs/limits.md, "Lottie").
 Colors are RGBA floats; opacity is 0–100. Lottie lists shapes top first, so drawing order
 is reversed on the way out. Group opacity in Lottie multiplies into each child rather than
 compositing the group first: overlapping children of a translucent group look slightly
@@ -25,13 +29,14 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from collections.abc import Callable, Iterator
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..display import CLOSE, LINE, MOVE, Color, Frame, Group, LinearGradient, Path, segment_starts
-from .base import Renderer, circle_subpaths
+from .base import Renderer, circle_subpaths, shown_background, view_matrix
 
 IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
 _CAPS = {"butt": 1, "round": 2, "square": 3}
@@ -169,15 +174,24 @@ def _path_items(path: Path, matrix) -> list[dict]:
     return [{"ty": "gr", "nm": path.name, "it": items + [_group_transform()]}]
 
 
+class HoldoutsDropped(UserWarning):
+    """A Lottie export drew clipped groups unclipped."""
+
+
 class LottieRenderer(Renderer):
     """Lottie shape items; the state is (transform so far, the item list to append to).
     Transforms are baked into coordinates; a group's items are reversed when it closes,
-    since Lottie lists shapes top first."""
+    since Lottie lists shapes top first. A group's clip is left out (counted in
+    `dropped_clips`): Lottie shape groups cannot be clipped."""
 
     skips_invisible_groups = True
 
+    def __init__(self):
+        self.dropped_clips = 0
+
     def begin_group(self, group: Group, state) -> tuple:
         matrix, items = state
+        self.dropped_clips += group.clip is not None
         children: list = []
         items.append({"ty": "gr", "nm": group.name, "it": children})
         return (matrix if group.transform is None else _compose(matrix, tuple(group.transform))), children
@@ -205,20 +219,21 @@ class LottieRenderer(Renderer):
         items.append({"ty": "gr", "nm": name, "it": shapes + [_fill(paint, matrix), _group_transform()]})
 
 
-def node_items(node, matrix=IDENTITY) -> list[dict]:
+def node_items(node, matrix=IDENTITY, renderer: LottieRenderer | None = None) -> list[dict]:
     """Lottie shape items for a display-list node (top first)."""
     items: list[dict] = []
-    LottieRenderer().draw(node, (matrix, items))
+    (renderer or LottieRenderer()).draw(node, (matrix, items))
     items.reverse()
     return items
 
 
-def _frame_layer(frame, position: int) -> dict:
-    shapes = node_items(frame.root)
-    if frame.background is not None:
+def _frame_layer(frame, position: int, renderer: LottieRenderer) -> dict:
+    shapes = node_items(frame.root, view_matrix(frame), renderer)
+    background = shown_background(frame)
+    if background is not None:
         shapes.append({"ty": "gr", "nm": "background", "it": [
             {"ty": "rc", "p": _static([frame.width / 2, frame.height / 2]), "s": _static([frame.width, frame.height]),
-             "r": _static(0)}, _fill(frame.background, IDENTITY), _group_transform()]})
+             "r": _static(0)}, _fill(background, IDENTITY), _group_transform()]})
     return {"ddd": 0, "ind": position + 1, "ty": 4, "nm": f"frame {frame.index}", "sr": 1, "ao": 0, "bm": 0,
             "ip": position, "op": position + 1, "st": 0,
             "ks": {"a": _static([0, 0, 0]), "p": _static([0, 0, 0]), "s": _static([100, 100, 100]),
@@ -255,12 +270,23 @@ def document_chunks(frame_at: Callable[[int], Frame], count: int, fps: float, na
     (a scene's frames share one), the first frame's index from the last layer drawn.
     """
     frame = frame_at(count - 1)
+    renderer = LottieRenderer()
     yield _around_layers(frame.width, frame.height, count, fps, name, 0)[0].encode("utf-8")
     for position in range(count - 1, -1, -1):
         if position < count - 1:
             frame = frame_at(position)
-        yield (("," if position < count - 1 else "") + _dumps(_frame_layer(frame, position))).encode("utf-8")
+        warned = renderer.dropped_clips > 0
+        yield (("," if position < count - 1 else "") + _dumps(_frame_layer(frame, position, renderer))).encode("utf-8")
+        if renderer.dropped_clips and not warned:
+            _warn_holdouts_dropped(frame.index)
     yield _around_layers(frame.width, frame.height, count, fps, name, frame.index)[1].encode("utf-8")
+
+
+def _warn_holdouts_dropped(index: int) -> None:
+    warnings.warn(HoldoutsDropped(
+        f"frame {index} has clipped groups (holdouts): Lottie can clip only whole layers, so this export "
+        f"draws them unclipped and what nearer props hide shows through (docs/limits.md, \"Lottie\"); "
+        f"use SVG, PDF or PNG frames for holdouts"), stacklevel=3)
 
 
 def frames_document(frames: list[Frame], fps: float, name: str = "vecfx") -> dict:
