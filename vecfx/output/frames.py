@@ -187,7 +187,7 @@ def _pass_frames(frame, drawn: list, layers: tuple[str, ...]) -> dict[str, objec
 
 def _render_one(scene, out: str, pattern: str, keys: tuple[str, ...], index: int, write: tuple[str, ...],
                 png_compression: int = PNG_COMPRESSION, number: int | None = None, passes: tuple[str, ...] = (),
-                durable: bool = False) -> FrameResult:
+                dpi: float | None = None, durable: bool = False) -> FrameResult:
     """Build frame `index` and write the output keys in `write` (file number `number`,
     default the index); hash every file it writes. Not `durable`: the driving process
     syncs the files before its manifest lists them, which works on this machine's disks
@@ -202,7 +202,7 @@ def _render_one(scene, out: str, pattern: str, keys: tuple[str, ...], index: int
     for key, path in zip(keys, paths):
         if key in write:
             layer, _, fmt = key.rpartition("/")
-            data = to_bytes(frames[layer], fmt, png_compression)
+            data = to_bytes(frames[layer], fmt, png_compression, dpi)
             write_file(path, data, durable=durable)
             files.append((key, digest(data), len(data)))
     return FrameResult(index, paths, seconds=time.perf_counter() - began, files=tuple(files), keys=keys,
@@ -292,8 +292,9 @@ def _pool_results(scene, jobs, workers: int):
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-# (out, pattern, keys, index, write, png_compression, number, passes): `_render_one`'s arguments after the scene
-_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int, int, tuple[str, ...]]
+# (out, pattern, keys, index, write, png_compression, number, passes, dpi): `_render_one`'s arguments
+# after the scene
+_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int, int, tuple[str, ...], float | None]
 
 
 def _dask_render(scene, arguments: _Job) -> FrameResult:
@@ -390,7 +391,7 @@ def plan_frames(scene, formats=("png", "svg"), frames: range | None = None, patt
 def render_frames(scene, out, formats=("png", "svg"), frames: range | None = None, workers: int = 1,
                   resume: bool = False, pattern: str = DEFAULT_PATTERN, shard: tuple[int, int] | None = None,
                   scheduler: str | None = None, png_compression: int = PNG_COMPRESSION, start_number: int = 0,
-                  passes: bool = False):
+                  passes: bool = False, dpi: float | None = None):
     """Render `frames` (default all; with `shard` only its share) of `scene` into folder `out`,
     yielding FrameResults in frame order, keeping `out/manifest.json` up to date.
 
@@ -398,15 +399,15 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     holding another scene's render (different scene hash or vecfx version) raises
     ManifestMismatch rather than mixing two renders. `scheduler`: a Dask scheduler
     address; the folder must be on a filesystem the Dask workers share.
-    `png_compression`: zlib level 0-9 for PNG files. `pattern`, `start_number` and
-    `passes` as in plan_frames.
+    `png_compression`: zlib level 0-9 for PNG files; `dpi`: PDF pages' pixels per inch.
+    `pattern`, `start_number` and `passes` as in plan_frames.
     """
     plan = plan_frames(scene, formats, frames, pattern, shard, scheduler, start_number, passes)
-    yield from write_frames(scene, out, plan, workers, resume, png_compression)
+    yield from write_frames(scene, out, plan, workers, resume, png_compression, dpi)
 
 
 def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = False,
-                 png_compression: int = PNG_COMPRESSION):
+                 png_compression: int = PNG_COMPRESSION, dpi: float | None = None):
     """Render the frames of `plan` (from plan_frames) into folder `out`, as render_frames."""
     keys, pattern, shard, scheduler = plan.keys, plan.pattern, plan.shard, plan.scheduler
     out = os.path.abspath(os.fspath(out))
@@ -426,7 +427,7 @@ def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = F
         if resume:
             write = tuple(key for key, path in zip(keys, paths) if not manifest.matches(index, key, path))
         todo.append((index, paths, write))
-    jobs = [(out, pattern, keys, index, write, png_compression, index + plan.start_number, plan.passes)
+    jobs = [(out, pattern, keys, index, write, png_compression, index + plan.start_number, plan.passes, dpi)
             for index, _, write in todo if write]
     if scheduler:
         results = _dask_results(scene, jobs, scheduler)
