@@ -17,7 +17,7 @@ from vecfx.render import json_bytes, lottie as lottie_backend, pdf_bytes, png_by
 from vecfx.render.cairo_backend import CairoRenderer
 from vecfx.render.lottie import frames_document, node_items
 
-from helpers import png_pixels
+from helpers import assert_renderers_agree, png_pixels
 from test_backend_contract import cairo_pixels, defaults_only
 from test_pdf_units import mediabox, poppler_pixels, river_frame
 
@@ -282,3 +282,12 @@ def test_lottie_draws_clipped_groups_unclipped_and_warns_once():
 def test_lottie_leaves_out_a_transparent_background():
     names = [item["nm"] for item in frames_document([translucent_frame(TRANSPARENT)], 24)["layers"][0]["shapes"]]
     assert names == ["scene"]
+
+
+@pytest.mark.parametrize("label, clipped, painted", CLIPPED, ids=[c[0] for c in CLIPPED])
+def test_resvg_draws_the_clips_as_cairo_does(label, clipped, painted):
+    assert_renderers_agree(clipped)
+
+
+def test_resvg_draws_a_view_as_cairo_does():
+    assert_renderers_agree(shown_at(river_frame(), 1000, 800, (0, 0, 500, 400)))

@@ -232,9 +232,9 @@ def _wall_masks(scene, index: int, above: float = 1.0, inset: float = 3.0) -> np
 
 
 def _pixels(frame, renderer: str, tool=None):
-    from helpers import png_pixels, resvg_pixels
-
     from vecfx import render
+
+    from helpers import png_pixels, resvg_pixels
     if renderer == "png":
         return png_pixels(render.png_bytes(frame))
     if renderer == "svg":

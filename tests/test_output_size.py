@@ -117,7 +117,6 @@ def test_the_library_refuses_an_unknown_fit():
         vecfx.Scene().set_output_size(1000, 800, "stretch")
 
 
-@pytest.mark.xfail(strict=True, reason="needs the backends' Frame.view")
 def test_a_scene_rendered_at_twice_its_size_is_its_own_frame_scaled(tmp_path):
     assert main(["render", scene_file(tmp_path, 160, 128), "--frames", "2", "--format", "png", "--quiet",
                  "--out", str(tmp_path / "own")]) == 0

@@ -163,7 +163,7 @@ def _leaf_held_out(leaf, holdouts: _Holdouts, to_frame: np.ndarray) -> list:
     touching_box = (np.all(marks.high[:, None, :] >= holdouts.lows, axis=2)
                     & np.all(marks.low[:, None, :] <= holdouts.highs, axis=2))          # (N, S)
     for k in np.flatnonzero(touching_box.any(axis=0)):
-        solid, near = solids[k], np.flatnonzero(touching_box[:, k])
+        solid, near = solids[int(k)], np.flatnonzero(touching_box[:, k])
         # Each corner of each mark's box against each silhouette edge (> 0: outside it).
         sides = _corners(marks.low[near], marks.high[near]) @ solid.edges[:, :2].T + solid.edges[:, 2]
         touching = ~np.any(np.all(sides > 0, axis=1), axis=1)     # no edge has the whole box outside
@@ -171,7 +171,7 @@ def _leaf_held_out(leaf, holdouts: _Holdouts, to_frame: np.ndarray) -> list:
         behind = _behind(_probe(marks.anchor[near], solid), marks.depth[near], solid, holdouts)
         hidden[near[behind], k] = True
         covered[near[behind]] |= np.all(sides[behind] <= 0, axis=(1, 2))
-    behind_any = hidden.any(axis=1)
+    behind_any = np.any(hidden, axis=1, keepdims=False).astype(bool)
     if not behind_any.any():
         return [leaf]
     parts = [marks.subset(leaf, ~behind_any)] if not behind_any.all() else []
