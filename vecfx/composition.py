@@ -23,6 +23,7 @@ ground, not occluders; props layers among themselves keep file order.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -62,19 +63,54 @@ class Solid:
 def solid_in_frame(name: str, points: np.ndarray, camera: Camera, width: int, height: int) -> Solid | None:
     """The occluder of a convex solid with world `points`, cut at the near plane; None if
     nothing of it is ahead of the camera or it is flat."""
-    local = _ahead(camera.to_camera(points))
-    if len(local) < 4:
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    hull = _world_hull(points.tobytes(), points.shape[0])
+    if hull is None:
         return None
+    corners, planes = hull
+    local = camera.to_camera(corners)
+    if local[:, 2].min() < NEAR:        # reaching behind the near plane: hull the cut
+        local = _ahead(local)
+        planes = _hull(local)
+        if planes is None:
+            return None
+    else:                               # the world hull's planes, turned into camera space
+        axes = np.stack(camera.basis())
+        planes = np.column_stack([planes[:, :3] @ axes.T, planes[:, 3] + planes[:, :3] @ np.asarray(camera.position)])
+    focal = camera.focal(height)
+    screen = np.stack([0.5 * width + focal * local[:, 0] / local[:, 2],
+                       0.5 * height - focal * local[:, 1] / local[:, 2]], axis=-1)
     try:
-        hull = ConvexHull(local)
-        focal = camera.focal(height)
-        screen = np.stack([0.5 * width + focal * local[:, 0] / local[:, 2],
-                           0.5 * height - focal * local[:, 1] / local[:, 2]], axis=-1)
         outline = ConvexHull(screen)
-    except QhullError:       # no volume or no area: hides nothing
+    except QhullError:                  # seen edge on: hides nothing
         return None
     corners = screen[outline.vertices]
-    return Solid(name, hull.equations, corners, outline.equations, corners.min(axis=0), corners.max(axis=0))
+    return Solid(name, planes, corners, outline.equations, corners.min(axis=0), corners.max(axis=0))
+
+
+def _hull(points: np.ndarray) -> np.ndarray | None:
+    """The convex hull's planes (F, 4), n·x + c <= 0 inside; None without volume."""
+    if len(points) < 4:
+        return None
+    try:
+        return ConvexHull(points).equations
+    except QhullError:
+        return None
+
+
+# A prop's hull is the same in every frame its solid stays put (3D hulls were a third of
+# the composition's time): world corners and planes by the solid's points. Bounded.
+@functools.lru_cache(maxsize=4096)
+def _world_hull(data: bytes, count: int) -> tuple[np.ndarray, np.ndarray] | None:
+    points = np.frombuffer(data, dtype=np.float64).reshape(count, 3)
+    try:
+        hull = ConvexHull(points)
+    except QhullError:
+        return None
+    corners, planes = points[hull.vertices].copy(), hull.equations.copy()
+    corners.setflags(write=False)
+    planes.setflags(write=False)
+    return corners, planes
 
 
 def _ahead(local: np.ndarray) -> np.ndarray:
@@ -102,7 +138,7 @@ def compose(groups: Sequence[Group], spaces: Sequence[str], occluders: Sequence[
         order[slot] = layer
     holdouts = _Holdouts(solids, camera, width, height)
     return tuple(groups[i] if spaces[i] != "world" or occluders[i] is not None or not solids
-                 else _held_out(groups[i], holdouts)[0] for i in order)
+                 else _held_out(groups[i], holdouts) for i in order)
 
 
 class _Holdouts:
@@ -135,45 +171,78 @@ class _Holdouts:
         return self.paths[key]
 
 
-def _held_out(node, holdouts: _Holdouts, to_frame: np.ndarray = _IDENTITY):
-    """The node with its marks behind solids held out (the node itself when none are);
-    a leaf may become several nodes, so leaves answer with a list."""
+def _held_out(layer: Group, holdouts: _Holdouts) -> Group:
+    """The layer with its marks behind solids held out (itself when none are). All its
+    leaves' marks are tested in one pass: a layer has many small leaves (a puff's parts,
+    snow's depth levels) and each pass costs far more than its marks."""
+    leaves = list(_leaves_with_depth(layer, _IDENTITY))
+    marks = [_Marks.of(leaf, to_frame) for leaf, to_frame in leaves]
+    counted = [m for m in marks if m is not None]
+    if not counted:
+        return layer
+    hidden, covered = _hiding(_Marks.joined(counted), holdouts)
+    replacements, start = {}, 0
+    for (leaf, to_frame), leaf_marks in zip(leaves, marks):
+        if leaf_marks is None:
+            continue
+        stop = start + len(leaf_marks.depth)
+        parts = _leaf_parts(leaf, leaf_marks, hidden[start:stop], covered[start:stop], holdouts, to_frame)
+        if parts is not None:
+            replacements[id(leaf)] = parts
+        start = stop
+    return _replaced(layer, replacements)[0] if replacements else layer
+
+
+def _leaves_with_depth(node, to_frame: np.ndarray):
+    """(leaf, its transform to frame pixels) for every leaf with a depth, drawing order."""
     if isinstance(node, Group):
         if node.transform is not None:
             a, b, c, d, e, f = node.transform
             to_frame = to_frame @ np.array([[a, c, e], [b, d, f], [0.0, 0.0, 1.0]])
-        children = [part for child in node.children for part in _held_out(child, holdouts, to_frame)]
-        if len(children) == len(node.children) and all(a is b for a, b in zip(children, node.children)):
-            return [node]
-        return [replace(node, children=tuple(children))]
-    if node.depth is None:
+        for child in node.children:
+            yield from _leaves_with_depth(child, to_frame)
+    elif node.depth is not None:
+        yield node, to_frame
+
+
+def _replaced(node, replacements: dict) -> list:
+    """The node with leaves swapped for their replacements (lists of nodes)."""
+    if not isinstance(node, Group):
+        return replacements.get(id(node), [node])
+    children = [part for child in node.children for part in _replaced(child, replacements)]
+    if len(children) == len(node.children) and all(a is b for a, b in zip(children, node.children)):
         return [node]
-    return _leaf_held_out(node, holdouts, to_frame)
+    return [replace(node, children=tuple(children))]
 
 
-def _leaf_held_out(leaf, holdouts: _Holdouts, to_frame: np.ndarray) -> list:
-    """The leaf's marks in front of every solid (as the leaf), then one holdout group per
-    set of solids that partly hide marks; marks wholly hidden are left out."""
-    marks = _Marks.of(leaf, to_frame)
-    if marks is None:
-        return [leaf]
+def _hiding(marks: _Marks, holdouts: _Holdouts) -> tuple[np.ndarray, np.ndarray]:
+    """(hidden (N, S): which solids hide each mark, covered (N,): hidden wholly by one)."""
     solids = holdouts.solids
     hidden = np.zeros((len(marks.depth), len(solids)), dtype=bool)
     covered = np.zeros(len(marks.depth), dtype=bool)
-    touching_box = (np.all(marks.high[:, None, :] >= holdouts.lows, axis=2)
-                    & np.all(marks.low[:, None, :] <= holdouts.highs, axis=2))          # (N, S)
+    # (N, S): axis by axis, as reductions over an axis of two cost more than the tests.
+    touching_box = ((marks.high[:, 0, None] >= holdouts.lows[:, 0]) & (marks.low[:, 0, None] <= holdouts.highs[:, 0])
+                    & (marks.high[:, 1, None] >= holdouts.lows[:, 1]) & (marks.low[:, 1, None] <= holdouts.highs[:, 1]))
     for k in np.flatnonzero(touching_box.any(axis=0)):
         solid, near = solids[int(k)], np.flatnonzero(touching_box[:, k])
         # Each corner of each mark's box against each silhouette edge (> 0: outside it).
         sides = _corners(marks.low[near], marks.high[near]) @ solid.edges[:, :2].T + solid.edges[:, 2]
-        touching = ~np.any(np.all(sides > 0, axis=1), axis=1)     # no edge has the whole box outside
+        touching = ~np.any(sides.min(axis=1) > 0, axis=1)     # no edge has the whole box outside
         near, sides = near[touching], sides[touching]
         behind = _behind(_probe(marks.anchor[near], solid), marks.depth[near], solid, holdouts)
         hidden[near[behind], k] = True
-        covered[near[behind]] |= np.all(sides[behind] <= 0, axis=(1, 2))
+        covered[near[behind]] |= sides[behind].max(axis=(1, 2), initial=-np.inf) <= 0
+    return hidden, covered
+
+
+def _leaf_parts(leaf, marks: _Marks, hidden: np.ndarray, covered: np.ndarray, holdouts: _Holdouts,
+                to_frame: np.ndarray) -> list | None:
+    """The leaf's marks in front of every solid (as the leaf), then one holdout group per
+    set of solids that partly hide marks; marks wholly hidden are left out. None: the
+    leaf stays as it is."""
     behind_any = np.any(hidden, axis=1, keepdims=False).astype(bool)
     if not behind_any.any():
-        return [leaf]
+        return None
     parts = [marks.subset(leaf, ~behind_any)] if not behind_any.all() else []
     held = np.flatnonzero(behind_any & ~covered)
     if len(held) == 0:
@@ -182,7 +251,7 @@ def _leaf_held_out(leaf, holdouts: _Holdouts, to_frame: np.ndarray) -> list:
     for label, row in enumerate(rows):
         chosen = np.zeros(len(marks.depth), dtype=bool)
         chosen[held[labels.reshape(-1) == label]] = True
-        hiding = [solid for solid, hides in zip(solids, row) if hides]
+        hiding = [solid for solid, hides in zip(holdouts.solids, row) if hides]
         clip = holdouts.around(hiding, np.linalg.inv(to_frame))
         parts.append(Group(_holdout_name(leaf.name, hiding), (marks.subset(leaf, chosen),), clip=clip))
     return parts
@@ -281,6 +350,12 @@ class _Marks:
         low = np.minimum.reduceat(points, starts) - reach
         high = np.maximum.reduceat(points, starts) + reach
         return _Marks(anchor, depth, low, high, starts)
+
+    @staticmethod
+    def joined(parts: Sequence[_Marks]) -> _Marks:
+        """Several leaves' marks as one set (no subsets taken from it)."""
+        return _Marks(*(np.concatenate([getattr(p, field) for p in parts])
+                        for field in ("anchor", "depth", "low", "high")), None)
 
     def subset(self, leaf, chosen: np.ndarray):
         if chosen.all():

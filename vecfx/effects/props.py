@@ -324,7 +324,7 @@ def _sphere_grid(longitudes: int = 12, latitudes: int = 7) -> np.ndarray:
 
 # A ball's painted outline is a spline through its silhouette; its occluder is traced
 # finer than _points so the holdout's edge stays within a pixel of that outline.
-_OCCLUDER_SPHERE = _sphere_grid(32, 17)
+_OCCLUDER_SPHERE = _sphere_grid(24, 13)
 
 
 def _ball_world(ball: _Ball, unit_points) -> np.ndarray:
