@@ -121,9 +121,50 @@ def test_screen_space_layers_and_marks_without_depth_are_not_touched():
 
 
 def test_a_solid_reaching_behind_the_camera_is_cut_at_the_near_plane():
-    solid = solid_in_frame("wall", _box([0.0, 1.0, -10.0], [2.0, 2.0, 4.0]), CAMERA, WIDTH, HEIGHT)
-    assert solid is not None and np.all(np.isfinite(solid.outline))
+    """A wall from 1 m behind the camera to 3 m before it hides what is beyond it, not
+    what is between the lens and its cut."""
+    wall = solid_in_frame("wall", _box([4.5, 1.0, -9.0], [8.0, 8.0, 4.0]), CAMERA, WIDTH, HEIGHT)
+    assert wall is not None and np.all(np.isfinite(wall.outline))
+    beyond, between = [2.0, 1.0, -5.0], [0.6, 1.0, -9.95]      # its ray enters the wall 0.04 m from the lens
+    layer = _compose(_dots([beyond, between]), solids=[wall])
+    (kept,) = layer.children
+    np.testing.assert_allclose(kept.depth, [_screen([between])[1][0]])
     assert solid_in_frame("behind", _box([0.0, 1.0, -20.0], [1.0, 1.0, 1.0]), CAMERA, WIDTH, HEIGHT) is None
+
+
+def test_a_camera_inside_a_solid_is_not_blinded_by_it():
+    """props paint nothing of a solid around the lens, so it hides nothing either."""
+    assert solid_in_frame("room", _box([0.0, 1.0, -10.0], [2.0, 2.0, 2.0]), CAMERA, WIDTH, HEIGHT) is None
+
+
+def test_dots_of_many_colours_keep_their_order_when_some_are_held_out():
+    """A far dot half behind the wall and a near dot over it: the near one stays on top."""
+    edge = _wall().outline[:, 0].max()
+    far, near = Color(0, 0, 1, 1).rgba, Color(1, 1, 0, 1).rgba
+    _, depth, _ = _screen([[0.0, 1.0, 3.0], [0.0, 1.0, -5.0]])
+    dots = Dots("flakes", [[edge - 3.0, 150.0], [edge + 3.0, 150.0]], 6.0, np.array([far, near]), depth=depth)
+    parts = _compose(dots).children
+    assert [type(p).__name__ for p in parts] == ["Group", "Dots"]        # the far dot first, held out
+    np.testing.assert_allclose(parts[1].fill, [near])
+
+
+def test_a_leaf_drawn_twice_is_held_out_at_each_place():
+    from dataclasses import replace
+    wall = _wall()
+    center = wall.outline.mean(axis=0)
+    dot = Dots("drops", [center], 2.0, depth=[13.0])
+    aside = Group("aside", (dot,), transform=(1.0, 0.0, 0.0, 1.0, 180.0, 0.0))
+    layer = _compose(Group("here", (dot,)), aside)
+    here, moved = layer.children
+    assert here.children == () and moved.children == (dot,)
+    assert replace(moved, children=()) is not None
+
+
+def test_depths_must_be_finite_and_subpaths_start_with_move():
+    with pytest.raises(ValueError, match="finite"):
+        Dots("drops", [[0.0, 0.0]], 1.0, depth=[float("nan")])
+    with pytest.raises(ValueError, match="MOVE"):
+        Path("streaks", [[0, 0], [1, 1], [2, 2], [3, 3]], [1, 1, 0, 1], depth=[5.0])
 
 
 # --- props in the water ---------------------------------------------------------------
@@ -147,7 +188,7 @@ def test_a_solid_standing_in_water_ends_at_its_surface(shape, extra):
         np.testing.assert_allclose(reach, 0.5 * 2.5 / 3.0, rtol=1e-9)
 
 
-def test_harbour_poles_sit_in_the_water(tmp_path):
+def test_harbour_poles_sit_in_the_water():
     """harbour-night's poles start half a metre under the water: none of their paint
     lies below the water line's image on screen."""
     from vecfx.scene import load

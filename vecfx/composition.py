@@ -38,7 +38,7 @@ from .display import CLOSE, LINE, MOVE, Dots, Group, Path
 # A mark this close behind a solid's surface along its ray (world units, plus a share of
 # its depth) still counts as in front: splashes at the foot of a wall, drops on a sill.
 SURFACE_TOLERANCE, SURFACE_SHARE = 1e-3, 1e-3
-NEAR = 0.05                # world units: occluders are cut at this camera depth
+NEAR = 0.1                 # world units: occluders are cut where props stop painting faces
 # Holdout clip paths span the frame grown by this share on every side: marks drawn just
 # outside the frame (a letterboxed view shows them) are clipped by the same rule.
 CLIP_MARGIN = 1.0
@@ -49,8 +49,8 @@ _IDENTITY.setflags(write=False)
 @dataclass(frozen=True, eq=False)
 class Solid:
     """An occluder in one frame: its convex hull in camera space as planes n·x + c <= 0
-    (F, 4) and its silhouette on screen (K, 2), counter-clockwise, with its edges as
-    half-planes (K, 3) and bounds."""
+    (F, 4) and its silhouette on screen (K, 2), with its edges as half-planes (K, 3),
+    a·x + b·y + c <= 0 inside, and bounds."""
 
     name: str
     planes: np.ndarray
@@ -68,6 +68,8 @@ def solid_in_frame(name: str, points: np.ndarray, camera: Camera, width: int, he
     if hull is None:
         return None
     corners, planes = hull
+    if np.all(planes[:, :3] @ np.asarray(camera.position) + planes[:, 3] <= 0):
+        return None                     # the camera is inside: props paint nothing of it
     local = camera.to_camera(corners)
     if local[:, 2].min() < NEAR:        # reaching behind the near plane: hull the cut
         local = _ahead(local)
@@ -181,16 +183,19 @@ def _held_out(layer: Group, holdouts: _Holdouts) -> Group:
     if not counted:
         return layer
     hidden, covered = _hiding(_Marks.joined(counted), holdouts)
-    replacements, start = {}, 0
+    replacements: list[list | None] = []
+    start = 0
     for (leaf, to_frame), leaf_marks in zip(leaves, marks):
         if leaf_marks is None:
+            replacements.append(None)
             continue
         stop = start + len(leaf_marks.depth)
-        parts = _leaf_parts(leaf, leaf_marks, hidden[start:stop], covered[start:stop], holdouts, to_frame)
-        if parts is not None:
-            replacements[id(leaf)] = parts
+        replacements.append(_leaf_parts(leaf, leaf_marks, hidden[start:stop], covered[start:stop], holdouts,
+                                        to_frame))
         start = stop
-    return _replaced(layer, replacements)[0] if replacements else layer
+    if not any(parts is not None for parts in replacements):
+        return layer
+    return _replaced(layer, iter(replacements))[0]
 
 
 def _leaves_with_depth(node, to_frame: np.ndarray):
@@ -205,10 +210,13 @@ def _leaves_with_depth(node, to_frame: np.ndarray):
         yield node, to_frame
 
 
-def _replaced(node, replacements: dict) -> list:
-    """The node with leaves swapped for their replacements (lists of nodes)."""
+def _replaced(node, replacements) -> list:
+    """The node with each leaf that has a depth swapped for the next of `replacements`
+    (a list of nodes, or None to keep it): the same walk as _leaves_with_depth, so a leaf
+    drawn twice is replaced at each place on its own."""
     if not isinstance(node, Group):
-        return replacements.get(id(node), [node])
+        parts = next(replacements) if node.depth is not None else None
+        return [node] if parts is None else parts
     children = [part for child in node.children for part in _replaced(child, replacements)]
     if len(children) == len(node.children) and all(a is b for a, b in zip(children, node.children)):
         return [node]
@@ -237,24 +245,40 @@ def _hiding(marks: _Marks, holdouts: _Holdouts) -> tuple[np.ndarray, np.ndarray]
 
 def _leaf_parts(leaf, marks: _Marks, hidden: np.ndarray, covered: np.ndarray, holdouts: _Holdouts,
                 to_frame: np.ndarray) -> list | None:
-    """The leaf's marks in front of every solid (as the leaf), then one holdout group per
+    """The leaf's marks in front of every solid (as the leaf) and one holdout group per
     set of solids that partly hide marks; marks wholly hidden are left out. None: the
-    leaf stays as it is."""
-    behind_any = np.any(hidden, axis=1, keepdims=False).astype(bool)
+    leaf stays as it is. A leaf of one paint draws its marks in any order alike, so each
+    set is one node; dots of many colours keep their order, one node per run."""
+    behind_any = np.any(hidden, axis=1)
     if not behind_any.any():
         return None
-    parts = [marks.subset(leaf, ~behind_any)] if not behind_any.all() else []
     held = np.flatnonzero(behind_any & ~covered)
-    if len(held) == 0:
-        return parts
     rows, labels = np.unique(hidden[held], axis=0, return_inverse=True)    # a few sets of solids
-    for label, row in enumerate(rows):
+    status = np.full(len(marks.depth), -2)                                 # -2 left out, -1 in front
+    status[~behind_any] = -1
+    status[held] = labels.reshape(-1)
+    shown = np.flatnonzero(status != -2)
+    ordered = isinstance(leaf, Dots) and isinstance(leaf.fill, np.ndarray)
+    runs = _runs(status[shown]) if ordered else [(value, None) for value in np.unique(status[shown])]
+    parts = []
+    for value, span in runs:
         chosen = np.zeros(len(marks.depth), dtype=bool)
-        chosen[held[labels.reshape(-1) == label]] = True
-        hiding = [solid for solid, hides in zip(holdouts.solids, row) if hides]
-        clip = holdouts.around(hiding, np.linalg.inv(to_frame))
-        parts.append(Group(_holdout_name(leaf.name, hiding), (marks.subset(leaf, chosen),), clip=clip))
+        chosen[shown[span] if span is not None else shown[status[shown] == value]] = True
+        part = marks.subset(leaf, chosen)
+        if value == -1:
+            parts.append(part)
+            continue
+        hiding = [solid for solid, hides in zip(holdouts.solids, rows[value]) if hides]
+        parts.append(Group(_holdout_name(leaf.name, hiding), (part,),
+                           clip=holdouts.around(hiding, np.linalg.inv(to_frame))))
     return parts
+
+
+def _runs(values: np.ndarray) -> list[tuple[int, slice]]:
+    """(value, slice) of each run of equal neighbouring values."""
+    edges = np.flatnonzero(np.diff(values)) + 1
+    starts, stops = np.r_[0, edges], np.r_[edges, len(values)]
+    return [(int(values[a]), slice(a, b)) for a, b in zip(starts, stops)]
 
 
 _SPELLED_SOLIDS = 3          # holdouts behind more solids are named by the first and a digest
@@ -300,7 +324,8 @@ def _probe(anchor: np.ndarray, solid: Solid) -> np.ndarray:
     it, else the silhouette's point nearest to it (a streak whose middle is beside a wall
     but whose end crosses it is compared with the wall's edge)."""
     outline, edges = solid.outline, solid.edges
-    outside = np.any(anchor @ edges[:, :2].T + edges[:, 2] > 0, axis=1)
+    # On or just inside an edge counts as outside: the ray through it would graze the hull.
+    outside = np.any(anchor @ edges[:, :2].T + edges[:, 2] > -_PROBE_INSET, axis=1)
     if not outside.any():
         return anchor
     start, step = outline, np.roll(outline, -1, axis=0) - outline
@@ -354,8 +379,8 @@ class _Marks:
     @staticmethod
     def joined(parts: Sequence[_Marks]) -> _Marks:
         """Several leaves' marks as one set (no subsets taken from it)."""
-        return _Marks(*(np.concatenate([getattr(p, field) for p in parts])
-                        for field in ("anchor", "depth", "low", "high")), None)
+        return _Marks(np.concatenate([p.anchor for p in parts]), np.concatenate([p.depth for p in parts]),
+                      np.concatenate([p.low for p in parts]), np.concatenate([p.high for p in parts]), None)
 
     def subset(self, leaf, chosen: np.ndarray):
         if chosen.all():

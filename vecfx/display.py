@@ -162,7 +162,7 @@ class Path(_Leaf):
             raise ValueError(f"Path {self.name!r}: {len(codes)} codes for {len(vertices)} vertices")
         object.__setattr__(self, "vertices", vertices)
         object.__setattr__(self, "codes", codes)
-        _set_depth(self, int(np.count_nonzero(codes == MOVE)), "subpaths")
+        _set_depth(self, int(np.count_nonzero(codes == MOVE)), "subpaths", len(codes) == 0 or codes[0] == MOVE)
 
 
 @dataclass(frozen=True, eq=False)
@@ -189,16 +189,21 @@ class Dots(_Leaf):
         _set_depth(self, len(centers), "dots")
 
 
-def _set_depth(leaf, marks: int, what: str) -> None:
-    """Freeze a leaf's depth: None, one float, or one float per mark."""
+def _set_depth(leaf, marks: int, what: str, starts_with_mark: bool = True) -> None:
+    """Freeze a leaf's depth: None, one finite float, or one finite float per mark (a
+    Path's marks are its subpaths, so it must begin with MOVE to have one per mark)."""
     if leaf.depth is None:
         return
     depth = np.array(leaf.depth, dtype=np.float64)
+    if not np.all(np.isfinite(depth)):
+        raise ValueError(f"{type(leaf).__name__} {leaf.name!r}: depths must be finite")
     if depth.ndim == 0:
         object.__setattr__(leaf, "depth", float(depth))
         return
     if depth.shape != (marks,):
         raise ValueError(f"{type(leaf).__name__} {leaf.name!r}: {depth.shape} depths for {marks} {what}")
+    if not starts_with_mark:
+        raise ValueError(f"{type(leaf).__name__} {leaf.name!r}: a depth per subpath needs codes starting with MOVE")
     depth.setflags(write=False)
     object.__setattr__(leaf, "depth", depth)
 
