@@ -7,7 +7,7 @@ attributes, which svgwrite turns into SVG's names: `fill_opacity` -> `fill-opaci
 from __future__ import annotations
 
 from vecfx.display import Dots, Frame, Group, Path, element_id
-from vecfx.render.base import dot_color_groups
+from vecfx.render.base import dot_color_groups, dot_color_name
 from vecfx.render.svg_backend import SvgRenderer, _Parent, circles_d, path_d
 
 
@@ -22,7 +22,7 @@ class ElementWriter(SvgRenderer):
 
     def dot_elements(self, node: Dots, parent: _Parent):
         return [self.drawing.path(d=circles_d(node.centers[mask], node.radii[mask]),
-                                  **svgwrite_keywords(self.circles_attributes(node.name, paint, parent)))
+                                  **svgwrite_keywords(self.circles_attributes(dot_color_name(node, paint), paint, parent)))
                 for paint, mask in dot_color_groups(node)]
 
     def group_element(self, node: Group, element_id: str, layer: bool):

@@ -154,8 +154,8 @@ def test_the_default_draw_dots_fills_each_color_as_one_path_of_circles():
     dots = Dots("spray", [[10, 10], [30, 12], [20, 30]], [3.0, 5.0, 0.4], colors)
     recorder = PathRecorder()
     recorder.draw(Group("root", (dots,)))
-    assert [(path.name, path.fill.hex()) for path in recorder.paths] == [("spray", "#ff0000ff"),
-                                                                          ("spray", "#0000ff80")]
+    assert [(path.name, path.fill.hex()) for path in recorder.paths] == [("spray-ff0000ff", "#ff0000ff"),
+                                                                          ("spray-0000ff80", "#0000ff80")]
     assert [int(np.count_nonzero(path.codes == MOVE)) for path in recorder.paths] == [2, 1]   # one per circle
 
 

@@ -54,3 +54,11 @@ def test_a_listing_into_a_closed_pipe_ends_quietly(listing):
     assert process.wait() == 0, error
     assert error == b""
 
+
+
+def test_a_broken_pipe_elsewhere_is_an_error_not_a_closed_listing(tmp_path, monkeypatch, capsys):
+    def broken(*arguments, **keywords):
+        raise BrokenPipeError(32, "Broken pipe")
+    monkeypatch.setattr("vecfx.cli.render.render_sequence", broken)
+    assert main(["render", *SMALL, "--out", str(tmp_path)]) == 1
+    assert "Broken pipe" in capsys.readouterr().err

@@ -94,6 +94,14 @@ def test_resume_with_a_start_number_skips_complete_frames(tmp_path, capsys):
     assert (tmp_path / "shot_1002.png").exists() and (tmp_path / "shot_1001.png").stat().st_mtime_ns == stamp
 
 
+def test_resume_with_another_start_number_is_refused(tmp_path, capsys):
+    assert main([*SMALL[:-1], "--frames", "0:2", "--start-number", "1001", "--out", str(tmp_path)]) == 0
+    capsys.readouterr()
+    assert main([*SMALL[:-1], "--frames", "0:2", "--start-number", "2001", "--resume", "--out", str(tmp_path)]) == 2
+    assert "--start-number 1001" in capsys.readouterr().err
+    assert not (tmp_path / "frame_2001.png").exists()
+
+
 def test_shards_with_a_start_number_together_are_the_full_render(tmp_path):
     common = [*SMALL, "--frames", "0:5", "--name", "shot_%04d", "--start-number", "101"]
     assert main([*common, "--out", str(tmp_path / "whole")]) == 0

@@ -126,6 +126,22 @@ def test_a_layer_id_that_would_look_like_a_frame_file_is_refused(tmp_path, capsy
     assert not (tmp_path / "out").exists()
 
 
+def test_a_layer_id_too_long_for_a_folder_is_refused(tmp_path, capsys):
+    path = tmp_path / "long.toml"
+    path.write_text(f'[[layer]]\neffect = "river"\nname = "{"雨" * 60}"\n', encoding="utf-8")
+    assert main(["render", str(path), "--passes", "--out", str(tmp_path / "out")]) == 2
+    assert "shorten the layer's name" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_ids_differing_only_in_case_are_refused():
+    """They would share a pass folder on a disk that ignores case (macOS, Windows)."""
+    scene = vecfx.Scene(width=96, height=64, frames=1)
+    scene.add("river", name="Rain")
+    with pytest.raises(vecfx.errors.InputError, match="both give the id"):
+        scene.add("fire", name="rain")
+
+
 @pytest.mark.parametrize("sample, frame", [("storm-3d", 100), ("harbour-night", 60)])
 def test_passes_over_the_background_reproduce_the_composite(tmp_path, sample, frame):
     scene = vecfx.load(SAMPLES / f"{sample}.toml")

@@ -162,7 +162,7 @@ def test_chromium_keeps_a_transparent_frame_transparent(chromium, tmp_path):
 def node_keys(frame: Frame) -> list[tuple[tuple, str, str | None]]:
     """(key, tag, group name) for every element the layer tree has, in document order.
     A key is the node's path of (name, which of its same-named siblings it is), and for
-    the dots of one color which color of its node it is."""
+    the dots of one color that color."""
     found = []
 
     def visit(node, key):
@@ -176,7 +176,7 @@ def node_keys(frame: Frame) -> list[tuple[tuple, str, str | None]]:
             if len(node.codes):
                 found.append((key, "path", None))
         elif isinstance(node, Dots):
-            found.extend((key + (("color", k),), "path", None) for k, _ in enumerate(dot_color_groups(node)))
+            found.extend((key + (("color", paint.hex()),), "path", None) for paint, _ in dot_color_groups(node))
 
     visit(frame.root, ())
     root = frame.root

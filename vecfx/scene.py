@@ -187,9 +187,9 @@ class Scene:
 
     def _check_layer_id(self, prefix: str, name: str) -> None:
         """Layer names become ids and pass folders (element_id): two names giving one id
-        would share both."""
+        would share both (ids differing only in case share a folder on macOS and Windows)."""
         for position, layer in enumerate(self.layers):
-            if element_id(layer.name) == element_id(name):
+            if element_id(layer.name).casefold() == element_id(name).casefold():
                 raise ParamError(f"{prefix}.name", f"{name!r} and layer[{position}].name {layer.name!r} both give "
                                                    f"the id {element_id(name)!r}; rename one of them")
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import select
 import sys
 import warnings
 
@@ -54,6 +55,23 @@ def _check_environment() -> None:
         raise UsageError(str(error)) from None
 
 
+def _stdout_is_closed() -> bool:
+    """Whether stdout's reader has gone: a BrokenPipeError from elsewhere (a worker's
+    pipe) is a failure to report, not a listing cut short."""
+    try:
+        sys.stdout.flush()
+        descriptor = sys.stdout.fileno()
+    except BrokenPipeError:
+        return True
+    except (OSError, ValueError):       # no descriptor (captured): not a pipe that closed
+        return False
+    if not hasattr(select, "poll"):     # no way to ask (Windows): as the listing found it
+        return True
+    poll = select.poll()
+    poll.register(descriptor, select.POLLOUT)
+    return any(events & (select.POLLERR | select.POLLHUP) for _, events in poll.poll(0))
+
+
 def _stdout_closed() -> int:
     """The reader of stdout has gone (`vecfx effects | head -1`): end quietly, as a
     listing cut short is what the reader asked for. Python's documented way: point stdout
@@ -80,7 +98,10 @@ def main(argv: list[str] | None = None) -> int:
         code = args.run(args)
         sys.stdout.flush()      # a closed pipe is found here, inside the handler, not at exit
         return code
-    except BrokenPipeError:
+    except BrokenPipeError as error:
+        if not _stdout_is_closed():     # another pipe broke: an error like any OSError
+            print(f"vecfx: error: {error.strerror or error}", file=sys.stderr)
+            return EXIT_FAILURE
         return _stdout_closed()
     except SceneError as error:
         for line in str(error).splitlines():

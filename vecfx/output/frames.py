@@ -357,6 +357,9 @@ class FramePlan:
         return output_keys(self.formats, self.passes)
 
 
+_FOLDER_BYTES = 255            # a file name's longest on ext4, APFS and NTFS
+
+
 def _check_pass_folders(scene) -> tuple[str, ...]:
     """The layer ids, which name the pass folders: none may be a name the composite uses."""
     layers = tuple(element_id(layer.name) for layer in scene.layers)
@@ -364,6 +367,9 @@ def _check_pass_folders(scene) -> tuple[str, ...]:
         if name == MANIFEST_NAME or name.lower().endswith(tuple(f".{fmt}" for fmt in FORMATS)):
             raise InputError(f"--passes: layer {layer.name!r} would write its pass into the folder {name!r}, "
                              f"which looks like a file of the render; rename the layer")
+        if len(os.fsencode(name)) > _FOLDER_BYTES:
+            raise InputError(f"--passes: layer {layer.name!r} gives a folder name of {len(os.fsencode(name))} "
+                             f"bytes (file systems take {_FOLDER_BYTES}); shorten the layer's name")
     return layers
 
 

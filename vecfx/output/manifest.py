@@ -264,6 +264,10 @@ class Manifest:
             manifest = cls(out, header, existing["frames"], shared)
             manifest.passes = _pass_order(existing)
             return manifest
+        if existing is not None and resume and existing.get("start_number", 0) != start_number:
+            raise ManifestMismatch(
+                f"--resume: {out} holds files numbered from --start-number {existing.get('start_number', 0)}, "
+                f"not {start_number}; give the same --start-number, or render into a new --out")
         if existing is not None and resume:
             theirs = existing["scene"]
             raise ManifestMismatch(
@@ -276,7 +280,8 @@ class Manifest:
     @staticmethod
     def _same(existing: dict, header: dict) -> bool:
         return existing.get("vecfx") == header["vecfx"] and \
-            existing.get("scene", {}).get("hash") == header["scene"]["hash"]
+            existing.get("scene", {}).get("hash") == header["scene"]["hash"] and \
+            existing.get("start_number", 0) == header["start_number"]
 
     def matches(self, index: int, key: str, path: str) -> bool:
         """Whether the file of output `key` (a format, or "pass/format") of frame `index` is

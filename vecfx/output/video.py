@@ -51,7 +51,7 @@ ALPHA_FORMATS = {".mov": "ProRes 4444", ".webm": "VP9 with alpha"}
 # The NTSC rates are these times 1000/1001 (23.976 = 24000/1001); a rate given within
 # this much of one is taken to be it.
 _NTSC_BASES = (24, 30, 48, 60, 120)
-_NTSC_TOLERANCE = 1e-3
+_NTSC_TOLERANCE = 5e-3      # 23.98, as ffprobe shows 24000/1001, is NTSC too
 # GIF players show delays under 2 cs as 10 cs, so no delay is shorter (above 50 fps a GIF
 # plays slower than asked).
 _GIF_MIN_CENTISECONDS = 2
@@ -261,8 +261,8 @@ def check_video(scene, path: str, frames: range) -> None:
     if kind not in ALPHA_FORMATS and is_transparent(scene, frames):
         formats = " or ".join(f"{suffix} ({codec})" for suffix, codec in ALPHA_FORMATS.items())
         raise InputError(f"{path}: the frames are transparent (scene.background is none or not opaque) and "
-                         f"{kind[1:].upper()} has no alpha; write {formats}, or give scene.background an "
-                         f"opaque colour")
+                         f"{kind[1:].upper()} has no alpha; write {formats}, or drop --transparent / give "
+                         f"scene.background an opaque colour")
 
 
 def write_video(scene, path: str, frames: range | None = None, crf: int = 18,

@@ -57,9 +57,11 @@ class Renderer(abc.ABC):
 
     def draw_dots(self, dots: Dots, state: Any) -> None:
         """Fill one Dots node's circles (which may be none). Default: one `draw_circles`
-        per color, in order of first appearance."""
+        per color, in order of first appearance, named by its colour where the dots have
+        several (`flakes-ffffffcc`: the same name whichever other colours a frame has)."""
         for paint, members in dot_color_groups(dots):
-            self.draw_circles(dots.name, dots.centers[members], np.asarray(dots.radii)[members], paint, state)
+            self.draw_circles(dot_color_name(dots, paint), dots.centers[members], np.asarray(dots.radii)[members],
+                              paint, state)
 
     def draw_faded_path(self, group: Group, path: Path, state: Any) -> None:
         """A group holding only `path`, at opacity below 1 (a cross-dissolving cel).
@@ -141,6 +143,11 @@ def key_color(key) -> Color:
 def key_hex(key) -> str:
     """'#rrggbbaa' of a key from `distinct_colors` (Color.hex's form)."""
     return f"#{int(key):08x}"
+
+
+def dot_color_name(dots: Dots, paint) -> str:
+    """The name of one colour's dots: the node's, with the colour where it has several."""
+    return f"{dots.name}-{paint.hex()[1:]}" if isinstance(dots.fill, np.ndarray) else dots.name
 
 
 def dot_color_groups(dots: Dots) -> Iterator[tuple[Any, Any]]:
