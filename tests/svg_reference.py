@@ -22,7 +22,8 @@ class ElementWriter(SvgRenderer):
 
     def dot_elements(self, node: Dots, parent: _Parent):
         return [self.drawing.path(d=circles_d(node.centers[mask], node.radii[mask]),
-                                  **svgwrite_keywords(self.circles_attributes(dot_color_name(node, paint), paint, parent)))
+                                  **svgwrite_keywords(self.circles_attributes(dot_color_name(node, paint), paint,
+                                                                              parent)))
                 for paint, mask in dot_color_groups(node)]
 
     def group_element(self, node: Group, element_id: str, layer: bool):
