@@ -72,12 +72,14 @@ class Camera:
         """(screen (..., 2), depth (...), visible (...)) for world points (..., 3)."""
         local = self.to_camera(points)
         depth = local[..., 2]
-        visible = depth > near
-        safe = np.maximum(depth, near)
+        return self.screen(local, width, height, near), depth, depth > near
+
+    def screen(self, local, width: int, height: int, near: float = NEAR) -> np.ndarray:
+        """(..., 2) screen points of camera-space points (..., 3), depth held at `near`."""
+        safe = np.maximum(local[..., 2], near)
         focal = self.focal(height)
-        screen = np.stack([0.5 * width + focal * local[..., 0] / safe,
-                           0.5 * height - focal * local[..., 1] / safe], axis=-1)
-        return screen, depth, visible
+        return np.stack([0.5 * width + focal * local[..., 0] / safe,
+                         0.5 * height - focal * local[..., 1] / safe], axis=-1)
 
     def scale_at(self, depth, height: int) -> np.ndarray:
         """Pixels per world unit at `depth` (sizes and line widths shrink with distance)."""

@@ -79,9 +79,7 @@ def solid_in_frame(name: str, points: np.ndarray, camera: Camera, width: int, he
     else:                               # the world hull's planes, turned into camera space
         axes = np.stack(camera.basis())
         planes = np.column_stack([planes[:, :3] @ axes.T, planes[:, 3] + planes[:, :3] @ np.asarray(camera.position)])
-    focal = camera.focal(height)
-    screen = np.stack([0.5 * width + focal * local[:, 0] / local[:, 2],
-                       0.5 * height - focal * local[:, 1] / local[:, 2]], axis=-1)
+    screen = camera.screen(local, width, height)
     try:
         outline = ConvexHull(screen)
     except QhullError:                  # seen edge on: hides nothing
