@@ -149,7 +149,6 @@ def test_dots_of_many_colours_keep_their_order_when_some_are_held_out():
 
 
 def test_a_leaf_drawn_twice_is_held_out_at_each_place():
-    from dataclasses import replace
     wall = _wall()
     center = wall.outline.mean(axis=0)
     dot = Dots("drops", [center], 2.0, depth=[13.0])
@@ -157,7 +156,6 @@ def test_a_leaf_drawn_twice_is_held_out_at_each_place():
     layer = _compose(Group("here", (dot,)), aside)
     here, moved = layer.children
     assert here.children == () and moved.children == (dot,)
-    assert replace(moved, children=()) is not None
 
 
 def test_depths_must_be_finite_and_subpaths_start_with_move():
