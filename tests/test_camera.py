@@ -94,3 +94,41 @@ def test_a_rig_flying_through_its_target_is_refused_at_that_frame():
     with pytest.raises(vecfx.effects.ParamError):
         vecfx.Scene(width=64, height=64, frames=20, camera=table)
     vecfx.Scene(width=64, height=64, frames=10, camera=table)       # the shot ends before the camera gets there
+
+
+def speeds(rig: CameraRig, frames) -> np.ndarray:
+    """World distance the camera travels into each of `frames` from the frame before."""
+    positions = np.array([rig.at(f).position for f in frames])
+    return np.linalg.norm(np.diff(positions, axis=0), axis=1)
+
+
+def test_orbit_eases_in_and_out_without_a_hitch_at_its_keys():
+    circling = orbit((0, 0, 0), 10, 3, 0, 90, 0, 30, steps=6)       # a key every 6 frames
+    quarter = np.arange(0.0, 30.01, 0.25)
+    speed = speeds(circling, quarter)
+    assert speed[0] < 0.02 * speed.max() and speed[-1] < 0.02 * speed.max()   # starts and stops gently
+    # Continuous speed: no step between neighbouring quarter frames, keys included (a
+    # linear track changes speed by a third of its peak at each key of this orbit).
+    assert np.abs(np.diff(speed)).max() < 0.05 * speed.max()
+    distances = [math.dist(circling.at(f).position[::2], (0, 0)) for f in quarter]
+    assert max(distances) - min(distances) < 0.2
+
+
+def test_spline_track_holds_repeated_keys_and_never_overshoots_numbers():
+    from vecfx.control import Track
+    steps = Track(((0, 0.0), (10, 1.0), (20, 1.0), (21, 5.0), (40, 4.0)), "spline")
+    values = np.array([steps.value_at(f) for f in np.arange(0, 40.01, 0.1)])
+    assert values.min() >= 0.0 and values.max() <= 5.0                       # keyed range kept
+    assert all(steps.value_at(f) == pytest.approx(1.0) for f in np.arange(10, 20.01, 0.5))   # a hold stands
+    assert np.all(np.diff(values[:100]) >= 0)                                  # monotone keys, monotone values
+    assert steps.value_at(10.0) == 1.0 and steps.value_at(21.0) == 5.0        # passes through its keys
+
+
+def test_storm_camera_moves_with_continuous_speed():
+    scene = vecfx.load("samples/storm-3d.toml")
+    rig = scene.camera_rig
+    speed = speeds(rig, np.arange(0.0, 107.01, 0.5))
+    assert speed[:60].max() == 0.0                                        # stands until frame 30
+    moving = speed[60:156]                                                # frames 30-78
+    assert moving[0] < 0.05 * moving.max() and moving[-1] < 0.05 * moving.max()
+    assert np.abs(np.diff(moving)).max() < 0.06 * moving.max()

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .control import Track
+from .control import Track, ease
 from .params import ParamError, ParamSpec, validate_value
 
 NEAR = 1e-3
@@ -157,13 +157,19 @@ class CameraRig:
 
 def orbit(center, radius: float, height: float, start_degrees: float, end_degrees: float,
           start_frame: float, end_frame: float, steps: int = 16, fov: float = 40.0) -> CameraRig:
-    """A rig circling `center` at `radius` and `height` between two frames (smooth keys)."""
+    """A rig circling `center` at `radius` and `height` between two frames.
+
+    The angle eases in and out (smoothstep over the move) and `steps` keys on the circle
+    are joined by a "spline" track, so the camera starts and stops gently and its speed
+    has no hitch at the keys.
+    """
     frames = np.linspace(start_frame, end_frame, steps)
-    angles = np.radians(np.linspace(start_degrees, end_degrees, steps))
+    progress = ease("smooth", np.linspace(0.0, 1.0, steps))
+    angles = np.radians(start_degrees + (end_degrees - start_degrees) * progress)
     center = np.asarray(center, dtype=np.float64)
     keys = tuple((float(f), center + np.array([radius * math.sin(a), height, -radius * math.cos(a)]))
                  for f, a in zip(frames, angles))
-    return CameraRig(Track(keys, "linear"), tuple(center), (0.0, 1.0, 0.0), fov)
+    return CameraRig(Track(keys, "spline"), tuple(center), (0.0, 1.0, 0.0), fov)
 
 
 def zoom(rig: CameraRig, start_fov: float, end_fov: float, start_frame: float, end_frame: float) -> CameraRig:

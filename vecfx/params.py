@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .control import EASINGS, Track
+from .control import TRACK_EASINGS, Track
 from .display import Color, ColorError
 from .errors import InputError
 
@@ -532,8 +532,8 @@ def validate_value(spec: ParamSpec, key: str, value, reach: Reach = Reach()):
     if unknown:
         raise ParamError(f"{key}.{sorted(unknown)[0]}", "unknown key in a keyframe track (use keys, easing)")
     easing = value.get("easing", "linear")
-    if not isinstance(easing, str) or easing not in EASINGS:
-        raise ParamError(f"{key}.easing", f"must be one of {', '.join(EASINGS)}, got {_short(easing)}")
+    if not isinstance(easing, str) or easing not in TRACK_EASINGS:
+        raise ParamError(f"{key}.easing", f"must be one of {', '.join(TRACK_EASINGS)}, got {_short(easing)}")
     keys = value.get("keys")
     if not isinstance(keys, list) or not 1 <= len(keys) <= MAX_KEYS:
         raise ParamError(f"{key}.keys", f"must be a list of 1 to {MAX_KEYS} [frame, value] pairs, got {_short(keys)}")

@@ -2,6 +2,6 @@
 
 from .identity import combine_ids as combine_ids
 from .random import NOISE_MAX_SLOPE, Seeds
-from .timing import EASINGS, Track, ease
+from .timing import EASINGS, TRACK_EASINGS, Track, ease
 
-__all__ = ["EASINGS", "NOISE_MAX_SLOPE", "Seeds", "Track", "ease"]
+__all__ = ["EASINGS", "NOISE_MAX_SLOPE", "TRACK_EASINGS", "Seeds", "Track", "ease"]

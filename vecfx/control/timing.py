@@ -8,6 +8,9 @@ from typing import Any
 import numpy as np
 
 EASINGS = ("linear", "smooth", "step")
+# A track may also run one cubic through all of its keys: "spline" has no single-segment
+# form, so morph controls (one segment) do not offer it.
+TRACK_EASINGS = (*EASINGS, "spline")
 
 
 def ease(name: str, u):
@@ -27,6 +30,15 @@ class Track:
     """Keys (frame, value) sorted by frame; values are numbers or equal-shape arrays.
 
     Before the first key the first value holds; after the last, the last holds.
+
+    Easings: linear, smooth and step shape each segment on its own ("smooth" eases in
+    and out of every key, so a path of many keys stops at each). "spline" runs one
+    cubic through every key with continuous speed: it eases in at the first key and out
+    at the last, stands still where two neighbouring keys are equal (a hold), and never
+    overshoots between numeric keys (monotone cubic, Fritsch–Carlson), so keyed ranges
+    hold. Points and colours take the parabola through each key and its neighbours
+    (Catmull-Rom on uneven spacing) — a camera path keyed every few frames moves
+    without a hitch at the keys.
     """
 
     keys: tuple[tuple[float, Any], ...]     # a number, a point or a Color: what the parameter holds
@@ -39,9 +51,41 @@ class Track:
         if frame >= frames[-1]:
             return self.keys[-1][1]
         index = int(np.searchsorted(frames, frame, side="right"))
+        if self.easing == "spline":
+            return self._spline(index, frame)
         (f0, v0), (f1, v1) = self.keys[index - 1], self.keys[index]
         weight = float(ease(self.easing, (frame - f0) / (f1 - f0)))
         if isinstance(v0, (int, float)) and isinstance(v1, (int, float)):
             return v0 + (v1 - v0) * weight
         a, b = np.asarray(v0, dtype=np.float64), np.asarray(v1, dtype=np.float64)
         return a + (b - a) * weight
+
+    def _spline(self, index: int, frame: float):
+        """Cubic Hermite between keys index-1 and index with `_tangent` slopes."""
+        (f0, v0), (f1, v1) = self.keys[index - 1], self.keys[index]
+        span = f1 - f0
+        u = (frame - f0) / span
+        start_slope, end_slope = self._tangent(index - 1), self._tangent(index)
+        start = np.asarray(v0, dtype=np.float64)
+        # Written from the start value so a hold (equal keys, zero slopes) is exact.
+        value = (start + (3 * u ** 2 - 2 * u ** 3) * (np.asarray(v1, dtype=np.float64) - start)
+                 + span * ((u ** 3 - 2 * u ** 2 + u) * start_slope + (u ** 3 - u ** 2) * end_slope))
+        return float(value) if np.ndim(value) == 0 else value
+
+    def _tangent(self, index: int):
+        """Slope (per frame) of the spline at key `index`: zero at the ends and at holds."""
+        if index == 0 or index == len(self.keys) - 1:
+            return 0.0
+        (f0, v0), (f1, v1), (f2, v2) = self.keys[index - 1:index + 2]
+        before, after = f1 - f0, f2 - f1
+        slope_in = (np.asarray(v1, dtype=np.float64) - np.asarray(v0, dtype=np.float64)) / before
+        slope_out = (np.asarray(v2, dtype=np.float64) - np.asarray(v1, dtype=np.float64)) / after
+        if not np.any(slope_in) or not np.any(slope_out):
+            return 0.0
+        if np.ndim(slope_in) == 0:
+            if slope_in * slope_out <= 0:      # a peak or a trough: no overshoot past it
+                return 0.0
+            # The weighted harmonic mean of the two secants (Fritsch–Carlson, as scipy's
+            # PchipInterpolator): the cubic stays between its keys.
+            return 3 * (before + after) / ((2 * after + before) / slope_in + (after + 2 * before) / slope_out)
+        return (after * slope_in + before * slope_out) / (before + after)
