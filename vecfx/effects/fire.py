@@ -3,6 +3,39 @@ joined by connections, and top flames that break off and rise; the base stays pl
 while everything above it flickers drawing after drawing and bends in the wind. Groups:
 `glow`, `body`, `top-flames`. The model, its rules and the source's names:
 docs/models.md, section fire.
+
+The numbers it uses (W = `width`, H = `height`, lengths in px):
+
+- Position skeleton: reference points spread across W less the outer half-widths, on a
+  mound MOUND = 0.17 min(H, W) high in the middle (sin(pi s)^0.8 across); jitter along the
+  guide lines 0.45 (0.35 + variation) of the mound, across them 0.22 (0.35 + variation) of
+  the spacing, both times sin(pi s), so the outermost flames never move.
+- Flames: half-widths 0.5 of the spacing share (x 0.85..1.15, middle widest, + 0.25
+  variation rnd); lengths (0.27 + 0.38 sin(pi s)^1.5) min(H, 1.6 W), x (1 + 0.55 variation
+  (0.65 slow noise + 0.35 rnd)); lean 0.22 of the guide's angle + variation (0.30 noise +
+  0.12 rnd) rad; curl 0.25..0.6 half-widths + 1.3 variation noise.
+- Types: the outermost two flames are full tongues ±1 for ever, the next two tongues or
+  hooks fixed for ever; the interior redraws every TYPE_CHANGE = 3 drawings (full tongue
+  45%, hook 40%, lobe 15% off-centre, an asymmetry digit 5..9 for 45%, open hooks 50%) and
+  is in-betweened from the former type over those 3 drawings (1/3, 2/3, all the way), tip to
+  tip; a lobe is 1.1 times longer.
+- Connections: the outer four flames' fixed for ever (1, 5, 2 or 3), the interior's drawn
+  uniformly from 1-5 and 9 with the type; a 9 draws its parts (1, 3 or 4
+  to the dip, any of 1-5 from it; the dip 0.35 wd below both ends). Type 1 is the source's
+  eq. V.3 with wd the neighbours' mean half-width, at most HUMP_REACH = 0.3 of the gap. The
+  lower end of a connection climbs its flame's side to the other end's height (at most
+  halfway up that flame).
+- Base: columns run out SKIRT = 0.8 px per px of corner height toward the neighbours'
+  reference points and down to a bottom edge bowed BASE_DEPTH = 0.045 min(W, H) below the
+  base line in the middle, with a fixed uneven swell (±26%), 0 at the end points.
+- Inner tongues: `core` (0.55) of each body flame, scaled toward (F_x, F_y / 2), tapering to
+  a point CORE_TAPER = 1.4 half-widths below its corners.
+- Top flames: 3 groups × 2 layers (half a rise apart), types 2 (detached hook), 4 (teardrop)
+  and 5 (wisp), born at the drawn tip of their group's lowest flame, rising linearly to H over
+  `rise` frames, length 0.65..1 × TOP_SIZE = 0.3 of that flame's, half-width 0.3-0.5 of the
+  length, shrinking linearly (15% noise), growing in over the first tenth, drifting 0.08 W;
+  coloured from yellow-orange at 0.35 H to orange-red at H.
+- Wind: warns above LIGHT_WIND = 0.35 rad, refuses above HARD_WIND = 0.6 rad.
 """
 
 from __future__ import annotations
@@ -22,6 +55,7 @@ from ..display import (
     Color,
     Dots,
     Group,
+    LinearGradient,
     Path,
     RadialGradient,
     Stroke,
@@ -29,7 +63,7 @@ from ..display import (
     join_subpaths,
     polyline,
 )
-from ..geometry import catmull_rom_beziers, ellipse_beziers
+from ..geometry import catmull_rom_beziers, ellipse_beziers, resample_polyline
 from ..params import (
     MAX_ITEMS,
     ParamError,
@@ -52,8 +86,15 @@ LIGHT_WIND = 0.35
 HARD_WIND = 0.6
 BODY_TYPES = (1, 2, 3)
 TOP_TYPES = (4, 5)
+TOP_FLAME_TYPES = (2, 4, 5)     # the top flames: detached hook, teardrop, wisp
+TOP_SIZE = 0.3          # a top flame's length at birth, at most this share of its reference flame's
 CONNECTION_TYPES = (1, 2, 3, 4, 5, 9)
-MOUND = 0.17            # mound height of the position skeleton, share of H
+MOUND = 0.17            # mound height of the position skeleton, share of min(H, W)
+BASE_DEPTH = 0.045      # the bottom edge's bowl, share of min(W, H)
+BASE_POINTS = 8         # points along the bottom edge under each flame and connection
+SKIRT = 0.8             # a column's foot runs out this far per unit of its corner's height
+CORE_TAPER = 1.4        # an inner tongue's bottom point lies this many half-widths below its corners
+TYPE_CHANGE = 3         # drawings between an interior flame's type redraws, in-betweened over them
 _FLAME_RADIX = 4096     # flame j of drawing d has identity d * 4096 + j
 
 
@@ -66,10 +107,12 @@ class _MatrixStream(IntEnum):
     KIND = 31             # full tongue, hook or lobe
     ASYMMETRIC = 32       # whether the type gets an asymmetry digit
     ASYMMETRY = 33        # the digit
-    SIDE = 34             # the centre flame's side
+    SIDE = 34             # the centre flame's side (per flame index)
     CONNECTION = 35
     OUTER_CONNECTION = 36  # an outer flame's connection (per flame index)
     OPEN = 37             # a hook's open prong
+    COMPOSITE_FIRST = 38  # a composite connection's two parts
+    COMPOSITE_SECOND = 39
     STRETCH_NOISE = 40    # length: slow noise (per flame index) ...
     STRETCH = 41          # ... and per drawing
     LEAN_NOISE = 42       # theta: slow noise ...
@@ -128,7 +171,8 @@ MATRIX_COLUMNS = {
     "l": record_field("number", "tongue length", low=0.0, low_open=True, units="px"),
     "w": record_field("number", "half-width", low=0.0, low_open=True, units="px"),
     "theta": record_field("number", "degrees, 90 = up; below 180", low=0.0, low_open=True),
-    "connect": record_field("integer", "connection type ±1..±5 or ±9 (flame 0's is unused)"),
+    "connect": record_field("integer", "connection type ±1..±5 or ±9, or ±9AB: a composite of A then B "
+                            "(flame 0's is unused)"),
     "open": record_field("integer", "a hook's second prong: 0 or 1", low=0, high=1),
 }
 _MATRIX_ROW = f"[{', '.join(MATRIX_COLUMNS)}]"
@@ -148,8 +192,9 @@ def _matrix_row(row, where: str, first: bool, reach) -> tuple:
         raise ValueError(f"{where}: theta must lie in (0, 180) degrees, got {row[5]!r}")
     if decode(values["type"])[0] not in BODY_TYPES + TOP_TYPES:
         raise ValueError(f"{where}: type must be ±1..±5, or ±11..±59 (second digit = asymmetry), got {row[0]!r}")
-    if not first and abs(values["connect"]) not in CONNECTION_TYPES:
-        raise ValueError(f"{where}: connect must be ±1..±5 or ±9 (flame 0's is unused), got {row[6]!r}")
+    if not first and not is_connection(values["connect"]):
+        raise ValueError(f"{where}: connect must be ±1..±5 or ±9, or ±9AB for a composite of A then B (each "
+                         f"1..5) (flame 0's is unused), got {row[6]!r}")
     return tuple(values.values())
 
 
@@ -262,18 +307,22 @@ def _wisp() -> np.ndarray:
     return np.concatenate([out, back])
 
 
-# Top types run tip → one side → bottom (4) → other side → tip (closed).
+# Top types run tip → one side → bottom (4) → other side → tip (closed); each with its spline
+# breaks and, as a top flame, its half-width as a share of its length (slim: separated tongues).
 _TOP_SHAPES = {
+    # a detached hooked tongue: the tip flicks to one side over a concave underside
+    2: (np.array([(1.0, 0.55), (0.78, 0.12), (0.52, 0.40), (0.22, 0.62), (0.0, 0.08), (0.14, -0.52),
+                  (0.45, -0.42), (0.74, 0.02), (1.0, 0.55)]), (), 0.32),
     4: (np.array([(1.0, 0.12), (0.66, 0.42), (0.30, 0.72), (0.04, 0.48), (-0.06, 0.0), (0.04, -0.48),
-                  (0.30, -0.72), (0.66, -0.42), (1.0, 0.12)]), ()),
-    5: (_wisp(), (4,)),
+                  (0.30, -0.72), (0.66, -0.42), (1.0, 0.12)]), (), 0.3),
+    5: (_wisp(), (4,), 0.5),
 }
 
 
 def _type_points(kind: int, control: float, opened: bool) -> tuple[np.ndarray, tuple]:
     """(9, 2) oblique points and spline breaks for one flame type and its asymmetry control."""
-    if kind in _TOP_SHAPES:
-        points, breaks = _TOP_SHAPES[kind]
+    if kind in TOP_TYPES:
+        points, breaks, _ = _TOP_SHAPES[kind]
         return points.copy(), breaks
     if kind == 2 and opened:
         points = _OPEN_HOOK.copy()
@@ -309,33 +358,80 @@ def _beziers(points: np.ndarray, breaks: tuple) -> np.ndarray:
     return np.concatenate([catmull_rom_beziers(points[:, a:b + 1]) for a, b in zip(cuts[:-1], cuts[1:])], axis=1)
 
 
+# Connection types 2-5 as (along the chord, across in units of wd) points; type 1 is the
+# source's construction (eq. V.3, `_hump`), type 9 a composite of two of them.
 _CONNECTIONS = {
-    1: ((0.0, 0.0), (0.22, 0.36), (0.46, 0.06), (0.62, 0.16), (0.80, 0.03), (1.0, 0.0)),
     2: ((0.0, 0.0), (0.2, -0.18), (0.4, -0.3), (0.6, -0.3), (0.8, -0.18), (1.0, 0.0)),
     3: ((0.0, 0.0), (0.24, 0.34), (0.48, 0.04), (0.72, 0.34), (0.9, 0.12), (1.0, 0.0)),
     4: ((0.0, 0.0), (0.3, 0.16), (0.5, 0.85), (0.58, 0.36), (0.78, 0.12), (1.0, 0.0)),
     5: ((0.0, 0.0), (0.2, 0.05), (0.4, 0.08), (0.6, 0.08), (0.8, 0.05), (1.0, 0.0)),
 }
 _CONNECTION_BREAKS = {4: (2,)}
+HUMP_REACH = 0.3        # type 1's wd is at most this share of the horizontal gap, so P3..P6 run forward
+_COMPOSITE = (1, 5)     # a plain 9's two parts
+
+
+def composite_parts(code: int) -> tuple[int, int] | None:
+    """The two parts of a composite connection: 9 → (1, 5), 9AB → (A, B); None for the others."""
+    magnitude = abs(int(code))
+    if magnitude == 9:
+        return _COMPOSITE
+    first, second = divmod(magnitude - 900, 10)
+    return (first, second) if 1 <= first <= 5 and 1 <= second <= 5 and magnitude < 1000 else None
+
+
+def is_connection(code: int) -> bool:
+    return abs(int(code)) in CONNECTION_TYPES or composite_parts(code) is not None
+
+
+def _on_chord(start: np.ndarray, end: np.ndarray, x: float) -> np.ndarray:
+    """The point of the chord start → end (its line) at abscissa x."""
+    run = end[0] - start[0]
+    share = (x - start[0]) / run if abs(run) > 1e-9 else 0.0
+    return np.array([x, start[1] + share * (end[1] - start[1])])
+
+
+def _hump(start: np.ndarray, end: np.ndarray, scale: float, lft: int) -> np.ndarray:
+    """Connection type 1 by the source's construction (eq. V.3), led from the start (lft = +1) or
+    the end (lft = -1): P3 = P1 + lft wd along x; P2 the midpoint of P1-P3 raised 0.5 wd;
+    P4 = P3 + 0.2 (P6 - P3) + lft 0.2 wd and P5 = P3 + 0.5 (P6 - P3) - lft 0.3 wd along x, on the
+    chord; wd the neighbours' mean half-width, at most HUMP_REACH of the gap (0 if they overlap)."""
+    first, last = (start, end) if lft > 0 else (end, start)
+    gap = lft * (last[0] - first[0])
+    wd = min(scale, HUMP_REACH * max(gap, 0.0))
+    p3 = _on_chord(first, last, first[0] + lft * wd)
+    p2 = 0.5 * (first + p3) + np.array([0.0, 0.5 * wd])
+    p4 = _on_chord(first, last, p3[0] + 0.2 * (last[0] - p3[0]) + lft * 0.2 * wd)
+    p5 = _on_chord(first, last, p3[0] + 0.5 * (last[0] - p3[0]) - lft * 0.3 * wd)
+    points = np.stack([first, p2, p3, p4, p5, last])
+    return points if lft > 0 else points[::-1]
 
 
 def connection_points(kind: int, start, end, scale: float = 0.0) -> tuple[np.ndarray, tuple]:
     """Control points (local, y up) of a connection from `start` (P1) to `end` (P6); kind signed.
 
-    Heights are in units of wd = max(chord length, `scale`) (the neighbours' mean half-width),
-    so a connection between nearly touching flames still shows its shape. They are lifted
-    away from the base centre (up in the middle of the fire, outward on its steep flanks,
-    where "up" would push into the body).
+    Type 1 is the source's hump (`_hump`). For the others heights are in units of
+    wd = max(chord length, `scale`) (the neighbours' mean half-width), so a connection between
+    nearly touching flames still shows its shape; they are lifted away from the base centre (up
+    in the middle of the fire, outward on its steep flanks, where "up" would push into the body).
+    A composite (9 or 9AB) dips below both ends and runs part A to the dip and part B from it
+    (mirrored, B then A, for a negative code).
     """
     start, end = np.asarray(start, float), np.asarray(end, float)
     chord = end - start
     length = float(np.linalg.norm(chord))
     unit = max(length, scale, 1e-6)
-    if abs(kind) == 9:
+    lft = 1 if kind > 0 else -1
+    parts = composite_parts(kind)
+    if parts is not None:
         dip = np.array([0.5 * (start[0] + end[0]), max(min(start[1], end[1]) - 0.35 * unit, 0.0)])
-        first, _ = connection_points(1 if kind > 0 else -1, start, dip, scale)
-        second, _ = connection_points(5, dip, end, scale)
-        return np.concatenate([first, second[1:]]), (5,)
+        first_kind, second_kind = parts if lft > 0 else parts[::-1]
+        first, first_breaks = connection_points(lft * first_kind, start, dip, scale)
+        second, second_breaks = connection_points(lft * second_kind, dip, end, scale)
+        return (np.concatenate([first, second[1:]]),
+                tuple(first_breaks) + (5,) + tuple(5 + b for b in second_breaks))
+    if abs(kind) == 1:
+        return _hump(start, end, scale, lft), ()
     local = np.array(_CONNECTIONS[abs(kind)])
     breaks = _CONNECTION_BREAKS.get(abs(kind), ())
     if kind < 0:
@@ -377,11 +473,17 @@ def half_widths(count: int, width: float) -> np.ndarray:
     return share * width / (count - 1 + 2 * share) * (0.85 + 0.3 * middle)
 
 
+def mound_height(lay: Layout) -> float:
+    """The mound's height in the middle: a narrow fire (a torch) keeps it in proportion to its
+    width, so its side flames are not left standing apart at the foot of a tall step."""
+    return MOUND * min(lay.height, lay.width)
+
+
 def _mound(count: int, lay: Layout, widths: np.ndarray) -> np.ndarray:
     """Undisturbed reference points (N, 2): u spread over the base, v on the mound."""
     s = _spread(count)
     u = (lay.width / 2 - widths) * (2 * s - 1)
-    v = MOUND * lay.height * np.sin(np.pi * s) ** 0.8
+    v = mound_height(lay) * np.sin(np.pi * s) ** 0.8
     return np.stack([u, v], -1)
 
 
@@ -395,14 +497,6 @@ def _nominal_lengths(count: int, lay: Layout) -> np.ndarray:
 def _lean(points: np.ndarray) -> np.ndarray:
     """Tongue angle from the fan guide: outer flames lean out a little."""
     return np.pi / 2 + 0.22 * (np.arctan2(points[:, 1], points[:, 0]) - np.pi / 2)
-
-
-def nominal_tips(params: FireParams, lay: Layout) -> tuple[np.ndarray, np.ndarray]:
-    """(references, tips) of the generated body without any jitter."""
-    references = _mound(params.flames, lay, half_widths(params.flames, lay.width))
-    theta = _lean(references)
-    tips = references + _nominal_lengths(params.flames, lay)[:, None] * np.stack([np.cos(theta), np.sin(theta)], -1)
-    return references, tips
 
 
 def position_skeleton(params: FireParams, lay: Layout, seeds: Seeds, frame: float,
@@ -422,7 +516,7 @@ def position_skeleton(params: FireParams, lay: Layout, seeds: Seeds, frame: floa
         along, across = seeds.rnd(ids, _PositionStream.ALONG), seeds.rnd(ids, _PositionStream.ACROSS)
     amount = 0.35 + params.variation
     guide = np.arctan2(v, u)
-    radial = envelope * along * amount * 0.45 * MOUND * lay.height
+    radial = envelope * along * amount * 0.45 * mound_height(lay)
     tangential = envelope * across * amount * 0.22 * spacing
     u = u + radial * np.cos(guide) - tangential * np.sin(guide)
     v = np.maximum(v + radial * np.sin(guide) + tangential * np.cos(guide), 0.0)
@@ -459,18 +553,61 @@ class Matrix:
     connect: np.ndarray
     opened: np.ndarray
     curl: np.ndarray      # tip swing toward the outer side, in half-widths (not in the source's MP: 0 if authored)
+    former: np.ndarray    # the type code being left, and its open flag (the codes themselves if authored) ...
+    former_opened: np.ndarray
+    change: np.ndarray    # ... and how far the in-between has come to `codes`: 1 = all the way
 
 
 def authored_matrix(params: FireParams, index: int) -> Matrix:
     assert params.matrix is not None, "only for an authored matrix"
     rows = np.array(params.matrix[index % len(params.matrix)], dtype=np.float64)
     return Matrix(rows[:, 0].astype(np.int64), rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 4],
-                  np.radians(rows[:, 5]), rows[:, 6].astype(np.int64), rows[:, 7].astype(bool), np.zeros(len(rows)))
+                  np.radians(rows[:, 5]), rows[:, 6].astype(np.int64), rows[:, 7].astype(bool), np.zeros(len(rows)),
+                  rows[:, 0].astype(np.int64), rows[:, 7].astype(bool), np.ones(len(rows)))
+
+
+def _kinds(codes: np.ndarray) -> np.ndarray:
+    """The type (1-5) of each flame code."""
+    return np.array([decode(code)[0] for code in codes])
 
 
 def _outer(count: int) -> np.ndarray:
     j = np.arange(count)
     return (j < 2) | (j >= count - 2)
+
+
+def _shape_choice(seeds: Seeds, shape_ids: np.ndarray, left: np.ndarray, connect_side: np.ndarray):
+    """Type codes, open flags and connection codes of the flames for one set of shape identities.
+
+    The outermost two flames are full tongues (±1) for ever, their neighbours tongues or hooks;
+    the interior draws full tongue 45%, hook 40%, short lobe 15% (lobes only off-centre)."""
+    count = len(shape_ids)
+    j = np.arange(count)
+    s = _spread(count)
+    outer = _outer(count)
+    outermost = j % (count - 1) == 0
+    pick = np.searchsorted(np.cumsum([0.45, 0.4, 0.15]), seeds.uniform(shape_ids, _MatrixStream.KIND), side="right")
+    kinds = np.where(outermost, 1, np.array(BODY_TYPES)[np.minimum(pick, 2)])
+    kinds = np.where((kinds == 3) & (np.abs(2 * s - 1) < 0.4), 1, kinds)      # lobes stay on the flanks
+    kinds = np.where(outer & (kinds == 3), 2, kinds)
+    digits = np.where(~outermost & (seeds.uniform(shape_ids, _MatrixStream.ASYMMETRIC) < 0.45),
+                      (5 + 5 * seeds.uniform(shape_ids, _MatrixStream.ASYMMETRY)).astype(int), 0)
+    centre = np.abs(2 * s - 1) < 1e-9
+    # The centre flame's side is drawn once: an in-between from one mirror image to the other
+    # would squeeze it through a needle.
+    side = np.where(left, 1, np.where(centre & (seeds.uniform(j, _MatrixStream.SIDE) < 0.5), 1, -1))
+    codes = side * np.where(digits > 0, 10 * kinds + digits, kinds)
+    connect_draws = seeds.uniform(shape_ids, _MatrixStream.CONNECTION)
+    connect_kind = np.array(CONNECTION_TYPES)[(connect_draws * len(CONNECTION_TYPES)).astype(int)]
+    outer_kind = np.array([1, 5, 2, 3])[(seeds.uniform(j, _MatrixStream.OUTER_CONNECTION) * 4).astype(int)]
+    connect_kind = np.where(outer, outer_kind, connect_kind)
+    # A composite draws its two parts: a hump, scallop or small tongue down to the dip, then any
+    # of the five up from it.
+    first = np.array([1, 3, 4])[(seeds.uniform(shape_ids, _MatrixStream.COMPOSITE_FIRST) * 3).astype(int)]
+    second = 1 + (seeds.uniform(shape_ids, _MatrixStream.COMPOSITE_SECOND) * 5).astype(int)
+    connect_kind = np.where(connect_kind == 9, 900 + 10 * first + second, connect_kind)
+    opened = (kinds == 2) & (seeds.uniform(shape_ids, _MatrixStream.OPEN) < 0.5)
+    return codes.astype(np.int64), opened, (connect_kind * connect_side).astype(np.int64)
 
 
 def generated_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Matrix:
@@ -483,25 +620,20 @@ def generated_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) 
     outer = _outer(count)
     widths = half_widths(count, lay.width) * (1 + 0.25 * params.variation * seeds.rnd(ids, _MatrixStream.WIDTH))
     points = position_skeleton(params, lay, seeds.child("positions"), index, widths)
-    # Type, asymmetry, open flag and connection: outer flames from their identity, others every few drawings.
-    epoch = np.floor((drawing + 3 * seeds.uniform(j, _MatrixStream.EPOCH)) / 3).astype(np.int64)
-    shape_ids = np.where(outer, j, combine_ids(epoch + 1, j, _FLAME_RADIX))
-    # Interior: mostly full and hooked tongues, now and then a short lobe.
-    pick = np.searchsorted(np.cumsum([0.45, 0.4, 0.15]), seeds.uniform(shape_ids, _MatrixStream.KIND), side="right")
-    kinds = np.where(j % (count - 1) == 0, 3, np.array(BODY_TYPES)[np.minimum(pick, 2)])
-    kinds = np.where((kinds == 3) & (np.abs(2 * s - 1) < 0.4), 1, kinds)      # lobes stay on the flanks
-    kinds = np.where(outer & (j % (count - 1) != 0) & (kinds == 3), 2, kinds)
-    digits = np.where(seeds.uniform(shape_ids, _MatrixStream.ASYMMETRIC) < 0.45,
-                      (5 + 5 * seeds.uniform(shape_ids, _MatrixStream.ASYMMETRY)).astype(int), 0)
-    centre = np.abs(2 * s - 1) < 1e-9
-    side = np.where(points[:, 0] < 0, 1, np.where(centre & (seeds.uniform(shape_ids, _MatrixStream.SIDE) < 0.5), 1, -1))
-    codes = side * np.where(digits > 0, 10 * kinds + digits, kinds)
-    connect_draws = seeds.uniform(shape_ids, _MatrixStream.CONNECTION)
-    connect_kind = np.array(CONNECTION_TYPES)[(connect_draws * len(CONNECTION_TYPES)).astype(int)]
-    outer_kind = np.array([1, 5, 2, 3])[(seeds.uniform(j, _MatrixStream.OUTER_CONNECTION) * 4).astype(int)]
-    connect_kind = np.where(outer, outer_kind, connect_kind)
-    connect = connect_kind * np.where(points[:, 0] - widths < 0, 1, -1)
-    opened = (kinds == 2) & (seeds.uniform(shape_ids, _MatrixStream.OPEN) < 0.5)
+    # Type, asymmetry, open flag and connection: outer flames from their identity, the others
+    # redrawn every TYPE_CHANGE drawings; the shape is in-betweened from the former type to the
+    # new one over those drawings, so a change never jumps.
+    clock = (drawing + TYPE_CHANGE * seeds.uniform(j, _MatrixStream.EPOCH)) / TYPE_CHANGE
+    epoch = np.floor(clock).astype(np.int64)
+    change = (np.floor((clock - epoch) * TYPE_CHANGE) + 1) / TYPE_CHANGE
+    # Sides from the flame's place in the fan, not its jittered position, so a flame near the
+    # middle does not flip its mirror image from one drawing to the next.
+    left, connect_side = 2 * s - 1 < -1e-9, np.where(s <= 0.5, 1, -1)
+    codes, opened, connect = _shape_choice(seeds, np.where(outer, j, combine_ids(epoch + 1, j, _FLAME_RADIX)),
+                                           left, connect_side)
+    former, former_opened, _ = _shape_choice(seeds, np.where(outer, j, combine_ids(epoch, j, _FLAME_RADIX)),
+                                             left, connect_side)
+    change = np.where(outer, 1.0, change)
     # Sizes: l + rnd(l) per drawing plus slow noise; the middle flames are the tallest.
     drawing_time = drawing / 3.0
     middle = np.sin(np.pi * s)
@@ -509,13 +641,14 @@ def generated_matrix(params: FireParams, lay: Layout, seeds: Seeds, index: int) 
     stretch = (0.65 * seeds.noise(j, drawing_time, _MatrixStream.STRETCH_NOISE)
                + 0.35 * seeds.rnd(ids, _MatrixStream.STRETCH))
     length = _nominal_lengths(count, lay) * (1 + 0.55 * amount * stretch)
-    length = np.where(kinds == 3, length * 1.1, length)
+    lobe = (1 - change) * (_kinds(former) == 3) + change * (_kinds(codes) == 3)
+    length = length * (1 + 0.1 * lobe)
     theta = _lean(points) + amount * (0.30 * seeds.noise(j, drawing_time, _MatrixStream.LEAN_NOISE)
                                       + 0.12 * seeds.rnd(ids, _MatrixStream.LEAN))
     # Curl: tongues bend like licks of flame, more on the flanks, changing slowly over drawings.
     curl = (0.25 + 0.35 * (1 - middle)) + amount * 1.3 * seeds.noise(j, drawing_time, _MatrixStream.CURL)
-    return Matrix(codes.astype(np.int64), points[:, 0], points[:, 1], length, widths, theta,
-                  connect.astype(np.int64), opened, curl)
+    return Matrix(codes, points[:, 0], points[:, 1], length, widths, theta, connect, opened, curl,
+                  former, former_opened, change)
 
 
 # --- geometry ------------------------------------------------------------------------------
@@ -545,6 +678,33 @@ class FlameShapes:
     body: np.ndarray            # (N,) True for body types 1-3 (closed down to the base line)
     tips: np.ndarray            # (N, 2) triangle tops
     references: np.ndarray      # (N, 2)
+    width: np.ndarray           # (N,) half-widths
+
+
+def _oblique(code: int, opened: bool, curl: float) -> tuple[np.ndarray, tuple]:
+    """(9, 2) points of one flame in its triangle's frame, b in half-widths toward +x, and its
+    spline breaks; the curl swings the tip toward the outer side."""
+    kind, control, sign = decode(code)
+    points, breaks = _type_points(kind, control, opened)
+    points[:, 1] += curl * points[:, 0] ** 2
+    points[:, 1] *= -sign
+    return points, breaks
+
+
+def _matched(*shapes: tuple) -> list[tuple[np.ndarray, tuple]]:
+    """(points, breaks) of shapes given as (points, breaks, open hook?), with their tips on the
+    same index: beside an open hook (main tip 6), a shape with its tip at 4 is resampled along its
+    sides to put the tip at 6 too, so an in-between runs tip to tip, not tip to notch."""
+    if len({opened for *_, opened in shapes}) == 1:
+        return [(points, breaks) for points, breaks, _ in shapes]
+    tip = 6
+    result = []
+    for points, breaks, opened in shapes:
+        if not opened:
+            points = np.concatenate([resample_polyline(points[:5], tip + 1), resample_polyline(points[4:], 9 - tip)[1:]])
+            breaks = tuple(tip if b == 4 else b for b in breaks)
+        result.append((points, breaks))
+    return result
 
 
 def flame_shapes(matrix: Matrix) -> FlameShapes:
@@ -552,19 +712,25 @@ def flame_shapes(matrix: Matrix) -> FlameShapes:
     references = np.stack([matrix.x, matrix.y], -1)
     tips = references + matrix.length[:, None] * np.stack([np.cos(matrix.theta), np.sin(matrix.theta)], -1)
     oblique = np.empty((count, 9, 2))
-    breaks, body = [], np.zeros(count, dtype=bool)
+    breaks = []
     for j, code in enumerate(matrix.codes):
-        kind, control, sign = decode(code)
-        oblique[j], flame_breaks = _type_points(kind, control, bool(matrix.opened[j]))
-        oblique[j, :, 1] += matrix.curl[j] * oblique[j, :, 0] ** 2
+        oblique[j], flame_breaks = _oblique(code, bool(matrix.opened[j]), matrix.curl[j])
+        if matrix.change[j] < 1:
+            # An in-between from the former type: the control points move a share of the way in
+            # the triangle's frame, tip to tip, and the corners of both types stay sharp.
+            former, former_breaks = _oblique(matrix.former[j], bool(matrix.former_opened[j]), matrix.curl[j])
+            (former, former_breaks), (current, flame_breaks) = _matched(
+                (former, former_breaks, bool(matrix.former_opened[j]) and decode(matrix.former[j])[0] == 2),
+                (oblique[j], flame_breaks, bool(matrix.opened[j]) and decode(code)[0] == 2))
+            oblique[j] = former + matrix.change[j] * (current - former)
+            flame_breaks = tuple(sorted(set(flame_breaks) | set(former_breaks)))
         breaks.append(flame_breaks)
-        body[j] = kind in BODY_TYPES
-    sides = np.where(matrix.codes > 0, -1.0, 1.0)
+    body = np.isin(_kinds(matrix.codes), BODY_TYPES)
     axis = tips - references
     points = (references[:, None, :] + oblique[..., :1] * axis[:, None, :]
-              + (oblique[..., 1] * matrix.width[:, None] * sides[:, None])[..., None] * np.array([1.0, 0.0]))
+              + (oblique[..., 1] * matrix.width[:, None])[..., None] * np.array([1.0, 0.0]))
     points[..., 1] = np.maximum(points[..., 1], 0.0)
-    return FlameShapes(points, breaks, body, tips, references)
+    return FlameShapes(points, breaks, body, tips, references, matrix.width)
 
 
 def _to_screen(points, lay: Layout) -> np.ndarray:
@@ -572,9 +738,42 @@ def _to_screen(points, lay: Layout) -> np.ndarray:
     return np.stack([lay.base[0] + points[..., 0], lay.base[1] - points[..., 1]], -1)
 
 
-def _outline_paths(points: np.ndarray, breaks_list: list, closed_bottom: np.ndarray, delta: float,
+def base_line(u, lay: Layout) -> np.ndarray:
+    """Height v (<= 0) of the fire's bottom edge at u: a shallow bowl, BASE_DEPTH min(W, H) deep in
+    the middle, with a slow irregular swell as a brush would leave it; 0 at the base's end points,
+    and the same in every drawing, so the base never slides or boils."""
+    x = np.clip(2 * np.asarray(u, dtype=np.float64) / lay.width, -1.0, 1.0)
+    swell = 1 + 0.16 * np.sin(2.6 * np.pi * x + 0.7) + 0.1 * np.sin(5.3 * np.pi * x + 2.1)
+    return -BASE_DEPTH * min(lay.width, lay.height) * np.sqrt(1 - x * x) * swell
+
+
+def _along_base(left, right, lay: Layout) -> np.ndarray:
+    """(B, BASE_POINTS, 2) local points along the bottom edge from u = `left` to `right`, per row."""
+    u = np.linspace(np.asarray(left, dtype=np.float64), np.asarray(right, dtype=np.float64), BASE_POINTS, axis=-1)
+    return np.stack([u, base_line(u, lay)], -1)
+
+
+def skirts(shapes: FlameShapes, lay: Layout) -> np.ndarray:
+    """(N, 2) u where each flame's column meets the bottom edge, under its corners 0 and 8.
+
+    A flame high on the mound does not stand on a straight column: its sides run down and out
+    (SKIRT u per unit of height) toward its neighbours' reference points, so the body below the
+    tongues reads as one mass and no gap between flames reaches down to the base.
+    """
+    corners = shapes.points[:, [0, 8]]
+    refs = shapes.references[:, 0]
+    left_limit = np.r_[-lay.width / 2, refs[:-1]]
+    right_limit = np.r_[refs[1:], lay.width / 2]
+    leftward = corners[..., 0] <= refs[:, None]
+    reach = np.where(leftward, corners[..., 0] - left_limit[:, None], right_limit[:, None] - corners[..., 0])
+    spread = np.minimum(SKIRT * corners[..., 1], np.maximum(reach, 0.0))
+    return corners[..., 0] + np.where(leftward, -spread, spread)
+
+
+def _outline_paths(points: np.ndarray, breaks_list: list, feet: np.ndarray | None, delta: float,
                    lay: Layout) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(vertices, codes) per flame: splines through bent control points, body flames closed to the base."""
+    """(vertices, codes) per flame: splines through bent control points; with `feet` ((N, 2) u of
+    corners 0 and 8 on the bottom edge, NaN for a flame left open) closed down along the edge."""
     bent = bend(points, delta, lay.height)
     groups: dict[tuple, list[int]] = {}
     for j, breaks in enumerate(breaks_list):
@@ -585,13 +784,49 @@ def _outline_paths(points: np.ndarray, breaks_list: list, closed_bottom: np.ndar
     count = len(points)
     segments = beziers[:, :, 1:].reshape(count, -1, 2)
     starts = beziers[:, :1, 0]
-    feet = _to_screen(np.stack([points[:, [8, 0], 0], np.zeros((count, 2))], -1), lay)
-    closed = np.concatenate([starts, segments, feet, starts], axis=1)
-    opened = np.concatenate([starts, segments, starts], axis=1)
     cubics = np.full(segments.shape[1], CUBIC)
-    closed_codes = np.r_[MOVE, cubics, LINE, LINE, CLOSE].astype(np.uint8)
+    opened = np.concatenate([starts, segments, starts], axis=1)
     open_codes = np.r_[MOVE, cubics, CLOSE].astype(np.uint8)
-    return [(closed[j], closed_codes) if closed_bottom[j] else (opened[j], open_codes) for j in range(count)]
+    if feet is None:
+        return [(opened[j], open_codes) for j in range(count)]
+    closing = _to_screen(_along_base(np.nan_to_num(feet[:, 1]), np.nan_to_num(feet[:, 0]), lay), lay)
+    closed = np.concatenate([starts, segments, closing, starts], axis=1)
+    closed_codes = np.r_[MOVE, cubics, np.full(BASE_POINTS, LINE), CLOSE].astype(np.uint8)
+    return [(opened[j], open_codes) if np.isnan(feet[j, 0]) else (closed[j], closed_codes) for j in range(count)]
+
+
+def _up_the_side(side: np.ndarray, height: float, inward: float) -> np.ndarray:
+    """The point at `height` on a flame side's control polygon `side` (corner first, going up),
+    moved `inward` toward the flame so that it lies under the spline drawn through them."""
+    above = np.flatnonzero(side[:, 1] >= height)
+    if len(above) == 0 or above[0] == 0:
+        return side[0]
+    low, high = side[above[0] - 1], side[above[0]]
+    share = (height - low[1]) / max(high[1] - low[1], 1e-9)
+    return np.array([low[0] + share * (high[0] - low[0]) + inward, height])
+
+
+def _facing_side(points: np.ndarray, rightward: bool) -> np.ndarray:
+    """A flame's right (or left) side as control points from its corner up to its tip."""
+    return points[8:3:-1] if (points[8, 0] > points[0, 0]) == rightward else points[:5]
+
+
+def _connection_ends(shapes: FlameShapes, j: int) -> tuple[np.ndarray, np.ndarray]:
+    """P1 and P6 of connection j: flame j-1's right corner and flame j's left corner, the lower
+    of them raised up its flame's side to the other's height (at most halfway up that flame),
+    so the gap between a flame standing on the base and one on the mound is bridged above the
+    base line instead of opening down to it."""
+    corners = (shapes.references[j - 1] + [shapes.width[j - 1], 0.0], shapes.references[j] - [shapes.width[j], 0.0])
+    if not (shapes.body[j - 1] and shapes.body[j]):        # a closed top-type flame has no sides to climb
+        return corners
+    sides = (_facing_side(shapes.points[j - 1], True), _facing_side(shapes.points[j], False))
+    level = max(side[0, 1] for side in sides)
+    ends = []
+    for side, flame, inward in zip(sides, (j - 1, j), (-1.0, 1.0)):
+        height = max(side[0, 1], min(level, 0.5 * side[:, 1].max()))
+        nudge = inward * 0.25 * abs(side[0, 0] - shapes.references[flame, 0])
+        ends.append(_up_the_side(side, height, nudge))
+    return ends[0], ends[1]
 
 
 def _connection_paths(shapes: FlameShapes, matrix: Matrix, delta: float, lay: Layout):
@@ -599,15 +834,18 @@ def _connection_paths(shapes: FlameShapes, matrix: Matrix, delta: float, lay: La
     refs = shapes.references
     pieces = []
     for j in range(1, len(matrix.codes)):
-        start = refs[j - 1] + np.array([matrix.width[j - 1], 0.0])
-        end = refs[j] - np.array([matrix.width[j], 0.0])
+        start, end = _connection_ends(shapes, j)
         scale = 0.5 * (matrix.width[j - 1] + matrix.width[j])
         control, breaks = connection_points(int(matrix.connect[j]), start, end, scale)
-        # Under-lay: from P6 along flame j's base to its reference, down, across, up under flame j-1.
-        # (Only under body flames: a closed top-type flame has no column to hide it.)
+        # Under-lay: from P6 along flame j's base to its reference, down, back along the bottom edge
+        # and up under flame j-1. (Only under body flames: a closed top-type flame has no column to
+        # hide it.)
         right = refs[j][0] if shapes.body[j] else end[0]
         left = refs[j - 1][0] if shapes.body[j - 1] else start[0]
-        under = np.array([[right, end[1]], [right, 0.0], [left, 0.0], [left, start[1]]])
+        floor = _along_base(right, left, lay)
+        if not (shapes.body[j - 1] and shapes.body[j]):     # no column beside it reaches the bowl
+            floor[:, 1] = 0.0
+        under = np.concatenate([[[right, end[1]]], floor, [[left, start[1]]]])
         pieces.append((j, control, under, breaks))
     # Connections of one shape (point count and corners) are bent and splined together.
     groups: dict[tuple, list] = {}
@@ -620,7 +858,7 @@ def _connection_paths(shapes: FlameShapes, matrix: Matrix, delta: float, lay: La
         beziers = _beziers(screen[:, :size], breaks)
         segments = beziers[:, :, 1:].reshape(len(members), -1, 2)
         vertices = np.concatenate([screen[:, :1], segments, screen[:, size:], screen[:, :1]], axis=1)
-        codes = np.r_[MOVE, np.full(segments.shape[1], CUBIC), np.full(4, LINE), CLOSE].astype(np.uint8)
+        codes = np.r_[MOVE, np.full(segments.shape[1], CUBIC), np.full(BASE_POINTS + 2, LINE), CLOSE].astype(np.uint8)
         for row, (j, control, _, _) in enumerate(members):
             result[j] = (f"connection-{j}", vertices[row], codes, control)
     return [result[j] for j in sorted(result)]
@@ -638,10 +876,19 @@ def _paint(palette: str, lay: Layout, delta: float) -> tuple[RadialGradient, Rad
 
 
 def _core_points(shapes: FlameShapes, scale: float) -> np.ndarray:
-    """Each flame's inner tongue: its control points scaled toward the middle of its base."""
+    """Each flame's inner tongue: its control points scaled toward the middle of its base, the two
+    corners drawn together into one point below them, so the tongue tapers at both ends (a lick
+    of hotter flame, not a cut stick)."""
     anchor = shapes.references.copy()
     anchor[:, 1] *= 0.5
-    return anchor[:, None, :] + scale * (shapes.points - anchor[:, None, :])
+    points = anchor[:, None, :] + scale * (shapes.points - anchor[:, None, :])
+    corners = points[:, [0, 8]]
+    bottom = corners.mean(axis=1)
+    bottom[:, 1] -= CORE_TAPER * 0.5 * np.linalg.norm(corners[:, 0] - corners[:, 1], axis=-1)
+    points[:, 0] = points[:, 8] = bottom
+    # A flame standing on the base line lifts its inner tongue so the point stays above it.
+    points[..., 1] += np.maximum(-bottom[:, 1], 0.0)[:, None]
+    return points
 
 
 def _drawing_order(count: int) -> np.ndarray:
@@ -652,11 +899,12 @@ def _drawing_order(count: int) -> np.ndarray:
 
 def _body_group(params: FireParams, matrix: Matrix, shapes: FlameShapes, delta: float, lay: Layout, paints):
     body_paint, inner_paint = paints
+    feet = np.where(shapes.body[:, None], skirts(shapes, lay), np.nan)
     connections = [Path(name, vertices, codes, body_paint)
                    for name, vertices, codes, _ in _connection_paths(shapes, matrix, delta, lay)]
-    outlines = _outline_paths(shapes.points, shapes.breaks, shapes.body, delta, lay)
-    cores = (_outline_paths(_core_points(shapes, params.core), shapes.breaks, np.zeros(len(outlines), bool), delta,
-                            lay) if params.core > 0 else None)
+    outlines = _outline_paths(shapes.points, shapes.breaks, feet, delta, lay)
+    cores = (_outline_paths(_core_points(shapes, params.core), shapes.breaks, None, delta, lay)
+             if params.core > 0 else None)
     flames = []
     for j in _drawing_order(len(outlines)):
         children = [Path("outline", *outlines[int(j)], body_paint)]
@@ -678,58 +926,64 @@ class TopFlames:
 def top_flames(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> TopFlames:
     """Three groups × two layers of detached flames rising linearly to H while shrinking.
 
-    Each top flame takes its reference (the lowest tip of its group) once, at the frame it
-    is born in, so its rise is linear from there whatever the body does later: from the
-    authored matrix at that frame, or for a generated fire from the nominal (unjittered)
-    skeleton, which the body flickers around.
+    Each top flame takes its reference once, at the frame it is born in, from the body drawn
+    then (authored, or generated with all its jitter): the drawn tip of its group's lowest
+    flame, so it leaves a tongue the eye has just seen; from there its rise is linear whatever
+    the body does later. It is a separated tongue tip, TOP_SIZE of that flame's length at most.
+    `seeds` is the fire's node: the top flames draw on its `top` child.
     """
+    top_seeds = seeds.child("top")
     drawing_time = (index // params.hold) * params.hold
     # The six flames (group, layer) drawn at once: each draw is keyed by identity, so the
     # batch draws exactly what one call per flame would.
     group, layer = np.repeat(np.arange(3), 2), np.tile(np.arange(2), 3)
-    offset = 0.5 * layer + seeds.uniform(group, _TopStream.CLOCK)
+    offset = 0.5 * layer + top_seeds.uniform(group, _TopStream.CLOCK)
     clock = drawing_time / params.rise + offset
     number = np.floor(clock).astype(np.int64)
     phase = clock - number
     born = np.maximum(0, np.round((number - offset) * params.rise).astype(np.int64))
     starts, reference_lengths = np.empty((6, 2)), np.empty(6)
     for moment in np.unique(born):
-        references, tips = _references_at(params, lay, int(moment))
+        matrix = frame_matrix(params, lay, seeds, int(moment))
+        points = flame_shapes(matrix).points
+        tips = points[np.arange(len(points)), np.argmax(points[..., 1], axis=1)]
         thirds = np.array_split(np.arange(len(tips)), 3)
         for k in np.flatnonzero(born == moment):
             members = thirds[group[k]]
             lowest = members[np.argmin(tips[members, 1])]
             starts[k] = tips[lowest]
-            reference_lengths[k] = np.linalg.norm(tips[lowest] - references[lowest])
+            reference_lengths[k] = matrix.length[lowest]
     identity = combine_ids(combine_ids(number, group, 3), layer, 2)
-    kinds = np.array(TOP_TYPES)[(seeds.uniform(identity, _TopStream.KIND) * 2).astype(np.int64)]
+    kinds = np.array(TOP_FLAME_TYPES)[(top_seeds.uniform(identity, _TopStream.KIND) * 3).astype(np.int64)]
     # Shrinks linearly (with noise) as it rises; grows in over the first tenth so it never pops.
     shrink = (np.minimum(1.0, phase / 0.1) * (1 - phase)
-              * (1 + 0.15 * seeds.noise(identity, phase * 3, _TopStream.SHRINK)))
-    length = shrink * reference_lengths * seeds.uniform(identity, _TopStream.LENGTH, 0.35, 0.55)
-    half = length * np.where(kinds == 4, 0.42, 0.5)
-    sway = lay.width * 0.08 * (seeds.rnd(identity, _TopStream.SWAY)
-                               + 0.5 * seeds.noise(identity, phase * 2, _TopStream.SWAY_NOISE))
+              * (1 + 0.15 * top_seeds.noise(identity, phase * 3, _TopStream.SHRINK)))
+    length = shrink * reference_lengths * top_seeds.uniform(identity, _TopStream.LENGTH, 0.65 * TOP_SIZE, TOP_SIZE)
+    half = length * np.array([_TOP_SHAPES[int(kind)][2] for kind in kinds])
+    sway = lay.width * 0.08 * (top_seeds.rnd(identity, _TopStream.SWAY)
+                               + 0.5 * top_seeds.noise(identity, phase * 2, _TopStream.SWAY_NOISE))
     centres = np.stack([starts[:, 0] + sway * phase, starts[:, 1] + (lay.height - starts[:, 1]) * phase], axis=-1)
-    lean = np.pi / 2 + 0.35 * seeds.rnd(identity, _TopStream.LEAN)
-    oblique = np.stack([_type_points(int(kind), 1.0, False)[0] for kind in kinds])
+    lean = np.pi / 2 + 0.35 * top_seeds.rnd(identity, _TopStream.LEAN)
+    oblique = np.stack([_TOP_SHAPES[int(kind)][0] for kind in kinds])
     axis = length[:, None] * np.stack([np.cos(lean), np.sin(lean)], axis=-1)
-    side = np.where(seeds.uniform(identity, _TopStream.SIDE) < 0.5, 1.0, -1.0)
+    side = np.where(top_seeds.uniform(identity, _TopStream.SIDE) < 0.5, 1.0, -1.0)
     points = (centres[:, None, :] + oblique[..., :1] * axis[:, None, :]
               + (oblique[..., 1:] * half[:, None, None] * side[:, None, None]) * np.array([1.0, 0.0]))
     return TopFlames(identity, points, kinds, phase, centres)
 
 
-def _references_at(params: FireParams, lay: Layout, frame: int) -> tuple[np.ndarray, np.ndarray]:
-    if params.matrix is None:
-        return nominal_tips(params, lay)
-    shapes = flame_shapes(authored_matrix(params, frame))
-    return shapes.references, shapes.tips
+def _top_paint(palette: str, lay: Layout) -> LinearGradient:
+    """The top flames' colours: the body's light-to-mid ones, yellow-orange where they leave the
+    tongues, cooling to orange-red (never the body's deep edge colour) as they near H."""
+    _, yellow, orange, red, _, _ = (Color.parse(c) for c in PALETTES[palette])
+    low, high = _to_screen([[0.0, 0.35 * lay.height], [0.0, lay.height]], lay)
+    return LinearGradient(tuple(low), tuple(high), ((0.0, yellow.mix(orange, 0.35)), (0.5, orange),
+                                                     (1.0, orange.mix(red, 0.4))))
 
 
 def _top_group(tops: TopFlames, delta: float, lay: Layout, paint) -> Group:
     breaks = [_TOP_SHAPES[int(kind)][1] for kind in tops.kinds]
-    outlines = _outline_paths(tops.points, breaks, np.zeros(len(tops.ids), bool), delta, lay)
+    outlines = _outline_paths(tops.points, breaks, None, delta, lay)
     visible = tops.progress < 0.999
     return Group("top-flames", tuple(Path(f"top-flame-{identity}", *outline, paint)
                                      for identity, outline, shown in zip(tops.ids, outlines, visible) if shown))
@@ -794,7 +1048,7 @@ def draw(params: FireParams, ctx: FrameContext) -> list[Group]:
     matrix = frame_matrix(params, lay, seeds, ctx.index)
     shapes = flame_shapes(matrix)
     paints = _paint(params.palette, lay, delta)
-    tops = _top_group(top_flames(params, lay, seeds.child("top"), ctx.index), delta, lay, paints[0]) \
+    tops = _top_group(top_flames(params, lay, seeds, ctx.index), delta, lay, _top_paint(params.palette, lay)) \
         if params.top_flames else Group("top-flames")
     parts = [
         _glow_group(params, lay, seeds.child("glow"), delta, ctx.index),
