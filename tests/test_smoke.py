@@ -2,15 +2,18 @@
 
 import numpy as np
 import pytest
+import shapely
 
 from vecfx.control import Seeds
 from vecfx.display import Color
 from vecfx.effects import FrameContext, ParamError, smoke_puffs, smoke_skein
 from vecfx.effects._smoke import smoke_skeleton
+from vecfx.geometry import sample_beziers
 from vecfx.params import resolve_defaults
 
+from helpers import layer_model
+
 WIDTH, HEIGHT = 500, 400          # effect_scene's frame
-SAMPLES = smoke_skein._SAMPLES
 
 
 def skein_pieces(frame):
@@ -18,15 +21,37 @@ def skein_pieces(frame):
 
 
 def outline_points(path):
-    """The 2 S + 2 on-curve outline points of a piece: bottom tip, left side, top tip, right side."""
-    return path.vertices[:-1:3][:2 * SAMPLES + 2]
+    """The 2 N + 2 on-curve outline points of a piece: bottom tip, left side, top tip, right side."""
+    return path.vertices[:-2:3]
+
+
+def top_tip(path):
+    return outline_points(path)[len(outline_points(path)) // 2]
 
 
 def piece_widths(path):
     points = outline_points(path)
-    left = points[1:SAMPLES + 1]
-    right = points[SAMPLES + 2:][::-1]
+    side = len(points) // 2 - 1
+    left = points[1:side + 1]
+    right = points[side + 2:][::-1]
     return np.linalg.norm(left - right, axis=-1), 0.5 * (left + right)
+
+
+def piece_polygon(path):
+    vertices = path.vertices
+    count = (len(vertices) - 2) // 3
+    beziers = np.stack([vertices[0:3 * count:3], vertices[1::3][:count], vertices[2::3][:count],
+                        vertices[3::3][:count]], axis=1)
+    return shapely.Polygon(sample_beziers(beziers, 12)).buffer(0)
+
+
+def thread_width(frame, point) -> float:
+    """Length of the skein's fill along the horizontal line through `point` (the run of
+    fill that holds the point; 0 where the point is in a gap)."""
+    fill = shapely.union_all([piece_polygon(path) for path in skein_pieces(frame)])
+    cut = fill.intersection(shapely.LineString([(point[0] - 80, point[1]), (point[0] + 80, point[1])]))
+    runs = getattr(cut, "geoms", [cut])
+    return sum(run.length for run in runs if not run.is_empty and run.distance(shapely.Point(point)) < 1e-6)
 
 
 def puff_groups(frame):
@@ -95,7 +120,7 @@ def test_breaks_only_above_break_height_and_gaps_widen_with_height(effect_scene)
         spans = []
         for piece in pieces:
             points = outline_points(piece)
-            spans.append((source_y - points[0, 1], source_y - points[SAMPLES + 1, 1]))
+            spans.append((source_y - points[0, 1], source_y - top_tip(piece)[1]))
         spans.sort()
         assert spans[0][0] == pytest.approx(0, abs=1e-6)              # the skein starts at the source
         gaps = np.array([b[0] - a[1] for a, b in zip(spans[:-1], spans[1:])])
@@ -110,7 +135,7 @@ def test_pieces_keep_their_identity_and_rise(effect_scene):
     tops = {}
     for t in (20, 21, 22, 23):
         for piece in skein_pieces(result.frame(t)):
-            tops.setdefault(piece.name, []).append(outline_points(piece)[SAMPLES + 1, 1])
+            tops.setdefault(piece.name, []).append(top_tip(piece)[1])
     risen = [np.diff(y) for y in tops.values() if len(y) == 4]
     assert len(risen) >= 3 and all((d < 0).all() for d in risen)
 
@@ -126,12 +151,44 @@ def test_skein_width_decreases_with_height_and_tapers_per_piece(effect_scene):
     assert (np.diff([w for _, w in maxima]) < 0).all()
 
 
-def test_skein_color_runs_from_background_to_light_grey(effect_scene):
+def test_skein_fades_from_transparent_to_light_grey_whatever_the_background(effect_scene):
     frame = effect_scene("smoke-skein", background="#2a1f1a").frame(0)
-    paint = skein_pieces(frame)[0].fill
-    assert paint.stops[0][1] == Color.parse("#2a1f1a")
-    assert paint.stops[-1][1] == Color.parse("#d6d6d6")
+    background = Color.parse("#2a1f1a")
+    paints = {piece.fill for piece in skein_pieces(frame)}
+    assert len(paints) == 1
+    paint = paints.pop()
+    colors = [color for _, color in paint.stops]
+    # Over props a background-coloured bottom is an opaque ribbon: the smoke fades by opacity.
+    assert all(color.rgba[:3] != background.rgba[:3] for color in colors)
+    assert {color.rgba[:3] for color in colors} == {Color.parse("#d6d6d6").rgba[:3]}
+    alphas = [color.a for color in colors]
+    assert alphas[0] == 0 and alphas[-1] == 1 and np.all(np.diff(alphas) > 0)
     assert paint.start[1] > paint.end[1]          # from the bottom up
+
+
+def test_a_new_break_pinches_the_thread_over_the_opening_frames(effect_scene):
+    result = effect_scene("smoke-skein")
+    params, ctx = layer_model(result, 0)
+    column = smoke_skein._column(params, ctx)
+    rest = params.break_height * params.height
+
+    def lowest(t):
+        numbers, heights = column.crossings(t, rest, params.height)
+        return numbers[0], heights[0]
+
+    born = next(t for t in range(1, 200) if lowest(t)[0] < lowest(t - 1)[0])
+    number = lowest(born)[0]
+    widths, full = [], []
+    for t in range(born, born + int(params.opening) + 2):
+        numbers, heights = column.crossings(t, rest, params.height)
+        u = heights[numbers == number][0]
+        widths.append(thread_width(result.frame(t), column.points(u, t)))
+        full.append(float(smoke_skein.skein_width(params, column, u)))
+    opening = int(params.opening)
+    # Born nearly as wide as the thread, narrowing frame by frame, parted after `opening` frames.
+    assert widths[0] > 0.6 * full[0]
+    assert np.all(np.diff(widths[:opening]) < 0) and min(widths[:opening]) > 0
+    assert widths[-1] == 0
 
 
 # --- puffs --------------------------------------------------------------------------------
@@ -189,7 +246,7 @@ def test_palettes_and_merge(effect_scene):
 @pytest.mark.parametrize("effect,params", [
     ("smoke-skein", {"height": 0}), ("smoke-skein", {"amplitude": [0.2, 0.1]}), ("smoke-skein", {"gap": -1}),
     ("smoke-skein", {"frequency": [0, 2]}), ("smoke-skein", {"break_height": 1.5}),
-    ("smoke-skein", {"color": "smoky"}), ("smoke-skein", {"source": [1]}),
+    ("smoke-skein", {"color": "smoky"}), ("smoke-skein", {"source": [1]}), ("smoke-skein", {"opening": -1}),
     ("smoke-puffs", {"palette": "blue"}), ("smoke-puffs", {"merge": 2}), ("smoke-puffs", {"interval": 0}),
     ("smoke-puffs", {"life": 1}), ("smoke-puffs", {"arcs": 20}), ("smoke-puffs", {"outline": "yes"}),
     ("smoke-puffs", {"size": -3}),

@@ -3,9 +3,20 @@
 Drawing steps: a wavy skeleton rising from the source (vecfx.effects._smoke) → break the
 line where it crosses its own vertical axis above `break_height` (SmkRH) → open a gap at
 each break, wider the higher it is → give each piece a width that tapers up the column
-and swells in the middle of the piece → shade from the background colour at the source
-to light grey at the top. Group `skein`, children `piece-K`, each one closed outline. The
-model, its rules and the source's names: docs/models.md, section "smoke-skein".
+and swells in the middle of the piece → fade from transparent at the source to light grey
+at the top. Group `skein`, children `piece-K`, each one closed outline. The model, its
+rules and the source's names: docs/models.md, section "smoke-skein".
+
+- Transparency: the source paints the bottom in the background colour so that it looks
+  transparent; over props that paints an opaque ribbon, so the gradient fades the smoke's
+  own colour by opacity instead: alpha 0 at the source, 0.7 at 45% of H, 1 at the top.
+- Opening a break: a crossing that has just risen past SmkRH does not cut the thread at
+  once. For `opening` frames after it passes SmkRH (at most the π / ω frames between two
+  such births, so one break opens at a time) its openness o grows linearly from 0 to 1,
+  and the width along the thread is (1 - o) × the profile without that break + o × the
+  profile with it: the neck at the break narrows from the full thread to nothing, then the
+  two pieces part. Until o reaches 1 the pieces on both sides are one outline, named after
+  the upper (older) piece.
 """
 
 from __future__ import annotations
@@ -43,7 +54,9 @@ class SmokeSkeinParams:
     variation: float = number(0.3, "slow noise on the amplitude, so no wave period repeats", 0, 0.9)
     wind: float = number(0.0, "wind bend Δθ, radians; + bends the column toward +x with height (fire's "
                          "formula; follows the environment's wind)", -0.6, 0.6, units="rad")
-    color: Color = color("#d6d6d6", "smoke colour at the top (light grey)")
+    color: Color = color("#d6d6d6", "smoke colour at the top (light grey); it fades to transparent at the source")
+    opening: float = number(8.0, "frames a new break takes to pinch the thread through before the pieces part "
+                            "(at most the frames between two breaks)", 0, 1000, units="frames")
 
     def __post_init__(self):
         validate_frequency(self.frequency)
@@ -51,9 +64,21 @@ class SmokeSkeinParams:
 
 @dataclass(frozen=True)
 class Piece:
+    """One outline of the skein: spans of the thread (u ranges) between gaps, bottom to
+    top. A piece of several spans holds a break that is still opening (`neck`, its
+    openness o in [0, 1)); the pieces of open breaks have one span."""
+
     ident: int
-    low: float       # u range of the piece
-    high: float
+    spans: tuple        # ((low, high), ...) in u
+    neck: float = 1.0
+
+    @property
+    def low(self) -> float:
+        return self.spans[0][0]
+
+    @property
+    def high(self) -> float:
+        return self.spans[-1][1]
 
 
 def _column(params: SmokeSkeinParams, ctx: FrameContext) -> SmokeSkeleton:
@@ -67,18 +92,38 @@ def gap_lengths(params: SmokeSkeinParams, column: SmokeSkeleton, u: np.ndarray, 
     return params.gap * column.amplitude_at(u, t) * np.maximum(u - rest, 0.0) / column.height
 
 
+def openness(params: SmokeSkeinParams, column: SmokeSkeleton, numbers: np.ndarray, t: float) -> np.ndarray:
+    """How far the breaks of crossings `numbers` have opened, 0 to 1: crossing n passed
+    SmkRH (phase n π there) (n π - phase(SmkRH, t)) / ω frames ago."""
+    rest = params.break_height * column.height
+    age = (numbers * np.pi - column.phase(rest, t)) / column.omega
+    frames = min(params.opening, np.pi / column.omega)
+    if frames <= 0:
+        return np.ones(len(numbers))
+    return np.clip(age / frames, 0.0, 1.0)
+
+
 def pieces(params: SmokeSkeinParams, column: SmokeSkeleton, t: float) -> list[Piece]:
     """The skein's pieces from the source to the top, split by gaps at the break points."""
     rest = params.break_height * column.height
     numbers, heights = column.crossings(t, rest, column.height)
     gaps = gap_lengths(params, column, heights, t)
+    opened = openness(params, column, numbers, t)
     starts = np.r_[0.0, heights + gaps / 2]
     ends = np.r_[heights - gaps / 2, column.height]
     # The lowest piece is named after the crossing below it, like the others: n_first - 1.
     crossing = np.r_[int(np.floor(column.phase(rest, t) / np.pi)), numbers]
     # Crossing numbers fall as new ones enter at the bottom; K counts up from the top piece at frame 0.
     first = int(np.ceil(column.phase(column.height, 0.0) / np.pi))
-    return [Piece(int(first - n), float(a), float(b)) for n, a, b in zip(crossing, starts, ends) if b - a > 1e-6]
+    result: list[Piece] = []
+    for index, (n, a, b) in enumerate(zip(crossing, starts, ends)):
+        if result and opened[index - 1] < 1.0:
+            # The break below is still opening: this span joins the piece below, which takes its name.
+            below = result.pop()
+            result.append(Piece(int(first - n), below.spans + ((float(a), float(b)),), float(opened[index - 1])))
+        else:
+            result.append(Piece(int(first - n), ((float(a), float(b)),)))
+    return [piece for piece in result if piece.high - piece.low > 1e-6]
 
 
 def skein_width(params: SmokeSkeinParams, column: SmokeSkeleton, u) -> np.ndarray:
@@ -86,28 +131,51 @@ def skein_width(params: SmokeSkeinParams, column: SmokeSkeleton, u) -> np.ndarra
     return params.width * np.clip(1 - np.asarray(u) / column.height, 0, 1)
 
 
-def piece_outlines(params: SmokeSkeinParams, column: SmokeSkeleton, parts: list[Piece], t: float):
-    """(P, 2 S + 2, 2) closed outlines of the pieces: bottom tip, left side, top tip, right side."""
+def _bump(u: np.ndarray, low: float, high: float) -> np.ndarray:
+    """A piece's swell sin(pi s)^0.6 over [low, high], 0 outside."""
+    s = np.clip((u - low) / max(high - low, 1e-9), 0.0, 1.0)
+    return np.sin(np.pi * s) ** 0.6
+
+
+def _span_heights(piece: Piece) -> np.ndarray:
+    """Sample heights of a piece: _SAMPLES per span, and one at the middle of each gap."""
     s = (np.arange(_SAMPLES) + 0.5) / _SAMPLES
-    low = np.array([p.low for p in parts])[:, None]
-    high = np.array([p.high for p in parts])[:, None]
-    u = low + (high - low) * s
+    heights = [low + (high - low) * s for low, high in piece.spans]
+    middles = [np.array([0.5 * (below[1] + above[0])]) for below, above in zip(piece.spans[:-1], piece.spans[1:])]
+    joined = [heights[0]]
+    for middle, span in zip(middles, heights[1:]):
+        joined += [middle, span]
+    return np.concatenate(joined)
+
+
+def _profile(piece: Piece, u: np.ndarray) -> np.ndarray:
+    """The swell along a piece: one bump per span once its break has opened, blended with one
+    bump over the whole piece while the break opens."""
+    parted = sum(_bump(u, low, high) for low, high in piece.spans)
+    if len(piece.spans) == 1:
+        return parted
+    return (1.0 - piece.neck) * _bump(u, piece.low, piece.high) + piece.neck * parted
+
+
+def piece_outline(params: SmokeSkeinParams, column: SmokeSkeleton, piece: Piece, t: float) -> np.ndarray:
+    """(2 N + 2, 2) closed outline of a piece sampled at N heights: bottom tip, left side,
+    top tip, right side."""
+    u = _span_heights(piece)
     centre = column.points(u, t)
     step = 1e-3 * column.height
     slope = (column.lateral(u + step, t) - column.lateral(u - step, t)) / (2 * step)
     # Screen tangent of the rising line is (slope, -1); its left normal is (-1, -slope) normalised.
     normal = np.stack([np.ones_like(slope), slope], -1) / np.sqrt(1 + slope ** 2)[..., None]
-    widths = skein_width(params, column, u) * np.sin(np.pi * s) ** 0.6
+    widths = skein_width(params, column, u) * _profile(piece, u)
     left = centre - normal * (widths / 2)[..., None]
     right = centre + normal * (widths / 2)[..., None]
-    bottom = column.points(low, t)
-    top = column.points(high, t)
-    return np.concatenate([bottom, left, top, right[:, ::-1]], axis=1)
+    bottom = column.points(np.array([piece.low]), t)
+    top = column.points(np.array([piece.high]), t)
+    return np.concatenate([bottom, left, top, right[::-1]])
 
 
-def _gradient(params: SmokeSkeinParams, column: SmokeSkeleton, background: Color | None) -> LinearGradient:
-    # Without a scene background the smoke fades in from transparent.
-    bottom = params.color.with_alpha(0.0) if background is None else background
+def _gradient(params: SmokeSkeinParams, column: SmokeSkeleton) -> LinearGradient:
+    bottom = params.color.with_alpha(0.0)
     return LinearGradient((column.x0, column.y0), (column.x0, column.y0 - column.height),
                           ((0.0, bottom), (0.45, bottom.mix(params.color, 0.7)), (1.0, params.color)))
 
@@ -142,14 +210,12 @@ def draw(params: SmokeSkeinParams, ctx: FrameContext) -> list[Group]:
     column = _column(params, ctx)
     t = float(ctx.index)
     parts = pieces(params, column, t)
-    paint = _gradient(params, column, ctx.background)
+    paint = _gradient(params, column)
     children = []
-    if parts:
-        outlines = piece_outlines(params, column, parts, t)
-        vertices, codes = cubic_subpaths(catmull_rom_beziers(outlines, closed=True), closed=True)
-        per_piece = len(codes) // len(parts)
-        children = [Path(f"piece-{piece.ident}", vertices[i * per_piece:(i + 1) * per_piece],
-                         codes[i * per_piece:(i + 1) * per_piece], paint) for i, piece in enumerate(parts)]
+    for piece in parts:
+        outline = piece_outline(params, column, piece, t)
+        vertices, codes = cubic_subpaths(catmull_rom_beziers(outline, closed=True), closed=True)
+        children.append(Path(f"piece-{piece.ident}", vertices, codes, paint))
     groups = [Group("skein", tuple(children))]
     if ctx.debug:
         groups.append(_debug(column, params, t, ctx.size))
