@@ -1,9 +1,12 @@
 """Smoke skeleton, skein and puffs (docs/models.md, smoke-skein and smoke-puffs) measured on the display list."""
 
+from pathlib import Path as FilePath
+
 import numpy as np
 import pytest
 import shapely
 
+import vecfx
 from vecfx.control import Seeds
 from vecfx.display import Color
 from vecfx.effects import FrameContext, ParamError, smoke_puffs, smoke_skein
@@ -14,6 +17,7 @@ from vecfx.params import resolve_defaults
 from helpers import layer_model
 
 WIDTH, HEIGHT = 500, 400          # effect_scene's frame
+SAMPLES = FilePath(__file__).resolve().parent.parent / "samples"
 
 
 def skein_pieces(frame):
@@ -54,8 +58,8 @@ def thread_width(frame, point) -> float:
     return sum(run.length for run in runs if not run.is_empty and run.distance(shapely.Point(point)) < 1e-6)
 
 
-def puff_groups(frame):
-    return list(frame.root.find("smoke-puffs/puffs").children)
+def puff_groups(frame, layer="smoke-puffs"):
+    return list(frame.root.find(f"{layer}/puffs").children)
 
 
 def puff_centre_radius(group):
@@ -229,6 +233,29 @@ def test_scalloped_arcs_with_random_shades(effect_scene):
     reach = np.linalg.norm(arcs.centers - centre, axis=1) + arcs.radii
     assert (reach > radius).all()                                # each arc shows outside the base circle
     assert len({tuple(c) for c in arcs.fill}) == len(arcs.centers)
+
+
+def column_wave(frame, layer) -> float:
+    """How far the puffs' centre line snakes: half the peak-to-peak distance of the puff
+    centres across the straight line fitted through them, in mean puff radii."""
+    groups = puff_groups(frame, layer)
+    centres = np.array([puff_centre_radius(g)[0] for g in groups])
+    radius = np.mean([puff_centre_radius(g)[1] for g in groups])
+    along = np.stack([centres[:, 1], np.ones(len(centres))], axis=1)
+    fit, *_ = np.linalg.lstsq(along, centres[:, 0], rcond=None)
+    across = centres[:, 0] - along @ fit
+    return 0.5 * (across.max() - across.min()) / radius
+
+
+@pytest.mark.parametrize("shot", ["chimney sample", "default"])
+def test_the_column_snakes_rather_than_slants(shot, effect_scene):
+    if shot == "default":
+        scene, layer, frames = effect_scene("smoke-puffs"), "smoke-puffs", range(100, 300, 10)
+    else:
+        scene, layer = vecfx.load(SAMPLES / "chimney.toml"), "chimney-smoke"
+        frames = range(24, scene.frames, 8)
+    waves = np.array([column_wave(scene.frame(t), layer) for t in frames])
+    assert np.median(waves) > 1.5 and waves.min() > 0.5
 
 
 def test_palettes_and_merge(effect_scene):

@@ -67,10 +67,10 @@ class SmokePuffsParams:
                          "largest puff radius; world space: units", 0, 1e6, low_open=True, units="px")
     interval: float = number(12.0, "frames between puffs", 1, 1000, units="frames")
     life: float = number(90.0, "frames a puff takes to rise to the top", 4, 10000, units="frames")
-    amplitude: tuple = interval_param((0.01, 0.06), "skeleton wave amplitude at the source and the top, share of H",
-                                0, 1)
-    frequency: tuple = interval_param((0.5, 1.0), "skeleton waves per column height at the source and the top",
-                                0, 50)
+    amplitude: tuple = interval_param((0.035, 0.15), "skeleton wave amplitude at the source and the top, share of "
+                                      "H (at the top a few puff radii, so the wave reads through the puffs)", 0, 1)
+    frequency: tuple = interval_param((1.0, 1.6), "skeleton waves per column height at the source and the top "
+                                      "(over one wave, so the column bends as an S, not a slant)", 0, 50)
     lean: float = number(0.25, "sideways drift per unit of height (wind; follows the environment as "
                          "tan(wind)); negative leans left", -3, 3)
     merge: float = number(0.25, "0 = separate puffs, 1 = merged into a billowing column", 0, 1)
