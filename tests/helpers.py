@@ -7,10 +7,12 @@ import io
 from pathlib import Path as FilePath
 
 import numpy as np
+import shapely
 
 import vecfx
 from vecfx import effects, render
 from vecfx.display import Dots, Group, LinearGradient, Path, RadialGradient
+from vecfx.geometry import sample_beziers
 from vecfx.params import resolve_defaults
 
 GOLDEN_DIR = FilePath(__file__).parent / "golden"
@@ -82,6 +84,15 @@ def check_golden(name: str, frame, *, regenerate: bool, tolerance: float = 2.0) 
 def nodes(group, kind=None):
     """Every node under `group` (optionally only Paths or Dots)."""
     return [n for n in group.walk() if kind is None or isinstance(n, kind)]
+
+
+def outline_polygon(path, per_segment: int = 12):
+    """The region a closed Path of one subpath of cubic segments fills, as a shapely polygon."""
+    vertices = path.vertices
+    count = (len(vertices) - 2) // 3
+    beziers = np.stack([vertices[0:3 * count:3], vertices[1::3][:count], vertices[2::3][:count],
+                        vertices[3::3][:count]], axis=1)
+    return shapely.Polygon(sample_beziers(beziers, per_segment)).buffer(0)
 
 
 def node_count(group) -> int:

@@ -2,12 +2,14 @@
 boil — rules measured on the arrays and display nodes it returns."""
 
 import colorsys
+from pathlib import Path as FilePath
 
 import numpy as np
 import pytest
 import shapely
 from hypothesis import given, settings, strategies as st
 
+import vecfx
 from vecfx.brush import (
     Boil,
     Brush,
@@ -32,9 +34,12 @@ from vecfx.brush.polygons import subdivide, triangle_areas, triangulate
 from vecfx.brush.profiles import check_profile
 from vecfx.brush.spray import frames
 from vecfx.control import Seeds
-from vecfx.display import CUBIC, LINE, MOVE
+from vecfx.display import CUBIC, LINE, MOVE, Group
+from vecfx.effects import ParamError
 from vecfx.geometry import sample_beziers
 from vecfx.params import item_list, record_field
+
+from helpers import outline_polygon
 
 GUIDES = 33
 S = np.linspace(0.0, 1.0, GUIDES)
@@ -268,3 +273,101 @@ def test_lighting_shifts_value_and_hue():
     assert shaded[2] / shaded[:3].sum() > base[2] / base[:3].sum()      # cooler shadow
     assert np.array_equal(shading.light(base, 0.5, pivot=0.5, contrast=2.0, light_color="#fff", shadow_color="#000"),
                           base)
+
+
+# --- colour along s ---------------------------------------------------------------------------
+
+RED_TO_BLUE = [[0.0, "#ff0000"], [1.0, "#0000ff"]]
+ALONG_POINTS = [[40.0, 200.0], [180.0, 170.0], [320.0, 220.0], [460.0, 190.0]]
+
+
+def stroke_node(effect_scene, **stroke):
+    frame = effect_scene("strokes", strokes=[{"points": ALONG_POINTS, "width": 40, "variance": 0, **stroke}],
+                         background="#ffffff").frame(0)
+    return frame.root.find("strokes/strokes").children
+
+
+@pytest.mark.parametrize("mode", ["solid", "wet"])
+def test_an_outline_runs_through_its_colours_along_s_without_seams(mode, effect_scene):
+    banded = stroke_node(effect_scene, mode=mode, colors_along=RED_TO_BLUE, profile="constant")[0]
+    plain = stroke_node(effect_scene, mode=mode, colors=["#ff0000"], profile="constant")[0]
+    assert banded.opacity == pytest.approx(1.0 if mode == "solid" else 0.85)
+    bands = banded.children
+    fills = np.array([band.fill.rgba for band in bands])
+    assert len(bands) >= 16 and np.all(fills[:, 3] == 1)                   # opaque inside the stroke's opacity
+    assert fills[0, 0] > 0.95 and fills[-1, 2] > 0.95
+    assert np.all(np.diff(fills[:, 0]) < 0) and np.all(np.diff(fills[:, 2]) > 0)
+    # Bands follow the skeleton from s = 0 to 1, together cover exactly the one-colour
+    # outline, and each overlaps the next (no anti-aliased gap between abutting edges).
+    polygons = [outline_polygon(band) for band in bands]
+    starts = np.array([p.centroid.x for p in polygons])
+    assert np.all(np.diff(starts) > 0)
+    union = shapely.union_all(polygons)
+    outline = outline_polygon(plain)
+    assert union.symmetric_difference(outline).area < 1e-3 * outline.area
+    assert all(a.intersection(b).area > 1.0 for a, b in zip(polygons[:-1], polygons[1:]))
+
+
+def test_a_ring_runs_through_its_colours_around_and_its_bands_cover_it(effect_scene):
+    angles = np.linspace(0, 2 * np.pi, 9)[:-1]
+    ring = np.stack([250 + 80 * np.cos(angles), 200 + 50 * np.sin(angles)], -1).tolist()
+    stroke = {"points": ring, "closed": True, "width": 12, "variance": 0, "mode": "solid", "profile": "constant",
+              "colors_along": RED_TO_BLUE}
+    frame = effect_scene("strokes", strokes=[stroke]).frame(0)
+    bands = frame.root.find("strokes/strokes").children[0].children
+    guides = 32
+    assert len(bands) == guides                   # the layer's default guides, one band per interval
+    union = shapely.union_all([outline_polygon(band) for band in bands])
+    skeleton = skeletons(np.array(ring)[None], guides, closed=True)[0]
+    # The ring's band, 6 px either side of its skeleton, is covered all the way round (a
+    # tolerance for the spline sides against the guides' chords); its hole stays open.
+    band = shapely.Polygon(skeleton).buffer(5).difference(shapely.Polygon(skeleton).buffer(-5))
+    assert band.difference(union).area < 1e-9 * band.area and union.area < 1.1 * band.area * 6 / 5
+    assert not union.contains(shapely.Point(250, 200))
+
+
+def test_spray_picks_from_the_colours_and_weights_at_each_dots_s():
+    skeleton = arc_skeleton(count=2)
+    palettes = np.broadcast_to(np.stack([shading.rgba("#ff0000"), shading.rgba("#0000ff")]), (2, GUIDES, 2, 4))
+    weights = np.stack([1 - S, S], axis=-1)[None].repeat(2, axis=0)      # all red at s = 0, all blue at s = 1
+    dots = spray_dots(skeleton, 4.0, 4.0, 60.0, Seeds(2), colors=palettes, weights=weights,
+                      brush=Brush(variance=0.0, footprint="rect"))
+    red = dots.colors[:, 0] > 0.5
+    for low in np.linspace(0, 0.8, 5):
+        inside = (dots.s >= low) & (dots.s < low + 0.2)
+        assert np.mean(red[inside]) == pytest.approx(1 - (low + 0.1), abs=0.08)
+
+
+def test_weights_along_s_move_the_outline_to_the_heaviest_colour_there(effect_scene):
+    node = stroke_node(effect_scene, mode="solid", colors=["#ff0000", "#0000ff"],
+                       weights_along=[[0.0, 3, 1], [0.4, 3, 1], [0.6, 1, 3], [1.0, 1, 3]])[0]
+    fills = {band.fill.hex_rgb() for band in node.children}
+    assert fills == {"#ff0000", "#0000ff"} and node.children[0].fill.hex_rgb() == "#ff0000"
+
+
+@pytest.mark.parametrize("stroke,message", [
+    ({"colors": ["#ff0000"], "colors_along": RED_TO_BLUE}, r"strokes\[0\]\.colors_along: give colors or"),
+    ({"colors_along": [[0.0, "#ff0000"], [0.0, "#0000ff"]]}, r"colors_along\[1\]: s \(first entry\) must rise"),
+    ({"colors_along": [[0.0, "#ff0000"], [1.0, "bluish"]]}, r"colors_along\[1\]: entry 1: 'bluish' is not"),
+    ({"colors_along": [[0.0, "#ff0000"], [1.2, "#0000ff"]]}, r"colors_along\[1\]: s \(first entry\) must be"),
+    ({"colors_along": [[0.0, "#ff0000", "#00ff00"], [1.0, "#0000ff"]]}, r"strokes\[0\]\.colors_along\[1\]: every"),
+    ({"colors_along": [[0.5, "#ff0000"]]}, r"strokes\[0\]\.colors_along: must be a list of 2"),
+    ({"colors_along": RED_TO_BLUE, "weights_along": [[0.0, 1, 2], [1.0, 2, 1]]},
+     r"strokes\[0\]\.weights_along: needs one weight per colour \(1\)"),
+    ({"weights_along": [[0.0, 1, 2], [1.0, -2, 1]]}, r"strokes\[0\]\.weights_along\[1\]: entry 1: a weight must be"),
+    ({"weights_along": [[0.0, 0, 0], [1.0, 2, 1]]}, r"strokes\[0\]\.weights_along\[0\]: the weights must have"),
+])
+def test_bad_colour_keys_name_the_key(stroke, message, effect_scene):
+    with pytest.raises(ParamError, match=message):
+        effect_scene("strokes", strokes=[{"points": ALONG_POINTS, **stroke}])
+
+
+def test_the_lotus_petals_run_from_white_at_the_heart_to_pink_at_the_tips():
+    scene = vecfx.load(FilePath(__file__).resolve().parent.parent / "samples" / "brushes.toml")
+    petals = [node for node in scene.frame(0).root.find("lotus/strokes").children
+              if node.name.startswith("wet-") and isinstance(node, Group)]
+    assert len(petals) == 15
+    for petal in petals:
+        heart, tip = (np.array(band.fill.rgba[:3]) for band in (petal.children[0], petal.children[-1]))
+        assert heart.min() > 0.8 and heart[0] - heart[1] < 0.12     # nearly white
+        assert tip[0] - tip[1] > 0.2 and tip.mean() < heart.mean() - 0.1      # pink

@@ -11,10 +11,9 @@ from vecfx.control import Seeds
 from vecfx.display import Color
 from vecfx.effects import FrameContext, ParamError, smoke_puffs, smoke_skein
 from vecfx.effects._smoke import smoke_skeleton
-from vecfx.geometry import sample_beziers
 from vecfx.params import resolve_defaults
 
-from helpers import layer_model
+from helpers import layer_model, outline_polygon
 
 WIDTH, HEIGHT = 500, 400          # effect_scene's frame
 SAMPLES = FilePath(__file__).resolve().parent.parent / "samples"
@@ -41,18 +40,10 @@ def piece_widths(path):
     return np.linalg.norm(left - right, axis=-1), 0.5 * (left + right)
 
 
-def piece_polygon(path):
-    vertices = path.vertices
-    count = (len(vertices) - 2) // 3
-    beziers = np.stack([vertices[0:3 * count:3], vertices[1::3][:count], vertices[2::3][:count],
-                        vertices[3::3][:count]], axis=1)
-    return shapely.Polygon(sample_beziers(beziers, 12)).buffer(0)
-
-
 def thread_width(frame, point) -> float:
     """Length of the skein's fill along the horizontal line through `point` (the run of
     fill that holds the point; 0 where the point is in a gap)."""
-    fill = shapely.union_all([piece_polygon(path) for path in skein_pieces(frame)])
+    fill = shapely.union_all([outline_polygon(path) for path in skein_pieces(frame)])
     cut = fill.intersection(shapely.LineString([(point[0] - 80, point[1]), (point[0] + 80, point[1])]))
     runs = getattr(cut, "geoms", [cut])
     return sum(run.length for run in runs if not run.is_empty and run.distance(shapely.Point(point)) < 1e-6)

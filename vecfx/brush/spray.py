@@ -26,7 +26,13 @@ leaves open, made here:
   flying off on the tangent; its across-offset uses the half-widths *there*, so the
   spray envelope follows BW(s) between guides;
 - "gradient" spray is denser at the centre with density ∝ 1 - r² (the Epanechnikov
-  profile; inverse-CDF sampled, radially for circles and across for rectangles).
+  profile; inverse-CDF sampled, radially for circles and across for rectangles);
+- colour along s (BC(s)): palettes and weights may be given per guide; a dot picks from
+  the palette and weights interpolated at its own s (clamped to the stroke's ends).
+
+Colour along s on a solid outline: `band_beziers` cuts the outline into bands between
+guides (side segments of the outline, closed by straight lines across the stroke), so a
+stroke can be painted as bands of the colours along it.
 """
 
 from __future__ import annotations
@@ -218,8 +224,9 @@ def spray_dots(skeleton, widths_left, widths_right, density, seeds: Seeds, *, co
     """The spray of a batch of strokes (dry brush), all dots in one array.
 
     skeleton (B, G, 2); widths_left/right and density (B, G) (or broadcastable);
-    colors: a colour, (K, 4) shared or (B, K, 4) per-stroke palettes, with weights (K,)
-    or (B, K) (default equal); ids (B,) stroke identities for the seeds (default 0..B-1);
+    colors: a colour, (K, 4) shared, (B, K, 4) per-stroke or (B, G, K, 4) per-guide
+    palettes, with weights (K,), (B, K) or (B, G, K) (default equal); ids (B,) stroke
+    identities for the seeds (default 0..B-1);
     dot, variance: per-stroke (B,) dot radius and colour variance instead of the brush's.
     With boil, the spray is re-scattered every boil.on frames.
     """
@@ -259,7 +266,11 @@ def spray_dots(skeleton, widths_left, widths_right, density, seeds: Seeds, *, co
     dot = np.broadcast_to(np.asarray(brush.dot if dot is None else dot, dtype=np.float64), (count,))
     radii = dot[stroke] * (1.0 + brush.dot_jitter * seeds.rnd(dot_ids, _DotStream.SIZE))
     palettes, palette_weights = _palettes(colors, weights, count)
-    chosen = shading.choose(palettes[stroke], palette_weights[stroke], seeds.uniform(dot_ids, _DotStream.PICK))
+    if palettes.ndim == 4:
+        dot_palettes, dot_weights = _palettes_at(palettes, palette_weights, stroke, position, closed)
+    else:
+        dot_palettes, dot_weights = palettes[stroke], palette_weights[stroke]
+    chosen = shading.choose(dot_palettes, dot_weights, seeds.uniform(dot_ids, _DotStream.PICK))
     variance = np.broadcast_to(np.asarray(brush.variance if variance is None else variance, dtype=np.float64),
                                (count,))
     chosen = shading.vary_seeded(chosen, seeds, dot_ids, variance[stroke], stream=_DotStream.COLOR_VARIATION)
@@ -268,16 +279,52 @@ def spray_dots(skeleton, widths_left, widths_right, density, seeds: Seeds, *, co
 
 
 def _palettes(colors, weights, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per-stroke palettes (B, K, 4) and weights (B, K) from the accepted forms."""
+    """Per-stroke palettes (B, K, 4) and weights (B, K), or per guide (B, G, K, 4) and
+    (B, G, K), from the accepted forms."""
     palettes = shading.rgba(colors) if not isinstance(colors, (list, tuple)) else np.stack(
         [shading.rgba(c) for c in colors])
     if palettes.ndim == 1:
         palettes = palettes[None]
     if palettes.ndim == 2:
         palettes = np.broadcast_to(palettes[None], (count,) + palettes.shape)
-    k = palettes.shape[1]
+    k = palettes.shape[-2]
     weights = np.ones(k) if weights is None else np.asarray(weights, dtype=np.float64)
-    weights = np.broadcast_to(weights, (count, k))
+    weights = np.broadcast_to(weights, palettes.shape[:-1])
     if np.any(weights < 0) or np.any(weights.sum(axis=-1) <= 0):
         raise ValueError("colour weights must be >= 0 with a positive sum")
     return palettes, weights
+
+
+def _palettes_at(palettes, weights, stroke, position, closed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Each dot's palette (N, K, 4) and weights (N, K) from per-guide ones (B, G, K, 4),
+    (B, G, K), interpolated at its fractional guide position (held past the ends)."""
+    count, guides, k = weights.shape
+    if not closed:
+        position = np.clip(position, 0.0, guides - 1.0)
+    values = np.concatenate([palettes.reshape(count, guides, 4 * k), weights], axis=-1)
+    at = _interpolate(values, stroke, position, closed)
+    return at[:, :4 * k].reshape(-1, k, 4), at[:, 4 * k:]
+
+
+def band_beziers(beziers, low: int, high: int, closed: bool = False) -> np.ndarray:
+    """The part of one stroke's outline between guides `low` < `high` as one closed chain of
+    segments (K', 4, 2): its left side, the end cap (or a straight line across at `high`),
+    its right side back, the start cap (or a line across at `low`). `beziers` is the
+    stroke's row of `outline_beziers`, (S, K, 4, 2); on a ring `high` may reach G (guide 0)."""
+    if closed:
+        outer, inner = beziers[0], beziers[1]
+        guides = len(outer)
+        left = outer[np.arange(low, high) % guides]
+        right = inner[np.arange(guides - 1 - high, guides - 1 - low) % guides]
+        at_end, at_start = None, None
+    else:
+        segments = beziers[0]
+        guides = (len(segments) - 4) // 2 + 1
+        left = segments[low:high]
+        inner = segments[guides + 1:2 * guides]
+        right = inner[guides - 1 - high:guides - 1 - low]
+        at_end = segments[guides - 1:guides + 1] if high == guides - 1 else None
+        at_start = segments[2 * guides:2 * guides + 2] if low == 0 else None
+    across_end = at_end if at_end is not None else _line_beziers(left[-1, 3], right[0, 0])[None]
+    across_start = at_start if at_start is not None else _line_beziers(right[-1, 3], left[0, 0])[None]
+    return np.concatenate([left, across_end, right, across_start])

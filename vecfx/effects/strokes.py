@@ -3,6 +3,14 @@ wet, with its width, density and colours along the skeleton (what a stroke leave
 comes from the layer); without `strokes`, a sheet of sample strokes. Strokes draw in
 list order into one group, `strokes`. The model, its rules and the source's names:
 docs/models.md, section strokes.
+
+Colour along s (the source's BC(s)): `colors_along` keys the stroke's colours and
+`weights_along` their weights along s. A solid or wet outline takes at every guide the
+heaviest colour there; where that changes along the stroke the outline is drawn as bands
+of one guide interval's colour each, every band reaching one interval into the next so
+that no anti-aliased seam shows between them, all opaque inside a group of the stroke's
+opacity (so the overlaps do not darken a wet stroke). The spray picks per dot from the
+colours and weights at its own s.
 """
 
 from __future__ import annotations
@@ -30,7 +38,8 @@ from ..brush import (
 from ..brush.boil import Boil, boil_table
 from ..brush.keys import combine
 from ..brush.nodes import dots
-from ..brush.profiles import checked_profile
+from ..brush.profiles import checked_color_keys, checked_profile, checked_weight_keys, sample_keys
+from ..brush.spray import band_beziers
 from ..display import Color, Group, Path, Stroke, color_keys, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers
 from ..params import (
@@ -63,6 +72,10 @@ STROKE_FIELDS = {
     "density_profile": record_field("table", validator=checked_profile, default="constant"),
     "colors": record_field("colors"),
     "weights": record_field("numbers", low=0.0, high=1e6),
+    "colors_along": record_field("table", "the colours keyed along s, [[s, colour, ...], ...] (instead of "
+                                 "`colors`)", validator=checked_color_keys),
+    "weights_along": record_field("table", "the colours' weights keyed along s, [[s, weight, ...], ...] "
+                                  "(instead of `weights`)", validator=checked_weight_keys),
     "variance": record_field("number", low=0.0, high=1.0),
     "mode": record_field("choice", choices=MODES),
     "footprint": record_field("choice", choices=FOOTPRINTS),
@@ -76,13 +89,25 @@ STROKE_FIELDS = {
 _LAYER_COLORS = ("color", "second_color")     # what a stroke without colors is painted in
 
 
+def _color_count(item) -> int:
+    if item.colors_along is not None:
+        return len(item.colors_along[0][1])
+    return len(item.get("colors", _LAYER_COLORS))
+
+
 def _check_stroke(item, where: str) -> None:
+    for constant, along in (("colors", "colors_along"), ("weights", "weights_along")):
+        if item.get(constant) is not None and item.get(along) is not None:
+            raise ValueError(f"{where}.{along}: give {constant} or {along}, not both")
+    count = _color_count(item)
     if item.weights is not None:
-        count = len(item.get("colors", _LAYER_COLORS))
         if len(item.weights) != count:
             raise ValueError(f"{where}.weights: needs one weight per colour ({count}), got {len(item.weights)}")
         if sum(item.weights) <= 0:
             raise ValueError(f"{where}.weights: must have a positive sum, got {list(item.weights)}")
+    if item.weights_along is not None and len(item.weights_along[0][1]) != count:
+        raise ValueError(f"{where}.weights_along: needs one weight per colour ({count}) in every key, "
+                         f"got {len(item.weights_along[0][1])}")
     if item.closed and len(item.points) < 3:
         raise ValueError(f"{where}.points: a closed stroke needs at least 3 points, got {len(item.points)}")
 
@@ -156,8 +181,10 @@ class _Stroke:
     profile_right: object
     density: float
     density_profile: object
-    palette: np.ndarray
-    weights: np.ndarray
+    palette: np.ndarray          # (K, 4), or (J, K, 4) keyed at palette_keys
+    weights: np.ndarray          # (K,), or (J, K) keyed at weight_keys
+    palette_keys: np.ndarray | None
+    weight_keys: np.ndarray | None
     variance: float
     mode: str
     footprint: str
@@ -169,13 +196,34 @@ class _Stroke:
     def batch_key(self) -> tuple:
         return (self.mode, self.footprint, self.spray, self.guides, self.closed)
 
+    @property
+    def varies(self) -> bool:
+        """Whether its colours or weights change along s."""
+        return self.palette_keys is not None or self.weight_keys is not None
+
+    def palette_at(self, s: np.ndarray) -> np.ndarray:
+        """(G, K, 4) colours at s."""
+        if self.palette_keys is None:
+            return np.broadcast_to(self.palette, (len(s),) + self.palette.shape)
+        return sample_keys(tuple(zip(self.palette_keys, self.palette)), s)
+
+    def weights_at(self, s: np.ndarray) -> np.ndarray:
+        """(G, K) colour weights at s."""
+        if self.weight_keys is None:
+            return np.broadcast_to(self.weights, (len(s),) + self.weights.shape)
+        return sample_keys(tuple(zip(self.weight_keys, self.weights)), s)
+
 
 def _stroke_cost(mode: str, guides: int, width: float, length: float, density: float, dot: float,
-                 ctx: FrameContext) -> float:
+                 ctx: FrameContext, banded: bool = False) -> float:
     """Elements of one stroke: its outline (solid, wet) and its spray dots (spray, wet), a
-    node each (consecutive strokes may share one: counted apart)."""
+    node each (consecutive strokes may share one: counted apart); an outline whose colour
+    runs along s at most a band per guide interval, each over two intervals."""
     outline = _cost.NODE * (2 if mode == "wet" else 1)
-    if mode in ("solid", "wet"):
+    if mode in ("solid", "wet") and banded:
+        bands = guides - 1
+        outline += bands * _cost.NODE + _cost.outlines(bands, 3 * 8 + 2, 2 * width * length / bands, ctx)
+    elif mode in ("solid", "wet"):
         outline += _cost.outlines(1, 3 * (2 * guides + 2) + 2, width * (length + width), ctx)
     share = {"solid": 0.0, "spray": 1.0, "wet": WET_DENSITY_SHARE}[mode]
     return outline + _cost.dots(share * guides * density, dot, ctx)
@@ -192,7 +240,8 @@ def cost(params: StrokesParams, ctx: FrameContext) -> float:
         width = item.get("width_left", 0.5 * width) + item.get("width_right", 0.5 * width)
         density = item.get("density", params.density)      # profiles peak at 1 at most
         total += _stroke_cost(item.get("mode", default_mode), item.get("guides", params.guides), width,
-                              _cost.polyline_length(item.points), density, item.get("dot", params.dot), ctx)
+                              _cost.polyline_length(item.points), density, item.get("dot", params.dot), ctx,
+                              banded=item.colors_along is not None or item.weights_along is not None)
     return total
 
 
@@ -233,6 +282,14 @@ def _resolve(params: StrokesParams, ctx: FrameContext, unit: float) -> list[_Str
         if item.colors not in palettes:
             palettes[item.colors] = (np.stack([shading.rgba(c) for c in item.colors]), np.ones(len(item.colors)))
         palette, weights = palettes[item.colors]
+        palette_keys = weight_keys = None
+        if item.colors_along is not None:
+            palette_keys = np.array([s for s, _ in item.colors_along])
+            palette = np.array([[shading.rgba(c) for c in colors] for _, colors in item.colors_along])
+            weights = np.ones(palette.shape[1])
+        if item.weights_along is not None:
+            weight_keys = np.array([s for s, _ in item.weights_along])
+            weights = np.array([w for _, w in item.weights_along])
         stroke_width = item.get("width", params.width)
         result.append(_Stroke(
             index=index, points=np.asarray(item.points, dtype=np.float64),
@@ -241,7 +298,8 @@ def _resolve(params: StrokesParams, ctx: FrameContext, unit: float) -> list[_Str
             profile_right=item.get("profile_right", item.get("profile", params.profile)),
             density=item.get("density", params.density), density_profile=item.density_profile,
             palette=palette, weights=np.asarray(item.get("weights", weights), dtype=np.float64),
-            variance=item.get("variance", params.variance), mode=item.get("mode", default_mode),
+            palette_keys=palette_keys, weight_keys=weight_keys, variance=item.get("variance", params.variance),
+            mode=item.get("mode", default_mode),
             footprint=item.get("footprint", params.footprint), spray=item.get("spray", params.spray),
             dot=item.get("dot", params.dot), guides=item.get("guides", params.guides), closed=item.closed))
     return result
@@ -286,32 +344,47 @@ def _draw_run(run: list[_Stroke], params: StrokesParams, seeds, frame: int) -> l
         beziers = outline_beziers(skeleton, left, right, cap="round" if first.footprint == "circle" else "butt",
                                   closed=first.closed)
         alpha = 1.0 if first.mode == "solid" else params.wet_alpha
-        fills = _stroke_colors(run, seeds, ids, alpha)
+        fills = _stroke_colors(run, seeds, ids, s)
     if first.mode == "solid":
-        return _ordered_outlines(run, beziers, fills)
+        return _ordered_outlines(run, beziers, fills, alpha)
     density = _profiles(run, "density_profile", s) * np.array([stroke.density for stroke in run])[:, None]
     if first.mode == "wet":
         density = density * WET_DENSITY_SHARE
-    spray = _spray(run, skeleton, left, right, density, seeds, ids, params, frame)
+    spray = _spray(run, skeleton, left, right, density, s, seeds, ids, params, frame)
     if first.mode == "spray":
         return [dots(f"spray-{first.index}", spray.centers, spray.radii, spray.colors)]
     nodes: list = []
     bounds = np.searchsorted(spray.stroke, np.arange(len(run) + 1))      # dots come grouped by stroke
     for row, stroke in enumerate(run):
-        nodes.extend(_ordered_outlines([stroke], beziers[row:row + 1], fills[row:row + 1]))
+        nodes.extend(_ordered_outlines([stroke], beziers[row:row + 1], fills[row:row + 1], alpha))
         mine = slice(bounds[row], bounds[row + 1])
         nodes.append(dots(f"wet-{stroke.index}", spray.centers[mine], spray.radii[mine], spray.colors[mine]))
     return nodes
 
 
-def _spray(run, skeleton, left, right, density, seeds, ids, params: StrokesParams, frame: int):
-    first = run[0]
-    size = max(len(stroke.palette) for stroke in run)
-    palettes = np.zeros((len(run), size, 4))
-    weights = np.zeros((len(run), size))
+def _run_palettes(run: list[_Stroke], s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The run's palettes and weights, padded to its largest palette: (B, K, 4) and (B, K),
+    or per guide (B, G, K, 4) and (B, G, K) when some stroke's colours vary along s."""
+    size = max(stroke.palette.shape[-2] for stroke in run)
+    if not any(stroke.varies for stroke in run):
+        palettes = np.zeros((len(run), size, 4))
+        weights = np.zeros((len(run), size))
+        for row, stroke in enumerate(run):
+            palettes[row, :len(stroke.palette)] = stroke.palette
+            weights[row, :len(stroke.weights)] = stroke.weights
+        return palettes, weights
+    palettes = np.zeros((len(run), len(s), size, 4))
+    weights = np.zeros((len(run), len(s), size))
     for row, stroke in enumerate(run):
-        palettes[row, :len(stroke.palette)] = stroke.palette
-        weights[row, :len(stroke.weights)] = stroke.weights
+        colors = stroke.palette_at(s)
+        palettes[row, :, :colors.shape[1]] = colors
+        weights[row, :, :colors.shape[1]] = stroke.weights_at(s)
+    return palettes, weights
+
+
+def _spray(run, skeleton, left, right, density, s, seeds, ids, params: StrokesParams, frame: int):
+    first = run[0]
+    palettes, weights = _run_palettes(run, s)
     spray = spray_dots(skeleton, left, right, density, seeds.child("spray"), colors=palettes, weights=weights,
                        ids=ids, brush=Brush(footprint=first.footprint, spray=first.spray), closed=first.closed,
                        boil=params.boil, frame=frame, dot=[stroke.dot for stroke in run],
@@ -326,25 +399,58 @@ class _StrokeStream(IntEnum):
     FILL_VARIATION = 6
 
 
-def _stroke_colors(run: list[_Stroke], seeds, ids, alpha: float) -> np.ndarray:
-    """One fill per stroke: its heaviest colour (the body), jittered by its variance."""
-    colors = np.stack([stroke.palette[int(np.argmax(stroke.weights))] for stroke in run])
+def _body_colors(stroke: _Stroke, s: np.ndarray) -> np.ndarray:
+    """(G, 4) the heaviest colour at each guide (the body)."""
+    if not stroke.varies:
+        return np.broadcast_to(stroke.palette[int(np.argmax(stroke.weights))], (len(s), 4))
+    heaviest = np.argmax(stroke.weights_at(s), axis=-1)
+    return np.take_along_axis(stroke.palette_at(s), heaviest[:, None, None], axis=1)[:, 0]
+
+
+def _stroke_colors(run: list[_Stroke], seeds, ids, s: np.ndarray) -> np.ndarray:
+    """(B, G, 4) fills per stroke and guide: the body colour, jittered by the stroke's
+    variance (one draw per stroke, so it keeps one tint along its length)."""
+    colors = np.stack([_body_colors(stroke, s) for stroke in run])
     variance = np.array([stroke.variance for stroke in run])
-    colors = shading.vary_seeded(colors, seeds, ids, variance, stream=_StrokeStream.FILL_VARIATION)
-    colors[:, 3] *= alpha
+    colors = shading.vary_seeded(colors, seeds, np.repeat(ids[:, None], len(s), axis=1), variance[:, None],
+                                 stream=_StrokeStream.FILL_VARIATION)
     return shading.snap(colors, 1.0 / 64.0)
 
 
-def _ordered_outlines(run: list[_Stroke], beziers: np.ndarray, fills: np.ndarray) -> list[Path]:
-    """Outline Paths in stroke order, consecutive strokes of one colour merged."""
-    keys = color_keys(fills)
+def _ordered_outlines(run: list[_Stroke], beziers: np.ndarray, fills: np.ndarray, alpha: float) -> list:
+    """Outline nodes in stroke order at opacity `alpha`: consecutive strokes of one colour
+    merged into one Path, a stroke whose colour changes along s as a group of bands."""
+    graded = np.any(color_keys(fills.reshape(-1, 4)).reshape(fills.shape[:2]) != color_keys(fills[:, 0])[:, None],
+                    axis=1)
+    body = fills[:, 0].copy()
+    body[:, 3] *= alpha
+    keys = np.where(graded, -1 - np.arange(len(run)), color_keys(body))      # a graded stroke merges with none
     starts = np.r_[0, np.flatnonzero(np.diff(keys)) + 1, len(run)]
-    paths = []
+    nodes: list = []
     for low, high in zip(starts[:-1], starts[1:]):
+        name = f"{run[low].mode}-{run[low].index}"
+        if graded[low]:
+            nodes.append(_banded_outline(name, beziers[low], fills[low], alpha, run[low].closed))
+            continue
         piece = beziers[low:high]
         vertices, codes = cubic_subpaths(piece.reshape((-1,) + piece.shape[2:]), closed=True)
-        paths.append(Path(f"{run[low].mode}-{run[low].index}", vertices, codes, fill=shading.to_color(fills[low])))
-    return paths
+        nodes.append(Path(name, vertices, codes, fill=shading.to_color(body[low])))
+    return nodes
+
+
+def _banded_outline(name: str, beziers: np.ndarray, fills: np.ndarray, alpha: float, closed: bool) -> Group:
+    """One stroke's outline as bands of its colours along s (see the module doc): a band
+    per run of guides of one colour, from the run's first guide to one past the next run's."""
+    guides = len(fills)
+    last = guides if closed else guides - 1          # a ring's last band closes at guide 0 (= G)
+    keys = color_keys(fills[:last])                 # band k from guide k to k + 1 takes guide k's colour
+    starts = np.r_[0, np.flatnonzero(np.diff(keys)) + 1]
+    ends = np.minimum(np.r_[starts[1:], last] + 1, last)
+    bands = []
+    for band, (low, high) in enumerate(zip(starts, ends)):
+        vertices, codes = cubic_subpaths(band_beziers(beziers, int(low), int(high), closed), closed=True)
+        bands.append(Path(f"band-{band}", vertices, codes, fill=shading.to_color(fills[low])))
+    return Group(name, tuple(bands), opacity=alpha)
 
 
 class _SheetStream(IntEnum):
