@@ -129,24 +129,73 @@ def test_density_counts_drops_and_animating_it_only_adds_drops():
         assert np.allclose(few.heads[a], many.heads[b])
 
 
-def test_splashes_live_exactly_six_frames_then_die_a_random_time():
-    scene = rain_scene(splashes=10)
+def splash_lives(scene, frames):
+    """Splash id → [(frame, life, impact point, L0 scale)] over `frames`."""
     history = {}
-    for t in range(120):
+    for t in frames:
         splashes = splash_states(*layer_model(scene, t))
-        assert set(splashes.life) <= set(range(1, 7))
-        for identity, life in zip(splashes.ids, splashes.life):
-            history.setdefault(int(identity), []).append((t, int(life)))
+        for identity, life, centre, scale in zip(splashes.ids, splashes.life, splashes.centres, splashes.scale):
+            history.setdefault(int(identity), []).append((t, int(life), centre, scale))
+    return history
+
+
+def test_splashes_live_seven_frames_then_die_a_random_time():
+    scene = rain_scene(splashes=10)
+    history = splash_lives(scene, range(120))
+    assert {life for frames in history.values() for _, life, _, _ in frames} == set(range(1, 8))
     complete = [h for h in history.values() if h[0][0] > 0 and h[-1][0] < 119]
     assert len(complete) > 50
     for frames in complete:
-        assert [life for _, life in frames] == [1, 2, 3, 4, 5, 6]
-        assert [t for t, _ in frames] == list(range(frames[0][0], frames[0][0] + 6))
+        assert [life for _, life, _, _ in frames] == [1, 2, 3, 4, 5, 6, 7]
+        assert [t for t, _, _, _ in frames] == list(range(frames[0][0], frames[0][0] + 7))
     starts = {}
     for identity, frames in history.items():
         starts.setdefault(identity >> 32, []).append(frames[0][0] - frames[0][1] + 1)
-    dead = np.concatenate([np.diff(sorted(s)) - 6 for s in starts.values() if len(s) > 2])
+    dead = np.concatenate([np.diff(sorted(s)) - 7 for s in starts.values() if len(s) > 2])
     assert dead.min() >= 0 and len(np.unique(dead)) > 10
+
+
+def subpaths(path: Path) -> list[np.ndarray]:
+    """Each subpath's vertices."""
+    starts = np.flatnonzero(path.codes == MOVE)
+    return np.split(path.vertices, starts[1:]) if len(starts) else []
+
+
+def splash_marks(frame, centre, reach):
+    """(hitting tails ending at `centre`, crown teardrops lying within `reach` of it) drawn."""
+    tails = subpaths(frame.root.find("heavy-rain/splashes/tails"))
+    drops = subpaths(frame.root.find("heavy-rain/splashes/drops"))
+    hits = sum(np.allclose(tail[-1], centre) for tail in tails)
+    crown = sum(np.all(np.linalg.norm(drop - centre, axis=1) < reach) for drop in drops)
+    return hits, crown
+
+
+def test_a_splash_draws_the_bare_hitting_drop_then_six_frames_of_crown():
+    """Frame by frame on the display list: the frame before a splash shows none of it, its
+    first frame only the hitting drop's tail into the impact point, the next six frames the
+    six crown drops (no tail), and the frame after nothing."""
+    scene = rain_scene(splashes=4, frames=200)
+    history = splash_lives(scene, range(200))
+    size = layer_model(scene, 0)[0].splash_size
+    reach = 2.5 * size
+    centres = {identity: frames[0][2] for identity, frames in history.items()}
+    checked = 0
+    for identity, frames in history.items():
+        first, last = frames[0][0], frames[-1][0]
+        if first == 0 or last == 199:
+            continue
+        centre = frames[0][2]
+        # Only splashes no other splash comes near while this one lives.
+        neighbours = {other for t in range(first - 1, last + 2) for other in history if other != identity
+                      and any(f == t for f, _, _, _ in history[other])}
+        if any(np.linalg.norm(centres[other] - centre) < 2.5 * reach for other in neighbours):
+            continue
+        sequence = [splash_marks(scene.frame(t), centre, reach) for t in range(first - 1, last + 2)]
+        assert sequence == [(0, 0), (1, 0)] + [(0, 6)] * 6 + [(0, 0)], identity
+        checked += 1
+        if checked == 4:
+            break
+    assert checked == 4
 
 
 def test_splash_vectors_follow_the_sine_law_and_are_drawn():
@@ -160,14 +209,17 @@ def test_splash_vectors_follow_the_sine_law_and_are_drawn():
             lengths.setdefault(int(identity), {})[int(life)] = values
         frame = scene.frame(t)
         drawn = frame.root.find("heavy-rain/splashes/drops")
-        assert np.count_nonzero(drawn.codes == MOVE) == 6 * np.count_nonzero(splashes.life < 6)
+        assert np.count_nonzero(drawn.codes == MOVE) == 6 * np.count_nonzero(splashes.life > 1)
         tails = frame.root.find("heavy-rain/splashes/tails")
         assert np.count_nonzero(tails.codes == MOVE) == np.count_nonzero(splashes.life == 1)
-    full = [v for v in lengths.values() if len(v) == 6]
+    full = [v for v in lengths.values() if len(v) == 7]
     assert len(full) > 5
     for life in full:
+        assert np.all(life[1] == 0)
+        peak = life[4] / np.sin(3.5 * np.pi / 6)
         for k in range(1, 7):
-            assert np.allclose(life[k], life[3] * np.sin(k * np.pi / 6), atol=1e-9)
+            assert np.allclose(life[k + 1], peak * np.sin((k - 0.5) * np.pi / 6), atol=1e-9)
+            assert np.all(life[k + 1] > 0.18 * layer_model(scene, 40)[0].splash_size * 0.5)
 
 
 def test_aliasing_measures_stay_below_their_bounds():

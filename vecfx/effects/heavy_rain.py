@@ -53,7 +53,8 @@ _SLOT_JITTER = 0.15              # per-slot head jitter, share of the track's pe
 _PERIOD_SPREAD = 1.7             # track periods are 1 to 1.7 times the minimum
 _STROBE_FRAMES = 2.2             # minimum head spacing on a track, frames of travel
 _GAP_LENGTHS = 1.4               # minimum head spacing on a track, drop lengths
-_SPLASH_LIFE = 6
+_SPLASH_CROWN = 6                # frames of crown after the frame of the hitting drop
+_SPLASH_LIFE = 1 + _SPLASH_CROWN
 _SPLASH_CYCLE = (12, 24)         # whole frames, inclusive
 _SPLASH_DROPS = 6
 _LIFT = 0.6                      # upward part of a splash vector, share of its outward part
@@ -324,7 +325,7 @@ class Splashes:
 
     ids: np.ndarray          # (S,) identity of (site, cycle): one splash
     centres: np.ndarray      # (S, 2) impact points, px (world: (S, 3) on the ground, farthest first)
-    life: np.ndarray         # (S,) life controller value 1..6
+    life: np.ndarray         # (S,) life controller value 1..7: 1 the hitting drop, then crown phases 1..6
     scale: np.ndarray        # (S,) of L0: 0.5 at the band's far edge to 1 at its near edge (world: 1, the
     #                          projection makes far splashes small)
     depths: np.ndarray | None = None   # world: (S,) camera depth of each impact point
@@ -363,7 +364,7 @@ def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     cell; those in view, farthest first."""
     seeds = _stream(ctx, "world-splashes")
     low, high = _SPLASH_CYCLE
-    # Alive share of a site: six frames of a mean cycle of (low + high) / 2.
+    # Alive share of a site: seven frames (the hit, six of crown) of a mean cycle of (low + high) / 2.
     sites_per_cell = params.splashes / 40.0 * WORLD_CELL ** 2 * (low + high) / 2 / _SPLASH_LIFE
     per_cell = max(int(np.ceil(sites_per_cell)), 1)
     sites, corners = world_cells(params.area, per_cell, seeds)
@@ -393,11 +394,18 @@ def _crown_ring(params: HeavyRainParams, ctx: FrameContext, theta: np.ndarray):
     return ring, ring / np.linalg.norm(ring, axis=-1, keepdims=True) + np.array([_LEAN * np.sin(angle), -_LIFT])
 
 
+def crown_phases(splashes: Splashes) -> np.ndarray:
+    """(S,) crown phase k of each splash: 0 while the drop is just hitting, then 1..6."""
+    return splashes.life - 1
+
+
 def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes):
     """(bases (S, 6, D), unit directions (S, 6, D), lengths (S, 6)) of the six splash drops.
 
-    Length is L0 * sin(k pi / 6) times a factor fixed per drop, so each drop follows the
-    sine law exactly over its life.
+    Length is L0 * sin((k - 1/2) pi / 6) at crown phase k = 1..6 times a factor fixed per
+    drop, 0 at phase 0 (the hitting drop, no crown yet). The source's L0 sin(k pi / 6)
+    reaches zero at its sixth phase, so a frame shows the sine law at the middle of its
+    phase: all six crown frames show, rising, then shorter and thinner, then gone.
     """
     size = params.splash_size * splashes.scale
     drops = np.arange(_SPLASH_DROPS)
@@ -405,11 +413,12 @@ def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashe
     seeds = _stream(ctx, "world-splash-drops" if ctx.space == "world" else "splash-drops")
     theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, _SplashDropStream.ANGLE)
     ring, outward = _crown_ring(params, ctx, theta)
-    growth = 0.3 + 0.7 * (splashes.life - 1) / (_SPLASH_LIFE - 1)
+    phase = crown_phases(splashes)
+    growth = 0.3 + 0.7 * np.maximum(phase - 1, 0) / (_SPLASH_CROWN - 1)
     bases = splashes.centres[:, None, :] + (0.9 * size * growth)[:, None, None] * ring
     directions = outward / np.linalg.norm(outward, axis=-1, keepdims=True)
-    lengths = ((size * np.sin(splashes.life * np.pi / _SPLASH_LIFE))[:, None]
-               * seeds.uniform(drop_ids, _SplashDropStream.LENGTH, 0.7, 1.15))
+    sine = np.where(phase >= 1, np.sin((phase - 0.5) * np.pi / _SPLASH_CROWN), 0.0)
+    lengths = (size * sine)[:, None] * seeds.uniform(drop_ids, _SplashDropStream.LENGTH, 0.7, 1.15)
     return bases, directions, lengths
 
 
@@ -420,7 +429,7 @@ def _splash_marks(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes
     camera's at each impact, and every mark of a splash takes its impact point's camera
     depth (screen space: depths None)."""
     size = params.splash_size * splashes.scale
-    hitting = splashes.life == 1
+    hitting = crown_phases(splashes) == 0
     impacts = splashes.centres[hitting]
     tails = impacts - (1.6 * size[hitting])[:, None] * _rain_direction(params, ctx)
     bases, directions, lengths = splash_vectors(params, ctx, splashes)
