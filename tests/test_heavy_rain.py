@@ -116,6 +116,86 @@ def test_moods_set_angle_and_speed_and_parameters_override():
     assert angle == pytest.approx(-0.1, abs=0.01) and speed == pytest.approx(HEIGHT / 8)
 
 
+def level_motion(scene, index, level):
+    """(mean tilt from vertical, travel per frame) of the drops of `level` between frames
+    index and index + 1."""
+    head, tail, next_head, _ = matched(scene, index, level)
+    direction = np.mean(head - tail, axis=0)
+    step = np.linalg.norm(next_head - head, axis=1)
+    assert len(step) > 5 and np.ptp(step) < 1e-6
+    return np.arctan2(direction[0], direction[1]), step.mean()
+
+
+def test_each_level_takes_its_own_angle_and_crossing_and_the_rest_follow_the_shared_ones():
+    scene = rain_scene(angle=0.1, crossing=8, front_angle=0.3, back_angle=-0.2, front_crossing=5,
+                       middle_crossing=20)
+    expected = {"front": (0.3, HEIGHT / 5), "middle": (0.1, HEIGHT / 20), "back": (-0.2, HEIGHT / 32)}
+    for level, (angle, speed) in expected.items():
+        measured_angle, measured_speed = level_motion(scene, 14, level)
+        assert measured_angle == pytest.approx(angle, abs=0.01) and measured_speed == pytest.approx(speed), level
+
+
+def test_per_level_values_equal_to_the_defaults_draw_the_same_frames():
+    """Unset per-level controls keep the source's ratios: the same angle everywhere and
+    FrtSPD = 2 MidSPD = 4 BckSPD."""
+    given = rain_scene(front_angle=0.18, middle_angle=0.18, back_angle=0.18, front_crossing=6, middle_crossing=12,
+                       back_crossing=24)
+    for index in (0, 11, 30):
+        for level in LEVELS:
+            a, b = drops_at(rain_scene(), index)[level], drops_at(given, index)[level]
+            assert np.array_equal(a.ids, b.ids) and np.array_equal(a.heads, b.heads)
+
+
+KEYED_CROSSING = {"keys": [[0, 12.0], [10, 12.0], [30, 4.0]], "easing": "smooth"}
+
+
+def test_a_keyframed_crossing_speeds_drops_up_without_a_jump():
+    """Each drop moves on by the mean of the speeds at the two frames (the integral of the
+    keyframed speed), every level in its 4:2:1 share; a drop never jumps."""
+    scene = rain_scene(crossing=KEYED_CROSSING, frames=40)
+    crossing = [layer_model(scene, t)[0].crossing for t in range(40)]
+    for level, share in zip(LEVELS, (0.25, 0.5, 1.0)):
+        steps = [level_motion(scene, t, level)[1] for t in range(0, 36)]
+        expected = [share * HEIGHT * 0.5 * (1 / crossing[t] + 1 / crossing[t + 1]) for t in range(0, 36)]
+        assert np.allclose(steps, expected), level
+        # Smooth: from one frame to the next the step changes by at most 10%.
+        assert np.max(np.abs(np.diff(steps)) / np.array(steps[:-1])) < 0.1
+    assert level_motion(scene, 5, "front")[1] == pytest.approx(HEIGHT / 12)
+    assert level_motion(scene, 33, "front")[1] == pytest.approx(HEIGHT / 4)
+
+
+def test_a_keyframed_level_crossing_times_that_level_only():
+    scene = rain_scene(crossing=6, back_crossing={"keys": [[0, 40.0], [20, 16.0]]}, frames=30)
+    assert level_motion(scene, 25, "back")[1] == pytest.approx(HEIGHT / 16)
+    assert level_motion(scene, 25, "middle")[1] == pytest.approx(HEIGHT / 12)
+    assert level_motion(scene, 9, "back")[1] == pytest.approx(HEIGHT * 0.5 * (1 / 29.2 + 1 / 28.0))
+
+
+def test_the_strobing_guard_holds_while_the_crossing_is_keyframed():
+    """Slot periods follow the fastest crossing the keys reach, so heads on a track stay
+    2.2 frames of the fastest travel apart at every frame."""
+    scene = rain_scene(density=[3000, 3000, 3000], crossing=KEYED_CROSSING, frames=40)
+    for index in (0, 20, 39):
+        params, ctx = layer_model(scene, index)
+        for level, share in zip(LEVELS, (0.25, 0.5, 1.0)):
+            drops = drop_segments(params, ctx)[level]
+            order = np.lexsort((drops.heads[:, 1], drops.track_ids))
+            same = np.diff(drops.track_ids[order]) == 0
+            gaps = np.linalg.norm(np.diff(drops.heads[order], axis=0), axis=1)[same]
+            assert gaps.min() >= 2.2 * HEIGHT / 4 * share - 1e-6
+
+
+def test_per_level_controls_are_declared_on_the_schema():
+    spec = vecfx.effects.get("heavy-rain").spec()
+    for level, source in zip(LEVELS, ("Bck", "Mid", "Frt")):
+        angle, crossing = spec[f"{level}_angle"], spec[f"{level}_crossing"]
+        assert (angle.kind, angle.units, angle.low, angle.high) == ("number", "rad", -1.2, 1.2)
+        assert (crossing.kind, crossing.units, crossing.low) == ("number", "frames", 2)
+        assert f"{source}Ang" in angle.doc and f"{source}SPD" in crossing.doc
+        assert angle.optional and crossing.optional and angle.animatable and crossing.animatable
+    assert spec["crossing"].animatable
+
+
 def test_density_counts_drops_and_animating_it_only_adds_drops():
     scene = rain_scene(width=800, height=400, density=[200, 100, 40])
     counts = np.mean([[len(drops_at(scene, t)[level].ids) for level in LEVELS] for t in range(0, 40, 4)], axis=0)
@@ -270,8 +350,9 @@ def test_any_valid_parameters_give_finite_geometry(angle, crossing, density, fra
     {"density": [1, 2]}, {"density": [1, 2, -3]}, {"density": [1, 2, 3, 4]}, {"angle": 1.5},
     {"crossing": 1}, {"crossing": 0}, {"mood": "grim"}, {"ground": [300, 200]}, {"ground": [1, 2, 3]},
     {"splashes": -1}, {"length": 0}, {"width": -2}, {"splash_size": 0}, {"perspective": 0},
-    {"color": "#12"}, {"far_color": "rain"}, {"angle": "steep"}, {"crossing": {"keys": [[0, 6], [9, 8]]}},
-    {"wind": 0.2},
+    {"color": "#12"}, {"far_color": "rain"}, {"angle": "steep"}, {"crossing": {"keys": [[0, 6], [9, 1]]}},
+    {"wind": 0.2}, {"front_angle": 1.3}, {"back_crossing": 1}, {"middle_crossing": 400}, {"middle_angle": [0.1]},
+    {"mood": {"keys": [[0, "normal"], [9, "violent"]]}},
 ])
 def test_bad_parameters_raise_param_error(params):
     with pytest.raises(ParamError) as error:

@@ -96,6 +96,27 @@ def test_world_rain_keeps_its_guards_in_world_units():
     assert same.sum() > 100 and gaps.min() >= max(2.2 * step, 1.4 * 1.1 * step) - 1e-9
 
 
+def test_world_rain_integrates_a_keyframed_crossing():
+    """World drops move on by the mean of the falls per frame at the two frames, and the
+    track guard takes the fastest fall the keys reach."""
+    scene = world_scene("heavy-rain", drops=40.0, crossing={"keys": [[0, 12.0], [20, 4.0]], "easing": "smooth"})
+    for index in (3, 10, 16):
+        now, later = (world_drop_segments(*layer_model(scene, t)) for t in (index, index + 1))
+        crossings = [layer_model(scene, t)[0].crossing for t in (index, index + 1)]
+        above = now.heads[:, 1] > 1.0
+        _, a, b = np.intersect1d(now.ids[above], later.ids, return_indices=True)
+        fall = np.linalg.norm(later.heads[b] - now.heads[above][a], axis=1)
+        assert len(a) > 500 and np.allclose(fall, 0.5 * (2.25 / crossings[0] + 2.25 / crossings[1]))
+        camera = layer_model(scene, index)[1].camera
+        whole = above & (now.tails[:, 1] < 12.0 - 1e-6) & (camera.to_camera(now.heads)[:, 2] > 0.4 + 1e-6) \
+            & (camera.to_camera(now.tails)[:, 2] > 0.4 + 1e-6)
+        heads, tracks = now.heads[whole], now.track_ids[whole]
+        order = np.lexsort((heads[:, 1], tracks))
+        same = np.diff(tracks[order]) == 0
+        gaps = np.linalg.norm(np.diff(heads[order], axis=0), axis=1)[same]
+        assert same.sum() > 100 and gaps.min() >= 2.2 * 2.25 / 4.0 - 1e-9
+
+
 def _streaks(path):
     """(tails, heads, head widths) of drawn drops: round-capped lines of one width, or
     tapered streaks (tail 0.35 of the head's width)."""

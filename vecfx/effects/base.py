@@ -73,6 +73,9 @@ class FrameContext:
     environment: Environment = dataclasses.field(default_factory=Environment)  # at this frame
     background: Color | None = None
     space: str = "screen"           # "world": point parameters are world [x, y, z], project with camera
+    # The layer's keyframed parameters by name: an effect whose elements travel at an
+    # animated speed integrates it over the frames before this one.
+    keyframes: Mapping[str, Track] = dataclasses.field(default_factory=dict)
 
     @property
     def time(self) -> float:

@@ -19,7 +19,7 @@ from enum import IntEnum
 import numpy as np
 
 from ..camera import clip_segments
-from ..control import Seeds, combine_ids
+from ..control import Seeds, Track, combine_ids
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import teardrop_beziers
 from ..params import choice, color as color_param, derived, frame, number, numbers
@@ -114,7 +114,23 @@ class HeavyRainParams:
     crossing: float = number(derived(lambda params, _: _MOODS[params.mood][1],
                                      "the mood's: miserable 12, normal 6, violent 4"),
                              "frames a front drop takes to travel one frame height along its track (source: 6); "
-                             "middle drops are 2x, back 4x slower", 2, 96, units="frames", animatable=False)
+                             "middle drops are 2x, back 4x slower; animated, drops travel the integral of the speed",
+                             2, 96, units="frames")
+    front_angle: float | None = number(None, "tilt of the front tracks (source FrtAng), radians; unset: `angle` "
+                                       "(screen only)", -1.2, 1.2, units="rad", optional=True)
+    middle_angle: float | None = number(None, "tilt of the middle tracks (source MidAng), radians; unset: `angle` "
+                                        "(screen only)", -1.2, 1.2, units="rad", optional=True)
+    back_angle: float | None = number(None, "tilt of the back tracks (source BckAng), radians; unset: `angle` "
+                                      "(screen only)", -1.2, 1.2, units="rad", optional=True)
+    front_crossing: float | None = number(None, "frames a front drop takes to travel one frame height (source "
+                                          "FrtSPD); unset: `crossing` (screen only)", 2, 384, units="frames",
+                                          optional=True)
+    middle_crossing: float | None = number(None, "frames a middle drop takes to travel one frame height (source "
+                                           "MidSPD); unset: 2 x `crossing` (screen only)", 2, 384, units="frames",
+                                           optional=True)
+    back_crossing: float | None = number(None, "frames a back drop takes to travel one frame height (source "
+                                         "BckSPD); unset: 4 x `crossing` (screen only)", 2, 384, units="frames",
+                                         optional=True)
     density: tuple = numbers((230, 110, 36), "mean drops in view per level (back, middle, front), per "
                              "square of frame height (a 16:9 frame shows 1.78 times as many); capped where "
                              "every slot is filled", 0, 5000, min_items=3, max_items=3)
@@ -161,6 +177,48 @@ def _world_step(params: HeavyRainParams) -> float:
     return _WORLD_SPEED / params.crossing
 
 
+def level_angle(params: HeavyRainParams, level: str) -> float:
+    """The level's track tilt: its own, or the shared `angle`."""
+    own = getattr(params, f"{level}_angle")
+    return params.angle if own is None else own
+
+
+def level_crossing(params: HeavyRainParams, level: str) -> float:
+    """Frames a drop of `level` takes to travel one frame height: its own, or `crossing`
+    over the source's speed share (FrtSPD = 2 MidSPD = 4 BckSPD)."""
+    own = getattr(params, f"{level}_crossing")
+    return params.crossing / _SPEED_SHARE[level] if own is None else own
+
+
+def _crossing_keyframes(params: HeavyRainParams, ctx: FrameContext, level: str | None) -> Track | None:
+    """The keyframed crossing that times `level` (None: world space's one set), in that
+    level's frames: its own track, or the shared one over the level's speed share; None
+    while its crossing is constant."""
+    if level is not None:
+        own = ctx.keyframes.get(f"{level}_crossing")
+        if own is not None or getattr(params, f"{level}_crossing") is not None:
+            return own
+    shared = ctx.keyframes.get("crossing")
+    if shared is None:
+        return None
+    share = 1.0 if level is None else _SPEED_SHARE[level]
+    return Track(tuple((frame, value / share) for frame, value in shared.keys), shared.easing)
+
+
+def _timing(crossing: float, keyframes: Track | None, distance: float, index: int) -> tuple[float, float]:
+    """(fastest travel per frame, travel along the track by frame `index`) of drops that
+    cover `distance` in `crossing` frames. A keyframed crossing is integrated frame by
+    frame (trapezoids), so a changing speed never makes a drop jump; the strobing guard
+    takes the fastest speed its keys reach (easing never overshoots a key)."""
+    if keyframes is None:
+        speed = distance / crossing
+        return speed, speed * index
+    fastest = distance / min(value for _, value in keyframes.keys)
+    frames = np.arange(min(index, 0), max(index, 0) + 1)
+    speeds = distance / np.array([keyframes.value_at(frame) for frame in frames])
+    return fastest, float(np.sign(index) * np.sum(0.5 * (speeds[1:] + speeds[:-1])))
+
+
 def _rain_direction(params: HeavyRainParams, ctx: FrameContext) -> np.ndarray:
     """Unit direction the rain falls in (screen +y is down, world +y up)."""
     angle = params.angle
@@ -183,7 +241,8 @@ class RainTracks:
     period: np.ndarray       # (T,) slot period of the positional controller, along the track
     phase: np.ndarray        # (T,) its phase
     length: float            # drop length along the track
-    speed: float             # travel per frame along the track
+    speed: float             # fastest travel per frame along the track (the strobing guard's)
+    travel: float            # travel along the track by this frame
     presence: float          # share of slots holding a drop
     ground: np.ndarray | None = None   # world space: (T,) distance to the ground, where drops sink in
 
@@ -208,10 +267,11 @@ def _slot_period(speed: float, length: float, ids: np.ndarray, seeds: Seeds):
 
 def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainTracks:
     """The level's tracks: a jittered lattice of near-parallel lines across the frame."""
-    angle, crossing = params.angle, params.crossing
+    angle = level_angle(params, level)
     seeds = _stream(ctx, level)
     length = params.length * _LENGTH_SHARE[level]
-    speed = ctx.height / crossing * _SPEED_SHARE[level]
+    speed, travel = _timing(level_crossing(params, level), _crossing_keyframes(params, ctx, level), ctx.height,
+                            ctx.index)
     across = np.array([np.cos(angle), -np.sin(angle)])
     center = np.array([ctx.width, ctx.height]) / 2.0
     reach = 0.5 * (ctx.width * abs(np.cos(angle)) + ctx.height * abs(np.sin(angle))) \
@@ -226,7 +286,7 @@ def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainT
     ids, anchors, directions, enter, leave = ids[seen], anchors[seen], directions[seen], enter[seen], leave[seen]
     period, phase, effective_period = _slot_period(speed, length, ids, seeds)
     presence = params.density[LEVELS.index(level)] * spacing * effective_period / ctx.height ** 2
-    return RainTracks(ids, anchors, directions, enter, leave + length, period, phase, length, speed,
+    return RainTracks(ids, anchors, directions, enter, leave + length, period, phase, length, speed, travel,
                       float(min(presence, 1.0)))
 
 
@@ -246,10 +306,11 @@ def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> RainTracks:
     reach = fall / -directions[:, 1]
     starts = np.stack([xz[:, 0], np.full(len(ids), top), xz[:, 1]], axis=-1) - (reach[:, None] * directions
                                                                                  * np.array([1.0, 0.0, 1.0]))
-    step, length = _world_step(params), params.length
+    step, travel = _timing(params.crossing, _crossing_keyframes(params, ctx, None), _WORLD_SPEED, ctx.index)
+    length = params.length
     period, phase, effective_period = _slot_period(step, length, ids, seeds)
     return RainTracks(ids, starts, directions, np.zeros(len(ids)), reach + length, period, phase, length, step,
-                      world_presence(params.drops, effective_period, fall), reach)
+                      travel, world_presence(params.drops, effective_period, fall), reach)
 
 
 # --- the drops of one frame: slots sliding down the tracks ---------------------------------
@@ -268,7 +329,7 @@ class Drops:
 
 
 def _slots(ctx: FrameContext, tracks: RainTracks, seeds: Seeds) -> Slots:
-    return slide(tracks.ids, tracks.period, tracks.phase, tracks.speed * ctx.index, tracks.low, tracks.high,
+    return slide(tracks.ids, tracks.period, tracks.phase, tracks.travel, tracks.low, tracks.high,
                  tracks.presence, _SLOT_JITTER, seeds)
 
 
