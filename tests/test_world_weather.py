@@ -1,15 +1,23 @@
 """World-space weather (docs/models.md: camera and world space, smoke-puffs, heavy-rain, snow) and the
 environment's wind."""
 
+from pathlib import Path as FilePath
+
 import numpy as np
 import pytest
 
 import vecfx
 from vecfx.display import Dots, Path
 from vecfx.effects import get
-from vecfx.effects._tracks import LEVELS
+from vecfx.effects._tracks import LEVELS, on_screen
 from vecfx.effects.candle import CandleParams
-from vecfx.effects.heavy_rain import world_drop_segments, world_drops, world_splash_states, world_tracks
+from vecfx.effects.heavy_rain import (
+    rain_near_plane,
+    world_drop_segments,
+    world_drops,
+    world_splash_states,
+    world_tracks,
+)
 from vecfx.effects.light_rain import rain_strokes
 from vecfx.effects.smoke_puffs import world_puffs
 from vecfx.effects.snow import world_flake_skeleton, world_flakes
@@ -296,3 +304,46 @@ def test_world_defaults_follow_the_camera_and_the_ground():
     assert (puffs.source, puffs.height, puffs.size) == ((1.0, 1.5, 4.0), 5.0, 0.08 * 5.0)
     given, _ = layer_model(world_scene("heavy-rain", area=[-2, -1, 3, 5], top=4, crossing=9), 0)
     assert (given.area, given.top, given.length) == ((-2.0, -1.0, 3.0, 5.0), 4.0, 1.1 * 2.25 / 9)
+
+
+STORM = FilePath(__file__).parents[1] / "samples" / "storm-3d.toml"
+
+
+def drawn_drop_widths(frame, layer):
+    """Widths of a world rain layer's drawn drops (tapered quads: head corners 1 and 2)."""
+    quads = [frame.root.find(f"{layer}/{level}/drops").vertices.reshape(-1, 5, 2) for level in LEVELS]
+    return np.concatenate([np.linalg.norm(q[:, 1] - q[:, 2], axis=1) for q in quads])
+
+
+def test_storm_3d_draws_no_drop_wider_than_its_bound():
+    """Frames where near drops used to be beams up to 39.5 px wide across the frame (the
+    camera standing, orbiting, zoomed in): none is wider than 0.008 of the frame height."""
+    scene = vecfx.load(STORM)
+    for index in (48, 94, 97):
+        frame = scene.frame(index)
+        for layer in ("rain", "street-splashes"):
+            widths = drawn_drop_widths(frame, layer)
+            assert len(widths) > 100 and widths.max() <= 0.008 * scene.height + 1e-9, (index, layer)
+
+
+def test_world_drops_thin_out_toward_the_rain_near_plane_and_distant_ones_stay():
+    """Drops farther than 1.5 times the rain's near plane are drawn as the camera projects
+    them; nearer ones thin out, each at its own depth, and none is drawn in front of it."""
+    scene = vecfx.load(STORM)
+    kept = []
+    for index in range(0, 108, 4):
+        params, ctx = layer_model(scene, index, layer=1)
+        near = rain_near_plane(params, ctx)
+        model = world_drop_segments(params, ctx)
+        heads, head_depths, _ = ctx.camera.project(model.heads, ctx.width, ctx.height)
+        drawn = world_drops(params, ctx)
+        drawn_heads = dict(zip(np.concatenate([d.ids for d in drawn.values()]),
+                               np.concatenate([d.heads for d in drawn.values()])))
+        inside = on_screen(heads, ctx.width, ctx.height, 0.0)
+        distant = inside & (head_depths > 1.5 * near) & (head_depths < 40.0)
+        assert np.count_nonzero(distant) > 1000
+        assert all(np.array_equal(drawn_heads[i], head) for i, head in zip(model.ids[distant], heads[distant]))
+        assert not any(i in drawn_heads for i in model.ids[head_depths <= near])
+        fading = inside & (head_depths > near) & (head_depths <= 1.5 * near)
+        kept += [i in drawn_heads for i in model.ids[fading]]
+    assert len(kept) > 50 and 0.3 < np.mean(kept) < 0.7

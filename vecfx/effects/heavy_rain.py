@@ -3,11 +3,16 @@
 Drawing steps, as an animator draws them: the back level of short, faint, slow drops →
 the middle level → the long, bright, fast front drops → the splashes. Each level is a set
 of near-parallel straight tracks, a positional controller sliding down each
-(`_tracks.slide`); splashes are sawtooth life controllers at sites on the ground. In world
-space the tracks run from a plane above the ground down to it, and the projected drops are
-skinned by the same functions. Groups `back`, `middle`, `front` (`drops`), `splashes`
-(`tails`, `drops`). The model, its rules and the source's names: docs/models.md, section
-"heavy-rain".
+(`_tracks.slide`); each level may take its own tilt and crossing (the source's FrtAng /
+MidAng / BckAng, FrtSPD / MidSPD / BckSPD), by default `angle` everywhere and FrtSPD =
+2 MidSPD = 4 BckSPD. A keyframed crossing is integrated over the frames before, so drops
+speed up without jumping. Splashes are sawtooth life controllers at sites on the ground,
+seven frames each: the bare hitting drop, then six frames of crown. In world space the
+tracks run from a plane above the ground down to it, and the projected drops are skinned
+by the same functions; drops nearer than the rain's near plane (where one would be drawn
+0.008 of the frame height wide) are left out, thinning out from 1.5 times its distance.
+Groups `back`, `middle`, `front` (`drops`), `splashes` (`tails`, `drops`). The model, its
+rules and the source's names: docs/models.md, section "heavy-rain".
 """
 
 from __future__ import annotations
@@ -66,6 +71,8 @@ _WORLD_SPEED = 2.25        # units per frame times `crossing`: 9 units/s at 24 f
 _WORLD_TILT_JITTER = 0.03  # per-track tilt jitter (x and z), radians: near-vertical, not parallel
 _WORLD_NEAR = 0.4          # near clipping plane, units in front of the camera
 _WORLD_FADE = 45.0         # drops farther than this (units) are left out: lost in the rain's haze
+_WIDEST_DROP = 0.008       # share of the frame height: no world drop is drawn wider (the rain's near plane)
+_NEAR_FADE = 1.5           # drops thin out from the rain's near plane to this many times its distance
 
 
 class _TrackStream(IntEnum):
@@ -76,6 +83,12 @@ class _TrackStream(IntEnum):
     PERIOD = 2       # slot period
     PHASE = 3        # slot phase
     TILT_Z = 4       # world: tilt in z
+
+
+class _DropStream(IntEnum):
+    """Per-drop draws on world space's near node."""
+
+    NEAR_FADE = 0    # where between the rain's near plane and 1.5 times its distance the drop fades out
 
 
 class _SplashStream(IntEnum):
@@ -362,10 +375,27 @@ def world_drop_segments(params: HeavyRainParams, ctx: FrameContext) -> Drops:
                  params.width)
 
 
+def rain_near_plane(params: HeavyRainParams, ctx: FrameContext) -> float:
+    """Camera depth (world units) at which a drop is drawn `_WIDEST_DROP` of the frame
+    height wide: nearer drops would be blurred beams across the frame, so none is drawn
+    nearer. It follows the lens: zooming in pushes it out."""
+    return params.width * ctx.camera.focal(ctx.height) / (_WIDEST_DROP * ctx.height)
+
+
+def _near_faded(params: HeavyRainParams, ctx: FrameContext, ids: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """Which drops at head `depth` stay: beyond 1.5 times the rain's near plane all; between
+    it and the plane a share falling to none, each drop leaving at its own depth (a draw
+    keyed by its identity) so the rain thins out toward the camera instead of ending at a wall."""
+    near = rain_near_plane(params, ctx)
+    leave = near * (1.0 + (_NEAR_FADE - 1.0) * _stream(ctx, "world", "near").uniform(ids, _DropStream.NEAR_FADE))
+    return depth > leave
+
+
 def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
     """The world drops projected: screen segments with the camera's width at each head and
     the camera depth of each drop's centre, sorted into the levels by depth band, farthest
-    first in each; drops lost in the haze or off screen are left out."""
+    first in each; drops lost in the haze, nearer than the rain's near plane (fading out in
+    front of it) or off screen are left out."""
     drops, camera = world_drop_segments(params, ctx), ctx.camera
     screen_tails, depth_tails, _ = camera.project(drops.tails, ctx.width, ctx.height)
     screen_heads, depth_heads, _ = camera.project(drops.heads, ctx.width, ctx.height)
@@ -374,6 +404,7 @@ def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
     margin = widths + 1.0
     seen = (on_screen(screen_tails, ctx.width, ctx.height, margin) | on_screen(screen_heads, ctx.width, ctx.height,
                                                                                 margin)) & (depth < _WORLD_FADE)
+    seen &= _near_faded(params, ctx, drops.ids, depth_heads)
     return {level: Drops(level, drops.track_ids[mine], drops.ids[mine], screen_heads[mine], screen_tails[mine],
                          widths[mine], depth[mine]) for level, mine in depth_levels(seen, depth, camera).items()}
 
