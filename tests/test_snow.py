@@ -89,6 +89,26 @@ def test_tracks_are_wavy_flakes_sway_from_side_to_side():
     assert len(swings) > 10 and np.median(swings) >= 2
 
 
+def median_swing(scene, level):
+    """Median sideways range (px) of the level's flakes over their fall, straight down tracks."""
+    swings = [np.ptp(centres[:, 0]) for frames, centres, _, _ in histories(scene, range(0, 60), level).values()
+              if len(frames) > 20]
+    assert len(swings) > 10
+    return float(np.median(swings))
+
+
+def test_each_level_takes_its_own_sway_and_the_rest_follow_sway():
+    default, given = snow_scene(angle=0.0), snow_scene(angle=0.0, back_sway=0.0, front_sway=0.09)
+    assert median_swing(given, "back") < 1e-6 < median_swing(default, "back")
+    # Offsets are the sway times the track length, which grows by 1 + 2 x sway.
+    assert median_swing(given, "front") == pytest.approx(2 * 1.18 / 1.09 * median_swing(default, "front"), rel=0.05)
+    assert median_swing(given, "middle") == pytest.approx(median_swing(default, "middle"))
+    same = snow_scene(angle=0.0, front_sway=0.045, middle_sway=0.045 * 0.6, back_sway=0.045 * 0.35)
+    for level in LEVELS:
+        a, b = flakes_at(default, 17)[level], flakes_at(same, 17)[level]
+        assert np.array_equal(a.ids, b.ids) and np.allclose(a.centres, b.centres, rtol=0, atol=1e-9)
+
+
 def test_distant_flakes_fizzle_out_inside_the_frame():
     scene = snow_scene(fizzle=1.0)
     ended = 0
@@ -152,7 +172,7 @@ def test_determinism_random_access_and_seeds():
     {"speeds": [1.0, 0.6, 0.35]}, {"speeds": [0.3, 0.6]}, {"speeds": [0.3, 0.6, 2.0]},
     {"sizes": [4, 3, 2]}, {"sizes": [0, 1, 2]}, {"sizes": [1, 2]}, {"density": [1, 2]}, {"density": [1, -2, 3]},
     {"gust": [0.5]}, {"gust": [0.5, 0]}, {"gust": [0.9, 1], "angle": 0.9}, {"angle": 1.2}, {"crossing": 0.1},
-    {"sway": 0.5}, {"fizzle": 1.5}, {"color": "snowy"}, {"crossing": {"keys": [[0, 2], [9, 3]]}}, {"wind": 1},
+    {"sway": 0.5}, {"fizzle": 1.5}, {"color": "snowy"}, {"front_sway": 0.3}, {"back_sway": -0.1}, {"crossing": {"keys": [[0, 2], [9, 3]]}}, {"wind": 1},
 ])
 def test_bad_parameters_raise_param_error(params):
     with pytest.raises(ParamError) as error:

@@ -115,6 +115,12 @@ class SnowParams:
                            "middle, front), px; must increase", 0, 1e6, min_items=3, max_items=3, units="px")
     sway: float = number(0.045, "wave of the front tracks: perpendicular offset of their 3 to 5 points, share "
                          "of the track length (deeper levels sway less)", 0, 0.25)
+    front_sway: float | None = number(None, "wave of the front tracks (the source's per-level sway vectors), share "
+                                      "of the track length; unset: `sway` (screen only)", 0, 0.25, optional=True)
+    middle_sway: float | None = number(None, "wave of the middle tracks, share of the track length; unset: `sway` "
+                                       "x the middle speed share (screen only)", 0, 0.25, optional=True)
+    back_sway: float | None = number(None, "wave of the back tracks, share of the track length; unset: `sway` x "
+                                     "the back speed share (screen only)", 0, 0.25, optional=True)
     gust: tuple = numbers((0.0, 3.0), "gusts [amplitude, period]: the tracks turn by smooth noise of this "
                           "amplitude (rad), changing about once a period (s); e.g. [0.5, 1.5] for a blizzard",
                           0, 1e6, min_items=2, max_items=2)
@@ -161,6 +167,13 @@ class _Level:
     presence: float
 
 
+def _level_sway(params: SnowParams, level: str) -> float:
+    """The level's wave, share of its track length: its own, or `sway` times the level's
+    speed share (far tracks wave less on screen: parallax)."""
+    own = getattr(params, f"{level}_sway")
+    return params.sway * params.speeds[LEVELS.index(level)] if own is None else own
+
+
 def _levels(params: SnowParams, ctx: FrameContext) -> list[_Level]:
     sizes = params.sizes
     tilt = min(abs(params.angle) + params.gust[0], _MAX_TILT)
@@ -172,7 +185,7 @@ def _levels(params: SnowParams, ctx: FrameContext) -> list[_Level]:
     for index, name in enumerate(LEVELS):
         radius = sizes[index]
         start = -(2.0 * _SIZE_SPREAD[1] * radius + 0.02 * ctx.height)
-        sway = params.sway * params.speeds[index]
+        sway = _level_sway(params, name)
         length = (ctx.height - start + 2.0 * _SIZE_SPREAD[1] * radius) / np.cos(tilt) * (1.0 + 2.0 * sway)
         presence = params.density[index] * spacing * np.cos(params.angle) * effective_period / ctx.height ** 2
         result.append(_Level(name, front_speed * params.speeds[index], radius, sway * length, length, start,
