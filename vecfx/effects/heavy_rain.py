@@ -3,11 +3,16 @@
 Drawing steps, as an animator draws them: the back level of short, faint, slow drops →
 the middle level → the long, bright, fast front drops → the splashes. Each level is a set
 of near-parallel straight tracks, a positional controller sliding down each
-(`_tracks.slide`); splashes are sawtooth life controllers at sites on the ground. In world
-space the tracks run from a plane above the ground down to it, and the projected drops are
-skinned by the same functions. Groups `back`, `middle`, `front` (`drops`), `splashes`
-(`tails`, `drops`). The model, its rules and the source's names: docs/models.md, section
-"heavy-rain".
+(`_tracks.slide`); each level may take its own tilt and crossing (the source's FrtAng /
+MidAng / BckAng, FrtSPD / MidSPD / BckSPD), by default `angle` everywhere and FrtSPD =
+2 MidSPD = 4 BckSPD. A keyframed crossing is integrated over the frames before, so drops
+speed up without jumping. Splashes are sawtooth life controllers at sites on the ground,
+seven frames each: the bare hitting drop, then six frames of crown. In world space the
+tracks run from a plane above the ground down to it, and the projected drops are skinned
+by the same functions; drops nearer than the rain's near plane (where one would be drawn
+0.008 of the frame height wide) are left out, thinning out from 1.5 times its distance.
+Groups `back`, `middle`, `front` (`drops`), `splashes` (`tails`, `drops`). The model, its
+rules and the source's names: docs/models.md, section "heavy-rain".
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from enum import IntEnum
 import numpy as np
 
 from ..camera import clip_segments
-from ..control import Seeds, combine_ids
+from ..control import Seeds, Track, combine_ids
 from ..display import CLOSE, LINE, MOVE, Color, Group, Path, Stroke, cubic_subpaths
 from ..geometry import teardrop_beziers
 from ..params import choice, color as color_param, derived, frame, number, numbers
@@ -53,7 +58,8 @@ _SLOT_JITTER = 0.15              # per-slot head jitter, share of the track's pe
 _PERIOD_SPREAD = 1.7             # track periods are 1 to 1.7 times the minimum
 _STROBE_FRAMES = 2.2             # minimum head spacing on a track, frames of travel
 _GAP_LENGTHS = 1.4               # minimum head spacing on a track, drop lengths
-_SPLASH_LIFE = 6
+_SPLASH_CROWN = 6                # frames of crown after the frame of the hitting drop
+_SPLASH_LIFE = 1 + _SPLASH_CROWN
 _SPLASH_CYCLE = (12, 24)         # whole frames, inclusive
 _SPLASH_DROPS = 6
 _LIFT = 0.6                      # upward part of a splash vector, share of its outward part
@@ -65,6 +71,8 @@ _WORLD_SPEED = 2.25        # units per frame times `crossing`: 9 units/s at 24 f
 _WORLD_TILT_JITTER = 0.03  # per-track tilt jitter (x and z), radians: near-vertical, not parallel
 _WORLD_NEAR = 0.4          # near clipping plane, units in front of the camera
 _WORLD_FADE = 45.0         # drops farther than this (units) are left out: lost in the rain's haze
+_WIDEST_DROP = 0.008       # share of the frame height: no world drop is drawn wider (the rain's near plane)
+_NEAR_FADE = 1.5           # drops thin out from the rain's near plane to this many times its distance
 
 
 class _TrackStream(IntEnum):
@@ -75,6 +83,12 @@ class _TrackStream(IntEnum):
     PERIOD = 2       # slot period
     PHASE = 3        # slot phase
     TILT_Z = 4       # world: tilt in z
+
+
+class _DropStream(IntEnum):
+    """Per-drop draws on world space's near node."""
+
+    NEAR_FADE = 0    # where between the rain's near plane and 1.5 times its distance the drop fades out
 
 
 class _SplashStream(IntEnum):
@@ -113,7 +127,23 @@ class HeavyRainParams:
     crossing: float = number(derived(lambda params, _: _MOODS[params.mood][1],
                                      "the mood's: miserable 12, normal 6, violent 4"),
                              "frames a front drop takes to travel one frame height along its track (source: 6); "
-                             "middle drops are 2x, back 4x slower", 2, 96, units="frames", animatable=False)
+                             "middle drops are 2x, back 4x slower; animated, drops travel the integral of the speed",
+                             2, 96, units="frames")
+    front_angle: float | None = number(None, "tilt of the front tracks (source FrtAng), radians; unset: `angle` "
+                                       "(screen only)", -1.2, 1.2, units="rad", optional=True)
+    middle_angle: float | None = number(None, "tilt of the middle tracks (source MidAng), radians; unset: `angle` "
+                                        "(screen only)", -1.2, 1.2, units="rad", optional=True)
+    back_angle: float | None = number(None, "tilt of the back tracks (source BckAng), radians; unset: `angle` "
+                                      "(screen only)", -1.2, 1.2, units="rad", optional=True)
+    front_crossing: float | None = number(None, "frames a front drop takes to travel one frame height (source "
+                                          "FrtSPD); unset: `crossing` (screen only)", 2, 384, units="frames",
+                                          optional=True)
+    middle_crossing: float | None = number(None, "frames a middle drop takes to travel one frame height (source "
+                                           "MidSPD); unset: 2 x `crossing` (screen only)", 2, 384, units="frames",
+                                           optional=True)
+    back_crossing: float | None = number(None, "frames a back drop takes to travel one frame height (source "
+                                         "BckSPD); unset: 4 x `crossing` (screen only)", 2, 384, units="frames",
+                                         optional=True)
     density: tuple = numbers((230, 110, 36), "mean drops in view per level (back, middle, front), per "
                              "square of frame height (a 16:9 frame shows 1.78 times as many); capped where "
                              "every slot is filled", 0, 5000, min_items=3, max_items=3)
@@ -160,6 +190,48 @@ def _world_step(params: HeavyRainParams) -> float:
     return _WORLD_SPEED / params.crossing
 
 
+def level_angle(params: HeavyRainParams, level: str) -> float:
+    """The level's track tilt: its own, or the shared `angle`."""
+    own = getattr(params, f"{level}_angle")
+    return params.angle if own is None else own
+
+
+def level_crossing(params: HeavyRainParams, level: str) -> float:
+    """Frames a drop of `level` takes to travel one frame height: its own, or `crossing`
+    over the source's speed share (FrtSPD = 2 MidSPD = 4 BckSPD)."""
+    own = getattr(params, f"{level}_crossing")
+    return params.crossing / _SPEED_SHARE[level] if own is None else own
+
+
+def _crossing_keyframes(params: HeavyRainParams, ctx: FrameContext, level: str | None) -> Track | None:
+    """The keyframed crossing that times `level` (None: world space's one set), in that
+    level's frames: its own track, or the shared one over the level's speed share; None
+    while its crossing is constant."""
+    if level is not None:
+        own = ctx.keyframes.get(f"{level}_crossing")
+        if own is not None or getattr(params, f"{level}_crossing") is not None:
+            return own
+    shared = ctx.keyframes.get("crossing")
+    if shared is None:
+        return None
+    share = 1.0 if level is None else _SPEED_SHARE[level]
+    return Track(tuple((frame, value / share) for frame, value in shared.keys), shared.easing)
+
+
+def _timing(crossing: float, keyframes: Track | None, distance: float, index: int) -> tuple[float, float]:
+    """(fastest travel per frame, travel along the track by frame `index`) of drops that
+    cover `distance` in `crossing` frames. A keyframed crossing is integrated frame by
+    frame (trapezoids), so a changing speed never makes a drop jump; the strobing guard
+    takes the fastest speed its keys reach (easing never overshoots a key)."""
+    if keyframes is None:
+        speed = distance / crossing
+        return speed, speed * index
+    fastest = distance / min(value for _, value in keyframes.keys)
+    frames = np.arange(min(index, 0), max(index, 0) + 1)
+    speeds = distance / np.array([keyframes.value_at(frame) for frame in frames])
+    return fastest, float(np.sign(index) * np.sum(0.5 * (speeds[1:] + speeds[:-1])))
+
+
 def _rain_direction(params: HeavyRainParams, ctx: FrameContext) -> np.ndarray:
     """Unit direction the rain falls in (screen +y is down, world +y up)."""
     angle = params.angle
@@ -182,7 +254,8 @@ class RainTracks:
     period: np.ndarray       # (T,) slot period of the positional controller, along the track
     phase: np.ndarray        # (T,) its phase
     length: float            # drop length along the track
-    speed: float             # travel per frame along the track
+    speed: float             # fastest travel per frame along the track (the strobing guard's)
+    travel: float            # travel along the track by this frame
     presence: float          # share of slots holding a drop
     ground: np.ndarray | None = None   # world space: (T,) distance to the ground, where drops sink in
 
@@ -207,10 +280,11 @@ def _slot_period(speed: float, length: float, ids: np.ndarray, seeds: Seeds):
 
 def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainTracks:
     """The level's tracks: a jittered lattice of near-parallel lines across the frame."""
-    angle, crossing = params.angle, params.crossing
+    angle = level_angle(params, level)
     seeds = _stream(ctx, level)
     length = params.length * _LENGTH_SHARE[level]
-    speed = ctx.height / crossing * _SPEED_SHARE[level]
+    speed, travel = _timing(level_crossing(params, level), _crossing_keyframes(params, ctx, level), ctx.height,
+                            ctx.index)
     across = np.array([np.cos(angle), -np.sin(angle)])
     center = np.array([ctx.width, ctx.height]) / 2.0
     reach = 0.5 * (ctx.width * abs(np.cos(angle)) + ctx.height * abs(np.sin(angle))) \
@@ -225,7 +299,7 @@ def rain_tracks(params: HeavyRainParams, ctx: FrameContext, level: str) -> RainT
     ids, anchors, directions, enter, leave = ids[seen], anchors[seen], directions[seen], enter[seen], leave[seen]
     period, phase, effective_period = _slot_period(speed, length, ids, seeds)
     presence = params.density[LEVELS.index(level)] * spacing * effective_period / ctx.height ** 2
-    return RainTracks(ids, anchors, directions, enter, leave + length, period, phase, length, speed,
+    return RainTracks(ids, anchors, directions, enter, leave + length, period, phase, length, speed, travel,
                       float(min(presence, 1.0)))
 
 
@@ -245,10 +319,11 @@ def world_tracks(params: HeavyRainParams, ctx: FrameContext) -> RainTracks:
     reach = fall / -directions[:, 1]
     starts = np.stack([xz[:, 0], np.full(len(ids), top), xz[:, 1]], axis=-1) - (reach[:, None] * directions
                                                                                  * np.array([1.0, 0.0, 1.0]))
-    step, length = _world_step(params), params.length
+    step, travel = _timing(params.crossing, _crossing_keyframes(params, ctx, None), _WORLD_SPEED, ctx.index)
+    length = params.length
     period, phase, effective_period = _slot_period(step, length, ids, seeds)
     return RainTracks(ids, starts, directions, np.zeros(len(ids)), reach + length, period, phase, length, step,
-                      world_presence(params.drops, effective_period, fall), reach)
+                      travel, world_presence(params.drops, effective_period, fall), reach)
 
 
 # --- the drops of one frame: slots sliding down the tracks ---------------------------------
@@ -267,7 +342,7 @@ class Drops:
 
 
 def _slots(ctx: FrameContext, tracks: RainTracks, seeds: Seeds) -> Slots:
-    return slide(tracks.ids, tracks.period, tracks.phase, tracks.speed * ctx.index, tracks.low, tracks.high,
+    return slide(tracks.ids, tracks.period, tracks.phase, tracks.travel, tracks.low, tracks.high,
                  tracks.presence, _SLOT_JITTER, seeds)
 
 
@@ -300,10 +375,27 @@ def world_drop_segments(params: HeavyRainParams, ctx: FrameContext) -> Drops:
                  params.width)
 
 
+def rain_near_plane(params: HeavyRainParams, ctx: FrameContext) -> float:
+    """Camera depth (world units) at which a drop is drawn `_WIDEST_DROP` of the frame
+    height wide: nearer drops would be blurred beams across the frame, so none is drawn
+    nearer. It follows the lens: zooming in pushes it out."""
+    return params.width * ctx.camera.focal(ctx.height) / (_WIDEST_DROP * ctx.height)
+
+
+def _near_faded(params: HeavyRainParams, ctx: FrameContext, ids: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """Which drops at head `depth` stay: beyond 1.5 times the rain's near plane all; between
+    it and the plane a share falling to none, each drop leaving at its own depth (a draw
+    keyed by its identity) so the rain thins out toward the camera instead of ending at a wall."""
+    near = rain_near_plane(params, ctx)
+    leave = near * (1.0 + (_NEAR_FADE - 1.0) * _stream(ctx, "world", "near").uniform(ids, _DropStream.NEAR_FADE))
+    return depth > leave
+
+
 def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
     """The world drops projected: screen segments with the camera's width at each head and
     the camera depth of each drop's centre, sorted into the levels by depth band, farthest
-    first in each; drops lost in the haze or off screen are left out."""
+    first in each; drops lost in the haze, nearer than the rain's near plane (fading out in
+    front of it) or off screen are left out."""
     drops, camera = world_drop_segments(params, ctx), ctx.camera
     screen_tails, depth_tails, _ = camera.project(drops.tails, ctx.width, ctx.height)
     screen_heads, depth_heads, _ = camera.project(drops.heads, ctx.width, ctx.height)
@@ -312,6 +404,7 @@ def world_drops(params: HeavyRainParams, ctx: FrameContext) -> dict[str, Drops]:
     margin = widths + 1.0
     seen = (on_screen(screen_tails, ctx.width, ctx.height, margin) | on_screen(screen_heads, ctx.width, ctx.height,
                                                                                 margin)) & (depth < _WORLD_FADE)
+    seen &= _near_faded(params, ctx, drops.ids, depth_heads)
     return {level: Drops(level, drops.track_ids[mine], drops.ids[mine], screen_heads[mine], screen_tails[mine],
                          widths[mine], depth[mine]) for level, mine in depth_levels(seen, depth, camera).items()}
 
@@ -324,7 +417,7 @@ class Splashes:
 
     ids: np.ndarray          # (S,) identity of (site, cycle): one splash
     centres: np.ndarray      # (S, 2) impact points, px (world: (S, 3) on the ground, farthest first)
-    life: np.ndarray         # (S,) life controller value 1..6
+    life: np.ndarray         # (S,) life controller value 1..7: 1 the hitting drop, then crown phases 1..6
     scale: np.ndarray        # (S,) of L0: 0.5 at the band's far edge to 1 at its near edge (world: 1, the
     #                          projection makes far splashes small)
     depths: np.ndarray | None = None   # world: (S,) camera depth of each impact point
@@ -363,7 +456,7 @@ def world_splash_states(params: HeavyRainParams, ctx: FrameContext) -> Splashes:
     cell; those in view, farthest first."""
     seeds = _stream(ctx, "world-splashes")
     low, high = _SPLASH_CYCLE
-    # Alive share of a site: six frames of a mean cycle of (low + high) / 2.
+    # Alive share of a site: seven frames (the hit, six of crown) of a mean cycle of (low + high) / 2.
     sites_per_cell = params.splashes / 40.0 * WORLD_CELL ** 2 * (low + high) / 2 / _SPLASH_LIFE
     per_cell = max(int(np.ceil(sites_per_cell)), 1)
     sites, corners = world_cells(params.area, per_cell, seeds)
@@ -393,11 +486,18 @@ def _crown_ring(params: HeavyRainParams, ctx: FrameContext, theta: np.ndarray):
     return ring, ring / np.linalg.norm(ring, axis=-1, keepdims=True) + np.array([_LEAN * np.sin(angle), -_LIFT])
 
 
+def crown_phases(splashes: Splashes) -> np.ndarray:
+    """(S,) crown phase k of each splash: 0 while the drop is just hitting, then 1..6."""
+    return splashes.life - 1
+
+
 def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes):
     """(bases (S, 6, D), unit directions (S, 6, D), lengths (S, 6)) of the six splash drops.
 
-    Length is L0 * sin(k pi / 6) times a factor fixed per drop, so each drop follows the
-    sine law exactly over its life.
+    Length is L0 * sin((k - 1/2) pi / 6) at crown phase k = 1..6 times a factor fixed per
+    drop, 0 at phase 0 (the hitting drop, no crown yet). The source's L0 sin(k pi / 6)
+    reaches zero at its sixth phase, so a frame shows the sine law at the middle of its
+    phase: all six crown frames show, rising, then shorter and thinner, then gone.
     """
     size = params.splash_size * splashes.scale
     drops = np.arange(_SPLASH_DROPS)
@@ -405,11 +505,12 @@ def splash_vectors(params: HeavyRainParams, ctx: FrameContext, splashes: Splashe
     seeds = _stream(ctx, "world-splash-drops" if ctx.space == "world" else "splash-drops")
     theta = 2 * np.pi * drops / _SPLASH_DROPS + 0.2 * seeds.rnd(drop_ids, _SplashDropStream.ANGLE)
     ring, outward = _crown_ring(params, ctx, theta)
-    growth = 0.3 + 0.7 * (splashes.life - 1) / (_SPLASH_LIFE - 1)
+    phase = crown_phases(splashes)
+    growth = 0.3 + 0.7 * np.maximum(phase - 1, 0) / (_SPLASH_CROWN - 1)
     bases = splashes.centres[:, None, :] + (0.9 * size * growth)[:, None, None] * ring
     directions = outward / np.linalg.norm(outward, axis=-1, keepdims=True)
-    lengths = ((size * np.sin(splashes.life * np.pi / _SPLASH_LIFE))[:, None]
-               * seeds.uniform(drop_ids, _SplashDropStream.LENGTH, 0.7, 1.15))
+    sine = np.where(phase >= 1, np.sin((phase - 0.5) * np.pi / _SPLASH_CROWN), 0.0)
+    lengths = (size * sine)[:, None] * seeds.uniform(drop_ids, _SplashDropStream.LENGTH, 0.7, 1.15)
     return bases, directions, lengths
 
 
@@ -420,7 +521,7 @@ def _splash_marks(params: HeavyRainParams, ctx: FrameContext, splashes: Splashes
     camera's at each impact, and every mark of a splash takes its impact point's camera
     depth (screen space: depths None)."""
     size = params.splash_size * splashes.scale
-    hitting = splashes.life == 1
+    hitting = crown_phases(splashes) == 0
     impacts = splashes.centres[hitting]
     tails = impacts - (1.6 * size[hitting])[:, None] * _rain_direction(params, ctx)
     bases, directions, lengths = splash_vectors(params, ctx, splashes)
