@@ -3,9 +3,12 @@
 import numpy as np
 import pytest
 
+from shapely.geometry import LineString, Point, Polygon
+
 from vecfx.control import NOISE_MAX_SLOPE
 from vecfx.display import Color
 from vecfx.effects import ParamError
+from vecfx.geometry import catmull_rom_beziers, sample_beziers
 from vecfx.render import to_bytes
 
 from helpers import assert_finite
@@ -28,11 +31,82 @@ def test_one_band_per_light(effect_scene):
     assert [p.name for p in bands(effect_scene("reflection").frame(0))] == ["light-0", "light-1", "light-2"]
 
 
+def free_ends(frame, lines=26):
+    """The short lines' free ends (lines + 1, 2) of each light: the points the centre line runs through."""
+    return frame.root.find("reflection/debug/free-ends").centers.reshape(-1, lines + 1, 2)
+
+
+def flattened(path):
+    """The band's closed outline as a polygon through its Bézier curves."""
+    anchors = path.vertices[:-1]
+    count = (len(anchors) - 1) // 3
+    beziers = np.stack([anchors[0:3 * count:3], anchors[1:3 * count:3], anchors[2:3 * count:3],
+                        anchors[3:3 * count + 1:3]], axis=1)
+    return Polygon(sample_beziers(beziers, 8)).buffer(0)
+
+
+def widths_across(path, ends):
+    """(u, width) along the centre line (the spline through the free ends): the band's width
+    along each point's normal to that line, and the share u of the way from start to end."""
+    outline = flattened(path)
+    centre = sample_beziers(catmull_rom_beziers(ends), 4)
+    tangents = np.gradient(centre, axis=0)
+    normals = np.stack([tangents[:, 1], -tangents[:, 0]], axis=1) / np.linalg.norm(tangents, axis=1)[:, None]
+    widths = []
+    for point, normal in zip(centre, normals):
+        crossing = LineString([point - 300 * normal, point + 300 * normal]).intersection(outline)
+        widths.append(sum(piece.length for piece in getattr(crossing, "geoms", [crossing])
+                          if piece.distance(Point(point)) < 1e-6))
+    base = ends[-1] - ends[0]
+    return (centre - ends[0]) @ base / (base @ base), np.array(widths)
+
+
+def centre_slopes(ends, direction):
+    """Slope of the centre line between neighbouring free ends: across over along the base line."""
+    steps = np.diff(ends, axis=0)
+    across = np.array([direction[1], -direction[0]])
+    return np.abs(steps @ across) / np.abs(steps @ direction)
+
+
 def test_band_widens_from_start_to_end(effect_scene):
-    left, right = sides(bands(effect_scene("reflection", **LAMP).frame(5))[0])
-    width = np.linalg.norm(left - right, axis=-1)
-    assert np.all(np.diff(width) > 0)
-    assert width[-1] > 4 * width[0]
+    frame = effect_scene("reflection", debug=True, **LAMP).frame(5)
+    u, width = widths_across(bands(frame)[0], free_ends(frame)[0])
+    near_start, near_end = width[(u > 0.05) & (u < 0.2)], width[(u > 0.8) & (u < 0.95)]
+    assert np.median(near_end) > 3 * np.median(near_start)
+
+
+def test_centre_line_zig_zags_no_steeper_than_max_slope(effect_scene):
+    """Source lengths alone give a median slope over 1 here; every step stays under the bound."""
+    slopes = np.concatenate([centre_slopes(ends, np.array([0.0, 1.0])) for t in (0, 11, 23, 40)
+                             for ends in free_ends(effect_scene("reflection", debug=True, **LAMP).frame(t))])
+    assert slopes.max() <= 0.7 + 1e-9 and np.median(slopes) > 0.3        # bounded, yet still rippled
+    steep = effect_scene("reflection", debug=True, max_slope=2.0, **LAMP).frame(0)
+    gentle = effect_scene("reflection", debug=True, max_slope=0.25, **LAMP).frame(0)
+    assert centre_slopes(free_ends(gentle)[0], np.array([0.0, 1.0])).max() <= 0.25 + 1e-9
+    assert np.median(centre_slopes(free_ends(steep)[0], np.array([0.0, 1.0]))) > 0.7
+
+
+def test_slope_is_bounded_in_the_picture_in_world_space(effect_scene):
+    """Perspective foreshortens the way along the water: the bound holds on screen."""
+    frame = effect_scene("reflection", space="world", debug=True).frame(3)
+    bases = frame.root.find("reflection/debug/base-lines").vertices.reshape(-1, 4, 2)
+    for ends, base in zip(free_ends(frame), bases, strict=True):
+        direction = (base[-1] - base[0]) / np.linalg.norm(base[-1] - base[0])
+        assert centre_slopes(ends, direction).max() < 0.7 * 1.05
+
+
+def test_band_keeps_its_width_across_the_centre_line(effect_scene):
+    """On the centre line's flanks too, not only across the base line (the source's side
+    curves moved across the base line leave a flank of slope s only 1 / sqrt(1 + s²) of it)."""
+    start, end = 0.014 * 400, 0.085 * 400
+    ratios = []
+    for t in (0, 9, 30):
+        frame = effect_scene("reflection", debug=True, **LAMP).frame(t)
+        u, width = widths_across(bands(frame)[0], free_ends(frame)[0])
+        inner = (u > 0.03) & (u < 0.97)
+        ratios.append(width[inner] / (start + (end - start) * u[inner]))
+    ratios = np.concatenate(ratios)
+    assert np.percentile(ratios, 5) > 0.85 and 0.95 < np.median(ratios) < 1.08
 
 
 def side_changes(effect_scene, lines):
@@ -132,8 +206,13 @@ def test_a_light_takes_the_layer_colors_and_widths_it_does_not_give(effect_scene
     own, given = bands(effect_scene("reflection", lights=lights, period=0.0).frame(0))
     assert (own.fill.stops[0][1].hex(), own.fill.stops[-1][1].hex()) == ("#ffe7a3ff", "#14233bff")
     assert (given.fill.stops[0][1].hex(), given.fill.stops[-1][1].hex()) == ("#ff0000ff", "#0000ffff")
-    left, right = sides(given)
     size = 400          # the layer's `width` is a share of the frame's shorter side
-    assert np.linalg.norm(left - right, axis=-1)[[0, -1]] == pytest.approx([4, 40], abs=1e-6)
-    left, right = sides(own)
-    assert np.linalg.norm(left - right, axis=-1)[[0, -1]] == pytest.approx([0.014 * size, 0.085 * size], abs=1e-6)
+    assert end_widths(given) == pytest.approx([4, 40], abs=1e-6)
+    assert end_widths(own) == pytest.approx([0.014 * size, 0.085 * size], abs=1e-6)
+
+
+def end_widths(path):
+    """The band's width across its centre line at its start and its end (the base line is vertical)."""
+    left, right = sides(path)
+    tangents = np.gradient((left + right) / 2, axis=0)[[0, -1]]
+    return np.linalg.norm(left - right, axis=-1)[[0, -1]] * np.abs(tangents[:, 1]) / np.linalg.norm(tangents, axis=1)

@@ -3,7 +3,10 @@
 As an animator draws it: a base line from the light's foot toward the viewer, short lines
 across it on alternating sides, a spline through their free ends, two side curves
 widening from start to end, and the band between them filled from light to water; slow
-noise ripples it gently (group `reflection`, one `light-K` path per light). In world space
+noise ripples it gently (group `reflection`, one `light-K` path per light). The centre line
+never zig-zags steeper than `max_slope` (0.7) on screen, the short lines squeezed smoothly
+below it, and the band keeps its width measured across the centre line, its sides followed
+at 3 points per short line. In world space
 a light is the lamp itself, mirrored in the water plane, and the band is built on the
 plane and projected by the camera. The model, its rules and the source's names:
 docs/models.md, section reflection.
@@ -18,7 +21,7 @@ import numpy as np
 
 from ..control import Seeds, combine_ids
 from ..display import Color, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
-from ..geometry import catmull_rom_beziers
+from ..geometry import catmull_rom_beziers, sample_beziers
 from ..params import (
     Item,
     Reach,
@@ -40,6 +43,8 @@ from .river import water_level_field
 
 _GRADIENT_STOPS = 7
 _LINE_RADIX = 4096      # short line k of light i has identity i * 4096 + k (`lines` stops at 400)
+_SIDE_SAMPLES = 3       # side points per short line: enough to follow the centre line's bends
+_PROBE = 1e-3           # share of a base line's length used to measure how the picture scales it
 
 
 class _LineStream(IntEnum):
@@ -121,6 +126,9 @@ class ReflectionParams:
                                   "space: metres)", 0, 1e4, units="px", world=0.22)
     position_jitter: float = number(0.35, "short line position jitter, share of their spacing (source "
                                     "V(StLineP))", 0, 0.49)
+    max_slope: float = number(0.7, "steepest slope of the centre line between neighbouring short lines' free ends, "
+                              "seen in the picture (their offset across the base line over their distance along "
+                              "it); longer short lines are squeezed smoothly below it", 0.05, 10, units="")
     repeat: float = number(0.15, "chance a short line repeats the previous side instead of alternating", 0, 1)
     width: tuple = interval((0.014, 0.085), "band width at start and end, share of the frame's shorter "
                                    "side (per-light `width` in the table is in px)", 0, 1)
@@ -161,7 +169,8 @@ class _Bands:
     ends: np.ndarray        # (L, 2)
     centres: np.ndarray     # (L, N, 2) central skeleton: the short lines' free ends
     normals: np.ndarray     # (L, 2) unit normal of each base line
-    half: np.ndarray        # (L, N) half band width
+    directions: np.ndarray  # (L, 2) unit direction of each base line, start to end
+    widths: np.ndarray      # (L, 2) band width at the start and at the end
 
 
 def world_base(params: ReflectionParams, ctx: FrameContext, lights: tuple[Item, ...]):
@@ -211,13 +220,51 @@ def _bands(params: ReflectionParams, ctx: FrameContext, lights: tuple[Item, ...]
             else (lambda stream: seeds.rnd(ids, stream)))
     along = u + params.position_jitter / params.lines * draw(_LineStream.POSITION) * (u > 0) * (u < 1)
     lengths = params.min_length + u * np.abs(draw(_LineStream.LENGTH)) * params.length_jitter
-    sides = _sides(ids, params.repeat, seeds)
-    centres = (starts[:, None] + along[..., None] * base[:, None]
-               + normals[:, None] * (sides * lengths)[..., None])
+    feet = starts[:, None] + along[..., None] * base[:, None]
+    offsets = _slope_bounded(_sides(ids, params.repeat, seeds) * lengths, feet, normals, length,
+                             params.max_slope, ctx)
+    centres = feet + normals[:, None] * offsets[..., None]
     default = params.world_width if world else tuple(np.array(params.width) * ctx.size)
     widths = np.array([light.get("width", default) for light in lights], dtype=np.float64)
-    half = 0.5 * (widths[:, :1] + (widths[:, 1:] - widths[:, :1]) * u[None, :])
-    return _Bands(starts, ends, centres, normals, half)
+    return _Bands(starts, ends, centres, normals, direction, widths)
+
+
+def _slope_bounded(offsets: np.ndarray, feet: np.ndarray, normals: np.ndarray, lengths: np.ndarray,
+                   max_slope: float, ctx: FrameContext) -> np.ndarray:
+    """The short lines' signed lengths (L, N), squeezed so the centre line never zig-zags steeper
+    than `max_slope` in the picture.
+
+    A line may reach `max_slope` times half the distance to its nearer neighbour along the
+    base line, both measured on screen (perspective foreshortens the way along far more than
+    the way across). A·tanh(x/A) keeps the source's short lengths as they are and their
+    order, and bends the long ones smoothly below the reach, so slow noise stays slow.
+    """
+    screen = _screen(ctx, feet)
+    gaps = np.linalg.norm(np.diff(screen, axis=1), axis=-1)
+    nearer = np.minimum(np.concatenate([gaps[:, :1], gaps], axis=1), np.concatenate([gaps, gaps[:, -1:]], axis=1))
+    probe = np.maximum(_PROBE * lengths, 1e-9)[:, :, None]
+    across = np.linalg.norm(_screen(ctx, feet + normals[:, None] * probe) - screen, axis=-1) / probe[..., 0]
+    reach = np.maximum(max_slope * nearer / 2 / np.maximum(across, 1e-12), 1e-12)
+    return reach * np.tanh(offsets / reach)
+
+
+def _band_sides(bands: _Bands) -> tuple[np.ndarray, np.ndarray]:
+    """Left and right side curves (L, M, dim) of each band, start to end.
+
+    They follow the spline through the free ends at `_SIDE_SAMPLES` points per short line,
+    each moved across the base line (so a side never loops back) by half the band's width
+    stretched by sqrt(1 + slope²): on a flank of the centre line the band keeps its width
+    measured across it, not only across the base line.
+    """
+    centre = sample_beziers(catmull_rom_beziers(bands.centres), _SIDE_SAMPLES)
+    tangents = np.gradient(centre, axis=1)
+    along = np.einsum("lmd,ld->lm", tangents, bands.directions)
+    across = np.einsum("lmd,ld->lm", tangents, bands.normals)
+    slope = np.abs(across) / np.maximum(np.abs(along), 1e-12)
+    u = np.linspace(0.0, 1.0, centre.shape[1])
+    half = 0.5 * (bands.widths[:, :1] + (bands.widths[:, 1:] - bands.widths[:, :1]) * u[None, :])
+    offset = bands.normals[:, None] * (half * np.sqrt(1.0 + slope ** 2))[..., None]
+    return centre + offset, centre - offset
 
 
 def _sides(ids: np.ndarray, repeat: float, seeds: Seeds) -> np.ndarray:
@@ -248,8 +295,7 @@ def _depths(ctx: FrameContext, points: np.ndarray) -> np.ndarray | None:
 
 
 def _reflection_group(params: ReflectionParams, ctx: FrameContext, lights: tuple[Item, ...], bands: _Bands) -> Group:
-    left = bands.centres + bands.normals[:, None] * bands.half[..., None]
-    right = bands.centres - bands.normals[:, None] * bands.half[..., None]
+    left, right = _band_sides(bands)
     outline = _screen(ctx, np.concatenate([left, right[:, ::-1]], axis=1))
     starts, ends = _screen(ctx, bands.starts), _screen(ctx, bands.ends)
     # A band lies on the water from under its lamp toward the viewer: it takes the depth of
@@ -276,10 +322,10 @@ def _debug_group(ctx: FrameContext, bands: _Bands) -> Group:
 
 
 def cost(params: ReflectionParams, ctx: FrameContext) -> float:
-    """Elements of a frame: one closed band outline through 2 (lines + 1) points per light."""
+    """Elements of a frame: one closed band outline through 2 (_SIDE_SAMPLES x lines + 1) points per light."""
     lights = len(_lights(params, ctx))
     band = float(np.hypot(ctx.width, ctx.height)) * max(params.width[1] * ctx.size, params.min_length)
-    return lights * (6 * (params.lines + 1) + 2 + _cost.NODE) + _cost.painted(lights, band, ctx)
+    return lights * (6 * (_SIDE_SAMPLES * params.lines + 1) + 2 + _cost.NODE) + _cost.painted(lights, band, ctx)
 
 
 @register("reflection", ReflectionParams, parts=("reflection",), background="#14233b", spaces=("screen", "world"),
