@@ -3,14 +3,16 @@
 No mark moves: as a hand animator does, the model paints cels of random light marks
 (short brush strokes, of three kinds) spread over an area and cross-dissolves each cel
 into the next, every dissolve a random whole number of frames found by random access
-(groups `cel-a`, outgoing, and `cel-b`, incoming, whose opacities sum to 1). In world
+(groups `cel-a`, outgoing, and `cel-b`, incoming, whose opacities sum to 1). Each dissolve
+lasts a whole number of frames drawn uniformly in `mix` (2 to 10), independent of all the
+others; the ripple-profile and realistic marks keep under the stylish marks' leaf taper
+sin(pi s), so every mark comes to a point at both ends. In world
 space the marks lie on the water plane and are projected by the camera. The model, its
 rules and the source's names: docs/models.md, section shimmer.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 from enum import IntEnum
@@ -28,17 +30,14 @@ from .ripples import sinusoid_units
 from .river import water_level_field
 
 _GUIDES = 12
-_BLOCK = 4
-# Every order of a block's four lengths (a, a', b, b'); the block's hash picks one.
-_ORDERS = np.array(list(itertools.permutations(range(_BLOCK))))
+_LOOK_BACK = 8       # a timing search first starts this many longest dissolves back (walks merge within a few)
 _MARK_RADIX = 1_000_003
 
 
 class _TimingStream(IntEnum):
-    """Per-block draws on the timing node."""
+    """Per-dissolve draws on the timing node, keyed by the dissolve's start frame."""
 
-    LENGTHS = 1      # the block's two drawn cel lengths
-    ORDER = 2        # the order of its four lengths
+    LENGTH = 1
 
 
 class _MarkStream(IntEnum):
@@ -93,25 +92,48 @@ class ShimmerParams:
 
 # --- cel timing ------------------------------------------------------------------------
 
-def mix_lengths(seeds: Seeds, low: int, high: int, cels: np.ndarray) -> np.ndarray:
-    """m_c for cel indices c: blocks of four with a constant total 2 (low + high)."""
-    block, slot = np.divmod(np.asarray(cels, dtype=np.int64), _BLOCK)
-    pair = seeds.uniform(combine_ids(block[..., None], np.arange(2), 2), _TimingStream.LENGTHS)
-    drawn = low + np.floor(pair * (high - low + 1)).astype(np.int64)
-    values = np.stack([drawn[..., 0], low + high - drawn[..., 0], drawn[..., 1], low + high - drawn[..., 1]], -1)
-    order = _ORDERS[np.floor(seeds.uniform(block, _TimingStream.ORDER) * len(_ORDERS)).astype(np.int64)]
-    return np.take_along_axis(values, np.take_along_axis(order, slot[..., None], -1), -1)[..., 0]
+def mix_lengths(seeds: Seeds, low: int, high: int, starts) -> np.ndarray:
+    """m(s) for dissolves starting at frames s: a whole number uniform in [low, high], drawn
+    from the start frame's own stream, so every dissolve is independent of the others."""
+    draws = seeds.uniform(np.asarray(starts, dtype=np.int64), _TimingStream.LENGTH)
+    return low + np.floor(draws * (high - low + 1)).astype(np.int64)
 
 
-def cel_at(seeds: Seeds, low: int, high: int, frame: float) -> tuple[int, float]:
-    """(c, w): frame lies in the dissolve from cel c to c + 1, w in [0, 1) of the way."""
-    period = 2 * (low + high)
-    block = int(frame // period)
-    lengths = mix_lengths(seeds, low, high, block * _BLOCK + np.arange(_BLOCK))
-    offset = frame - block * period
-    bounds = np.concatenate([[0], np.cumsum(lengths)])
-    slot = int(np.searchsorted(bounds, offset, side="right")) - 1
-    return block * _BLOCK + slot, float((offset - bounds[slot]) / lengths[slot])
+def _last_starts(seeds: Seeds, low: int, high: int, origins: np.ndarray, frame: float) -> np.ndarray:
+    """Walking dissolve by dissolve from each origin: the last start at or before `frame`."""
+    here = origins
+    while True:
+        after = here + mix_lengths(seeds, low, high, here)
+        moving = after <= frame
+        if not moving.any():
+            return here
+        here = np.where(moving, after, here)
+
+
+def cel_at(seeds: Seeds, low: int, high: int, frame: float) -> tuple[int, int, float]:
+    """(s, e, w): frame lies in the dissolve that starts at frame s and ends at e = s + m(s),
+    from the cel drawn for s into the cel drawn for e, w in [0, 1) of the way.
+
+    Dissolves run back to back from frame 0. Finding the one that holds `frame` needs no sum
+    of every length before it: walks started at different frames merge for good once they
+    land on the same frame (from there they draw the same lengths), and the walk from 0
+    passes through one of any `high` consecutive frames. So when walks from each frame of a
+    window before `frame` agree on its dissolve, the walk from 0 agrees too. The window
+    starts _LOOK_BACK dissolves back and doubles until they agree (at frame 0 at worst).
+    """
+    if low == high:
+        start = int(frame // low) * low
+        return start, start + low, float((frame - start) / low)
+    back = _LOOK_BACK * high
+    while True:
+        first = int(math.floor(frame)) - back
+        origins = np.zeros(1, dtype=np.int64) if first <= 0 else first + np.arange(high, dtype=np.int64)
+        starts = _last_starts(seeds, low, high, origins, frame)
+        if first <= 0 or np.all(starts == starts[0]):
+            start = int(starts[0])
+            length = int(mix_lengths(seeds, low, high, start))
+            return start, start + length, float((frame - start) / length)
+        back *= 2
 
 
 # --- marks -------------------------------------------------------------------------------
@@ -177,9 +199,21 @@ def cel_marks(params: ShimmerParams, ctx: FrameContext, seeds: Seeds, cel: int):
             down = 0.15 * thick[:, None] * leaf
         else:
             down = 0.7 * thick[:, None] * leaf * sinusoid_units(seeds, ids, grid, _MarkStream.DOWN_WIDTH)
+        up, down = _pointed(up, down, leaf)
     if world:
         return _project_marks(params, ctx, x, y, along, lift, up, down)
     return np.stack([x[:, None] + along, y[:, None] + lift], axis=-1), up, down, None
+
+
+def _pointed(up: np.ndarray, down: np.ndarray, leaf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Up and down widths (M, G) held under the stylish marks' leaf taper, scaled to the
+    mark's width at the leaf's widest guides: where the sinusoid units swell near an end, the
+    end would read as a blunt bar instead of coming to a point as the stylish marks do."""
+    total = up + down
+    widest = leaf[0] >= leaf.max() - 1e-12
+    allowed = leaf / leaf.max() * total[:, widest].max(axis=1, keepdims=True)
+    scale = np.minimum(1.0, allowed / np.maximum(total, 1e-12))
+    return up * scale, down * scale
 
 
 def _project_marks(params: ShimmerParams, ctx: FrameContext, x, z, along, lift, up, down):
@@ -235,7 +269,7 @@ def draw(params: ShimmerParams, ctx: FrameContext) -> list[Group]:
     """Shimmering light on water: random cels of light marks, cross-dissolved."""
     seeds = ctx.seeds.child("shimmer")
     low, high = math.ceil(params.mix[0]), math.floor(params.mix[1])
-    cel, w = cel_at(seeds.child("timing"), low, high, ctx.index)
+    outgoing, incoming, w = cel_at(seeds.child("timing"), low, high, ctx.index)
     marks = seeds.child("marks")
-    return [_cel_group(params, ctx, marks, "cel-a", cel, 1.0 - w),
-            _cel_group(params, ctx, marks, "cel-b", cel + 1, w)]
+    return [_cel_group(params, ctx, marks, "cel-a", outgoing, 1.0 - w),
+            _cel_group(params, ctx, marks, "cel-b", incoming, w)]
