@@ -1,5 +1,8 @@
 """Snow's rules (docs/models.md, snow) measured on the model and the display list."""
 
+import os
+import warnings
+
 import numpy as np
 import pytest
 
@@ -14,6 +17,7 @@ from vecfx.params import resolve_defaults
 from helpers import assert_deterministic, layer_model, nodes
 
 WIDTH, HEIGHT, FPS = 500, 400, 24
+SAMPLES = os.path.join(os.path.dirname(__file__), "..", "samples")
 # Documented in _tracks; random placement scores ~1.5 and ~0 (see test_heavy_rain's control).
 PATTERN_BOUND = 3.0
 REPEAT_BOUND = 0.1
@@ -67,9 +71,12 @@ def test_front_flakes_are_larger_and_faster_than_middle_and_back():
 
 @pytest.mark.parametrize("crossing", [2.0, 1.0])
 def test_front_flakes_cross_the_frame_in_crossing_seconds(crossing):
-    scene = snow_scene(crossing=crossing, angle=0.0, frames=200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")          # at 1 s the default density is thinned (next test)
+        scene = snow_scene(crossing=crossing, angle=0.0, frames=200)
+        lives = histories(scene, range(0, int(4 * crossing * FPS)), "front").values()
     times = []
-    for frames, centres, _, _ in histories(scene, range(0, int(4 * crossing * FPS)), "front").values():
+    for frames, centres, _, _ in lives:
         y = centres[:, 1]
         if frames[0] > 0 and frames[-1] < 4 * crossing * FPS - 1 and len(y) > 3:
             # Frames between its first and last drawing, plus the fractions of a frame it
@@ -77,6 +84,47 @@ def test_front_flakes_cross_the_frame_in_crossing_seconds(crossing):
             times.append(frames[-1] - frames[0] + y[0] / (y[1] - y[0]) + (HEIGHT - y[-1]) / (y[-1] - y[-2]))
     assert len(times) > 10
     assert np.median(times) / FPS == pytest.approx(crossing, rel=0.08)
+
+
+def test_a_level_too_dense_for_its_speed_is_thinned_with_a_warning():
+    """At 1 s a level of speed share v steps v / 24 frame heights per frame: the eye follows
+    at most (0.16 × 24 / v)² flakes per square of frame height, 120, 41 and 15 here."""
+    with pytest.warns(UserWarning, match=r"density: at crossing 1 s .* drawing 120.4, 40.96, 14.75 per level"):
+        scene = snow_scene(width=800, height=400, crossing=1.0, fizzle=0.0, angle=0.0)
+        counts = np.mean([[len(flakes_at(scene, t)[level].ids) for level in LEVELS] for t in range(0, 200, 20)],
+                         axis=0)
+    assert np.allclose(counts / 2, [120.4, 40.96, 14.75], rtol=0.25)
+
+
+def followed_shares(scene, frames):
+    """Per level, the share of flakes whose nearest flake in the next frame is themselves:
+    what the eye needs to follow a flake instead of seeing the snowfall sparkle."""
+    counts = {level: [0, 0] for level in LEVELS}
+    for t in frames:
+        now, later = flakes_at(scene, t), flakes_at(scene, t + 1)
+        for level in LEVELS:
+            both, a, _ = np.intersect1d(now[level].ids, later[level].ids, return_indices=True)
+            distances = np.linalg.norm(now[level].centres[a][:, None] - later[level].centres[None], axis=-1)
+            nearest = later[level].ids[np.argmin(distances, axis=1)]
+            counts[level][0] += int(np.sum(nearest == both))
+            counts[level][1] += len(both)
+    assert all(total > 100 for _, total in counts.values())
+    return {level: followed / total for level, (followed, total) in counts.items()}
+
+
+def test_a_blizzard_drifts_instead_of_sparkling():
+    """The blizzard sample's old figures: 33 to 44% of flakes found another flake nearest."""
+    with pytest.warns(UserWarning, match="density"):
+        scene = snow_scene(angle=0.6, gust=[0.4, 1.5], crossing=1.1, density=[900, 380, 80], sway=0.03, fizzle=0.5)
+        assert min(followed_shares(scene, range(10, 90, 8)).values()) >= 0.9
+
+
+def test_the_blizzard_sample_is_followable_as_it_stands():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        scene = vecfx.load(os.path.join(SAMPLES, "blizzard.toml"))
+        shares = followed_shares(scene, range(10, 90, 16))
+    assert min(shares.values()) >= 0.9
 
 
 def test_tracks_are_wavy_flakes_sway_from_side_to_side():
@@ -127,7 +175,8 @@ def test_gusts_turn_the_tracks_over_time():
 
 
 def test_aliasing_measures_stay_below_their_bounds():
-    for params in ({}, {"angle": 0.6, "gust": [0.4, 1.5], "crossing": 1.1, "density": [600, 300, 80]}):
+    for params in ({}, {"angle": 0.6, "gust": [0.4, 1.5], "crossing": 1.5, "speeds": [0.22, 0.42, 1.0],
+                        "density": [640, 180, 32]}):
         scene = snow_scene(**params)
         far = [flakes_at(scene, t) for t in range(0, 30 * 997, 997)]
         near = [flakes_at(scene, t) for t in range(80)]

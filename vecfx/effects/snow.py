@@ -6,13 +6,16 @@ tracks (a tilted base line and an interpolating spline through offsets to either
 a positional controller sliding down each (`_tracks.slide`, as in heavy rain); the wind
 carries every flake along the integral of the base direction over its past. In world
 space the tracks run from a plane above the ground down to it and the projected flakes go
-through the same skin. Groups `back`, `middle`, `front` (`halo-0`, `halo-1`, `flakes`).
+through the same skin. On screen no level's flakes step more than `max_step` (0.16) of
+their spacing, frame height / sqrt(density), per frame: denser levels are thinned, so the
+eye can follow each flake. Groups `back`, `middle`, `front` (`halo-0`, `halo-1`, `flakes`).
 The model, its rules and the source's names: docs/models.md, section "snow".
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -115,6 +118,9 @@ class SnowParams:
                            "middle, front), px; must increase", 0, 1e6, min_items=3, max_items=3, units="px")
     sway: float = number(0.045, "wave of the front tracks: perpendicular offset of their 3 to 5 points, share "
                          "of the track length (deeper levels sway less)", 0, 0.25)
+    max_step: float = number(0.16, "farthest a flake may move in one frame, share of its level's flake spacing "
+                             "(frame height / sqrt(density)), so the eye can follow each flake; a level too "
+                             "dense for its speed is thinned to it, with a warning", 0.02, 10)
     gust: tuple = numbers((0.0, 3.0), "gusts [amplitude, period]: the tracks turn by smooth noise of this "
                           "amplitude (rad), changing about once a period (s); e.g. [0.5, 1.5] for a blizzard",
                           0, 1e6, min_items=2, max_items=2)
@@ -161,9 +167,30 @@ class _Level:
     presence: float
 
 
+def followable_density(params: SnowParams, fps: float) -> np.ndarray:
+    """Flakes per square of frame height drawn per level (back, middle, front): `density`,
+    or fewer where a level would step more than `max_step` of its flakes' spacing per frame.
+
+    A level of density D has one flake per square of side H / sqrt(D) and steps
+    speed × H / (crossing × fps) per frame. Beyond about a sixth of that side, the nearest
+    flake in the next frame is too often another one (for scattered flakes 1 − exp(−π s²),
+    s the step in sides) and the snowfall sparkles instead of drifting. Thinning, rather than
+    slowing, keeps `crossing` and lets `density` animate: a speed that changed from frame to
+    frame would move every flake at once.
+    """
+    steps = np.array(params.speeds) / (params.crossing * fps)      # per frame, in frame heights
+    return np.minimum(np.maximum(params.density, 0.0), (params.max_step / steps) ** 2)
+
+
 def _levels(params: SnowParams, ctx: FrameContext) -> list[_Level]:
     sizes = params.sizes
     tilt = min(abs(params.angle) + params.gust[0], _MAX_TILT)
+    density = followable_density(params, ctx.fps)
+    if np.any(density < np.array(params.density)):
+        warnings.warn(f"density: at crossing {params.crossing:g} s flakes this dense step more than max_step = "
+                      f"{params.max_step:g} of their spacing per frame and sparkle instead of drifting; drawing "
+                      f"{', '.join(f'{value:.4g}' for value in density)} per level (raise crossing or max_step)",
+                      stacklevel=2)
     front_speed = ctx.height / (params.crossing * ctx.fps)
     spacing = _TRACK_SPACING * ctx.height
     low, high = _PERIOD
@@ -174,7 +201,7 @@ def _levels(params: SnowParams, ctx: FrameContext) -> list[_Level]:
         start = -(2.0 * _SIZE_SPREAD[1] * radius + 0.02 * ctx.height)
         sway = params.sway * params.speeds[index]
         length = (ctx.height - start + 2.0 * _SIZE_SPREAD[1] * radius) / np.cos(tilt) * (1.0 + 2.0 * sway)
-        presence = params.density[index] * spacing * np.cos(params.angle) * effective_period / ctx.height ** 2
+        presence = density[index] * spacing * np.cos(params.angle) * effective_period / ctx.height ** 2
         result.append(_Level(name, front_speed * params.speeds[index], radius, sway * length, length, start,
                              float(min(presence, 1.0))))
     return result
