@@ -229,7 +229,7 @@ def _bands(params: ReflectionParams, ctx: FrameContext, lights: tuple[Item, ...]
     return _Bands(starts, ends, centres, normals, direction, widths)
 
 
-def _slope_bounded(offsets: np.ndarray, feet: np.ndarray, normals: np.ndarray, lengths: np.ndarray,
+def _slope_bounded(offsets: np.ndarray, feet: np.ndarray, normals: np.ndarray, base_lengths: np.ndarray,
                    max_slope: float, ctx: FrameContext) -> np.ndarray:
     """The short lines' signed lengths (L, N), squeezed so the centre line never zig-zags steeper
     than `max_slope` in the picture.
@@ -242,7 +242,7 @@ def _slope_bounded(offsets: np.ndarray, feet: np.ndarray, normals: np.ndarray, l
     screen = _screen(ctx, feet)
     gaps = np.linalg.norm(np.diff(screen, axis=1), axis=-1)
     nearer = np.minimum(np.concatenate([gaps[:, :1], gaps], axis=1), np.concatenate([gaps, gaps[:, -1:]], axis=1))
-    probe = np.maximum(_PROBE * lengths, 1e-9)[:, :, None]
+    probe = np.maximum(_PROBE * base_lengths, 1e-9)[:, :, None]
     across = np.linalg.norm(_screen(ctx, feet + normals[:, None] * probe) - screen, axis=-1) / probe[..., 0]
     reach = np.maximum(max_slope * nearer / 2 / np.maximum(across, 1e-12), 1e-12)
     return reach * np.tanh(offsets / reach)
