@@ -148,6 +148,14 @@ def test_dots_of_many_colours_keep_their_order_when_some_are_held_out():
     np.testing.assert_allclose(parts[1].fill, [near])
 
 
+def test_dots_of_many_colours_all_behind_the_wall_are_left_out():
+    """Every dot wholly hidden: the leaf is left out (winter-village's puff arcs did this)."""
+    center = _wall().outline.mean(axis=0)
+    colors = np.array([Color(0, 0, 1, 1).rgba, Color(1, 1, 0, 1).rgba])
+    dots = Dots("arcs", [center, center + 4.0], 1.0, colors, depth=[13.0, 13.0])
+    assert _compose(dots).children == ()
+
+
 def test_a_leaf_drawn_twice_is_held_out_at_each_place():
     wall = _wall()
     center = wall.outline.mean(axis=0)

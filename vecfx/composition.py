@@ -273,7 +273,9 @@ def _leaf_parts(leaf, marks: _Marks, hidden: np.ndarray, covered: np.ndarray, ho
 
 
 def _runs(values: np.ndarray) -> list[tuple[int, slice]]:
-    """(value, slice) of each run of equal neighbouring values."""
+    """(value, slice) of each run of equal neighbouring values (none for no values)."""
+    if len(values) == 0:
+        return []
     edges = np.flatnonzero(np.diff(values)) + 1
     starts, stops = np.r_[0, edges], np.r_[edges, len(values)]
     return [(int(values[a]), slice(a, b)) for a, b in zip(starts, stops)]
