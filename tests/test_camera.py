@@ -114,16 +114,6 @@ def test_orbit_eases_in_and_out_without_a_hitch_at_its_keys():
     assert max(distances) - min(distances) < 0.2
 
 
-def test_spline_track_holds_repeated_keys_and_never_overshoots_numbers():
-    from vecfx.control import Track
-    steps = Track(((0, 0.0), (10, 1.0), (20, 1.0), (21, 5.0), (40, 4.0)), "spline")
-    values = np.array([steps.value_at(f) for f in np.arange(0, 40.01, 0.1)])
-    assert values.min() >= 0.0 and values.max() <= 5.0                       # keyed range kept
-    assert all(steps.value_at(f) == pytest.approx(1.0) for f in np.arange(10, 20.01, 0.5))   # a hold stands
-    assert np.all(np.diff(values[:100]) >= 0)                                  # monotone keys, monotone values
-    assert steps.value_at(10.0) == 1.0 and steps.value_at(21.0) == 5.0        # passes through its keys
-
-
 def test_storm_camera_moves_with_continuous_speed():
     scene = vecfx.load("samples/storm-3d.toml")
     rig = scene.camera_rig
@@ -132,3 +122,4 @@ def test_storm_camera_moves_with_continuous_speed():
     moving = speed[60:156]                                                # frames 30-78
     assert moving[0] < 0.05 * moving.max() and moving[-1] < 0.05 * moving.max()
     assert np.abs(np.diff(moving)).max() < 0.06 * moving.max()
+

@@ -60,6 +60,24 @@ class Track:
         a, b = np.asarray(v0, dtype=np.float64), np.asarray(v1, dtype=np.float64)
         return a + (b - a) * weight
 
+    def values_at(self, frames) -> np.ndarray:
+        """`value_at` of a number track at many frames at once: (N,) floats. Models that
+        integrate a keyed speed over every frame so far call this rather than a loop."""
+        frames = np.asarray(frames, dtype=np.float64)
+        times = np.array([key[0] for key in self.keys], dtype=np.float64)
+        values = np.array([key[1] for key in self.keys], dtype=np.float64)
+        if len(times) == 1:
+            return np.full(frames.shape, values[0])
+        upper = np.clip(np.searchsorted(times, frames, side="right"), 1, len(times) - 1)
+        start, span = times[upper - 1], times[upper] - times[upper - 1]
+        u = np.clip((frames - start) / span, 0.0, 1.0)
+        low, high = values[upper - 1], values[upper]
+        if self.easing != "spline":
+            return low + (high - low) * ease(self.easing, u)
+        slopes = np.array([self._tangent(index) for index in range(len(times))], dtype=np.float64)
+        return (low + (3 * u ** 2 - 2 * u ** 3) * (high - low)
+                + span * ((u ** 3 - 2 * u ** 2 + u) * slopes[upper - 1] + (u ** 3 - u ** 2) * slopes[upper]))
+
     def _spline(self, index: int, frame: float):
         """Cubic Hermite between keys index-1 and index with `_tangent` slopes."""
         (f0, v0), (f1, v1) = self.keys[index - 1], self.keys[index]
