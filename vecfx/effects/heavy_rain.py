@@ -228,7 +228,7 @@ def _timing(crossing: float, keyframes: Track | None, distance: float, index: in
         return speed, speed * index
     fastest = distance / min(value for _, value in keyframes.keys)
     frames = np.arange(min(index, 0), max(index, 0) + 1)
-    speeds = distance / np.array([keyframes.value_at(frame) for frame in frames])
+    speeds = distance / keyframes.values_at(frames)
     return fastest, float(np.sign(index) * np.sum(0.5 * (speeds[1:] + speeds[:-1])))
 
 
