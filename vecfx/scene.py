@@ -269,7 +269,8 @@ class Scene:
                             seeds=Seeds(self.seed).child("layer", layer.name), frames=self.frames,
                             debug=layer.debug, camera=self.camera_at(index),
                             environment=self.environment_at(index) or Environment(),
-                            background=self.background_at(index), space=layer.space)
+                            background=self.background_at(index), space=layer.space,
+                            tracks={key: value for key, value in layer.params.items() if isinstance(value, Track)})
 
     def layer_group(self, layer: Layer, index: int) -> Group:
         model = effect_registry.get(layer.effect)

@@ -73,6 +73,9 @@ class FrameContext:
     environment: Environment = dataclasses.field(default_factory=Environment)  # at this frame
     background: Color | None = None
     space: str = "screen"           # "world": point parameters are world [x, y, z], project with camera
+    # The layer's keyframed parameters by name: for a model whose frame depends on a value's
+    # history (how far waves have travelled, when a sluice shut), not only on its value now.
+    tracks: Mapping[str, Track] = dataclasses.field(default_factory=dict)
 
     @property
     def time(self) -> float:
