@@ -46,7 +46,7 @@ def parsed(text: str) -> dict:
     return tomllib.loads(text)
 
 
-SPEED_UP = {"keys": [[0, 1.0], [10, 9.0]]}
+SPEED_UP = {"keys": [[0, 1.0], [10, 6.0]]}
 
 # (case, document, key path the error names)
 REFUSED = [
@@ -173,7 +173,7 @@ REFUSED = [
     ("more layers than a scene holds", document(*[dict(layer("candle"), name=f"c{i}") for i in range(MAX_LAYERS + 1)]),
      "layer"),
     # Limits between parameters hold at every frame, not at the first only.
-    ("river speed past wavelength / 2 at frame 7", document(layer("river", wavelength=12, speed=SPEED_UP)),
+    ("river speed past wavelength / 3 at frame 7", document(layer("river", wavelength=12, speed=SPEED_UP)),
      "layer[0].params.speed"),
     ("torch sway past the wind limit later", document(layer("fire", wind=0.3, sway={"keys": [[0, [0.1, 24]],
                                                                                            [30, [0.5, 24]]]})),
@@ -314,7 +314,7 @@ def test_scene_file_that_is_a_folder(tmp_path):
 
 CLI_ROWS = [row for row in REFUSED if row[0] in {
     "bank point at 1e308", "NaN key time", "effect a list", "wind keys of bare numbers", "light rain length 10000",
-    "frame of 16384 x 16384", "control character in a layer name", "river speed past wavelength / 2 at frame 7"}]
+    "frame of 16384 x 16384", "control character in a layer name", "river speed past wavelength / 3 at frame 7"}]
 
 
 def toml_text(data: dict) -> str:
@@ -366,7 +366,7 @@ def test_cross_field_limits_are_checked_over_the_whole_keyframed_range():
         scene.add("river", wavelength=12, speed=SPEED_UP)
     assert caught.value.key == "layer[0].params.speed" and "at frame 7" in caught.value.reason
     # The same track ending within the limit passes, and every frame then builds.
-    scene.add("river", wavelength=12, speed={"keys": [[0, 1.0], [10, 6.0]]})
+    scene.add("river", wavelength=12, speed={"keys": [[0, 1.0], [10, 4.0]]})
     for index in range(30):
         scene.frame(index)
 

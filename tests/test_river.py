@@ -1,9 +1,12 @@
 """The river's rules (docs/models.md, section river) measured on the display list."""
 
+import warnings
+
 import numpy as np
 import pytest
 
 from vecfx.display import CUBIC, MOVE
+from vecfx.effects import ParamError
 from vecfx.geometry import resample_polyline, sample_beziers
 from vecfx.render import frame_to_json
 
@@ -158,10 +161,116 @@ def test_waves_enter_and_leave_without_popping(effect_scene):
         previous = current
 
 
-def test_sluice_closes_progressively(effect_scene):
-    scene = effect_scene("river", flow={"keys": [[0, 1.0], [40, 0.0]]})
-    counts = [len(part(scene.frame(t), "horizontal-waves").children) for t in (0, 20, 40)]
-    assert counts[0] > counts[1] > counts[2] == 0
+def left_bank_vertices(frame):
+    bank = part(frame, "banks").children[0]
+    return bank.vertices[:np.flatnonzero(bank.codes == MOVE)[1]]
+
+
+def test_a_shut_sluice_dries_the_river_from_the_source_down(effect_scene):
+    """The gate shuts at frame 10: the water's upstream edge then travels downstream at the
+    flow speed, no wave is upstream of it, and the last water leaves the frame."""
+    samples, speed = 240, 2.0
+    scene = effect_scene("river", samples=samples, speed=speed, flow={"keys": [[0, 1.0], [10, 0.0]]}, frames=150)
+    bank = left_bank_vertices(scene.frame(0))
+    edges = []
+    for t in range(20, 30):
+        frame = scene.frame(t)
+        edge, total = bank_arc_position(part(frame, "water").children[0].vertices[0], bank)
+        spacing = total / (samples - 1)
+        edges.append(edge / spacing)
+        for wave in waves(frame).values():
+            assert bank_arc_position(wave.vertices[0], bank)[0] / spacing > edges[-1] - 0.5, (t, wave.name)
+    assert np.all(np.diff(edges) > 0.5 * speed)
+    assert (edges[-1] - edges[0]) / (len(edges) - 1) == pytest.approx(speed, rel=0.03)
+    assert edges[0] == pytest.approx(speed * (20 - 10), abs=1.0)
+    gone = scene.frame(10 + int(samples / speed) + 12)
+    assert part(gone, "water").children == () and waves(gone) == {}
+
+
+def test_an_opening_sluice_sends_its_first_water_downstream_at_the_flow_speed(effect_scene):
+    samples, speed = 240, 2.0
+    scene = effect_scene("river", samples=samples, speed=speed, flow={"keys": [[0, 0.0], [10, 1.0]], "easing": "step"})
+    bank = left_bank_vertices(scene.frame(0))
+    assert part(scene.frame(9), "water").children == ()
+    dense = sample_beziers(np.stack([bank[3 * k:3 * k + 4] for k in range(len(bank) // 3)]), 200)
+    along = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    fronts = []
+    for t in range(20, 26):
+        anchors = part(scene.frame(t), "water").children[0].vertices[::3]
+        distance = np.linalg.norm(anchors[:, None] - dense[None], axis=-1)
+        on_bank = distance.min(axis=1) < 0.5
+        fronts.append(along[distance[on_bank].argmin(axis=1)].max())   # the water's farthest reach down the bank
+    fronts = np.array(fronts) / (along[-1] / (samples - 1))
+    assert np.all(np.diff(fronts) > 0.5 * speed)
+    assert (fronts[-1] - fronts[0]) / (len(fronts) - 1) == pytest.approx(speed, rel=0.05)
+    assert fronts[0] == pytest.approx(speed * (20 - 10), abs=1.0)
+
+
+def test_a_keyed_speed_moves_waves_by_each_frames_speed(effect_scene):
+    """Travel is the sum of each frame's speed: a river slowing down never runs backwards."""
+    samples, keys = 240, [[0, 3.0], [30, 0.2]]
+    scene = effect_scene("river", samples=samples, speed={"keys": keys})
+    bank = left_bank_vertices(scene.frame(0))
+    dense = sample_beziers(np.stack([bank[3 * k:3 * k + 4] for k in range(len(bank) // 3)]), 4000)
+    along = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    spacing = along[-1] / (samples - 1)
+
+    def position(point):
+        return along[np.argmin(np.linalg.norm(dense - point, axis=1))] / spacing
+
+    for t in (5, 15, 25, 29):
+        now, later = waves(scene.frame(t)), waves(scene.frame(t + 1))
+        moves = [position(later[n].vertices[0]) - position(now[n].vertices[0]) for n in set(now) & set(later)]
+        expected = 3.0 + (0.2 - 3.0) * t / 30
+        assert np.median(moves) == pytest.approx(expected, rel=0.05, abs=0.02), t
+        assert min(moves) > 0
+
+
+def own_against_rival(scene, frames):
+    """Per wave seen in two consecutive frames: the mean distance of its line to its own line
+    a frame earlier, over that to the nearest other wave's line then (>= 1: the eye pairs it
+    with another wave, and the motion reads backwards)."""
+    from scipy.spatial import cKDTree
+
+    ratios = []
+    for t in frames:
+        before, after = waves(scene.frame(t)), waves(scene.frame(t + 1))
+        trees = {n: cKDTree(arc_samples(p, 48)) for n, p in before.items() if p.stroke.paint.a > 0.999}
+        for name, path in after.items():
+            if name in trees and path.stroke.paint.a > 0.999:
+                points = arc_samples(path, 48)
+                rival = min(tree.query(points)[0].mean() for other, tree in trees.items() if other != name)
+                ratios.append(trees[name].query(points)[0].mean() / rival)
+    return np.array(ratios)
+
+
+def test_the_readable_travel_is_where_no_wave_pairs_with_another(effect_scene):
+    from vecfx.effects.river import READABLE_TRAVEL
+
+    wide = dict(jitter=0.3, wobble=1.0, left_bank=[[100, -20], [60, 200], [120, 420]],
+                right_bank=[[420, -20], [380, 200], [460, 420]])
+    worst = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for share in (READABLE_TRAVEL, 0.3):
+            worst[share] = max(own_against_rival(effect_scene("river", seed=seed, speed=share * 12, **options),
+                                                 range(5, 26, 4)).max()
+                               for seed in (1, 2) for options in ({}, wide))
+    assert worst[READABLE_TRAVEL] < 0.95
+    assert worst[0.3] > 1.0
+
+
+def test_speed_warns_past_a_quarter_of_the_wavelength_and_stops_at_a_third(effect_scene):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        effect_scene("river", wavelength=12, speed=-3.0)
+    with pytest.warns(UserWarning, match="backwards"):
+        effect_scene("river", wavelength=12, speed=3.5)
+    with pytest.warns(UserWarning, match="backwards"):
+        effect_scene("river", wavelength=12, speed={"keys": [[0, 4.0], [10, 1.0]]})
+    for speed in (4.1, -4.5, {"keys": [[0, 1.0], [10, 5.0]]}):
+        with pytest.raises(ParamError, match="wavelength / 3"):
+            effect_scene("river", wavelength=12, speed=speed)
 
 
 def test_gradient_style_shades_bands_and_omits_vertical_waves(effect_scene):

@@ -272,3 +272,100 @@ def test_world_water_levels_default_to_the_environments_water():
     feet, _, mirrors = world_base(resolve_defaults(ReflectionParams(), world), world, lamps)
     np.testing.assert_allclose(feet[:, 1], 0.75)
     np.testing.assert_allclose(mirrors[:, 1], 1.5 - np.array([lamp.position[1] for lamp in lamps]))
+
+
+# --- the river in perspective stays on its water ----------------------------------------
+
+def campfire_river():
+    """The campfire-river sample's river layer alone (props would cut its marks into pieces)."""
+    import tomllib
+    from pathlib import Path as FilePath
+
+    from vecfx.scene import scene_from_dict
+
+    data = tomllib.loads((FilePath(__file__).parents[1] / "samples" / "campfire-river.toml").read_text())
+    data["layer"] = [layer for layer in data["layer"] if layer["effect"] == "river"]
+    return scene_from_dict(data)
+
+
+def outline_points(path) -> np.ndarray:
+    """Points along a Path's lines and Bézier segments, 8 per segment."""
+    from vecfx.display import CUBIC, LINE, MOVE
+
+    weights = np.linspace(0, 1, 9)[1:, None]
+    points, index = [], 0
+    while index < len(path.codes):
+        code, vertex = path.codes[index], path.vertices[index]
+        if code == MOVE:
+            points.append(vertex[None])
+        elif code == LINE:
+            points.append(points[-1][-1] + weights * (vertex - points[-1][-1]))
+        elif code == CUBIC:
+            p0, (p1, p2, p3) = points[-1][-1], path.vertices[index:index + 3]
+            points.append((1 - weights) ** 3 * p0 + 3 * (1 - weights) ** 2 * weights * p1
+                          + 3 * (1 - weights) * weights ** 2 * p2 + weights ** 3 * p3)
+            index += 2
+        index += 1
+    return np.concatenate(points)
+
+
+def test_world_river_marks_stay_on_the_water_under_perspective():
+    """Waves, vertical waves, caps and foam of the campfire river all lie on the water
+    polygon, however perspective skews a chord near the banks."""
+    import shapely
+
+    scene = campfire_river()
+    outside = measured = 0
+    worst = 0.0
+    for t in range(0, 96, 5):
+        river = scene.frame(t).root.find("river")
+        water = shapely.Polygon(outline_points(river.find("water").children[0]))
+        marks = [outline_points(path) for name in ("horizontal-waves", "vertical-waves", "caps")
+                 for path in river.find(name).children]
+        marks.append(river.find("foam").children[0].centers)
+        points = np.concatenate(marks)
+        points = points[(points >= 0).all(axis=1) & (points <= [scene.width, scene.height]).all(axis=1)]
+        distance = shapely.distance(water, shapely.points(points))
+        outside += int(np.sum(distance > 0.5))
+        measured += len(points)
+        worst = max(worst, float(distance.max()))
+    assert measured > 20000
+    assert outside == 0, (outside, worst)
+
+
+def on_water_plane(camera, screen, size, level=0.0) -> np.ndarray:
+    """World points on the plane y = level seen at screen points (..., 2)."""
+    right, up, forward = camera.basis()
+    focal = camera.focal(size[1])
+    rays = (forward + ((screen[..., 0] - 0.5 * size[0]) / focal)[..., None] * right
+            + ((0.5 * size[1] - screen[..., 1]) / focal)[..., None] * up)
+    eye = np.asarray(camera.position, dtype=np.float64)
+    return eye + ((level - eye[1]) / rays[..., 1])[..., None] * rays
+
+
+def test_world_river_cap_fronts_never_move_against_the_flow_on_the_water():
+    """The cap strobing guard measured on the water itself: each cap-front anchor, seen on the
+    water plane, moves downstream between frames (the flow: its wave's ends' motion)."""
+    scene = campfire_river()
+    size = (scene.width, scene.height)
+    against = total = 0
+    previous = None
+    for t in range(40, 72):
+        river = scene.frame(t).root.find("river")
+        waves = {p.name: on_water_plane(scene.camera_at(t), p.vertices[[0, -1]], size)
+                 for p in river.find("horizontal-waves").children}
+        fronts = {}
+        for cap in river.find("caps").children:
+            anchors = cap.vertices[[0] + list(range(3, len(cap.vertices) - 1, 3))]
+            fronts[cap.name] = on_water_plane(scene.camera_at(t), anchors[len(anchors) // 2:], size)
+        if previous is not None:
+            for name, front in fronts.items():
+                wave = "wave-" + name.split("-")[1]
+                if name in previous[1] and wave in waves and wave in previous[0]:
+                    flow = (waves[wave] - previous[0][wave]).mean(axis=0)
+                    moves = (front - previous[1][name]) @ flow / (flow @ flow)
+                    against += int(np.sum(moves < 0))
+                    total += len(moves)
+        previous = waves, fronts
+    assert total > 3000
+    assert against == 0

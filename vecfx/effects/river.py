@@ -3,21 +3,26 @@
 As an animator draws it: two banks, then horizontal waves spanning them, short vertical
 waves hanging from each, white caps on the waves and foam around the caps; the banks stay
 and everything else flows along them (groups `banks`, `water`, `horizontal-waves`,
-`vertical-waves`, `caps`, `foam`). In world space the banks are splined in 3D, projected
-by the camera, and the same 2D model runs on the projection. The model, its rules and the
-source's names: docs/models.md, section river.
+`vertical-waves`, `caps`, `foam`). In world space the banks are splined in 3D and the
+same 2D model runs on the river straightened at its projected size; each point it makes is
+put on the world water at its bank sample and share across, then projected, so nothing
+spills over a bank. Waves travel the sum of each frame's speed; |speed| above a quarter of
+the wavelength warns and above a third is refused (READABLE_TRAVEL, LOST_TRAVEL). `flow`
+is a gate at the source whose water travels downstream at the flow speed. The model, its
+rules and the source's names: docs/models.md, section river.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+import warnings
 from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
 
-from ..control import NOISE_MAX_SLOPE, Seeds, combine_ids
+from ..control import NOISE_MAX_SLOPE, Seeds, Track, combine_ids, ease
 from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Group, LinearGradient, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points
 from ..params import choice, color, derived, frame, integer, interval, number, points
@@ -41,6 +46,13 @@ _JITTER_OF_GAP = 0.45
 _WORLD_NEAR = 0.3          # metres: no river drawn nearer to the camera than this...
 _WORLD_NEAR_SHARE = 0.02   # ...or than this share of the banks' median depth
 _WORLD_CAP_GAP = 0.12      # world space: caps measure at most this share of the frame's size
+# Wave travel per frame as a share of the wave spacing. Measured on the drawn lines (each
+# wave's mean distance to itself a frame earlier, against its distance to the nearest other
+# wave): up to a quarter, every wave is nearer its own past than any other wave's; beyond,
+# the jittered shapes start to pair with a neighbour (2% of waves at 0.3, 5% at a third,
+# 43% at a half), which reads as motion backwards.
+READABLE_TRAVEL = 0.25
+LOST_TRAVEL = 1.0 / 3.0
 
 
 class _WaveStream(IntEnum):
@@ -49,6 +61,7 @@ class _WaveStream(IntEnum):
     ALONG = 10       # the point's jitter along the flow
     BREATHE = 20     # its slow wobble along the flow
     SLIDE = 30       # its jitter across the river
+    SLUICE = 60      # the gate opening below which the wave was not let through
 
 
 class _VerticalStream(IntEnum):
@@ -131,8 +144,8 @@ class RiverParams:
     samples: int = integer(240, "bank samples (source BdN); more = finer per-frame motion", 16, 5000, animatable=False)
     wavelength: int = integer(12, "bank samples between horizontal waves (source WLG); HrzN = samples / "
                               "wavelength", 2, 1000, units="samples", animatable=False)
-    speed: float = number(0.8, "wave travel, bank samples per frame (source Spd); negative flows upstream",
-                          -50, 50, units="samples/frame")
+    speed: float = number(0.8, "wave travel, bank samples per frame (source Spd); negative flows upstream; "
+                          "warns above wavelength / 4, at most wavelength / 3", -50, 50, units="samples/frame")
     wave_samples: int = integer(10, "samples along each horizontal wave (source HrzM)", 4, 64, animatable=False)
     jitter: float = number(0.12, "inner wave point jitter as a share of river width (source V(InP))", 0, 0.4)
     wobble: float = number(0.35, "slow shape breathing of travelling waves, share of the jitter", 0, 1)
@@ -145,8 +158,8 @@ class RiverParams:
                                 "fronts from strobing", 0, 1)
     cap_size: float = number(0.45, "violence: share of each wave covered by white caps", 0, 1)
     foam: int = integer(9, "foam circles around each cap", 0, 200, animatable=False)
-    flow: float = number(1.0, "sluice opening: 0 = no waves, 1 = full flow; animate it to open or close",
-                         0, 1)
+    flow: float = number(1.0, "sluice gate at the source: 0 = shut, 1 = open; water let through travels "
+                         "downstream at the flow speed, with waves in proportion to the opening", 0, 1)
     style: str = choice("plain", ("plain", "gradient"), "plain: light water, dark wave lines; gradient: "
                         "bands shaded light to dark, no vertical waves")
     line_width: float = number(frame(0.0062), "horizontal wave line width (world space: metres)", 0, 200,
@@ -161,12 +174,25 @@ class RiverParams:
     bank: Color = color("#3b2f1e", "bank lines")
 
     def __post_init__(self):
+        check_speed(self.speed, self.wavelength)
         check_travel(self.speed, self.wavelength, self.samples)
         if (self.left_bank is None) != (self.right_bank is None):
             raise ValueError("left_bank, right_bank: give both banks or neither")
         if self.left_bank is not None and len(self.left_bank) != len(self.right_bank):
             raise ValueError("right_bank: must have as many control points as left_bank "
                              f"({len(self.left_bank)}), got {len(self.right_bank)}")
+
+
+def check_speed(speed: float, wavelength: int) -> None:
+    """Hard limit (ValueError) where waves lose their direction of motion, and a warning
+    past the travel that reads as one direction (READABLE_TRAVEL of the wave spacing)."""
+    share = abs(speed) / wavelength
+    if share > LOST_TRAVEL:
+        raise ValueError(f"speed: |speed| must be at most wavelength / 3 = {wavelength / 3:g} samples per frame "
+                         f"(faster, the waves' direction of motion is lost), got {speed:g}")
+    if share > READABLE_TRAVEL:
+        warnings.warn(f"speed: |speed| above wavelength / 4 = {wavelength / 4:g} samples per frame lets some waves "
+                      f"read as moving backwards (hard limit wavelength / 3 = {wavelength / 3:g})", stacklevel=3)
 
 
 @dataclass(frozen=True)
@@ -184,6 +210,8 @@ class _Banks:
     sides: np.ndarray | None = None   # world space: (samples + 2 margin, 2) left and right bank's depth
     far: float | None = None          # world space: depth of the farthest drawn bank sample
     surface: np.ndarray | None = None  # world space: (samples + 2 margin, 4) the water's plane there (_planes)
+    world: np.ndarray | None = None    # world space: (2, samples + 2 margin, 3) left and right bank samples
+    drawn: tuple[int, int] = (0, 0)    # first and last bank sample the water is drawn between
 
 
 def _extend(samples: np.ndarray, margin: int) -> np.ndarray:
@@ -195,7 +223,9 @@ def _extend(samples: np.ndarray, margin: int) -> np.ndarray:
 
 
 def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
-    """Banks sampled in world space, then projected: the 2D model runs on the projection."""
+    """Banks sampled in world space. The 2D model runs on the river's own chart (_chart),
+    and every point it makes is put on the water between the world banks and projected
+    (_on_screen): nothing can spill over a bank however perspective skews it."""
     both = spline_points(np.array([params.left_bank, params.right_bank], dtype=np.float64), params.samples)
     margin = params.wavelength + 2
     world = np.stack([_extend(samples, margin) for samples in both])
@@ -205,19 +235,49 @@ def _world_banks(params: RiverParams, ctx: FrameContext) -> _Banks:
     # river is drawn only where both banks are farther than `near`, and waves fade there.
     ahead = nearer[nearer > 0]
     near = max(_WORLD_NEAR, _WORLD_NEAR_SHARE * float(np.median(ahead))) if len(ahead) else _WORLD_NEAR
-    middle = np.linalg.norm(np.diff(screen, axis=1), axis=-1).mean(axis=0)
-    local = np.concatenate([middle, middle[-1:]])[:, None]
     scale = ctx.camera.scale_at(depth.mean(axis=0), ctx.height)[:, None]
+    left, right = _chart(screen)
+    steps = np.diff(left[:, 1])
+    local = np.concatenate([steps, steps[-1:]])[:, None]
     real = screen[:, margin:margin + params.samples]
     shown = _longest_run(nearer[margin:margin + params.samples] > near)
     pick = np.unique(np.linspace(shown.start, shown.stop - 1, min(_WORLD_OUTLINE_POINTS, len(shown))).astype(int))
-    spacing = float(np.linalg.norm(np.diff(real, axis=1), axis=-1).sum(axis=1).mean() / (params.samples - 1))
     # The banks, the water and its bands lie on the water: a prop standing on it hides just
     # the stretch behind it, so the surface as a whole takes its farthest drawn depth (the
     # waves, caps and foam on it are all nearer, so it stays beneath them in depth order).
     far = float(depth[:, margin + shown.start:margin + shown.stop].max())
-    return _Banks(real[0, pick], real[1, pick], screen[0], screen[1], margin, spacing, local, scale,
-                  nearer[:, None], near, depth.T, far, _planes(ctx.camera, world))
+    spacing = float(steps[margin:margin + params.samples - 1].mean())
+    return _Banks(real[0, pick], real[1, pick], left, right, margin, spacing, local, scale,
+                  nearer[:, None], near, depth.T, far, _planes(ctx.camera, world), world,
+                  (shown.start, shown.stop - 1))
+
+
+def _chart(screen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The river straightened, at its size on screen: y is the distance along the river (the
+    mean of both projected banks' steps), the banks lie at x = -/+ half its projected width
+    there. Wave chords run across it as across the river, at the same bank samples, and
+    the 2D model's pixel sizes keep their meaning."""
+    left, right = screen
+    steps = 0.5 * (np.linalg.norm(np.diff(left, axis=0), axis=-1) + np.linalg.norm(np.diff(right, axis=0), axis=-1))
+    along = np.concatenate([[0.0], np.cumsum(steps)])
+    half = 0.5 * np.linalg.norm(right - left, axis=-1)
+    return np.column_stack([-half, along]), np.column_stack([half, along])
+
+
+def _on_screen(ctx: FrameContext, banks: _Banks, points) -> np.ndarray:
+    """Screen points (..., 2) of points the 2D model made (..., 2). On screen they are the
+    points themselves; in world space chart points go to the bank sample at their distance
+    along the river and to their share of the way across it (held within the banks), on
+    the world water between the banks there, then through the camera."""
+    points = np.asarray(points, dtype=np.float64)
+    if banks.world is None:
+        return points
+    along = banks.left[:, 1]
+    position = np.interp(points[..., 1], along, np.arange(len(along), dtype=np.float64))
+    half = sample_rows(banks.right[:, 0], position)
+    across = np.clip(0.5 + 0.5 * points[..., 0] / np.maximum(half, 1e-12), 0.0, 1.0)[..., None]
+    left, right = sample_rows(banks.world[0], position), sample_rows(banks.world[1], position)
+    return ctx.camera.project(left + across * (right - left), ctx.width, ctx.height)[0]
 
 
 def _planes(camera, world: np.ndarray) -> np.ndarray:
@@ -306,7 +366,8 @@ def _screen_banks(left_points: np.ndarray, right_points: np.ndarray, samples: in
             array.setflags(write=False)
         if len(_BANKS) >= _BANKS_LIMIT:
             _BANKS.pop(next(iter(_BANKS)))
-        banks = _BANKS[key] = _Banks(left_points, right_points, extended[0], extended[1], margin, spacing)
+        banks = _BANKS[key] = _Banks(left_points, right_points, extended[0], extended[1], margin, spacing,
+                                     drawn=(0, samples - 1))
     return banks
 
 
@@ -331,8 +392,8 @@ class _Waves:
     depth: np.ndarray | None = None   # world space: (W,) camera depth of each wave's chord midpoint
 
 
-def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) -> _Waves:
-    travel = ctx.index * params.speed
+def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds, sluice: _Sluice) -> _Waves:
+    travel = sluice.travel
     last = params.samples - 1
     first_id = int(np.floor(-travel / params.wavelength)) - 1
     last_id = int(np.ceil((last - travel) / params.wavelength)) + 1
@@ -362,6 +423,10 @@ def _waves(params: RiverParams, ctx: FrameContext, banks: _Banks, seeds: Seeds) 
     control = np.stack([left, inner[0], inner[1], right], axis=1)
     samples = spline_points(control, params.wave_samples)
     entering, leaving = _envelopes(params, positions)
+    if not sluice.always_open:
+        # A wave is let through while the gate is open, with a probability of its opening then.
+        opening = sluice.opening_at(_from_gate(params, positions))
+        entering = entering * (seeds.uniform(ids, _WaveStream.SLUICE) < opening)
     if banks.depth is not None:
         entering, leaving = _near_fade(banks, positions, entering, leaving)
     # Display numbers grow as waves are born, whichever way the river flows.
@@ -383,14 +448,71 @@ def _near_fade(banks: _Banks, positions, entering, leaving):
 
 def _envelopes(params: RiverParams, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(entering, leaving) ramps in [0, 1]: growth over the first wavelength of bank, and
-    fading over the last one or past the sluice's flow front."""
+    fading over the last one."""
     last, wavelength = params.samples - 1, params.wavelength
     upstream = np.clip(positions / wavelength, 0.0, 1.0)
     downstream = np.clip((last - positions) / wavelength, 0.0, 1.0)
-    reach = params.flow * (last + wavelength)
-    if params.speed >= 0:
-        return upstream, downstream * np.clip((reach - positions) / wavelength, 0.0, 1.0)
-    return downstream, upstream * np.clip((positions - (last - reach)) / wavelength, 0.0, 1.0)
+    return (upstream, downstream) if params.speed >= 0 else (downstream, upstream)
+
+
+@dataclass(frozen=True)
+class _Sluice:
+    """The gate at the source end and the water it let through. Water let through at frame
+    u travels at the speed of each frame since: by now it is `reached[u]` samples from the
+    gate, and it carries the gate's opening then, `openings[u]`. Before frame 0 the gate and
+    the speed held their frame-0 values; a shut gate lets nothing through, so the last water
+    travels away at the flow speed and the source end dries first."""
+
+    travel: float              # signed wave travel since frame 0 (the sum of each frame's speed)
+    reached: np.ndarray        # (F + 1,) for u = 0..F (F = this frame), decreasing to 0
+    openings: np.ndarray       # (F + 1,)
+    always_open: bool          # the gate has been fully open all along
+
+    def opening_at(self, distance) -> np.ndarray:
+        """The opening of the gate when the water now `distance` samples from it went
+        through (water not through yet: the opening now)."""
+        count = np.searchsorted(-self.reached, -np.asarray(distance, dtype=np.float64), side="right")
+        return self.openings[np.maximum(count - 1, 0)]
+
+    def wet(self, length: float) -> list[tuple[float, float]]:
+        """(near, far) distances from the gate, within [0, length], of the water let through."""
+        runs, open_frames = [], np.flatnonzero(self.openings > 0)
+        for run in np.split(open_frames, np.flatnonzero(np.diff(open_frames) > 1) + 1) if len(open_frames) else ():
+            first, last = int(run[0]), int(run[-1])
+            near = self.reached[last + 1] if last + 1 < len(self.reached) else 0.0
+            far = self.reached[first] if first > 0 else math.inf
+            if near < length and far > 0:
+                runs.append((max(float(near), 0.0), min(float(far), length)))
+        return runs
+
+
+def _sluice(params: RiverParams, ctx: FrameContext) -> _Sluice:
+    frames = np.arange(ctx.index + 1, dtype=np.float64)
+    speeds = _track_values(ctx.tracks.get("speed"), frames, params.speed)
+    openings = _track_values(ctx.tracks.get("flow"), frames, params.flow)
+    # A constant speed moves waves index x speed (the sum would differ in its last bits).
+    travel = float(speeds[:-1].sum()) if "speed" in ctx.tracks else ctx.index * params.speed
+    distance = np.concatenate([[0.0], np.cumsum(np.abs(speeds[:-1]))])
+    return _Sluice(travel, distance[-1] - distance, openings, bool(np.all(openings >= 1.0)))
+
+
+def _track_values(track: Track | None, frames: np.ndarray, constant: float) -> np.ndarray:
+    """A number track's values at `frames` (as Track.value_at), or the constant."""
+    if track is None:
+        return np.full(len(frames), float(constant))
+    times = np.array([key[0] for key in track.keys], dtype=np.float64)
+    values = np.array([key[1] for key in track.keys], dtype=np.float64)
+    if len(times) == 1:
+        return np.full(len(frames), values[0])
+    upper = np.clip(np.searchsorted(times, frames, side="right"), 1, len(times) - 1)
+    start, span = times[upper - 1], np.maximum(times[upper] - times[upper - 1], 1e-12)
+    weight = ease(track.easing, (frames - start) / span)
+    return values[upper - 1] + (values[upper] - values[upper - 1]) * weight
+
+
+def _from_gate(params: RiverParams, positions) -> np.ndarray:
+    """Bank sample positions as distances from the gate (upstream end of the flow)."""
+    return positions if params.speed >= 0 else params.samples - 1 - positions
 
 
 def _stroke_width(params: RiverParams, waves: _Waves, reference: float, banks: _Banks,
@@ -414,9 +536,46 @@ def _band(upper: np.ndarray, lower: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return vertices, codes
 
 
-def _water_path(banks: _Banks, fill) -> Path:
-    vertices, codes = _band(catmull_rom_beziers(banks.left_points), catmull_rom_beziers(banks.right_points))
-    return Path("water", vertices, codes, fill, depth=banks.far)
+def _water_paths(params: RiverParams, ctx: FrameContext, banks: _Banks, sluice: _Sluice, fill) -> tuple:
+    """The water between the banks where the sluice has let it through (none: no path)."""
+    if sluice.always_open:
+        vertices, codes = _band(catmull_rom_beziers(banks.left_points), catmull_rom_beziers(banks.right_points))
+        return (Path("water", vertices, codes, fill, depth=banks.far),)
+    low, high = banks.drawn
+    outlines = []
+    for near, far in sluice.wet(params.samples - 1):
+        ends = sorted(_from_gate(params, np.array([near, far])))   # _from_gate is its own inverse
+        start, stop = max(ends[0], low), min(ends[1], high)
+        if stop - start > 1e-6:
+            outlines.append(_on_screen(ctx, banks, _water_outline(params, banks, start, stop)))
+    if not outlines:
+        return ()
+    pieces = [cubic_subpaths(catmull_rom_beziers(outline, closed=True), closed=True) for outline in outlines]
+    vertices, codes = (np.concatenate(parts) for parts in zip(*pieces))
+    return (Path("water", vertices, codes, fill, depth=banks.far),)
+
+
+_WATER_END_POINTS = 9     # points across a rounded end of the water
+
+
+def _water_outline(params: RiverParams, banks: _Banks, start: float, stop: float) -> np.ndarray:
+    """Closed outline (model coordinates) of the water between bank positions start and stop:
+    down the left bank, across, up the right bank, across. An end inside the drawn banks
+    (where a shut gate's last water ends, or an opened gate's first water) is rounded,
+    reaching half a wavelength further at mid-river, as water's edge does."""
+    positions = np.linspace(start, stop, int(np.clip(np.ceil(stop - start), 2, _WORLD_OUTLINE_POINTS)))
+    across = np.linspace(0.0, 1.0, _WATER_END_POINTS)[1:-1]
+    bulge = 0.5 * params.wavelength * np.sin(np.pi * across)
+    low, high = banks.drawn
+    tail = start - bulge * (start > low)
+    front = stop + bulge * (stop < high)
+
+    def water_at(position, share):
+        left, right = _at(banks.left, banks.margin, position), _at(banks.right, banks.margin, position)
+        return left + share[:, None] * (right - left)
+
+    return np.concatenate([_at(banks.left, banks.margin, positions), water_at(front, across),
+                           _at(banks.right, banks.margin, positions[::-1]), water_at(tail, across[::-1])])
 
 
 def _banks_group(params: RiverParams, ctx: FrameContext, banks: _Banks) -> Group:
@@ -429,9 +588,19 @@ def _banks_group(params: RiverParams, ctx: FrameContext, banks: _Banks) -> Group
     return Group("banks", (Path("bank-lines", vertices, codes, None, stroke, banks.far),))
 
 
-def _horizontal_group(params, waves: _Waves, reference: float, banks: _Banks) -> Group:
+def _wave_beziers(ctx: FrameContext, banks: _Banks, waves: _Waves) -> np.ndarray:
+    """(W, K, 4, 2) screen Béziers of every wave: the spline through its control points; in
+    world space the spline through its finely sampled points put on screen (the projection
+    of a curve is not the spline of its projected control points)."""
+    if banks.world is None:
+        return catmull_rom_beziers(waves.control)
+    fine = spline_points(waves.control, _FINE * (waves.samples.shape[1] - 1) + 1)
+    return catmull_rom_beziers(_on_screen(ctx, banks, fine))
+
+
+def _horizontal_group(params, ctx, waves: _Waves, reference: float, banks: _Banks) -> Group:
     widths = _stroke_width(params, waves, reference, banks)
-    beziers = catmull_rom_beziers(waves.control)
+    beziers = _wave_beziers(ctx, banks, waves)
     children = []
     for index in np.flatnonzero(waves.envelope[:-1] > 0):
         vertices, codes = cubic_subpaths(beziers[index])
@@ -473,7 +642,7 @@ def _vertical_group(params, ctx, waves: _Waves, seeds: Seeds, reference: float, 
     ends = starts + fraction[..., None] * gaps
     starts = starts + ((1 - waves.leaving[visible])[:, None] * fraction)[..., None] * gaps
     middle = 0.5 * (starts + ends) + sideways * (bend * waves.envelope[visible][:, None])[..., None] * lengths
-    arcs = np.stack([starts, middle, ends], axis=2)[shown]
+    arcs = _on_screen(ctx, banks, np.stack([starts, middle, ends], axis=2)[shown])
     vertices, codes = cubic_subpaths(catmull_rom_beziers(arcs))
     width = 0.6 * float(np.median(_stroke_width(params, waves, reference, banks, visible)))
     # Each arc at the depth of the water where it hangs from its wave.
@@ -525,7 +694,7 @@ def _caps(params: RiverParams, ctx: FrameContext, waves: _Waves, banks: _Banks, 
     rows = np.arange(len(visible))[:, None, None]
     back = back_waves[rows, columns]
     gap = next_waves[rows, columns] - back
-    if banks.depth is not None:
+    if waves.scale is not None:
         gap = _limit_world_gaps(gap, ctx.size)
     gap_length = np.linalg.norm(gap, axis=-1).max(axis=-1)
     low, high = params.cap_front
@@ -533,9 +702,15 @@ def _caps(params: RiverParams, ctx: FrameContext, waves: _Waves, banks: _Banks, 
     front_ids = combine_ids(identity[..., None], np.arange(stretch), 256)
     if params.speed:
         # Front drift slope ≤ NOISE_MAX_SLOPE·(high-low)/2·gap/period: keep it inside the budget.
-        spacing = _spacing_at(banks, waves.positions[visible])
-        budget = np.maximum(0.5 * _DRIFT_BUDGET * abs(params.speed) * np.asarray(spacing), 1e-9)
-        period = np.maximum(12.0, NOISE_MAX_SLOPE * 0.5 * (high - low) * gap_length / np.reshape(budget, (-1, 1)))
+        spacing = np.reshape(_spacing_at(banks, waves.positions[visible]), (-1, 1))
+        widest = gap_length
+        if waves.scale is not None:
+            # In perspective a wave's gap and spacing on screen change as it travels, and a
+            # period changing with them would sweep the drift's phase: the period takes the
+            # widest gap the jitter allows (1 + 2 x 45% of a wavelength) instead.
+            widest = (1 + 2 * _JITTER_OF_GAP) * params.wavelength * spacing
+        budget = np.maximum(0.5 * _DRIFT_BUDGET * abs(params.speed) * spacing, 1e-9)
+        period = np.maximum(12.0, NOISE_MAX_SLOPE * 0.5 * (high - low) * widest / budget)
         drift = seeds.noise(front_ids, waves.time / period[..., None], _CapStream.FRONT)
     else:
         drift = seeds.rnd(front_ids, _CapStream.FRONT)
@@ -547,14 +722,15 @@ def _caps(params: RiverParams, ctx: FrameContext, waves: _Waves, banks: _Banks, 
     names = [f"cap-{waves.numbers[visible][wave]}-{cap}" for wave, cap in zip(*np.nonzero(present))]
     sizes = gap_length * entering * leaving
     positions = np.broadcast_to(waves.positions[visible][:, None], present.shape)[present]
-    depths = _surface_depth(ctx, banks, back[present][:, stretch // 2], positions)
+    depths = _surface_depth(ctx, banks, _on_screen(ctx, banks, back[present][:, stretch // 2]), positions)
     return _Caps(names, outlines[present], front[present], identity[present], sizes[present], positions, depths)
 
 
-def _caps_group(params: RiverParams, caps: _Caps | None) -> Group:
+def _caps_group(params: RiverParams, ctx: FrameContext, banks: _Banks, caps: _Caps | None) -> Group:
     if caps is None:
         return Group("caps")
-    vertices, codes = cubic_subpaths(catmull_rom_beziers(caps.outlines, closed=True), closed=True)
+    outlines = _on_screen(ctx, banks, caps.outlines)
+    vertices, codes = cubic_subpaths(catmull_rom_beziers(outlines, closed=True), closed=True)
     per_cap = len(codes) // len(caps.names)
     return Group("caps", tuple(
         Path(name, vertices[i * per_cap:(i + 1) * per_cap], codes[i * per_cap:(i + 1) * per_cap], params.cap,
@@ -579,23 +755,23 @@ def _foam_group(params: RiverParams, ctx: FrameContext, banks: _Banks, caps: _Ca
     jitter = np.stack([seeds.rnd(identity, _FoamStream.JITTER_X), seeds.rnd(identity, _FoamStream.JITTER_Y)], -1)
     wander = np.stack([seeds.noise(identity, ctx.index / 9.0, _FoamStream.WANDER_X),
                        seeds.noise(identity, ctx.index / 9.0, _FoamStream.WANDER_Y)], -1)
-    centers = base + outward + (jitter + 0.3 * wander) * scatter
+    centers = _on_screen(ctx, banks, base + outward + (jitter + 0.3 * wander) * scatter)
     radii = caps.sizes[:, None] * seeds.uniform(identity, _FoamStream.SIZE, 0.02, 0.065)
     depths = _surface_depth(ctx, banks, centers, caps.positions[:, None])
     return Group("foam", (Dots("foam-circles", centers.reshape(-1, 2), radii.reshape(-1), params.foam_color,
                                None if depths is None else depths.reshape(-1)),))
 
 
-def _gradient_water(params: RiverParams, waves: _Waves, banks: _Banks) -> Group:
+def _gradient_water(params: RiverParams, ctx: FrameContext, waves: _Waves, banks: _Banks, sluice: _Sluice) -> Group:
     """Bands between adjacent waves, each shaded light (at the wave) to dark (toward the next)."""
-    children = [_water_path(banks, params.dark)]
-    beziers = catmull_rom_beziers(waves.control)
+    children = list(_water_paths(params, ctx, banks, sluice, params.dark))
+    beziers = _wave_beziers(ctx, banks, waves)
+    middles = _on_screen(ctx, banks, waves.samples.mean(axis=1))
     for index in range(len(waves.ids) - 1):
         if waves.envelope[index] <= 0 and waves.envelope[index + 1] <= 0:
             continue
         vertices, codes = _band(beziers[index], beziers[index + 1])
-        start = waves.samples[index].mean(axis=0)
-        end = waves.samples[index + 1].mean(axis=0)
+        start, end = middles[index], middles[index + 1]
         strength = float(max(waves.envelope[index], 0.0))
         paint = LinearGradient(tuple(start), tuple(end),
                                ((0.0, params.dark.mix(params.light, strength)), (1.0, params.dark)))
@@ -609,10 +785,12 @@ def _gradient_water(params: RiverParams, waves: _Waves, banks: _Banks) -> Group:
 
 def _debug_group(ctx: FrameContext, banks: _Banks, waves: _Waves) -> Group:
     samples = None if banks.sides is None else banks.sides.T.reshape(-1)
-    control = _surface_depth(ctx, banks, waves.control, waves.positions[:, None])
+    points = _on_screen(ctx, banks, waves.control)
+    control = _surface_depth(ctx, banks, points, waves.positions[:, None])
     return Group("debug", (
-        Dots("bank-samples", np.concatenate([banks.left, banks.right]), 1.2, Color(1, 0, 0, 0.8), samples),
-        Dots("wave-control-points", waves.control.reshape(-1, 2), 2.5, Color(1, 0.5, 0, 1),
+        Dots("bank-samples", _on_screen(ctx, banks, np.concatenate([banks.left, banks.right])), 1.2,
+             Color(1, 0, 0, 0.8), samples),
+        Dots("wave-control-points", points.reshape(-1, 2), 2.5, Color(1, 0.5, 0, 1),
              None if control is None else control.reshape(-1)),
     ))
 
@@ -642,17 +820,18 @@ def draw(params: RiverParams, ctx: FrameContext) -> list[Group]:
     """Flowing water between two banks: travelling waves, vertical waves, caps and foam."""
     seeds = ctx.seeds.child("river")
     banks = _banks(params, ctx)
-    waves = _waves(params, ctx, banks, seeds.child("waves"))
+    sluice = _sluice(params, ctx)
+    waves = _waves(params, ctx, banks, seeds.child("waves"), sluice)
     reference = float(np.median(waves.widths))
     caps = _caps(params, ctx, waves, banks, seeds.child("caps"))
-    water = (Group("water", (_water_path(banks, params.water),)) if params.style == "plain"
-             else _gradient_water(params, waves, banks))
+    water = (Group("water", _water_paths(params, ctx, banks, sluice, params.water)) if params.style == "plain"
+             else _gradient_water(params, ctx, waves, banks, sluice))
     parts = [
         _banks_group(params, ctx, banks),
         water,
-        _horizontal_group(params, waves, reference, banks),
+        _horizontal_group(params, ctx, waves, reference, banks),
         _vertical_group(params, ctx, waves, seeds.child("vertical"), reference, banks),
-        _caps_group(params, caps),
+        _caps_group(params, ctx, banks, caps),
         _foam_group(params, ctx, banks, caps, seeds.child("foam")),
     ]
     if ctx.debug:
