@@ -37,8 +37,9 @@ class Track:
     at the last, stands still where two neighbouring keys are equal (a hold), and never
     overshoots between numeric keys (monotone cubic, Fritsch–Carlson), so keyed ranges
     hold. Points and colours take the parabola through each key and its neighbours
-    (Catmull-Rom on uneven spacing) — a camera path keyed every few frames moves
-    without a hitch at the keys.
+    (Catmull-Rom on uneven spacing), each coordinate's slope bounded as Fritsch–Carlson
+    bounds it, so a path stays near its keys — a camera path keyed every few frames
+    moves without a hitch at the keys.
     """
 
     keys: tuple[tuple[float, Any], ...]     # a number, a point or a Color: what the parameter holds
@@ -106,4 +107,9 @@ class Track:
             # The weighted harmonic mean of the two secants (Fritsch–Carlson, as scipy's
             # PchipInterpolator): the cubic stays between its keys.
             return 3 * (before + after) / ((2 * after + before) / slope_in + (after + 2 * before) / slope_out)
-        return (after * slope_in + before * slope_out) / (before + after)
+        # The parabola through the key and its neighbours, each coordinate's slope held
+        # within three times the smaller of its two secants (the Fritsch–Carlson bound): on
+        # unevenly spaced keys the parabola alone carries far past them (keys 1 and 9 frames
+        # apart swung a path 120% past its next key).
+        bound = 3.0 * np.minimum(np.abs(slope_in), np.abs(slope_out))
+        return np.clip((after * slope_in + before * slope_out) / (before + after), -bound, bound)
