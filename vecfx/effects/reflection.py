@@ -128,7 +128,8 @@ class ReflectionParams:
                                     "V(StLineP))", 0, 0.49)
     max_slope: float = number(0.7, "steepest slope of the centre line between neighbouring short lines' free ends, "
                               "seen in the picture (their offset across the base line over their distance along "
-                              "it); longer short lines are squeezed smoothly below it", 0.05, 10, units="")
+                              "it); longer short lines are squeezed smoothly below it (steeper than 2 swells the "
+                              "band and reads as a corkscrew again)", 0.05, 2, units="")
     repeat: float = number(0.15, "chance a short line repeats the previous side instead of alternating", 0, 1)
     width: tuple = interval((0.014, 0.085), "band width at start and end, share of the frame's shorter "
                                    "side (per-light `width` in the table is in px)", 0, 1)
