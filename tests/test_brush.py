@@ -308,6 +308,19 @@ def test_an_outline_runs_through_its_colours_along_s_without_seams(mode, effect_
     assert all(a.intersection(b).area > 1.0 for a, b in zip(polygons[:-1], polygons[1:]))
 
 
+def test_translucent_colours_along_s_are_not_painted_twice_where_bands_overlap(effect_scene):
+    """A common opacity goes to the group over opaque bands; an opacity that varies along s
+    gives bands that meet edge to edge (each point covered once)."""
+    even = stroke_node(effect_scene, mode="solid", profile="constant",
+                       colors_along=[[0.0, "#ff000080"], [1.0, "#0000ff80"]])[0]
+    assert even.opacity == pytest.approx(128 / 255) and all(band.fill.rgba[3] == 1 for band in even.children)
+    fading = stroke_node(effect_scene, mode="solid", profile="constant",
+                         colors_along=[[0.0, "#ff0000ff"], [1.0, "#0000ff40"]])[0]
+    polygons = [outline_polygon(band) for band in fading.children]
+    assert fading.opacity == 1.0 and len(polygons) >= 8
+    assert all(a.intersection(b).area < 1e-6 * a.area for a, b in zip(polygons[:-1], polygons[1:]))
+
+
 def test_a_ring_runs_through_its_colours_around_and_its_bands_cover_it(effect_scene):
     angles = np.linspace(0, 2 * np.pi, 9)[:-1]
     ring = np.stack([250 + 80 * np.cos(angles), 200 + 50 * np.sin(angles)], -1).tolist()

@@ -440,17 +440,27 @@ def _ordered_outlines(run: list[_Stroke], beziers: np.ndarray, fills: np.ndarray
 
 def _banded_outline(name: str, beziers: np.ndarray, fills: np.ndarray, alpha: float, closed: bool) -> Group:
     """One stroke's outline as bands of its colours along s (see the module doc): a band
-    per run of guides of one colour, from the run's first guide to one past the next run's."""
+    per run of guides of one colour, from the run's first guide to one past the next run's.
+
+    The overlap hides anti-aliasing seams but paints each overlap twice, so the bands are
+    opaque and the colours' common opacity goes to the group. Colours whose opacity varies
+    along s cannot be folded so: their bands meet edge to edge instead.
+    """
     guides = len(fills)
     last = guides if closed else guides - 1          # a ring's last band closes at guide 0 (= G)
     keys = color_keys(fills[:last])                 # band k from guide k to k + 1 takes guide k's colour
+    opacities = fills[:last, 3]
+    folded = bool(np.all(opacities == opacities[0]))
     starts = np.r_[0, np.flatnonzero(np.diff(keys)) + 1]
-    ends = np.minimum(np.r_[starts[1:], last] + 1, last)
+    ends = np.minimum(np.r_[starts[1:], last] + (1 if folded else 0), last)
     bands = []
     for band, (low, high) in enumerate(zip(starts, ends)):
+        color = fills[low].copy()
+        if folded:
+            color[3] = 1.0
         vertices, codes = cubic_subpaths(band_beziers(beziers, int(low), int(high), closed), closed=True)
-        bands.append(Path(f"band-{band}", vertices, codes, fill=shading.to_color(fills[low])))
-    return Group(name, tuple(bands), opacity=alpha)
+        bands.append(Path(f"band-{band}", vertices, codes, fill=shading.to_color(color)))
+    return Group(name, tuple(bands), opacity=alpha * (float(opacities[0]) if folded else 1.0))
 
 
 class _SheetStream(IntEnum):
