@@ -454,7 +454,8 @@ def test_bottom_side_flames_stay_full_tongues():
     seeds = Seeds(7).child("m")
     codes = np.array([fire.generated_matrix(params, lay, seeds, t).codes for t in range(0, 300, 2)])
     assert (codes[:, 0] == 1).all() and (codes[:, -1] == -1).all()
-    assert not np.isin(np.abs(codes[:, [1, -2]]) // 10 % 10, [3]).any() and not np.isin(np.abs(codes[:, [1, -2]]), [3]).any()
+    sides = np.abs(codes[:, [1, -2]])
+    assert not np.isin(sides // 10 % 10, [3]).any() and not np.isin(sides, [3]).any()
 
 
 def eq_v3(first, last, wd, lft):

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from shapely.geometry import LineString, Point, Polygon
 
 from vecfx.control import NOISE_MAX_SLOPE

@@ -221,7 +221,8 @@ def test_determinism_random_access_and_seeds():
     {"speeds": [1.0, 0.6, 0.35]}, {"speeds": [0.3, 0.6]}, {"speeds": [0.3, 0.6, 2.0]},
     {"sizes": [4, 3, 2]}, {"sizes": [0, 1, 2]}, {"sizes": [1, 2]}, {"density": [1, 2]}, {"density": [1, -2, 3]},
     {"gust": [0.5]}, {"gust": [0.5, 0]}, {"gust": [0.9, 1], "angle": 0.9}, {"angle": 1.2}, {"crossing": 0.1},
-    {"sway": 0.5}, {"fizzle": 1.5}, {"color": "snowy"}, {"front_sway": 0.3}, {"back_sway": -0.1}, {"crossing": {"keys": [[0, 2], [9, 3]]}}, {"wind": 1},
+    {"sway": 0.5}, {"fizzle": 1.5}, {"color": "snowy"}, {"front_sway": 0.3}, {"back_sway": -0.1},
+    {"crossing": {"keys": [[0, 2], [9, 3]]}}, {"wind": 1},
 ])
 def test_bad_parameters_raise_param_error(params):
     with pytest.raises(ParamError) as error:

@@ -105,7 +105,8 @@ def _keyframes(value, parse, what: str) -> tuple:
     index of the key at fault."""
     if not isinstance(value, (list, tuple)) or not 2 <= len(value) <= MAX_ITEMS:
         raise ValueError(f"must be a list of 2 to {MAX_ITEMS} keys [s, {what}, ...], got {value!r}")
-    keys, width = [], None
+    keys: list[tuple] = []
+    width = None
     for index, key in enumerate(value):
         if not isinstance(key, (list, tuple)) or len(key) < 2:
             raise ValueError(f"[{index}]: a key is [s, {what}, ...], got {key!r}")

@@ -701,7 +701,8 @@ def _matched(*shapes: tuple) -> list[tuple[np.ndarray, tuple]]:
     result = []
     for points, breaks, opened in shapes:
         if not opened:
-            points = np.concatenate([resample_polyline(points[:5], tip + 1), resample_polyline(points[4:], 9 - tip)[1:]])
+            points = np.concatenate([resample_polyline(points[:5], tip + 1),
+                                     resample_polyline(points[4:], 9 - tip)[1:]])
             breaks = tuple(tip if b == 4 else b for b in breaks)
         result.append((points, breaks))
     return result

@@ -29,7 +29,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..control import Seeds, combine_ids
+from ..control import Seeds, combine_ids, ease
 from ..display import Color, Dots, Group, Path, Stroke, cubic_subpaths, join_subpaths
 from ..geometry import catmull_rom_beziers, sample_rows, spline_points, teardrop_beziers
 from ..params import color, derived, frame, integer, number, point, points as point_list
@@ -256,15 +256,10 @@ def _downstream(params: JetParams, positions, last: int):
     return 1.0 - s if params.speed < 0 else s
 
 
-def _smoothstep(x):
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * (3.0 - 2.0 * x)
-
-
 def _tearing(params: JetParams, s):
     """0 → 1 from `breakup_start` to `breakup_end`: how far the body has torn at s."""
     span = max(params.breakup_end - params.breakup_start, _EPSILON)
-    return _smoothstep((s - params.breakup_start) / span)
+    return ease("smooth", (s - params.breakup_start) / span)
 
 
 def _thinning(params: JetParams, s):
@@ -426,7 +421,10 @@ def _chains(beziers: np.ndarray, cuts: list[int]) -> list[np.ndarray]:
 
 
 def _body_group(params, jet: _Skin, breaks: _Breaks, travel: float, seeds: Seeds) -> Group:
-    fills, lines, middles, line_middles = [], [], [], []
+    fills: list = []
+    lines: list = []
+    middles: list[float] = []
+    line_middles: list[float] = []
     for span in _piece_spans(params, jet, breaks, travel, seeds):
         outline, cuts = _piece_outline(_body_at(params, jet, breaks, travel, seeds, span))
         beziers = catmull_rom_beziers(outline, closed=True)
@@ -525,7 +523,7 @@ def _waves_group(params, jet: _Skin, waves: _Waves, seeds: Seeds) -> Group:
                         np.arctan2(tangent[..., 1], tangent[..., 0])[shown],
                         seeds.uniform(identity, _WaveStream.DROP_OPEN)[shown],
                         None if jet.depth is None
-                        else np.broadcast_to(jet.depth_at(waves.carried_at)[:, None], shown.shape)[shown])
+                        else np.broadcast_to(sample_rows(jet.depth, waves.carried_at)[:, None], shown.shape)[shown])
     return Group("waves", tuple(children) + drops)
 
 

@@ -151,7 +151,7 @@ def _span_heights(piece: Piece) -> np.ndarray:
 def _profile(piece: Piece, u: np.ndarray) -> np.ndarray:
     """The swell along a piece: one bump per span once its break has opened, blended with one
     bump over the whole piece while the break opens."""
-    parted = sum(_bump(u, low, high) for low, high in piece.spans)
+    parted = np.sum([_bump(u, low, high) for low, high in piece.spans], axis=0)
     if len(piece.spans) == 1:
         return parted
     return (1.0 - piece.neck) * _bump(u, piece.low, piece.high) + piece.neck * parted
