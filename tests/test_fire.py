@@ -12,6 +12,7 @@ from vecfx.display import CUBIC, LINE, Path
 from vecfx.effects import ParamError, fire
 from vecfx.effects.base import FrameContext
 from vecfx.params import Reach, resolve_defaults
+from vecfx.render import svg_bytes
 
 from helpers import assert_deterministic
 
@@ -503,3 +504,15 @@ def test_composite_connections_choose_their_two_parts(effect_scene):
     assert body(frame).find("connection-1") is not None
     with pytest.raises(ParamError, match="9AB"):
         effect_scene("fire", flames=3, matrix=[[_ROW, [1, 0, 0, 50, 20, 90, 96], _ROW]])
+
+
+def test_kept_bodies_of_top_flames_equal_bodies_built_afresh(effect_scene):
+    """Frames drawn with the bounded cache of drawn bodies warm equal frames drawn with it
+    cold (every body rebuilt), and the cache stays bounded."""
+    scene = effect_scene("fire")
+    for index in range(30, 37):
+        scene.frame(index)
+    warm = [svg_bytes(scene.frame(index)) for index in (37, 38)]
+    fire._cached_tips.cache_clear()
+    assert [svg_bytes(scene.frame(index)) for index in (37, 38)] == warm
+    assert fire._cached_tips.cache_info().maxsize == 256

@@ -40,6 +40,7 @@ The numbers it uses (W = `width`, H = `height`, lengths in px):
 
 from __future__ import annotations
 
+import functools
 import warnings
 from dataclasses import dataclass
 from enum import IntEnum
@@ -924,6 +925,34 @@ class TopFlames:
     centres: np.ndarray         # (T, 2) local reference point of each top flame
 
 
+def _drawn_tips(params: FireParams, lay: Layout, seeds: Seeds, moment: int) -> tuple[np.ndarray, np.ndarray]:
+    """(tips (F, 2), lengths (F,)) of the body flames as drawn at frame `moment`. A frame's
+    six top flames were born at up to six moments, mostly the same as the last frame's:
+    rebuilding each body made the fire three times slower, so bodies are kept (a bounded
+    cache keyed by every value they depend on; parameters that cannot be hashed skip it)."""
+    key = (params, tuple(lay.base), lay.width, lay.height, seeds.entropy, seeds.path, moment)
+    try:
+        hash(key)
+    except TypeError:
+        return _tips(params, lay, seeds, moment)
+    return _cached_tips(*key)
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_tips(params: FireParams, base: tuple, width: float, height: float, entropy: int, path: tuple,
+                 moment: int) -> tuple[np.ndarray, np.ndarray]:
+    tips, lengths = _tips(params, Layout(np.array(base), width, height), Seeds(entropy, path), moment)
+    tips.setflags(write=False)
+    lengths.setflags(write=False)
+    return tips, lengths
+
+
+def _tips(params: FireParams, lay: Layout, seeds: Seeds, moment: int) -> tuple[np.ndarray, np.ndarray]:
+    matrix = frame_matrix(params, lay, seeds, moment)
+    points = flame_shapes(matrix).points
+    return points[np.arange(len(points)), np.argmax(points[..., 1], axis=1)], np.array(matrix.length, dtype=np.float64)
+
+
 def top_flames(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> TopFlames:
     """Three groups × two layers of detached flames rising linearly to H while shrinking.
 
@@ -945,15 +974,13 @@ def top_flames(params: FireParams, lay: Layout, seeds: Seeds, index: int) -> Top
     born = np.maximum(0, np.round((number - offset) * params.rise).astype(np.int64))
     starts, reference_lengths = np.empty((6, 2)), np.empty(6)
     for moment in np.unique(born):
-        matrix = frame_matrix(params, lay, seeds, int(moment))
-        points = flame_shapes(matrix).points
-        tips = points[np.arange(len(points)), np.argmax(points[..., 1], axis=1)]
+        tips, lengths = _drawn_tips(params, lay, seeds, int(moment))
         thirds = np.array_split(np.arange(len(tips)), 3)
         for k in np.flatnonzero(born == moment):
             members = thirds[group[k]]
             lowest = members[np.argmin(tips[members, 1])]
             starts[k] = tips[lowest]
-            reference_lengths[k] = matrix.length[lowest]
+            reference_lengths[k] = lengths[lowest]
     identity = combine_ids(combine_ids(number, group, 3), layer, 2)
     kinds = np.array(TOP_FLAME_TYPES)[(top_seeds.uniform(identity, _TopStream.KIND) * 3).astype(np.int64)]
     # Shrinks linearly (with noise) as it rises; grows in over the first tenth so it never pops.
