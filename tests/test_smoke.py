@@ -285,3 +285,21 @@ def test_frame_defaults_and_sizes_that_follow_the_column_height():
     assert (puffs.source, puffs.height, puffs.size) == ((0.4 * WIDTH, 0.88 * HEIGHT), 0.78 * HEIGHT,
                                                         0.08 * 0.78 * HEIGHT)
     assert resolve_defaults(smoke_puffs.SmokePuffsParams(height=180.0), ctx).size == 0.08 * 180.0
+
+
+def test_wide_gaps_never_fold_a_piece_back_while_its_break_opens(effect_scene, monkeypatch):
+    """Gaps wider than the spans between breaks close those spans up (end below start);
+    joined to a piece whose break is still opening, they would turn its outline back."""
+    drawn = []
+    build = smoke_skein.pieces
+
+    def recorded(*args):
+        made = build(*args)
+        drawn.extend(made)
+        return made
+
+    monkeypatch.setattr(smoke_skein, "pieces", recorded)
+    scene = effect_scene("smoke-skein", gap=20, frequency=[3, 6])
+    for index in range(48):
+        scene.frame(index)
+    assert drawn and all(high > low for piece in drawn for low, high in piece.spans)

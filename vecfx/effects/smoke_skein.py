@@ -118,9 +118,11 @@ def pieces(params: SmokeSkeinParams, column: SmokeSkeleton, t: float) -> list[Pi
     result: list[Piece] = []
     for index, (n, a, b) in enumerate(zip(crossing, starts, ends)):
         if result and opened[index - 1] < 1.0:
-            # The break below is still opening: this span joins the piece below, which takes its name.
+            # The break below is still opening: this span joins the piece below, which takes its
+            # name. A span that wide gaps have closed up (b <= a) would fold the outline back.
             below = result.pop()
-            result.append(Piece(int(first - n), below.spans + ((float(a), float(b)),), float(opened[index - 1])))
+            span = ((float(a), float(b)),) if b - a > 1e-6 else ()
+            result.append(Piece(int(first - n), below.spans + span, float(opened[index - 1])))
         else:
             result.append(Piece(int(first - n), ((float(a), float(b)),)))
     return [piece for piece in result if piece.high - piece.low > 1e-6]
