@@ -118,9 +118,15 @@ class _CountingLibrary:
         return getattr(self.library, name)
 
 
+def drawing_calls(node, width: int, height: int) -> int:
+    """Cairo functions vecfx's renderer calls to draw `node` on a `width` x `height` surface."""
+    surface = cairocffi.ImageSurface(cairocffi.FORMAT_ARGB32, width, height)
+    counter = _CountingLibrary(cairocffi.cairo)
+    cairo_backend.CairoRenderer(cairocffi.Context(surface), counter).draw(node)
+    return counter.calls
+
+
 def cairo_calls(frame: Frame) -> int:
     """Cairo functions vecfx's renderer calls to draw `frame` (surface set-up excluded)."""
-    surface = cairocffi.ImageSurface(cairocffi.FORMAT_ARGB32, frame.width, frame.height)
-    counter = _CountingLibrary(cairocffi.cairo)
-    cairo_backend.CairoRenderer(cairocffi.Context(surface), counter).draw(frame.root)
-    return counter.calls + (_BACKGROUND_CALLS if frame.background is not None else 0)
+    return drawing_calls(frame.root, frame.width, frame.height) + (_BACKGROUND_CALLS if frame.background is not None
+                                                                   else 0)

@@ -12,6 +12,7 @@ from typing import Any
 from .. import effects as effect_registry
 from ..params import ParamError
 from ..scene import load
+from .layers import LAYER_TIMES
 from .memory import peak_memory
 from .peer import peer_available
 from .scaling import scaling, scaling_plot
@@ -63,24 +64,46 @@ def _case_rows(cases, frames: int, floor: bool, peer: bool, done: Callable[[], o
     return rows
 
 
-def _scene_rows(paths, frames: int, floor: bool, peer: bool, done: Callable[[], object]) -> list[dict]:
+def _scene_rows(paths, frames: int, floor: bool, peer: bool, layers: bool,
+                done: Callable[[], object]) -> list[dict]:
     rows = []
     for path in paths:
         scene = load(path)
+        by_layer = layers and len(scene.layers) > 1
         result = {"scene": os.path.basename(path), "width": scene.width, "height": scene.height,
-                  **bench_scene(scene, min(frames, scene.frames), floor, peer)}
+                  **bench_scene(scene, min(frames, scene.frames), floor, peer, layers=by_layer)}
         rows.append(result)
         _print_row(os.path.basename(path), scene.width, scene.height, result, peer)
+        if by_layer:
+            _print_layers(result["layers"], result["frame_own"])
         done()
     return rows
+
+
+_LAYER_HEADER = (f"  {'  layer (drawing order)':26s} {'effect':>12s} {'model':>7s} {'draw':>7s} {'solids':>7s} "
+                 f"{'compose':>7s} {'raster':>7s} {'paths':>7s} {'dots':>8s} {'calls':>6s} {'svg kB':>8s}")
+
+
+def _print_layers(layers: list[dict], own: dict) -> None:
+    """A scene row's layers, and what its frame spends outside them."""
+    print(_LAYER_HEADER)
+    for row in layers:
+        times = " ".join(f"{row[f'{column}_ms']:7.2f}" for column in LAYER_TIMES[:4])
+        print(f"    {row['layer'][:24]:24s} {row['effect'][:12]:>12s} {times} {row['raster_ms']:7.2f} "
+              f"{row['paths']:7d} {row['dots']:8d} {row['cairo_calls']:6d} {row['svg_bytes'] / 1e3:8.1f}")
+    print(f"    {'(the frame itself)':24s} {'':>12s} {'':>7s} {'':>7s} {'':>7s} {'':>7s} "
+          f"{own['raster_ms']:7.2f} {'':>7s} {'':>8s} {own['cairo_calls']:6d} {own['svg_bytes'] / 1e3:8.1f}",
+          flush=True)
 
 
 def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=None, scenes=(),
               cases: bool = True, throughput: bool = False, floor: bool = True, peer: bool = False,
               scale: bool = False, plot: str | None = None, memory: bool = False,
+              layers: bool = True,
               on_workload: Callable[[int, int], object] | None = None) -> int:
     """Time every registered effect (defaults) at each size, the named cases, each scene
-    file given; optionally the peer, scaling (and its plot), memory and throughput.
+    file given (with `layers`, a scene of several layers also layer by layer); optionally
+    the peer, scaling (and its plot), memory and throughput.
     `on_workload(done, total)` is called before the table and as each effect (at every
     size), case and scene of it is timed (a progress bar)."""
     sizes = sizes or DEFAULT_SIZES
@@ -103,7 +126,7 @@ def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=No
     print(_HEADER)
     rows = _effect_rows(names, sizes, frames, floor, peer, workload_done)
     rows += _case_rows(timed_cases, frames, floor, peer, workload_done)
-    rows += _scene_rows(scenes, frames, floor, peer, workload_done)
+    rows += _scene_rows(scenes, frames, floor, peer, layers, workload_done)
     report: dict[str, Any] = {"frames": frames, "results": rows, "summary": _summary(rows)}
     _print_summary(report["summary"])
     if scale or plot:

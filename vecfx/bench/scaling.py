@@ -9,37 +9,12 @@ import cairocffi
 import numpy as np
 
 from .. import effects as effect_registry
-from ..display import MOVE, Color, Dots, Frame, Group, Path, Stroke, polyline
+from ..display import Color, Dots, Frame, Group, Path, Stroke, polyline
 from ..output.labels import text_line
-from ..render import Renderer, cairo_backend
-from .timing import median_ms, timed
+from ..render import cairo_backend
+from .layers import elements
+from .stopwatch import median_ms, timed
 from .workloads import SCALING, effect_scene
-
-
-class ElementCounter(Renderer):
-    """Counts drawn elements: subpaths plus dots."""
-
-    def __init__(self):
-        self.count = 0
-
-    def begin_group(self, group: Group, state=None) -> None:
-        pass
-
-    def end_group(self, group: Group, state=None) -> None:
-        pass
-
-    def draw_path(self, path: Path, state=None) -> None:
-        self.count += int(np.count_nonzero(path.codes == MOVE))
-
-    def draw_dots(self, dots: Dots, state=None) -> None:
-        self.count += len(dots.centers)
-
-
-def elements(frame: Frame) -> int:
-    """Drawn elements: subpaths plus dots."""
-    counter = ElementCounter()
-    counter.draw(frame.root)
-    return counter.count
 
 
 def scaling(frames: int = 3, size: tuple[int, int] = (1920, 1080)) -> list[dict]:

@@ -3,34 +3,33 @@
 from __future__ import annotations
 
 import statistics
-import time
+from typing import Any
 
 from ..render import FORMATS, cairo_backend, to_bytes
 from ..render.png_encode import encode_argb32
 from ..scene import Scene
 from .floor import cairo_calls, floor_ops, floor_png
+from .layers import LayerClock
 from .peer import peer_png, peer_svg
+from .stopwatch import median_ms, timed
 
 COLUMNS = ("model", "raster", "encode", "png", "svg", "pdf", "json", "floor")
 
 
-def median_ms(samples: list[float]) -> float:
-    """The median of `samples` (seconds) in milliseconds; NaN for none."""
-    return 1000.0 * statistics.median(samples) if samples else float("nan")
+def timed_frames(scene: Scene, frames: int) -> list[int]:
+    """The indices of the `frames` frames timed (frame 0 is the warm-up): spread over the shot."""
+    return [min(scene.frames - 1, 1 + i * max(1, (scene.frames - 1) // max(1, frames))) for i in range(frames)]
 
 
-def timed(function, *arguments):
-    """(wall-clock seconds, result) of one call."""
-    began = time.perf_counter()
-    result = function(*arguments)
-    return time.perf_counter() - began, result
-
-
-def bench_scene(scene: Scene, frames: int, floor: bool = True, peer: bool = False) -> dict:
+def bench_scene(scene: Scene, frames: int, floor: bool = True, peer: bool = False, layers: bool = False) -> dict:
     """Timings for `frames` frames of `scene` after one warm-up frame: model, raster,
-    encode, png (= model + raster + encode), svg, pdf, json, floor; sizes; ratios."""
-    indices = [min(scene.frames - 1, 1 + i * max(1, (scene.frames - 1) // max(1, frames))) for i in range(frames)]
-    warm = scene.frame(0)
+    encode, png (= model + raster + encode), svg, pdf, json, floor; sizes; ratios; with
+    `layers`, the frames layer by layer (`layers`, and the frame's own part `frame_own`:
+    see vecfx.bench.layers)."""
+    indices = timed_frames(scene, frames)
+    clock = LayerClock(scene) if layers else None
+    build = clock.frame if clock is not None else scene.frame
+    warm = build(0)
     for fmt in FORMATS:
         to_bytes(warm, fmt)
     samples: dict[str, list[float]] = {name: [] for name in COLUMNS + ("peer_svg", "peer_png")}
@@ -38,7 +37,7 @@ def bench_scene(scene: Scene, frames: int, floor: bool = True, peer: bool = Fals
     sizes["floor_png"], sizes["peer_svg"] = [], []
     calls = floor_calls = 0
     for position, index in enumerate(indices):
-        seconds, frame = timed(scene.frame, index)
+        seconds, frame = timed(build, index)
         samples["model"].append(seconds)
         seconds, surface = timed(cairo_backend.raster, frame)
         samples["raster"].append(seconds)
@@ -64,9 +63,13 @@ def bench_scene(scene: Scene, frames: int, floor: bool = True, peer: bool = Fals
             samples["peer_png"].append(timed(peer_png, frame)[0])
         if position == 0:
             calls = cairo_calls(frame)
-    result = {f"{name}_ms": median_ms(values) for name, values in samples.items() if values}
+        if clock is not None:       # after the row's own measurements, so they are taken as without it
+            clock.measure(frame, samples["model"][-1])
+    result: dict[str, Any] = {f"{name}_ms": median_ms(values) for name, values in samples.items() if values}
     result.update({f"{fmt}_bytes": int(statistics.median(values)) for fmt, values in sizes.items() if values})
     result["cairo_calls"] = calls
+    if clock is not None:
+        result["layers"], result["frame_own"] = clock.rows()
     if floor:
         result["floor_calls"] = floor_calls
         result["png_vs_floor"] = result["png_ms"] / result["floor_ms"]

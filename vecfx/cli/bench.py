@@ -18,6 +18,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--scene", action="append", help="also time this scene file (repeat)")
     parser.add_argument("--samples", nargs="?", const="samples", help="also time every scene in this folder "
                         "(default ./samples); with scenes given, effects are timed only with --all-effects")
+    parser.add_argument("--no-layers", action="store_true", help="skip the per-layer table under each scene of "
+                        "several layers (model: draw, solids, share of the composition; raster; paths, dots, "
+                        "Cairo calls, SVG bytes)")
     parser.add_argument("--all-effects", action="store_true", help="time every effect even when timing scenes")
     parser.add_argument("--no-cases", action="store_true", help="skip the named workloads (pavement, spray "
                         "sheet, 1,500-drop rain)")
@@ -60,4 +63,5 @@ def run(args) -> int:
         return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes,
                          cases=not args.effect and not args.no_cases, throughput=args.throughput or full,
                          floor=not args.no_floor, peer=args.peer or full, scale=args.scaling or full,
-                         plot=args.plot, memory=args.memory or full, on_workload=advance)
+                         plot=args.plot, memory=args.memory or full, layers=not args.no_layers,
+                         on_workload=advance)
