@@ -146,3 +146,8 @@ def test_one_thread_deflate_gives_the_same_png():
 def test_an_unknown_effect_is_refused_not_skipped(capsys):
     assert main(["bench", "--effect", "nosuch", "--frames", "1", "--no-floor"]) == 2
     assert "unknown effect 'nosuch'" in capsys.readouterr().err
+
+
+def test_a_missing_samples_folder_is_a_usage_error(tmp_path, capsys):
+    assert main(["bench", "--samples", str(tmp_path / "nowhere"), "--frames", "1"]) == 2
+    assert "--samples" in capsys.readouterr().err

@@ -20,8 +20,9 @@ machine. A scene of several layers is also timed layer by layer (`layers`): each
 composed layer's model (its drawing, its solids, its share of the composition) and
 raster time, its paths, dots, Cairo calls and SVG bytes, which add up to the frame's.
 `--scaling` times models against element count and `--plot FILE` draws that as a PNG or
-SVG with vecfx's own display list and backends (`scaling`); `--memory` measures peak RSS
-of a long render in a subprocess (`memory`); `--throughput` frames/s with 1 and 2 workers.
+SVG with vecfx's own display list and backends (`scaling`); `--memory` measures, each in
+a subprocess, peak RSS of a long render and the RSS growth of a long-lived process going
+round the sample scenes (`memory`); `--throughput` frames/s with 1 and 2 workers.
 `report` runs it all; the floor and the peer are backends on the same contract as
 vecfx's own (vecfx.render.base) and use only public backend API.
 """
@@ -30,7 +31,7 @@ from __future__ import annotations
 
 from .floor import cairo_calls, drawing_calls, floor_ops, floor_png
 from .layers import LayerClock, drawn, elements
-from .memory import peak_memory, peak_rss_mb
+from .memory import long_run, long_run_memory, peak_memory, peak_rss_mb, rss_mb, sample_scenes
 from .peer import peer_available, peer_drawing, peer_png, peer_svg
 from .report import run_bench
 from .scaling import scaling, scaling_plot
@@ -38,6 +39,6 @@ from .timing import COLUMNS, bench_scene, timed_frames
 from .workloads import CASES, DEFAULT_SIZES, SCALING, effect_scene
 
 __all__ = ["CASES", "COLUMNS", "DEFAULT_SIZES", "SCALING", "LayerClock", "bench_scene", "cairo_calls",
-           "drawing_calls", "drawn", "effect_scene", "elements", "floor_ops", "floor_png", "peak_memory",
-           "peak_rss_mb", "peer_available", "peer_drawing", "peer_png", "peer_svg", "run_bench", "scaling",
-           "scaling_plot", "timed_frames"]
+           "drawing_calls", "drawn", "effect_scene", "elements", "floor_ops", "floor_png", "long_run",
+           "long_run_memory", "peak_memory", "peak_rss_mb", "peer_available", "peer_drawing", "peer_png", "peer_svg",
+           "rss_mb", "run_bench", "sample_scenes", "scaling", "scaling_plot", "timed_frames"]

@@ -13,7 +13,7 @@ from .. import effects as effect_registry
 from ..params import ParamError
 from ..scene import load
 from .layers import LAYER_TIMES
-from .memory import peak_memory
+from .memory import LONG_RUN_GROWTH_MB, long_run_memory, peak_memory, sample_scenes
 from .peer import peer_available
 from .scaling import scaling, scaling_plot
 from .timing import COLUMNS, bench_scene
@@ -99,11 +99,12 @@ def _print_layers(layers: list[dict], own: dict) -> None:
 def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=None, scenes=(),
               cases: bool = True, throughput: bool = False, floor: bool = True, peer: bool = False,
               scale: bool = False, plot: str | None = None, memory: bool = False,
-              layers: bool = True,
+              memory_samples: str | None = "samples", layers: bool = True,
               on_workload: Callable[[int, int], object] | None = None) -> int:
     """Time every registered effect (defaults) at each size, the named cases, each scene
     file given (with `layers`, a scene of several layers also layer by layer); optionally
-    the peer, scaling (and its plot), memory and throughput.
+    the peer, scaling (and its plot), memory (one effect's peak, and a long-lived process
+    going round the scenes in the folder `memory_samples`) and throughput.
     `on_workload(done, total)` is called before the table and as each effect (at every
     size), case and scene of it is timed (a progress bar)."""
     sizes = sizes or DEFAULT_SIZES
@@ -136,7 +137,7 @@ def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=No
             scaling_plot(report["scaling"], plot)
             print(f"wrote {plot}")
     if memory:
-        report["memory"] = _memory()
+        report["memory"] = _memory(memory_samples)
     if throughput:
         report["throughput"] = _throughput()
     if json_path:
@@ -146,12 +147,22 @@ def run_bench(sizes=None, frames: int = 8, json_path: str | None = None, only=No
     return 0
 
 
-def _memory() -> dict:
+def _memory(samples: str | None) -> dict:
     measured = peak_memory()
     print(f"peak RSS, {measured['frames']} frames {measured['size']} png+svg "
           f"({measured['effect']}): " + ", ".join(f"{v:.0f}" for v in measured["peak_rss_mb"])
-          + " MB at 10%/50%/100%")
-    return measured
+          + " MB at 10%/50%/100%", flush=True)
+    if samples is None or not os.path.isdir(samples):
+        print(f"long-lived process: skipped (no scene folder {samples or 'samples'}; give --samples DIR)")
+        return measured
+    run = long_run_memory(sample_scenes(samples))
+    met = "met" if run["growth_mb"] <= LONG_RUN_GROWTH_MB else "NOT met"
+    print(f"long-lived process, {run['frames']:,} frames going round the {run['scenes']} scenes in {samples} "
+          f"({'+'.join(run['formats'])}, each at its own size): RSS {run['first_round_mb']:.0f} MB after the first "
+          f"round, at most {max(run['rss_mb']):.0f} MB over {len(run['rss_mb'])} rounds; growth "
+          f"{run['growth_mb']:.0f} MB (target <= {LONG_RUN_GROWTH_MB:.0f}, {met}); peak {run['peak_rss_mb']:.0f} MB; "
+          f"{run['seconds']:.0f} s")
+    return {**measured, "long_run": run}
 
 
 def _throughput() -> dict:

@@ -34,15 +34,17 @@ def add_arguments(parser) -> None:
                         "(drops, flakes, flames, waves; ~10 to ~100k elements)")
     parser.add_argument("--plot", metavar="FILE", help="draw the scaling measurements to FILE (.png or .svg); "
                         "implies --scaling")
-    parser.add_argument("--memory", action="store_true", help="also measure peak RSS of a 1,000-frame 1920x1080 "
-                        "render in a subprocess (several minutes)")
+    parser.add_argument("--memory", action="store_true", help="also measure memory in a subprocess: peak RSS of "
+                        "a 1,000-frame 1920x1080 render, and RSS growth of a long-lived process rendering 1,000 "
+                        "frames round the scenes in the --samples folder (default ./samples; target: within 150 MB "
+                        "of its level after the first round; ten minutes or more)")
     parser.add_argument("--full", action="store_true", help="everything: --peer --scaling --memory --throughput")
     parser.add_argument("--json", help="also write the results as JSON")
     parser.add_argument("--quiet", action="store_true", help="no progress bar (the report is printed all the same)")
 
 
 def run(args) -> int:
-    from ..bench import run_bench  # heavy imports: only when the report is asked for
+    from ..bench import run_bench, sample_scenes  # heavy imports: only when the report is asked for
 
     sizes = [parse_size(args.size)] if args.size else None
     for name in args.effect or ():
@@ -50,9 +52,11 @@ def run(args) -> int:
     if args.frames < 1:
         raise UsageError(f"--frames must be at least 1, got {args.frames}")
     scenes = list(args.scene or ())
+    folder = args.samples or "samples"
     if args.samples:
-        folder = args.samples if os.path.isdir(args.samples) else "samples"
-        scenes += sorted(os.path.join(folder, name) for name in os.listdir(folder) if name.endswith(".toml"))
+        if not os.path.isdir(folder):
+            raise UsageError(f"--samples: {folder!r} is not a folder (give a folder of scene .toml files)")
+        scenes += sample_scenes(folder)
     only = args.effect if args.effect else ([] if scenes and not args.all_effects else None)
     full = args.full
     with progress_bar(0, args.quiet, unit="workload") as progress, printing_above(progress):
@@ -63,5 +67,5 @@ def run(args) -> int:
         return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes,
                          cases=not args.effect and not args.no_cases, throughput=args.throughput or full,
                          floor=not args.no_floor, peer=args.peer or full, scale=args.scaling or full,
-                         plot=args.plot, memory=args.memory or full, layers=not args.no_layers,
+                         plot=args.plot, memory=args.memory or full, memory_samples=folder, layers=not args.no_layers,
                          on_workload=advance)
