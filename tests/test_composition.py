@@ -120,6 +120,35 @@ def test_screen_space_layers_and_marks_without_depth_are_not_touched():
     assert layers[1].children == (plain,) and layers[2].children == (plain,)
 
 
+def _prism(center, radius, sides):
+    """A vertical prism of `sides` faces round it, 2 m tall."""
+    angle = np.linspace(0.0, 2 * np.pi, sides, endpoint=False)
+    ring = np.stack([radius * np.cos(angle), np.zeros(sides), radius * np.sin(angle)], -1)
+    return np.asarray(center, dtype=np.float64) + np.concatenate([ring + [0, -1, 0], ring + [0, 1, 0]])
+
+
+def _ball(center, radius):
+    """Points on a sphere: a hull of hundreds of faces."""
+    a, b = np.meshgrid(np.linspace(0, np.pi, 12)[1:-1], np.linspace(0, 2 * np.pi, 24, endpoint=False))
+    points = np.stack([np.sin(a) * np.cos(b), np.cos(a), np.sin(a) * np.sin(b)], -1).reshape(-1, 3)
+    return np.asarray(center, dtype=np.float64) + radius * np.concatenate([points, [[0, 1, 0], [0, -1, 0]]])
+
+
+def test_solids_of_every_size_hide_what_is_behind_each_of_them():
+    """A box, prisms and a ball side by side (hulls of 12 to 480 triangles; solids of
+    unlike size are tested together): each hides the dots on rays through its middle
+    behind it and no other; dots before them and behind the gaps between them stay."""
+    xs = [-4.0, -2.0, 0.0, 2.0, 4.0]
+    shapes = [_box([xs[0], 1.0, 0.0], [1.0, 2.0, 1.0]), _prism([xs[1], 1.0, 0.0], 0.5, 5),
+              _prism([xs[2], 1.0, 0.0], 0.5, 18), _prism([xs[3], 1.0, 0.0], 0.5, 20), _ball([xs[4], 1.0, 0.0], 0.5)]
+    solids = [solid_in_frame(f"street-solid-{i}", points, CAMERA, WIDTH, HEIGHT) for i, points in enumerate(shapes)]
+    assert len({len(solid.planes) for solid in solids}) == 5
+    behind = [[1.3 * x, 1.0, 3.0] for x in xs]                      # 13 m away, on the ray through x at 10 m
+    shown = [[x, 1.0, -3.0] for x in xs] + [[1.3 * (x + 1.0), 1.0, 3.0] for x in xs[:-1]]
+    (kept,) = _compose(_dots(behind + shown, radius=1.0), solids=solids).children
+    np.testing.assert_allclose(kept.centers, _screen(shown)[0])
+
+
 def test_a_solid_reaching_behind_the_camera_is_cut_at_the_near_plane():
     """A wall from 1 m behind the camera to 3 m before it hides what is beyond it, not
     what is between the lens and its cut."""

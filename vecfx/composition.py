@@ -143,12 +143,19 @@ def compose(groups: Sequence[Group], spaces: Sequence[str], occluders: Sequence[
 
 class _Holdouts:
     """What holding out a frame's marks needs, built once a frame: the solids and their
-    silhouette bounds (S, 2) each, where rays leave the camera (the frame's centre and
-    the focal length, px), and one clip path per set of hiding solids."""
+    silhouette bounds (S, 2) each, the solids stacked in batches of like size, where rays
+    leave the camera (the frame's centre and the focal length, px), and one clip path per
+    set of hiding solids."""
 
     def __init__(self, solids: Sequence[Solid], camera: Camera, width: int, height: int):
         self.solids = solids
         self.lows, self.highs = np.array([s.low for s in solids]), np.array([s.high for s in solids])
+        self.batches = _batches(solids)
+        # Each solid's batch and its place in it.
+        self.batch_of, self.member_of = np.zeros(len(solids), dtype=np.intp), np.zeros(len(solids), dtype=np.intp)
+        for index, batch in enumerate(self.batches):
+            self.batch_of[batch.solids] = index
+            self.member_of[batch.solids] = np.arange(len(batch.solids))
         self.center = np.array([0.5 * width, 0.5 * height])
         self.focal = camera.focal(height)
         margin = CLIP_MARGIN * max(width, height)
@@ -161,14 +168,27 @@ class _Holdouts:
         maps frame pixels to."""
         key = (tuple(solid.name for solid in hiding), to_local.tobytes())
         if key not in self.paths:
-            union = shapely.union_all([shapely.Polygon(solid.outline) for solid in hiding])
-            rings = [self.frame] + [np.asarray(ring.coords)[:-1] for polygon in getattr(union, "geoms", [union])
-                                    for ring in (polygon.exterior, *polygon.interiors)]
-            vertices = np.concatenate([np.vstack([ring, ring[:1]]) for ring in rings])
+            vertices, codes = _holes_in_frame(self.frame.tobytes(), tuple(solid.outline.tobytes() for solid in hiding))
             vertices = vertices @ to_local[:2, :2].T + to_local[:2, 2]
-            codes = np.concatenate([[MOVE] + [LINE] * (len(ring) - 1) + [CLOSE] for ring in rings])
-            self.paths[key] = Path("holdout", vertices, codes.astype(np.uint8), fill=None)
+            self.paths[key] = Path("holdout", vertices, codes, fill=None)
         return self.paths[key]
+
+
+# The union of silhouettes is the same in every frame they stay put (a still camera):
+# (vertices, codes) of the frame's rectangle with them as holes, by the outlines. Bounded.
+@functools.lru_cache(maxsize=1024)
+def _holes_in_frame(frame: bytes, outlines: tuple[bytes, ...]) -> tuple[np.ndarray, np.ndarray]:
+    union = shapely.union_all([shapely.Polygon(np.frombuffer(outline).reshape(-1, 2)) for outline in outlines])
+    rings = [np.frombuffer(frame).reshape(-1, 2)] + [np.asarray(ring.coords)[:-1]
+                                                     for polygon in getattr(union, "geoms", [union])
+                                                     for ring in (polygon.exterior, *polygon.interiors)]
+    vertices = np.concatenate([np.vstack([ring, ring[:1]]) for ring in rings])
+    codes = np.full(len(vertices), LINE, dtype=np.uint8)
+    ends = np.cumsum([len(ring) + 1 for ring in rings])
+    codes[ends - 1], codes[np.r_[0, ends[:-1]]] = CLOSE, MOVE
+    vertices.setflags(write=False)
+    codes.setflags(write=False)
+    return vertices, codes
 
 
 def _held_out(layer: Group, holdouts: _Holdouts) -> Group:
@@ -223,22 +243,57 @@ def _replaced(node, replacements) -> list:
 
 def _hiding(marks: _Marks, holdouts: _Holdouts) -> tuple[np.ndarray, np.ndarray]:
     """(hidden (N, S): which solids hide each mark, covered (N,): hidden wholly by one)."""
-    solids = holdouts.solids
-    hidden = np.zeros((len(marks.depth), len(solids)), dtype=bool)
+    hidden = np.zeros((len(marks.depth), len(holdouts.solids)), dtype=bool)
     covered = np.zeros(len(marks.depth), dtype=bool)
-    # (N, S): axis by axis, as reductions over an axis of two cost more than the tests.
-    touching_box = ((marks.high[:, 0, None] >= holdouts.lows[:, 0]) & (marks.low[:, 0, None] <= holdouts.highs[:, 0])
-                    & (marks.high[:, 1, None] >= holdouts.lows[:, 1]) & (marks.low[:, 1, None] <= holdouts.highs[:, 1]))
-    for k in np.flatnonzero(touching_box.any(axis=0)):
-        solid, near = solids[int(k)], np.flatnonzero(touching_box[:, k])
-        # Each corner of each mark's box against each silhouette edge (> 0: outside it).
-        sides = _corners(marks.low[near], marks.high[near]) @ solid.edges[:, :2].T + solid.edges[:, 2]
-        touching = ~np.any(sides.min(axis=1) > 0, axis=1)     # no edge has the whole box outside
-        near, sides = near[touching], sides[touching]
-        behind = _behind(_probe(marks.anchor[near], solid), marks.depth[near], solid, holdouts)
-        hidden[near[behind], k] = True
-        covered[near[behind]] |= sides[behind].max(axis=(1, 2), initial=-np.inf) <= 0
+    # Every (mark, solid) pair whose boxes touch is tested at once, a batch of like solids
+    # at a time: a frame has tens of solids and a pass per solid cost more than its tests.
+    pair_mark, pair_solid = _touching_boxes(marks.low, marks.high, holdouts.lows, holdouts.highs)
+    pair_batch = holdouts.batch_of[pair_solid]
+    for index, batch in enumerate(holdouts.batches):
+        chosen = pair_batch == index
+        mark, member = pair_mark[chosen], holdouts.member_of[pair_solid[chosen]]
+        if len(mark) == 0:
+            continue
+        # Each silhouette edge against the corner of each mark's box farthest inside it
+        # and the one farthest outside (> 0: outside the edge).
+        low, high = marks.low[mark], marks.high[mark]
+        edges = batch.edges[member]
+        least, most = _box_sides(low, high, edges), _box_sides(high, low, edges)
+        touching = ~np.any(least > 0, axis=1)     # no edge has the whole box outside
+        mark, member, most = mark[touching], member[touching], most[touching]
+        behind = _behind(_probe(marks.anchor[mark], batch, member), marks.depth[mark], batch, member, holdouts)
+        mark, member, most = mark[behind], member[behind], most[behind]
+        hidden[mark, batch.solids[member]] = True
+        covered[mark[most.max(axis=1, initial=-np.inf) <= 0]] = True
     return hidden, covered
+
+
+def _touching_boxes(low: np.ndarray, high: np.ndarray, lows: np.ndarray,
+                    highs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mark, solid) of every pair whose boxes (low, high (N, 2)) and (lows, highs (S, 2))
+    touch. Marks sorted by their left side give each solid one run of candidates, those
+    starting less than the widest mark left of it and not right of it (testing all N x S
+    pairs cost more than the rest of the holding out)."""
+    order = np.argsort(low[:, 0], kind="stable")
+    left = low[order, 0]
+    widest = np.max(high[:, 0] - low[:, 0], initial=0.0) + 1.0     # a pixel more: never a pair too few
+    first = np.searchsorted(left, lows[:, 0] - widest, "left")
+    counts = np.maximum(np.searchsorted(left, highs[:, 0], "right") - first, 0)
+    solid = np.repeat(np.arange(len(lows)), counts)
+    mark = order[np.arange(counts.sum()) + np.repeat(first - (np.cumsum(counts) - counts), counts)]
+    touching = ((high[mark, 0] >= lows[solid, 0]) & (low[mark, 0] <= highs[solid, 0])
+                & (high[mark, 1] >= lows[solid, 1]) & (low[mark, 1] <= highs[solid, 1]))
+    return mark[touching], solid[touching]
+
+
+def _box_sides(inner: np.ndarray, outer: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(P, K): each box's corner that lies farthest inside each half-plane (P, K, 3) of
+    its pair, taken from `inner` where the edge's normal is positive and `outer` where
+    it is not, against that half-plane (the box (low, high) gives its least side; the box
+    (high, low) its greatest)."""
+    x = np.where(edges[..., 0] > 0, inner[:, None, 0], outer[:, None, 0])
+    y = np.where(edges[..., 1] > 0, inner[:, None, 1], outer[:, None, 1])
+    return x * edges[..., 0] + y * edges[..., 1] + edges[..., 2]
 
 
 def _leaf_parts(leaf, marks: _Marks, hidden: np.ndarray, covered: np.ndarray, holdouts: _Holdouts,
@@ -251,25 +306,47 @@ def _leaf_parts(leaf, marks: _Marks, hidden: np.ndarray, covered: np.ndarray, ho
     if not behind_any.any():
         return None
     held = np.flatnonzero(behind_any & ~covered)
-    rows, labels = np.unique(hidden[held], axis=0, return_inverse=True)    # a few sets of solids
+    rows, labels = _unique_rows(hidden[held])                               # a few sets of solids
     status = np.full(len(marks.depth), -2)                                 # -2 left out, -1 in front
     status[~behind_any] = -1
-    status[held] = labels.reshape(-1)
-    shown = np.flatnonzero(status != -2)
-    ordered = isinstance(leaf, Dots) and isinstance(leaf.fill, np.ndarray)
-    runs = _runs(status[shown]) if ordered else [(value, None) for value in np.unique(status[shown])]
+    status[held] = labels
+    if isinstance(leaf, Dots) and isinstance(leaf.fill, np.ndarray):
+        shown = np.flatnonzero(status != -2)
+        chosen = [(value, shown[span]) for value, span in _runs(status[shown])]
+    else:
+        values = np.unique(status[status != -2])
+        chosen = list(zip(values.tolist(), _partition(status, values)))
+    to_local = _IDENTITY if to_frame is _IDENTITY else np.linalg.inv(to_frame)
     parts = []
-    for value, span in runs:
-        chosen = np.zeros(len(marks.depth), dtype=bool)
-        chosen[shown[span] if span is not None else shown[status[shown] == value]] = True
-        part = marks.subset(leaf, chosen)
+    for (value, _), part in zip(chosen, marks.pieces(leaf, status, chosen)):
         if value == -1:
             parts.append(part)
             continue
         hiding = [solid for solid, hides in zip(holdouts.solids, rows[value]) if hides]
-        parts.append(Group(_holdout_name(leaf.name, hiding), (part,),
-                           clip=holdouts.around(hiding, np.linalg.inv(to_frame))))
+        parts.append(Group(_holdout_name(leaf.name, hiding), (part,), clip=holdouts.around(hiding, to_local)))
     return parts
+
+
+def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the distinct rows of a boolean (N, S) array in lexical order, each row's index
+    among them) as np.unique(rows, axis=0, return_inverse=True) gives, through one
+    integer a row when S <= 64 (sorting rows as records costs far more)."""
+    if rows.shape[1] > 64:
+        distinct, inverse = np.unique(rows, axis=0, return_inverse=True)
+        return distinct, inverse.reshape(-1)
+    packed = np.zeros((len(rows), 8), dtype=np.uint8)
+    packed[:, :(rows.shape[1] + 7) // 8] = np.packbits(rows, axis=1)    # first column most significant
+    keys = packed.view(">u8").reshape(-1)
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    return rows[first], inverse.reshape(-1)
+
+
+def _partition(status: np.ndarray, values: np.ndarray) -> list[np.ndarray]:
+    """The indices (ascending) where `status` equals each of `values`, by one stable sort."""
+    order = np.argsort(status, kind="stable")
+    ranked = status[order]
+    return [order[a:b] for a, b in zip(np.searchsorted(ranked, values, "left"),
+                                      np.searchsorted(ranked, values, "right"))]
 
 
 def _runs(values: np.ndarray) -> list[tuple[int, slice]]:
@@ -294,51 +371,113 @@ def _holdout_name(leaf: str, hiding: Sequence[Solid]) -> str:
     return f"{leaf}-behind-{names[0]}-and-{len(names) - 1}-more-{digest}"
 
 
-def _behind(anchor: np.ndarray, depth: np.ndarray, solid: Solid, holdouts: _Holdouts) -> np.ndarray:
-    """Which marks (screen anchors (N, 2), camera depths (N,)) the solid hides: the ray
-    from the camera to the mark enters the solid's hull before reaching the mark."""
+def _behind(anchor: np.ndarray, depth: np.ndarray, batch: _SolidBatch, member: np.ndarray,
+            holdouts: _Holdouts) -> np.ndarray:
+    """Which marks (screen anchors (P, 2), camera depths (P,)) the solid of their pair
+    (`member` of the batch) hides: the ray from the camera to the mark enters the solid's
+    hull before reaching the mark."""
     across = (anchor - holdouts.center) / holdouts.focal
-    rays = np.stack([across[:, 0], -across[:, 1], np.ones(len(anchor))], axis=-1)
-    normals, offsets = solid.planes[:, :3], solid.planes[:, 3]
-    along = rays @ normals.T                                   # (N, F): n·ray
+    along = (across[:, 0, None] * batch.normals[0][member] - across[:, 1, None] * batch.normals[1][member]
+             + batch.normals[2][member])                    # (P, F): n·ray, the ray (x, y, 1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        limit = -offsets / along                               # depth where the ray crosses each face
-    enter = np.max(np.where(along < 0, limit, 0.0), axis=1, initial=0.0)
-    leave = np.min(np.where(along > 0, limit, np.inf), axis=1, initial=np.inf)
-    outside = np.any((along == 0) & (offsets > 0), axis=1)
+        limit = batch.reach[member] / along                 # depth where the ray crosses each face
+    enter = np.max(limit, axis=1, where=along < 0, initial=0.0)
+    leave = np.min(limit, axis=1, where=along > 0, initial=np.inf)
+    parallel = along == 0
+    if parallel.any():
+        enter[np.any(parallel & (batch.reach[member] < 0), axis=1)] = np.inf    # beside the slab, never in it
     reach = depth - (SURFACE_TOLERANCE + SURFACE_SHARE * depth)
-    return (enter <= np.minimum(leave, reach)) & ~outside
-
-
-def _corners(low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """The four corners (N, 4, 2) of boxes (low, high (N, 2))."""
-    return np.stack([low, np.stack([high[:, 0], low[:, 1]], -1), high, np.stack([low[:, 0], high[:, 1]], -1)], 1)
+    return enter <= np.minimum(leave, reach)
 
 
 # Probes on a silhouette's edge are moved this far inside (px), so their rays enter the hull.
 _PROBE_INSET = 0.5
 
 
-def _probe(anchor: np.ndarray, solid: Solid) -> np.ndarray:
-    """Where to ask how near the solid is to a mark: its anchor when the silhouette covers
-    it, else the silhouette's point nearest to it (a streak whose middle is beside a wall
-    but whose end crosses it is compared with the wall's edge)."""
-    outline, edges = solid.outline, solid.edges
+def _probe(anchor: np.ndarray, batch: _SolidBatch, member: np.ndarray) -> np.ndarray:
+    """Where to ask how near the solid of its pair is to a mark: its anchor when the
+    silhouette covers it, else the silhouette's point nearest to it (a streak whose middle
+    is beside a wall but whose end crosses it is compared with the wall's edge)."""
     # On or just inside an edge counts as outside: the ray through it would graze the hull.
-    outside = np.any(anchor @ edges[:, :2].T + edges[:, 2] > -_PROBE_INSET, axis=1)
+    edges = batch.edges[member]
+    sides = anchor[:, None, 0] * edges[..., 0] + anchor[:, None, 1] * edges[..., 1] + edges[..., 2]
+    outside = np.any(sides > -_PROBE_INSET, axis=1)
     if not outside.any():
         return anchor
-    start, step = outline, np.roll(outline, -1, axis=0) - outline
+    member = member[outside]
+    start, step = batch.outline[member], batch.steps[member]
     points = anchor[outside][:, None, :]
-    share = np.clip(np.einsum("nkd,kd->nk", points - start, step) / np.maximum(np.einsum("kd,kd->k", step, step),
-                                                                                1e-12), 0.0, 1.0)
+    share = np.clip(np.einsum("nkd,nkd->nk", points - start, step) / np.maximum(batch.lengths[member], 1e-12),
+                    0.0, 1.0)
     nearest = start + share[..., None] * step                               # (N, K, 2)
-    closest = nearest[np.arange(len(points)), np.argmin(np.linalg.norm(nearest - points, axis=-1), axis=1)]
-    inward = outline.mean(axis=0) - closest
+    distance = np.where(batch.real[member], np.linalg.norm(nearest - points, axis=-1), np.inf)
+    closest = nearest[np.arange(len(points)), np.argmin(distance, axis=1)]
+    inward = batch.middle[member] - closest
     inward /= np.maximum(np.linalg.norm(inward, axis=1, keepdims=True), 1e-12)
     probes = anchor.copy()
     probes[outside] = closest + _PROBE_INSET * inward
     return probes
+
+
+# Solids are batched by their count of hull faces rounded up to this: few batches a frame,
+# little padding (a box has 12 faces, a cylinder 68, a ball 528).
+_FACES_STEP = 16
+
+
+@dataclass(frozen=True, eq=False)
+class _SolidBatch:
+    """Solids of like size stacked for tests on many (mark, solid) pairs at once: their
+    indices among the frame's solids (B,); their hull planes n·x + c <= 0 as the normals'
+    components (3 of (B, F)) and -c (B, F); their silhouettes' corners, edge vectors,
+    squared edge lengths and edges as half-planes ((B, K, 2), (B, K, 2), (B, K), (B, K, 3)),
+    which corners are real (B, K) and each silhouette's mean corner (B, 2). Padding never
+    counts: padded planes face nowhere and hold everything in, padded edges hold
+    everything in."""
+
+    solids: np.ndarray
+    normals: tuple[np.ndarray, np.ndarray, np.ndarray]
+    reach: np.ndarray
+    outline: np.ndarray
+    steps: np.ndarray
+    lengths: np.ndarray
+    edges: np.ndarray
+    real: np.ndarray
+    middle: np.ndarray
+
+
+def _batches(solids: Sequence[Solid]) -> list[_SolidBatch]:
+    groups: dict[int, list[int]] = {}
+    for index, solid in enumerate(solids):
+        groups.setdefault(-(-len(solid.planes) // _FACES_STEP), []).append(index)
+    return [_batch([solids[i] for i in members], np.array(members)) for _, members in sorted(groups.items())]
+
+
+def _batch(solids: Sequence[Solid], indices: np.ndarray) -> _SolidBatch:
+    planes, planes_at = _padded([solid.planes for solid in solids], 0.0)
+    corners = np.array([len(solid.outline) for solid in solids])
+    outline, at = _padded([solid.outline for solid in solids], 0.0)
+    edges, _ = _padded([solid.edges for solid in solids], 0.0)
+    edges[..., 2][~at] = -np.inf
+    planes[..., 3][~planes_at] = -1.0
+    # Each corner's successor along its silhouette, wrapping to the first.
+    rows, columns = np.nonzero(at)
+    following = np.where(columns + 1 < corners[rows], columns + 1, 0)
+    steps = np.zeros_like(outline)
+    steps[rows, columns] = outline[rows, following] - outline[rows, columns]
+    lengths = np.ones(at.shape)
+    lengths[rows, columns] = np.einsum("kd,kd->k", steps[rows, columns], steps[rows, columns])
+    middle = np.add.reduce(outline, axis=1) / corners[:, None]
+    return _SolidBatch(indices, (planes[..., 0], planes[..., 1], planes[..., 2]), -planes[..., 3], outline, steps,
+                       lengths, edges, at, middle)
+
+
+def _padded(arrays: Sequence[np.ndarray], fill: float) -> tuple[np.ndarray, np.ndarray]:
+    """Arrays (n_i, D) stacked as (B, max n_i, D) padded with `fill`, and which rows are real (B, max n_i)."""
+    counts = np.array([len(array) for array in arrays])
+    real = np.arange(counts.max())[None, :] < counts[:, None]
+    stacked = np.full((*real.shape, arrays[0].shape[1]), fill)
+    stacked[real] = np.concatenate(arrays)
+    return stacked, real
 
 
 @dataclass(frozen=True, eq=False)
@@ -361,8 +500,9 @@ class _Marks:
             reach = 0.5 * leaf.stroke.width if leaf.stroke is not None else 0.0
         if len(points) == 0:
             return None
-        points = points @ to_frame[:2, :2].T + to_frame[:2, 2]
-        reach = reach * np.sqrt(abs(np.linalg.det(to_frame[:2, :2])))
+        if to_frame is not _IDENTITY:      # most leaves are drawn in frame pixels
+            points = points @ to_frame[:2, :2].T + to_frame[:2, 2]
+            reach = reach * np.sqrt(abs(np.linalg.det(to_frame[:2, :2])))
         if np.ndim(leaf.depth) == 0:           # one thing: one mark
             low, high = (points - reach).min(axis=0), (points + reach).max(axis=0)
             return _Marks(points.mean(axis=0)[None], np.array([leaf.depth]), low[None], high[None], None)
@@ -382,13 +522,20 @@ class _Marks:
         return _Marks(np.concatenate([p.anchor for p in parts]), np.concatenate([p.depth for p in parts]),
                       np.concatenate([p.low for p in parts]), np.concatenate([p.high for p in parts]), None)
 
-    def subset(self, leaf, chosen: np.ndarray):
-        if chosen.all():
-            return leaf
+    def pieces(self, leaf, status: np.ndarray, chosen: list[tuple[int, np.ndarray]]) -> list:
+        """The leaf cut into pieces, one for each (status value, indices of its marks
+        (ascending)) of `chosen`; a piece of all the leaf's marks is the leaf itself."""
         if isinstance(leaf, Dots):
-            fill = leaf.fill if not isinstance(leaf.fill, np.ndarray) else leaf.fill[chosen]
-            return Dots(leaf.name, leaf.centers[chosen], np.asarray(leaf.radii)[chosen], fill, self.depth[chosen])
+            radii = np.asarray(leaf.radii)
+            return [leaf if len(marks) == len(self.depth) else
+                    Dots(leaf.name, leaf.centers[marks], radii[marks],
+                         leaf.fill[marks] if isinstance(leaf.fill, np.ndarray) else leaf.fill, self.depth[marks])
+                    for _, marks in chosen]
+        if len(chosen) == 1 and len(chosen[0][1]) == len(self.depth):
+            return [leaf]
         assert self.starts is not None      # a leaf of one mark is kept or left out whole
+        # A mark's vertices follow its status: one sort gives every piece's vertices in order.
         counts = np.diff(np.append(self.starts, len(leaf.vertices)))
-        keep = np.repeat(chosen, counts)
-        return Path(leaf.name, leaf.vertices[keep], leaf.codes[keep], leaf.fill, leaf.stroke, self.depth[chosen])
+        vertices = _partition(np.repeat(status, counts), np.array([value for value, _ in chosen]))
+        return [Path(leaf.name, leaf.vertices[kept], leaf.codes[kept], leaf.fill, leaf.stroke, self.depth[marks])
+                for (_, marks), kept in zip(chosen, vertices)]

@@ -278,26 +278,38 @@ class Scene:
         context = self.context(layer, index)
         if model.frame_key is None:
             return Group(layer.name, tuple(model.draw(params, context)))
-        # Still drawings are reused: the key holds everything the drawing depends on.
-        key = (repr(params), model.frame_key(params, context), repr(dataclasses.replace(context, index=0)))
-        cached = self._drawings.get(layer.name)
-        if cached is None or cached[0] != key:
-            cached = (key, Group(layer.name, tuple(model.draw(params, context))))
-            self._drawings[layer.name] = cached
-        return cached[1]
+        return self._still(layer, "drawing", _still_key(model, params, context),
+                           lambda: Group(layer.name, tuple(model.draw(params, context))))
 
     def occluders(self, layer: Layer, index: int) -> list[Solid] | None:
         """The opaque solids a world-space layer paints at frame `index`, on screen (None
         for a layer that paints none); named `<layer id>-<group>`."""
         model = effect_registry.get(layer.effect)
-        if model.occluders is None or layer.space != "world":
+        occluders = model.occluders
+        if occluders is None or layer.space != "world":
             return None
         params = model.instantiate(layer.params, index, self.environment_at(index))
         context = self.context(layer, index)
-        prefix = element_id(layer.name)
-        solids = (solid_in_frame(f"{prefix}-{occluder.name}", occluder.points, context.camera, self.width, self.height)
-                  for occluder in model.occluders(params, context))
-        return [solid for solid in solids if solid is not None]
+
+        def solids() -> list[Solid]:
+            prefix = element_id(layer.name)
+            found = (solid_in_frame(f"{prefix}-{occluder.name}", occluder.points, context.camera, self.width,
+                                    self.height) for occluder in occluders(params, context))
+            return [solid for solid in found if solid is not None]
+
+        if model.frame_key is None:
+            return solids()
+        return list(self._still(layer, "occluders", _still_key(model, params, context), solids))
+
+    def _still(self, layer: Layer, what: str, key: tuple, build):
+        """The layer's last `what` (its drawing or its occluders) while `key` is unchanged,
+        else a new one from `build()`: one entry per layer and kind, so the cache stays as
+        small as the scene. A still camera over a still layer rebuilds nothing."""
+        cached = self._drawings.get((layer.name, what))
+        if cached is None or cached[0] != key:
+            cached = (key, build())
+            self._drawings[(layer.name, what)] = cached
+        return cached[1]
 
     @property
     def _drawings(self) -> dict:
@@ -344,6 +356,15 @@ class Scene:
     def __repr__(self) -> str:
         return (f"Scene({self.name!r}, {self.width}x{self.height}, {self.fps:g} fps, {self.frames} frames, "
                 f"seed {self.seed}, {len(self.layers)} layers)")
+
+
+def _still_key(model, params, context: effect_registry.FrameContext) -> tuple:
+    """Everything a still layer's drawing and occluders depend on (Effect.frame_key): the
+    parameters, the model's frame key and the context but for the frame's index and the
+    environment, which reaches such a layer only through the parameters that follow it
+    (a rising wind does not redraw a house)."""
+    return (repr(params), model.frame_key(params, context),
+            repr(dataclasses.replace(context, index=0, environment=Environment())))
 
 
 def frame_passes(frame: Frame) -> list[tuple[str, Frame]]:

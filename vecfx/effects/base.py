@@ -108,9 +108,11 @@ class Effect:
     # Parameter name → function(Environment) giving its value when the layer leaves it unset.
     environment: Mapping[str, Callable[[Any], Any]] = dataclasses.field(default_factory=dict)
     spaces: tuple[str, ...] = ("screen",)
-    # For effects whose drawing depends on the frame only through a small key (a still
-    # painterly scene: its boil epoch), frame_key(params, ctx) returns that key and the
-    # scene reuses the last drawing while the key, the parameters and the context agree.
+    # For effects whose drawing and occluders depend on the frame only through a small key
+    # (a still painterly scene: its boil epoch), frame_key(params, ctx) returns that key and
+    # the scene reuses the last drawing and occluders while the key, the parameters and the
+    # context agree. Such an effect reads the environment only through the parameters
+    # that follow it (`environment`), never from ctx.environment: the key leaves it out.
     frame_key: Callable[[Any, FrameContext], Any] | None = None
     # cost(params, ctx) estimates the elements one frame of the layer draws (the units are
     # in vecfx/effects/_cost.py); the scene refuses a layer whose frames would go past
