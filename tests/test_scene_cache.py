@@ -109,3 +109,20 @@ def test_reused_values_are_one_per_layer_and_kind():
     for index in range(STREET["scene"]["frames"]):
         scene.frame(index)
     assert set(scene._drawings) == {("houses", "drawing"), ("houses", "occluders")}
+
+
+def test_ground_cells_are_built_once_per_area_and_seed_node():
+    """Rain's and snow's world tracks start from cells that depend only on the area, the
+    places per cell and the layer's seed node: one build serves every frame, read-only."""
+    import numpy as np
+
+    from vecfx.control import Seeds
+    from vecfx.effects._tracks import world_cells
+
+    area = (-4.0, 1.0, 6.0, 9.0)
+    ids, xz = world_cells(area, 3, Seeds(7).child("rain"))
+    again = world_cells(list(area), 3, Seeds(7).child("rain"))       # equal values, other objects
+    assert again[0] is ids and again[1] is xz and not xz.flags.writeable
+    other_ids, other_xz = world_cells(area, 3, Seeds(7).child("snow"))
+    assert np.array_equal(other_ids, ids) and not np.array_equal(other_xz, xz)
+    assert not np.array_equal(world_cells(area, 4, Seeds(7).child("rain"))[0], ids)

@@ -10,6 +10,7 @@ names: docs/models.md, section "Rain and snow".
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -168,7 +169,16 @@ AREA_AROUND_CAMERA = derived(lambda params, ctx: area_around(ctx.camera),
 
 
 def world_cells(area, per_cell: int, seeds: Seeds):
-    """(ids (T,), xz (T, 2)): `per_cell` places in each cell of `area`, keyed by the cell."""
+    """(ids (T,), xz (T, 2)): `per_cell` places in each cell of `area`, keyed by the cell
+    (read-only: the same places serve every frame whose area is the same)."""
+    return _world_cells(tuple(float(value) for value in area), per_cell, seeds.entropy, seeds.path)
+
+
+# A layer's ground cells are the same in every frame its area is (a set area, a still
+# camera's default one): built once per (area, places per cell, seed node). Bounded.
+@functools.lru_cache(maxsize=64)
+def _world_cells(area: tuple[float, ...], per_cell: int, entropy: int, path: tuple[int, ...]):
+    seeds = Seeds(entropy, path)
     x_min, z_min, x_max, z_max = area
     columns = np.arange(int(np.floor(x_min / WORLD_CELL)), int(np.ceil(x_max / WORLD_CELL)), dtype=np.int64)
     rows = np.arange(int(np.floor(z_min / WORLD_CELL)), int(np.ceil(z_max / WORLD_CELL)), dtype=np.int64)
@@ -179,7 +189,10 @@ def world_cells(area, per_cell: int, seeds: Seeds):
     corner = np.repeat(np.stack([i, k], axis=-1) * WORLD_CELL, per_cell, axis=0).astype(np.float64)
     xz = corner + np.stack([seeds.uniform(ids, CellStream.X), seeds.uniform(ids, CellStream.Z)], axis=-1) * WORLD_CELL
     inside = (xz[:, 0] >= x_min) & (xz[:, 0] <= x_max) & (xz[:, 1] >= z_min) & (xz[:, 1] <= z_max)
-    return ids[inside], xz[inside]
+    ids, xz = ids[inside], xz[inside]
+    ids.setflags(write=False)
+    xz.setflags(write=False)
+    return ids, xz
 
 
 def world_presence(per_square_unit: float, effective_period, track_length: float) -> float:

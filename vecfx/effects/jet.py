@@ -347,9 +347,11 @@ class _Body:
         return self.centre + self.normal * (self.half * offsets)[..., None]
 
 
-def _body_at(params: JetParams, jet: _Skin, breaks: _Breaks, travel: float, seeds: Seeds, positions) -> _Body:
+def _body_at(params: JetParams, jet: _Skin, breaks: _Breaks, travel: float, seeds: Seeds, positions,
+             bites: tuple[np.ndarray, np.ndarray] | None = None) -> _Body:
     """Where the body lies: it thins (`_thinning`) and, as it tears, its centre line wanders
-    sideways by up to 35% of the jet's half width, so the pieces spread across the jet."""
+    sideways by up to 35% of the jet's half width, so the pieces spread across the jet.
+    `bites`: the (left, right) shares bitten away at `positions` (`_bites`) when known."""
     positions = np.asarray(positions, dtype=np.float64)
     s = _downstream(params, positions, len(jet.skeleton) - 1)
     tearing = _tearing(params, s)
@@ -359,7 +361,7 @@ def _body_at(params: JetParams, jet: _Skin, breaks: _Breaks, travel: float, seed
     normal = sample_rows(jet.normals, positions)
     shift = wander * 0.5 * sample_rows(jet.widths, positions)
     centre = sample_rows(jet.skeleton, positions) + normal * shift[..., None]
-    left_bite, right_bite = _bites(params, breaks, positions)
+    left_bite, right_bite = _bites(params, breaks, positions) if bites is None else bites
     return _Body(centre, normal, half, 1.0 - 2.0 * left_bite, -1.0 + 2.0 * right_bite)
 
 
@@ -387,6 +389,22 @@ def _piece_spans(params: JetParams, jet: _Skin, breaks: _Breaks, travel: float, 
                 ends.append(None)
         spans.append(np.array([v for v in (ends[0], *inner, ends[1]) if v is not None]))
     return [span for span in spans if len(span) >= 3]
+
+
+def _bodies_at(params: JetParams, jet: _Skin, breaks: _Breaks, travel: float, seeds: Seeds,
+               spans: list[np.ndarray]) -> list[_Body]:
+    """The body at each span's positions (`_body_at`), evaluated once for them all."""
+    if not spans:
+        return []
+    # The bites are summed by a matrix product, whose last bits depend on a row's place
+    # in the call: each piece's are taken on their own, as drawn before.
+    bites = [_bites(params, breaks, span) for span in spans]
+    body = _body_at(params, jet, breaks, travel, seeds, np.concatenate(spans),
+                    (np.concatenate([left for left, _ in bites]), np.concatenate([right for _, right in bites])))
+    stops = np.cumsum([len(span) for span in spans])
+    return [_Body(*(values[stop - len(span):stop] for values in (body.centre, body.normal, body.half, body.left,
+                                                                 body.right)))
+            for span, stop in zip(spans, stops)]
 
 
 def _piece_outline(body: _Body) -> tuple[np.ndarray, list[int]]:
@@ -425,8 +443,9 @@ def _body_group(params, jet: _Skin, breaks: _Breaks, travel: float, seeds: Seeds
     lines: list = []
     middles: list[float] = []
     line_middles: list[float] = []
-    for span in _piece_spans(params, jet, breaks, travel, seeds):
-        outline, cuts = _piece_outline(_body_at(params, jet, breaks, travel, seeds, span))
+    spans = _piece_spans(params, jet, breaks, travel, seeds)
+    for span, body in zip(spans, _bodies_at(params, jet, breaks, travel, seeds, spans)):
+        outline, cuts = _piece_outline(body)
         beziers = catmull_rom_beziers(outline, closed=True)
         fills.append(cubic_subpaths(beziers, closed=True))
         chains = _chains(beziers, cuts)

@@ -159,21 +159,27 @@ def _profile(piece: Piece, u: np.ndarray) -> np.ndarray:
     return (1.0 - piece.neck) * _bump(u, piece.low, piece.high) + piece.neck * parted
 
 
-def piece_outline(params: SmokeSkeinParams, column: SmokeSkeleton, piece: Piece, t: float) -> np.ndarray:
-    """(2 N + 2, 2) closed outline of a piece sampled at N heights: bottom tip, left side,
-    top tip, right side."""
-    u = _span_heights(piece)
+def piece_outlines(params: SmokeSkeinParams, column: SmokeSkeleton, pieces: list[Piece], t: float) -> list[np.ndarray]:
+    """Each piece's (2 N + 2, 2) closed outline sampled at N heights: bottom tip, left side,
+    top tip, right side; the column is evaluated once at every piece's heights."""
+    heights = [_span_heights(piece) for piece in pieces]
+    tips = np.array([[piece.low, piece.high] for piece in pieces]).reshape(-1)
+    u = np.concatenate(heights + [tips])
     centre = column.points(u, t)
     step = 1e-3 * column.height
     slope = (column.lateral(u + step, t) - column.lateral(u - step, t)) / (2 * step)
     # Screen tangent of the rising line is (slope, -1); its left normal is (-1, -slope) normalised.
     normal = np.stack([np.ones_like(slope), slope], -1) / np.sqrt(1 + slope ** 2)[..., None]
-    widths = skein_width(params, column, u) * _profile(piece, u)
-    left = centre - normal * (widths / 2)[..., None]
-    right = centre + normal * (widths / 2)[..., None]
-    bottom = column.points(np.array([piece.low]), t)
-    top = column.points(np.array([piece.high]), t)
-    return np.concatenate([bottom, left, top, right[::-1]])
+    half = skein_width(params, column, u) / 2
+    outlines, start = [], 0
+    for index, (piece, sampled) in enumerate(zip(pieces, heights)):
+        at = slice(start, start + len(sampled))
+        widths = (half[at] * _profile(piece, sampled))[..., None]
+        left, right = centre[at] - normal[at] * widths, centre[at] + normal[at] * widths
+        tip = len(u) - 2 * len(pieces) + 2 * index
+        outlines.append(np.concatenate([centre[tip:tip + 1], left, centre[tip + 1:tip + 2], right[::-1]]))
+        start += len(sampled)
+    return outlines
 
 
 def _gradient(params: SmokeSkeinParams, column: SmokeSkeleton) -> LinearGradient:
@@ -213,10 +219,16 @@ def draw(params: SmokeSkeinParams, ctx: FrameContext) -> list[Group]:
     t = float(ctx.index)
     parts = pieces(params, column, t)
     paint = _gradient(params, column)
+    outlines = piece_outlines(params, column, parts, t) if parts else []
+    # Outlines of one length are splined in one call.
+    beziers: dict[int, np.ndarray] = {}
+    for length in {len(outline) for outline in outlines}:
+        same = [index for index, outline in enumerate(outlines) if len(outline) == length]
+        for index, segments in zip(same, catmull_rom_beziers(np.stack([outlines[i] for i in same]), closed=True)):
+            beziers[index] = segments
     children = []
-    for piece in parts:
-        outline = piece_outline(params, column, piece, t)
-        vertices, codes = cubic_subpaths(catmull_rom_beziers(outline, closed=True), closed=True)
+    for index, piece in enumerate(parts):
+        vertices, codes = cubic_subpaths(beziers[index], closed=True)
         children.append(Path(f"piece-{piece.ident}", vertices, codes, paint))
     groups = [Group("skein", tuple(children))]
     if ctx.debug:

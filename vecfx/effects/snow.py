@@ -297,14 +297,17 @@ def _on_waves(ctx: FrameContext, tracks: SnowTracks, rows: np.ndarray,
         mine = np.flatnonzero(counts == count)
         if len(mine) == 0:
             continue
-        control = track_waves(ctx, tracks, rows[mine], count)
-        beziers = catmull_rom_beziers(control)                       # (M, count + 1, 4, 2)
-        knots = control[:, :, 0]
+        # A track carries several flakes: its waves are built once (counter-based draws
+        # give each track the same waves in any batch) and every flake picks its segment.
+        track_rows, flake_track = np.unique(rows[mine], return_inverse=True)
+        control = track_waves(ctx, tracks, track_rows, count)
+        beziers = catmull_rom_beziers(control)                       # (tracks, count + 1, 4, 2)
+        knots = control[flake_track, :, 0]
         u = along[mine]
         segment = np.clip((knots[:, 1:-1] <= u[:, None]).sum(axis=1), 0, count)
         start, end = knots[np.arange(len(mine)), segment], knots[np.arange(len(mine)), segment + 1]
         s = np.clip((u - start) / (end - start), 0.0, 1.0)[:, None]
-        b = beziers[np.arange(len(mine)), segment]
+        b = beziers[flake_track, segment]
         r = 1.0 - s
         local[mine] = r ** 3 * b[:, 0] + 3 * r * r * s * b[:, 1] + 3 * r * s * s * b[:, 2] + s ** 3 * b[:, 3]
     return local
