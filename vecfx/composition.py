@@ -178,10 +178,14 @@ class _Holdouts:
 # (vertices, codes) of the frame's rectangle with them as holes, by the outlines. Bounded.
 @functools.lru_cache(maxsize=1024)
 def _holes_in_frame(frame: bytes, outlines: tuple[bytes, ...]) -> tuple[np.ndarray, np.ndarray]:
-    union = shapely.union_all([shapely.Polygon(np.frombuffer(outline).reshape(-1, 2)) for outline in outlines])
-    rings = [np.frombuffer(frame).reshape(-1, 2)] + [np.asarray(ring.coords)[:-1]
-                                                     for polygon in getattr(union, "geoms", [union])
-                                                     for ring in (polygon.exterior, *polygon.interiors)]
+    silhouettes = [np.frombuffer(outline).reshape(-1, 2) for outline in outlines]
+    rings = [np.frombuffer(frame).reshape(-1, 2)]
+    if len(silhouettes) == 1:          # a convex outline is its own union
+        rings += silhouettes
+    else:
+        union = shapely.union_all([shapely.Polygon(silhouette) for silhouette in silhouettes])
+        rings += [np.asarray(ring.coords)[:-1] for polygon in getattr(union, "geoms", [union])
+                  for ring in (polygon.exterior, *polygon.interiors)]
     vertices = np.concatenate([np.vstack([ring, ring[:1]]) for ring in rings])
     codes = np.full(len(vertices), LINE, dtype=np.uint8)
     ends = np.cumsum([len(ring) + 1 for ring in rings])
