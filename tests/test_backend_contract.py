@@ -23,9 +23,11 @@ from vecfx.display import MOVE, Color, Dots, Frame, Group, Path, Stroke, polylin
 from vecfx.render import Renderer, cairo_backend, svg_backend
 from vecfx.render.base import dot_color_groups
 from vecfx.render.lottie import LottieRenderer, node_items
+from vecfx.render.pdf_writer import PdfWriter
 
 from helpers import effect_scene
 from test_display import sample_frame
+from test_pdf_units import poppler_pixels
 
 SAMPLES = os.path.join(os.path.dirname(os.path.dirname(__file__)), "samples")
 # Samples with dots of many colors, faded one-path cels (shimmer, harbour-night) and both.
@@ -70,7 +72,8 @@ FRAME_IDS = [label for label, _ in FRAMES]
 def defaults_only(renderer_class: type) -> type:
     """`renderer_class` with every optional batch method back to the contract's default."""
     return type(f"Plain{renderer_class.__name__}", (renderer_class,),
-                {"draw_faded_path": Renderer.draw_faded_path, "draw_circles": Renderer.draw_circles})
+                {"draw_faded_path": Renderer.draw_faded_path, "draw_circles": Renderer.draw_circles,
+                 "draw_dots": Renderer.draw_dots})
 
 
 # --- the required methods alone ----------------------------------------------------------
@@ -217,6 +220,35 @@ def test_pdf_pen_width_dots_look_like_the_default_circles(label, frame):
     assert (difference > 16).mean() < 0.002, label
     if any(True for node in frame.root.walk() if type(node) is Dots and len(node.centers)):
         assert stroke_calls["cairo_stroke"] > 0
+
+
+# --- PDF: dots in one batch per node, round-capped dots, faded cels ------------------------
+
+def pdf_document(writer_class: type, frame: Frame) -> bytes:
+    return writer_class(frame).document("contract")
+
+
+@pytest.mark.parametrize("label, frame", FRAMES, ids=FRAME_IDS)
+def test_pdf_dots_in_one_batch_write_what_a_batch_per_color_writes(label, frame):
+    """The writer's draw_dots (all of a node's colors in one batch, formatted at once)
+    against the contract's default (one draw_circles per color): the same bytes."""
+    per_color = type("PerColorPdfWriter", (PdfWriter,), {"draw_dots": Renderer.draw_dots})
+    assert pdf_document(PdfWriter, frame) == pdf_document(per_color, frame), label
+
+
+@pytest.mark.parametrize("label, frame", FRAMES, ids=FRAME_IDS)
+def test_pdf_batch_methods_look_like_the_defaults(tmp_path, pdftoppm, label, frame):
+    """Poppler's raster of the writer's pages against the defaults' (four-Bézier circles
+    filled per color, a faded cel as a transparency group): round-capped dots by pen-width
+    class move a dot's radius by at most 1/128 px or 0.5%, and a faded cel's alpha against
+    a composited group is 8-bit rounding apart. At 2 device pixels per frame pixel:
+    poppler snaps stroke edges to device pixels (stroke adjustment, as Acrobat does)
+    outside transparency groups, which at 1:1 moves a cel's edge by up to half a pixel."""
+    fast = poppler_pixels(tmp_path, pdftoppm, pdf_document(PdfWriter, frame), 144)
+    plain = poppler_pixels(tmp_path, pdftoppm, pdf_document(defaults_only(PdfWriter), frame), 144)
+    difference = np.abs(fast - plain)
+    assert difference.mean() < 0.1, label
+    assert (difference > 16).mean() < 0.002, label
 
 
 # --- SVG: whole-frame path data, and dots as arcs ------------------------------------------

@@ -40,7 +40,7 @@ def test_same_frame_same_bytes(fmt):
 def test_pdf_dates_follow_source_date_epoch(monkeypatch):
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
     data = render.pdf_bytes(sample_frame())
-    assert b"(20231114221320Z)" in data
+    assert b"(D:20231114221320Z)" in data
     reader = PdfReader(io.BytesIO(data))
     assert len(reader.pages) == 1
     box = reader.pages[0].mediabox
@@ -231,7 +231,7 @@ def test_source_date_epoch_must_be_whole_seconds(monkeypatch, value):
     with pytest.raises(ValueError, match="SOURCE_DATE_EPOCH must be whole seconds since 1970"):
         render.pdf_bytes(sample_frame())
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "253402300799")
-    assert b"(99991231235959Z)" in render.pdf_bytes(sample_frame())
+    assert b"(D:99991231235959Z)" in render.pdf_bytes(sample_frame())
 
 
 def test_json_dot_colors_and_dot_color_groups_quantise_as_color_does():

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from ..display import Frame
 from .base import Renderer
-from .cairo_backend import pdf_bytes, png_bytes
+from .cairo_backend import png_bytes
 from .json_backend import frame_to_json, json_bytes
+from .pdf_writer import pdf_bytes
 from .svg_backend import svg_bytes
 
 FORMATS = ("png", "svg", "pdf", "json")

@@ -1,6 +1,7 @@
 """One Cairo renderer for every Cairo surface: image (PNG) and PDF differ only in the
 surface and in how dots are drawn (`PdfRenderer`). Both follow the backend contract
-(base.py) and use its two batch methods.
+(base.py) and use its two batch methods. PDF frames have a writer of their own
+(pdf_writer.py); Cairo's PDF surface draws what sets text: storyboard sheets, reports.
 
 Paths go to Cairo in one call each: the display list's vertices and codes are packed
 into a `cairo_path_data_t` buffer with numpy and handed over by `cairo_append_path`,
@@ -13,7 +14,6 @@ by >16/255 against resvg, past the agreement gate.)
 from __future__ import annotations
 
 import datetime
-import io
 import os
 import re
 
@@ -172,7 +172,7 @@ def _dot_segments(centers: np.ndarray) -> np.ndarray:
     return data.reshape(-1, 2)
 
 
-def _single_paint(path: Path) -> bool:
+def single_paint(path: Path) -> bool:
     """Whether `path` is painted once with a solid color (a fill or a stroke, not both):
     Cairo covers it in one operation, overlapping parts included, so drawing it at alpha
     x matches drawing it into a group composited at opacity x (to 8-bit rounding: pixels
@@ -292,7 +292,7 @@ class CairoRenderer(Renderer):
     def draw_faded_path(self, group: Group, path: Path, state=None) -> None:
         """A cross-dissolving cel of one solid path: its color's alpha instead of a pushed
         group (a whole-frame intermediate surface: about half of such a frame's raster time)."""
-        if not _single_paint(path):
+        if not single_paint(path):
             super().draw_faded_path(group, path, state)
             return
         self._enter(group)
@@ -437,16 +437,3 @@ def points_per_pixel(dpi: float | None) -> float:
     if not low <= dpi <= high:      # NaN fails too
         raise ValueError(f"dpi must lie in [{low:g}, {high:g}], got {dpi}")
     return 72.0 / dpi
-
-
-def pdf_bytes(frame: Frame, title: str | None = None, dpi: float | None = None) -> bytes:
-    """One PDF page: 1 pt per frame pixel, or the frame's size at `dpi` pixels per inch."""
-    scale = points_per_pixel(dpi)
-    buffer = io.BytesIO()
-    surface = pdf_surface(buffer, frame.width * scale, frame.height * scale, title or f"vecfx frame {frame.index}")
-    context = cairocffi.Context(surface)
-    if scale != 1.0:
-        context.scale(scale, scale)
-    PdfRenderer(context).draw_frame(frame)
-    surface.finish()
-    return buffer.getvalue()
