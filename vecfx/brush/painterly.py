@@ -52,12 +52,19 @@ from ..display import Dots, Group, Path, Stroke, cubic_subpaths
 from ..geometry import catmull_rom_beziers, left_normals, resample_polyline, sample_beziers
 from . import shading
 from .boil import Boil, boil_seeds, wobble
+from .detail import in_view, thin
 from .keys import combine
 from .nodes import dots, grouped_paths, paths_by_color
 from .polygons import flat_edges, ranks, sample_boundary_band, sample_triangles, subdivide, triangle_areas, triangulate
 from .spray import outline_beziers
 
 _EPSILON = 1e-9
+BLEED_ALPHA = 0.8       # diffusion particles' alpha, a share of the interior particles'
+# A speck's tint: its value and warm/cool shifts each one of two signs, of the spread
+# (standard deviation, in units of the variance) of shading.vary's usual levels: 5 value
+# levels (±1, ±0.5, 0) and 3 warmth levels of half the variance. Four tints per tone.
+_SPECK_VALUE = float(np.sqrt(0.375))
+_SPECK_WARMTH = float(np.sqrt(0.5)) * shading.WARMTH_SHARE
 
 
 class LineStream(IntEnum):
@@ -81,14 +88,17 @@ class SurfaceStream(IntEnum):
     RING_Y = 22
     PIECE_VALUE = 23     # a piece's glaze: value shift
     PIECE_WARMTH = 24    # and warm/cool shift
+    PIECE_DETAIL = 25    # whether a sub-pixel piece is drawn (detail.thin)
     PARTICLES = 31       # interior particles per piece (or polygon)
     PARTICLE_TRIANGLE = 32
     PARTICLE_U = 33      # where in its triangle
     PARTICLE_V = 34
     PARTICLE_SIZE = 35
+    PARTICLE_DETAIL = 36  # whether a sub-pixel particle is drawn (detail.thin)
     BLEED_ALONG = 41     # where along the boundary
     BLEED_ACROSS = 42    # how far in or out of it
     BLEED_SIZE = 43
+    BLEED_DETAIL = 44
     PARTICLE_VARIATION = 4
     BLEED_VARIATION = 5
 
@@ -149,6 +159,8 @@ class SurfaceStyle:
     particle_alpha: float = 0.7
     bleed: float = 3.0               # DPrtlW: diffusion band width
     bleed_density: float = 0.4       # diffusion particles per px of boundary
+    smallest_dot: float | None = None  # particles of smaller radius are thinned (detail.thin); None: all drawn
+    speck: float = 0.0               # particles of smaller radius are specks (see shown_dots); 0: none
     boundary: LineStyle | None = field(default_factory=LineStyle)
     boundary_darken: float = 0.35
 
@@ -167,6 +179,9 @@ class SurfaceStyle:
             _check(value >= 0, f"{name}: must be >= 0, got {value!r}")
         _check(self.edge_step > 0, f"edge_step: must be > 0 px, got {self.edge_step!r}")
         _check(self.particle_size > 0, f"particle_size: must be > 0 px, got {self.particle_size!r}")
+        _check(self.smallest_dot is None or self.smallest_dot > 0,
+               f"smallest_dot: must be > 0 px or none, got {self.smallest_dot!r}")
+        _check(self.speck >= 0, f"speck: must be >= 0 px, got {self.speck!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -302,20 +317,22 @@ def _unit(vectors):
 
 def painterly_lines(polylines, colors, seeds: Seeds, *, ids=None, style: LineStyle = LineStyle(),
                     closed=False, scale=None, boil: Boil | None = None, frame: int = 0,
-                    name: str = "line") -> list[Path]:
+                    name: str = "line", view: tuple[float, float] | None = None) -> list[Path]:
     """Painterly lines along polylines (a list of (N_i, 2) or a (B, N, 2) array), every
     segment drawn as jittered, breaking, colour-jittered sub-segments. colors: one colour
-    or (B, 4); closed, scale: per line or for all. One Path per distinct colour."""
+    or (B, 4); closed, scale: per line or for all. One Path per distinct colour. With
+    `view` (width, height), sub-segments wholly outside that frame are left out."""
     lines = _as_list(polylines)
     if not lines:
         return []
     ids = np.arange(len(lines)) if ids is None else np.asarray(ids, dtype=np.int64)
     tracks = _segment_tracks(lines, closed, _per_item(scale, len(lines), 1.0), style)
-    return paths_by_color(name, *_dabs(tracks, colors, seeds, ids, style, boil, frame))
+    return _dab_paths(name, *_dabs(tracks, colors, seeds, ids, style, boil, frame), view)
 
 
 def painterly_curves(curves, colors, seeds: Seeds, *, ids=None, style: LineStyle = LineStyle(),
-                     scale=None, boil: Boil | None = None, frame: int = 0, name: str = "curve") -> list[Path]:
+                     scale=None, boil: Boil | None = None, frame: int = 0, name: str = "curve",
+                     view: tuple[float, float] | None = None) -> list[Path]:
     """Painterly lines along Bézier paths: `curves` is a list of (K, 4, 2) segment arrays
     (e.g. from catmull_rom_beziers), each resampled at du along its whole length."""
     curves = list(curves)
@@ -323,7 +340,16 @@ def painterly_curves(curves, colors, seeds: Seeds, *, ids=None, style: LineStyle
         return []
     ids = np.arange(len(curves)) if ids is None else np.asarray(ids, dtype=np.int64)
     tracks = _curve_tracks(curves, _per_item(scale, len(curves), 1.0), style)
-    return paths_by_color(name, *_dabs(tracks, colors, seeds, ids, style, boil, frame))
+    return _dab_paths(name, *_dabs(tracks, colors, seeds, ids, style, boil, frame), view)
+
+
+def _dab_paths(name: str, beziers, colors, view) -> list[Path]:
+    """Sub-segment outlines (D, 1, K, 4, 2) as one Path per colour, those wholly outside
+    `view` (when given) left out: a Bézier lies within its control points' box."""
+    if view is not None:
+        shown = in_view(beziers.min(axis=(1, 2, 3)), beziers.max(axis=(1, 2, 3)), view)
+        beziers, colors = beziers[shown], colors[shown]
+    return paths_by_color(name, beziers, colors)
 
 
 # --- painterly surfaces ---------------------------------------------------------------
@@ -367,26 +393,41 @@ def piece_patches(triangles, seeds: Seeds, piece_ids, style: SurfaceStyle, piece
     interpolating spline through the piece's edge midpoints and its corners pulled a
     third of the way to the centre (a rounded, convex blob inside the piece), jittered,
     then grown about the centre by `spread`."""
+    return patch_outlines(triangles, *patch_draws(seeds, piece_ids, boil, frame), style, piece_size)
+
+
+def patch_draws(seeds: Seeds, piece_ids, boil, frame) -> tuple[np.ndarray, np.ndarray | None]:
+    """What fixes each piece's patch apart from where the piece lies: its blob points'
+    jitter (Q, 6, 2) in [-1, 1] and their boil wobble (Q, 6, 2) px (None without boil)."""
+    ring_ids = combine(piece_ids[:, None], np.arange(6)[None, :])
+    jitter = np.stack([seeds.rnd(ring_ids, SurfaceStream.RING_X), seeds.rnd(ring_ids, SurfaceStream.RING_Y)], axis=-1)
+    moved = None if boil is None else wobble(np.zeros(jitter.shape), seeds, ring_ids, boil, frame)
+    return jitter, moved
+
+
+def patch_outlines(triangles, jitter, moved, style: SurfaceStyle, piece_size):
+    """`piece_patches` from the pieces' triangles (Q, 3, 2) and their `patch_draws`."""
     centre = triangles.mean(axis=1, keepdims=True)
     corners = centre + (triangles - centre) * 0.65
     middles = 0.5 * (triangles + np.roll(triangles, -1, axis=1))
     ring = np.stack([corners[:, 0], middles[:, 0], corners[:, 1], middles[:, 1], corners[:, 2], middles[:, 2]], axis=1)
-    ring_ids = combine(piece_ids[:, None], np.arange(6)[None, :])
-    amount = style.vertex_jitter * piece_size[:, None, None]
-    ring = ring + np.stack([seeds.rnd(ring_ids, SurfaceStream.RING_X), seeds.rnd(ring_ids, SurfaceStream.RING_Y)],
-                           axis=-1) * amount
+    ring = ring + jitter * (style.vertex_jitter * piece_size[:, None, None])
     ring = centre + (ring - centre) * style.spread
-    ring = wobble(ring, seeds, ring_ids, boil, frame)
+    if moved is not None:
+        ring = ring + moved
     return catmull_rom_beziers(ring, closed=True)[:, None]
 
 
 def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: SurfaceStyle = SurfaceStyle(),
-                      scale=None, outline=None, boil: Boil | None = None, frame: int = 0) -> Surface:
+                      scale=None, outline=None, boil: Boil | None = None, frame: int = 0,
+                      view: tuple[float, float] | None = None) -> Surface:
     """Watercolour surfaces for a list of simple polygons ((N_i, 2) each, N_i >= 3).
 
     colors (P, 4) or one colour: the base colour of each polygon (light it first with
     `shading.light` for a lit look); ids (P,) identities for the seeds; scale (P,) brush
-    scale; outline (P,) bools: draw boundary lines (default all).
+    scale; outline (P,) bools: draw boundary lines (default all); view (width, height):
+    particles and boundary sub-segments wholly outside that frame are left out (a wash
+    is drawn whole).
     """
     polygons = [np.asarray(p, dtype=np.float64) for p in polygons]
     count = len(polygons)
@@ -423,13 +464,14 @@ def painterly_surface(polygons, colors, seeds: Seeds, *, ids=None, style: Surfac
             patch_colors[:, 3] = style.piece_alpha * base[owner, 3]
             wash = wash + paths_by_color("piece", patch, shading.snap(patch_colors, 1.0 / 16.0))
             groups, group_owner = np.arange(len(owner)), owner
-        particles = _interior_particles(triangles, groups, group_owner, speckle_seeds, ids, base, style, scale)
-    bleed = _bleed_particles(polygons, speckle_seeds, ids, base, style, scale)
+        particles = _interior_particles(triangles, groups, group_owner, speckle_seeds, ids, base, style, scale, view)
+    bleed = _bleed_particles(polygons, speckle_seeds, ids, base, style, scale, view)
     return Surface(tuple(wash), particles, bleed,
-                   tuple(_boundaries(polygons, base, seeds, ids, style, scale, outline, boil, frame)))
+                   tuple(_boundaries(polygons, base, seeds, ids, style, scale, outline, boil, frame, view)))
 
 
-def _boundaries(polygons, base, seeds: Seeds, ids, style: SurfaceStyle, scale, outline, boil, frame) -> list[Path]:
+def _boundaries(polygons, base, seeds: Seeds, ids, style: SurfaceStyle, scale, outline, boil, frame,
+                view) -> list[Path]:
     """Darker painterly lines along the outlines of the polygons chosen by `outline`."""
     if style.boundary is None:
         return []
@@ -440,7 +482,7 @@ def _boundaries(polygons, base, seeds: Seeds, ids, style: SurfaceStyle, scale, o
     line_colors = shading.darker(base[members], style.boundary_darken)
     return painterly_lines([polygons[i] for i in members], line_colors, seeds.child("boundary"),
                            ids=ids[members], style=style.boundary, closed=True,
-                           scale=scale[members], boil=boil, frame=frame, name="boundary")
+                           scale=scale[members], boil=boil, frame=frame, name="boundary", view=view)
 
 
 def _with_rim(path: Path, style: SurfaceStyle, scale: float) -> Path:
@@ -449,7 +491,7 @@ def _with_rim(path: Path, style: SurfaceStyle, scale: float) -> Path:
                 stroke=Stroke(rim, style.rim * scale, cap="round", join="round"))
 
 
-def _interior_particles(triangles, groups, group_owner, seeds: Seeds, ids, base, style: SurfaceStyle, scale):
+def _interior_particles(triangles, groups, group_owner, seeds: Seeds, ids, base, style: SurfaceStyle, scale, view):
     """PrtlN0 + rnd() V particles per group (a piece, or a whole polygon without
     subdivision), each in a triangle of its group chosen by area."""
     group_count = int(groups.max(initial=-1)) + 1
@@ -469,14 +511,13 @@ def _interior_particles(triangles, groups, group_owner, seeds: Seeds, ids, base,
     centers = sample_triangles(triangles[triangle], seeds.uniform(particle_ids, SurfaceStream.PARTICLE_U),
                                seeds.uniform(particle_ids, SurfaceStream.PARTICLE_V))
     polygon = group_owner[member]
-    colors = shading.vary_seeded(base[polygon], seeds, particle_ids, style.particle_variance,
-                                stream=SurfaceStream.PARTICLE_VARIATION)
-    colors[:, 3] = style.particle_alpha * base[polygon, 3]
     radii = style.particle_size * scale[polygon] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE))
-    return dots("particles", centers, radii, shading.snap(colors, 1.0 / 12.0))
+    return shown_dots("particles", centers, radii, base[polygon], 1.0,
+                      shading.variation_draws(seeds, particle_ids, SurfaceStream.PARTICLE_VARIATION), style,
+                      lambda: seeds.uniform(particle_ids, SurfaceStream.PARTICLE_DETAIL), view)
 
 
-def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, scale):
+def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, scale, view):
     """Diffusion particles in a band of width `bleed` along each polygon's boundary."""
     edges = flat_edges(polygons)
     length = np.linalg.norm(edges["end"] - edges["start"], axis=-1)
@@ -488,9 +529,56 @@ def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, sca
     along = seeds.uniform(particle_ids, SurfaceStream.BLEED_ALONG)
     across = seeds.uniform(particle_ids, SurfaceStream.BLEED_ACROSS)
     centers, owner, _ = sample_boundary_band(polygons, counts, along, across, style.bleed * scale, 0.33)
-    colors = shading.vary_seeded(base[owner], seeds, particle_ids, style.particle_variance,
-                                stream=SurfaceStream.BLEED_VARIATION)
-    colors[:, 3] = 0.8 * style.particle_alpha * base[owner, 3]
     radii = 0.85 * style.particle_size * scale[owner] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.BLEED_SIZE))
-    return dots("bleed", centers, radii, shading.snap(colors, 1.0 / 12.0))
+    return shown_dots("bleed", centers, radii, base[owner], BLEED_ALPHA,
+                      shading.variation_draws(seeds, particle_ids, SurfaceStream.BLEED_VARIATION), style,
+                      lambda: seeds.uniform(particle_ids, SurfaceStream.BLEED_DETAIL), view)
 
+
+def shown_dots(name: str, centers, radii, tones, alpha: float, variation, style: SurfaceStyle, chances,
+               view) -> Dots:
+    """One Dots node of the particles a frame shows: `kept_particles` of them (by the
+    draws `chances()` gives), painted by `particle_dots`."""
+    kept = kept_particles(radii, alpha, chances, style)
+    value, warmth = variation
+    return particle_dots(name, centers[kept], radii[kept], tones[kept], alpha, (value[kept], warmth[kept]), style,
+                         view)
+
+
+def kept_particles(radii, alpha: float, chances, style: SurfaceStyle):
+    """Which particles of `radii` (N,) px a frame draws: all (a slice) unless
+    style.smallest_dot is set; then those below it are thinned (detail.thin, by the
+    draws `chances()` gives, with odds scaled by `alpha`: see particle_dots)."""
+    if style.smallest_dot is None:
+        return slice(None)
+    speck = radii < max(style.speck, style.smallest_dot)
+    sizes = np.minimum(radii, style.smallest_dot) * np.sqrt(np.where(speck, alpha, 1.0))
+    return np.flatnonzero(thin(sizes, chances(), style.smallest_dot)[0])
+
+
+def particle_dots(name: str, centers, radii, tones, alpha: float, variation, style: SurfaceStyle, view) -> Dots:
+    """One Dots node of particles (as `kept_particles` keeps them): in their `tones`
+    (N, 4) varied by the (value, warmth) `variation` draws, at `alpha` ×
+    style.particle_alpha, none below style.smallest_dot px radius (when set); those
+    wholly outside `view` (when given) left out.
+
+    Particles below style.speck px radius are specks, a pixel or two across, where the
+    eye sees coverage and value, not hue: painted at the full particle alpha (kept with
+    odds `alpha`, so coverage × alpha stays) with a value and a warm/cool shift of one
+    of two signs each, at the spread of the usual variation. So the specks of a surface,
+    interior and bleed alike, share four colours per tone (a backend's cost is per
+    colour, ~100 µs in Cairo, as much as 30 dots)."""
+    value, warmth = variation
+    colors = shading.vary(tones, value, warmth, style.particle_variance)
+    colors[:, 3] = alpha * style.particle_alpha * tones[:, 3]
+    if style.smallest_dot is not None:
+        speck = radii < max(style.speck, style.smallest_dot)
+        tint = shading.shifted(tones, np.sign(value) * (_SPECK_VALUE * style.particle_variance),
+                               np.sign(warmth) * (_SPECK_WARMTH * style.particle_variance))
+        tint[:, 3] = style.particle_alpha * tones[:, 3]
+        colors = np.where(speck[:, None], tint, colors)
+        radii = np.maximum(radii, style.smallest_dot)
+    if view is not None:
+        shown = in_view(centers - radii[:, None], centers + radii[:, None], view)
+        centers, radii, colors = centers[shown], radii[shown], colors[shown]
+    return dots(name, centers, radii, shading.snap(colors, 1.0 / 12.0))

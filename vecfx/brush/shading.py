@@ -52,9 +52,15 @@ def vary(colors, value_draws, warmth_draws, variance: float | np.ndarray, value_
          warmth_levels: int = WARMTH_LEVELS) -> np.ndarray:
     """Colours jittered by `variance`: value + warm/cool shifts from draws in [-1, 1]
     (warmth_levels = 1: no warm/cool shift)."""
-    colors = np.array(rgba(colors), dtype=np.float64, copy=True)
     value = quantise(value_draws, value_levels) * variance
     warmth = (quantise(warmth_draws, warmth_levels) if warmth_levels > 1 else 0.0) * variance * WARMTH_SHARE
+    return shifted(colors, value, warmth)
+
+
+def shifted(colors, value, warmth) -> np.ndarray:
+    """Colours moved by value shifts (all channels) and warm/cool shifts (red up, blue
+    down), clipped."""
+    colors = np.array(rgba(colors), dtype=np.float64, copy=True)
     colors[..., :3] += value[..., None]
     colors[..., 0] += warmth
     colors[..., 2] -= warmth
@@ -66,10 +72,15 @@ def vary_seeded(colors, seeds: Seeds, ids, variance: float | np.ndarray, stream:
                 value_levels: int = VALUE_LEVELS, warmth_levels: int = WARMTH_LEVELS) -> np.ndarray:
     """`vary` with draws keyed by element ids (one colour per id); `stream` numbers the
     variation, so that one node can hold several (each takes two streams)."""
+    return vary(colors, *variation_draws(seeds, ids, stream), variance, value_levels, warmth_levels)
+
+
+def variation_draws(seeds: Seeds, ids, stream: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The (value, warmth) draws `vary_seeded` gives `vary` (to keep them where the
+    colours they vary change from frame to frame)."""
     ids = np.asarray(ids, dtype=np.int64)
     offset = _STREAMS_PER_VARIATION * stream
-    value, warmth = seeds.rnd(ids, _VariationStream.VALUE + offset), seeds.rnd(ids, _VariationStream.WARMTH + offset)
-    return vary(colors, value, warmth, variance, value_levels, warmth_levels)
+    return seeds.rnd(ids, _VariationStream.VALUE + offset), seeds.rnd(ids, _VariationStream.WARMTH + offset)
 
 
 def choose(palettes, weights, draws) -> np.ndarray:
