@@ -20,18 +20,18 @@ from ..brush import (
     SurfaceStyle,
     painterly_curves,
     painterly_surface,
-    piece_patches,
     shading,
     still_until_boil,
 )
-from ..brush.boil import Boil, boil_seeds, boil_table
+from ..brush.boil import Boil, boil_key, boil_seeds, boil_table
+from ..brush.detail import in_view, thin
 from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
-from ..brush.painterly import SurfaceStream
+from ..brush.painterly import SurfaceStream, kept_particles, particle_dots, patch_draws, patch_outlines
 from ..brush.polygons import ranks, sample_triangles, triangle_areas
 from ..camera import Camera
 from ..control import Seeds
-from ..display import Color, Group, Path, Stroke, join_subpaths, polyline
+from ..display import Color, Dots, Group, Path, Stroke, join_subpaths, polyline
 from ..geometry import catmull_rom_beziers
 from ..params import (
     Item,
@@ -64,6 +64,9 @@ MAX_EDGE_PIECES = 6
 MAX_PIECES = 40            # subdivision pieces per face at most (a large wash, large strokes)
 EDGE_JITTER = 0.9          # brush px: wash edge wobble
 SCREEN_MARGIN = 0.25       # faces are clipped to the frame grown by this share of its size
+PIECE_DETAIL = 3.0         # px: pieces smaller on screen are thinned to this size (detail.thin)
+DOT_DETAIL = 0.5           # px: particles of smaller radius are thinned to it
+SPECK = 1.0                # px: particles of smaller radius are specks (brush.painterly.shown_dots)
 _SHAPE_COLORS = {shape: Color.parse(hex_color) for shape, hex_color in (
     ("box", "#d9c3a0"), ("roof", "#a8503c"), ("plane", "#b9b49a"), ("cylinder", "#8a6a4c"), ("cone", "#4f7a4a"),
     ("ellipsoid", "#eef0f4"))}
@@ -377,6 +380,11 @@ class _Paint:
         return screen
 
     @property
+    def dot_style(self) -> SurfaceStyle:
+        """The painterly surface's particles, thinned below DOT_DETAIL px."""
+        return SurfaceStyle(smallest_dot=DOT_DETAIL, speck=SPECK)
+
+    @property
     def piece_length(self) -> float:
         """Metres: the longest edge of a subdivision piece."""
         return self.params.piece * self.params.brush
@@ -398,8 +406,8 @@ class _Paint:
         longest = max(float(np.linalg.norm(np.diff(np.vstack([q, q[:1]]), axis=0), axis=1).max()) for q in polygons)
         step = 2.0 * max(longest, 1e-6) / scale
         line = LineStyle(step=step / 3.0, run=3, width=p.line_width, jitter=p.line_jitter, overshoot=0.6)
-        return SurfaceStyle(piece=None, particles=0.0, particle_jitter=0.0, bleed=p.bleed,
-                            edge_step=step, edge_jitter=2.0 * EDGE_JITTER, boundary=line)
+        return SurfaceStyle(piece=None, particles=0.0, particle_jitter=0.0, bleed=p.bleed, smallest_dot=DOT_DETAIL,
+                            speck=SPECK, edge_step=step, edge_jitter=2.0 * EDGE_JITTER, boundary=line)
 
 
 _DAB_VERTICES = 3 * (2 * 3 + 4) + 2   # a boundary dab's outline: 2 run + 4 Béziers (run = 3)
@@ -593,7 +601,7 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
         style = paint.style(polygons, scale)
         surface = painterly_surface(polygons, np.array(colors), seeds.child("layer", layer_index), style=style,
                                     scale=scale, outline=[flag is True for flag in outline],
-                                    boil=paint.params.boil, frame=ctx.index)
+                                    boil=paint.params.boil, frame=ctx.index, view=(paint.width, paint.height))
         curves = [n for n, flag in enumerate(outline) if flag == "curve"]
         # A ball's outline is the spline through its silhouette, not a polygon.
         if curves and style.boundary is not None:
@@ -601,7 +609,7 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
             line_colors = shading.darker(np.array([colors[n] for n in curves]), style.boundary_darken)
             boundaries += painterly_curves(beziers, line_colors, seeds.child("layer", layer_index, "curve"),
                                            style=style.boundary, scale=scale, boil=paint.params.boil,
-                                           frame=ctx.index, name="outline")
+                                           frame=ctx.index, name="outline", view=(paint.width, paint.height))
         if layer_index == 0 and len(layers) > 1:     # a round solid's shadow wash goes under its lit layer
             parts += [Group("shadow-wash", surface.wash), Group("shadow-particles", (surface.bleed,))]
         else:
@@ -616,7 +624,7 @@ def _solid_group(index: int, item: Item, solid, distance: float, paint: _Paint, 
     if parts[-1].name != "wash":
         parts.append(Group("wash"))
     parts[-1] = Group("wash", parts[-1].children + tuple(patches))
-    parts.append(Group("particles", (particles, *bleeds)))
+    parts.append(Group("particles", (_joined("particles", (particles, *bleeds)),)))
     return Group(f"solid-{index}", (*parts, Group("boundaries", tuple(boundaries))))
 
 
@@ -627,35 +635,94 @@ def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: f
     and 3, docs/models.md, the painterly surface), laid on the solid in world space: world triangles (T, 3, 3) of
     the visible surface with their piece identities, painted with painterly_surface's own
     piece brush after projection; particles sampled in the world triangles. No camera
-    move changes which pieces and particles there are, only where they land."""
+    move changes which pieces and particles there are, only where they land (so their
+    draws are made once, `_marks`); the frame shows those that reach it, the sub-pixel
+    ones thinned to pixel size (detail.thin: the same coverage from fewer marks)."""
     style, p = SurfaceStyle(), paint.params
     if len(triangles) == 0:
         return [], dots("particles", np.zeros((0, 2)), np.zeros(0), np.zeros((0, 4)))
-    ids = combine(owner, ranks(owner))
+    marks = _marks(triangles, owner, seeds, p.particles, p.boil, boil_key(p.boil, frame))
+    view = (paint.width, paint.height)
     screen, depth, _ = paint.camera.project(triangles, paint.width, paint.height)
-    margin = SCREEN_MARGIN * max(paint.width, paint.height)
-    low, high = screen.min(axis=1), screen.max(axis=1)
-    keep = (depth.min(axis=1) > NEAR) & (high[:, 0] > -margin) & (low[:, 0] < paint.width + margin) \
-        & (high[:, 1] > -margin) & (low[:, 1] < paint.height + margin)
-    triangles, screen, ids, tone = triangles[keep], screen[keep], ids[keep], tones[owner[keep]]
     size = np.sqrt(2.0 * np.maximum(triangle_areas(screen), 1e-6))
-    patches = piece_patches(screen, seeds, ids, style, size, p.boil, frame)
-    patch_colors = shading.vary(tone, -seeds.uniform(ids, SurfaceStream.PIECE_VALUE),
-                               seeds.rnd(ids, SurfaceStream.PIECE_WARMTH), style.piece_variance, value_levels=3)
-    patch_colors[:, 3] = style.piece_alpha * tone[:, 3]
-    speckle = boil_seeds(seeds, p.boil, frame)
-    wanted = p.particles + speckle.rnd(ids, SurfaceStream.PARTICLES) * 0.4 * p.particles
+    # Pieces reaching the frame grown as the faces are clipped (their patches drawn
+    # whole), particles only where they reach the frame itself.
+    margin = SCREEN_MARGIN * max(paint.width, paint.height)
+    keep = (depth.min(axis=1) > NEAR) & in_view(screen.min(axis=1) + margin, screen.max(axis=1) + margin,
+                                                 (paint.width + 2 * margin, paint.height + 2 * margin))
+    pieces = np.flatnonzero(keep)
+    drawn, sizes = thin(size[pieces], marks.piece_chance[pieces], PIECE_DETAIL)
+    pieces = pieces[drawn]
+    centre = screen[pieces].mean(axis=1, keepdims=True)
+    grown = centre + (screen[pieces] - centre) * (sizes / size[pieces])[:, None, None]
+    patches = patch_outlines(grown, marks.jitter[pieces], None if marks.moved is None else marks.moved[pieces],
+                             style, sizes)
+    tone = tones[owner]
+    patch_colors = shading.vary(tone[pieces], -marks.piece_value[pieces], marks.piece_warmth[pieces],
+                                style.piece_variance, value_levels=3)
+    patch_colors[:, 3] = style.piece_alpha * tone[pieces, 3]
+    members = np.flatnonzero(keep[marks.member])
+    radii = style.particle_size * scale * marks.particle_size[members]
+    kept = kept_particles(radii, 1.0, lambda: marks.particle_chance[members], paint.dot_style)
+    members, radii = members[kept], radii[kept]
+    return (paths_by_color("piece", patches, shading.snap(patch_colors, 1.0 / 16.0)),
+            particle_dots("particles", paint.project(marks.where[members]), radii, tone[marks.member[members]], 1.0,
+                          (marks.particle_value[members], marks.particle_warmth[members]), paint.dot_style, view))
+
+
+@dataclass(frozen=True, eq=False)
+class _Marks:
+    """The draws fixing a solid's pieces (T,) and particles (N,) on it, whatever the camera."""
+
+    piece_value: np.ndarray       # a piece's glaze value shift draw
+    piece_warmth: np.ndarray
+    piece_chance: np.ndarray      # detail.thin's draw
+    jitter: np.ndarray            # (T, 6, 2) patch_draws
+    moved: np.ndarray | None
+    member: np.ndarray            # (N,) the piece each particle lies in
+    where: np.ndarray             # (N, 3) world
+    particle_value: np.ndarray
+    particle_warmth: np.ndarray
+    particle_size: np.ndarray     # radius factor
+    particle_chance: np.ndarray
+
+
+def _marks(triangles, owner, seeds: Seeds, particles: float, boil, epoch) -> _Marks:
+    """`_cached_marks` keyed by the values the draws depend on (the arrays by their bytes)."""
+    return _cached_marks(triangles.tobytes(), owner.tobytes(), seeds.entropy, seeds.path, particles, boil, epoch)
+
+
+# A solid's draws by (its world triangles and their faces, seeds, particle count, boil and
+# its epoch): the camera moves and they stay (they were most of a moving shot's props
+# time). Bounded: a few composed shots' solids, tens of MB at most.
+@functools.lru_cache(maxsize=256)
+def _cached_marks(triangle_bytes: bytes, owner_bytes: bytes, entropy: int, path: tuple, particles: float, boil,
+                  epoch) -> _Marks:
+    triangles = np.frombuffer(triangle_bytes).reshape(-1, 3, 3)
+    owner = np.frombuffer(owner_bytes, dtype=np.int64)
+    seeds = Seeds(entropy, path)
+    frame = 0 if boil is None else epoch * boil.on
+    ids = combine(owner, ranks(owner))
+    speckle = boil_seeds(seeds, boil, frame)
+    wanted = particles + speckle.rnd(ids, SurfaceStream.PARTICLES) * 0.4 * particles
     counts = np.maximum(0, np.round(wanted)).astype(np.int64)
     member = np.repeat(np.arange(len(ids)), counts)
     particle_ids = combine(ids[member], ranks(member))
     where = sample_triangles(triangles[member], speckle.uniform(particle_ids, SurfaceStream.PARTICLE_U),
                              speckle.uniform(particle_ids, SurfaceStream.PARTICLE_V))
-    colors = shading.vary_seeded(tone[member], speckle, particle_ids, style.particle_variance,
-                                stream=SurfaceStream.PARTICLE_VARIATION)
-    colors[:, 3] = style.particle_alpha * tone[member, 3]
-    radii = style.particle_size * scale * (1.0 + 0.4 * speckle.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE))
-    return (paths_by_color("piece", patches, shading.snap(patch_colors, 1.0 / 16.0)),
-            dots("particles", paint.project(where), radii, shading.snap(colors, 1.0 / 12.0)))
+    value, warmth = shading.variation_draws(speckle, particle_ids, SurfaceStream.PARTICLE_VARIATION)
+    return _Marks(seeds.uniform(ids, SurfaceStream.PIECE_VALUE), seeds.rnd(ids, SurfaceStream.PIECE_WARMTH),
+                  seeds.uniform(ids, SurfaceStream.PIECE_DETAIL), *patch_draws(seeds, ids, boil, frame), member,
+                  where, value, warmth, 1.0 + 0.4 * speckle.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE),
+                  speckle.uniform(particle_ids, SurfaceStream.PARTICLE_DETAIL))
+
+
+def _joined(name: str, nodes) -> Dots:
+    """Dots nodes drawn one after the other as one node: a backend draws a node's dots
+    colour by colour anyway, and a solid's thinned interior and bleed particles share
+    their few colours."""
+    return Dots(name, np.concatenate([node.centers for node in nodes]), np.concatenate([node.radii for node in nodes]),
+                np.concatenate([node.fill for node in nodes]))
 
 
 def _plane_triangles(faces, normals, owners, piece: float):
