@@ -160,7 +160,7 @@ class SurfaceStyle:
     bleed: float = 3.0               # DPrtlW: diffusion band width
     bleed_density: float = 0.4       # diffusion particles per px of boundary
     smallest_dot: float | None = None  # particles of smaller radius are thinned (detail.thin); None: all drawn
-    speck: float = 0.0               # particles of smaller radius are specks (see shown_dots); 0: none
+    speck: float = 0.0               # particles of smaller radius are specks (see particle_dots); 0: none
     boundary: LineStyle | None = field(default_factory=LineStyle)
     boundary_darken: float = 0.35
 
@@ -225,7 +225,8 @@ def _per_item(value, count: int, default: float) -> np.ndarray:
     return np.broadcast_to(np.asarray(default if value is None else value, dtype=np.float64), (count,)).copy()
 
 
-def _segment_tracks(polylines, closed, scale, style: LineStyle) -> _Tracks:
+def _segment_tracks(polylines, closed, scale, style: LineStyle, view=None) -> _Tracks:
+    """Tracks of the polylines' segments; with `view`, only of those that may paint in it."""
     lines = _as_list(polylines)
     closed = np.broadcast_to(np.asarray(closed, dtype=bool), (len(lines),))
     starts, ends, owner, index = [], [], [], []
@@ -237,6 +238,12 @@ def _segment_tracks(polylines, closed, scale, style: LineStyle) -> _Tracks:
         index.append(np.arange(len(following)))
     start, end = np.concatenate(starts), np.concatenate(ends)
     owner, index = np.concatenate(owner), np.concatenate(index)
+    if view is not None:
+        # A segment's dabs stay within jitter, overshoot and width of it (twice that, for
+        # the outline splines' bulge).
+        reach = (2.0 * (style.jitter + style.overshoot + style.width) * scale[owner] + 1.0)[:, None]
+        near = in_view(np.minimum(start, end) - reach, np.maximum(start, end) + reach, view)
+        start, end, owner, index = start[near], end[near], owner[near], index[near]
     vector = end - start
     length = np.linalg.norm(vector, axis=-1)
     track_scale = scale[owner]
@@ -326,7 +333,7 @@ def painterly_lines(polylines, colors, seeds: Seeds, *, ids=None, style: LineSty
     if not lines:
         return []
     ids = np.arange(len(lines)) if ids is None else np.asarray(ids, dtype=np.int64)
-    tracks = _segment_tracks(lines, closed, _per_item(scale, len(lines), 1.0), style)
+    tracks = _segment_tracks(lines, closed, _per_item(scale, len(lines), 1.0), style, view)
     return _dab_paths(name, *_dabs(tracks, colors, seeds, ids, style, boil, frame), view)
 
 
@@ -500,6 +507,10 @@ def _interior_particles(triangles, groups, group_owner, seeds: Seeds, ids, base,
     counts = np.maximum(0, np.round(wanted)).astype(np.int64)
     member = np.repeat(np.arange(group_count), counts)
     particle_ids = combine(group_ids[member], ranks(member))
+    polygon = group_owner[member]
+    radii = style.particle_size * scale[polygon] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE))
+    kept = kept_particles(radii, 1.0, lambda: seeds.uniform(particle_ids, SurfaceStream.PARTICLE_DETAIL), style)
+    member, particle_ids, polygon, radii = member[kept], particle_ids[kept], polygon[kept], radii[kept]
     areas = triangle_areas(triangles)
     cumulative = np.cumsum(areas)
     group_start = np.searchsorted(groups, np.arange(group_count))
@@ -510,11 +521,8 @@ def _interior_particles(triangles, groups, group_owner, seeds: Seeds, ids, base,
     triangle = np.clip(np.searchsorted(cumulative, target, side="right"), group_start[member], group_end[member] - 1)
     centers = sample_triangles(triangles[triangle], seeds.uniform(particle_ids, SurfaceStream.PARTICLE_U),
                                seeds.uniform(particle_ids, SurfaceStream.PARTICLE_V))
-    polygon = group_owner[member]
-    radii = style.particle_size * scale[polygon] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE))
-    return shown_dots("particles", centers, radii, base[polygon], 1.0,
-                      shading.variation_draws(seeds, particle_ids, SurfaceStream.PARTICLE_VARIATION), style,
-                      lambda: seeds.uniform(particle_ids, SurfaceStream.PARTICLE_DETAIL), view)
+    return particle_dots("particles", centers, radii, base[polygon], 1.0,
+                         shading.variation_draws(seeds, particle_ids, SurfaceStream.PARTICLE_VARIATION), style, view)
 
 
 def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, scale, view):
@@ -526,23 +534,16 @@ def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, sca
         else np.zeros(len(polygons), dtype=np.int64)
     member = np.repeat(np.arange(len(polygons)), counts)
     particle_ids = combine(ids[member], ranks(member))
+    radii = 0.85 * style.particle_size * scale[member] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.BLEED_SIZE))
+    # Thinned before they are placed: most of a far surface's bleed is thinned away.
+    kept = kept_particles(radii, BLEED_ALPHA, lambda: seeds.uniform(particle_ids, SurfaceStream.BLEED_DETAIL), style)
+    member, particle_ids, radii = member[kept], particle_ids[kept], radii[kept]
     along = seeds.uniform(particle_ids, SurfaceStream.BLEED_ALONG)
     across = seeds.uniform(particle_ids, SurfaceStream.BLEED_ACROSS)
-    centers, owner, _ = sample_boundary_band(polygons, counts, along, across, style.bleed * scale, 0.33)
-    radii = 0.85 * style.particle_size * scale[owner] * (1.0 + 0.4 * seeds.rnd(particle_ids, SurfaceStream.BLEED_SIZE))
-    return shown_dots("bleed", centers, radii, base[owner], BLEED_ALPHA,
-                      shading.variation_draws(seeds, particle_ids, SurfaceStream.BLEED_VARIATION), style,
-                      lambda: seeds.uniform(particle_ids, SurfaceStream.BLEED_DETAIL), view)
-
-
-def shown_dots(name: str, centers, radii, tones, alpha: float, variation, style: SurfaceStyle, chances,
-               view) -> Dots:
-    """One Dots node of the particles a frame shows: `kept_particles` of them (by the
-    draws `chances()` gives), painted by `particle_dots`."""
-    kept = kept_particles(radii, alpha, chances, style)
-    value, warmth = variation
-    return particle_dots(name, centers[kept], radii[kept], tones[kept], alpha, (value[kept], warmth[kept]), style,
-                         view)
+    centers, owner, _ = sample_boundary_band(polygons, np.bincount(member, minlength=len(polygons)), along, across,
+                                             style.bleed * scale, 0.33)
+    return particle_dots("bleed", centers, radii, base[owner], BLEED_ALPHA,
+                         shading.variation_draws(seeds, particle_ids, SurfaceStream.BLEED_VARIATION), style, view)
 
 
 def kept_particles(radii, alpha: float, chances, style: SurfaceStyle):
@@ -562,8 +563,8 @@ def particle_dots(name: str, centers, radii, tones, alpha: float, variation, sty
     style.particle_alpha, none below style.smallest_dot px radius (when set); those
     wholly outside `view` (when given) left out.
 
-    Particles below style.speck px radius are specks, a pixel or two across, where the
-    eye sees coverage and value, not hue: painted at the full particle alpha (kept with
+    Particles below style.speck px radius are specks, a pixel or two across, whose
+    fine shades the eye cannot tell apart: painted at the full particle alpha (kept with
     odds `alpha`, so coverage × alpha stays) with a value and a warm/cool shift of one
     of two signs each, at the spread of the usual variation. So the specks of a surface,
     interior and bleed alike, share four colours per tone (a backend's cost is per

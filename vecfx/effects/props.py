@@ -66,7 +66,7 @@ EDGE_JITTER = 0.9          # brush px: wash edge wobble
 SCREEN_MARGIN = 0.25       # faces are clipped to the frame grown by this share of its size
 PIECE_DETAIL = 3.0         # px: pieces smaller on screen are thinned to this size (detail.thin)
 DOT_DETAIL = 0.5           # px: particles of smaller radius are thinned to it
-SPECK = 1.0                # px: particles of smaller radius are specks (brush.painterly.shown_dots)
+SPECK = 1.0                # px: particles of smaller radius are specks (brush.painterly.particle_dots)
 _SHAPE_COLORS = {shape: Color.parse(hex_color) for shape, hex_color in (
     ("box", "#d9c3a0"), ("roof", "#a8503c"), ("plane", "#b9b49a"), ("cylinder", "#8a6a4c"), ("cone", "#4f7a4a"),
     ("ellipsoid", "#eef0f4"))}
