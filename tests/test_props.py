@@ -127,15 +127,14 @@ def test_moving_camera_renders_without_nan_and_keeps_the_strokes(props_scene):
 
 def test_a_camera_move_reprojects_the_same_strokes(props_scene):
     # Face edges are cut into pieces in world space and every resampling count is pinned
-    # to them, so a pan changes where the strokes land, not how many there are (piece
-    # patches aside: those near a pixel are thinned by their size on screen).
+    # to them, so a pan changes where the strokes land, not how many there are.
     solids = [dict(BOX, rotation=30.0), {"shape": "roof", "base": [0, 1, 0], "size": [2.4, 1, 2.4], "rotation": 30}]
     camera = {"position": {"keys": [[0, [-1.5, 2.5, -9]], [7, [1.5, 2.0, -8]]]}, "look_at": [0, 0.5, 0]}
     s = props_scene(solids=solids, camera=camera, frame_size=(240, 180))
 
     def strokes(t):
         group = props_group(s.frame(t))
-        return {(solid.name, part.name): [len(p.vertices) for p in nodes(part, Path) if not p.name.startswith("piece")]
+        return {(solid.name, part.name): [len(p.vertices) for p in nodes(part, Path)]
                 for solid in group.children for part in solid.children if part.name in ("wash", "boundaries")}
     first = strokes(0)
     counts = {key: sum(value) for key, value in first.items()}

@@ -36,10 +36,9 @@ def street(camera=STILL, frames=6):
 
 
 def full_detail(monkeypatch):
-    """Every particle and piece drawn, at its own size (as before the level of detail)."""
+    """Every particle drawn, at its own size (as before the level of detail)."""
     monkeypatch.setattr(props, "DOT_DETAIL", None)
     monkeypatch.setattr(props, "SPECK", 0.0)
-    monkeypatch.setattr(props, "PIECE_DETAIL", 1e-9)
 
 
 def dot_count(frame) -> int:

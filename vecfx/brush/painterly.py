@@ -88,7 +88,6 @@ class SurfaceStream(IntEnum):
     RING_Y = 22
     PIECE_VALUE = 23     # a piece's glaze: value shift
     PIECE_WARMTH = 24    # and warm/cool shift
-    PIECE_DETAIL = 25    # whether a sub-pixel piece is drawn (detail.thin)
     PARTICLES = 31       # interior particles per piece (or polygon)
     PARTICLE_TRIANGLE = 32
     PARTICLE_U = 33      # where in its triangle

@@ -24,7 +24,7 @@ from ..brush import (
     still_until_boil,
 )
 from ..brush.boil import Boil, boil_key, boil_seeds, boil_table
-from ..brush.detail import in_view, thin
+from ..brush.detail import in_view
 from ..brush.keys import combine
 from ..brush.nodes import dots, paths_by_color
 from ..brush.painterly import SurfaceStream, kept_particles, particle_dots, patch_draws, patch_outlines
@@ -64,7 +64,6 @@ MAX_EDGE_PIECES = 6
 MAX_PIECES = 40            # subdivision pieces per face at most (a large wash, large strokes)
 EDGE_JITTER = 0.9          # brush px: wash edge wobble
 SCREEN_MARGIN = 0.25       # faces are clipped to the frame grown by this share of its size
-PIECE_DETAIL = 3.0         # px: pieces smaller on screen are thinned to this size (detail.thin)
 DOT_DETAIL = 0.5           # px: particles of smaller radius are thinned to it
 SPECK = 1.0                # px: particles of smaller radius are specks (brush.painterly.particle_dots)
 _SHAPE_COLORS = {shape: Color.parse(hex_color) for shape, hex_color in (
@@ -636,8 +635,9 @@ def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: f
     the visible surface with their piece identities, painted with painterly_surface's own
     piece brush after projection; particles sampled in the world triangles. No camera
     move changes which pieces and particles there are, only where they land (so their
-    draws are made once, `_marks`); the frame shows those that reach it, the sub-pixel
-    ones thinned to pixel size (detail.thin: the same coverage from fewer marks)."""
+    draws are made once, `_marks`); the frame shows the particles that reach it, the
+    sub-pixel ones thinned to pixel size (detail.thin: the same coverage from fewer
+    marks)."""
     style, p = SurfaceStyle(), paint.params
     if len(triangles) == 0:
         return [], dots("particles", np.zeros((0, 2)), np.zeros(0), np.zeros((0, 4)))
@@ -651,12 +651,8 @@ def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: f
     keep = (depth.min(axis=1) > NEAR) & in_view(screen.min(axis=1) + margin, screen.max(axis=1) + margin,
                                                  (paint.width + 2 * margin, paint.height + 2 * margin))
     pieces = np.flatnonzero(keep)
-    drawn, sizes = thin(size[pieces], marks.piece_chance[pieces], PIECE_DETAIL)
-    pieces = pieces[drawn]
-    centre = screen[pieces].mean(axis=1, keepdims=True)
-    grown = centre + (screen[pieces] - centre) * (sizes / size[pieces])[:, None, None]
-    patches = patch_outlines(grown, marks.jitter[pieces], None if marks.moved is None else marks.moved[pieces],
-                             style, sizes)
+    patches = patch_outlines(screen[pieces], marks.jitter[pieces], None if marks.moved is None else marks.moved[pieces],
+                             style, size[pieces])
     tone = tones[owner]
     patch_colors = shading.vary(tone[pieces], -marks.piece_value[pieces], marks.piece_warmth[pieces],
                                 style.piece_variance, value_levels=3)
@@ -676,7 +672,6 @@ class _Marks:
 
     piece_value: np.ndarray       # a piece's glaze value shift draw
     piece_warmth: np.ndarray
-    piece_chance: np.ndarray      # detail.thin's draw
     jitter: np.ndarray            # (T, 6, 2) patch_draws
     moved: np.ndarray | None
     member: np.ndarray            # (N,) the piece each particle lies in
@@ -712,7 +707,7 @@ def _cached_marks(triangle_bytes: bytes, owner_bytes: bytes, entropy: int, path:
                              speckle.uniform(particle_ids, SurfaceStream.PARTICLE_V))
     value, warmth = shading.variation_draws(speckle, particle_ids, SurfaceStream.PARTICLE_VARIATION)
     return _Marks(seeds.uniform(ids, SurfaceStream.PIECE_VALUE), seeds.rnd(ids, SurfaceStream.PIECE_WARMTH),
-                  seeds.uniform(ids, SurfaceStream.PIECE_DETAIL), *patch_draws(seeds, ids, boil, frame), member,
+                  *patch_draws(seeds, ids, boil, frame), member,
                   where, value, warmth, 1.0 + 0.4 * speckle.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE),
                   speckle.uniform(particle_ids, SurfaceStream.PARTICLE_DETAIL))
 
