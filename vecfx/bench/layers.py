@@ -107,8 +107,8 @@ class LayerClock:
         composition, its raster; the frame's own raster (its background on the surface);
         counts on the first frame showing each layer."""
         groups = frame.root.children
-        built = [self.built[group.name] for group in groups]
-        pieces = [(pieces["layer_group"][0], pieces["occluders"][0]) for pieces in built]
+        pieces = [(self.built[group.name]["layer_group"][0], self.built[group.name]["occluders"][0])
+                  for group in groups]
         # The composition is what the frame spent beyond its layers' drawings and solids,
         # shared out by the time each layer takes composed alone.
         composition = max(0.0, model_seconds - sum(draw + solids for draw, solids in pieces))
