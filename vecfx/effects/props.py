@@ -471,7 +471,9 @@ class _Plan:
     dabs: np.ndarray             # (F,) densified edges
 
 
-@functools.lru_cache(maxsize=64)
+# A storm-sized plan is ~3.6 MB: eight of them bound what a pipeline going through many
+# sets of solids keeps (64 could hold ~230 MB).
+@functools.lru_cache(maxsize=8)
 def _plan(solids: tuple[Item, ...], piece: float, pin: float) -> _Plan:
     points, flat, outlined, owners, two_sided, net = [], [], [], [], [], []
     faces: list[np.ndarray] = []
