@@ -9,12 +9,12 @@ import collections
 import glob
 import json
 import os
-import re
 import tracemalloc
 from xml.etree import ElementTree
 
 import cairocffi
 import numpy as np
+import path_data
 import pytest
 
 import vecfx
@@ -225,16 +225,12 @@ def svg_text(renderer_class: type, frame: Frame) -> str:
     return renderer_class(frame).document()
 
 
-_NUMBER = r"-?\d+(?:\.\d+)?"
-
-
 def circles_of(d: str) -> np.ndarray:
     """(x, y, r) of each circle in path data written as two arcs or as four Béziers."""
-    numbers = np.array(re.findall(_NUMBER, d), dtype=float)
-    if "A" in d:     # M x+r y A r r 0 1 1 x-r y A r r 0 1 1 x+r y Z
-        rows = numbers.reshape(-1, 16)
-        return np.stack([rows[:, 0] - rows[:, 2], rows[:, 1], rows[:, 2]], axis=-1)
-    knots = numbers.reshape(-1, 13, 2)[:, [0, 3, 6, 9]]      # M then four C segments' end points
+    if "a" in d:     # M x-r y a r r 0 1 1 2r 0 r r 0 1 1 -2r 0 z
+        return path_data.circles(d)
+    points, _ = path_data.absolute_points(d)
+    knots = points.reshape(-1, 14, 2)[:, [0, 3, 6, 9]]      # M, four C segments' end points (then Z)
     centers = knots.mean(axis=1)
     return np.concatenate([centers, np.abs(knots[:, 0, :1] - centers[:, :1])], axis=-1)
 
@@ -267,7 +263,7 @@ def test_svg_arc_circles_are_the_default_bezier_circles(label, frame):
     assert tags_and_keys(fast) == tags_and_keys(plain)
     circles = 0
     for (_, ours), (_, theirs) in zip(fast, plain):
-        if "A" in ours.get("d", ""):
+        if "a" in ours.get("d", ""):
             np.testing.assert_allclose(circles_of(ours.pop("d")), circles_of(theirs.pop("d")), atol=0.011,
                                        err_msg=label)
             circles += 1

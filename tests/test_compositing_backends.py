@@ -177,13 +177,16 @@ def test_json_round_trips_clips_depths_and_views():
     form = json.loads(data)
     assert form["view"] == [0, 0, WIDTH, HEIGHT] and form["background"] is None
     outer = form["root"]["children"][0]
-    assert outer["clip"]["type"] == "path" and outer["children"][0]["clip"]["codes"][0] == 0
+    assert outer["clip"]["type"] == "path" and outer["children"][0]["clip"]["codes"][0] == "0"
     assert [child.get("depth") for child in form["root"]["children"][1:]] == [[4.5, 12.25], 7.0, [3.0, 3.5, 9.0]]
     again = frame_from_json(data.decode())
     assert again.view == frame.view and again.root.find("pole").depth == 7.0
     np.testing.assert_array_equal(again.root.find("drops").depth, [3.0, 3.5, 9.0])
     assert json_bytes(again) == data
-    assert png_bytes(again) == png_bytes(frame)
+    # Points come back on the 0.01 px grid: edge pixels may change by a level or two
+    # (premultiplied: the colour of a nearly transparent pixel means little).
+    premultiplied = [image[..., :3] * image[..., 3:] / 255 for image in (pixels(again), pixels(frame))]
+    assert np.abs(premultiplied[0] - premultiplied[1]).max() <= 3
 
 
 def test_json_writes_no_new_fields_for_frames_without_them():

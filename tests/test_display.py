@@ -39,14 +39,15 @@ def sample_frame() -> Frame:
     )), Color.parse("#0b1a2b"), 12, 0.5)
 
 
-def test_json_round_trip_is_exact():
+def test_json_round_trip_keeps_points_to_the_precision():
     frame = sample_frame()
     data = json.loads(json_bytes(frame))
-    assert data["vecfx"] == 1 and data["frame"] == 12 and data["background"] == "#0b1a2bff"
+    assert data["vecfx"] == 2 and data["precision"] == 0.01 and data["frame"] == 12
+    assert data["background"] == "#0b1a2bff"
     again = frame_from_json(data)
     assert json_bytes(again) == json_bytes(frame)
     path = again.root.find("layer/curves")
-    np.testing.assert_array_equal(path.vertices, frame.root.find("layer/curves").vertices)
+    np.testing.assert_allclose(path.vertices, frame.root.find("layer/curves").vertices, rtol=0, atol=0.005 + 1e-12)
 
 
 def test_json_schema_matches_the_contract():
@@ -55,7 +56,8 @@ def test_json_schema_matches_the_contract():
     assert layer["type"] == "group" and layer["transform"] == [1, 0, 0, 1, 5, 6]
     path = layer["children"][0]
     assert path["fill"]["type"] == "linear" and path["stroke"]["dash"] == [4.0, 2.0]
-    assert set(path["codes"]) <= {MOVE, CUBIC, CLOSE}
+    assert set(path["codes"]) <= {str(MOVE), str(CUBIC), str(CLOSE)}
+    assert len(path["vertices"]) == 2 * len(path["codes"]) and all(type(v) is int for v in path["vertices"])
     assert layer["children"][2]["fill"] == ["#ff0000ff", "#00ff0080"]
     assert layer["children"][1]["stroke"]["paint"]["type"] == "radial"
 

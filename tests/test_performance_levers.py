@@ -4,10 +4,10 @@ memory (every effect's SVG is checked for SVG 1.1 in test_contract)."""
 from __future__ import annotations
 
 import io
-import re
 import subprocess
 
 import numpy as np
+import path_data
 import pytest
 
 from vecfx.bench import peak_memory
@@ -174,21 +174,20 @@ def test_pdf_pen_width_classes_keep_every_dot_within_its_tolerance():
     assert len(np.unique(classes[(widths >= 4.0) & (widths < 8.0)])) < 80
 
 
-def _numbers(text):
-    return np.array(re.findall(r"-?\d+\.\d+", text), dtype=float)
-
-
-@pytest.mark.parametrize("scale", [0.01, 1.0, 500.0, 20000.0, 3e7])
+@pytest.mark.parametrize("scale", [0.01, 1.0, 500.0, 20000.0, 3e7, 3e12])
 def test_vectorised_path_data_matches_python_formatting(scale):
-    """The character-matrix formatter writes what '%.2f' writes (to the last digit, up to
-    float rounding of ties), and falls back to Python formatting past its range."""
+    """The character-matrix formatter's compact relative path data reaches the points
+    '%.2f' writes absolutely (to the last digit, up to float rounding of ties), the same
+    commands; past its range (±10^12 px) Python's formatting writes the path."""
     rng = np.random.default_rng(int(scale * 100) % 1000)
     vertices, codes = join_subpaths([cubic_subpaths((rng.random((4, 3, 4, 2)) - 0.5) * scale, True),
                                      polyline((rng.random((5, 2)) - 0.5) * scale)])
-    fast, slow = svg_backend.path_d(vertices, codes), svg_backend._path_d_python(vertices, codes)
-    assert re.sub(r"-?\d+\.\d+", "#", fast) == re.sub(r"-?\d+\.\d+", "#", slow).replace("-#", "#")
-    assert np.abs(_numbers(fast) - _numbers(slow)).max() <= 0.01 + 1e-9
+    fast, slow = svg_backend.path_d(vertices, codes), svg_backend._path_d_python(vertices, codes, 2)
+    (fast_points, fast_letters), (slow_points, slow_letters) = map(path_data.absolute_points, (fast, slow))
+    assert fast_letters == slow_letters
+    assert np.abs(fast_points - slow_points).max() <= 0.01 * (1 + 1e-9) + abs(scale) * 1e-15
+    assert (fast == slow) == (scale > 1e12)
     centers, radii = (rng.random((30, 2)) - 0.5) * scale, rng.random(30) * scale
-    expected = "".join(f"M{x + r:.2f} {y:.2f}A{r:.2f} {r:.2f} 0 1 1 {x - r:.2f} {y:.2f}"
-                       f"A{r:.2f} {r:.2f} 0 1 1 {x + r:.2f} {y:.2f}Z" for (x, y), r in zip(centers, radii))
-    assert np.abs(_numbers(svg_backend.circles_d(centers, radii)) - _numbers(expected)).max() <= 0.01 + 1e-9
+    expected = np.concatenate([centers, radii[:, None]], axis=1)
+    tolerance = 0.01 * (1 + 1e-9) + abs(scale) * 1e-15
+    assert np.abs(path_data.circles(svg_backend.circles_d(centers, radii)) - expected).max() <= tolerance

@@ -62,7 +62,7 @@ def test_svg_keeps_layers_ids_and_opacity():
     assert "layer-curves" in ids
     curves = root.find(".//svg:path[@id='layer-curves']", namespace)
     assert curves.get("stroke") == "#123456" and curves.get("stroke-dasharray") == "4 2"
-    assert "C" in curves.get("d") and root.get("viewBox") == "0,0,64,48"
+    assert "c" in curves.get("d") and root.get("viewBox") == "0,0,64,48"
 
 
 @pytest.mark.slow
@@ -136,7 +136,7 @@ def test_svg_text_writer_escapes_names_and_formats_every_path():
     vertices, codes = polyline(np.array([[0.0, 0], [10, 5], [3, 9]]), closed=True)
     name = 'a&b "<q>"'
     layer = Group(name, (Path("p<1>", vertices, codes, Color(1, 0, 0)),
-                         Path("huge", vertices * 1e9, codes, Color(0, 0, 0)), Group("empty", ())))
+                         Path("huge", vertices * 1e12, codes, Color(0, 0, 0)), Group("empty", ())))
     root = Group("root", (layer,), transform=(1, 0, 0, 1, 5, 5), opacity=0.5)
     text = render.svg_bytes(Frame(20, 20, root, Color(1, 1, 1))).decode()
     tree = ElementTree.fromstring(text)
@@ -146,8 +146,9 @@ def test_svg_text_writer_escapes_names_and_formats_every_path():
     (group,) = wrapper.findall("svg:g", namespace)
     assert group.get("id") == "a-b-q-" and group.get("{http://www.inkscape.org/namespaces/inkscape}label") == name
     paths = {path.get("id"): path.get("d") for path in group.iter("{http://www.w3.org/2000/svg}path")}
-    assert paths == {"a-b-q--p-1-": "M0.00 0.00L10.00 5.00L3.00 9.00Z",
-                     "a-b-q--huge": "M0.00 0.00L10000000000.00 5000000000.00L3000000000.00 9000000000.00Z"}
+    assert paths == {"a-b-q--p-1-": "M0 0l10 5-7 4z",
+                     "a-b-q--huge": "M0.00 0.00L10000000000000.00 5000000000000.00L3000000000000.00 "
+                                    "9000000000000.00Z"}
 
 
 def test_svg_text_writer_gives_svgwrites_bytes():

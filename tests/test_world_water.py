@@ -1,6 +1,7 @@
 """World-space water (docs/models.md, camera and world space): skeletons built in 3D, projected, skinned in 2D."""
 
 import json
+import re
 import warnings
 
 import numpy as np
@@ -60,7 +61,7 @@ def test_each_effect_renders_under_a_moving_camera(effect, params):
     for t in (0, 11, 23):
         text = json.dumps(frame_to_json(scene.frame(t)))
         assert "NaN" not in text and "Infinity" not in text
-        assert '"vertices": [[' in text or '"centers": [[' in text, (effect, t)
+        assert re.search(r'"(?:vertices|centers)": \[-?\d', text), (effect, t)
 
 
 def test_jet_aimed_at_the_camera_warns_and_renders():
@@ -69,7 +70,7 @@ def test_jet_aimed_at_the_camera_warns_and_renders():
     with pytest.warns(UserWarning, match="straight at the camera"):
         frame = scene.frame(5)
     text = json.dumps(frame_to_json(frame))
-    assert "NaN" not in text and "Infinity" not in text and '"vertices": [[' in text
+    assert "NaN" not in text and "Infinity" not in text and re.search(r'"vertices": \[-?\d', text)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         world_scene("jet").frame(5)

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 MOVE, LINE, CUBIC, CLOSE = 0, 1, 2, 3
-JSON_VERSION = 1
+JSON_VERSION = 2
+JSON_VERSIONS = (1, 2)         # what frame_from_json reads
 
 
 class ColorError(ValueError):
@@ -355,39 +356,75 @@ def color_keys(rgba) -> np.ndarray:
     return ((quantised[:, 0] * 256 + quantised[:, 1]) * 256 + quantised[:, 2]) * 256 + quantised[:, 3]
 
 
-def _node_from_json(data: dict):
+class _Grid:
+    """How a document of a version writes points and radii: version 1 as numbers of
+    pixels ([[x, y], ...]), version 2 as whole numbers of the precision's grid, points
+    delta-encoded in one flat list (vecfx.render.json_backend)."""
+
+    def __init__(self, version: int, precision=None):
+        self.version = version
+        if version > 1 and not (isinstance(precision, (int, float)) and not isinstance(precision, bool)
+                                and 0 < precision < float("inf")):
+            raise ValueError(f"a vecfx {version} display list needs a positive 'precision', got {precision!r}")
+        self.precision = precision
+        # Steps per pixel, when whole: dividing by them gives the float nearest the decimal
+        # (29 / 100 is 0.29, 29 * 0.01 is 0.29000000000000004).
+        steps = round(1.0 / precision) if version > 1 else 0
+        self.steps = steps if steps and abs(steps * precision - 1.0) < 1e-9 else 0
+
+    def pixels(self, units: np.ndarray) -> np.ndarray:
+        return units / self.steps if self.steps else units * float(self.precision)
+
+    def points(self, values) -> np.ndarray:
+        if self.version == 1:
+            return np.array(values, dtype=np.float64).reshape(-1, 2)
+        return self.pixels(np.cumsum(np.array(values, dtype=np.int64).reshape(-1, 2), axis=0))
+
+    def lengths(self, values) -> np.ndarray:
+        if self.version == 1:
+            return np.array(values, dtype=np.float64)
+        return self.pixels(np.array(values, dtype=np.int64))
+
+    def codes(self, values) -> np.ndarray:
+        if self.version == 1:
+            return np.array(values, dtype=np.uint8)
+        return np.frombuffer(values.encode("ascii"), dtype=np.uint8) - ord("0")
+
+
+def _node_from_json(data: dict, grid: _Grid):
     kind = data["type"]
     if kind == "group":
         transform, clip = data.get("transform"), data.get("clip")
-        return Group(data["name"], tuple(_node_from_json(c) for c in data["children"]),
+        return Group(data["name"], tuple(_node_from_json(c, grid) for c in data["children"]),
                      None if transform is None else tuple(transform), data.get("opacity", 1.0),
-                     None if clip is None else _node_from_json(clip))
+                     None if clip is None else _node_from_json(clip, grid))
     if kind == "path":
         stroke = data.get("stroke")
         if stroke is not None:
             dash = stroke.get("dash")
             stroke = Stroke(_paint_from_json(stroke["paint"]), stroke["width"], stroke["cap"],
                             stroke["join"], None if dash is None else tuple(dash))
-        return Path(data["name"], np.array(data["vertices"], dtype=np.float64).reshape(-1, 2),
-                    data["codes"], _paint_from_json(data.get("fill")), stroke, data.get("depth"))
+        return Path(data["name"], grid.points(data["vertices"]), grid.codes(data["codes"]),
+                    _paint_from_json(data.get("fill")), stroke, data.get("depth"))
     if kind == "dots":
         fill = data["fill"]
         if isinstance(fill, list):
             fill = np.array([Color.parse(c).rgba for c in fill]).reshape(-1, 4)
         else:
             fill = _paint_from_json(fill)
-        return Dots(data["name"], np.array(data["centers"], dtype=np.float64).reshape(-1, 2),
-                    np.array(data["radii"], dtype=np.float64), fill, data.get("depth"))
+        return Dots(data["name"], grid.points(data["centers"]), grid.lengths(data["radii"]), fill, data.get("depth"))
     raise ValueError(f"unknown node type {kind!r}")
 
 
 def frame_from_json(data: dict | str) -> Frame:
     if isinstance(data, str):
         data = json.loads(data)
-    if data.get("vecfx") != JSON_VERSION:
-        raise ValueError(f"not a vecfx {JSON_VERSION} display list")
+    version = data.get("vecfx")
+    if version not in JSON_VERSIONS or isinstance(version, bool):
+        raise ValueError(f"not a vecfx display list of version {' or '.join(map(str, JSON_VERSIONS))}")
     background, view = data.get("background"), data.get("view")
-    return Frame(int(data["width"]), int(data["height"]), _node_from_json(data["root"]),
+    grid = _Grid(version, data.get("precision"))
+    return Frame(int(data["width"]), int(data["height"]), _node_from_json(data["root"], grid),
                  None if background is None else Color.parse(background),
                  int(data.get("frame", 0)), float(data.get("time", 0.0)),
                  None if view is None else (float(view[0]), float(view[1]), float(view[2]), float(view[3])))

@@ -56,185 +56,140 @@ from ..display import (
     segment_starts,
 )
 from .base import Renderer
+from .number_text import PRECISION, SPACE, decimals_of, formattable, grid_units, item_texts, literal, numbers, rows_text
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
-# Path data is formatted for a whole frame at once as a numpy character matrix (one row
-# per vertex or circle), leading zeros masked out: ~20x faster than Python's float
-# formatting. Each row is built from 4-byte words taken from tables (a number is three:
-# sign and three high digits, four low digits, '.' two decimals and the separator after
-# it), so a row costs a few table lookups rather than one numpy call per character.
-_INT_DIGITS = 7
-_LIMIT = 10 ** (_INT_DIGITS + 2)  # beyond ±9,999,999.99 px: Python formatting instead
-_TENS = 10 ** np.arange(1, _INT_DIGITS, dtype=np.int64)
-_HIDDEN_STYLE = 2 * _INT_DIGITS  # the mask row of a number that is not written
 
 
-def _words(texts: list[str]) -> np.ndarray:
-    """Four-character ASCII strings as native uint32 words (the byte order cancels out:
-    rows are viewed back as bytes in the same order)."""
-    return np.frombuffer("".join(texts).encode("ascii"), dtype=np.uint8).reshape(-1, 4).copy().view(np.uint32).ravel()
+# --- path data --------------------------------------------------------------------------
+# Written compactly at the frame's precision (number_text): each subpath starts with an
+# absolute M (so readers that add up relative numbers in single precision start afresh),
+# then relative l/c/z; a letter only where the command changes (repeated commands are
+# implicit, as SVG allows). A cubic's three points are relative to the segment's start.
+# Relative numbers are differences of points already rounded to the grid, so they add up
+# to exactly the points written absolutely: rounding errors do not accumulate.
+
+def _python_template(decimals: int) -> dict[int, str]:
+    number = f"%.{decimals}f"
+    return {MOVE: f"M{number} {number}", LINE: f"L{number} {number}", CLOSE: "Z", CUBIC: f"C{number} {number}",
+            -1: f" {number} {number}"}
 
 
-_HIGH_WORDS = _words([f"{sign}{n:03d}" for sign in "+-" for n in range(1000)])
-_LOW_WORDS = _words([f"{n:04d}" for n in range(10000)])
-_FRACTION_WORDS: dict[str, np.ndarray] = {}
-
-
-def _fraction_words(separator: str) -> np.ndarray:
-    if separator not in _FRACTION_WORDS:
-        _FRACTION_WORDS[separator] = _words([f".{n:02d}{separator or ' '}" for n in range(100)])
-    return _FRACTION_WORDS[separator]
-
-
-def _number_masks(separator: bool) -> np.ndarray:
-    """Which of a number's 12 bytes are shown, as three words of 0/1 bytes, by style =
-    digits - 1 + 7 * negative; the last style hides all."""
-    masks = np.zeros((_HIDDEN_STYLE + 1, 12), dtype=np.uint8)
-    for negative in (0, 1):
-        for digits in range(1, _INT_DIGITS + 1):
-            row = masks[digits - 1 + _INT_DIGITS * negative]
-            row[0] = negative
-            row[1 + _INT_DIGITS - digits:11] = 1
-            row[11] = separator
-    return masks.view(np.uint32)
-
-
-_NUMBER_MASKS = {False: _number_masks(False), True: _number_masks(True)}
-
-
-def _number(values: np.ndarray, separator: str = "", keep: np.ndarray | None = None):
-    """(words, shown) of `values` written like '%.2f' (no '-0.00'), then `separator`."""
-    hundredths = np.rint(values * 100.0).astype(np.int64)
-    negative = hundredths < 0
-    whole, fraction = np.divmod(np.abs(hundredths), 100)
-    high, low = np.divmod(whole, 10000)
-    words = np.empty((len(values), 3), dtype=np.uint32)
-    words[:, 0] = _HIGH_WORDS[high + 1000 * negative]
-    words[:, 1] = _LOW_WORDS[low]
-    words[:, 2] = _fraction_words(separator)[fraction]
-    style = np.searchsorted(_TENS, whole, side="right") + _INT_DIGITS * negative
-    if keep is not None:
-        style[~keep] = _HIDDEN_STYLE
-    return words, _NUMBER_MASKS[bool(separator)][style]
-
-
-def _literal(text: str):
-    """(words, shown) of a fixed text, padded to whole words."""
-    padded = text + " " * (-len(text) % 4)
-    return _words([padded]), (np.arange(len(padded)) < len(text)).astype(np.uint8).view(np.uint32)
-
-
-def _rows(count: int, blocks) -> tuple[np.ndarray, np.ndarray]:
-    """(chars, shown) of `count` rows made of (words, shown words) blocks, side by side."""
-    words = np.concatenate([np.broadcast_to(block[0], (count, block[0].shape[-1])) for block in blocks], axis=1)
-    shown = np.concatenate([np.broadcast_to(block[1], (count, block[1].shape[-1])) for block in blocks], axis=1)
-    return words.view(np.uint8), shown.view(np.bool_)
-
-
-def _row_lengths(shown: np.ndarray) -> np.ndarray:
-    """Shown characters per row, summed four at a time: each uint32 word of the 0/1 mask
-    bytes adds into four byte lanes that cannot carry (rows are far under 255 words)."""
-    total = shown.view(np.uint32).sum(axis=1, dtype=np.uint32)
-    return (total & 0xFF) + ((total >> 8) & 0xFF) + ((total >> 16) & 0xFF) + (total >> 24)
-
-
-def _formattable(values: np.ndarray) -> bool:
-    return bool(np.all(np.isfinite(values)) and np.all(np.abs(values) * 100.0 < _LIMIT - 1))
-
-
-_TEMPLATES = {MOVE: "M%.2f %.2f", LINE: "L%.2f %.2f", CLOSE: "Z"}
-
-
-def _path_d_python(vertices: np.ndarray, codes: np.ndarray) -> str:
+def _path_d_python(vertices: np.ndarray, codes: np.ndarray, decimals: int) -> str:
+    """Absolute path data by Python's formatting, for the numbers the tables cannot hold
+    (beyond ±10^12 px, or not finite)."""
+    templates = _python_template(decimals)
     is_cubic = codes == CUBIC
     cubic_first = segment_starts(codes)
     pieces = np.empty(len(codes), dtype=object)
-    pieces[:] = ""
     for code in (MOVE, LINE, CLOSE):
-        pieces[codes == code] = _TEMPLATES[code]
-    pieces[cubic_first] = "C%.2f %.2f"
-    pieces[is_cubic & ~cubic_first] = " %.2f %.2f"
+        pieces[codes == code] = templates[code]
+    pieces[cubic_first] = templates[CUBIC]
+    pieces[is_cubic & ~cubic_first] = templates[-1]
     values = vertices[codes != CLOSE].ravel()
     return "".join(pieces.tolist()) % tuple(values.tolist())
 
 
-# Command letters by code (MOVE, LINE, CUBIC, CLOSE), then the space that continues a cubic segment.
-_PREFIX_WORDS = _words(["M   ", "L   ", "C   ", "Z   ", "    "])
-_PREFIX_SHOWN = _literal("M")[1]
-_CONTINUED = len(_PREFIX_WORDS) - 1
+_LETTERS = np.frombuffer(b"Mlcz", dtype=np.uint8)
 
 
-def _path_rows(vertices: np.ndarray, codes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(chars, shown) of path data, one row per code: its command letter (a space where a
-    cubic segment continues) and its point, if it has one."""
-    prefix = codes.astype(np.intp)
-    prefix[(codes == CUBIC) & ~segment_starts(codes)] = _CONTINUED
-    has_point = codes != CLOSE
-    return _rows(len(codes), [(_PREFIX_WORDS[prefix][:, None], _PREFIX_SHOWN),
-                              _number(vertices[:, 0], " ", has_point), _number(vertices[:, 1], "", has_point)])
+def _path_rows(vertices: np.ndarray, codes: np.ndarray, item_starts: np.ndarray, decimals: int):
+    """The rows of path data, one per code: its command letter where one is needed (or a
+    space) and its point, relative to the current point (the segment's start for a cubic's
+    points), absolute for M. `item_starts`: where each path begins."""
+    units = grid_units(vertices, decimals)
+    index = np.arange(len(codes))
+    moving, closing, cubic = codes == MOVE, codes == CLOSE, codes == CUBIC
+    starting = moving.copy()                # where a subpath or a path starts
+    starting[item_starts] = True
+    subpath_start = np.maximum.accumulate(np.where(starting, index, 0))
+    current = units.copy()                  # the current point after each code
+    current[closing] = units[subpath_start[closing]]
+    # Cubic codes come in threes within each subpath: a cubic point's place in its segment.
+    before = np.cumsum(cubic) - cubic
+    place = np.where(cubic, (before - before[subpath_start]) % 3, 0)
+    delta = units - current[np.maximum(index - 1 - place, 0)]
+    delta[starting] = units[starting]
+    letter = starting | closing | (codes != np.roll(codes, 1))
+    prefix = np.where(letter, _LETTERS[np.minimum(codes, CLOSE)], SPACE)
+    # One row per number: x behind the letter or a space, y behind a space; Z's show only the letter.
+    separators = np.stack([prefix, np.where(closing, 0, SPACE)], axis=1).ravel()
+    text, lengths = rows_text(2 * len(codes), [numbers(delta.ravel(), decimals, separators, np.repeat(~closing, 2))])
+    return text, lengths.reshape(-1, 2).sum(axis=1)
 
 
-def path_d(vertices: np.ndarray, codes: np.ndarray) -> str:
-    """SVG path data for vertices/codes, formatted in one pass."""
-    return batched_path_d([(vertices, codes)])[0]
+def path_d(vertices: np.ndarray, codes: np.ndarray, precision: float = PRECISION) -> str:
+    """SVG path data for vertices/codes at `precision` (pixels), formatted in one pass."""
+    return batched_path_d([(vertices, codes)], precision)[0]
 
 
-def batched_path_d(paths: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
+def batched_path_d(paths: list[tuple[np.ndarray, np.ndarray]], precision: float = PRECISION) -> list[str]:
     """Path data for many paths, formatted in one numpy pass over all their vertices and
     sliced per path: formatting each small path alone costs ~40 numpy calls, which made up
     most of a frame's SVG time for hundreds of brush pieces, puffs or flames."""
-    return _batched([(vertices, np.asarray(codes)) for vertices, codes in paths], lambda v, c: v,
-                    _path_rows, _path_d_python)
+    paths = [(vertices, np.asarray(codes)) for vertices, codes in paths]
+    return _batched(paths, decimals_of(precision), lambda vertices, codes: vertices, _path_rows_of, _path_d_python)
 
 
-def _circles_python(centers: np.ndarray, radii: np.ndarray) -> str:
+def _path_rows_of(paths: list, decimals: int):
+    starts = np.cumsum([0] + [len(codes) for _, codes in paths[:-1]])
+    return _path_rows(np.concatenate([v for v, _ in paths]), np.concatenate([c for _, c in paths]), starts, decimals)
+
+
+def _circles_python(centers: np.ndarray, radii: np.ndarray, decimals: int) -> str:
     x, y, r = centers[:, 0], centers[:, 1], radii
     values = np.stack([x + r, y, r, r, x - r, y, r, r, x + r, y], axis=-1)
-    template = "M%.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fA%.2f %.2f 0 1 1 %.2f %.2fZ" * len(centers)
+    number = f"%.{decimals}f"
+    template = (f"M{number} {number}A{number} {number} 0 1 1 {number} {number}"
+                f"A{number} {number} 0 1 1 {number} {number}Z") * len(centers)
     return template % tuple(values.ravel().tolist())
 
 
-def _circle_rows(centers: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    x, y, r = centers[:, 0], centers[:, 1], radii
-    right, left = _number(x + r, " "), _number(x - r, " ")
-    y_arc, y_end, radius = _number(y, "A"), _number(y, "Z"), _number(r, " ")
-    arc = _literal("0 1 1 ")
-    return _rows(len(centers), [_literal("M"), right, y_arc, radius, radius, arc, left, y_arc, radius, radius, arc,
-                                right, y_end])
+_ARC_FLAGS, _ARC_END, _CIRCLE_END = literal(" 0 1 1"), literal(" 0"), literal(" 0z")
 
 
-def circles_d(centers: np.ndarray, radii: np.ndarray) -> str:
+def _circle_rows(circles: list, decimals: int):
+    """One row per circle: from its leftmost point, two relative half-circle arcs
+    (`M x y a r r 0 1 1 2r 0 r r 0 1 1 -2r 0z`), the radius rounded to the grid once, so
+    that the arcs end where they began."""
+    centers = np.concatenate([c for c, _ in circles])
+    radius = grid_units(np.concatenate([r for _, r in circles]), decimals)
+    x, y = grid_units(centers[:, 0], decimals) - radius, grid_units(centers[:, 1], decimals)
+    radius_block, diameter, back = (numbers(value, decimals, SPACE) for value in (radius, 2 * radius, -2 * radius))
+    return rows_text(len(centers), [numbers(x, decimals, ord("M")), numbers(y, decimals, SPACE),
+                                    numbers(radius, decimals, ord("a")), radius_block, _ARC_FLAGS, diameter, _ARC_END,
+                                    radius_block, radius_block, _ARC_FLAGS, back, _CIRCLE_END])
+
+
+def circles_d(centers: np.ndarray, radii: np.ndarray, precision: float = PRECISION) -> str:
     """Path data for many circles: two half-circle arcs each."""
-    return batched_circles_d([(centers, radii)])[0]
+    return batched_circles_d([(centers, radii)], precision)[0]
 
 
-def batched_circles_d(batches: list[tuple[np.ndarray, np.ndarray]]) -> list[str]:
+def batched_circles_d(batches: list[tuple[np.ndarray, np.ndarray]], precision: float = PRECISION) -> list[str]:
     """Path data for many batches of circles (one per dot color), formatted in one pass."""
-    return _batched(batches, lambda c, r: np.concatenate([c[:, 0] + r, c[:, 0] - r, c[:, 1], r]),
-                    _circle_rows, _circles_python)
+    return _batched(batches, decimals_of(precision),
+                    lambda centers, radii: np.concatenate([centers[:, 0] + radii, centers[:, 0] - radii, centers[:, 1],
+                                                           radii]), _circle_rows, _circles_python)
 
 
-def _batched(items: list, numbers, rows, python) -> list[str]:
+def _batched(items: list, decimals: int, numbers_of, rows, python) -> list[str]:
     """Format every item's rows (path codes, circles) in one numpy pass and slice the text
     per item; items with huge or non-finite numbers take Python's formatting alone."""
     results = [""] * len(items)
     chosen = [k for k, item in enumerate(items) if len(item[1])]
     if not chosen:
         return results
-    formattable = _formattable(np.concatenate([numbers(*items[k]) for k in chosen]))
-    if not formattable:
-        fast = [k for k in chosen if _formattable(numbers(*items[k]))]
+    if not formattable(np.concatenate([numbers_of(*items[k]) for k in chosen])):
+        fast = [k for k in chosen if formattable(numbers_of(*items[k]))]
         for k in set(chosen) - set(fast):
-            results[k] = python(*items[k])
+            results[k] = python(*items[k], decimals)
         chosen = fast
         if not chosen:
             return results
-    chars, shown = rows(*(np.concatenate([items[k][part] for k in chosen]) for part in (0, 1)))
-    text = chars[shown].tobytes().decode("ascii")
-    row_ends = np.cumsum(_row_lengths(shown))
-    ends = row_ends[np.cumsum([len(items[k][1]) for k in chosen]) - 1].tolist()
-    for k, begin, end in zip(chosen, [0] + ends[:-1], ends):
-        results[k] = text[begin:end]
+    text, lengths = rows([items[k] for k in chosen], decimals)
+    for k, item_text in zip(chosen, item_texts(text, lengths, [len(items[k][1]) for k in chosen])):
+        results[k] = item_text
     return results
 
 
@@ -316,8 +271,9 @@ class SvgRenderer(Renderer):
     path data; the slots are filled by one formatting pass per kind (`batched_path_d`,
     `batched_circles_d`) for the whole frame."""
 
-    def __init__(self, frame: Frame):
+    def __init__(self, frame: Frame, precision: float = PRECISION):
         self.frame = frame
+        self.precision = precision
         self.drawing = svgwrite.Drawing(size=(frame.width, frame.height), profile="full", debug=False)
         self.drawing.viewbox(*self.view())
         self.drawing.attribs["xmlns:inkscape"] = INKSCAPE_NS
@@ -466,9 +422,10 @@ class SvgRenderer(Renderer):
         """The layer tree's text: drawn with slots, then the path data of every path (and
         clip) and every dots element formatted in one numpy pass each for the whole frame."""
         self.draw(self.frame.root)
-        path_data = batched_path_d(self.paths + self.clips)
+        path_data = batched_path_d(self.paths + self.clips, self.precision)
         self.clip_data = path_data[len(self.paths):]
-        data = {_PATH_SLOT: iter(path_data[:len(self.paths)]), _CIRCLES_SLOT: iter(batched_circles_d(self.circles))}
+        data = {_PATH_SLOT: iter(path_data[:len(self.paths)]),
+                _CIRCLES_SLOT: iter(batched_circles_d(self.circles, self.precision))}
         return "".join(part if isinstance(part, str) else next(data[part]) for part in self.parts)
 
     def background(self):
@@ -495,9 +452,12 @@ class SvgRenderer(Renderer):
         return shell.replace(f'<g id="{_PLACEHOLDER_ID}" />', layers, 1)
 
 
-def svg_text(frame: Frame) -> str:
-    return '<?xml version="1.0" encoding="utf-8" ?>\n' + SvgRenderer(frame).document() + "\n"
+def svg_text(frame: Frame, precision: float = PRECISION) -> str:
+    """The SVG document, coordinates written on a grid of `precision` pixels (one of
+    number_text.PRECISIONS; ValueError otherwise)."""
+    decimals_of(precision)
+    return '<?xml version="1.0" encoding="utf-8" ?>\n' + SvgRenderer(frame, precision).document() + "\n"
 
 
-def svg_bytes(frame: Frame) -> bytes:
-    return svg_text(frame).encode("utf-8")
+def svg_bytes(frame: Frame, precision: float = PRECISION) -> bytes:
+    return svg_text(frame, precision).encode("utf-8")
