@@ -13,7 +13,7 @@ from tqdm import tqdm
 
 from .. import effects as effect_registry
 from ..params import MAX_PIXELS, MAX_SIDE, ParamError
-from ..render import FORMATS
+from ..render import FORMATS, PRECISION, PRECISIONS, decimals_of
 from ..scene import FITS, Scene, load, scene_from_dict
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
@@ -113,6 +113,22 @@ def check_workers(workers: int) -> None:
     # Each worker is a process holding a scene and a frame: thousands would exhaust the machine.
     if not 1 <= workers <= MAX_WORKERS:
         raise UsageError(f"--workers must lie in [1, {MAX_WORKERS}], got {workers}")
+
+
+def add_precision(parser) -> None:
+    """--precision, for the commands that write SVG or JSON frames."""
+    parser.add_argument("--precision", type=float, default=PRECISION, metavar="PX",
+                        help="grid in frame pixels that SVG path data and JSON points are written on: "
+                        f"{', '.join(f'{p:g}' for p in PRECISIONS)} (default {PRECISION:g}: finer than the eye "
+                        "tells apart; coarser gives smaller files)")
+
+
+def check_precision(precision: float) -> float:
+    try:
+        decimals_of(precision, "--precision")
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    return precision
 
 
 def check_out(path: str, suffixes: tuple[str, ...]) -> str:

@@ -5,13 +5,15 @@ from __future__ import annotations
 import os
 
 from ..output.frames import plan_frames, write_frames
-from ..render import FORMATS
+from ..render import FORMATS, PRECISION
 from ..render.cairo_backend import DPI_RANGE
 from ..scene import Scene
 from .common import (
     EXIT_OK,
     UsageError,
+    add_precision,
     add_scene_source,
+    check_precision,
     check_workers,
     parse_formats,
     parse_frames,
@@ -48,6 +50,7 @@ def add_arguments(parser) -> None:
                         "files at the same speed, 0 stores uncompressed: larger, barely faster)")
     parser.add_argument("--dpi", type=float, help="PDF pages at this many pixels per inch, a physical size "
                         f"(from {DPI_RANGE[0]:g} to {DPI_RANGE[1]:g}; default 1 pt per pixel)")
+    add_precision(parser)
 
 
 def run(args) -> int:
@@ -58,24 +61,25 @@ def run(args) -> int:
         raise UsageError(f"--png-compression must be 0-9, got {args.png_compression}")
     if args.dpi is not None and not DPI_RANGE[0] <= args.dpi <= DPI_RANGE[1]:     # NaN fails too
         raise UsageError(f"--dpi must lie in [{DPI_RANGE[0]:g}, {DPI_RANGE[1]:g}] pixels per inch, got {args.dpi:g}")
+    check_precision(args.precision)
     shard = parse_shard(args.shard)
     scene = scene_from_args(args)
     frames = parse_frames(args.frames, scene.frames)
     return render_sequence(scene, args.out, parse_formats(args.format), frames, args.workers, args.resume,
                            args.name, args.quiet, shard, args.scheduler, args.png_compression, args.start_number,
-                           args.passes, args.dpi)
+                           args.passes, args.dpi, args.precision)
 
 
 def render_sequence(scene: Scene, out: str, formats, frames: range | None, workers: int, resume: bool,
                     pattern: str, quiet: bool, shard: tuple[int, int] | None = None, scheduler: str | None = None,
                     png_compression: int = 6, start_number: int = 0, passes: bool = False,
-                    dpi: float | None = None) -> int:
+                    dpi: float | None = None, precision: float = PRECISION) -> int:
     """Render the frames with a progress bar and a summary line (unless quiet). The plan is
     checked before the bar starts, so a refused name or scheduler prints only its error."""
     plan = plan_frames(scene, formats, frames, pattern, shard, scheduler, start_number, passes)
     written = skipped = 0
     with progress_bar(len(plan.frames), quiet) as progress:
-        for result in write_frames(scene, out, plan, workers, resume, png_compression, dpi):
+        for result in write_frames(scene, out, plan, workers, resume, png_compression, dpi, precision):
             skipped += result.skipped
             written += not result.skipped
             if skipped:

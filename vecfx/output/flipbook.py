@@ -21,6 +21,7 @@ import os
 import re
 
 from ..files import write_file
+from ..render import PRECISION
 from .frames import DEFAULT_PATTERN, frame_paths, render_frames
 from .timecode import timecode
 from .video import is_transparent
@@ -173,9 +174,11 @@ def page_html(scene, frames: range, files: list[str]) -> str:
     return _MARKER.sub(lambda marker: values[marker.group(1)], _PAGE)
 
 
-def write_flipbook(scene, out: str, frames: range | None = None, workers: int = 1, resume: bool = False):
-    """Render `frames` as SVG into `out` and write `out/index.html`; yields FrameResults."""
+def write_flipbook(scene, out: str, frames: range | None = None, workers: int = 1, resume: bool = False,
+                   precision: float = PRECISION):
+    """Render `frames` as SVG (path data on a grid of `precision` pixels) into `out` and
+    write `out/index.html`; yields FrameResults."""
     frames = range(scene.frames) if frames is None else frames
-    yield from render_frames(scene, out, ("svg",), frames, workers=workers, resume=resume)
+    yield from render_frames(scene, out, ("svg",), frames, workers=workers, resume=resume, precision=precision)
     files = [os.path.basename(frame_paths(out, DEFAULT_PATTERN, index, ("svg",))[0]) for index in frames]
     write_file(os.path.join(out, "index.html"), page_html(scene, frames, files).encode("utf-8"))

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 from ..display import Group, element_id
 from ..errors import InputError, MissingExtra
 from ..files import clean_stale_parts, sync_files, write_file
-from ..render import FORMATS, PNG_COMPRESSION, to_bytes
+from ..render import FORMATS, PNG_COMPRESSION, PRECISION, decimals_of, to_bytes
 from ..scene import frame_passes
 from .manifest import MANIFEST_NAME, Manifest, digest
 
@@ -187,7 +187,7 @@ def _pass_frames(frame, drawn: list, layers: tuple[str, ...]) -> dict[str, objec
 
 def _render_one(scene, out: str, pattern: str, keys: tuple[str, ...], index: int, write: tuple[str, ...],
                 png_compression: int = PNG_COMPRESSION, number: int | None = None, passes: tuple[str, ...] = (),
-                dpi: float | None = None, durable: bool = False) -> FrameResult:
+                dpi: float | None = None, precision: float = PRECISION, durable: bool = False) -> FrameResult:
     """Build frame `index` and write the output keys in `write` (file number `number`,
     default the index); hash every file it writes. Not `durable`: the driving process
     syncs the files before its manifest lists them, which works on this machine's disks
@@ -202,7 +202,7 @@ def _render_one(scene, out: str, pattern: str, keys: tuple[str, ...], index: int
     for key, path in zip(keys, paths):
         if key in write:
             layer, _, fmt = key.rpartition("/")
-            data = to_bytes(frames[layer], fmt, png_compression, dpi)
+            data = to_bytes(frames[layer], fmt, png_compression, dpi, precision)
             write_file(path, data, durable=durable)
             files.append((key, digest(data), len(data)))
     return FrameResult(index, paths, seconds=time.perf_counter() - began, files=tuple(files), keys=keys,
@@ -292,9 +292,9 @@ def _pool_results(scene, jobs, workers: int):
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-# (out, pattern, keys, index, write, png_compression, number, passes, dpi): `_render_one`'s arguments
-# after the scene
-_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int, int, tuple[str, ...], float | None]
+# (out, pattern, keys, index, write, png_compression, number, passes, dpi, precision): `_render_one`'s
+# arguments after the scene
+_Job = tuple[str, str, tuple[str, ...], int, tuple[str, ...], int, int, tuple[str, ...], float | None, float]
 
 
 def _dask_render(scene, arguments: _Job) -> FrameResult:
@@ -397,7 +397,7 @@ def plan_frames(scene, formats=("png", "svg"), frames: range | None = None, patt
 def render_frames(scene, out, formats=("png", "svg"), frames: range | None = None, workers: int = 1,
                   resume: bool = False, pattern: str = DEFAULT_PATTERN, shard: tuple[int, int] | None = None,
                   scheduler: str | None = None, png_compression: int = PNG_COMPRESSION, start_number: int = 0,
-                  passes: bool = False, dpi: float | None = None):
+                  passes: bool = False, dpi: float | None = None, precision: float = PRECISION):
     """Render `frames` (default all; with `shard` only its share) of `scene` into folder `out`,
     yielding FrameResults in frame order, keeping `out/manifest.json` up to date.
 
@@ -405,16 +405,21 @@ def render_frames(scene, out, formats=("png", "svg"), frames: range | None = Non
     holding another scene's render (different scene hash or vecfx version) raises
     ManifestMismatch rather than mixing two renders. `scheduler`: a Dask scheduler
     address; the folder must be on a filesystem the Dask workers share.
-    `png_compression`: zlib level 0-9 for PNG files; `dpi`: PDF pages' pixels per inch.
-    `pattern`, `start_number` and `passes` as in plan_frames.
+    `png_compression`: zlib level 0-9 for PNG files; `dpi`: PDF pages' pixels per inch;
+    `precision`: the grid in pixels of SVG path data and JSON points (one of
+    vecfx.render.PRECISIONS). `pattern`, `start_number` and `passes` as in plan_frames.
     """
     plan = plan_frames(scene, formats, frames, pattern, shard, scheduler, start_number, passes)
-    yield from write_frames(scene, out, plan, workers, resume, png_compression, dpi)
+    yield from write_frames(scene, out, plan, workers, resume, png_compression, dpi, precision)
 
 
 def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = False,
-                 png_compression: int = PNG_COMPRESSION, dpi: float | None = None):
+                 png_compression: int = PNG_COMPRESSION, dpi: float | None = None, precision: float = PRECISION):
     """Render the frames of `plan` (from plan_frames) into folder `out`, as render_frames."""
+    try:
+        decimals_of(precision)              # refused before anything is written
+    except ValueError as error:
+        raise InputError(str(error)) from None
     keys, pattern, shard, scheduler = plan.keys, plan.pattern, plan.shard, plan.scheduler
     out = os.path.abspath(os.fspath(out))
     for folder in (out, *(os.path.join(out, layer) for layer in plan.passes)):
@@ -433,8 +438,8 @@ def write_frames(scene, out, plan: FramePlan, workers: int = 1, resume: bool = F
         if resume:
             write = tuple(key for key, path in zip(keys, paths) if not manifest.matches(index, key, path))
         todo.append((index, paths, write))
-    jobs = [(out, pattern, keys, index, write, png_compression, index + plan.start_number, plan.passes, dpi)
-            for index, _, write in todo if write]
+    jobs = [(out, pattern, keys, index, write, png_compression, index + plan.start_number, plan.passes, dpi,
+             precision) for index, _, write in todo if write]
     if scheduler:
         results = _dask_results(scene, jobs, scheduler)
     elif workers > 1 and len(jobs) > 1:
