@@ -85,7 +85,7 @@ def test_plugin_renders_from_the_cli_and_scene_files(plugins, tmp_path):
     assert result.returncode == 0, result.stderr
     frame = json.loads((tmp_path / "cli" / "frame_0001.json").read_text())
     dots = frame["root"]["children"][0]["children"][0]["children"][0]
-    assert dots["type"] == "dots" and len(dots["centers"]) == 5 and dots["fill"] == "#c0392bff"
+    assert dots["type"] == "dots" and len(dots["centers"]) == 2 * 5 and dots["fill"] == "#c0392bff"
     scene = tmp_path / "beads.toml"
     scene.write_text('[scene]\nname = "beads"\nwidth = 160\nheight = 128\nframes = 2\n\n'
                      '[[layer]]\neffect = "river"\n\n[[layer]]\neffect = "beads"\n[layer.params]\ncount = 9\n')
