@@ -333,7 +333,8 @@ def painterly_lines(polylines, colors, seeds: Seeds, *, ids=None, style: LineSty
         return []
     ids = np.arange(len(lines)) if ids is None else np.asarray(ids, dtype=np.int64)
     tracks = _segment_tracks(lines, closed, _per_item(scale, len(lines), 1.0), style, view)
-    return _dab_paths(name, *_dabs(tracks, colors, seeds, ids, style, boil, frame), view)
+    beziers, dab_colors = _dabs(tracks, colors, seeds, ids, style, boil, frame)
+    return _dab_paths(name, beziers, dab_colors, view)
 
 
 def painterly_curves(curves, colors, seeds: Seeds, *, ids=None, style: LineStyle = LineStyle(),
@@ -346,7 +347,8 @@ def painterly_curves(curves, colors, seeds: Seeds, *, ids=None, style: LineStyle
         return []
     ids = np.arange(len(curves)) if ids is None else np.asarray(ids, dtype=np.int64)
     tracks = _curve_tracks(curves, _per_item(scale, len(curves), 1.0), style)
-    return _dab_paths(name, *_dabs(tracks, colors, seeds, ids, style, boil, frame), view)
+    beziers, dab_colors = _dabs(tracks, colors, seeds, ids, style, boil, frame)
+    return _dab_paths(name, beziers, dab_colors, view)
 
 
 def _dab_paths(name: str, beziers, colors, view) -> list[Path]:

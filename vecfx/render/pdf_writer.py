@@ -42,7 +42,7 @@ from pikepdf import Array, Dictionary, Name
 from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, Stroke, segment_starts
 from .base import Renderer, distinct_colors, shown_background, view_matrix
 from .cairo_backend import pdf_pen_classes, pdf_pen_width, points_per_pixel, printable, single_paint, source_date_epoch
-from .svg_backend import _literal, _number, _row_lengths, _rows, _words
+from .number_text import SPACE, Block, grid_units, literal, numbers, picked, rows_bytes, table
 
 # zlib level for content streams. A storm-3d frame's 10 MB of operators (measured on
 # the bench machine): level 1 in 0.28 s to 3.7 MB, level 2 0.34 s / 3.5 MB, level 3
@@ -52,35 +52,29 @@ PDF_COMPRESSION = 1
 
 # --- operators: a whole frame's coordinates in one numpy pass ------------------------------
 
-# Numbers are the SVG writer's (rows of 4-byte words from tables: '%.2f', no '-0'),
-# within ±9,999,999 px: beyond that, where Cairo's own fixed-point raster gives up too,
-# a coordinate is clamped (and NaN is 0).
+# Numbers are the SVG writer's (compact, on a grid of 0.01 px; a space before every one
+# but a row's first: PDF reads `1-2` as one token), within ±9,999,999 px: beyond that,
+# where Cairo's own fixed-point raster gives up too, a coordinate is clamped (NaN is 0).
+_DECIMALS = 2
 _LARGEST = 9_999_999.0
 
 
-def _coordinates(values: np.ndarray, separator: str, keep: np.ndarray | None = None):
-    return _number(np.clip(np.nan_to_num(values), -_LARGEST, _LARGEST), separator, keep)
-
-
-def _table(texts: list[str]) -> tuple[np.ndarray, np.ndarray]:
-    """(words, shown) of short texts, one row each, padded to one number of words."""
-    width = 4 * max(-(-len(text) // 4) for text in texts)
-    words = _words([text.ljust(width) for text in texts]).reshape(len(texts), -1)
-    shown = np.array([[k < len(text) for k in range(width)] for text in texts], dtype=np.uint8)
-    return words, shown.view(np.uint32)
+def _coordinates(values: np.ndarray, prefix, keep: np.ndarray | None = None) -> Block:
+    units = grid_units(np.clip(np.nan_to_num(values), -_LARGEST, _LARGEST), _DECIMALS)
+    return numbers(units, _DECIMALS, prefix, keep, tight=False)
 
 
 # What follows a path vertex, by kind: MOVE, LINE, a cubic segment's first or second
 # control point, CLOSE (written without its vertex), a cubic segment's end.
-_SUFFIXES = _table([" m\n", " l\n", " ", "h\n", " c\n"])
+_SUFFIXES = table([" m\n", " l\n", " ", "h\n", " c\n"])
 _CONTROL, _CLOSE_KIND, _CUBIC_END = 2, 3, 4
-_DOT_MOVE, _DOT_LINE, _DOT_STROKE = _literal("m "), _literal("l\n"), _literal("S\n")
+_DOT_MOVE, _DOT_LINE, _DOT_STROKE = literal(" m "), literal(" l\n"), table(["S\n"])
 
 
-def _text(count: int, blocks) -> tuple[bytes, np.ndarray]:
-    """The shown characters of `count` rows of blocks, and where each row ends."""
-    chars, shown = _rows(count, blocks)
-    return chars[shown].tobytes(), np.cumsum(_row_lengths(shown))
+def _text(count: int, blocks: list[Block]) -> tuple[bytes, np.ndarray]:
+    """The characters of `count` rows of blocks, and where each row ends."""
+    text, lengths = rows_bytes(count, blocks)
+    return text, np.cumsum(lengths)
 
 
 def _vertex_kinds(codes: np.ndarray, starts: np.ndarray) -> np.ndarray:
@@ -103,9 +97,9 @@ def _path_texts(paths: list[tuple[np.ndarray, np.ndarray]]) -> list[memoryview]:
     codes = np.concatenate([codes for _, codes in paths])
     kinds = _vertex_kinds(codes, np.cumsum(lengths) - lengths)
     has_point = kinds != _CLOSE_KIND
-    text, row_ends = _text(len(codes), [_coordinates(vertices[:, 0], " ", has_point),
-                                        _coordinates(vertices[:, 1], "", has_point),
-                                        (_SUFFIXES[0][kinds], _SUFFIXES[1][kinds])])
+    text, row_ends = _text(len(codes), [_coordinates(vertices[:, 0], 0, has_point),
+                                        _coordinates(vertices[:, 1], SPACE * has_point, has_point),
+                                        picked(_SUFFIXES, kinds)])
     return _slices(text, row_ends, lengths)
 
 
@@ -135,15 +129,14 @@ def _dot_texts(batches: list[_DotBatch], color_operators: list[str]) -> list[mem
     stroked = np.empty_like(new_pen)
     stroked[:-1], stroked[-1] = new_pen[1:], True
     pens, pen = np.unique(classes, return_inverse=True)
-    pen_words, pen_shown = _table([f"{real(pdf_pen_width(int(k)))} w\n" for k in pens])
+    pen_rows = table([f"{real(pdf_pen_width(int(k)))} w\n" for k in pens])
     used, color = np.unique(colors, return_inverse=True)
-    color_words, color_shown = _table([color_operators[k] for k in used.tolist()])
+    color_rows = table([color_operators[k] for k in used.tolist()])
     centers = np.concatenate([batch.centers for batch in batches])
-    x, y = _coordinates(centers[:, 0], " "), _coordinates(centers[:, 1], " ")
-    text, row_ends = _text(len(classes), [(color_words[color], color_shown[color] * new_color[:, None]),
-                                          (pen_words[pen], pen_shown[pen] * new_pen[:, None]),
+    x, y = _coordinates(centers[:, 0], 0), _coordinates(centers[:, 1], SPACE)
+    text, row_ends = _text(len(classes), [picked(color_rows, color, new_color), picked(pen_rows, pen, new_pen),
                                           x, y, _DOT_MOVE, x, y, _DOT_LINE,
-                                          (_DOT_STROKE[0], _DOT_STROKE[1] * stroked[:, None])])
+                                          picked(_DOT_STROKE, np.zeros(len(classes), dtype=np.intp), stroked)])
     return _slices(text, row_ends, lengths)
 
 
