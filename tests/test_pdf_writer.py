@@ -309,3 +309,12 @@ def test_poppler_draws_gradients_clips_strokes_and_transparency_as_cairo_does(tm
     for background in (small.background, None):
         frame = Frame(480, 360, Group("zoom", (small.root,), transform=(5, 0, 0, 5, 0, 0)), background)
         assert_poppler_agrees(tmp_path, pdftoppm, frame)
+
+
+def test_a_gradient_whose_start_is_its_end_paints_cairos_average_color(tmp_path, pdftoppm):
+    """Cairo paints a linear gradient with no length as its stops' average colour; PDF's
+    axial shading would paint the first stop."""
+    stops = ((0.0, Color(1, 0, 0, 1)), (0.3, Color(0, 1, 0, 1)), (1.0, Color(0, 0, 1, 1)))
+    paint = LinearGradient((40.0, 30.0), (40.0, 30.0), stops)
+    frame = Frame(80, 60, Group("scene", (Path("flat", *rectangle(0, 0, 80, 60), fill=paint),)), Color(1, 1, 1, 1))
+    assert_poppler_agrees(tmp_path, pdftoppm, frame)

@@ -224,3 +224,35 @@ def test_svg_at_precision_agrees_with_cairo(precision, painterly):
     other = png_pixels(bytes(resvg_py.svg_to_bytes(svg_string=svg, dpi=96)))
     scores = agreement(png_pixels(render.png_bytes(painterly)), other)
     assert scores["mean"] < 1.5 and scores["far"] < 0.02 and scores["worst_tile"] < 0.10, scores
+
+
+def test_a_path_not_begun_by_a_move_starts_where_cairo_starts_it():
+    """Cairo begins a path at a leading LINE's point and a leading curve's first control
+    point; the SVG says so with an absolute M, never relative to another path's end."""
+    from vecfx.display import CUBIC, LINE, MOVE
+    from vecfx.render.svg_backend import batched_path_d
+    before = (np.array([[5.0, 5.0], [10.0, 10.0]]), np.array([MOVE, LINE], dtype=np.uint8))
+    curve = (np.array([[190.0, 10.0], [200.0, 20.0], [190.0, 150.0]]), np.array([CUBIC] * 3, dtype=np.uint8))
+    line = (np.array([[10.0, 10.0], [190.0, 10.0], [190.0, 190.0]]), np.array([LINE] * 3, dtype=np.uint8))
+    _, curve_d, line_d = batched_path_d([before, curve, line])
+    points, letters = path_data.absolute_points(curve_d)
+    assert letters == ["M", "C", "C", "C"] and np.allclose(points, [[190, 10], [190, 10], [200, 20], [190, 150]])
+    points, letters = path_data.absolute_points(line_d)
+    assert letters == ["M", "L", "L"] and np.allclose(points, line[0])
+
+
+@pytest.mark.parametrize("field, value", [("codes", "0x"), ("codes", "09"), ("codes", [0, 1]),
+                                          ("vertices", [100.7]), ("vertices", [10 ** 30])])
+def test_a_version_2_reader_refuses_what_json_bytes_never_writes(field, value):
+    document = json.loads(to_bytes(load(str(SAMPLES / "river.toml")).frame(3), "json"))
+
+    def first_path(node):
+        if node["type"] == "path":
+            return node
+        return next(found for child in node.get("children", []) if (found := first_path(child)) is not None)
+
+    path = first_path(document["root"])
+    written = path[field]
+    path[field] = value if isinstance(value, list) and isinstance(written, str) else value + written[len(value):]
+    with pytest.raises(ValueError, match="codes must be|whole numbers"):
+        frame_from_json(document)

@@ -378,17 +378,30 @@ class _Grid:
     def points(self, values) -> np.ndarray:
         if self.version == 1:
             return np.array(values, dtype=np.float64).reshape(-1, 2)
-        return self.pixels(np.cumsum(np.array(values, dtype=np.int64).reshape(-1, 2), axis=0))
+        return self.pixels(np.cumsum(_steps(values).reshape(-1, 2), axis=0))
 
     def lengths(self, values) -> np.ndarray:
         if self.version == 1:
             return np.array(values, dtype=np.float64)
-        return self.pixels(np.array(values, dtype=np.int64))
+        return self.pixels(_steps(values))
 
     def codes(self, values) -> np.ndarray:
         if self.version == 1:
             return np.array(values, dtype=np.uint8)
-        return np.frombuffer(values.encode("ascii"), dtype=np.uint8) - ord("0")
+        if not isinstance(values, str) or not values.isascii():
+            raise ValueError(f"codes must be a string of the digits 0-3, got {str(values)[:40]!r}")
+        codes = np.frombuffer(values.encode("ascii"), dtype=np.uint8) - ord("0")
+        if np.any(codes > CLOSE):          # anything below '0' wraps round to a large code too
+            raise ValueError(f"codes must be a string of the digits 0-3, got {values[:40]!r}")
+        return codes
+
+
+def _steps(values) -> np.ndarray:
+    """Whole steps of a version-2 list: int64, refusing fractions and numbers past int64."""
+    steps = np.array(values)
+    if steps.size and steps.dtype.kind not in "iu":
+        raise ValueError("coordinates must be whole numbers of steps of the precision (int64)")
+    return steps.astype(np.int64)
 
 
 def _node_from_json(data: dict, grid: _Grid):

@@ -127,6 +127,20 @@ def circle_subpaths(centers: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray,
     return vertices.reshape(-1, 2), np.tile(_CIRCLE_CODES, len(centers))
 
 
+def started(vertices: np.ndarray, codes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A path begun as Cairo begins one that does not start with MOVE: a leading LINE's
+    point as a MOVE's, a leading curve after a MOVE to its first control point (so every
+    backend draws what Cairo does, and relative path data never starts from another
+    path's last point)."""
+    if len(codes) == 0 or codes[0] == MOVE:
+        return vertices, codes
+    if codes[0] == CUBIC:
+        return np.concatenate([vertices[:1], vertices]), np.concatenate([[MOVE], codes]).astype(np.uint8)
+    codes = codes.copy()
+    codes[0] = MOVE
+    return vertices, codes
+
+
 def distinct_colors(rgba: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(keys, first, inverse) for an (N, 4) array of colors: the distinct colors' keys
     (8-bit quantised RGBA packed as 0xRRGGBBAA, ascending), the row where each first

@@ -40,7 +40,7 @@ import pikepdf
 from pikepdf import Array, Dictionary, Name
 
 from ..display import CLOSE, CUBIC, LINE, MOVE, Color, Dots, Frame, Group, LinearGradient, Path, Stroke, segment_starts
-from .base import Renderer, distinct_colors, shown_background, view_matrix
+from .base import Renderer, distinct_colors, shown_background, started, view_matrix
 from .cairo_backend import pdf_pen_classes, pdf_pen_width, points_per_pixel, printable, single_paint, source_date_epoch
 from .number_text import SPACE, Block, grid_units, literal, numbers, picked, rows_bytes, table
 
@@ -293,6 +293,17 @@ def _gradient_function(paint, alpha: bool) -> str:
             f"/Bounds [{_reals(low for low, _, _ in pieces[1:])}] /Encode [{' '.join(['0 1'] * len(functions))}] >>")
 
 
+def _average_color(paint) -> Color:
+    """What Cairo paints for a padded linear gradient whose start is its end: the mean of
+    its first and last stops (cairo-pattern.c, _gradient_color_average), inner stops left out."""
+    stops = _stops(paint)
+    return Color(*((np.asarray(stops[0][1].rgba) + np.asarray(stops[-1][1].rgba)) / 2.0))
+
+
+def _degenerate(paint) -> bool:
+    return isinstance(paint, LinearGradient) and tuple(paint.start) == tuple(paint.end)
+
+
 def _shading(paint, alpha: bool) -> str:
     """The gradient's colors (DeviceRGB) or, for its soft mask, its alpha (DeviceGray)."""
     if isinstance(paint, LinearGradient):
@@ -347,6 +358,8 @@ class PdfWriter(Renderer):
     # -- paint
 
     def _color(self, paint, stroking: bool, state: _State) -> _Paint:
+        if _degenerate(paint):
+            paint = _average_color(paint)
         if isinstance(paint, Color):
             return _Paint(f"{_reals(paint.rgba[:3])} {'RG' if stroking else 'rg'}\n", paint.a)
         name = self._pattern(paint, state)
@@ -396,8 +409,7 @@ class PdfWriter(Renderer):
             stream.restore()
 
     def _path(self, stream: _Stream, vertices: np.ndarray, codes: np.ndarray) -> None:
-        if codes[0] == CUBIC:       # Cairo starts a path at a leading curve's first control point
-            vertices, codes = np.concatenate([vertices[:1], vertices]), np.concatenate([[MOVE], codes])
+        vertices, codes = started(vertices, codes)
         stream.parts.append(_Slot(False, len(self.paths)))
         self.paths.append((vertices, codes))
 

@@ -55,7 +55,7 @@ from ..display import (
     element_id,
     segment_starts,
 )
-from .base import Renderer
+from .base import Renderer, started
 from .number_text import PRECISION, SPACE, decimals_of, formattable, grid_units, item_texts, literal, numbers, rows_text
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
@@ -127,7 +127,7 @@ def batched_path_d(paths: list[tuple[np.ndarray, np.ndarray]], precision: float 
     """Path data for many paths, formatted in one numpy pass over all their vertices and
     sliced per path: formatting each small path alone costs ~40 numpy calls, which made up
     most of a frame's SVG time for hundreds of brush pieces, puffs or flames."""
-    paths = [(vertices, np.asarray(codes)) for vertices, codes in paths]
+    paths = [started(vertices, np.asarray(codes)) for vertices, codes in paths]
     return _batched(paths, decimals_of(precision), lambda vertices, codes: vertices, _path_rows_of, _path_d_python)
 
 
