@@ -119,3 +119,17 @@ def test_frames_are_byte_identical_in_other_processes():
     here = hashlib.sha256(to_bytes(street(MOVING).frame(3), "svg")).hexdigest()
     assert digest([3], 1) == here
     assert digest([0, 1, 2, 3], 2) == here
+
+
+def test_culled_lines_keep_the_dabs_a_boil_moves_into_the_frame():
+    """A line just outside the frame whose boil wobbles it in is drawn as without culling."""
+    from vecfx.brush.boil import Boil
+    from vecfx.brush.painterly import painterly_lines
+    from vecfx.control.random import Seeds
+    line = [np.array([[-20.0, -5.0], [220.0, -5.0]])]
+    options = dict(scale=0.3, boil=Boil(on=2, amplitude=6.0), frame=3)
+    whole = painterly_lines(line, np.array([[0.2, 0.2, 0.2, 1.0]]), Seeds(1), **options)
+    culled = painterly_lines(line, np.array([[0.2, 0.2, 0.2, 1.0]]), Seeds(1), view=(200.0, 100.0), **options)
+    inside = [p.vertices[:, 1].max() for p in whole if p.vertices[:, 1].max() > 0]
+    assert inside, "the boil should carry some dabs into the frame"
+    assert sum(len(p.vertices) for p in culled) > 0

@@ -224,8 +224,9 @@ def _per_item(value, count: int, default: float) -> np.ndarray:
     return np.broadcast_to(np.asarray(default if value is None else value, dtype=np.float64), (count,)).copy()
 
 
-def _segment_tracks(polylines, closed, scale, style: LineStyle, view=None) -> _Tracks:
-    """Tracks of the polylines' segments; with `view`, only of those that may paint in it."""
+def _segment_tracks(polylines, closed, scale, style: LineStyle, view=None, boil: Boil | None = None) -> _Tracks:
+    """Tracks of the polylines' segments; with `view`, only of those that may paint in it
+    (once `boil` has moved their dabs)."""
     lines = _as_list(polylines)
     closed = np.broadcast_to(np.asarray(closed, dtype=bool), (len(lines),))
     starts, ends, owner, index = [], [], [], []
@@ -239,8 +240,9 @@ def _segment_tracks(polylines, closed, scale, style: LineStyle, view=None) -> _T
     owner, index = np.concatenate(owner), np.concatenate(index)
     if view is not None:
         # A segment's dabs stay within jitter, overshoot and width of it (twice that, for
-        # the outline splines' bulge).
-        reach = (2.0 * (style.jitter + style.overshoot + style.width) * scale[owner] + 1.0)[:, None]
+        # the outline splines' bulge), and the boil's wobble of it (px, unscaled).
+        wobble_reach = 0.0 if boil is None else boil.amplitude
+        reach = (2.0 * (style.jitter + style.overshoot + style.width) * scale[owner] + 1.0 + wobble_reach)[:, None]
         near = in_view(np.minimum(start, end) - reach, np.maximum(start, end) + reach, view)
         start, end, owner, index = start[near], end[near], owner[near], index[near]
     vector = end - start
@@ -332,7 +334,7 @@ def painterly_lines(polylines, colors, seeds: Seeds, *, ids=None, style: LineSty
     if not lines:
         return []
     ids = np.arange(len(lines)) if ids is None else np.asarray(ids, dtype=np.int64)
-    tracks = _segment_tracks(lines, closed, _per_item(scale, len(lines), 1.0), style, view)
+    tracks = _segment_tracks(lines, closed, _per_item(scale, len(lines), 1.0), style, view, boil)
     beziers, dab_colors = _dabs(tracks, colors, seeds, ids, style, boil, frame)
     return _dab_paths(name, beziers, dab_colors, view)
 

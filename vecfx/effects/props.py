@@ -708,10 +708,14 @@ def _cached_marks(triangle_bytes: bytes, owner_bytes: bytes, entropy: int, path:
     where = sample_triangles(triangles[member], speckle.uniform(particle_ids, SurfaceStream.PARTICLE_U),
                              speckle.uniform(particle_ids, SurfaceStream.PARTICLE_V))
     value, warmth = shading.variation_draws(speckle, particle_ids, SurfaceStream.PARTICLE_VARIATION)
-    return _Marks(seeds.uniform(ids, SurfaceStream.PIECE_VALUE), seeds.rnd(ids, SurfaceStream.PIECE_WARMTH),
-                  *patch_draws(seeds, ids, boil, frame), member,
-                  where, value, warmth, 1.0 + 0.4 * speckle.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE),
-                  speckle.uniform(particle_ids, SurfaceStream.PARTICLE_DETAIL))
+    marks = _Marks(seeds.uniform(ids, SurfaceStream.PIECE_VALUE), seeds.rnd(ids, SurfaceStream.PIECE_WARMTH),
+                   *patch_draws(seeds, ids, boil, frame), member,
+                   where, value, warmth, 1.0 + 0.4 * speckle.rnd(particle_ids, SurfaceStream.PARTICLE_SIZE),
+                   speckle.uniform(particle_ids, SurfaceStream.PARTICLE_DETAIL))
+    for draws in vars(marks).values():       # shared by every frame: nobody may change them
+        if isinstance(draws, np.ndarray):
+            draws.setflags(write=False)
+    return marks
 
 
 def _joined(name: str, nodes) -> Dots:
