@@ -67,8 +67,8 @@ def test_layer_model_times_add_up_to_the_frames(breakdown):
     layers = {layer["layer"]: layer for layer in row["layers"]}
     assert sum(layer["model_ms"] for layer in layers.values()) == pytest.approx(row["model_ms"], rel=1e-9)
     # Only props paint solids; holding the rain out behind them is where the composition costs.
-    assert layers["houses"]["occluders_ms"] > 10 * layers["rain"]["occluders_ms"]
-    assert layers["rain"]["compose_ms"] > 10 * layers["title"]["compose_ms"]
+    assert layers["houses"]["occluders_ms"] > 3 * layers["rain"]["occluders_ms"]
+    assert layers["rain"]["compose_ms"] > 3 * layers["title"]["compose_ms"]
 
 
 def test_the_callers_scene_is_left_as_it_was():

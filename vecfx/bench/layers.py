@@ -6,7 +6,8 @@ props only) and its share of the composition, timed inside the `Scene.frame` cal
 builds the frame. The composition — holding world-space marks out behind nearer props,
 all layers at once — is what that call spends beyond the drawings and solids; it is
 shared out by the time each layer takes composed alone against the frame's solids, so
-the layers' model times add up to the frame's. Raster time is the layer drawn alone on
+the layers' model times add up to the frame's (means over the timed frames: medians
+of parts do not add up). Raster time is the layer drawn alone on
 a transparent frame-sized surface, and the frame's own is its background on that
 surface. Paths, dots, Cairo calls and SVG bytes are counted on the first timed frame
 showing the layer; the frame's own Cairo calls (background, root group) and SVG bytes
@@ -27,9 +28,10 @@ from ..display import MOVE, Dots, Frame, Group, Path
 from ..render import Renderer, cairo_backend, to_bytes
 from ..scene import Scene, frame_passes
 from .floor import cairo_calls, drawing_calls
-from .stopwatch import median_ms, timed
+from .stopwatch import mean_ms, timed
 
-# Per layer: times (ms, medians over the timed frames showing the layer), then counts.
+# Per layer: times (ms, means over the timed frames showing the layer: a layer's model is
+# its draw + solids + compose, and the layers' models add up to the frame's mean), then counts.
 LAYER_TIMES = ("model", "draw", "occluders", "compose", "raster")
 
 
@@ -153,7 +155,7 @@ class LayerClock:
         for name, times in self.times.items():
             layer = self.layers[name]
             row: dict[str, Any] = {"layer": name, "effect": layer.effect, "space": layer.space}
-            row.update({f"{column}_ms": median_ms(times[column]) for column in LAYER_TIMES})
+            row.update({f"{column}_ms": mean_ms(times[column]) for column in LAYER_TIMES})
             row.update(self.counts[name])
             rows.append(row)
-        return rows, {"raster_ms": median_ms(self.own_raster), **(self.frame_counts or {})}
+        return rows, {"raster_ms": mean_ms(self.own_raster), **(self.frame_counts or {})}

@@ -53,9 +53,12 @@ def run(args) -> int:
         raise UsageError(f"--frames must be at least 1, got {args.frames}")
     scenes = list(args.scene or ())
     folder = args.samples or "samples"
+    memory = args.memory or args.full
+    if (args.samples or memory) and not os.path.isdir(folder):
+        option = "--samples" if args.samples else "--memory"
+        raise UsageError(f"{option}: {folder!r} is not a folder (the long-lived run goes round the sample scenes; "
+                         "give a folder of scene .toml files with --samples DIR)")
     if args.samples:
-        if not os.path.isdir(folder):
-            raise UsageError(f"--samples: {folder!r} is not a folder (give a folder of scene .toml files)")
         scenes += sample_scenes(folder)
     only = args.effect if args.effect else ([] if scenes and not args.all_effects else None)
     full = args.full
@@ -67,5 +70,5 @@ def run(args) -> int:
         return run_bench(sizes=sizes, frames=args.frames, json_path=args.json, only=only, scenes=scenes,
                          cases=not args.effect and not args.no_cases, throughput=args.throughput or full,
                          floor=not args.no_floor, peer=args.peer or full, scale=args.scaling or full,
-                         plot=args.plot, memory=args.memory or full, memory_samples=folder, layers=not args.no_layers,
+                         plot=args.plot, memory=memory, memory_samples=folder, layers=not args.no_layers,
                          on_workload=advance)
