@@ -549,13 +549,18 @@ def _bleed_particles(polygons, seeds: Seeds, ids, base, style: SurfaceStyle, sca
                          shading.variation_draws(seeds, particle_ids, SurfaceStream.BLEED_VARIATION), style, view)
 
 
+def _specks(radii, speck: float, smallest_dot: float) -> np.ndarray:
+    """Which particles are specks: below `speck` px radius (or `smallest_dot`, if larger)."""
+    return radii < max(speck, smallest_dot)
+
+
 def kept_particles(radii, alpha: float, chances, style: SurfaceStyle):
     """Which particles of `radii` (N,) px a frame draws: all (a slice) unless
     style.smallest_dot is set; then those below it are thinned (detail.thin, by the
     draws `chances()` gives, with odds scaled by `alpha`: see particle_dots)."""
     if style.smallest_dot is None:
         return slice(None)
-    speck = radii < max(style.speck, style.smallest_dot)
+    speck = _specks(radii, style.speck, style.smallest_dot)
     sizes = np.minimum(radii, style.smallest_dot) * np.sqrt(np.where(speck, alpha, 1.0))
     return np.flatnonzero(thin(sizes, chances(), style.smallest_dot)[0])
 
@@ -576,7 +581,7 @@ def particle_dots(name: str, centers, radii, tones, alpha: float, variation, sty
     colors = shading.vary(tones, value, warmth, style.particle_variance)
     colors[:, 3] = alpha * style.particle_alpha * tones[:, 3]
     if style.smallest_dot is not None:
-        speck = radii < max(style.speck, style.smallest_dot)
+        speck = _specks(radii, style.speck, style.smallest_dot)
         tint = shading.shifted(tones, np.sign(value) * (_SPECK_VALUE * style.particle_variance),
                                np.sign(warmth) * (_SPECK_WARMTH * style.particle_variance))
         tint[:, 3] = style.particle_alpha * tones[:, 3]

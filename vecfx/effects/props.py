@@ -66,6 +66,7 @@ EDGE_JITTER = 0.9          # brush px: wash edge wobble
 SCREEN_MARGIN = 0.25       # faces are clipped to the frame grown by this share of its size
 DOT_DETAIL = 0.5           # px: particles of smaller radius are thinned to it
 SPECK = 1.0                # px: particles of smaller radius are specks (brush.painterly.particle_dots)
+DOT_STYLE = SurfaceStyle(smallest_dot=DOT_DETAIL, speck=SPECK)   # the surface's particles, thinned
 _SHAPE_COLORS = {shape: Color.parse(hex_color) for shape, hex_color in (
     ("box", "#d9c3a0"), ("roof", "#a8503c"), ("plane", "#b9b49a"), ("cylinder", "#8a6a4c"), ("cone", "#4f7a4a"),
     ("ellipsoid", "#eef0f4"))}
@@ -379,11 +380,6 @@ class _Paint:
         return screen
 
     @property
-    def dot_style(self) -> SurfaceStyle:
-        """The painterly surface's particles, thinned below DOT_DETAIL px."""
-        return SurfaceStyle(smallest_dot=DOT_DETAIL, speck=SPECK)
-
-    @property
     def piece_length(self) -> float:
         """Metres: the longest edge of a subdivision piece."""
         return self.params.piece * self.params.brush
@@ -661,11 +657,11 @@ def _world_pieces(triangles, owner, tones, paint: _Paint, seeds: Seeds, scale: f
     patch_colors[:, 3] = style.piece_alpha * tone[pieces, 3]
     members = np.flatnonzero(keep[marks.member])
     radii = style.particle_size * scale * marks.particle_size[members]
-    kept = kept_particles(radii, 1.0, lambda: marks.particle_chance[members], paint.dot_style)
+    kept = kept_particles(radii, 1.0, lambda: marks.particle_chance[members], DOT_STYLE)
     members, radii = members[kept], radii[kept]
     return (paths_by_color("piece", patches, shading.snap(patch_colors, 1.0 / 16.0)),
             particle_dots("particles", paint.project(marks.where[members]), radii, tone[marks.member[members]], 1.0,
-                          (marks.particle_value[members], marks.particle_warmth[members]), paint.dot_style, view))
+                          (marks.particle_value[members], marks.particle_warmth[members]), DOT_STYLE, view))
 
 
 @dataclass(frozen=True, eq=False)
